@@ -1,0 +1,103 @@
+//! Closed, outward-wound meshes made from parameters: for tests, benchmarks and examples.
+
+use super::{Mesh, Vec3};
+
+/// An axis-aligned cube with one corner at the origin and edges of length `size`, with 8
+/// shared vertices and 12 triangles.
+pub fn cube(size: f64) -> Mesh {
+    let positions = (0..8)
+        .map(|i| size * Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+        .collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    Mesh::new(positions, triangles)
+}
+
+/// A latitude–longitude sphere about the origin with `rings` bands (at least 2) and `segments`
+/// slices (at least 3): `2 * segments * (rings - 1)` triangles.
+pub fn uv_sphere(radius: f64, rings: u32, segments: u32) -> Mesh {
+    let rings = rings.max(2);
+    let segments = segments.max(3);
+    let mut positions = vec![Vec3::new(0.0, 0.0, radius)];
+    for r in 1..rings {
+        let theta = std::f64::consts::PI * r as f64 / rings as f64;
+        for s in 0..segments {
+            let phi = std::f64::consts::TAU * s as f64 / segments as f64;
+            positions.push(radius * Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()));
+        }
+    }
+    positions.push(Vec3::new(0.0, 0.0, -radius));
+    let south = positions.len() as u32 - 1;
+    let at = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
+    let mut triangles = Vec::new();
+    for s in 0..segments {
+        triangles.push([0, at(1, s), at(1, s + 1)]);
+        triangles.push([south, at(rings - 1, s + 1), at(rings - 1, s)]);
+    }
+    for r in 1..rings - 1 {
+        for s in 0..segments {
+            let (a, b, c, d) = (at(r, s), at(r, s + 1), at(r + 1, s), at(r + 1, s + 1));
+            triangles.push([a, c, b]);
+            triangles.push([b, c, d]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// A closed cylinder around the z axis from `z = 0` to `z = height`, with `segments` slices
+/// and `stacks` bands on its side; the caps are fans about a centre vertex.
+pub fn cylinder(radius: f64, height: f64, segments: u32, stacks: u32) -> Mesh {
+    let segments = segments.max(3);
+    let stacks = stacks.max(1);
+    let mut positions = Vec::new();
+    for k in 0..=stacks {
+        let z = height * k as f64 / stacks as f64;
+        for s in 0..segments {
+            let phi = std::f64::consts::TAU * s as f64 / segments as f64;
+            positions.push(Vec3::new(radius * phi.cos(), radius * phi.sin(), z));
+        }
+    }
+    let at = |k: u32, s: u32| k * segments + s % segments;
+    let bottom = positions.len() as u32;
+    positions.push(Vec3::ZERO);
+    positions.push(Vec3::new(0.0, 0.0, height));
+    let top = bottom + 1;
+    let mut triangles = Vec::new();
+    for s in 0..segments {
+        for k in 0..stacks {
+            let (a, b, c, d) = (at(k, s), at(k, s + 1), at(k + 1, s), at(k + 1, s + 1));
+            triangles.push([a, b, d]);
+            triangles.push([a, d, c]);
+        }
+        triangles.push([bottom, at(0, s + 1), at(0, s)]);
+        triangles.push([top, at(stacks, s), at(stacks, s + 1)]);
+    }
+    Mesh::new(positions, triangles)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn volumes_are_positive_and_close_to_the_smooth_shapes() {
+        let s = uv_sphere(1.0, 64, 128);
+        let v = 4.0 / 3.0 * std::f64::consts::PI;
+        assert!((s.signed_volume() - v).abs() / v < 0.01);
+        let c = cylinder(1.0, 2.0, 256, 3);
+        let v = std::f64::consts::PI * 2.0;
+        assert!((c.signed_volume() - v).abs() / v < 0.01);
+    }
+}
