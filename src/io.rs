@@ -3,6 +3,7 @@
 //! Every reader takes the file's bytes and returns either a [`Model`] or a typed error that
 //! says what is wrong and where. No reader panics on any input; each has a fuzz target.
 
+pub mod atomic;
 pub mod obj;
 pub mod stl;
 pub mod threemf;

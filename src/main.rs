@@ -1,1 +1,50 @@
-fn main() {}
+//! The `tabby` command: a thin shell over the library. Each subcommand lives in `cli/`.
+//!
+//! Exit codes, for every command: 0 done; 1 the result failed verification (or `check` found
+//! a model unprintable); 2 bad input or usage; 3 an environment problem (a missing program, a
+//! full disk, no permission).
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  done
+  1  the result failed verification (check: a model is not printable)
+  2  bad input or usage
+  3  an environment problem (missing program, disk full, permissions)";
+
+/// Autocomplete textures for 3D printing.
+#[derive(Parser)]
+#[command(name = "tabby", version, about, after_help = EXIT_CODES)]
+struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check that models are closed, manifold, consistently oriented solids.
+    #[command(after_help = EXIT_CODES)]
+    Check(cli::check::CheckArgs),
+    /// Convert a model: STL, OBJ or 3MF in; 3MF or binary STL out.
+    #[command(after_help = EXIT_CODES)]
+    Convert(cli::convert::ConvertArgs),
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let result = match args.command {
+        Command::Check(a) => cli::check::run(&a),
+        Command::Convert(a) => cli::convert::run(&a),
+    };
+    match result {
+        Ok(code) => code.into(),
+        Err(e) => {
+            eprintln!("tabby: {}", e.message);
+            e.code.into()
+        }
+    }
+}
