@@ -1,1 +1,353 @@
-//! TODO
+//! Whether a welded mesh is a printable solid, and what is wrong with it if not.
+//!
+//! [`validate`] checks a mesh for every defect that stops a slicer or a boolean engine, and
+//! returns a [`ValidationReport`] that counts each kind and names its first few elements:
+//!
+//! | check | failing elements | kind |
+//! |---|---|---|
+//! | closed | edges with one face | error |
+//! | edge-manifold | edges with more than two faces | error |
+//! | consistently oriented | manifold edges whose two faces run the same way | error |
+//! | outward | total signed volume ≤ 0 | error |
+//! | vertex-manifold | vertices whose faces form more than one fan | warning |
+//! | self-intersections | pairs of faces that meet beyond what they share | warning |
+//! | degenerate triangles | faces of exactly zero area | warning |
+//! | duplicate triangles | faces on the same three vertices as an earlier face | warning |
+//!
+//! plus the connected components with their size, volume and genus ([`Component`]). The
+//! definitions of fans, components and genus are in [`topology`]; the intersection cases in
+//! [`intersect`].
+//!
+//! Degenerate triangles are found by an exact test: all three corners collinear, decided with
+//! exact 2D orientation predicates on the three coordinate projections. There is no tolerance,
+//! so a sliver of tiny but non-zero area is not degenerate here.
+//!
+//! # Preconditions
+//!
+//! The mesh satisfies [`Mesh::sanity_check`] and its coordinates are small enough that their
+//! products of three do not overflow (|x| < 10¹⁰⁰), which the exact predicates need. It need
+//! not be welded well, closed, manifold or oriented.
+//!
+//! # Complexity
+//!
+//! Linear in practice: the adjacency is built by sorting small buckets, the component and fan
+//! searches are union–find, and the self-intersection search tests only pairs of faces whose
+//! boxes overlap (a BVH descent), most of which share a vertex and are decided by one or two
+//! orientation signs. See `examples/validate_bench.rs` for measurements.
+//!
+//! # References
+//!
+//! - J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust Geometric
+//!   Predicates", Discrete & Computational Geometry 18(3), 1997.
+
+pub mod intersect;
+pub mod topology;
+
+pub use topology::Component;
+
+use super::Mesh;
+use super::adjacency::Adjacency;
+use super::bvh::Bvh;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// What [`validate`] checks and how much it lists.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ValidateOptions {
+    /// How many elements of each kind of problem to list (all are counted). Default: 10.
+    pub max_listed: usize,
+    /// How many components to describe (all are counted). Default: 100.
+    pub max_components: usize,
+    /// Whether to search for self-intersections, the slowest check. Default: true.
+    pub self_intersections: bool,
+}
+
+impl ValidateOptions {
+    /// The documented defaults.
+    pub const DEFAULT: ValidateOptions = ValidateOptions {
+        max_listed: 10,
+        max_components: 100,
+        self_intersections: true,
+    };
+}
+
+impl Default for ValidateOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// How many elements have one kind of problem, and the first few of them.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Findings<T> {
+    /// How many there are.
+    pub count: usize,
+    /// The first ones, in increasing order, at most [`ValidateOptions::max_listed`].
+    pub first: Vec<T>,
+}
+
+impl<T> Findings<T> {
+    /// Counts `items` and keeps the first `limit`.
+    pub fn collect(items: impl IntoIterator<Item = T>, limit: usize) -> Findings<T> {
+        let mut f = Findings {
+            count: 0,
+            first: Vec::new(),
+        };
+        for item in items {
+            if f.count < limit {
+                f.first.push(item);
+            }
+            f.count += 1;
+        }
+        f
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+}
+
+/// Wall-clock time of each phase of [`validate`], for benchmarks; not serialized.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Building the [`Adjacency`] and the edge checks.
+    pub adjacency: Duration,
+    /// Vertex fans, components, volumes and genus.
+    pub components: Duration,
+    /// Degenerate and duplicate triangles.
+    pub faces: Duration,
+    /// Building the [`Bvh`].
+    pub bvh: Duration,
+    /// The self-intersection search on the built tree.
+    pub self_intersections: Duration,
+}
+
+impl PhaseTimes {
+    /// The sum of all phases.
+    pub fn total(&self) -> Duration {
+        self.adjacency + self.components + self.faces + self.bvh + self.self_intersections
+    }
+}
+
+/// What [`validate`] found. Edges are `[lo, hi]` vertex pairs, faces and vertices indices.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ValidationReport {
+    /// Vertices in the mesh (used or not).
+    pub vertices: usize,
+    /// Triangles in the mesh.
+    pub triangles: usize,
+    /// Distinct undirected edges.
+    pub edges: usize,
+    /// Edges with one face: the mesh is open there.
+    pub boundary_edges: Findings<[u32; 2]>,
+    /// Edges with more than two faces.
+    pub non_manifold_edges: Findings<[u32; 2]>,
+    /// Manifold edges whose two faces traverse them in the same direction.
+    pub inconsistent_edges: Findings<[u32; 2]>,
+    /// Vertices whose faces form more than one fan across manifold edges.
+    pub non_manifold_vertices: Findings<u32>,
+    /// Faces whose corners are exactly collinear.
+    pub degenerate_triangles: Findings<u32>,
+    /// `[first, later]`: face `later` uses the same three vertices as face `first`.
+    pub duplicate_triangles: Findings<[u32; 2]>,
+    /// Pairs `[f, g]` of non-degenerate faces that meet beyond their shared vertices and
+    /// sides; `None` when the search was skipped.
+    pub self_intersections: Option<Findings<[u32; 2]>>,
+    /// The total signed volume: positive for a closed mesh wound outward.
+    pub volume: f64,
+    /// How many connected components (faces joined across edges).
+    pub component_count: usize,
+    /// The first [`ValidateOptions::max_components`] components, by lowest face.
+    pub components: Vec<Component>,
+    /// Components with a negative volume (cavities, or shells wound inward), by index.
+    pub inverted_components: Findings<u32>,
+    /// The time each phase took.
+    #[serde(skip)]
+    pub times: PhaseTimes,
+}
+
+impl ValidationReport {
+    /// Whether a slicer can print the mesh as a solid: closed, edge-manifold, consistently
+    /// oriented and of positive volume. Warnings do not count.
+    pub fn is_printable(&self) -> bool {
+        self.errors().is_empty()
+    }
+
+    /// Whether the mesh is printable and has no warnings either (a skipped self-intersection
+    /// search counts as clean).
+    pub fn is_strictly_clean(&self) -> bool {
+        self.is_printable() && self.warnings().is_empty()
+    }
+
+    /// Why the mesh is not printable, one sentence each; empty when it is.
+    pub fn errors(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut say = |f: &Findings<[u32; 2]>, what: &str| {
+            if !f.is_empty() {
+                out.push(format!("{} {what}, first {}", f.count, edge_list(&f.first)));
+            }
+        };
+        say(&self.boundary_edges, "boundary edges (the mesh is open)");
+        say(&self.non_manifold_edges, "edges with more than two faces");
+        say(
+            &self.inconsistent_edges,
+            "edges whose faces are wound inconsistently",
+        );
+        if self.triangles == 0 {
+            out.push("the mesh has no triangles".into());
+        } else if self.volume.is_nan() || self.volume <= 0.0 {
+            out.push(format!(
+                "the signed volume is {} (the mesh is inside out or flat)",
+                self.volume
+            ));
+        }
+        out
+    }
+
+    /// What is suspect but printable, one sentence each.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let list = |xs: &[u32]| {
+            xs.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if !self.non_manifold_vertices.is_empty() {
+            let f = &self.non_manifold_vertices;
+            out.push(format!(
+                "{} vertices with more than one fan of faces, first {}",
+                f.count,
+                list(&f.first)
+            ));
+        }
+        if let Some(f) = &self.self_intersections
+            && !f.is_empty()
+        {
+            out.push(format!(
+                "{} pairs of intersecting faces, first {}",
+                f.count,
+                edge_list(&f.first)
+            ));
+        }
+        if !self.degenerate_triangles.is_empty() {
+            let f = &self.degenerate_triangles;
+            out.push(format!(
+                "{} zero-area faces, first {}",
+                f.count,
+                list(&f.first)
+            ));
+        }
+        if !self.duplicate_triangles.is_empty() {
+            let f = &self.duplicate_triangles;
+            out.push(format!(
+                "{} duplicate faces, first {}",
+                f.count,
+                edge_list(&f.first)
+            ));
+        }
+        out
+    }
+}
+
+fn edge_list(pairs: &[[u32; 2]]) -> String {
+    pairs
+        .iter()
+        .map(|[a, b]| format!("({a}, {b})"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Checks `mesh`; see the [module documentation](self) for what and how.
+pub fn validate(mesh: &Mesh, options: &ValidateOptions) -> ValidationReport {
+    let limit = options.max_listed;
+    let mut times = PhaseTimes::default();
+
+    let clock = Instant::now();
+    let adj = Adjacency::new(mesh);
+    let edges = adj.edges();
+    let valence = |e: usize| adj.edge_valence(e as u32);
+    let boundary_edges = Findings::collect(
+        (0..edges.len())
+            .filter(|&e| valence(e) == 1)
+            .map(|e| edges[e]),
+        limit,
+    );
+    let non_manifold_edges = Findings::collect(
+        (0..edges.len())
+            .filter(|&e| valence(e) > 2)
+            .map(|e| edges[e]),
+        limit,
+    );
+    let inconsistent_edges = Findings::collect(
+        (0..edges.len())
+            .filter(|&e| valence(e) == 2 && !adj.is_consistent(e as u32))
+            .map(|e| edges[e]),
+        limit,
+    );
+    times.adjacency = clock.elapsed();
+
+    let clock = Instant::now();
+    let fans = topology::vertex_fans(mesh, &adj);
+    let non_manifold_vertices = Findings::collect(
+        (0..fans.len() as u32).filter(|&v| fans[v as usize] > 1),
+        limit,
+    );
+    let (_, comps) = topology::components(mesh, &adj, &fans);
+    let volume = comps.iter().map(|c| c.volume).sum();
+    let inverted_components = Findings::collect(
+        (0..comps.len() as u32).filter(|&c| comps[c as usize].volume < 0.0),
+        limit,
+    );
+    times.components = clock.elapsed();
+
+    let clock = Instant::now();
+    let degenerate: Vec<bool> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .map(|t| {
+            let [a, b, c] = mesh.corners(t);
+            intersect::is_degenerate(a, b, c)
+        })
+        .collect();
+    let degenerate_triangles = Findings::collect(
+        (0..degenerate.len() as u32).filter(|&t| degenerate[t as usize]),
+        limit,
+    );
+    let duplicate_triangles = Findings::collect(topology::duplicate_triangles(mesh, &adj), limit);
+    times.faces = clock.elapsed();
+    let edge_count = adj.edge_count();
+    drop(adj);
+
+    let self_intersections = options.self_intersections.then(|| {
+        let clock = Instant::now();
+        let bvh = Bvh::new(mesh);
+        times.bvh = clock.elapsed();
+        let clock = Instant::now();
+        let pairs = intersect::self_intersections(mesh, &bvh, &degenerate);
+        times.self_intersections = clock.elapsed();
+        Findings::collect(pairs, limit)
+    });
+
+    let component_count = comps.len();
+    let mut components = comps;
+    components.truncate(options.max_components);
+    ValidationReport {
+        vertices: mesh.positions.len(),
+        triangles: mesh.triangles.len(),
+        edges: edge_count,
+        boundary_edges,
+        non_manifold_edges,
+        inconsistent_edges,
+        non_manifold_vertices,
+        degenerate_triangles,
+        duplicate_triangles,
+        self_intersections,
+        volume,
+        component_count,
+        components,
+        inverted_components,
+        times,
+    }
+}

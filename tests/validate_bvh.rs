@@ -1,0 +1,99 @@
+//! The BVH's queries against brute force, and the exact intersection tests against their
+//! symmetries, on random triangle soups.
+
+use proptest::prelude::*;
+use tabby::mesh::bvh::{Bvh, closest_point_on_triangle};
+use tabby::mesh::validate::intersect::{is_degenerate, triangles_meet};
+use tabby::mesh::{Aabb, Mesh, Vec3};
+
+fn point(range: f64) -> impl Strategy<Value = Vec3> {
+    (-range..range, -range..range, -range..range).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+/// Triangles of any shape scattered in a box, some small, some large.
+fn soup() -> impl Strategy<Value = Mesh> {
+    prop::collection::vec((point(10.0), point(3.0), point(3.0)), 1..80).prop_map(|tris| {
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for (i, (a, d, e)) in tris.into_iter().enumerate() {
+            let base = 3 * i as u32;
+            positions.extend([a, a + d, a + e]);
+            triangles.push([base, base + 1, base + 2]);
+        }
+        Mesh::new(positions, triangles)
+    })
+}
+
+fn triangle_box(mesh: &Mesh, t: usize) -> Aabb {
+    Aabb::of_points(mesh.corners(t).iter())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn closest_point_matches_brute_force(mesh in soup(), queries in prop::collection::vec(point(15.0), 1..10)) {
+        let bvh = Bvh::new(&mesh);
+        bvh.sanity_check(&mesh);
+        for p in queries {
+            let hit = bvh.closest_point(&mesh, p).expect("a non-empty mesh");
+            let brute = (0..mesh.triangles.len())
+                .map(|t| {
+                    let [a, b, c] = mesh.corners(t);
+                    (closest_point_on_triangle(p, a, b, c).0 - p).length()
+                })
+                .fold(f64::INFINITY, f64::min);
+            prop_assert!((hit.distance - brute).abs() <= 1e-9 * (1.0 + brute));
+            let [a, b, c] = mesh.corners(hit.face as usize);
+            let w = hit.barycentric;
+            prop_assert!((w.x * a + w.y * b + w.z * c - hit.point).length() <= 1e-9 * (1.0 + brute));
+            prop_assert!(w.min_element() >= -1e-12 && (w.element_sum() - 1.0).abs() < 1e-12);
+            prop_assert!(((hit.point - p).length() - hit.distance).abs() < 1e-12 * (1.0 + brute));
+        }
+    }
+
+    #[test]
+    fn box_query_matches_brute_force(mesh in soup(), lo in point(12.0), size in point(6.0)) {
+        let bvh = Bvh::new(&mesh);
+        let query = Aabb { min: lo, max: lo + size.abs() };
+        let brute: Vec<u32> = (0..mesh.triangles.len() as u32)
+            .filter(|&t| triangle_box(&mesh, t as usize).overlaps(&query))
+            .collect();
+        prop_assert_eq!(bvh.faces_in_box(&query), brute);
+    }
+
+    #[test]
+    fn overlapping_pairs_match_brute_force(mesh in soup()) {
+        let bvh = Bvh::new(&mesh);
+        let n = mesh.triangles.len();
+        let mut brute = Vec::new();
+        for f in 0..n {
+            for g in f + 1..n {
+                if triangle_box(&mesh, f).overlaps(&triangle_box(&mesh, g)) {
+                    brute.push([f as u32, g as u32]);
+                }
+            }
+        }
+        prop_assert_eq!(bvh.overlapping_pairs(), brute);
+    }
+
+    #[test]
+    fn triangle_test_is_symmetric_and_ignores_corner_order(
+        t in (point(2.0), point(2.0), point(2.0)),
+        u in (point(2.0), point(2.0), point(2.0)),
+        flat in any::<bool>(),
+    ) {
+        let t = [t.0, t.1, t.2];
+        // Half the cases are coplanar, where the 2D code runs.
+        let u = if flat { [u.0, u.1, u.2].map(|p| Vec3::new(p.x, p.y, 0.0)) } else { [u.0, u.1, u.2] };
+        let t = if flat { t.map(|p| Vec3::new(p.x, p.y, 0.0)) } else { t };
+        prop_assume!(!is_degenerate(t[0], t[1], t[2]) && !is_degenerate(u[0], u[1], u[2]));
+        let meet = triangles_meet(t, u);
+        prop_assert_eq!(meet, triangles_meet(u, t));
+        prop_assert_eq!(meet, triangles_meet([t[1], t[2], t[0]], [u[2], u[1], u[0]]));
+        // Far apart never meet; a shared corner always does.
+        let far = u.map(|p| p + Vec3::splat(100.0));
+        prop_assert!(!triangles_meet(t, far));
+        prop_assert!(triangles_meet(t, [t[0], u[1], u[2]]) || is_degenerate(t[0], u[1], u[2]));
+    }
+}
