@@ -7,7 +7,8 @@ use std::process::ExitCode;
 use tabby::io::ReadError;
 
 /// The documented exit codes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Ordered by severity, so that the worst of several outcomes is their maximum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Exit {
     /// Done.
     Ok = 0,

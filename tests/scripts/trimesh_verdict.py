@@ -1,7 +1,8 @@
 """Print trimesh's watertight and winding verdict for each model named on the command line.
 
 One JSON object a line: {"path": ..., "watertight": bool, "winding_consistent": bool}.
-trimesh merges vertices by position when it loads, as tabby welds them.
+Texture coordinates and normals are dropped first: an OBJ loader keeps a vertex per distinct
+(position, uv) pair, while tabby and every slicer weld by position alone.
 """
 
 import json
@@ -10,7 +11,8 @@ import sys
 import trimesh
 
 for path in sys.argv[1:]:
-    mesh = trimesh.load(path, force="mesh", process=True)
+    loaded = trimesh.load(path, force="mesh", process=False)
+    mesh = trimesh.Trimesh(vertices=loaded.vertices, faces=loaded.faces, process=True)
     print(
         json.dumps(
             {

@@ -1,0 +1,218 @@
+//! `tabby check FILE...`: is each model a printable solid?
+//!
+//! Each object is welded, then validated. A file passes when every object is closed,
+//! edge-manifold, consistently oriented and of positive volume; non-manifold vertices,
+//! self-intersections, degenerate and duplicate faces are warnings, which fail it only with
+//! `--strict`.
+
+use super::{CliError, Exit};
+use clap::Args;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use tabby::io::{self, Unit};
+use tabby::mesh::validate::{Findings, ValidateOptions, ValidationReport, validate};
+use tabby::mesh::weld::{WeldOptions, weld};
+
+/// Arguments of `tabby check`.
+#[derive(Args)]
+pub struct CheckArgs {
+    /// The models to check (.stl, .obj or .3mf).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Print the full report as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Fail on warnings too: non-manifold vertices, self-intersections, degenerate or
+    /// duplicate faces.
+    #[arg(long)]
+    strict: bool,
+    /// Skip the self-intersection search, the slowest check.
+    #[arg(long)]
+    no_self_intersections: bool,
+}
+
+/// The whole `--json` report.
+#[derive(Serialize)]
+struct CheckReport {
+    /// Whether every file passed.
+    passed: bool,
+    files: Vec<FileReport>,
+}
+
+/// One file's verdict: the conjunction over its objects, then each object's details.
+#[derive(Serialize, Default)]
+struct FileReport {
+    path: PathBuf,
+    /// Set when the file could not be read; then nothing else is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<String>,
+    unit: Unit,
+    closed: bool,
+    edge_manifold: bool,
+    oriented: bool,
+    positive_volume: bool,
+    /// Closed, edge-manifold, oriented and of positive volume.
+    printable: bool,
+    /// Printable with no warnings.
+    clean: bool,
+    /// Whether this file passed, with `--strict` taken into account.
+    passed: bool,
+    errors: Vec<String>,
+    warnings: Vec<String>,
+    objects: Vec<ObjectReport>,
+}
+
+#[derive(Serialize)]
+struct ObjectReport {
+    name: Option<String>,
+    id: Option<u32>,
+    /// Triangles as the file stores them, before welding.
+    triangles_read: usize,
+    /// Input vertices merged into others by welding.
+    merged_vertices: usize,
+    /// Input triangles removed by welding because two corners became one.
+    removed_slivers: Findings<u32>,
+    validation: ValidationReport,
+}
+
+/// Runs `tabby check`.
+pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
+    let options = ValidateOptions {
+        self_intersections: !args.no_self_intersections,
+        ..ValidateOptions::DEFAULT
+    };
+    let mut worst = Exit::Ok;
+    let mut files = Vec::new();
+    for path in &args.files {
+        let report = match io::read_path(path) {
+            Ok(model) => check_model(path, model, &options, args.strict),
+            Err(e) => {
+                let code = CliError::from(e);
+                worst = worst.max(code.code);
+                FileReport {
+                    path: path.clone(),
+                    error: Some(code.message),
+                    ..FileReport::default()
+                }
+            }
+        };
+        if report.error.is_none() && !report.passed {
+            worst = worst.max(Exit::Failed);
+        }
+        if !args.json {
+            print_summary(&report);
+        }
+        files.push(report);
+    }
+    if args.json {
+        let report = CheckReport {
+            passed: worst == Exit::Ok,
+            files,
+        };
+        let text = serde_json::to_string_pretty(&report).map_err(|e| CliError {
+            code: Exit::Environment,
+            message: e.to_string(),
+        })?;
+        println!("{text}");
+    }
+    Ok(worst)
+}
+
+fn check_model(path: &Path, model: io::Model, options: &ValidateOptions, strict: bool) -> FileReport {
+    let mut report = FileReport {
+        path: path.to_owned(),
+        unit: model.unit,
+        closed: true,
+        edge_manifold: true,
+        oriented: true,
+        positive_volume: true,
+        warnings: model.warnings.clone(),
+        ..FileReport::default()
+    };
+    let several = model.objects.len() > 1;
+    for (i, object) in model.objects.into_iter().enumerate() {
+        let welded = weld(&object.mesh, &WeldOptions::DEFAULT);
+        let v = validate(&welded.mesh, options);
+        report.closed &= v.boundary_edges.is_empty();
+        report.edge_manifold &= v.non_manifold_edges.is_empty();
+        report.oriented &= v.inconsistent_edges.is_empty();
+        report.positive_volume &= v.volume > 0.0;
+        let label = match (&object.name, several) {
+            (Some(name), _) => format!("object {name:?}: "),
+            (None, true) => format!("object {}: ", i + 1),
+            (None, false) => String::new(),
+        };
+        report
+            .errors
+            .extend(v.errors().into_iter().map(|e| format!("{label}{e}")));
+        report
+            .warnings
+            .extend(v.warnings().into_iter().map(|w| format!("{label}{w}")));
+        let removed_slivers = Findings::collect(welded.removed_slivers, options.max_listed);
+        if !removed_slivers.is_empty() {
+            report.warnings.push(format!(
+                "{label}welding removed {} zero-area slivers, first input triangles {:?}",
+                removed_slivers.count, removed_slivers.first
+            ));
+        }
+        report.objects.push(ObjectReport {
+            name: object.name,
+            id: object.id,
+            triangles_read: object.mesh.triangles.len(),
+            merged_vertices: welded.merged_vertices,
+            removed_slivers,
+            validation: v,
+        });
+    }
+    report.printable = report.errors.is_empty();
+    report.clean = report.printable && report.objects.iter().all(|o| o.validation.is_strictly_clean());
+    report.passed = if strict { report.clean } else { report.printable };
+    report
+}
+
+fn print_summary(r: &FileReport) {
+    let path = r.path.display();
+    if let Some(e) = &r.error {
+        println!("{path}: unreadable\n  error: {e}");
+        return;
+    }
+    let verdict = match (r.printable, r.clean) {
+        (true, true) => "printable",
+        (true, false) => "printable, with warnings",
+        (false, _) => "NOT printable",
+    };
+    let triangles: usize = r.objects.iter().map(|o| o.validation.triangles).sum();
+    let volume: f64 = r.objects.iter().map(|o| o.validation.volume).sum();
+    let unit = match r.unit {
+        Unit::Millimeter => "mm³".to_string(),
+        u => format!("cubic {}s", u.name()),
+    };
+    let n = r.objects.len();
+    println!(
+        "{path}: {verdict}: {n} object{}, {triangles} triangles, volume {volume:.6} {unit}",
+        if n == 1 { "" } else { "s" }
+    );
+    for o in &r.objects {
+        let genus: Vec<String> = o
+            .validation
+            .components
+            .iter()
+            .map(|c| c.genus.map_or("-".into(), |g| g.to_string()))
+            .collect();
+        if o.validation.component_count > 1 || n > 1 {
+            println!(
+                "  {}: {} triangles, {} components (genus {})",
+                o.name.as_deref().unwrap_or("object"),
+                o.validation.triangles,
+                o.validation.component_count,
+                genus.join(", ")
+            );
+        }
+    }
+    for e in &r.errors {
+        println!("  error: {e}");
+    }
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}
