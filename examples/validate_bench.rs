@@ -26,6 +26,15 @@ fn bumpy_sphere(triangles: usize) -> Mesh {
     )
 }
 
+/// The CPU time of this process, all threads, where Linux tells it: with other programs on
+/// the machine, it says what the wall clock cannot.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let fields: Vec<&str> = stat.rsplit(')').next()?.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -53,6 +62,7 @@ fn main() {
         let n = mesh.triangles.len();
         let mut runs = Vec::new();
         let mut report = None;
+        let cpu_before = cpu_seconds();
         for _ in 0..5 {
             let clock = Instant::now();
             let r = validate(&mesh, &ValidateOptions::DEFAULT);
@@ -63,6 +73,7 @@ fn main() {
             runs.push(t);
             report = Some(r);
         }
+        let cpu = cpu_before.zip(cpu_seconds()).map(|(a, b)| (b - a) / 5.0);
         let Some(report) = report else { continue };
         let t = median(runs);
         let candidates = AtomicUsize::new(0);
@@ -89,6 +100,12 @@ fn main() {
             ("total", t.total()),
         ] {
             println!("  {name:<26} {:>8.1} ms  {:>7.2} Mtri/s", ms(d), rate(d));
+        }
+        if let Some(cpu) = cpu {
+            println!(
+                "  CPU time per validation, all threads: {:.1} ms",
+                cpu * 1e3
+            );
         }
         totals.push((n, t.total()));
     }

@@ -38,13 +38,76 @@ use rayon::prelude::*;
 /// The most triangles a leaf holds.
 pub const LEAF_SIZE: usize = 4;
 
-/// Ranges at least this long are split into parallel tasks while building.
-const PARALLEL_BUILD: usize = 1 << 15;
+/// A box in `f32`, rounded outward from the `f64` box it stands for: half the memory, and
+/// overlap and distance tests that can only err towards "maybe".
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Box32 {
+    min: [f32; 3],
+    max: [f32; 3],
+}
+
+/// The largest `f32` at most `x`.
+fn round_down(x: f64) -> f32 {
+    let y = x as f32;
+    if y as f64 > x { y.next_down() } else { y }
+}
+
+/// The smallest `f32` at least `x`.
+fn round_up(x: f64) -> f32 {
+    let y = x as f32;
+    if (y as f64) < x { y.next_up() } else { y }
+}
+
+impl Box32 {
+    const EMPTY: Box32 = Box32 {
+        min: [f32::INFINITY; 3],
+        max: [f32::NEG_INFINITY; 3],
+    };
+
+    fn around(b: &Aabb) -> Box32 {
+        Box32 {
+            min: b.min.to_array().map(round_down),
+            max: b.max.to_array().map(round_up),
+        }
+    }
+
+    fn to_aabb(self) -> Aabb {
+        Aabb {
+            min: Vec3::from_array(self.min.map(f64::from)),
+            max: Vec3::from_array(self.max.map(f64::from)),
+        }
+    }
+
+    fn union(self, o: Box32) -> Box32 {
+        Box32 {
+            min: [0, 1, 2].map(|i| self.min[i].min(o.min[i])),
+            max: [0, 1, 2].map(|i| self.max[i].max(o.max[i])),
+        }
+    }
+
+    #[inline]
+    fn overlaps(&self, o: &Box32) -> bool {
+        self.min[0] <= o.max[0]
+            && o.min[0] <= self.max[0]
+            && self.min[1] <= o.max[1]
+            && o.min[1] <= self.max[1]
+            && self.min[2] <= o.max[2]
+            && o.min[2] <= self.max[2]
+    }
+
+    fn contains(&self, o: &Box32) -> bool {
+        (0..3).all(|i| self.min[i] <= o.min[i] && o.max[i] <= self.max[i])
+    }
+
+    fn size(&self) -> f32 {
+        (0..3).map(|i| self.max[i] - self.min[i]).sum()
+    }
+}
 
 /// A node of the flattened tree.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Node {
-    bounds: Aabb,
+    bounds: Box32,
     /// For a leaf, the first slot of its triangles in `order`; for an inner node, the index of
     /// its right child (its left child is the next node).
     first: u32,
@@ -65,7 +128,7 @@ pub struct Bvh {
     /// Triangle indices in leaf order.
     order: Vec<u32>,
     /// The box of triangle `order[i]`, at `i`.
-    boxes: Vec<Aabb>,
+    boxes: Vec<Box32>,
 }
 
 /// The point of a mesh nearest to a query point.
@@ -109,7 +172,8 @@ fn triangle_box(mesh: &Mesh, t: usize) -> Aabb {
 }
 
 /// The squared distance from `p` to the box (0 inside).
-fn box_distance_squared(b: &Aabb, p: Vec3) -> f64 {
+fn box_distance_squared(b: &Box32, p: Vec3) -> f64 {
+    let b = b.to_aabb();
     let d = (b.min - p).max(p - b.max).max(Vec3::ZERO);
     d.length_squared()
 }
@@ -182,85 +246,50 @@ pub fn closest_point_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> (Vec3, V
     (best.0, best.1)
 }
 
-/// The first index in `codes` whose code has `bit` set; `codes` are sorted and differ in `bit`.
-fn split_index(codes: &[(u64, u32)], bit: u32) -> usize {
-    codes.partition_point(|&(c, _)| c >> bit & 1 == 0)
-}
-
 /// Builds the subtree over `codes` into `nodes` (depth-first, with right-child indices
 /// relative to the start of `nodes`), and returns its box.
 fn build_serial(
-    codes: &[(u64, u32)],
+    keys: &[u64],
+    index_bits: u32,
     offset: usize,
-    boxes: &[Aabb],
+    boxes: &[Box32],
     nodes: &mut Vec<Node>,
-) -> Aabb {
+) -> Box32 {
     let me = nodes.len();
-    if codes.len() <= LEAF_SIZE {
-        let bounds = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(*b));
+    if keys.len() <= LEAF_SIZE {
+        let bounds = boxes.iter().fold(Box32::EMPTY, |acc, b| acc.union(*b));
         nodes.push(Node {
             bounds,
             first: offset as u32,
-            count: codes.len() as u32,
+            count: keys.len() as u32,
         });
         return bounds;
     }
     nodes.push(Node {
-        bounds: Aabb::EMPTY,
+        bounds: Box32::EMPTY,
         first: 0,
         count: 0,
     });
-    let mid = split_at(codes);
-    let left = build_serial(&codes[..mid], offset, &boxes[..mid], nodes);
+    let mid = split_at(keys, index_bits);
+    let left = build_serial(&keys[..mid], index_bits, offset, &boxes[..mid], nodes);
     nodes[me].first = nodes.len() as u32;
-    let right = build_serial(&codes[mid..], offset + mid, &boxes[mid..], nodes);
+    let right = build_serial(&keys[mid..], index_bits, offset + mid, &boxes[mid..], nodes);
     let bounds = left.union(right);
     nodes[me].bounds = bounds;
     bounds
 }
 
-/// Where to cut a sorted run of codes: at the highest differing bit, or in the middle.
-fn split_at(codes: &[(u64, u32)]) -> usize {
-    let (first, last) = (codes[0].0, codes[codes.len() - 1].0);
-    if first == last {
-        codes.len() / 2
+/// Where to cut a sorted run of keys: at the highest bit where their codes differ, or in the
+/// middle when the codes are all equal.
+fn split_at(keys: &[u64], index_bits: u32) -> usize {
+    let (first, last) = (keys[0], keys[keys.len() - 1]);
+    let differ = first ^ last;
+    if differ >> index_bits == 0 {
+        keys.len() / 2
     } else {
-        let bit = 63 - (first ^ last).leading_zeros();
-        split_index(codes, bit)
+        let bit = 63 - differ.leading_zeros();
+        keys.partition_point(|&k| k >> bit & 1 == 0)
     }
-}
-
-/// Builds a subtree, splitting long ranges into parallel tasks; right-child indices in the
-/// result are relative to its first node.
-fn build_parallel(codes: &[(u64, u32)], offset: usize, boxes: &[Aabb]) -> (Vec<Node>, Aabb) {
-    if codes.len() < PARALLEL_BUILD {
-        let mut nodes = Vec::with_capacity(2 * codes.len() / LEAF_SIZE + 1);
-        let bounds = build_serial(codes, offset, boxes, &mut nodes);
-        return (nodes, bounds);
-    }
-    let mid = split_at(codes);
-    let ((left, lb), (right, rb)) = rayon::join(
-        || build_parallel(&codes[..mid], offset, &boxes[..mid]),
-        || build_parallel(&codes[mid..], offset + mid, &boxes[mid..]),
-    );
-    let bounds = lb.union(rb);
-    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
-    let right_at = 1 + left.len();
-    nodes.push(Node {
-        bounds,
-        first: right_at as u32,
-        count: 0,
-    });
-    let shift = |n: &Node, by: usize| {
-        let mut n = *n;
-        if !n.is_leaf() {
-            n.first += by as u32;
-        }
-        n
-    };
-    nodes.extend(left.iter().map(|n| shift(n, 1)));
-    nodes.extend(right.iter().map(|n| shift(n, right_at)));
-    (nodes, bounds)
 }
 
 impl Bvh {
@@ -270,24 +299,34 @@ impl Bvh {
         if faces == 0 {
             return Bvh::default();
         }
-        let tri_boxes: Vec<Aabb> = (0..faces)
+        let centre = |t: usize| {
+            let b = triangle_box(mesh, t);
+            0.5 * (b.min + b.max)
+        };
+        let frame = (0..faces)
             .into_par_iter()
-            .map(|t| triangle_box(mesh, t))
-            .collect();
-        let frame = tri_boxes
-            .par_iter()
-            .map(|b| Aabb::EMPTY.grow(0.5 * (b.min + b.max)))
+            .map(|t| Aabb::EMPTY.grow(centre(t)))
             .reduce(|| Aabb::EMPTY, Aabb::union);
-        let mut codes: Vec<(u64, u32)> = tri_boxes
-            .par_iter()
-            .enumerate()
-            .map(|(t, b)| (morton(0.5 * (b.min + b.max), &frame), t as u32))
+        // One u64 per triangle: the Morton code's top bits, then the triangle's index.
+        let index_bits = (usize::BITS - (faces - 1).leading_zeros()).max(1);
+        let mut keys: Vec<u64> = (0..faces)
+            .into_par_iter()
+            .map(|t| morton(centre(t), &frame) >> (index_bits - 1) << index_bits | t as u64)
             .collect();
-        codes.par_sort_unstable();
-        let order: Vec<u32> = codes.iter().map(|&(_, t)| t).collect();
-        let boxes: Vec<Aabb> = order.par_iter().map(|&t| tri_boxes[t as usize]).collect();
-        drop(tri_boxes);
-        let (nodes, _) = build_parallel(&codes, 0, &boxes);
+        keys.par_sort_unstable();
+        let mask = (1u64 << index_bits) - 1;
+        let order: Vec<u32> = keys.par_iter().map(|&k| (k & mask) as u32).collect();
+        // Boxes in the mesh's order (reading it in sequence), then gathered into leaf order.
+        let by_face: Vec<Box32> = (0..faces)
+            .into_par_iter()
+            .map(|t| Box32::around(&triangle_box(mesh, t)))
+            .collect();
+        let boxes: Vec<Box32> = order.par_iter().map(|&t| by_face[t as usize]).collect();
+        drop(by_face);
+        // One allocation for all nodes (there are fewer than 2 F / LEAF_SIZE · 2 in practice;
+        // untouched capacity costs nothing).
+        let mut nodes = Vec::with_capacity(faces);
+        build_serial(&keys, index_bits, 0, &boxes, &mut nodes);
         Bvh {
             nodes,
             order,
@@ -305,9 +344,11 @@ impl Bvh {
         self.order.is_empty()
     }
 
-    /// The box around every triangle (empty for an empty mesh).
+    /// A box around every triangle, rounded outward to `f32` (empty for an empty mesh).
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
+        self.nodes
+            .first()
+            .map_or(Aabb::EMPTY, |n| n.bounds.to_aabb())
     }
 
     /// The slots of a leaf's triangles in `order` and `boxes`.
@@ -392,6 +433,7 @@ impl Bvh {
         if self.nodes.is_empty() {
             return;
         }
+        let query = &Box32::around(query);
         let mut stack = vec![0u32];
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
@@ -463,41 +505,43 @@ impl Bvh {
         pairs
     }
 
-    /// Pushes the node pairs below `(a, b)` that may hold overlapping triangles. Returns false,
-    /// pushing nothing, when both are leaves whose boxes overlap (or `a == b` is a leaf).
+    /// Pushes the node pairs below `(a, b)` that may hold overlapping triangles, where `a == b`
+    /// or their boxes overlap. Returns false, pushing nothing, when both are leaves (or
+    /// `a == b` is a leaf).
     fn expand(&self, a: u32, b: u32, out: &mut Vec<(u32, u32)>) -> bool {
         let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        // Pairs of distinct nodes are pushed only when their boxes overlap.
+        let mut push = |x: u32, y: u32| {
+            if self.nodes[x as usize]
+                .bounds
+                .overlaps(&self.nodes[y as usize].bounds)
+            {
+                out.push((x, y));
+            }
+        };
         if a == b {
             if na.is_leaf() {
                 return false;
             }
             let (l, r) = (a + 1, na.first);
-            out.extend([(l, l), (r, r), (l, r)]);
+            push(l, r);
+            out.extend([(l, l), (r, r)]);
             return true;
         }
-        if !na.bounds.overlaps(&nb.bounds) {
-            return true;
+        let split_a = match (na.is_leaf(), nb.is_leaf()) {
+            (true, true) => return false,
+            (false, true) => true,
+            (true, false) => false,
+            (false, false) => na.bounds.size() >= nb.bounds.size(),
+        };
+        if split_a {
+            push(a + 1, b);
+            push(na.first, b);
+        } else {
+            push(a, b + 1);
+            push(a, nb.first);
         }
-        match (na.is_leaf(), nb.is_leaf()) {
-            (true, true) => false,
-            (false, true) => {
-                out.extend([(a + 1, b), (na.first, b)]);
-                true
-            }
-            (true, false) => {
-                out.extend([(a, b + 1), (a, nb.first)]);
-                true
-            }
-            (false, false) => {
-                let size = |n: &Node| (n.bounds.max - n.bounds.min).length_squared();
-                if size(na) >= size(nb) {
-                    out.extend([(a + 1, b), (na.first, b)]);
-                } else {
-                    out.extend([(a, b + 1), (a, nb.first)]);
-                }
-                true
-            }
-        }
+        true
     }
 
     /// The overlapping triangle pairs between two leaves (or within one).
@@ -538,24 +582,24 @@ impl Bvh {
             );
         }
         for (slot, &t) in self.order.iter().enumerate() {
-            assert_eq!(self.boxes[slot], triangle_box(mesh, t as usize));
+            assert_eq!(
+                self.boxes[slot],
+                Box32::around(&triangle_box(mesh, t as usize))
+            );
         }
-        let contains = |outer: &Aabb, inner: &Aabb| {
-            outer.min.cmple(inner.min).all() && outer.max.cmpge(inner.max).all()
-        };
         let mut covered = 0;
         for (n, node) in self.nodes.iter().enumerate() {
             if node.is_leaf() {
                 assert!(node.count as usize <= LEAF_SIZE);
                 for slot in self.leaf(node) {
-                    assert!(contains(&node.bounds, &self.boxes[slot]));
+                    assert!(node.bounds.contains(&self.boxes[slot]));
                 }
                 covered += node.count as usize;
             } else {
                 let (l, r) = (n + 1, node.first as usize);
                 assert!(l < r && r < self.nodes.len());
-                assert!(contains(&node.bounds, &self.nodes[l].bounds));
-                assert!(contains(&node.bounds, &self.nodes[r].bounds));
+                assert!(node.bounds.contains(&self.nodes[l].bounds));
+                assert!(node.bounds.contains(&self.nodes[r].bounds));
             }
         }
         assert_eq!(covered, self.order.len());

@@ -50,8 +50,37 @@ fn c3(p: Vec3) -> Coord3D<f64> {
     }
 }
 
-/// The exact sign of the orientation of `d` against the plane `a, b, c`.
+/// A bound on the relative rounding error of a 3×3 determinant of differences evaluated in
+/// `f64` as a cross product and a dot product, against the permanent of the same terms:
+/// Shewchuk's `o3derrboundA` is `(7 + 56ε)ε` ≈ 7.8e-16, and the same for the 2×2 case is
+/// smaller; a larger bound is as safe and only sends more cases to the exact evaluation.
+const FILTER_BOUND: f64 = 1e-15;
+
+/// The exact sign of the orientation of `d` against the plane `a, b, c`, the sign of
+/// `robust::orient3d(a, b, c, d)`. A floating-point filter decides almost every case; the
+/// adaptive exact evaluation runs only when the filter cannot.
+#[inline]
 fn o3(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> i8 {
+    let (u, v, w) = (b - a, c - a, d - a);
+    let det = w.dot(u.cross(v));
+    let permanent = w.abs().dot(Vec3::new(
+        (u.y * v.z).abs() + (u.z * v.y).abs(),
+        (u.z * v.x).abs() + (u.x * v.z).abs(),
+        (u.x * v.y).abs() + (u.y * v.x).abs(),
+    ));
+    let bound = FILTER_BOUND * permanent;
+    // orient3d(a, b, c, d) = det[a − d; b − d; c − d] = −(d − a) · ((b − a) × (c − a)).
+    if det > bound {
+        -1
+    } else if det < -bound {
+        1
+    } else {
+        o3_exact(a, b, c, d)
+    }
+}
+
+#[cold]
+fn o3_exact(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> i8 {
     sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
 }
 
@@ -71,7 +100,24 @@ impl Plane {
         }
     }
 
+    /// The exact sign of `robust::orient2d` on the projections, filtered like [`o3`].
+    #[inline]
     fn o2(&self, a: Vec3, b: Vec3, c: Vec3) -> i8 {
+        let (i, j) = (self.0, self.1);
+        let (ux, uy, vx, vy) = (b[i] - a[i], b[j] - a[j], c[i] - a[i], c[j] - a[j]);
+        let det = ux * vy - uy * vx;
+        let bound = FILTER_BOUND * ((ux * vy).abs() + (uy * vx).abs());
+        if det > bound {
+            1
+        } else if det < -bound {
+            -1
+        } else {
+            self.o2_exact(a, b, c)
+        }
+    }
+
+    #[cold]
+    fn o2_exact(&self, a: Vec3, b: Vec3, c: Vec3) -> i8 {
         sign(robust::orient2d(self.of(a), self.of(b), self.of(c)))
     }
 
@@ -211,16 +257,23 @@ pub fn meet_beyond_side(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> bool {
 pub fn faces_intersect(mesh: &Mesh, f: u32, g: u32) -> bool {
     let (s, t) = (mesh.triangles[f as usize], mesh.triangles[g as usize]);
     let p = |v: u32| mesh.positions[v as usize];
-    // Where each corner of s appears in t.
-    let at = s.map(|v| t.iter().position(|&w| w == v));
-    match at.iter().filter(|i| i.is_some()).count() {
+    // The corners that s and t share: `at[n] = (i, j)` with s[i] == t[j].
+    let mut at = [(0usize, 0usize); 3];
+    let mut shared = 0;
+    for (i, &v) in s.iter().enumerate() {
+        for (j, &w) in t.iter().enumerate() {
+            if v == w && shared < 3 {
+                at[shared] = (i, j);
+                shared += 1;
+            }
+        }
+    }
+    match shared {
         0 => triangles_meet(s.map(p), t.map(p)),
         1 => {
-            let i = at.iter().position(|i| i.is_some()).unwrap_or(0);
-            let j = at[i].unwrap_or(0);
-            let a = p(s[i]);
+            let (i, j) = at[0];
             meet_beyond_vertex(
-                a,
+                p(s[i]),
                 p(s[(i + 1) % 3]),
                 p(s[(i + 2) % 3]),
                 p(t[(j + 1) % 3]),
@@ -228,10 +281,10 @@ pub fn faces_intersect(mesh: &Mesh, f: u32, g: u32) -> bool {
             )
         }
         2 => {
-            let i = at.iter().position(|i| i.is_none()).unwrap_or(0);
-            let (a, b) = (s[(i + 1) % 3], s[(i + 2) % 3]);
-            let d = t.iter().copied().find(|&w| w != a && w != b).unwrap_or(a);
-            meet_beyond_side(p(a), p(b), p(s[i]), p(d))
+            // The corners of s and t that are not shared.
+            let i = 3 - at[0].0 - at[1].0;
+            let j = 3 - at[0].1 - at[1].1;
+            meet_beyond_side(p(s[at[0].0]), p(s[at[1].0]), p(s[i]), p(t[j]))
         }
         _ => false,
     }
@@ -254,6 +307,35 @@ mod tests {
     }
 
     const UNIT: [Vec3; 3] = [Vec3::ZERO, Vec3::X, Vec3::Y];
+
+    #[test]
+    fn filtered_signs_agree_with_the_exact_predicates() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for round in 0..20_000 {
+            let mut p = [Vec3::ZERO; 4];
+            for q in &mut p {
+                *q = v(next(), next(), next()) * 1e3;
+            }
+            if round % 2 == 0 {
+                // Nearly or exactly coplanar: d on the plane up to rounding.
+                p[3] = p[0] + 0.3 * (p[1] - p[0]) + 0.6 * (p[2] - p[0]);
+            }
+            let exact = sign(robust::orient3d(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3])));
+            assert_eq!(o3(p[0], p[1], p[2], p[3]), exact);
+            let pl = Plane(0, 1);
+            let exact2 = sign(robust::orient2d(pl.of(p[0]), pl.of(p[1]), pl.of(p[3])));
+            assert_eq!(pl.o2(p[0], p[1], p[3]), exact2);
+            let near = p[0] + 0.3 * (p[1] - p[0]);
+            let exact2 = sign(robust::orient2d(pl.of(p[0]), pl.of(p[1]), pl.of(near)));
+            assert_eq!(pl.o2(p[0], p[1], near), exact2);
+        }
+    }
 
     #[test]
     fn degenerate_is_exact() {
