@@ -30,7 +30,11 @@
 //! Building sorts `F` codes, `O(F log F)` with a parallel sort, then cuts them in `O(F)`. A
 //! closest-point query visits `O(log F)` nodes for a point near a well-shaped mesh. The pair
 //! search costs `O(F + K)` on a mesh whose triangles are small against the model, for `K`
-//! overlapping pairs. Memory: about `112 F` bytes (the nodes and a box per triangle).
+//! overlapping pairs. Memory: about `50 F` bytes (the nodes and a box per triangle).
+//!
+//! Boxes are stored in `f32`, rounded outward, so every query is conservative: box queries and
+//! box pairs may include triangles whose exact boxes miss by a relative 1e-7 or so, never the
+//! reverse, and closest-point answers are exact.
 
 use super::{Aabb, Mesh, Vec3};
 use rayon::prelude::*;
