@@ -123,7 +123,7 @@ fn check_with_admesh(path: &Path, triangles: usize, bounds: tabby::mesh::Aabb) {
             .find(|l| l.starts_with(&format!("Min {axis} =")))
             .unwrap_or_else(|| panic!("no {axis} range in ADMesh's output:\n{stdout}"));
         let values: Vec<f64> = line
-            .split(|c| c == '=' || c == ',')
+            .split(['=', ','])
             .filter_map(|s| s.trim().parse().ok())
             .collect();
         range.push((values[0], values[1]));
