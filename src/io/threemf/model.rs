@@ -1,0 +1,941 @@
+//! The 3D model part (core chapters 3–5): a streaming, forward-only parse of `<model>` into
+//! objects, meshes, components, base materials and build items, checked against the schema's
+//! structure as it goes. Each mesh remembers the byte range of its `<mesh>` element, so that
+//! the project writer can splice a new mesh in and leave every other byte as it was.
+//!
+//! Complexity: linear in the part's size. Memory: the mesh arrays, bounded by the part size.
+
+use super::xml::{self, Attr, NumberError};
+use super::{ObjectType, ThreeMfError, XmlPos};
+use crate::io::Unit;
+use crate::mesh::{Mesh, Vec3};
+use glam::DAffine3;
+use quick_xml::NsReader;
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::name::{QName, ResolveResult};
+use std::collections::{HashMap, HashSet};
+use std::ops::Range;
+
+/// The core namespace.
+pub const CORE_NS: &str = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02";
+/// The production extension's namespace.
+pub const PRODUCTION_NS: &str = "http://schemas.microsoft.com/3dmanufacturing/production/2015/06";
+/// Extensions that may be listed in `requiredextensions`.
+const SUPPORTED_EXTENSIONS: &[&str] = &[PRODUCTION_NS];
+/// Metadata names core §3.4.1 defines.
+const WELL_KNOWN_METADATA: &[&str] = &[
+    "Title",
+    "Designer",
+    "Description",
+    "Copyright",
+    "LicenseTerms",
+    "Rating",
+    "CreationDate",
+    "ModificationDate",
+    "Application",
+];
+
+/// A parsed model part.
+#[derive(Clone, Debug, Default)]
+pub struct ModelPart {
+    /// The unit of its coordinates.
+    pub unit: Unit,
+    /// Model-level metadata, in file order.
+    pub metadata: Vec<(String, String)>,
+    /// Objects, in file order.
+    pub objects: Vec<ObjectDef>,
+    /// Object index by id.
+    pub index: HashMap<u32, usize>,
+    /// Base materials groups: id → entry count.
+    pub base_materials: HashMap<u32, usize>,
+    /// Ids of every resource (objects, base materials, extension resources).
+    pub resource_ids: HashSet<u32>,
+    /// Build items, in file order.
+    pub build: Vec<Reference>,
+    /// Property references to check once all resources are known: (pid, pindex, where).
+    pub property_refs: Vec<(u32, Option<u32>, XmlPos)>,
+}
+
+impl ModelPart {
+    /// The object with `id`.
+    pub fn object(&self, id: u32) -> Option<&ObjectDef> {
+        self.index.get(&id).map(|&i| &self.objects[i])
+    }
+}
+
+/// An `<object>`.
+#[derive(Clone, Debug)]
+pub struct ObjectDef {
+    /// Its id.
+    pub id: u32,
+    /// Its `name`.
+    pub name: Option<String>,
+    /// Its `type`.
+    pub kind: ObjectType,
+    /// Its mesh or components.
+    pub content: Content,
+}
+
+/// What an object is made of.
+#[derive(Clone, Debug)]
+pub enum Content {
+    /// A mesh, and the byte range of its `<mesh>` element in the part's text.
+    Mesh(Mesh, Range<usize>),
+    /// Components.
+    Components(Vec<Reference>),
+}
+
+/// A component or a build item: an object placed by a transform.
+#[derive(Clone, Debug)]
+pub struct Reference {
+    /// The object id.
+    pub object: u32,
+    /// The part holding it (the production extension's `p:path`), or `None` for this part.
+    pub path: Option<String>,
+    /// The transform into the parent's frame.
+    pub transform: DAffine3,
+    /// Where the element is.
+    pub at: XmlPos,
+}
+
+/// Core elements, as the parser's stack holds them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum El {
+    Document,
+    Model,
+    Metadata,
+    Resources,
+    BaseMaterials,
+    Base,
+    Object,
+    MetadataGroup,
+    Mesh,
+    Vertices,
+    Vertex,
+    Triangles,
+    Triangle,
+    Components,
+    Component,
+    Build,
+    Item,
+    /// An element of another namespace, ignored with everything inside it.
+    Foreign,
+}
+
+impl El {
+    fn name(self) -> &'static str {
+        match self {
+            El::Document => "document",
+            El::Model => "model",
+            El::Metadata => "metadata",
+            El::Resources => "resources",
+            El::BaseMaterials => "basematerials",
+            El::Base => "base",
+            El::Object => "object",
+            El::MetadataGroup => "metadatagroup",
+            El::Mesh => "mesh",
+            El::Vertices => "vertices",
+            El::Vertex => "vertex",
+            El::Triangles => "triangles",
+            El::Triangle => "triangle",
+            El::Components => "components",
+            El::Component => "component",
+            El::Build => "build",
+            El::Item => "item",
+            El::Foreign => "extension element",
+        }
+    }
+
+    /// The core element named `local` as a child of `self`, if the schema allows it there.
+    fn child(self, local: &str) -> Option<El> {
+        let el = match local {
+            "model" => El::Model,
+            "metadata" => El::Metadata,
+            "resources" => El::Resources,
+            "basematerials" => El::BaseMaterials,
+            "base" => El::Base,
+            "object" => El::Object,
+            "metadatagroup" => El::MetadataGroup,
+            "mesh" => El::Mesh,
+            "vertices" => El::Vertices,
+            "vertex" => El::Vertex,
+            "triangles" => El::Triangles,
+            "triangle" => El::Triangle,
+            "components" => El::Components,
+            "component" => El::Component,
+            "build" => El::Build,
+            "item" => El::Item,
+            _ => return None,
+        };
+        let allowed = match self {
+            El::Document => el == El::Model,
+            El::Model => matches!(el, El::Metadata | El::Resources | El::Build),
+            El::Resources => matches!(el, El::BaseMaterials | El::Object),
+            El::BaseMaterials => el == El::Base,
+            El::Object => matches!(el, El::MetadataGroup | El::Mesh | El::Components),
+            El::Mesh => matches!(el, El::Vertices | El::Triangles),
+            El::Vertices => el == El::Vertex,
+            El::Triangles => el == El::Triangle,
+            El::Components => el == El::Component,
+            El::Build => el == El::Item,
+            El::Item => el == El::MetadataGroup,
+            El::MetadataGroup => el == El::Metadata,
+            _ => false,
+        };
+        allowed.then_some(el)
+    }
+}
+
+/// The object being parsed.
+struct OpenObject {
+    def: ObjectDef,
+    has_pid: bool,
+    mesh: Option<(Mesh, usize)>,
+    mesh_span: Option<Range<usize>>,
+    components: Option<Vec<Reference>>,
+}
+
+/// The parser's state for one part.
+struct Parser<'t> {
+    part: String,
+    text: &'t str,
+    out: ModelPart,
+    seen_model: bool,
+    seen_resources: bool,
+    seen_build: bool,
+    metadata_names: HashSet<String>,
+    group_names: HashSet<String>,
+    metadata_value: Option<(String, String, bool)>,
+    object: Option<OpenObject>,
+    base_count: Option<(u32, usize)>,
+    warnings: Vec<String>,
+}
+
+/// Parses model part `part` from its bytes; warnings are appended to `warnings`.
+pub fn parse(
+    part: &str,
+    bytes: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<ModelPart, ThreeMfError> {
+    let xt = xml::utf8(part, bytes)?;
+    let text = xt.text;
+    let mut p = Parser {
+        part: part.to_owned(),
+        text,
+        out: ModelPart::default(),
+        seen_model: false,
+        seen_resources: false,
+        seen_build: false,
+        metadata_names: HashSet::new(),
+        group_names: HashSet::new(),
+        metadata_value: None,
+        object: None,
+        base_count: None,
+        warnings: Vec::new(),
+    };
+    let mut reader = xml::reader(text);
+    let mut stack = vec![El::Document];
+    loop {
+        let before = reader.buffer_position();
+        let event = reader
+            .read_event()
+            .map_err(|e| xml::xml_error(part, text, reader.error_position(), e))?;
+        let after = reader.buffer_position();
+        match event {
+            Event::Decl(d) => xml::check_decl(part, text, before, &d)?,
+            Event::DocType(_) => {
+                return Err(ThreeMfError::Doctype {
+                    part: part.to_owned(),
+                    at: xml::pos(text, before),
+                });
+            }
+            Event::Start(e) => p.element(&reader, &mut stack, &e, false, before, after)?,
+            Event::Empty(e) => p.element(&reader, &mut stack, &e, true, before, after)?,
+            Event::End(_) => {
+                let el = stack.pop().unwrap_or(El::Document);
+                let parent = *stack.last().unwrap_or(&El::Document);
+                if parent != El::Foreign {
+                    p.close(el, after)?;
+                }
+            }
+            Event::Text(t) => {
+                if let Some((_, value, _)) = &mut p.metadata_value
+                    && stack.last() == Some(&El::Metadata)
+                {
+                    value.push_str(&t.xml10_content());
+                }
+            }
+            Event::CData(t) => {
+                if let Some((_, value, _)) = &mut p.metadata_value
+                    && stack.last() == Some(&El::Metadata)
+                {
+                    value.push_str(&t.xml10_content());
+                }
+            }
+            Event::GeneralRef(r) => {
+                let c = match r.resolve_char_ref() {
+                    Ok(Some(c)) => Some(c),
+                    Ok(None) => match xml::unescape(&format!("&{};", r.xml10_content())) {
+                        Some(s) => s.chars().next(),
+                        None => None,
+                    },
+                    Err(_) => None,
+                };
+                let Some(c) = c else {
+                    return Err(xml::xml_error(
+                        part,
+                        text,
+                        before,
+                        format!("unknown entity &{};", r.xml10_content()),
+                    ));
+                };
+                if let Some((_, value, _)) = &mut p.metadata_value {
+                    value.push(c);
+                }
+            }
+            Event::Eof => break,
+            Event::Comment(_) | Event::PI(_) => {}
+        }
+    }
+    if !p.seen_model {
+        return Err(ThreeMfError::MissingElement {
+            part: part.to_owned(),
+            element: "model",
+            parent: "document",
+        });
+    }
+    if !p.seen_resources {
+        return Err(p.missing("resources", "model"));
+    }
+    if !p.seen_build {
+        return Err(p.missing("build", "model"));
+    }
+    p.check_properties()?;
+    warnings.append(&mut p.warnings);
+    Ok(p.out)
+}
+
+impl Parser<'_> {
+    /// Handles a start or empty-element tag.
+    fn element(
+        &mut self,
+        reader: &NsReader<&[u8]>,
+        stack: &mut Vec<El>,
+        e: &BytesStart<'_>,
+        empty: bool,
+        before: u64,
+        after: u64,
+    ) -> Result<(), ThreeMfError> {
+        let parent = *stack.last().unwrap_or(&El::Document);
+        let el = self.classify(reader, e, parent, before)?;
+        let attrs = xml::attributes(&self.part, self.text, before, reader, e)?;
+        if parent != El::Foreign {
+            self.open(el, &attrs, before, after)?;
+            match el {
+                El::Foreign if parent == El::Resources => {
+                    // An extension's resource (a colour group, a texture...): its id counts.
+                    if let Some(id) = core_attr(&attrs, "id").and_then(xml::index) {
+                        self.add_resource_id(id, before)?;
+                    }
+                }
+                El::Model => self.required_extensions(reader, &attrs, before)?,
+                El::Metadata => self.metadata_prefix(reader, before)?,
+                _ => {}
+            }
+        }
+        if empty {
+            if parent != El::Foreign {
+                self.close(el, after)?;
+            }
+        } else {
+            stack.push(if parent == El::Foreign {
+                El::Foreign
+            } else {
+                el
+            });
+        }
+        Ok(())
+    }
+
+    /// Refuses `requiredextensions` that name an unsupported namespace.
+    fn required_extensions(
+        &self,
+        reader: &NsReader<&[u8]>,
+        attrs: &[Attr<'_>],
+        offset: u64,
+    ) -> Result<(), ThreeMfError> {
+        let Some(raw) = core_attr(attrs, "requiredextensions") else {
+            return Ok(());
+        };
+        for prefix in raw.split_ascii_whitespace() {
+            let ns = match prefix_namespace(reader, prefix) {
+                Some(ns) => ns,
+                None => {
+                    return Err(ThreeMfError::UndeclaredPrefix {
+                        part: self.part.clone(),
+                        at: self.at(offset),
+                        prefix: prefix.to_owned(),
+                    });
+                }
+            };
+            if !SUPPORTED_EXTENSIONS.contains(&ns.as_str()) {
+                return Err(ThreeMfError::UnsupportedExtension {
+                    part: self.part.clone(),
+                    prefix: prefix.to_owned(),
+                    namespace: ns,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses a metadata name whose prefix is not declared (core §3.4.1).
+    fn metadata_prefix(&self, reader: &NsReader<&[u8]>, offset: u64) -> Result<(), ThreeMfError> {
+        let Some((name, _, _)) = &self.metadata_value else {
+            return Ok(());
+        };
+        if let Some((prefix, _)) = name.split_once(':')
+            && prefix_namespace(reader, prefix).is_none()
+        {
+            return Err(ThreeMfError::UndeclaredPrefix {
+                part: self.part.clone(),
+                at: self.at(offset),
+                prefix: prefix.to_owned(),
+            });
+        }
+        Ok(())
+    }
+
+    fn at(&self, offset: u64) -> XmlPos {
+        xml::pos(self.text, offset)
+    }
+
+    fn missing(&self, element: &'static str, parent: &'static str) -> ThreeMfError {
+        ThreeMfError::MissingElement {
+            part: self.part.clone(),
+            element,
+            parent,
+        }
+    }
+
+    /// Which element `e` is, checking its namespace and its place in the schema.
+    fn classify(
+        &self,
+        reader: &quick_xml::NsReader<&[u8]>,
+        e: &BytesStart<'_>,
+        parent: El,
+        offset: u64,
+    ) -> Result<El, ThreeMfError> {
+        let (ns, local) = reader.resolver().resolve_element(e.name());
+        let core = match ns {
+            ResolveResult::Bound(n) => n.0 == CORE_NS,
+            ResolveResult::Unbound => false,
+            ResolveResult::Unknown(prefix) => {
+                return Err(ThreeMfError::UndeclaredPrefix {
+                    part: self.part.clone(),
+                    at: self.at(offset),
+                    prefix,
+                });
+            }
+        };
+        if parent == El::Foreign || !core {
+            if parent == El::Document {
+                return Err(ThreeMfError::UnexpectedElement {
+                    part: self.part.clone(),
+                    at: self.at(offset),
+                    name: e.name().as_ref().to_owned(),
+                    parent: parent.name().to_owned(),
+                });
+            }
+            return Ok(El::Foreign);
+        }
+        parent
+            .child(local.as_ref())
+            .ok_or_else(|| ThreeMfError::UnexpectedElement {
+                part: self.part.clone(),
+                at: self.at(offset),
+                name: local.as_ref().to_owned(),
+                parent: parent.name().to_owned(),
+            })
+    }
+
+    fn unexpected(&self, el: El, parent: &str, offset: u64) -> ThreeMfError {
+        ThreeMfError::UnexpectedElement {
+            part: self.part.clone(),
+            at: self.at(offset),
+            name: el.name().to_owned(),
+            parent: parent.to_owned(),
+        }
+    }
+
+    fn invalid(
+        &self,
+        offset: u64,
+        element: &'static str,
+        attribute: &'static str,
+        value: &str,
+        expected: &'static str,
+    ) -> ThreeMfError {
+        ThreeMfError::InvalidAttribute {
+            part: self.part.clone(),
+            at: self.at(offset),
+            element,
+            attribute,
+            value: value.into(),
+            expected,
+        }
+    }
+
+    fn required<'a>(
+        &self,
+        attrs: &'a [Attr<'a>],
+        el: El,
+        name: &'static str,
+        offset: u64,
+    ) -> Result<&'a str, ThreeMfError> {
+        core_attr(attrs, name).ok_or_else(|| ThreeMfError::MissingAttribute {
+            part: self.part.clone(),
+            at: self.at(offset),
+            element: el.name(),
+            attribute: name,
+        })
+    }
+
+    fn id_attr(
+        &self,
+        attrs: &[Attr<'_>],
+        el: El,
+        name: &'static str,
+        offset: u64,
+    ) -> Result<u32, ThreeMfError> {
+        let raw = self.required(attrs, el, name, offset)?;
+        xml::index(raw).ok_or_else(|| self.invalid(offset, el.name(), name, raw, "an integer id"))
+    }
+
+    fn opt_index(
+        &self,
+        attrs: &[Attr<'_>],
+        el: El,
+        name: &'static str,
+        offset: u64,
+    ) -> Result<Option<u32>, ThreeMfError> {
+        core_attr(attrs, name)
+            .map(|raw| {
+                xml::index(raw)
+                    .ok_or_else(|| self.invalid(offset, el.name(), name, raw, "an integer index"))
+            })
+            .transpose()
+    }
+
+    fn transform(&self, attrs: &[Attr<'_>], el: El, offset: u64) -> Result<DAffine3, ThreeMfError> {
+        let Some(raw) = core_attr(attrs, "transform") else {
+            return Ok(DAffine3::IDENTITY);
+        };
+        let bad = || self.invalid(offset, el.name(), "transform", raw, "12 finite numbers");
+        let mut m = [0.0; 12];
+        let mut n = 0;
+        for word in raw.split_ascii_whitespace() {
+            if n == 12 {
+                return Err(bad());
+            }
+            m[n] = xml::number(word).map_err(|_| bad())?;
+            n += 1;
+        }
+        if n != 12 {
+            return Err(bad());
+        }
+        Ok(DAffine3::from_cols_array(&m))
+    }
+
+    fn add_resource_id(&mut self, id: u32, offset: u64) -> Result<(), ThreeMfError> {
+        if !self.out.resource_ids.insert(id) {
+            return Err(ThreeMfError::DuplicateResourceId {
+                part: self.part.clone(),
+                at: self.at(offset),
+                id,
+            });
+        }
+        Ok(())
+    }
+
+    /// Handles the start of element `el`.
+    fn open(
+        &mut self,
+        el: El,
+        attrs: &[Attr<'_>],
+        offset: u64,
+        end: u64,
+    ) -> Result<(), ThreeMfError> {
+        match el {
+            El::Model => {
+                if self.seen_model {
+                    return Err(self.unexpected(el, "document", offset));
+                }
+                self.seen_model = true;
+                if let Some(raw) = core_attr(attrs, "unit") {
+                    self.out.unit = Unit::from_name(raw.trim()).ok_or_else(|| {
+                        self.invalid(offset, "model", "unit", raw, "a 3MF unit name")
+                    })?;
+                }
+            }
+            El::Metadata => {
+                let name = self.required(attrs, el, "name", offset)?.trim().to_owned();
+                self.metadata_value = Some((name, String::new(), false));
+            }
+            El::Resources => {
+                if self.seen_resources || self.seen_build {
+                    return Err(self.unexpected(el, "model", offset));
+                }
+                self.seen_resources = true;
+            }
+            El::Build => {
+                if self.seen_build || !self.seen_resources {
+                    if !self.seen_resources {
+                        return Err(self.missing("resources", "model"));
+                    }
+                    return Err(self.unexpected(el, "model", offset));
+                }
+                self.seen_build = true;
+            }
+            El::BaseMaterials => {
+                let id = self.id_attr(attrs, el, "id", offset)?;
+                self.add_resource_id(id, offset)?;
+                self.base_count = Some((id, 0));
+            }
+            El::Base => {
+                self.required(attrs, el, "name", offset)?;
+                let color = self.required(attrs, el, "displaycolor", offset)?;
+                if !is_color(color) {
+                    return Err(self.invalid(
+                        offset,
+                        "base",
+                        "displaycolor",
+                        color,
+                        "#RRGGBB or #RRGGBBAA",
+                    ));
+                }
+                if let Some((_, n)) = &mut self.base_count {
+                    *n += 1;
+                }
+            }
+            El::Object => {
+                let id = self.id_attr(attrs, el, "id", offset)?;
+                self.add_resource_id(id, offset)?;
+                let kind = match core_attr(attrs, "type").map(str::trim) {
+                    None | Some("model") => ObjectType::Model,
+                    Some("support") => ObjectType::Support,
+                    Some("solidsupport") => ObjectType::SolidSupport,
+                    Some("surface") => ObjectType::Surface,
+                    Some("other") => ObjectType::Other,
+                    Some(v) => {
+                        return Err(self.invalid(
+                            offset,
+                            "object",
+                            "type",
+                            v,
+                            "model, support, solidsupport, surface or other",
+                        ));
+                    }
+                };
+                let pid = self.opt_index(attrs, el, "pid", offset)?;
+                let pindex = self.opt_index(attrs, el, "pindex", offset)?;
+                if pindex.is_some() && pid.is_none() {
+                    return Err(ThreeMfError::PindexWithoutPid {
+                        part: self.part.clone(),
+                        at: self.at(offset),
+                        object: id,
+                    });
+                }
+                if let Some(pid) = pid {
+                    self.out.property_refs.push((pid, pindex, self.at(offset)));
+                }
+                let name = match core_attr(attrs, "name") {
+                    Some(raw) => Some(xml::unescape(raw).ok_or_else(|| {
+                        self.invalid(offset, "object", "name", raw, "text with valid entities")
+                    })?),
+                    None => None,
+                };
+                self.object = Some(OpenObject {
+                    def: ObjectDef {
+                        id,
+                        name,
+                        kind,
+                        content: Content::Components(Vec::new()),
+                    },
+                    has_pid: pid.is_some(),
+                    mesh: None,
+                    mesh_span: None,
+                    components: None,
+                });
+            }
+            El::MetadataGroup => self.group_names.clear(),
+            El::Mesh => {
+                if let Some(o) = &mut self.object {
+                    if o.mesh.is_some() || o.components.is_some() {
+                        return Err(self.unexpected(el, "object", offset));
+                    }
+                    o.mesh = Some((Mesh::default(), 0));
+                    o.mesh_span = Some(offset as usize..end as usize);
+                }
+            }
+            El::Components => {
+                if let Some(o) = &mut self.object {
+                    if o.mesh.is_some() || o.components.is_some() {
+                        return Err(self.unexpected(el, "object", offset));
+                    }
+                    o.components = Some(Vec::new());
+                }
+            }
+            El::Vertices | El::Triangles => {}
+            El::Vertex => self.vertex(attrs, offset)?,
+            El::Triangle => self.triangle(attrs, offset)?,
+            El::Component | El::Item => {
+                let object = self.id_attr(attrs, el, "objectid", offset)?;
+                let transform = self.transform(attrs, el, offset)?;
+                let path = attrs
+                    .iter()
+                    .find(|a| a.ns.as_deref() == Some(PRODUCTION_NS) && a.local == "path")
+                    .map(|a| {
+                        xml::unescape(&a.raw).ok_or_else(|| {
+                            self.invalid(offset, el.name(), "p:path", &a.raw, "a part name")
+                        })
+                    })
+                    .transpose()?
+                    .map(|p| p.trim().to_owned())
+                    .filter(|p| !p.eq_ignore_ascii_case(&self.part));
+                let r = Reference {
+                    object,
+                    path,
+                    transform,
+                    at: self.at(offset),
+                };
+                if el == El::Item {
+                    self.out.build.push(r);
+                } else if let Some(OpenObject {
+                    components: Some(c),
+                    ..
+                }) = &mut self.object
+                {
+                    c.push(r);
+                }
+            }
+            El::Document | El::Foreign => {}
+        }
+        Ok(())
+    }
+
+    fn vertex(&mut self, attrs: &[Attr<'_>], offset: u64) -> Result<(), ThreeMfError> {
+        let mut xyz = [0.0; 3];
+        for (i, name) in ["x", "y", "z"].into_iter().enumerate() {
+            let raw = self.required(attrs, El::Vertex, name, offset)?;
+            xyz[i] = match xml::number(raw) {
+                Ok(v) => v,
+                Err(NumberError::Invalid) => {
+                    return Err(self.invalid(offset, "vertex", name, raw, "a decimal number"));
+                }
+                Err(NumberError::NonFinite) => {
+                    let (object, vertex) = match &self.object {
+                        Some(OpenObject {
+                            def,
+                            mesh: Some((m, _)),
+                            ..
+                        }) => (def.id, m.positions.len()),
+                        _ => (0, 0),
+                    };
+                    return Err(ThreeMfError::NonFiniteCoordinate {
+                        part: self.part.clone(),
+                        at: self.at(offset),
+                        object,
+                        vertex,
+                        value: raw.to_owned(),
+                    });
+                }
+            };
+        }
+        if let Some(OpenObject {
+            mesh: Some((m, _)), ..
+        }) = &mut self.object
+        {
+            m.positions.push(Vec3::from_array(xyz));
+        }
+        Ok(())
+    }
+
+    fn triangle(&mut self, attrs: &[Attr<'_>], offset: u64) -> Result<(), ThreeMfError> {
+        let mut v = [0u32; 3];
+        for (i, name) in ["v1", "v2", "v3"].into_iter().enumerate() {
+            let raw = self.required(attrs, El::Triangle, name, offset)?;
+            v[i] = xml::index(raw)
+                .ok_or_else(|| self.invalid(offset, "triangle", name, raw, "a vertex index"))?;
+        }
+        let pid = self.opt_index(attrs, El::Triangle, "pid", offset)?;
+        let p1 = self.opt_index(attrs, El::Triangle, "p1", offset)?;
+        let object_has_pid = self.object.as_ref().is_some_and(|o| o.has_pid);
+        if let Some(pid) = pid {
+            self.out.property_refs.push((pid, p1, self.at(offset)));
+        } else if p1.is_some() && !object_has_pid {
+            let object = self.object.as_ref().map_or(0, |o| o.def.id);
+            return Err(ThreeMfError::PindexWithoutPid {
+                part: self.part.clone(),
+                at: self.at(offset),
+                object,
+            });
+        }
+        if let Some(OpenObject {
+            def,
+            mesh: Some((m, _)),
+            ..
+        }) = &mut self.object
+        {
+            if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
+                return Err(ThreeMfError::DegenerateTriangle {
+                    part: self.part.clone(),
+                    object: def.id,
+                    triangle: m.triangles.len(),
+                });
+            }
+            m.triangles.push(v);
+        }
+        Ok(())
+    }
+
+    /// Handles the end of element `el`; `end` is the byte offset just past it.
+    fn close(&mut self, el: El, end: u64) -> Result<(), ThreeMfError> {
+        match el {
+            El::Metadata => {
+                let Some((name, value, _)) = self.metadata_value.take() else {
+                    return Ok(());
+                };
+                let in_group = self.object.is_some() || self.seen_build;
+                let names = if in_group {
+                    &mut self.group_names
+                } else {
+                    &mut self.metadata_names
+                };
+                if !names.insert(name.clone()) {
+                    return Err(ThreeMfError::DuplicateMetadata {
+                        part: self.part.clone(),
+                        at: self.at(end),
+                        name,
+                    });
+                }
+                if !in_group {
+                    if !name.contains(':') && !WELL_KNOWN_METADATA.contains(&name.as_str()) {
+                        self.warnings.push(format!(
+                            "{}: metadata {name:?} is neither well known nor namespaced; ignored",
+                            self.part
+                        ));
+                    } else {
+                        self.out.metadata.push((name, value));
+                    }
+                }
+            }
+            El::BaseMaterials => {
+                if let Some((id, n)) = self.base_count.take() {
+                    self.out.base_materials.insert(id, n);
+                }
+            }
+            El::Mesh => {
+                if let Some(o) = &mut self.object
+                    && let Some(span) = &mut o.mesh_span
+                {
+                    span.end = end as usize;
+                }
+            }
+            El::Object => {
+                let Some(o) = self.object.take() else {
+                    return Ok(());
+                };
+                let mut def = o.def;
+                def.content = match (o.mesh, o.components) {
+                    (Some((mesh, _)), None) => {
+                        self.check_mesh(&def, &mesh)?;
+                        Content::Mesh(mesh, o.mesh_span.unwrap_or(0..0))
+                    }
+                    (None, Some(c)) => Content::Components(c),
+                    _ => return Err(self.missing("mesh", "object")),
+                };
+                self.out.index.insert(def.id, self.out.objects.len());
+                self.out.objects.push(def);
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn check_mesh(&self, def: &ObjectDef, mesh: &Mesh) -> Result<(), ThreeMfError> {
+        let min_triangles = if def.kind == ObjectType::Model { 4 } else { 1 };
+        if mesh.positions.len() < 3 || mesh.triangles.len() < min_triangles {
+            return Err(ThreeMfError::EmptyMesh {
+                part: self.part.clone(),
+                object: def.id,
+                vertices: mesh.positions.len(),
+                triangles: mesh.triangles.len(),
+            });
+        }
+        let n = mesh.positions.len();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            if let Some(&index) = tri.iter().find(|&&i| i as usize >= n) {
+                return Err(ThreeMfError::IndexOutOfRange {
+                    part: self.part.clone(),
+                    object: def.id,
+                    triangle: t,
+                    index,
+                    vertices: n,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks `pid` references against the resources, and base material indices.
+    fn check_properties(&self) -> Result<(), ThreeMfError> {
+        for &(pid, pindex, at) in &self.out.property_refs {
+            if !self.out.resource_ids.contains(&pid) {
+                return Err(ThreeMfError::MissingReference {
+                    part: self.part.clone(),
+                    at,
+                    what: "pid",
+                    id: pid,
+                    target_part: self.part.clone(),
+                });
+            }
+            if let (Some(&count), Some(index)) = (self.out.base_materials.get(&pid), pindex)
+                && index as usize >= count
+            {
+                return Err(ThreeMfError::PropertyIndexOutOfRange {
+                    part: self.part.clone(),
+                    at,
+                    pid,
+                    index,
+                    count,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The value of unprefixed attribute `name`.
+fn core_attr<'a>(attrs: &'a [Attr<'a>], name: &str) -> Option<&'a str> {
+    attrs
+        .iter()
+        .find(|a| a.ns.is_none() && a.local == name)
+        .map(|a| a.raw.as_ref())
+}
+
+/// Whether `s` is an `ST_ColorValue`: `#RRGGBB` or `#RRGGBBAA`.
+fn is_color(s: &str) -> bool {
+    let s = s.trim();
+    s.strip_prefix('#')
+        .is_some_and(|h| (h.len() == 6 || h.len() == 8) && h.bytes().all(|b| b.is_ascii_hexdigit()))
+}
+
+/// The namespace `prefix` is bound to where the reader stands.
+fn prefix_namespace(reader: &NsReader<&[u8]>, prefix: &str) -> Option<String> {
+    let qname = format!("{prefix}:x");
+    match reader.resolver().resolve_attribute(QName(&qname)).0 {
+        ResolveResult::Bound(n) => Some(n.0.to_owned()),
+        _ => None,
+    }
+}

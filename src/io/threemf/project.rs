@@ -1,0 +1,344 @@
+//! Project round-trip: a package read by [`read`](super::read) written back with meshes
+//! replaced and everything else as it was.
+//!
+//! The model XML is not re-serialised: the new `<mesh>` element is spliced into the byte range
+//! the old one took, so every other object, attribute, unknown element, comment and whitespace
+//! stays byte for byte. Every other zip entry is written with its original bytes, compression
+//! method and timestamp.
+//!
+//! Slicer metadata that counts the replaced mesh's triangles is updated:
+//! - PrusaSlicer, `Metadata/Slic3r_PE_model.config`: `<object id>` → `<volume firstid lastid>`
+//!   ranges into the object's triangles. An object with one volume gets `0..n-1`; an object
+//!   with several volumes is refused (which new triangle belongs to which volume is unknown).
+//! - OrcaSlicer / Bambu Studio, `Metadata/model_settings.config`: the object's
+//!   `<metadata face_count>` and its part's `<mesh_stat face_count>`.
+//!
+//! Not updated: per-triangle paint data (`slic3rpe:mmu_segmentation`, `paint_color`…) goes
+//! with the old triangles; Bambu's cached per-plate data (`Metadata/plate_*.json`, G-code) keeps
+//! its old contents, as the slicer recomputes it.
+
+use super::flatten;
+use super::model::Content;
+use super::writer::{self, entry_options};
+use super::xml;
+use super::{Package, ThreeMfError};
+use crate::mesh::Mesh;
+use quick_xml::events::Event;
+use std::collections::BTreeMap;
+use std::io::Write as _;
+
+const PRUSA_CONFIG: &str = "Metadata/Slic3r_PE_model.config";
+const BAMBU_CONFIG: &str = "Metadata/model_settings.config";
+
+impl Package {
+    /// Replaces the geometry of object `object_id` of the start part by `mesh`, given in that
+    /// object's own frame (as [`Package::object_mesh`] returns it) and the start part's unit.
+    ///
+    /// An object with components is replaced through its one mesh object (the layout of
+    /// OrcaSlicer and Bambu Studio, where that mesh lives in `/3D/Objects/*.model`): the new mesh
+    /// is mapped back through the component transform. A mesh object used by several objects
+    /// changes in all of them.
+    ///
+    /// # Errors
+    /// [`ThreeMfError::CannotReplace`] when the object does not exist, holds no mesh or more
+    /// than one, sits under a singular transform, or is a PrusaSlicer object of several volumes;
+    /// [`ThreeMfError::UnwritableMesh`] when `mesh` is not a valid 3MF mesh.
+    pub fn replace_mesh(&mut self, object_id: u32, mesh: &Mesh) -> Result<(), ThreeMfError> {
+        let cannot = |reason: String| ThreeMfError::CannotReplace {
+            object: object_id,
+            reason,
+        };
+        let start = self.start.clone();
+        if self
+            .models
+            .get(&start)
+            .and_then(|m| m.object(object_id))
+            .is_none()
+        {
+            return Err(cannot(format!("{start} has no such object")));
+        }
+        writer::check_mesh(mesh, object_id)?;
+        let leaves = flatten::leaves(self, &start, object_id);
+        let [(key, to_frame)] = leaves.as_slice() else {
+            return Err(cannot(format!(
+                "it is made of {} meshes, not exactly one",
+                leaves.len()
+            )));
+        };
+        let det = to_frame.matrix3.determinant();
+        if det.is_nan() || det.abs() <= 1e-12 {
+            return Err(cannot("its component transform is singular".into()));
+        }
+        if key.0 == start
+            && let Some(config) = self.entry(PRUSA_CONFIG)
+        {
+            let volumes = prusa_volumes(config, key.1)?;
+            if volumes > 1 {
+                return Err(cannot(format!(
+                    "its PrusaSlicer object has {volumes} volumes; which new triangle is whose is unknown"
+                )));
+            }
+        }
+        let inverse = to_frame.inverse();
+        let local = mesh.transformed(|p| inverse.transform_point3(p), det < 0.0);
+        self.replaced.insert(key.clone(), local);
+        self.replaced_roots.insert(object_id, key.clone());
+        Ok(())
+    }
+
+    /// The package as a 3MF file: unchanged entries as read, replaced meshes spliced into their
+    /// model parts, slicer metadata updated; changed entries are deflated at level 1.
+    ///
+    /// # Errors
+    /// [`ThreeMfError::ZipWrite`] if the zip writer fails; XML errors if a slicer config that
+    /// must be updated is malformed.
+    pub fn write(&self) -> Result<Vec<u8>, ThreeMfError> {
+        let mut changed: BTreeMap<String, Vec<u8>> = BTreeMap::new();
+        let mut by_part: BTreeMap<&str, Vec<(u32, &Mesh)>> = BTreeMap::new();
+        for ((part, id), mesh) in &self.replaced {
+            by_part.entry(part).or_default().push((*id, mesh));
+        }
+        for (part, meshes) in by_part {
+            let Some(model) = self.models.get(part) else {
+                continue;
+            };
+            let entry = part.trim_start_matches('/');
+            let Some(bytes) = self.entry_ci(entry) else {
+                continue;
+            };
+            let xt = xml::utf8(part, bytes)?;
+            let mut text = xt.text.to_owned();
+            let mut spans: Vec<_> = meshes
+                .iter()
+                .filter_map(|&(id, mesh)| match &model.object(id)?.content {
+                    Content::Mesh(_, span) => Some((span.clone(), mesh)),
+                    Content::Components(_) => None,
+                })
+                .collect();
+            spans.sort_by_key(|(span, _)| std::cmp::Reverse(span.start));
+            for (span, mesh) in spans {
+                let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+                let indent: String = text[line_start..span.start]
+                    .chars()
+                    .take_while(|c| c.is_whitespace())
+                    .collect();
+                let mut new = String::new();
+                writer::mesh_xml(&mut new, mesh, 1.0, &indent);
+                text.replace_range(span, &new);
+            }
+            let mut out = bytes[..xt.bom].to_vec();
+            out.extend_from_slice(text.as_bytes());
+            changed.insert(entry.to_ascii_lowercase(), out);
+        }
+        let counts: Vec<(u32, u32, usize)> = self
+            .replaced_roots
+            .iter()
+            .filter_map(|(&root, key)| Some((root, key.1, self.replaced.get(key)?.triangles.len())))
+            .collect();
+        if let Some(config) = self.entry(PRUSA_CONFIG) {
+            let leaves: Vec<(u32, usize)> = self
+                .replaced_roots
+                .values()
+                .filter(|k| k.0 == self.start)
+                .filter_map(|k| Some((k.1, self.replaced.get(k)?.triangles.len())))
+                .collect();
+            let updated = edit_config(PRUSA_CONFIG, config, |stack, local| {
+                let [.., (parent, Some(id))] = stack else {
+                    return Vec::new();
+                };
+                if local != "volume" || parent != "object" {
+                    return Vec::new();
+                }
+                match leaves.iter().find(|(leaf, _)| leaf.to_string() == *id) {
+                    Some(&(_, n)) => vec![
+                        ("firstid", "0".to_owned()),
+                        ("lastid", (n.saturating_sub(1)).to_string()),
+                    ],
+                    None => Vec::new(),
+                }
+            })?;
+            changed.insert(PRUSA_CONFIG.to_ascii_lowercase(), updated);
+        }
+        if let Some(config) = self.entry(BAMBU_CONFIG) {
+            let updated = edit_config(BAMBU_CONFIG, config, |stack, local| {
+                let face_count = |n: usize| vec![("face_count", n.to_string())];
+                match (stack, local) {
+                    ([.., (o, Some(id))], "metadata") if o == "object" => counts
+                        .iter()
+                        .find(|(root, _, _)| root.to_string() == *id)
+                        .map_or_else(Vec::new, |&(_, _, n)| face_count(n)),
+                    ([.., (o, Some(oid)), (p, Some(pid))], "mesh_stat")
+                        if o == "object" && p == "part" =>
+                    {
+                        counts
+                            .iter()
+                            .find(|(root, leaf, _)| {
+                                root.to_string() == *oid && leaf.to_string() == *pid
+                            })
+                            .map_or_else(Vec::new, |&(_, _, n)| face_count(n))
+                    }
+                    _ => Vec::new(),
+                }
+            })?;
+            changed.insert(BAMBU_CONFIG.to_ascii_lowercase(), updated);
+        }
+        let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        let err = |e: &dyn std::fmt::Display| ThreeMfError::ZipWrite {
+            reason: e.to_string(),
+        };
+        for p in &self.parts {
+            if p.is_dir {
+                let opts = entry_options(0, p.modified, 0);
+                w.add_directory(p.entry.as_str(), opts)
+                    .map_err(|e| err(&e))?;
+                continue;
+            }
+            let data = changed
+                .get(&p.entry.to_ascii_lowercase())
+                .map_or(p.data.as_slice(), Vec::as_slice);
+            let level = if p.stored { 0 } else { 1 };
+            w.start_file(
+                p.entry.as_str(),
+                entry_options(level, p.modified, data.len()),
+            )
+            .map_err(|e| err(&e))?;
+            w.write_all(data).map_err(|e| err(&e))?;
+        }
+        Ok(w.finish().map_err(|e| err(&e))?.into_inner())
+    }
+
+    /// An entry's bytes by case-insensitive name.
+    fn entry_ci(&self, name: &str) -> Option<&[u8]> {
+        self.parts
+            .iter()
+            .find(|p| p.entry.eq_ignore_ascii_case(name))
+            .map(|p| p.data.as_slice())
+    }
+}
+
+/// How many `<volume>` elements PrusaSlicer's config gives object `id`.
+fn prusa_volumes(config: &[u8], id: u32) -> Result<usize, ThreeMfError> {
+    let mut n = 0;
+    let want = id.to_string();
+    edit_config(PRUSA_CONFIG, config, |stack, local| {
+        if let [.., (parent, Some(oid))] = stack
+            && parent == "object"
+            && local == "volume"
+            && *oid == want
+        {
+            n += 1;
+        }
+        Vec::new()
+    })?;
+    Ok(n)
+}
+
+/// The element stack as `(local name, id attribute)`, outermost first.
+type Stack = [(String, Option<String>)];
+
+/// Rewrites attributes of a slicer config's elements: `edit(stack, local name)` returns the
+/// `(attribute, new value)` pairs for each element (the stack holds its ancestors). Only
+/// attributes that are present are changed; everything else keeps its bytes.
+fn edit_config(
+    part: &str,
+    bytes: &[u8],
+    mut edit: impl FnMut(&Stack, &str) -> Vec<(&'static str, String)>,
+) -> Result<Vec<u8>, ThreeMfError> {
+    let xt = xml::utf8(part, bytes)?;
+    let text = xt.text;
+    let mut reader = xml::reader(text);
+    let mut stack: Vec<(String, Option<String>)> = Vec::new();
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    loop {
+        let before = reader.buffer_position() as usize;
+        let event = reader
+            .read_event()
+            .map_err(|e| xml::xml_error(part, text, reader.error_position(), e))?;
+        let after = reader.buffer_position() as usize;
+        match event {
+            Event::DocType(_) => {
+                return Err(ThreeMfError::Doctype {
+                    part: part.to_owned(),
+                    at: xml::pos(text, before as u64),
+                });
+            }
+            Event::Start(ref e) | Event::Empty(ref e) => {
+                let local = e.local_name().as_ref().to_owned();
+                let changes = edit(&stack, &local);
+                if !changes.is_empty() {
+                    let mut tag = text[before..after].to_owned();
+                    for (name, value) in changes {
+                        if let Some(t) = set_attribute(&tag, name, &xml::escape(&value)) {
+                            tag = t;
+                        }
+                    }
+                    edits.push((before..after, tag));
+                }
+                if matches!(event, Event::Start(_)) {
+                    let id = e
+                        .attributes()
+                        .flatten()
+                        .find(|a| a.key.as_ref() == "id")
+                        .map(|a| a.value.trim().to_owned());
+                    stack.push((local, id));
+                }
+            }
+            Event::End(_) => {
+                stack.pop();
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    let mut out = text.to_owned();
+    for (range, tag) in edits.into_iter().rev() {
+        out.replace_range(range, &tag);
+    }
+    let mut bytes_out = bytes[..xt.bom].to_vec();
+    bytes_out.extend_from_slice(out.as_bytes());
+    Ok(bytes_out)
+}
+
+/// `tag` (a start tag's text) with attribute `name` set to `value` (already escaped), or
+/// `None` when the tag has no such attribute.
+fn set_attribute(tag: &str, name: &str, value: &str) -> Option<String> {
+    let b = tag.as_bytes();
+    let mut from = 0;
+    while let Some(i) = tag[from..].find(name).map(|i| i + from) {
+        from = i + name.len();
+        if i == 0 || !b[i - 1].is_ascii_whitespace() {
+            continue;
+        }
+        let mut j = i + name.len();
+        while j < b.len() && b[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        if b.get(j) != Some(&b'=') {
+            continue;
+        }
+        j += 1;
+        while j < b.len() && b[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        let quote = *b.get(j)?;
+        if quote != b'"' && quote != b'\'' {
+            return None;
+        }
+        let end = tag[j + 1..].find(quote as char)? + j + 1;
+        return Some(format!("{}{}{}", &tag[..j + 1], value, &tag[end..]));
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_attribute_changes_only_the_value() {
+        let tag = r#"<volume firstid="0" lastid = '11'>"#;
+        let t = set_attribute(tag, "lastid", "99").unwrap();
+        assert_eq!(t, r#"<volume firstid="0" lastid = '99'>"#);
+        assert_eq!(set_attribute(tag, "id", "1"), None);
+    }
+}

@@ -1,0 +1,230 @@
+//! The writer for new 3MF files: one model part at `/3D/3dmodel.model`, one object and one
+//! build item per [`Model`] object, coordinates in millimetres.
+//!
+//! Output is deterministic: the same model and options give the same bytes. Parts are written
+//! in a fixed order with the zip epoch (1980-01-01 00:00) as their time and mode 0644;
+//! coordinates use Rust's shortest representation that reads back to the same `f64` (never an
+//! exponent; `-0` is written `0`); metadata is written in the order given.
+//!
+//! Metadata: the well-known `Application` (`tabby <version>`), then tabby's own keys under the
+//! prefix [`METADATA_PREFIX`] bound to [`METADATA_NAMESPACE`]: `tabby:version` (the crate
+//! version) and each caller-supplied pair as `tabby:<key>`.
+//!
+//! # Errors
+//! [`ThreeMfError::UnwritableMesh`] for a mesh the core specification does not allow (no
+//! triangles, an index out of range, a repeated index in a triangle, a non-finite coordinate);
+//! [`ThreeMfError::InvalidMetadataKey`] for a key that is not an NCName.
+
+use super::ThreeMfError;
+use super::model::CORE_NS;
+use super::opc::{MODEL_TYPE, RELS_TYPE, START_REL};
+use super::xml;
+use crate::io::Model;
+use crate::mesh::Mesh;
+use std::fmt::Write as _;
+use std::io::Write as _;
+
+/// The namespace of tabby's own metadata names.
+pub const METADATA_NAMESPACE: &str = "urn:tabby:3mf:2026";
+/// The prefix tabby's metadata names use.
+pub const METADATA_PREFIX: &str = "tabby";
+
+/// Options for [`write_model`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct WriteOptions {
+    /// The deflate level, 0 (stored) to 9. Level 1 is close to level 6 in size on meshes and
+    /// several times faster (see the measurements in the project notes). Default: 1.
+    pub compression_level: u8,
+    /// Extra metadata, written as `tabby:<key>` in this order. Keys must be NCNames.
+    /// Default: none.
+    pub metadata: Vec<(String, String)>,
+    /// The `Title` metadata. Default: none.
+    pub title: Option<String>,
+    /// A `CreationDate` value (e.g. `2026-01-31`); none by default, so that output depends only
+    /// on its input. Default: none.
+    pub creation_date: Option<String>,
+}
+
+impl WriteOptions {
+    /// The defaults listed on each field.
+    pub const DEFAULT: WriteOptions = WriteOptions {
+        compression_level: 1,
+        metadata: Vec::new(),
+        title: None,
+        creation_date: None,
+    };
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions::DEFAULT
+    }
+}
+
+/// `[Content_Types].xml` of a package holding only rels and model parts.
+pub const CONTENT_TYPES: &str = concat!(
+    "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n",
+    "<Types xmlns=\"http://schemas.openxmlformats.org/package/2006/content-types\">\n",
+    " <Default Extension=\"rels\" ContentType=\"application/vnd.openxmlformats-package.relationships+xml\"/>\n",
+    " <Default Extension=\"model\" ContentType=\"application/vnd.ms-package.3dmanufacturing-3dmodel+xml\"/>\n",
+    "</Types>\n"
+);
+
+/// Writes a new 3MF package holding `model`.
+///
+/// # Errors
+/// See the module docs.
+pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, ThreeMfError> {
+    debug_assert!(CONTENT_TYPES.contains(RELS_TYPE) && CONTENT_TYPES.contains(MODEL_TYPE));
+    for (key, _) in &options.metadata {
+        if !xml::is_ncname(key) {
+            return Err(ThreeMfError::InvalidMetadataKey { key: key.clone() });
+        }
+    }
+    let scale = model.unit.in_mm();
+    let mut s = String::with_capacity(
+        200 + model
+            .objects
+            .iter()
+            .map(|o| o.mesh.positions.len() * 60 + o.mesh.triangles.len() * 50)
+            .sum::<usize>(),
+    );
+    s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        s,
+        "<model unit=\"millimeter\" xml:lang=\"en-US\" xmlns=\"{CORE_NS}\" xmlns:{METADATA_PREFIX}=\"{METADATA_NAMESPACE}\">"
+    );
+    let version = env!("CARGO_PKG_VERSION");
+    let mut meta = |name: &str, value: &str| {
+        let _ = writeln!(
+            s,
+            " <metadata name=\"{}\">{}</metadata>",
+            xml::escape(name),
+            xml::escape(value)
+        );
+    };
+    meta("Application", &format!("tabby {version}"));
+    if let Some(t) = &options.title {
+        meta("Title", t);
+    }
+    if let Some(d) = &options.creation_date {
+        meta("CreationDate", d);
+    }
+    meta(&format!("{METADATA_PREFIX}:version"), version);
+    for (k, v) in &options.metadata {
+        meta(&format!("{METADATA_PREFIX}:{k}"), v);
+    }
+    s.push_str(" <resources>\n");
+    for (i, o) in model.objects.iter().enumerate() {
+        let id = i as u32 + 1;
+        check_mesh(&o.mesh, id)?;
+        let _ = write!(s, "  <object id=\"{id}\" type=\"model\"");
+        if let Some(n) = &o.name {
+            let _ = write!(s, " name=\"{}\"", xml::escape(n));
+        }
+        s.push_str(">\n   ");
+        mesh_xml(&mut s, &o.mesh, scale, "   ");
+        s.push_str("\n  </object>\n");
+    }
+    s.push_str(" </resources>\n <build>\n");
+    for i in 0..model.objects.len() {
+        let _ = writeln!(s, "  <item objectid=\"{}\"/>", i + 1);
+    }
+    s.push_str(" </build>\n</model>\n");
+    let rels = root_rels("/3D/3dmodel.model");
+    zip_parts(
+        &[
+            ("[Content_Types].xml", CONTENT_TYPES.as_bytes()),
+            ("_rels/.rels", rels.as_bytes()),
+            ("3D/3dmodel.model", s.as_bytes()),
+        ],
+        options.compression_level,
+    )
+}
+
+/// `_rels/.rels` pointing at `start`.
+fn root_rels(start: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Relationships xmlns=\"http://schemas.openxmlformats.org/package/2006/relationships\">\n <Relationship Target=\"{start}\" Id=\"rel0\" Type=\"{START_REL}\"/>\n</Relationships>\n"
+    )
+}
+
+/// Checks that `mesh` is writable as a core mesh; `object` names it in the error.
+pub fn check_mesh(mesh: &Mesh, object: u32) -> Result<(), ThreeMfError> {
+    let bad = |reason: String| Err(ThreeMfError::UnwritableMesh { object, reason });
+    if mesh.triangles.is_empty() || mesh.positions.len() < 3 {
+        return bad("the mesh is empty".into());
+    }
+    if mesh.positions.len() >= 1 << 31 || mesh.triangles.len() >= 1 << 31 {
+        return bad("more than 2^31 vertices or triangles".into());
+    }
+    if let Some(i) = mesh.positions.iter().position(|p| !p.is_finite()) {
+        return bad(format!("vertex {i} is not finite"));
+    }
+    let n = mesh.positions.len();
+    for (t, &[a, b, c]) in mesh.triangles.iter().enumerate() {
+        if [a, b, c].iter().any(|&v| v as usize >= n) {
+            return bad(format!("triangle {t} indexes past {n} vertices"));
+        }
+        if a == b || b == c || a == c {
+            return bad(format!("triangle {t} repeats a vertex"));
+        }
+    }
+    Ok(())
+}
+
+/// Appends `<mesh>…</mesh>` for `mesh`, coordinates multiplied by `scale`, each line after the
+/// first indented by `indent`; no newline after the closing tag.
+pub fn mesh_xml(s: &mut String, mesh: &Mesh, scale: f64, indent: &str) {
+    let num = |v: f64| {
+        let v = v * scale;
+        if v == 0.0 { 0.0 } else { v }
+    };
+    let _ = writeln!(s, "<mesh>\n{indent} <vertices>");
+    for p in &mesh.positions {
+        let _ = writeln!(
+            s,
+            "{indent}  <vertex x=\"{}\" y=\"{}\" z=\"{}\"/>",
+            num(p.x),
+            num(p.y),
+            num(p.z)
+        );
+    }
+    let _ = writeln!(s, "{indent} </vertices>\n{indent} <triangles>");
+    for [a, b, c] in &mesh.triangles {
+        let _ = writeln!(s, "{indent}  <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"/>");
+    }
+    let _ = write!(s, "{indent} </triangles>\n{indent}</mesh>");
+}
+
+/// A zip archive of `(entry, bytes)` in order, deflated at `level`, with fixed metadata.
+pub fn zip_parts(parts: &[(&str, &[u8])], level: u8) -> Result<Vec<u8>, ThreeMfError> {
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let err = |e: &dyn std::fmt::Display| ThreeMfError::ZipWrite {
+        reason: e.to_string(),
+    };
+    for (name, data) in parts {
+        let opts = entry_options(level, None, data.len());
+        w.start_file(*name, opts).map_err(|e| err(&e))?;
+        w.write_all(data).map_err(|e| err(&e))?;
+    }
+    Ok(w.finish().map_err(|e| err(&e))?.into_inner())
+}
+
+/// The zip options of one entry: stored at level 0, else deflated at `level` (at most 9).
+pub fn entry_options(
+    level: u8,
+    modified: Option<zip::DateTime>,
+    len: usize,
+) -> zip::write::SimpleFileOptions {
+    let base = zip::write::SimpleFileOptions::default()
+        .last_modified_time(modified.unwrap_or_default())
+        .unix_permissions(0o644)
+        .large_file(len as u64 >= u32::MAX as u64);
+    if level == 0 {
+        base.compression_method(zip::CompressionMethod::Stored)
+    } else {
+        base.compression_method(zip::CompressionMethod::Deflated)
+            .compression_level(Some(i64::from(level.min(9))))
+    }
+}
