@@ -87,7 +87,7 @@ impl Package {
     }
 
     /// The package as a 3MF file: unchanged entries as read, replaced meshes spliced into their
-    /// model parts, slicer metadata updated; changed entries are deflated at level 1.
+    /// model parts, slicer metadata updated; entries are deflated at level 3 (stored ones stay stored).
     ///
     /// # Errors
     /// [`ThreeMfError::ZipWrite`] if the zip writer fails; XML errors if a slicer config that
@@ -196,7 +196,7 @@ impl Package {
             let data = changed
                 .get(&p.entry.to_ascii_lowercase())
                 .map_or(p.data.as_slice(), Vec::as_slice);
-            let level = if p.stored { 0 } else { 1 };
+            let level = if p.stored { 0 } else { 3 };
             w.start_file(
                 p.entry.as_str(),
                 entry_options(level, p.modified, data.len()),

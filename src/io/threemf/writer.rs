@@ -32,8 +32,9 @@ pub const METADATA_PREFIX: &str = "tabby";
 /// Options for [`write_model`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct WriteOptions {
-    /// The deflate level, 0 (stored) to 9. Level 1 is close to level 6 in size on meshes and
-    /// several times faster (see the measurements in the project notes). Default: 1.
+    /// The deflate level, 0 (stored) to 9. On a million-triangle sphere (94 MB of XML), level 1
+    /// took 0.63 s for 19.8 MB, level 3 0.88 s for 11.0 MB, level 6 1.68 s for 10.5 MB and
+    /// level 9 5.0 s for 10.3 MB: level 3 is nearly as small as 6 at half the time. Default: 3.
     pub compression_level: u8,
     /// Extra metadata, written as `tabby:<key>` in this order. Keys must be NCNames.
     /// Default: none.
@@ -48,7 +49,7 @@ pub struct WriteOptions {
 impl WriteOptions {
     /// The defaults listed on each field.
     pub const DEFAULT: WriteOptions = WriteOptions {
-        compression_level: 1,
+        compression_level: 3,
         metadata: Vec::new(),
         title: None,
         creation_date: None,

@@ -1,0 +1,134 @@
+//! The 3MF writer: a golden file for a tiny model (regenerate with `TEST_GENERATE=1`),
+//! determinism, reading back what was written, and the errors for unwritable input.
+
+mod common;
+
+use std::path::Path;
+use tabby::io::threemf::{self, ThreeMfError, WriteOptions};
+use tabby::io::{Model, Object, Unit};
+use tabby::mesh::{Mesh, Vec3, primitives};
+
+fn one(mesh: Mesh, name: &str) -> Model {
+    Model {
+        unit: Unit::Millimeter,
+        objects: vec![Object {
+            name: Some(name.into()),
+            id: None,
+            mesh,
+        }],
+        warnings: Vec::new(),
+    }
+}
+
+fn options() -> WriteOptions {
+    WriteOptions {
+        metadata: vec![("hints".into(), "sha256:0123".into())],
+        ..WriteOptions::DEFAULT
+    }
+}
+
+#[test]
+fn golden_cube() {
+    let bytes =
+        threemf::write_model(&one(primitives::cube(10.0), "cube & co"), &options()).unwrap();
+    // Compare the parts' text, with the version masked, so a version bump does not break it.
+    let package = threemf::read(&bytes).unwrap();
+    let mut text = String::new();
+    for entry in package.entries() {
+        text += &format!("==> {entry}\n");
+        text += &String::from_utf8(package.entry(entry).unwrap().to_vec()).unwrap();
+    }
+    let text = text.replace(env!("CARGO_PKG_VERSION"), "VERSION");
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/cube.3mf.txt");
+    if std::env::var_os("TEST_GENERATE").is_some() {
+        std::fs::write(&golden, &text).unwrap();
+    }
+    let expected = std::fs::read_to_string(&golden).expect("golden file; run with TEST_GENERATE=1");
+    assert_eq!(text, expected);
+}
+
+#[test]
+fn output_is_deterministic_and_reads_back() {
+    let sphere = primitives::uv_sphere(7.5, 12, 24);
+    let model = one(sphere.clone(), "sphere");
+    let a = threemf::write_model(&model, &options()).unwrap();
+    let b = threemf::write_model(&model, &options()).unwrap();
+    assert_eq!(a, b);
+    let back = threemf::read(&a).unwrap();
+    assert!(back.warnings().is_empty(), "{:?}", back.warnings());
+    let m = back.to_model();
+    assert_eq!(m.unit, Unit::Millimeter);
+    assert_eq!(
+        m.objects[0].mesh, sphere,
+        "shortest round-trip floats read back exactly"
+    );
+    let meta = back.metadata();
+    assert!(
+        meta.iter()
+            .any(|(k, v)| k == "tabby:version" && v == env!("CARGO_PKG_VERSION"))
+    );
+    assert!(
+        meta.iter()
+            .any(|(k, v)| k == "tabby:hints" && v == "sha256:0123")
+    );
+}
+
+#[test]
+fn other_units_are_written_in_millimetres() {
+    let mut model = one(primitives::cube(1.0), "inch cube");
+    model.unit = Unit::Inch;
+    let back =
+        threemf::read(&threemf::write_model(&model, &WriteOptions::DEFAULT).unwrap()).unwrap();
+    let m = back.to_model();
+    assert_eq!(m.unit, Unit::Millimeter);
+    assert!((m.objects[0].mesh.signed_volume() - 25.4f64.powi(3)).abs() < 1e-6);
+}
+
+#[test]
+fn unwritable_meshes_are_refused() {
+    let mut bad = primitives::cube(1.0);
+    bad.positions[3] = Vec3::new(f64::NAN, 0.0, 0.0);
+    let e = threemf::write_model(&one(bad, "nan"), &WriteOptions::DEFAULT).unwrap_err();
+    assert!(
+        matches!(e, ThreeMfError::UnwritableMesh { object: 1, .. }),
+        "{e}"
+    );
+    let mut bad = primitives::cube(1.0);
+    bad.triangles[2] = [0, 0, 1];
+    let e = threemf::write_model(&one(bad, "degenerate"), &WriteOptions::DEFAULT).unwrap_err();
+    assert!(matches!(e, ThreeMfError::UnwritableMesh { .. }), "{e}");
+    let e =
+        threemf::write_model(&one(Mesh::default(), "empty"), &WriteOptions::DEFAULT).unwrap_err();
+    assert!(matches!(e, ThreeMfError::UnwritableMesh { .. }), "{e}");
+}
+
+#[test]
+fn invalid_metadata_key() {
+    let opts = WriteOptions {
+        metadata: vec![("not a name".into(), "x".into())],
+        ..WriteOptions::DEFAULT
+    };
+    let e = threemf::write_model(&one(primitives::cube(1.0), "c"), &opts).unwrap_err();
+    assert!(matches!(e, ThreeMfError::InvalidMetadataKey { .. }));
+}
+
+/// Deflate levels on a million-triangle mesh: time and size (run with `--ignored --nocapture`).
+#[test]
+#[ignore = "a measurement, not a check; takes a few seconds"]
+fn measure_deflate_levels() {
+    let mesh = primitives::uv_sphere(50.0, 708, 708);
+    eprintln!("{} triangles", mesh.triangles.len());
+    for level in [0u8, 1, 3, 6, 9] {
+        let opts = WriteOptions {
+            compression_level: level,
+            ..WriteOptions::DEFAULT
+        };
+        let t = std::time::Instant::now();
+        let bytes = threemf::write_model(&one(mesh.clone(), "big"), &opts).unwrap();
+        eprintln!(
+            "level {level}: {:.2} s, {:.1} MB",
+            t.elapsed().as_secs_f64(),
+            bytes.len() as f64 / 1e6
+        );
+    }
+}
