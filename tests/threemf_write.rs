@@ -36,7 +36,7 @@ fn golden_cube() {
     let mut text = String::new();
     for entry in package.entries() {
         text += &format!("==> {entry}\n");
-        text += &String::from_utf8(package.entry(entry).unwrap().to_vec()).unwrap();
+        text += std::str::from_utf8(package.entry(entry).unwrap()).unwrap();
     }
     let text = text.replace(env!("CARGO_PKG_VERSION"), "VERSION");
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/cube.3mf.txt");
