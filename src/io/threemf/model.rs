@@ -5,10 +5,10 @@
 //!
 //! Complexity: linear in the part's size. Memory: the mesh arrays, bounded by the part size.
 
-use super::xml::{self, Attr, NumberError};
+use super::xml::{self, Attr};
 use super::{ObjectType, ThreeMfError, XmlPos};
 use crate::io::Unit;
-use crate::mesh::{Mesh, Vec3};
+use crate::mesh::Mesh;
 use glam::DAffine3;
 use quick_xml::NsReader;
 use quick_xml::events::{BytesStart, Event};
@@ -16,24 +16,11 @@ use quick_xml::name::{QName, ResolveResult};
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
-/// The core namespace.
-pub const CORE_NS: &str = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02";
-/// The production extension's namespace.
-pub const PRODUCTION_NS: &str = "http://schemas.microsoft.com/3dmanufacturing/production/2015/06";
-/// Extensions that may be listed in `requiredextensions`.
-const SUPPORTED_EXTENSIONS: &[&str] = &[PRODUCTION_NS];
-/// Metadata names core §3.4.1 defines.
-const WELL_KNOWN_METADATA: &[&str] = &[
-    "Title",
-    "Designer",
-    "Description",
-    "Copyright",
-    "LicenseTerms",
-    "Rating",
-    "CreationDate",
-    "ModificationDate",
-    "Application",
-];
+pub use schema::{CORE_NS, PRODUCTION_NS};
+use schema::{El, SUPPORTED_EXTENSIONS, WELL_KNOWN_METADATA, is_color};
+
+mod mesh;
+mod schema;
 
 /// A parsed model part.
 #[derive(Clone, Debug, Default)]
@@ -96,94 +83,6 @@ pub struct Reference {
     pub transform: DAffine3,
     /// Where the element is.
     pub at: XmlPos,
-}
-
-/// Core elements, as the parser's stack holds them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum El {
-    Document,
-    Model,
-    Metadata,
-    Resources,
-    BaseMaterials,
-    Base,
-    Object,
-    MetadataGroup,
-    Mesh,
-    Vertices,
-    Vertex,
-    Triangles,
-    Triangle,
-    Components,
-    Component,
-    Build,
-    Item,
-    /// An element of another namespace, ignored with everything inside it.
-    Foreign,
-}
-
-impl El {
-    fn name(self) -> &'static str {
-        match self {
-            El::Document => "document",
-            El::Model => "model",
-            El::Metadata => "metadata",
-            El::Resources => "resources",
-            El::BaseMaterials => "basematerials",
-            El::Base => "base",
-            El::Object => "object",
-            El::MetadataGroup => "metadatagroup",
-            El::Mesh => "mesh",
-            El::Vertices => "vertices",
-            El::Vertex => "vertex",
-            El::Triangles => "triangles",
-            El::Triangle => "triangle",
-            El::Components => "components",
-            El::Component => "component",
-            El::Build => "build",
-            El::Item => "item",
-            El::Foreign => "extension element",
-        }
-    }
-
-    /// The core element named `local` as a child of `self`, if the schema allows it there.
-    fn child(self, local: &str) -> Option<El> {
-        let el = match local {
-            "model" => El::Model,
-            "metadata" => El::Metadata,
-            "resources" => El::Resources,
-            "basematerials" => El::BaseMaterials,
-            "base" => El::Base,
-            "object" => El::Object,
-            "metadatagroup" => El::MetadataGroup,
-            "mesh" => El::Mesh,
-            "vertices" => El::Vertices,
-            "vertex" => El::Vertex,
-            "triangles" => El::Triangles,
-            "triangle" => El::Triangle,
-            "components" => El::Components,
-            "component" => El::Component,
-            "build" => El::Build,
-            "item" => El::Item,
-            _ => return None,
-        };
-        let allowed = match self {
-            El::Document => el == El::Model,
-            El::Model => matches!(el, El::Metadata | El::Resources | El::Build),
-            El::Resources => matches!(el, El::BaseMaterials | El::Object),
-            El::BaseMaterials => el == El::Base,
-            El::Object => matches!(el, El::MetadataGroup | El::Mesh | El::Components),
-            El::Mesh => matches!(el, El::Vertices | El::Triangles),
-            El::Vertices => el == El::Vertex,
-            El::Triangles => el == El::Triangle,
-            El::Components => el == El::Component,
-            El::Build => el == El::Item,
-            El::Item => el == El::MetadataGroup,
-            El::MetadataGroup => el == El::Metadata,
-            _ => false,
-        };
-        allowed.then_some(el)
-    }
 }
 
 /// The object being parsed.
@@ -724,81 +623,6 @@ impl Parser<'_> {
         Ok(())
     }
 
-    fn vertex(&mut self, attrs: &[Attr<'_>], offset: u64) -> Result<(), ThreeMfError> {
-        let mut xyz = [0.0; 3];
-        for (i, name) in ["x", "y", "z"].into_iter().enumerate() {
-            let raw = self.required(attrs, El::Vertex, name, offset)?;
-            xyz[i] = match xml::number(raw) {
-                Ok(v) => v,
-                Err(NumberError::Invalid) => {
-                    return Err(self.invalid(offset, "vertex", name, raw, "a decimal number"));
-                }
-                Err(NumberError::NonFinite) => {
-                    let (object, vertex) = match &self.object {
-                        Some(OpenObject {
-                            def,
-                            mesh: Some((m, _)),
-                            ..
-                        }) => (def.id, m.positions.len()),
-                        _ => (0, 0),
-                    };
-                    return Err(ThreeMfError::NonFiniteCoordinate {
-                        part: self.part.clone(),
-                        at: self.at(offset),
-                        object,
-                        vertex,
-                        value: raw.to_owned(),
-                    });
-                }
-            };
-        }
-        if let Some(OpenObject {
-            mesh: Some((m, _)), ..
-        }) = &mut self.object
-        {
-            m.positions.push(Vec3::from_array(xyz));
-        }
-        Ok(())
-    }
-
-    fn triangle(&mut self, attrs: &[Attr<'_>], offset: u64) -> Result<(), ThreeMfError> {
-        let mut v = [0u32; 3];
-        for (i, name) in ["v1", "v2", "v3"].into_iter().enumerate() {
-            let raw = self.required(attrs, El::Triangle, name, offset)?;
-            v[i] = xml::index(raw)
-                .ok_or_else(|| self.invalid(offset, "triangle", name, raw, "a vertex index"))?;
-        }
-        let pid = self.opt_index(attrs, El::Triangle, "pid", offset)?;
-        let p1 = self.opt_index(attrs, El::Triangle, "p1", offset)?;
-        let object_has_pid = self.object.as_ref().is_some_and(|o| o.has_pid);
-        if let Some(pid) = pid {
-            self.out.property_refs.push((pid, p1, self.at(offset)));
-        } else if p1.is_some() && !object_has_pid {
-            let object = self.object.as_ref().map_or(0, |o| o.def.id);
-            return Err(ThreeMfError::PindexWithoutPid {
-                part: self.part.clone(),
-                at: self.at(offset),
-                object,
-            });
-        }
-        if let Some(OpenObject {
-            def,
-            mesh: Some((m, _)),
-            ..
-        }) = &mut self.object
-        {
-            if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
-                return Err(ThreeMfError::DegenerateTriangle {
-                    part: self.part.clone(),
-                    object: def.id,
-                    triangle: m.triangles.len(),
-                });
-            }
-            m.triangles.push(v);
-        }
-        Ok(())
-    }
-
     /// Handles the end of element `el`; `end` is the byte offset just past it.
     fn close(&mut self, el: El, end: u64) -> Result<(), ThreeMfError> {
         match el {
@@ -862,58 +686,6 @@ impl Parser<'_> {
         }
         Ok(())
     }
-
-    fn check_mesh(&self, def: &ObjectDef, mesh: &Mesh) -> Result<(), ThreeMfError> {
-        let min_triangles = if def.kind == ObjectType::Model { 4 } else { 1 };
-        if mesh.positions.len() < 3 || mesh.triangles.len() < min_triangles {
-            return Err(ThreeMfError::EmptyMesh {
-                part: self.part.clone(),
-                object: def.id,
-                vertices: mesh.positions.len(),
-                triangles: mesh.triangles.len(),
-            });
-        }
-        let n = mesh.positions.len();
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            if let Some(&index) = tri.iter().find(|&&i| i as usize >= n) {
-                return Err(ThreeMfError::IndexOutOfRange {
-                    part: self.part.clone(),
-                    object: def.id,
-                    triangle: t,
-                    index,
-                    vertices: n,
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// Checks `pid` references against the resources, and base material indices.
-    fn check_properties(&self) -> Result<(), ThreeMfError> {
-        for &(pid, pindex, at) in &self.out.property_refs {
-            if !self.out.resource_ids.contains(&pid) {
-                return Err(ThreeMfError::MissingReference {
-                    part: self.part.clone(),
-                    at,
-                    what: "pid",
-                    id: pid,
-                    target_part: self.part.clone(),
-                });
-            }
-            if let (Some(&count), Some(index)) = (self.out.base_materials.get(&pid), pindex)
-                && index as usize >= count
-            {
-                return Err(ThreeMfError::PropertyIndexOutOfRange {
-                    part: self.part.clone(),
-                    at,
-                    pid,
-                    index,
-                    count,
-                });
-            }
-        }
-        Ok(())
-    }
 }
 
 /// The value of unprefixed attribute `name`.
@@ -922,13 +694,6 @@ fn core_attr<'a>(attrs: &'a [Attr<'a>], name: &str) -> Option<&'a str> {
         .iter()
         .find(|a| a.ns.is_none() && a.local == name)
         .map(|a| a.raw.as_ref())
-}
-
-/// Whether `s` is an `ST_ColorValue`: `#RRGGBB` or `#RRGGBBAA`.
-fn is_color(s: &str) -> bool {
-    let s = s.trim();
-    s.strip_prefix('#')
-        .is_some_and(|h| (h.len() == 6 || h.len() == 8) && h.bytes().all(|b| b.is_ascii_hexdigit()))
 }
 
 /// The namespace `prefix` is bound to where the reader stands.
