@@ -65,3 +65,76 @@ pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
 pub fn tabby() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tabby"))
 }
+
+/// What lib3mf's strict reader says of one file.
+#[derive(Debug)]
+pub struct Lib3mfVerdict {
+    /// The reader's error, if it refused the file.
+    pub error: Option<String>,
+    /// Its warnings.
+    pub warnings: Vec<String>,
+    /// How many mesh objects it found.
+    pub meshes: u64,
+    /// Whether every mesh object is manifold and oriented.
+    pub manifold_and_oriented: bool,
+}
+
+/// Reads each file with lib3mf in strict mode (`tests/scripts/lib3mf_strict.py`), or `None`
+/// (after saying so) where lib3mf is missing outside CI.
+pub fn lib3mf_strict(files: &[PathBuf]) -> Option<Vec<Lib3mfVerdict>> {
+    let python = python_with(&["lib3mf"])?;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scripts/lib3mf_strict.py");
+    let out = Command::new(python)
+        .arg(script)
+        .args(files)
+        .output()
+        .expect("run python");
+    assert!(
+        out.status.success(),
+        "lib3mf script failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let verdicts: Vec<Lib3mfVerdict> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|line| {
+            let v: serde_json::Value = serde_json::from_str(line).expect("lib3mf script JSON");
+            Lib3mfVerdict {
+                error: v["error"].as_str().map(str::to_owned),
+                warnings: v["warnings"]
+                    .as_array()
+                    .map(|w| w.iter().filter_map(|s| s.as_str()).map(str::to_owned).collect())
+                    .unwrap_or_default(),
+                meshes: v["meshes"].as_u64().unwrap_or(0),
+                manifold_and_oriented: v["manifold_and_oriented"].as_bool().unwrap_or(false),
+            }
+        })
+        .collect();
+    assert_eq!(verdicts.len(), files.len());
+    Some(verdicts)
+}
+
+/// `prusa-slicer --info FILE` as `key = value` pairs (it exits 0 even on broken meshes, so
+/// its report is all there is to read), or `None` where PrusaSlicer is missing outside CI.
+pub fn prusa_info(file: &Path) -> Option<Vec<(String, String)>> {
+    let prusa = program("prusa-slicer")?;
+    let out = Command::new(prusa)
+        .arg("--info")
+        .arg(file)
+        .output()
+        .expect("run prusa-slicer");
+    Some(
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.split_once(" = "))
+            .map(|(k, v)| (k.trim().to_owned(), v.trim().to_owned()))
+            .collect(),
+    )
+}
+
+/// The value of `key` in `prusa-slicer --info`'s report.
+pub fn info_value<'a>(info: &'a [(String, String)], key: &str) -> &'a str {
+    info.iter()
+        .find(|(k, _)| k == key)
+        .map(|(_, v)| v.as_str())
+        .unwrap_or_else(|| panic!("no {key} in {info:?}"))
+}
