@@ -83,5 +83,10 @@ fn main() {
     let bytes = threemf::write_model(&out, &threemf::WriteOptions::default()).expect("3mf");
     std::fs::write(dir.path().join("bench.3mf"), &bytes).expect("write 3mf");
     total += report("write 3MF", t, n);
-    println!("{:<22} {:>8.3} s  ({} MB of 3MF)", "round trip", total, bytes.len() / 1_000_000);
+    println!(
+        "{:<22} {:>8.3} s  ({} MB of 3MF)",
+        "round trip",
+        total,
+        bytes.len() / 1_000_000
+    );
 }

@@ -12,7 +12,9 @@ use crate::mesh::Mesh;
 use std::path::{Path, PathBuf};
 
 /// A length unit, as 3MF names them.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Unit {
     /// 0.001 mm.

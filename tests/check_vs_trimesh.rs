@@ -54,15 +54,25 @@ fn tabby_verdict(file: &Path) -> (Verdict, Value) {
         .arg(file)
         .output()
         .expect("run tabby");
-    let report: Value = serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{}: {e}: {}", file.display(), String::from_utf8_lossy(&out.stderr)));
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
     let f = &report["files"][0];
     let verdict = Verdict {
         watertight: f["closed"].as_bool().unwrap() && f["edge_manifold"].as_bool().unwrap(),
         winding_consistent: f["oriented"].as_bool().unwrap(),
     };
     let printable = f["printable"].as_bool().unwrap();
-    assert_eq!(out.status.code(), Some(if printable { 0 } else { 1 }), "{}", file.display());
+    assert_eq!(
+        out.status.code(),
+        Some(if printable { 0 } else { 1 }),
+        "{}",
+        file.display()
+    );
     (verdict, report)
 }
 
@@ -79,13 +89,19 @@ fn compare(files: &[PathBuf], exceptions: &[&str]) {
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
         writeln!(table, "{name:32} tabby {ours:?}  trimesh {t:?}").unwrap();
         if exceptions.contains(&name.as_str()) {
-            assert!(ours.watertight && !t.watertight, "{name}: expected the sliver difference");
+            assert!(
+                ours.watertight && !t.watertight,
+                "{name}: expected the sliver difference"
+            );
         } else if ours != *t {
             disagreements.push(name);
         }
     }
     eprintln!("{table}");
-    assert!(disagreements.is_empty(), "disagree on {disagreements:?}\n{table}");
+    assert!(
+        disagreements.is_empty(),
+        "disagree on {disagreements:?}\n{table}"
+    );
 }
 
 #[test]

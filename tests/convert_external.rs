@@ -35,9 +35,18 @@ fn convert_closed_models(dir: &std::path::Path) -> Vec<(PathBuf, PathBuf, usize,
             .status()
             .unwrap();
         assert!(status.success(), "{}", input.display());
-        out.push((input, output, welded.triangles.len(), welded.signed_volume()));
+        out.push((
+            input,
+            output,
+            welded.triangles.len(),
+            welded.signed_volume(),
+        ));
     }
-    assert!(out.len() >= 18, "expected the closed paper models, got {}", out.len());
+    assert!(
+        out.len() >= 18,
+        "expected the closed paper models, got {}",
+        out.len()
+    );
     out
 }
 

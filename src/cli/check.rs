@@ -118,7 +118,12 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
     Ok(worst)
 }
 
-fn check_model(path: &Path, model: io::Model, options: &ValidateOptions, strict: bool) -> FileReport {
+fn check_model(
+    path: &Path,
+    model: io::Model,
+    options: &ValidateOptions,
+    strict: bool,
+) -> FileReport {
     let mut report = FileReport {
         path: path.to_owned(),
         unit: model.unit,
@@ -165,8 +170,16 @@ fn check_model(path: &Path, model: io::Model, options: &ValidateOptions, strict:
         });
     }
     report.printable = report.errors.is_empty();
-    report.clean = report.printable && report.objects.iter().all(|o| o.validation.is_strictly_clean());
-    report.passed = if strict { report.clean } else { report.printable };
+    report.clean = report.printable
+        && report
+            .objects
+            .iter()
+            .all(|o| o.validation.is_strictly_clean());
+    report.passed = if strict {
+        report.clean
+    } else {
+        report.printable
+    };
     report
 }
 

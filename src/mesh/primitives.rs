@@ -35,7 +35,14 @@ pub fn uv_sphere(radius: f64, rings: u32, segments: u32) -> Mesh {
         let theta = std::f64::consts::PI * r as f64 / rings as f64;
         for s in 0..segments {
             let phi = std::f64::consts::TAU * s as f64 / segments as f64;
-            positions.push(radius * Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()));
+            positions.push(
+                radius
+                    * Vec3::new(
+                        theta.sin() * phi.cos(),
+                        theta.sin() * phi.sin(),
+                        theta.cos(),
+                    ),
+            );
         }
     }
     positions.push(Vec3::new(0.0, 0.0, -radius));

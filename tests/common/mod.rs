@@ -102,7 +102,12 @@ pub fn lib3mf_strict(files: &[PathBuf]) -> Option<Vec<Lib3mfVerdict>> {
                 error: v["error"].as_str().map(str::to_owned),
                 warnings: v["warnings"]
                     .as_array()
-                    .map(|w| w.iter().filter_map(|s| s.as_str()).map(str::to_owned).collect())
+                    .map(|w| {
+                        w.iter()
+                            .filter_map(|s| s.as_str())
+                            .map(str::to_owned)
+                            .collect()
+                    })
                     .unwrap_or_default(),
                 meshes: v["meshes"].as_u64().unwrap_or(0),
                 manifold_and_oriented: v["manifold_and_oriented"].as_bool().unwrap_or(false),
