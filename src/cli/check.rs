@@ -206,19 +206,12 @@ fn print_summary(r: &FileReport) {
         if n == 1 { "" } else { "s" }
     );
     for o in &r.objects {
-        let genus: Vec<String> = o
-            .validation
-            .components
-            .iter()
-            .map(|c| c.genus.map_or("-".into(), |g| g.to_string()))
-            .collect();
         if o.validation.component_count > 1 || n > 1 {
             println!(
-                "  {}: {} triangles, {} components (genus {})",
+                "  {}: {} triangles, {}",
                 o.name.as_deref().unwrap_or("object"),
                 o.validation.triangles,
-                o.validation.component_count,
-                genus.join(", ")
+                describe_components(&o.validation)
             );
         }
     }
@@ -227,5 +220,27 @@ fn print_summary(r: &FileReport) {
     }
     for w in &r.warnings {
         println!("  warning: {w}");
+    }
+}
+
+/// "1 component of genus 0", "40 components, each of genus 11", "3 components of genus 0, 1, -".
+fn describe_components(v: &ValidationReport) -> String {
+    let genus: Vec<String> = v
+        .components
+        .iter()
+        .map(|c| c.genus.map_or("-".into(), |g| g.to_string()))
+        .collect();
+    let n = v.component_count;
+    let plural = if n == 1 { "" } else { "s" };
+    if genus.len() > 1 && genus.iter().all(|g| *g == genus[0]) && genus.len() == n {
+        format!("{n} components, each of genus {}", genus[0])
+    } else {
+        let more = if genus.len() > 8 || genus.len() < n {
+            ", …"
+        } else {
+            ""
+        };
+        let shown: Vec<&str> = genus.iter().take(8).map(String::as_str).collect();
+        format!("{n} component{plural} of genus {}{more}", shown.join(", "))
     }
 }
