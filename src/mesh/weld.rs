@@ -6,8 +6,8 @@
 //! triangles that lose their area by it: a triangle two of whose corners became one vertex.
 //!
 //! # Algorithm
-//! Vertices are visited in input order and hashed into a grid whose cells are 64 tolerances
-//! wide. A vertex looks for a representative within the tolerance among the cells its
+//! Exact copies are merged first by hashing their bits. The distinct positions are then
+//! visited in input order and hashed into a grid whose cells are 64 tolerances wide. A vertex looks for a representative within the tolerance among the cells its
 //! tolerance box touches (nearly always one), and otherwise becomes one. The result does not
 //! depend on anything but the input order, so it is deterministic.
 //!
@@ -65,11 +65,26 @@ const CELL_IN_TOLERANCES: f64 = 64.0;
 /// triangles that collapse.
 pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Welded {
     let tolerance = options.relative_tolerance * mesh.bounds().diagonal();
-    let representative = if tolerance > 0.0 {
-        cluster(&mesh.positions, tolerance)
-    } else {
-        cluster_exact(&mesh.positions)
-    };
+    // Exact copies are the common case (every STL corner appears about six times), and a hash
+    // of the bits finds them cheaply; only the distinct positions go through the grid.
+    let mut representative = cluster_exact(&mesh.positions);
+    if tolerance > 0.0 {
+        let distinct: Vec<u32> = (0..representative.len() as u32)
+            .filter(|&i| representative[i as usize] == i)
+            .collect();
+        let points: Vec<Vec3> = distinct
+            .iter()
+            .map(|&i| mesh.positions[i as usize])
+            .collect();
+        let near = cluster(&points, tolerance);
+        let mut slot = vec![0u32; mesh.positions.len()];
+        for (k, &i) in distinct.iter().enumerate() {
+            slot[i as usize] = k as u32;
+        }
+        for r in representative.iter_mut() {
+            *r = distinct[near[slot[*r as usize] as usize] as usize];
+        }
+    }
 
     // Keep the triangles that still have three distinct corners, and number the vertices they
     // use in order of first use.
