@@ -124,8 +124,16 @@ fn check_model(model: &Model) {
     }
 }
 
-/// Runs `read` on mutations of `bytes`; panics naming the case if the reader panics.
-fn fuzz_file(name: &str, bytes: &[u8], seed: u64, read: &dyn Fn(&[u8])) {
+/// How many mutated inputs a reader accepted and refused.
+#[derive(Default)]
+struct Tally {
+    accepted: usize,
+    refused: usize,
+}
+
+/// Runs `read` (which says whether it accepted the input) on mutations of `bytes`; panics
+/// naming the case if the reader panics.
+fn fuzz_file(name: &str, bytes: &[u8], seed: u64, read: &dyn Fn(&[u8]) -> bool, tally: &mut Tally) {
     let cases = if bytes.len() > 256 * 1024 {
         CASES / 2
     } else {
@@ -134,8 +142,11 @@ fn fuzz_file(name: &str, bytes: &[u8], seed: u64, read: &dyn Fn(&[u8])) {
     let mut rng = Rng(seed | 1);
     for case in 0..cases {
         let (input, what) = mutate(bytes, &mut rng);
-        let result = catch_unwind(AssertUnwindSafe(|| read(&input)));
-        assert!(result.is_ok(), "{name}: case {case} panicked ({what})");
+        match catch_unwind(AssertUnwindSafe(|| read(&input))) {
+            Ok(true) => tally.accepted += 1,
+            Ok(false) => tally.refused += 1,
+            Err(_) => panic!("{name}: case {case} panicked ({what})"),
+        }
     }
 }
 
@@ -157,34 +168,43 @@ fn name(path: &Path) -> String {
 fn mutated_stl_files_never_panic() {
     let stls = files(&common::paper(""), "stl");
     assert!(!stls.is_empty());
+    let mut tally = Tally::default();
     for (i, path) in stls.iter().enumerate() {
         let bytes = std::fs::read(path).unwrap();
-        fuzz_file(&name(path), &bytes, 0x5717 + i as u64, &|b| {
-            if let Ok(m) = stl::read(b) {
-                check_model(&m);
-            }
-        });
+        let read = |b: &[u8]| stl::read(b).map(|m| check_model(&m)).is_ok();
+        fuzz_file(&name(path), &bytes, 0x5717 + i as u64, &read, &mut tally);
     }
+    // The mutations reach both the accepting and the refusing paths.
+    assert!(
+        tally.accepted > 0 && tally.refused > 0,
+        "{} / {}",
+        tally.accepted,
+        tally.refused
+    );
 }
 
 #[test]
 fn mutated_obj_files_never_panic() {
     let objs = files(&common::paper(""), "obj");
     assert!(!objs.is_empty());
+    let mut tally = Tally::default();
     for (i, path) in objs.iter().enumerate() {
         let bytes = std::fs::read(path).unwrap();
-        fuzz_file(&name(path), &bytes, 0x0b1 + i as u64, &|b| {
-            if let Ok(m) = obj::read(b) {
-                check_model(&m);
-            }
-        });
+        let read = |b: &[u8]| obj::read(b).map(|m| check_model(&m)).is_ok();
+        fuzz_file(&name(path), &bytes, 0x0b1 + i as u64, &read, &mut tally);
     }
+    assert!(
+        tally.accepted > 0 && tally.refused > 0,
+        "{} / {}",
+        tally.accepted,
+        tally.refused
+    );
 }
 
-fn read_3mf(bytes: &[u8]) {
-    if let Ok(package) = threemf::read(bytes) {
-        check_model(&package.to_model());
-    }
+fn read_3mf(bytes: &[u8]) -> bool {
+    threemf::read(bytes)
+        .map(|package| check_model(&package.to_model()))
+        .is_ok()
 }
 
 /// The entries of a zip, in order, decompressed.
@@ -203,11 +223,11 @@ fn unzip(bytes: &[u8]) -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
-/// A zip of `entries`, deflated.
+/// A zip of `entries`, stored uncompressed (which 3MF allows, and which keeps the test fast).
 fn rezip(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
     let mut writer = zip::ZipWriter::new(Cursor::new(Vec::new()));
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
+    let options =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, data) in entries {
         writer.start_file(name.as_str(), options).unwrap();
         writer.write_all(data).unwrap();
@@ -230,9 +250,11 @@ fn sample_3mfs() -> Vec<PathBuf> {
 
 #[test]
 fn mutated_3mf_packages_never_panic() {
+    // Until the 3MF reader accepts packages, every case is refused: no tally is asserted.
+    let mut tally = Tally::default();
     for (i, path) in sample_3mfs().iter().enumerate() {
         let bytes = std::fs::read(path).unwrap();
-        fuzz_file(&name(path), &bytes, 0x3af + i as u64, &read_3mf);
+        fuzz_file(&name(path), &bytes, 0x3af + i as u64, &read_3mf, &mut tally);
     }
 }
 
