@@ -180,7 +180,8 @@ pub fn read(bytes: &[u8]) -> Result<Model, StlError> {
 /// boundary, padded with zeros).
 ///
 /// Each triangle's normal is computed from its corners (unit length, or zero for a degenerate
-/// triangle); coordinates are rounded to `f32`; the attribute is 0. A header that begins with
+/// triangle); coordinates are rounded to `f32` (one beyond `f32`'s range, about 3.4·10³⁸ mm,
+/// becomes infinite, which [`read`] then refuses); the attribute is 0. A header that begins with
 /// `solid` is written as given, although naive readers then take the file for ASCII. A mesh of
 /// more than `u32::MAX` triangles (which would not fit in memory as a [`Mesh`] anyway) is cut
 /// to that many.

@@ -304,3 +304,12 @@ fn write_binary_cuts_a_long_header_at_a_character_boundary() {
     let bytes = write_binary(&primitives::cube(1.0), &format!("x{header}"));
     assert_eq!(bytes[79], 0);
 }
+
+#[test]
+fn write_binary_coordinates_beyond_f32_are_refused_on_reading() {
+    let far = primitives::cube(1.0).transformed(|p| p * 1e300, false);
+    assert!(matches!(
+        read(&write_binary(&far, "")),
+        Err(StlError::NonFiniteVertex { triangle: 0, .. })
+    ));
+}
