@@ -1,6 +1,6 @@
 //! The 3MF Consortium's conformance files: every core sample and `mustpass` file opens, and
-//! every core `mustfail` file is refused for its own reason (or, where noted, opens with a
-//! warning). Each file's expected outcome is pinned in the table below.
+//! every core `mustfail` file is refused for its own reason, except the two the table says
+//! open with a warning and why. Each file's expected outcome is pinned in the table below.
 
 mod common;
 
@@ -57,9 +57,26 @@ const MUSTFAIL: &[(&str, Expect)] = &[
         "MUSTFAIL_Chapter2.3.2b_DataTypeDefinitionInXMLMarkup",
         Fails(|e| matches!(e, ThreeMfError::Doctype { .. })),
     ),
-    // Same markup as MUSTPASS_Chapter2.3a (an attribute of a declared, non-required namespace)
-    // without mc:Ignorable; the core rule is that such markup is ignored (lib3mf agrees).
-    ("MUSTFAIL_Chapter2.3.2c_UndefinedNameSpaceInXDS", Opens),
+    // Same markup as MUSTPASS_Chapter2.3a (an attribute of an unknown namespace on a core
+    // element) without the mustpass file's mc:Ignorable: markup compatibility refuses it.
+    (
+        "MUSTFAIL_Chapter2.3.2c_UndefinedNameSpaceInXDS",
+        Fails(|e| {
+            matches!(
+                e,
+                ThreeMfError::UnknownNamespace {
+                    element,
+                    attribute: Some(attribute),
+                    namespace,
+                    at,
+                    ..
+                } if element == "vertices"
+                    && &**attribute == "v2:newproperty"
+                    && &**namespace == "http://schemas.microsoft.com/3dmanufacturing/v2"
+                    && at.line == 56
+            )
+        }),
+    ),
     (
         "MUSTFAIL_Chapter2.3.2d_UndefinedXMLXSIInXSDSchema",
         Fails(|e| matches!(e, ThreeMfError::UndeclaredPrefix { .. })),
@@ -68,8 +85,11 @@ const MUSTFAIL: &[(&str, Expect)] = &[
         "MUSTFAIL_Chapter2.3.4_WhiteSpace",
         Fails(|e| matches!(e, ThreeMfError::ForbiddenAttribute { .. })),
     ),
-    // Differs from MUSTPASS_Chapter3.4.1c only in the unknown name ("Undefined" against
-    // "MustIgnore"); both are ignored with a warning (§3.4.1, consumers SHOULD ignore).
+    // Not refused, on purpose. This file differs from MUSTPASS_Chapter3.4.1c in one thing
+    // only: its unknown, unprefixed metadata name is "Undefined" where the mustpass file's is
+    // "MustIgnore". A rule cannot refuse one and accept the other without reading meaning
+    // into the name string, so both follow §3.4.1 ("Consumers SHOULD ignore any metadata
+    // with a name they do not recognize") and open with a warning naming the metadata.
     (
         "MUSTFAIL_Chapter3.4.1a_MissingMetadataName",
         Warns("Undefined"),

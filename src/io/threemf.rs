@@ -13,21 +13,47 @@
 //! - [`Package::replace_mesh`] and [`Package::write`] write a project back with one object's
 //!   mesh replaced and every other part as it was (see the `project` submodule).
 //!
-//! Markup from namespaces other than the core one is ignored unless the model lists it in
-//! `requiredextensions`; the only extension tabby supports there is the production extension
-//! (its `p:path` is how OrcaSlicer and Bambu Studio store each object in
+//! Markup from known namespaces other than the core one is ignored unless the model lists it
+//! in `requiredextensions`; the only extension tabby supports there is the production
+//! extension (its `p:path` is how OrcaSlicer and Bambu Studio store each object in
 //! `/3D/Objects/*.model`). Its other markup (`p:UUID`) is ignored.
+//!
+//! Markup compatibility (ECMA-376 Part 3, as core §2.3 uses it): an element or attribute
+//! from a namespace the reader does not know is an error
+//! ([`ThreeMfError::UnknownNamespace`]) unless `mc:Ignorable` on it or an ancestor lists its
+//! prefix; then it is skipped, an element with all its content. `mc:MustUnderstand` naming an
+//! unknown namespace is the same error; `mc:AlternateContent` is not supported
+//! ([`ThreeMfError::UnsupportedMarkup`]). The known namespaces:
+//! - core `http://schemas.microsoft.com/3dmanufacturing/core/2015/02`;
+//! - 3MF Consortium extensions under `http://schemas.microsoft.com/3dmanufacturing/`:
+//!   materials `material/2015/02`, production `production/2015/06`, slice `slice/2015/07`,
+//!   beam lattice `beamlattice/2017/02` and its balls `beamlattice/balls/2020/07`, secure
+//!   content `securecontent/2019/04`, triangle sets `trianglesets/2021/07`, mirroring
+//!   `mirroring/2021/07`, and volumetric `volumetric/2022/01` (the host its XSD names);
+//! - extensions under `http://schemas.3mf.io/3dmanufacturing/`: volumetric
+//!   `volumetric/2022/01`, implicit `implicit/2023/12`, boolean operations
+//!   `booleanoperations/2023/07`, displacement `displacement/2023/10`;
+//! - slicers: PrusaSlicer, SuperSlicer and OrcaSlicer `http://schemas.slic3r.org/3mf/2017/06`
+//!   (`slic3rpe:`), Slic3r 1.x `http://link_to_Slic3r_schema.com/2017/06`, Bambu Studio and
+//!   OrcaSlicer `http://schemas.bambulab.com/package/2021`, Cura
+//!   `http://software.ultimaker.com/xml/cura/3mf/2015/10`, and tabby's own
+//!   [`METADATA_NAMESPACE`];
+//! - the XML namespace and markup compatibility itself.
+//!
+//! Unprefixed attributes are in no namespace and are not subject to this rule (Bambu Studio's
+//! `paint_color`, `printable`).
 //!
 //! Where the conformance suite contradicts itself, the reader follows the consumer rules of the
 //! specification: unprefixed metadata names that are not well known are ignored with a warning
-//! (§3.4.1: "Consumers SHOULD ignore any metadata with a name they do not recognize"), and
-//! attributes from a declared but unknown namespace are ignored (§2.3.1). Object ids may be
-//! referenced before they are defined (lenient; a cycle is still refused).
+//! (§3.4.1: "Consumers SHOULD ignore any metadata with a name they do not recognize"). Object
+//! ids may be referenced before they are defined (lenient; a cycle is still refused).
 //!
 //! # References
 //! - 3MF Consortium, *3MF Core Specification* 1.3 (chapters 2–6, appendix B schema).
 //! - 3MF Consortium, *3MF Production Extension* 1.1 (`p:path`, multi-part models).
 //! - ECMA-376 Part 2, *Open Packaging Conventions* (content types, relationships).
+//! - ECMA-376 Part 3, *Markup Compatibility and Extensibility* (`mc:Ignorable`,
+//!   `mc:MustUnderstand`).
 //!
 //! # Errors
 //! Every malformed input is a [`ThreeMfError`] variant that names the zip entry and, inside
@@ -208,6 +234,37 @@ pub enum ThreeMfError {
         at: XmlPos,
         /// The prefix.
         prefix: String,
+    },
+    /// An element or attribute from a namespace tabby does not know, not declared ignorable by
+    /// `mc:Ignorable` on it or an ancestor (core §2.3; ECMA-376 Part 3 §10.1). Also a namespace
+    /// listed in `mc:MustUnderstand` that tabby does not know.
+    #[error(
+        "{part}:{at}: {} is in namespace {namespace:?}, which tabby does not know and no mc:Ignorable covers",
+        markup_name(.element, .attribute.as_deref())
+    )]
+    UnknownNamespace {
+        /// The part name.
+        part: String,
+        /// Where the element starts.
+        at: XmlPos,
+        /// The element, as written (`vertices`, `v2:extra`).
+        element: String,
+        /// The attribute as written, when the attribute (not the element) is unknown.
+        attribute: Option<Box<str>>,
+        /// The unknown namespace.
+        namespace: Box<str>,
+    },
+    /// Markup compatibility markup tabby does not implement: an `mc:` element
+    /// (`mc:AlternateContent`) or an `mc:` attribute other than `Ignorable`, `MustUnderstand`,
+    /// `ProcessContent`, `PreserveElements` and `PreserveAttributes`.
+    #[error("{part}:{at}: markup compatibility {name} is not supported")]
+    UnsupportedMarkup {
+        /// The part name.
+        part: String,
+        /// Where.
+        at: XmlPos,
+        /// The element or attribute as written.
+        name: String,
     },
     /// An attribute the specification forbids: `xml:space` (core §2.3.4) or any `xsi:` one (§2.3.2).
     #[error("{part}:{at}: attribute {name} is not allowed in 3MF")]
@@ -447,6 +504,14 @@ pub enum ThreeMfError {
         /// What the zip writer said.
         reason: String,
     },
+}
+
+/// `<element>` or `<element attribute>`, for [`ThreeMfError::UnknownNamespace`].
+fn markup_name(element: &str, attribute: Option<&str>) -> String {
+    match attribute {
+        Some(a) => format!("attribute {a} of <{element}>"),
+        None => format!("element <{element}>"),
+    }
 }
 
 /// Limits for [`read_with`].
