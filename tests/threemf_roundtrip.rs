@@ -1,10 +1,11 @@
 //! Project round-trip: a slicer project read, one object's mesh replaced, written back. Every
-//! other zip entry must be byte-identical, the model XML outside the replaced `<mesh>` too,
+//! other zip entry must be byte-identical, inflated and inside the zip (the same compressed
+//! bytes, CRC-32 and compression method), the model XML outside the replaced `<mesh>` too,
 //! and the slicer's own per-volume triangle counts must follow the new mesh.
 
 mod common;
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::Path;
 use std::process::Command;
 use tabby::io::threemf::{self, ThreeMfError};
@@ -33,6 +34,53 @@ fn prusa_info(prusa: &Path, file: &Path) -> String {
         .output()
         .unwrap();
     String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// One zip entry as stored: name, CRC-32, compression method, modification time and the
+/// compressed bytes.
+type RawEntry = (
+    String,
+    u32,
+    zip::CompressionMethod,
+    Option<zip::DateTime>,
+    Vec<u8>,
+);
+
+/// Every entry of a zip archive as stored, in archive order.
+fn raw_entries(bytes: &[u8]) -> Vec<RawEntry> {
+    let mut a = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    (0..a.len())
+        .map(|i| {
+            let mut f = a.by_index_raw(i).unwrap();
+            let mut raw = Vec::new();
+            f.read_to_end(&mut raw).unwrap();
+            (
+                String::from_utf8_lossy(f.name_raw()).into_owned(),
+                f.crc32(),
+                f.compression(),
+                f.last_modified(),
+                raw,
+            )
+        })
+        .collect()
+}
+
+/// Checks that every entry of `written` other than `rewritten` is stored exactly as in
+/// `original`, and that the rewritten ones did change.
+fn untouched_entries_are_raw_identical(original: &[u8], written: &[u8], rewritten: &[&str]) {
+    let (a, b) = (raw_entries(original), raw_entries(written));
+    assert_eq!(
+        a.iter().map(|e| &e.0).collect::<Vec<_>>(),
+        b.iter().map(|e| &e.0).collect::<Vec<_>>()
+    );
+    for (x, y) in a.iter().zip(&b) {
+        if rewritten.contains(&x.0.as_str()) {
+            assert_ne!(x.1, y.1, "{}: rewritten but its CRC did not change", x.0);
+            assert_eq!(x.2, y.2, "{}: compression method changed", x.0);
+        } else {
+            assert_eq!(x, y, "{}: not copied as stored", x.0);
+        }
+    }
 }
 
 /// The text of `entry` outside the first `<mesh>…</mesh>`.
@@ -115,6 +163,11 @@ fn prusa_project_with_a_replaced_mesh() {
     }
     assert_eq!(back.object_mesh(id).unwrap(), sphere);
     assert_eq!(back.unit(), original.unit());
+    untouched_entries_are_raw_identical(
+        &bytes,
+        &written,
+        &["3D/3dmodel.model", "Metadata/Slic3r_PE_model.config"],
+    );
 }
 
 #[test]
@@ -307,6 +360,21 @@ fn bambu_layout_project_with_a_replaced_mesh() {
     for (p, q) in object_mesh.positions.iter().zip(&sphere.positions) {
         assert!((*p - *q).length() < 1e-12);
     }
+    untouched_entries_are_raw_identical(
+        &bytes,
+        &written,
+        &[
+            "3D/Objects/object_1.model",
+            "Metadata/model_settings.config",
+        ],
+    );
+}
+
+#[test]
+fn writing_back_without_changes_copies_every_entry_as_stored() {
+    let bytes = bambu_like();
+    let written = threemf::read(&bytes).unwrap().write().unwrap();
+    untouched_entries_are_raw_identical(&bytes, &written, &[]);
 }
 
 #[test]

@@ -559,6 +559,8 @@ pub enum ObjectType {
 /// One zip entry, kept as read.
 #[derive(Clone, Debug)]
 pub(crate) struct Part {
+    /// Its index in the source archive.
+    pub index: usize,
     /// The zip entry name (the part name without its leading `/`).
     pub entry: String,
     /// The inflated bytes.
@@ -567,13 +569,13 @@ pub(crate) struct Part {
     pub stored: bool,
     /// The entry's timestamp, kept on write-back.
     pub modified: Option<zip::DateTime>,
-    /// Whether it is a directory entry.
-    pub is_dir: bool,
 }
 
 /// A 3MF package as read, kept whole so that it can be written back with one mesh replaced.
 #[derive(Clone, Debug, Default)]
 pub struct Package {
+    /// The archive's bytes as read, from which untouched entries are copied on write-back.
+    pub(crate) source: std::sync::Arc<[u8]>,
     /// Every zip entry, in archive order.
     pub(crate) parts: Vec<Part>,
     /// The start part's name (`/3D/3dmodel.model`).

@@ -106,11 +106,11 @@ pub fn read_package(bytes: &[u8], options: &ReadOptions) -> Result<Package, Thre
             return Err(ThreeMfError::DuplicateEntry { entry });
         }
         parts.push(Part {
+            index: i,
             entry,
             data,
             stored,
             modified,
-            is_dir,
         });
     }
     let mut loader = Loader {
@@ -167,6 +167,7 @@ pub fn read_package(bytes: &[u8], options: &ReadOptions) -> Result<Package, Thre
         models.insert(name, parsed);
     }
     Ok(Package {
+        source: bytes.into(),
         parts: loader.parts,
         start,
         models,

@@ -3,8 +3,10 @@
 //!
 //! The model XML is not re-serialised: the new `<mesh>` element is spliced into the byte range
 //! the old one took, so every other object, attribute, unknown element, comment and whitespace
-//! stays byte for byte. Every other zip entry is written with its original bytes, compression
-//! method and timestamp.
+//! stays byte for byte. Every other zip entry is copied raw from the original archive: its
+//! compressed bytes, CRC, compression method, timestamp and extra fields are the original
+//! ones. The rewritten entries (spliced model parts, updated slicer configs) keep their
+//! compression method and timestamp.
 //!
 //! Slicer metadata that counts the replaced mesh's triangles is updated:
 //! - PrusaSlicer, `Metadata/Slic3r_PE_model.config`: `<object id>` → `<volume firstid lastid>`
@@ -86,8 +88,10 @@ impl Package {
         Ok(())
     }
 
-    /// The package as a 3MF file: unchanged entries as read, replaced meshes spliced into their
-    /// model parts, slicer metadata updated; entries are deflated at level 3 (stored ones stay stored).
+    /// The package as a 3MF file: replaced meshes spliced into their model parts and slicer
+    /// metadata updated, those entries deflated at level 3 (stored ones stay stored); every
+    /// other entry is copied from the original archive as it was, compressed bytes, CRC and
+    /// header fields included.
     ///
     /// # Errors
     /// [`ThreeMfError::ZipWrite`] if the zip writer fails; XML errors if a slicer config that
@@ -157,7 +161,9 @@ impl Package {
                     None => Vec::new(),
                 }
             })?;
-            changed.insert(PRUSA_CONFIG.to_ascii_lowercase(), updated);
+            if updated != config {
+                changed.insert(PRUSA_CONFIG.to_ascii_lowercase(), updated);
+            }
         }
         if let Some(config) = self.entry(BAMBU_CONFIG) {
             let updated = edit_config(BAMBU_CONFIG, config, |stack, local| {
@@ -180,22 +186,30 @@ impl Package {
                     _ => Vec::new(),
                 }
             })?;
-            changed.insert(BAMBU_CONFIG.to_ascii_lowercase(), updated);
+            if updated != config {
+                changed.insert(BAMBU_CONFIG.to_ascii_lowercase(), updated);
+            }
         }
         let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
         let err = |e: &dyn std::fmt::Display| ThreeMfError::ZipWrite {
             reason: e.to_string(),
         };
+        let mut source = None;
         for p in &self.parts {
-            if p.is_dir {
-                let opts = entry_options(0, p.modified, 0);
-                w.add_directory(p.entry.as_str(), opts)
-                    .map_err(|e| err(&e))?;
+            let Some(data) = changed.get(&p.entry.to_ascii_lowercase()) else {
+                // Untouched: its compressed bytes, CRC and headers are copied as they are.
+                if source.is_none() {
+                    let archive = zip::ZipArchive::new(std::io::Cursor::new(&self.source[..]))
+                        .map_err(|e| err(&e))?;
+                    source = Some(archive);
+                }
+                let Some(archive) = source.as_mut() else {
+                    continue;
+                };
+                let file = archive.by_index_raw(p.index).map_err(|e| err(&e))?;
+                w.raw_copy_file(file).map_err(|e| err(&e))?;
                 continue;
-            }
-            let data = changed
-                .get(&p.entry.to_ascii_lowercase())
-                .map_or(p.data.as_slice(), Vec::as_slice);
+            };
             let level = if p.stored { 0 } else { 3 };
             w.start_file(
                 p.entry.as_str(),
