@@ -61,3 +61,9 @@ usemtl red
 f 1 3 4
 OBJ
 echo "seeded $(ls "$corpus/stl" | wc -l) STL, $(ls "$corpus/obj" | wc -l) OBJ, $(ls "$corpus/threemf" | wc -l) 3MF inputs"
+
+# The model parts of the 3MF samples, for the threemf_model target.
+mkdir -p "$corpus/threemf_model"
+for f in "$data"/3mf-samples/core/*.3mf "$data"/3mf-samples/mustpass/*.3mf; do
+  unzip -p "$f" 3D/3dmodel.model > "$corpus/threemf_model/$(basename "$f" .3mf).model" 2>/dev/null || true
+done
