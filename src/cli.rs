@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod convert;
+pub mod schema;
 
 use std::process::ExitCode;
 use tabby::io::ReadError;

@@ -4,9 +4,13 @@
 //! flows through the tool:
 //!
 //! - [`mesh`]: the indexed triangle mesh, welding, adjacency, normals, the BVH and validation;
-//! - [`io`]: readers for STL, OBJ and 3MF and writers for 3MF and STL, with errors that say where.
+//! - [`io`]: readers for STL, OBJ and 3MF and writers for 3MF and STL, with errors that say where;
+//! - [`hints`]: the hints file (the user's demonstration), read strictly, and its JSON Schema;
+//! - [`shape`]: texture-unit shapes (primitives and SVG) as 2D polygons with holes.
 //!
 //! See `ARCHITECTURE.md` for the module graph and the invariants each stage relies on.
 
+pub mod hints;
 pub mod io;
 pub mod mesh;
+pub mod shape;

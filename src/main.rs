@@ -32,6 +32,9 @@ enum Command {
     /// Convert a model: STL, OBJ or 3MF in; 3MF or binary STL out.
     #[command(after_help = EXIT_CODES)]
     Convert(cli::convert::ConvertArgs),
+    /// Print the JSON Schema of the hints file (`part.tabby.json`).
+    #[command(after_help = EXIT_CODES)]
+    Schema,
 }
 
 fn main() -> ExitCode {
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Check(a) => cli::check::run(&a),
         Command::Convert(a) => cli::convert::run(&a),
+        Command::Schema => cli::schema::run(),
     };
     match result {
         Ok(code) => code.into(),

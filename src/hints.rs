@@ -1,0 +1,631 @@
+//! The hints file, version 1: the user's demonstration of a texture, read strictly.
+//!
+//! A hints file (`part.tabby.json` beside `part.stl`) says what the texture unit looks like,
+//! where the user put the first few units, and optionally how the pattern and the region are
+//! chosen. The project's `docs/hints.md` fixes the meaning of every key; [`json_schema`]
+//! publishes the exact spelling (`tabby schema`).
+//!
+//! Reading is strict: an unknown key is an error (so that a typo is never silently ignored),
+//! except `$schema` and keys starting with `x-`, which are accepted in any object and ignored
+//! (the top level's are kept in [`Hints::extensions`]). Every value is checked for its type and
+//! range, and every error carries the file, the JSON pointer of the offending value, and its
+//! line and column.
+//!
+//! How positions are found: serde_json parses the text into a [`serde_json::Value`] (a syntax
+//! error comes with serde_json's own line and column), then [`locate`] scans the same text
+//! once more and maps every JSON pointer to the position of its key and value. The typed
+//! reader ([`read`](self::read)'s private counterpart in `hints/read.rs`) walks the `Value`,
+//! keeping the pointer of where it is, and looks the position up only when it has an error to
+//! report. Duplicate keys, which serde_json would resolve silently to the last, are an error.
+//!
+//! Lengths and points are kept in the file's own [`Hints::units`]; [`Hints::in_unit`] converts
+//! every one of them to the model's unit, which [`Hints::model_unit`] decides.
+//!
+//! # Errors
+//! [`HintsError`], one variant per kind of bad input, each with a [`Location`] (file, pointer,
+//! line, column) and a sentence on what is expected.
+
+mod locate;
+mod read;
+mod schema;
+
+pub use locate::Position;
+pub use schema::json_schema;
+
+use crate::io::{Format, Unit};
+use glam::{DVec2, DVec3};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The only hints version this build reads.
+pub const VERSION: u64 = 1;
+
+/// The largest magnitude a length or coordinate may have, in the file's units. It keeps every
+/// value finite after any unit conversion (at most a factor of 10⁶, metres to microns).
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
+/// The most vertices a `points` ring, or sides a polygon or points a star, may have.
+pub const MAX_VERTICES: u64 = 100_000;
+
+/// A parsed, validated hints file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hints {
+    /// The file the hints came from; relative `svg` files are found beside it.
+    pub path: PathBuf,
+    /// Units of every length and point in the file. Default: millimetres.
+    pub units: LengthUnit,
+    /// The unit an STL or OBJ model is in; an error for a 3MF model (see
+    /// [`Hints::model_unit`]). Default: none, which means millimetres.
+    pub model_units: Option<LengthUnit>,
+    /// Where `model_units` was written, for the error when the model is a 3MF.
+    pub model_units_at: Option<Location>,
+    /// The textures, applied in order; at least one.
+    pub textures: Vec<Texture>,
+    /// The top level's `$schema` and `x-` keys, kept as they were.
+    pub extensions: BTreeMap<String, Value>,
+    /// SHA-256 of the file's text, lowercase hex: recorded in the output's metadata.
+    pub hash: String,
+}
+
+/// A length unit a hints file may name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LengthUnit {
+    /// `micron`.
+    Micron,
+    /// `mm`, the default.
+    #[default]
+    Millimeter,
+    /// `cm`.
+    Centimeter,
+    /// `m`.
+    Meter,
+    /// `inch`.
+    Inch,
+}
+
+impl LengthUnit {
+    /// Every unit, with its spelling in a hints file.
+    pub const ALL: [(LengthUnit, &'static str); 5] = [
+        (LengthUnit::Micron, "micron"),
+        (LengthUnit::Millimeter, "mm"),
+        (LengthUnit::Centimeter, "cm"),
+        (LengthUnit::Meter, "m"),
+        (LengthUnit::Inch, "inch"),
+    ];
+
+    /// The spelling in a hints file.
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(u, _)| *u == self)
+            .map_or("mm", |(_, n)| n)
+    }
+
+    /// The model unit it is.
+    pub fn unit(self) -> Unit {
+        match self {
+            LengthUnit::Micron => Unit::Micron,
+            LengthUnit::Millimeter => Unit::Millimeter,
+            LengthUnit::Centimeter => Unit::Centimeter,
+            LengthUnit::Meter => Unit::Meter,
+            LengthUnit::Inch => Unit::Inch,
+        }
+    }
+}
+
+/// One texture: a unit shape, where it was demonstrated, and how to continue it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// Which object of a multi-object model. Default: none, the only object.
+    pub object: Option<ObjectRef>,
+    /// What one unit looks like.
+    pub element: Element,
+    /// The demonstrated units, at least one.
+    pub demonstration: Vec<DemonstratedUnit>,
+    /// The frame `at`, `stroke` and `within.center` are in. Default: [`Space::Object`].
+    pub space: Space,
+    /// A polyline the units follow, at least two points. Default: none.
+    pub stroke: Option<Vec<DVec3>>,
+    /// How the demonstration is continued. Default: [`Pattern::Auto`].
+    pub pattern: Pattern,
+    /// At most how many units along the first axis (and the second, for a grid), counting
+    /// the demonstrated ones. Default: none, fill the region.
+    pub count: Option<Count>,
+    /// Which faces the pattern covers. Default: `Region::Auto { radius: None }`.
+    pub region: Region,
+    /// What happens to units at the region's border. Default: [`Edge::Whole`].
+    pub edge: Edge,
+}
+
+/// An object named by a hints file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ObjectRef {
+    /// The object's `name`.
+    Name(String),
+    /// The object's 3MF `id`.
+    Id(u32),
+}
+
+/// What one texture unit looks like.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Element {
+    /// Its outline.
+    pub shape: Shape,
+    /// Raised, sunk or cut through. Default: [`Kind::Bump`].
+    pub kind: Kind,
+    /// How far it is raised or sunk, > 0; required unless `kind` is `hole`, which ignores
+    /// it (then 0 when not given).
+    pub depth: f64,
+    /// Its walls. Default: [`Profile::Flat`].
+    pub profile: Profile,
+    /// Degrees counter-clockwise about the surface normal, from the pattern's first axis.
+    /// Default: 0.
+    pub rotation: f64,
+}
+
+/// A unit's outline, in length units around the unit's origin.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A disc.
+    Circle {
+        /// > 0.
+        diameter: f64,
+    },
+    /// A rectangle, its sides along the axes, corners optionally rounded.
+    Rect {
+        /// Along the first axis, > 0.
+        width: f64,
+        /// Along the second axis, > 0.
+        height: f64,
+        /// In `[0, min(width, height) / 2]`. Default: 0.
+        corner_radius: f64,
+    },
+    /// A regular polygon, with a vertex on the first axis.
+    Polygon {
+        /// At least 3.
+        sides: u32,
+        /// Circumscribed diameter, > 0.
+        diameter: f64,
+    },
+    /// A star, with an outer vertex on the first axis.
+    Star {
+        /// Number of outer vertices, at least 3.
+        points: u32,
+        /// Circumscribed diameter of the outer vertices, > 0.
+        outer: f64,
+        /// Circumscribed diameter of the inner vertices, in (0, outer).
+        inner: f64,
+    },
+    /// A simple polygon given by its vertices, with optional holes.
+    Points {
+        /// The outer ring, at least 3 vertices, without self-intersections.
+        outer: Vec<DVec2>,
+        /// Holes, each a ring inside `outer`. Default: none.
+        holes: Vec<Vec<DVec2>>,
+    },
+    /// The filled area of an SVG drawing.
+    Svg {
+        /// The file, relative to the hints file (as written).
+        file: PathBuf,
+        /// The drawing's width once placed, > 0; its height follows the aspect ratio.
+        width: f64,
+    },
+}
+
+/// How a unit meets the surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Kind {
+    /// Raised by `depth`.
+    #[default]
+    Bump,
+    /// Sunk by `depth`.
+    Emboss,
+    /// Cut through the wall.
+    Hole,
+}
+
+/// The walls of a raised or sunk unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Profile {
+    /// Straight walls.
+    #[default]
+    Flat,
+    /// A rounded top.
+    Dome,
+    /// Walls meeting at a point or ridge.
+    Cone,
+    /// Walls sloped at 45°.
+    Chamfer,
+}
+
+/// One unit the user placed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DemonstratedUnit {
+    /// Where, in the model's axes and origin (in the file's units until converted).
+    pub at: DVec3,
+    /// Its own rotation in degrees, added to the element's. Default: 0.
+    pub rotation: f64,
+    /// Its own scale, > 0, multiplied with the others. Default: 1.
+    pub scale: f64,
+}
+
+/// The frame demonstrated points are in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Space {
+    /// The object's own frame (for a 3MF, before its build transform).
+    #[default]
+    Object,
+    /// The build plate's frame.
+    Build,
+}
+
+/// How the demonstration is continued.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Pattern {
+    /// Chosen from the demonstration.
+    #[default]
+    Auto,
+    /// Only the demonstrated units.
+    Single,
+    /// Along the line through the first two.
+    Line,
+    /// The lattice of the first three.
+    Grid,
+    /// Along the stroke.
+    Stroke,
+    /// A blue-noise fill at the demonstrated spacing.
+    Scatter,
+}
+
+/// A limit on repetitions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Count {
+    /// `[n]`: along the first axis.
+    Along(u32),
+    /// `[n, m]`: along the first and the second axis.
+    Grid(u32, u32),
+}
+
+/// Which faces a texture covers.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Region {
+    /// The semantic region around the first unit; `radius` sets the segmentation radius.
+    Auto {
+        /// > 0. Default: none, scaled with the demonstrated spacing.
+        radius: Option<f64>,
+    },
+    /// Every face.
+    All,
+    /// These triangles, by index in file order.
+    Faces(Vec<u32>),
+    /// The faces within a distance along the surface of the point nearest `center`.
+    Within {
+        /// A point near the surface.
+        center: DVec3,
+        /// ≥ 0.
+        radius: f64,
+    },
+    /// Grown from the first unit across edges whose dihedral angle stays under `max_angle`.
+    Smooth {
+        /// Degrees in `[0, 180]`. Default: 30.
+        max_angle: f64,
+    },
+}
+
+/// What happens to units at the region's border.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Edge {
+    /// Only units wholly inside are kept.
+    #[default]
+    Whole,
+    /// Units are cut at the border.
+    Clip,
+}
+
+/// Where in a hints file something is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Location {
+    /// The hints file.
+    pub path: PathBuf,
+    /// The JSON pointer of the value (RFC 6901); empty for the whole document.
+    pub pointer: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub column: usize,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.path.display(), self.line, self.column)?;
+        if !self.pointer.is_empty() {
+            write!(f, " (at {})", self.pointer)?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a hints file was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum HintsError {
+    /// The file could not be read.
+    #[error("{}: cannot read the hints file: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The text is not JSON.
+    #[error("{at}: not valid JSON: {message}")]
+    Syntax {
+        /// Where serde_json stopped.
+        at: Location,
+        /// serde_json's message.
+        message: String,
+    },
+    /// The same key twice in one object.
+    #[error("{at}: key {key:?} appears twice in this object; keep one")]
+    DuplicateKey {
+        /// The second occurrence.
+        at: Location,
+        /// The key.
+        key: String,
+    },
+    /// A key the format does not have (a typo?).
+    #[error(
+        "{at}: unknown key {key:?}; expected one of {expected} (or a key starting with \"x-\")"
+    )]
+    UnknownKey {
+        /// The key.
+        at: Location,
+        /// The key.
+        key: String,
+        /// The keys allowed here.
+        expected: String,
+    },
+    /// A required key is absent.
+    #[error("{at}: missing key {key:?}: {expected}")]
+    MissingKey {
+        /// The object that lacks it.
+        at: Location,
+        /// The key.
+        key: &'static str,
+        /// What it should hold.
+        expected: String,
+    },
+    /// A value of the wrong JSON type.
+    #[error("{at}: expected {expected}, found {found}")]
+    WrongType {
+        /// The value.
+        at: Location,
+        /// What was expected.
+        expected: String,
+        /// The JSON type found.
+        found: &'static str,
+    },
+    /// A string that names none of the choices.
+    #[error("{at}: unknown value {found:?}; expected one of {expected}")]
+    UnknownName {
+        /// The value.
+        at: Location,
+        /// The string found.
+        found: String,
+        /// The choices.
+        expected: String,
+    },
+    /// An object that should have exactly one key (a choice such as a shape) has none or
+    /// several.
+    #[error("{at}: expected exactly one of {expected}, found {found}")]
+    NotOneOf {
+        /// The object.
+        at: Location,
+        /// The choices.
+        expected: String,
+        /// What the object held.
+        found: String,
+    },
+    /// A number outside its range.
+    #[error("{at}: {value} is out of range: expected {expected}")]
+    OutOfRange {
+        /// The value.
+        at: Location,
+        /// The number, as written.
+        value: String,
+        /// The range.
+        expected: String,
+    },
+    /// An array with too few or too many elements.
+    #[error("{at}: {found} elements; expected {expected}")]
+    Length {
+        /// The array.
+        at: Location,
+        /// Its length.
+        found: usize,
+        /// The allowed lengths.
+        expected: String,
+    },
+    /// A `version` this build does not read.
+    #[error("{at}: hints version {found}; this tabby reads version 1")]
+    Version {
+        /// The value.
+        at: Location,
+        /// The version found, as written.
+        found: String,
+    },
+    /// A `points` shape that is not a simple polygon with holes inside it.
+    #[error("{at}: not a valid polygon: {reason}")]
+    InvalidPolygon {
+        /// The ring.
+        at: Location,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Options that contradict each other.
+    #[error("{at}: {reason}")]
+    Conflict {
+        /// The value that conflicts.
+        at: Location,
+        /// What conflicts with what, and what to do.
+        reason: String,
+    },
+    /// `model_units` was given for a 3MF model, which states its own unit.
+    #[error(
+        "{at}: model_units is only for STL and OBJ models; a 3MF file states its own unit, remove the key"
+    )]
+    ModelUnitsFor3mf {
+        /// The `model_units` key.
+        at: Location,
+    },
+}
+
+impl HintsError {
+    /// Where in the file the error is, when it is about the file's content.
+    pub fn location(&self) -> Option<&Location> {
+        match self {
+            HintsError::Io { .. } => None,
+            HintsError::Syntax { at, .. }
+            | HintsError::DuplicateKey { at, .. }
+            | HintsError::UnknownKey { at, .. }
+            | HintsError::MissingKey { at, .. }
+            | HintsError::WrongType { at, .. }
+            | HintsError::UnknownName { at, .. }
+            | HintsError::NotOneOf { at, .. }
+            | HintsError::OutOfRange { at, .. }
+            | HintsError::Length { at, .. }
+            | HintsError::Version { at, .. }
+            | HintsError::InvalidPolygon { at, .. }
+            | HintsError::Conflict { at, .. }
+            | HintsError::ModelUnitsFor3mf { at } => Some(at),
+        }
+    }
+}
+
+/// Parses and validates the text of a hints file; `path` is where it came from (for errors
+/// and for finding `svg` files).
+///
+/// # Errors
+/// Any [`HintsError`] but [`HintsError::Io`] and [`HintsError::ModelUnitsFor3mf`] (which
+/// [`Hints::model_unit`] raises once the model's format is known).
+pub fn parse(text: &str, path: &Path) -> Result<Hints, HintsError> {
+    read::parse(text, path)
+}
+
+/// Reads and parses a hints file.
+///
+/// # Errors
+/// [`HintsError::Io`] if it cannot be read, else as [`parse`].
+pub fn read_path(path: &Path) -> Result<Hints, HintsError> {
+    let text = std::fs::read_to_string(path).map_err(|source| HintsError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    parse(&text, path)
+}
+
+/// SHA-256 of a hints text, lowercase hex.
+pub fn hash(text: &str) -> String {
+    let digest = Sha256::digest(text.as_bytes());
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The hints file beside a model: `part.stl` → `part.tabby.json`.
+pub fn sidecar_path(model: &Path) -> PathBuf {
+    model.with_extension("tabby.json")
+}
+
+impl Hints {
+    /// The unit a model is in: a 3MF's own `stored` unit, else `model_units`, else mm.
+    ///
+    /// # Errors
+    /// [`HintsError::ModelUnitsFor3mf`] if `model_units` is given and the model is a 3MF.
+    pub fn model_unit(&self, format: Format, stored: Unit) -> Result<Unit, HintsError> {
+        match (format, &self.model_units_at) {
+            (Format::ThreeMf, Some(at)) => Err(HintsError::ModelUnitsFor3mf { at: at.clone() }),
+            (Format::ThreeMf, None) => Ok(stored),
+            _ => Ok(self.model_units.unwrap_or_default().unit()),
+        }
+    }
+
+    /// The factor that turns a length in the file's units into one in `target`.
+    pub fn scale_to(&self, target: Unit) -> f64 {
+        self.units.unit().in_mm() / target.in_mm()
+    }
+
+    /// These hints with every length and point converted to `target` (and `units` set to
+    /// it when it is one a hints file can name). Angles, scales, counts and face indices are
+    /// unchanged. Finite by construction: values are bounded by [`MAX_MAGNITUDE`].
+    pub fn in_unit(&self, target: Unit) -> Hints {
+        let k = self.scale_to(target);
+        let mut out = self.clone();
+        if let Some((u, _)) = LengthUnit::ALL.iter().find(|(u, _)| u.unit() == target) {
+            out.units = *u;
+        }
+        for t in &mut out.textures {
+            t.element.depth *= k;
+            t.element.shape = t.element.shape.scaled(k);
+            for d in &mut t.demonstration {
+                d.at *= k;
+            }
+            if let Some(s) = &mut t.stroke {
+                s.iter_mut().for_each(|p| *p *= k);
+            }
+            match &mut t.region {
+                Region::Auto { radius: Some(r) } => *r *= k,
+                Region::Within { center, radius } => {
+                    *center *= k;
+                    *radius *= k;
+                }
+                _ => {}
+            }
+        }
+        out
+    }
+}
+
+impl Shape {
+    /// The shape with every length multiplied by `k`.
+    pub fn scaled(&self, k: f64) -> Shape {
+        match self {
+            Shape::Circle { diameter } => Shape::Circle {
+                diameter: diameter * k,
+            },
+            Shape::Rect {
+                width,
+                height,
+                corner_radius,
+            } => Shape::Rect {
+                width: width * k,
+                height: height * k,
+                corner_radius: corner_radius * k,
+            },
+            Shape::Polygon { sides, diameter } => Shape::Polygon {
+                sides: *sides,
+                diameter: diameter * k,
+            },
+            Shape::Star {
+                points,
+                outer,
+                inner,
+            } => Shape::Star {
+                points: *points,
+                outer: outer * k,
+                inner: inner * k,
+            },
+            Shape::Points { outer, holes } => Shape::Points {
+                outer: outer.iter().map(|p| *p * k).collect(),
+                holes: holes
+                    .iter()
+                    .map(|h| h.iter().map(|p| *p * k).collect())
+                    .collect(),
+            },
+            Shape::Svg { file, width } => Shape::Svg {
+                file: file.clone(),
+                width: width * k,
+            },
+        }
+    }
+}

@@ -1,0 +1,781 @@
+//! The typed reader: walks a [`Value`] with the JSON pointer of where it is, and turns every
+//! departure from the format into a [`HintsError`] located by [`Locations`].
+
+use super::locate::{Locations, escape_token};
+use super::*;
+use crate::shape::ring;
+use serde_json::Map;
+
+type Result<T> = std::result::Result<T, HintsError>;
+
+pub(super) fn parse(text: &str, path: &Path) -> Result<Hints> {
+    let value: Value = serde_json::from_str(text).map_err(|e| HintsError::Syntax {
+        at: Location {
+            path: path.to_owned(),
+            pointer: String::new(),
+            line: e.line(),
+            column: e.column(),
+        },
+        message: e.to_string(),
+    })?;
+    let locations = Locations::scan(text);
+    let r = Reader { path, locations };
+    if let Some((pointer, at)) = r.locations.duplicate() {
+        let key = pointer.rsplit('/').next().unwrap_or_default();
+        let key = key.replace("~1", "/").replace("~0", "~");
+        return Err(HintsError::DuplicateKey {
+            at: Location {
+                path: path.to_owned(),
+                pointer,
+                line: at.line,
+                column: at.column,
+            },
+            key,
+        });
+    }
+    r.hints(&value, hash(text))
+}
+
+struct Reader<'a> {
+    path: &'a Path,
+    locations: Locations,
+}
+
+/// A JSON pointer being built while walking.
+fn child(pointer: &str, token: impl fmt::Display) -> String {
+    format!("{pointer}/{}", escape_token(&token.to_string()))
+}
+
+fn type_name(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+fn is_extension(key: &str) -> bool {
+    key == "$schema" || key.starts_with("x-")
+}
+
+fn quoted(names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| format!("\"{n}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Reads a value that is absent or null as `None`.
+fn present<'v>(map: &'v Map<String, Value>, key: &str) -> Option<&'v Value> {
+    map.get(key).filter(|v| !v.is_null())
+}
+
+impl Reader<'_> {
+    fn at(&self, pointer: &str) -> Location {
+        let p = self.locations.value(pointer);
+        Location {
+            path: self.path.to_owned(),
+            pointer: pointer.to_owned(),
+            line: p.line,
+            column: p.column,
+        }
+    }
+
+    fn at_key(&self, pointer: &str) -> Location {
+        let p = self.locations.key(pointer);
+        Location {
+            path: self.path.to_owned(),
+            pointer: pointer.to_owned(),
+            line: p.line,
+            column: p.column,
+        }
+    }
+
+    fn wrong_type(&self, v: &Value, pointer: &str, expected: &str) -> HintsError {
+        HintsError::WrongType {
+            at: self.at(pointer),
+            expected: expected.to_owned(),
+            found: type_name(v),
+        }
+    }
+
+    fn out_of_range(&self, v: &Value, pointer: &str, expected: &str) -> HintsError {
+        HintsError::OutOfRange {
+            at: self.at(pointer),
+            value: v.to_string(),
+            expected: expected.to_owned(),
+        }
+    }
+
+    /// An object whose keys are all in `allowed` (or are extensions).
+    fn object<'v>(
+        &self,
+        v: &'v Value,
+        pointer: &str,
+        what: &str,
+        allowed: &[&str],
+    ) -> Result<&'v Map<String, Value>> {
+        let Value::Object(map) = v else {
+            return Err(self.wrong_type(v, pointer, what));
+        };
+        if let Some(key) = map
+            .keys()
+            .find(|k| !is_extension(k) && !allowed.contains(&k.as_str()))
+        {
+            return Err(HintsError::UnknownKey {
+                at: self.at_key(&child(pointer, key)),
+                key: key.clone(),
+                expected: quoted(allowed),
+            });
+        }
+        Ok(map)
+    }
+
+    fn required<'v>(
+        &self,
+        map: &'v Map<String, Value>,
+        pointer: &str,
+        key: &'static str,
+        expected: &str,
+    ) -> Result<&'v Value> {
+        present(map, key).ok_or_else(|| HintsError::MissingKey {
+            at: self.at(pointer),
+            key,
+            expected: expected.to_owned(),
+        })
+    }
+
+    /// A finite number of magnitude at most [`MAX_MAGNITUDE`].
+    fn number(&self, v: &Value, pointer: &str) -> Result<f64> {
+        let Some(x) = v.as_f64() else {
+            return Err(self.wrong_type(v, pointer, "a number"));
+        };
+        if !x.is_finite() || x.abs() > MAX_MAGNITUDE {
+            return Err(self.out_of_range(v, pointer, "a number of magnitude at most 1e9"));
+        }
+        Ok(x)
+    }
+
+    /// A length > 0.
+    fn positive(&self, v: &Value, pointer: &str) -> Result<f64> {
+        let x = self.number(v, pointer)?;
+        if x <= 0.0 {
+            return Err(self.out_of_range(v, pointer, "a length greater than 0"));
+        }
+        Ok(x)
+    }
+
+    /// A length ≥ 0.
+    fn non_negative(&self, v: &Value, pointer: &str) -> Result<f64> {
+        let x = self.number(v, pointer)?;
+        if x < 0.0 {
+            return Err(self.out_of_range(v, pointer, "a length of 0 or more"));
+        }
+        Ok(x)
+    }
+
+    /// An integer in `[min, max]`.
+    fn integer(&self, v: &Value, pointer: &str, min: u64, max: u64) -> Result<u64> {
+        let expected = format!("an integer from {min} to {max}");
+        match v.as_u64() {
+            Some(n) if (min..=max).contains(&n) => Ok(n),
+            Some(_) => Err(self.out_of_range(v, pointer, &expected)),
+            None if v.is_number() => Err(self.out_of_range(v, pointer, &expected)),
+            None => Err(self.wrong_type(v, pointer, &expected)),
+        }
+    }
+
+    fn string<'v>(&self, v: &'v Value, pointer: &str, what: &str) -> Result<&'v str> {
+        v.as_str().ok_or_else(|| self.wrong_type(v, pointer, what))
+    }
+
+    /// One of a fixed set of names.
+    fn name<T: Copy>(&self, v: &Value, pointer: &str, choices: &[(&str, T)]) -> Result<T> {
+        let names: Vec<&str> = choices.iter().map(|(n, _)| *n).collect();
+        let s = self.string(v, pointer, &format!("one of {}", quoted(&names)))?;
+        choices
+            .iter()
+            .find(|(n, _)| *n == s)
+            .map(|(_, t)| *t)
+            .ok_or_else(|| HintsError::UnknownName {
+                at: self.at(pointer),
+                found: s.to_owned(),
+                expected: quoted(&names),
+            })
+    }
+
+    fn array<'v>(
+        &self,
+        v: &'v Value,
+        pointer: &str,
+        what: &str,
+        min: usize,
+        max: usize,
+    ) -> Result<&'v [Value]> {
+        let Value::Array(items) = v else {
+            return Err(self.wrong_type(v, pointer, what));
+        };
+        if items.len() < min || items.len() > max {
+            let expected = if min == max {
+                format!("exactly {min}")
+            } else if max == usize::MAX {
+                format!("at least {min}")
+            } else {
+                format!("{min} to {max}")
+            };
+            return Err(HintsError::Length {
+                at: self.at(pointer),
+                found: items.len(),
+                expected: format!("{expected} ({what})"),
+            });
+        }
+        Ok(items)
+    }
+
+    fn point3(&self, v: &Value, pointer: &str) -> Result<DVec3> {
+        let items = self.array(v, pointer, "a point [x, y, z]", 3, 3)?;
+        let c = |i: usize| self.number(&items[i], &child(pointer, i));
+        Ok(DVec3::new(c(0)?, c(1)?, c(2)?))
+    }
+
+    fn point2(&self, v: &Value, pointer: &str) -> Result<DVec2> {
+        let items = self.array(v, pointer, "a point [x, y]", 2, 2)?;
+        let c = |i: usize| self.number(&items[i], &child(pointer, i));
+        Ok(DVec2::new(c(0)?, c(1)?))
+    }
+
+    /// An object with exactly one non-extension key among `choices`; returns the key, its
+    /// value and its pointer.
+    fn choice<'v>(
+        &self,
+        map: &'v Map<String, Value>,
+        pointer: &str,
+        choices: &[&str],
+    ) -> Result<(&'v str, &'v Value, String)> {
+        let keys: Vec<&String> = map.keys().filter(|k| !is_extension(k)).collect();
+        let [key] = keys.as_slice() else {
+            return Err(HintsError::NotOneOf {
+                at: self.at(pointer),
+                expected: quoted(choices),
+                found: if keys.is_empty() {
+                    "an object with no key".to_owned()
+                } else {
+                    format!("{} keys", keys.len())
+                },
+            });
+        };
+        let v = &map[key.as_str()];
+        Ok((key.as_str(), v, child(pointer, key)))
+    }
+
+    fn hints(&self, v: &Value, hash: String) -> Result<Hints> {
+        let keys = ["version", "units", "model_units", "textures"];
+        let map = self.object(v, "", "a hints object", &keys)?;
+        let version = self.required(map, "", "version", "the hints version, 1")?;
+        if version.as_u64() != Some(VERSION) {
+            if !version.is_number() {
+                return Err(self.wrong_type(version, "/version", "the number 1"));
+            }
+            return Err(HintsError::Version {
+                at: self.at("/version"),
+                found: version.to_string(),
+            });
+        }
+        let units = match present(map, "units") {
+            Some(u) => self.name(u, "/units", &LengthUnit::ALL.map(|(u, n)| (n, u)))?,
+            None => LengthUnit::default(),
+        };
+        let (model_units, model_units_at) = match present(map, "model_units") {
+            Some(u) => (
+                Some(self.name(u, "/model_units", &LengthUnit::ALL.map(|(u, n)| (n, u)))?),
+                Some(self.at_key("/model_units")),
+            ),
+            None => (None, None),
+        };
+        let list = self.required(map, "", "textures", "a list of at least one texture")?;
+        let items = self.array(list, "/textures", "textures", 1, usize::MAX)?;
+        let textures = items
+            .iter()
+            .enumerate()
+            .map(|(i, t)| self.texture(t, &child("/textures", i)))
+            .collect::<Result<Vec<_>>>()?;
+        let extensions = map
+            .iter()
+            .filter(|(k, _)| is_extension(k))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        Ok(Hints {
+            path: self.path.to_owned(),
+            units,
+            model_units,
+            model_units_at,
+            textures,
+            extensions,
+            hash,
+        })
+    }
+
+    fn texture(&self, v: &Value, p: &str) -> Result<Texture> {
+        let keys = [
+            "object",
+            "element",
+            "demonstration",
+            "space",
+            "stroke",
+            "pattern",
+            "count",
+            "region",
+            "edge",
+        ];
+        let map = self.object(v, p, "a texture object", &keys)?;
+        let object = match present(map, "object") {
+            None => None,
+            Some(Value::String(s)) if !s.is_empty() => Some(ObjectRef::Name(s.clone())),
+            Some(o) if o.is_number() => {
+                let id = self.integer(o, &child(p, "object"), 0, u64::from(u32::MAX))?;
+                Some(ObjectRef::Id(u32::try_from(id).unwrap_or(u32::MAX)))
+            }
+            Some(o) => {
+                let what = "an object's name (a non-empty string) or id (a number)";
+                return Err(match o {
+                    Value::String(_) => self.out_of_range(o, &child(p, "object"), what),
+                    _ => self.wrong_type(o, &child(p, "object"), what),
+                });
+            }
+        };
+        let element_v = self.required(map, p, "element", "the unit's shape and kind")?;
+        let element = self.element(element_v, &child(p, "element"))?;
+        let demo_v = self.required(map, p, "demonstration", "the units the user placed")?;
+        let demo_p = child(p, "demonstration");
+        let demonstration = self
+            .array(demo_v, &demo_p, "demonstrated units", 1, usize::MAX)?
+            .iter()
+            .enumerate()
+            .map(|(i, u)| self.unit(u, &child(&demo_p, i)))
+            .collect::<Result<Vec<_>>>()?;
+        let space = match present(map, "space") {
+            Some(s) => self.name(
+                s,
+                &child(p, "space"),
+                &[("object", Space::Object), ("build", Space::Build)],
+            )?,
+            None => Space::default(),
+        };
+        let stroke = match present(map, "stroke") {
+            Some(s) => {
+                let sp = child(p, "stroke");
+                let points = self.array(s, &sp, "polyline points", 2, MAX_VERTICES as usize)?;
+                Some(
+                    points
+                        .iter()
+                        .enumerate()
+                        .map(|(i, q)| self.point3(q, &child(&sp, i)))
+                        .collect::<Result<Vec<_>>>()?,
+                )
+            }
+            None => None,
+        };
+        let pattern = match present(map, "pattern") {
+            Some(s) => self.name(
+                s,
+                &child(p, "pattern"),
+                &[
+                    ("auto", Pattern::Auto),
+                    ("single", Pattern::Single),
+                    ("line", Pattern::Line),
+                    ("grid", Pattern::Grid),
+                    ("stroke", Pattern::Stroke),
+                    ("scatter", Pattern::Scatter),
+                ],
+            )?,
+            None => Pattern::default(),
+        };
+        let count = match present(map, "count") {
+            Some(c) => Some(self.count(c, &child(p, "count"))?),
+            None => None,
+        };
+        let region = match present(map, "region") {
+            Some(r) => self.region(r, &child(p, "region"))?,
+            None => Region::Auto { radius: None },
+        };
+        let edge = match present(map, "edge") {
+            Some(s) => self.name(
+                s,
+                &child(p, "edge"),
+                &[("whole", Edge::Whole), ("clip", Edge::Clip)],
+            )?,
+            None => Edge::default(),
+        };
+        let texture = Texture {
+            object,
+            element,
+            demonstration,
+            space,
+            stroke,
+            pattern,
+            count,
+            region,
+            edge,
+        };
+        self.consistent(&texture, p)?;
+        Ok(texture)
+    }
+
+    /// Options that are valid alone but not together.
+    fn consistent(&self, t: &Texture, p: &str) -> Result<()> {
+        let conflict = |key: &str, reason: &str| HintsError::Conflict {
+            at: self.at(&child(p, key)),
+            reason: reason.to_owned(),
+        };
+        let n = t.demonstration.len();
+        match t.pattern {
+            Pattern::Stroke if t.stroke.is_none() => {
+                return Err(conflict(
+                    "pattern",
+                    "pattern \"stroke\" needs a \"stroke\": give the polyline the units follow",
+                ));
+            }
+            Pattern::Line | Pattern::Stroke if n < 2 => {
+                return Err(conflict(
+                    "pattern",
+                    "this pattern needs at least two demonstrated units: their distance is the spacing",
+                ));
+            }
+            Pattern::Grid if n < 3 => {
+                return Err(conflict(
+                    "pattern",
+                    "pattern \"grid\" needs at least three demonstrated units: they span the lattice",
+                ));
+            }
+            _ => {}
+        }
+        match (t.count, t.pattern) {
+            (Some(_), Pattern::Single) => Err(conflict(
+                "count",
+                "pattern \"single\" places only the demonstrated units; remove \"count\"",
+            )),
+            (Some(Count::Grid(..)), Pattern::Line | Pattern::Stroke | Pattern::Scatter) => {
+                Err(conflict(
+                    "count",
+                    "a count of two numbers [n, m] is for a grid; this pattern takes [n]",
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn element(&self, v: &Value, p: &str) -> Result<Element> {
+        let keys = ["shape", "kind", "depth", "profile", "rotation"];
+        let map = self.object(v, p, "an element object", &keys)?;
+        let shape_v = self.required(map, p, "shape", "the unit's outline")?;
+        let shape = self.shape(shape_v, &child(p, "shape"))?;
+        let kind = match present(map, "kind") {
+            Some(k) => self.name(
+                k,
+                &child(p, "kind"),
+                &[
+                    ("bump", Kind::Bump),
+                    ("emboss", Kind::Emboss),
+                    ("hole", Kind::Hole),
+                ],
+            )?,
+            None => Kind::default(),
+        };
+        let depth = match (present(map, "depth"), kind) {
+            (Some(d), _) => self.positive(d, &child(p, "depth"))?,
+            (None, Kind::Hole) => 0.0,
+            (None, _) => {
+                return Err(HintsError::MissingKey {
+                    at: self.at(p),
+                    key: "depth",
+                    expected: "how far a bump is raised or an emboss sunk, a length > 0".to_owned(),
+                });
+            }
+        };
+        let profile = match present(map, "profile") {
+            Some(k) => self.name(
+                k,
+                &child(p, "profile"),
+                &[
+                    ("flat", Profile::Flat),
+                    ("dome", Profile::Dome),
+                    ("cone", Profile::Cone),
+                    ("chamfer", Profile::Chamfer),
+                ],
+            )?,
+            None => Profile::default(),
+        };
+        let rotation = match present(map, "rotation") {
+            Some(r) => self.number(r, &child(p, "rotation"))?,
+            None => 0.0,
+        };
+        Ok(Element {
+            shape,
+            kind,
+            depth,
+            profile,
+            rotation,
+        })
+    }
+
+    fn shape(&self, v: &Value, p: &str) -> Result<Shape> {
+        let choices = ["circle", "rect", "polygon", "star", "points", "svg"];
+        let map = self.object(v, p, "a shape object such as {\"circle\": {...}}", &choices)?;
+        let (name, body, bp) = self.choice(map, p, &choices)?;
+        let field = |key: &str| child(&bp, key);
+        match name {
+            "circle" => {
+                let m = self.object(body, &bp, "a circle object", &["diameter"])?;
+                let d = self.required(m, &bp, "diameter", "the circle's diameter")?;
+                Ok(Shape::Circle {
+                    diameter: self.positive(d, &field("diameter"))?,
+                })
+            }
+            "rect" => {
+                let m = self.object(
+                    body,
+                    &bp,
+                    "a rect object",
+                    &["width", "height", "corner_radius"],
+                )?;
+                let w = self.required(m, &bp, "width", "the width, a length > 0")?;
+                let h = self.required(m, &bp, "height", "the height, a length > 0")?;
+                let width = self.positive(w, &field("width"))?;
+                let height = self.positive(h, &field("height"))?;
+                let corner_radius = match present(m, "corner_radius") {
+                    Some(r) => {
+                        let x = self.non_negative(r, &field("corner_radius"))?;
+                        if x > width.min(height) / 2.0 {
+                            return Err(self.out_of_range(
+                                r,
+                                &field("corner_radius"),
+                                "a radius of at most half the shorter side",
+                            ));
+                        }
+                        x
+                    }
+                    None => 0.0,
+                };
+                Ok(Shape::Rect {
+                    width,
+                    height,
+                    corner_radius,
+                })
+            }
+            "polygon" => {
+                let m = self.object(body, &bp, "a polygon object", &["sides", "diameter"])?;
+                let s = self.required(m, &bp, "sides", "the number of sides, 3 or more")?;
+                let d = self.required(m, &bp, "diameter", "the circumscribed diameter")?;
+                Ok(Shape::Polygon {
+                    sides: self.integer(s, &field("sides"), 3, MAX_VERTICES)? as u32,
+                    diameter: self.positive(d, &field("diameter"))?,
+                })
+            }
+            "star" => {
+                let m = self.object(body, &bp, "a star object", &["points", "outer", "inner"])?;
+                let n = self.required(m, &bp, "points", "the number of points, 3 or more")?;
+                let o = self.required(m, &bp, "outer", "the outer circumscribed diameter")?;
+                let i = self.required(m, &bp, "inner", "the inner circumscribed diameter")?;
+                let points = self.integer(n, &field("points"), 3, MAX_VERTICES / 2)? as u32;
+                let outer = self.positive(o, &field("outer"))?;
+                let inner = self.positive(i, &field("inner"))?;
+                if inner >= outer {
+                    return Err(self.out_of_range(
+                        i,
+                        &field("inner"),
+                        "an inner diameter smaller than the outer one",
+                    ));
+                }
+                Ok(Shape::Star {
+                    points,
+                    outer,
+                    inner,
+                })
+            }
+            "points" => self.points(body, &bp),
+            _ => {
+                let m = self.object(body, &bp, "an svg object", &["file", "width"])?;
+                let f = self.required(m, &bp, "file", "the SVG file, relative to this file")?;
+                let w = self.required(m, &bp, "width", "the drawing's width, a length > 0")?;
+                let file = self.string(f, &field("file"), "a file name")?;
+                if file.is_empty() {
+                    return Err(self.out_of_range(f, &field("file"), "a non-empty file name"));
+                }
+                Ok(Shape::Svg {
+                    file: PathBuf::from(file),
+                    width: self.positive(w, &field("width"))?,
+                })
+            }
+        }
+    }
+
+    fn points(&self, body: &Value, bp: &str) -> Result<Shape> {
+        let m = self.object(body, bp, "a points object", &["outer", "holes"])?;
+        let max = MAX_VERTICES as usize;
+        let ring_of = |v: &Value, p: &str| -> Result<Vec<DVec2>> {
+            let items = self.array(v, p, "ring vertices [x, y]", 3, max)?;
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, q)| self.point2(q, &child(p, i)))
+                .collect()
+        };
+        let op = child(bp, "outer");
+        let o = self.required(m, bp, "outer", "the outer ring, a list of [x, y]")?;
+        let outer = ring_of(o, &op)?;
+        let hp = child(bp, "holes");
+        let holes = match present(m, "holes") {
+            Some(h) => self
+                .array(h, &hp, "a list of rings", 0, max)?
+                .iter()
+                .enumerate()
+                .map(|(i, r)| ring_of(r, &child(&hp, i)))
+                .collect::<Result<Vec<_>>>()?,
+            None => Vec::new(),
+        };
+        let total = outer.len() + holes.iter().map(Vec::len).sum::<usize>();
+        if total > max {
+            return Err(HintsError::Length {
+                at: self.at(bp),
+                found: total,
+                expected: format!("at most {max} vertices in all rings"),
+            });
+        }
+        let invalid = |p: &str, reason: String| HintsError::InvalidPolygon {
+            at: self.at(p),
+            reason,
+        };
+        if let Err(e) = ring::check_simple(&outer) {
+            return Err(invalid(&op, e.to_string()));
+        }
+        for (i, h) in holes.iter().enumerate() {
+            let p = child(&hp, i);
+            if let Err(e) = ring::check_simple(h) {
+                return Err(invalid(&p, e.to_string()));
+            }
+            if !ring::ring_inside(h, &outer) {
+                return Err(invalid(&p, "a hole must lie inside the outer ring".into()));
+            }
+            for (j, g) in holes.iter().enumerate().take(i) {
+                if ring::rings_touch(h, g) {
+                    return Err(invalid(
+                        &p,
+                        format!("holes {j} and {i} overlap; holes must be disjoint"),
+                    ));
+                }
+            }
+        }
+        Ok(Shape::Points { outer, holes })
+    }
+
+    fn unit(&self, v: &Value, p: &str) -> Result<DemonstratedUnit> {
+        let map = self.object(
+            v,
+            p,
+            "a demonstrated unit {\"at\": [x, y, z]}",
+            &["at", "rotation", "scale"],
+        )?;
+        let at = self.required(map, p, "at", "the unit's position [x, y, z]")?;
+        let rotation = match present(map, "rotation") {
+            Some(r) => self.number(r, &child(p, "rotation"))?,
+            None => 0.0,
+        };
+        let scale = match present(map, "scale") {
+            Some(s) => {
+                let x = self.number(s, &child(p, "scale"))?;
+                if x <= 0.0 {
+                    return Err(self.out_of_range(s, &child(p, "scale"), "a scale greater than 0"));
+                }
+                x
+            }
+            None => 1.0,
+        };
+        Ok(DemonstratedUnit {
+            at: self.point3(at, &child(p, "at"))?,
+            rotation,
+            scale,
+        })
+    }
+
+    fn count(&self, v: &Value, p: &str) -> Result<Count> {
+        let items = self.array(v, p, "[n] or [n, m]", 1, 2)?;
+        let max = u64::from(u32::MAX);
+        let n = self.integer(&items[0], &child(p, 0), 1, max)? as u32;
+        match items.get(1) {
+            Some(m) => Ok(Count::Grid(
+                n,
+                self.integer(m, &child(p, 1), 1, max)? as u32,
+            )),
+            None => Ok(Count::Along(n)),
+        }
+    }
+
+    fn region(&self, v: &Value, p: &str) -> Result<Region> {
+        let choices = ["auto", "faces", "within", "smooth"];
+        if v.is_string() {
+            return Ok(match self.name(v, p, &[("auto", 0), ("all", 1)])? {
+                0 => Region::Auto { radius: None },
+                _ => Region::All,
+            });
+        }
+        let map = self.object(
+            v,
+            p,
+            "\"auto\", \"all\", or an object such as {\"smooth\": {...}}",
+            &choices,
+        )?;
+        let (name, body, bp) = self.choice(map, p, &choices)?;
+        match name {
+            "auto" => {
+                let m = self.object(body, &bp, "an auto-region object", &["radius"])?;
+                let radius = match present(m, "radius") {
+                    Some(r) => Some(self.positive(r, &child(&bp, "radius"))?),
+                    None => None,
+                };
+                Ok(Region::Auto { radius })
+            }
+            "faces" => {
+                let items = self.array(body, &bp, "triangle indices", 1, usize::MAX)?;
+                let max = u64::from(u32::MAX);
+                items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, f)| Ok(self.integer(f, &child(&bp, i), 0, max)? as u32))
+                    .collect::<Result<Vec<_>>>()
+                    .map(Region::Faces)
+            }
+            "within" => {
+                let m = self.object(body, &bp, "a within object", &["center", "radius"])?;
+                let c = self.required(m, &bp, "center", "a point [x, y, z]")?;
+                let r = self.required(m, &bp, "radius", "a distance along the surface")?;
+                Ok(Region::Within {
+                    center: self.point3(c, &child(&bp, "center"))?,
+                    radius: self.non_negative(r, &child(&bp, "radius"))?,
+                })
+            }
+            _ => {
+                let m = self.object(body, &bp, "a smooth object", &["max_angle"])?;
+                let max_angle = match present(m, "max_angle") {
+                    Some(a) => {
+                        let ap = child(&bp, "max_angle");
+                        let x = self.number(a, &ap)?;
+                        if !(0.0..=180.0).contains(&x) {
+                            return Err(self.out_of_range(
+                                a,
+                                &ap,
+                                "an angle from 0 to 180 degrees",
+                            ));
+                        }
+                        x
+                    }
+                    None => 30.0,
+                };
+                Ok(Region::Smooth { max_angle })
+            }
+        }
+    }
+}

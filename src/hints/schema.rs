@@ -1,0 +1,289 @@
+//! The JSON Schema of hints v1, as `tabby schema` prints it.
+//!
+//! The schema is derived (schemars) from the types below, which mirror the *file's* spelling
+//! one to one; they are used for nothing else, so the library's own types stay free to be
+//! convenient. Every object schema is closed (`additionalProperties: false`) and then opened
+//! to `$schema` and keys matching `^x-` by [`json_schema`], exactly as the reader is.
+//! The tests check the two agree: every example file the tests read is valid under the
+//! schema, and files the reader refuses for an unknown key are refused by the schema too.
+//!
+//! The schema cannot say everything the reader checks: relations between values (a star's
+//! `inner` below its `outer`, a rect's `corner_radius` at most half its shorter side, holes
+//! inside their outer ring, `pattern: "stroke"` needing a `stroke`) are checked by the reader
+//! only.
+
+#![allow(dead_code)] // The mirror types are only ever described, never built.
+
+use schemars::JsonSchema;
+use serde_json::{Value, json};
+
+/// Hints for tabby: how a texture unit looks and where the user demonstrated it.
+#[derive(JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(title = "tabby hints, version 1")]
+struct HintsFile {
+    /// The format version: 1.
+    #[schemars(range(min = 1, max = 1))]
+    version: u32,
+    /// Units of every length and point in this file. Default: "mm".
+    units: Option<UnitName>,
+    /// The unit of an STL or OBJ model (a 3MF states its own; giving this for a 3MF is an
+    /// error). Default: "mm".
+    model_units: Option<UnitName>,
+    /// The textures, applied in order.
+    #[schemars(length(min = 1))]
+    textures: Vec<TextureFile>,
+}
+
+/// A length unit.
+#[derive(JsonSchema)]
+enum UnitName {
+    #[serde(rename = "mm")]
+    Mm,
+    #[serde(rename = "cm")]
+    Cm,
+    #[serde(rename = "m")]
+    M,
+    #[serde(rename = "inch")]
+    Inch,
+    #[serde(rename = "micron")]
+    Micron,
+}
+
+/// One texture.
+#[derive(JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct TextureFile {
+    /// Which object of a multi-object model: its name, or its 3MF id. Default: the only one.
+    object: Option<ObjectName>,
+    /// What one unit looks like.
+    element: ElementFile,
+    /// The units the user placed, at least one.
+    #[schemars(length(min = 1))]
+    demonstration: Vec<UnitFile>,
+    /// The frame of `at`, `stroke` and `within.center`: the object's own, or the build
+    /// plate's. Default: "object".
+    space: Option<SpaceName>,
+    /// A polyline the units follow.
+    #[schemars(length(min = 2))]
+    stroke: Option<Vec<[f64; 3]>>,
+    /// How the demonstration continues. Default: "auto".
+    pattern: Option<PatternName>,
+    /// At most how many units along the first axis (and the second, for a grid), counting
+    /// the demonstrated ones. Default: fill the region.
+    #[schemars(length(min = 1, max = 2))]
+    count: Option<Vec<Positive>>,
+    /// Which faces the texture covers. Default: "auto".
+    region: Option<RegionFile>,
+    /// What happens at the region's border. Default: "whole".
+    edge: Option<EdgeName>,
+}
+
+/// An integer ≥ 1.
+#[derive(JsonSchema)]
+#[schemars(transparent)]
+struct Positive(#[schemars(range(min = 1))] u32);
+
+/// An object's name or id.
+#[derive(JsonSchema)]
+#[serde(untagged)]
+enum ObjectName {
+    Name(#[schemars(length(min = 1))] String),
+    Id(u32),
+}
+
+/// The unit's shape and how it meets the surface.
+#[derive(JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct ElementFile {
+    /// The outline.
+    shape: ShapeFile,
+    /// Raised, sunk, or cut through. Default: "bump".
+    kind: Option<KindName>,
+    /// How far it is raised or sunk, > 0. Required for "bump" and "emboss".
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    depth: Option<f64>,
+    /// The walls. Default: "flat".
+    profile: Option<ProfileName>,
+    /// Degrees counter-clockwise about the normal, from the pattern's first axis. Default: 0.
+    rotation: Option<f64>,
+}
+
+/// A unit outline, in length units around its origin.
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+enum ShapeFile {
+    /// A disc.
+    Circle {
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        diameter: f64,
+    },
+    /// A rectangle, optionally with rounded corners.
+    Rect {
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        width: f64,
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        height: f64,
+        /// At most half the shorter side. Default: 0.
+        #[schemars(range(min = 0))]
+        corner_radius: Option<f64>,
+    },
+    /// A regular polygon; `diameter` is circumscribed, a vertex lies on the first axis.
+    Polygon {
+        #[schemars(range(min = 3, max = 100000))]
+        sides: u32,
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        diameter: f64,
+    },
+    /// A star; `outer` and `inner` are circumscribed diameters, `inner` < `outer`.
+    Star {
+        #[schemars(range(min = 3, max = 50000))]
+        points: u32,
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        outer: f64,
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        inner: f64,
+    },
+    /// A simple polygon, outer ring counter-clockwise, with optional holes.
+    Points {
+        #[schemars(length(min = 3))]
+        outer: Vec<[f64; 2]>,
+        holes: Option<Vec<Ring>>,
+    },
+    /// The filled area of an SVG drawing, scaled to `width`.
+    Svg {
+        /// Relative to the hints file.
+        #[schemars(length(min = 1))]
+        file: String,
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        width: f64,
+    },
+}
+
+/// A ring of at least three points.
+#[derive(JsonSchema)]
+#[schemars(transparent)]
+struct Ring(#[schemars(length(min = 3))] Vec<[f64; 2]>);
+
+/// A demonstrated unit.
+#[derive(JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct UnitFile {
+    /// Where, in the model's axes and origin.
+    at: [f64; 3],
+    /// Its own rotation, degrees, added to the element's. Default: 0.
+    rotation: Option<f64>,
+    /// Its own scale, > 0. Default: 1.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    scale: Option<f64>,
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+enum KindName {
+    Bump,
+    Emboss,
+    Hole,
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+enum ProfileName {
+    Flat,
+    Dome,
+    Cone,
+    Chamfer,
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+enum SpaceName {
+    Object,
+    Build,
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+enum PatternName {
+    Auto,
+    Single,
+    Line,
+    Grid,
+    Stroke,
+    Scatter,
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+enum EdgeName {
+    Whole,
+    Clip,
+}
+
+/// A region: "auto", "all", or one of the objects.
+#[derive(JsonSchema)]
+#[serde(untagged)]
+enum RegionFile {
+    Named(RegionName),
+    Detailed(RegionDetailed),
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+enum RegionName {
+    /// The semantic region around the first unit.
+    Auto,
+    /// Every face.
+    All,
+}
+
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+enum RegionDetailed {
+    /// The semantic region, with a segmentation radius.
+    Auto {
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        radius: Option<f64>,
+    },
+    /// Triangle indices in file order.
+    Faces(#[schemars(length(min = 1))] Vec<u32>),
+    /// Faces within `radius` along the surface of the point nearest `center`.
+    Within {
+        center: [f64; 3],
+        #[schemars(range(min = 0))]
+        radius: f64,
+    },
+    /// Grown across edges whose dihedral angle stays under `max_angle` degrees.
+    Smooth {
+        /// Default: 30.
+        #[schemars(range(min = 0, max = 180))]
+        max_angle: Option<f64>,
+    },
+}
+
+/// The JSON Schema (draft 2020-12) of hints v1.
+pub fn json_schema() -> Value {
+    let mut schema = schemars::schema_for!(HintsFile).to_value();
+    open_to_extensions(&mut schema);
+    schema
+}
+
+/// Lets every closed object schema hold `$schema` and `x-` keys, as the reader does.
+fn open_to_extensions(v: &mut Value) {
+    match v {
+        Value::Object(map) => {
+            if map.get("additionalProperties") == Some(&Value::Bool(false)) {
+                map.insert("patternProperties".into(), json!({ "^x-": {} }));
+                let props = map
+                    .entry("properties")
+                    .or_insert_with(|| Value::Object(Default::default()));
+                if let Value::Object(props) = props {
+                    props.insert("$schema".into(), json!({ "type": "string" }));
+                }
+            }
+            map.values_mut().for_each(open_to_extensions);
+        }
+        Value::Array(items) => items.iter_mut().for_each(open_to_extensions),
+        _ => {}
+    }
+}

@@ -1,0 +1,358 @@
+//! Texture-unit shapes as 2D polygons with holes.
+//!
+//! [`polygons`] turns a [`hints::Shape`] into polygons in length units, centred on the unit's
+//! origin, with outer rings counter-clockwise and holes clockwise (positive signed area for
+//! outers, negative for holes). The pattern's first axis is +X, its second +Y.
+//!
+//! Sizes are exactly those of the hints format:
+//! - a circle of diameter d is a regular polygon inscribed in it (vertices on the circle, one
+//!   on +X) with as many sides as make the chord error (sagitta) r·(1 − cos(π/n)) at most the
+//!   tolerance (at least 8 sides, at most [`MAX_ARC_SEGMENTS`]);
+//! - a regular polygon's `diameter` and a star's `outer` and `inner` are circumscribed
+//!   diameters; a vertex (an outer one, for a star) lies on +X; a star's inner vertices lie
+//!   halfway between, angularly;
+//! - a rect is centred, its width along X; rounded corners are quarter circles flattened like
+//!   a circle;
+//! - `points` are taken as given, reoriented if needed;
+//! - an SVG is flattened, its fill rule resolved, and scaled (see [`svg`]).
+//!
+//! # Errors
+//! [`ShapeError`]: an unreadable SVG, one with no filled area, a tolerance that is not a
+//! positive number, or (for shapes built in code rather than read from hints) invalid sizes
+//! or rings.
+
+pub mod ring;
+pub mod svg;
+
+use crate::hints::Shape;
+use glam::DVec2;
+use std::f64::consts::{PI, TAU};
+use std::path::{Path, PathBuf};
+
+/// The default flattening tolerance, in length units (mm): well below print resolution.
+pub const DEFAULT_TOLERANCE: f64 = 0.01;
+
+/// The most segments a full circle is flattened into, whatever the tolerance.
+pub const MAX_ARC_SEGMENTS: usize = 65_536;
+
+/// A polygon with holes: an outer ring counter-clockwise, holes clockwise, each ring listed
+/// without repeating its first vertex.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolygonWithHoles {
+    /// The outer boundary, counter-clockwise.
+    pub outer: Vec<DVec2>,
+    /// The holes, each clockwise and inside `outer`.
+    pub holes: Vec<Vec<DVec2>>,
+}
+
+impl PolygonWithHoles {
+    /// A polygon without holes.
+    pub fn new(outer: Vec<DVec2>) -> PolygonWithHoles {
+        PolygonWithHoles {
+            outer,
+            holes: Vec::new(),
+        }
+    }
+
+    /// The enclosed area: the outer's minus the holes'.
+    pub fn area(&self) -> f64 {
+        ring::signed_area(&self.outer)
+            + self.holes.iter().map(|h| ring::signed_area(h)).sum::<f64>()
+    }
+
+    /// Every vertex, outer first.
+    pub fn vertices(&self) -> impl Iterator<Item = DVec2> + '_ {
+        self.outer
+            .iter()
+            .chain(self.holes.iter().flatten())
+            .copied()
+    }
+
+    /// Applies `f` to every vertex (which must keep orientations, e.g. a similarity).
+    pub fn map(&mut self, f: impl Fn(DVec2) -> DVec2) {
+        for p in self.outer.iter_mut().chain(self.holes.iter_mut().flatten()) {
+            *p = f(*p);
+        }
+    }
+}
+
+/// The total area of a set of disjoint polygons.
+pub fn area(polygons: &[PolygonWithHoles]) -> f64 {
+    polygons.iter().map(PolygonWithHoles::area).sum()
+}
+
+/// The bounding box (min, max) of a set of polygons, or `None` if it has no vertex.
+pub fn bounds(polygons: &[PolygonWithHoles]) -> Option<(DVec2, DVec2)> {
+    let mut it = polygons.iter().flat_map(|p| p.vertices());
+    let first = it.next()?;
+    Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+}
+
+/// Why a shape could not be turned into polygons.
+#[derive(Debug, thiserror::Error)]
+pub enum ShapeError {
+    /// The flattening tolerance is not a positive finite number.
+    #[error("flattening tolerance {0} must be a positive number")]
+    Tolerance(f64),
+    /// A size that must be positive is not (only for shapes built in code).
+    #[error("{what} is {value}; it must be a positive finite length")]
+    Size {
+        /// Which size.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A `points` ring is not simple (only for shapes built in code).
+    #[error("ring {ring} (0 = outer, then the holes): {source}")]
+    Ring {
+        /// Which ring.
+        ring: usize,
+        /// What is wrong.
+        source: ring::RingError,
+    },
+    /// A `points` hole that is not strictly inside the outer ring (only for shapes built in
+    /// code).
+    #[error("hole {hole} is not inside the outer ring")]
+    HoleOutside {
+        /// Which hole.
+        hole: usize,
+    },
+    /// The SVG file could not be read.
+    #[error("{}: cannot read the SVG file: {source}", path.display())]
+    SvgIo {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The SVG file is not an SVG usvg can read.
+    #[error("{}: not a readable SVG: {message}", path.display())]
+    SvgParse {
+        /// The file.
+        path: PathBuf,
+        /// usvg's message.
+        message: String,
+    },
+    /// The SVG has no filled area (only strokes, transparent fills, or nothing).
+    #[error(
+        "{}: the drawing has no filled area; a unit is the SVG's filled paths (strokes are ignored), give its shapes a fill",
+        path.display()
+    )]
+    SvgEmpty {
+        /// The file.
+        path: PathBuf,
+    },
+    /// Flattening the SVG would make more vertices than allowed.
+    #[error("{}: the drawing flattens to more than {limit} vertices; simplify it", path.display())]
+    SvgTooComplex {
+        /// The file.
+        path: PathBuf,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+/// The polygons of a unit shape, in the shape's length units, centred on the unit's origin.
+/// `base_dir` is where a relative SVG file is looked up (the hints file's folder);
+/// `tolerance` bounds the distance between a curve and its flattening.
+///
+/// # Errors
+/// [`ShapeError`], see the module docs.
+pub fn polygons(
+    shape: &Shape,
+    base_dir: &Path,
+    tolerance: f64,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(ShapeError::Tolerance(tolerance));
+    }
+    let positive = |what: &'static str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(ShapeError::Size { what, value })
+        }
+    };
+    Ok(match shape {
+        Shape::Circle { diameter } => {
+            let r = positive("diameter", *diameter)? / 2.0;
+            vec![PolygonWithHoles::new(circle(r, tolerance))]
+        }
+        Shape::Rect {
+            width,
+            height,
+            corner_radius,
+        } => {
+            let (w, h) = (positive("width", *width)?, positive("height", *height)?);
+            let r = *corner_radius;
+            if !(r.is_finite() && (0.0..=w.min(h) / 2.0).contains(&r)) {
+                return Err(ShapeError::Size {
+                    what: "corner_radius (at most half the shorter side)",
+                    value: r,
+                });
+            }
+            vec![PolygonWithHoles::new(rect(w, h, r, tolerance))]
+        }
+        Shape::Polygon { sides, diameter } => {
+            let r = positive("diameter", *diameter)? / 2.0;
+            if *sides < 3 {
+                return Err(ShapeError::Size {
+                    what: "sides (at least 3)",
+                    value: f64::from(*sides),
+                });
+            }
+            vec![PolygonWithHoles::new(regular(*sides as usize, r))]
+        }
+        Shape::Star {
+            points,
+            outer,
+            inner,
+        } => {
+            let ro = positive("outer", *outer)? / 2.0;
+            let ri = positive("inner", *inner)? / 2.0;
+            if *points < 3 || ri >= ro {
+                return Err(ShapeError::Size {
+                    what: "star points (at least 3, inner below outer)",
+                    value: f64::from(*points),
+                });
+            }
+            vec![PolygonWithHoles::new(star(*points as usize, ro, ri))]
+        }
+        Shape::Points { outer, holes } => vec![points(outer, holes)?],
+        Shape::Svg { file, width } => {
+            let w = positive("width", *width)?;
+            svg::polygons(&base_dir.join(file), w, tolerance)?
+        }
+    })
+}
+
+/// How many segments flatten a full circle of radius `r` with sagitta at most `tolerance`.
+pub fn circle_segments(r: f64, tolerance: f64) -> usize {
+    if tolerance >= r {
+        return 8;
+    }
+    let n = (PI / (1.0 - tolerance / r).acos()).ceil();
+    if n.is_finite() {
+        (n as usize).clamp(8, MAX_ARC_SEGMENTS)
+    } else {
+        MAX_ARC_SEGMENTS
+    }
+}
+
+/// A circle of radius `r` as an inscribed regular polygon, a vertex on +X.
+pub fn circle(r: f64, tolerance: f64) -> Vec<DVec2> {
+    regular(circle_segments(r, tolerance), r)
+}
+
+/// A regular polygon with `n` vertices on the circle of radius `r`, the first on +X,
+/// counter-clockwise.
+pub fn regular(n: usize, r: f64) -> Vec<DVec2> {
+    (0..n)
+        .map(|k| DVec2::from_angle(TAU * k as f64 / n as f64) * r)
+        .collect()
+}
+
+/// A star with `n` outer vertices at radius `ro` (the first on +X) and inner ones at `ri`.
+pub fn star(n: usize, ro: f64, ri: f64) -> Vec<DVec2> {
+    (0..2 * n)
+        .map(|k| {
+            let r = if k % 2 == 0 { ro } else { ri };
+            DVec2::from_angle(PI * k as f64 / n as f64) * r
+        })
+        .collect()
+}
+
+/// A centred `w` × `h` rectangle with corners rounded to radius `r`.
+pub fn rect(w: f64, h: f64, r: f64, tolerance: f64) -> Vec<DVec2> {
+    let half = DVec2::new(w, h) / 2.0;
+    if r <= 0.0 {
+        return vec![
+            DVec2::new(-half.x, -half.y),
+            DVec2::new(half.x, -half.y),
+            half,
+            DVec2::new(-half.x, half.y),
+        ];
+    }
+    let quarter = circle_segments(r, tolerance).div_ceil(4).max(1);
+    let inner = half - DVec2::splat(r);
+    let corners = [
+        (DVec2::new(inner.x, inner.y), 0.0),
+        (DVec2::new(-inner.x, inner.y), PI / 2.0),
+        (DVec2::new(-inner.x, -inner.y), PI),
+        (DVec2::new(inner.x, -inner.y), 1.5 * PI),
+    ];
+    let mut out: Vec<DVec2> = Vec::with_capacity(4 * (quarter + 1));
+    for (c, start) in corners {
+        for k in 0..=quarter {
+            let a = start + PI / 2.0 * k as f64 / quarter as f64;
+            let p = c + DVec2::from_angle(a) * r;
+            if out.last().is_none_or(|q| q.distance(p) > r * 1e-12) {
+                out.push(p);
+            }
+        }
+    }
+    if out.len() > 1 && out[0].distance(out[out.len() - 1]) <= r * 1e-12 {
+        out.pop();
+    }
+    out
+}
+
+/// A `points` shape: checked, outer made counter-clockwise and holes clockwise.
+fn points(outer: &[DVec2], holes: &[Vec<DVec2>]) -> Result<PolygonWithHoles, ShapeError> {
+    let oriented = |i: usize, r: &[DVec2], ccw: bool| {
+        ring::check_simple(r).map_err(|source| ShapeError::Ring { ring: i, source })?;
+        let mut r = ring::dedup(r);
+        if (ring::signed_area(&r) > 0.0) != ccw {
+            r.reverse();
+        }
+        Ok(r)
+    };
+    let outer = oriented(0, outer, true)?;
+    let holes = holes
+        .iter()
+        .enumerate()
+        .map(|(i, h)| {
+            let h = oriented(i + 1, h, false)?;
+            if !ring::ring_inside(&h, &outer) {
+                return Err(ShapeError::HoleOutside { hole: i });
+            }
+            Ok(h)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(PolygonWithHoles { outer, holes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_chord_error_is_below_tolerance() {
+        for (r, tol) in [(1.5, 0.01), (10.0, 0.01), (0.2, 0.001), (100.0, 0.05)] {
+            let n = circle_segments(r, tol);
+            assert!(r * (1.0 - (PI / n as f64).cos()) <= tol, "r {r} tol {tol}");
+            // And not needlessly fine: one segment fewer would exceed it.
+            if n > 8 {
+                assert!(r * (1.0 - (PI / (n - 1) as f64).cos()) > tol);
+            }
+        }
+    }
+
+    #[test]
+    fn rect_with_full_rounding_is_a_stadium() {
+        let r = rect(4.0, 2.0, 1.0, 0.01);
+        let want = 2.0 * 2.0 + PI; // a 2 × 2 square plus a full circle of radius 1
+        let got = ring::signed_area(&r);
+        assert!((got - want).abs() < 0.01 * 8.0, "{got} vs {want}");
+        assert!(ring::check_simple(&r).is_ok());
+    }
+
+    #[test]
+    fn star_vertex_on_first_axis() {
+        let s = star(5, 2.0, 1.0);
+        assert_eq!(s.len(), 10);
+        assert_eq!(s[0], DVec2::new(2.0, 0.0));
+        assert!((s[1].length() - 1.0).abs() < 1e-12);
+        assert!(ring::signed_area(&s) > 0.0);
+    }
+}

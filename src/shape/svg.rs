@@ -1,0 +1,277 @@
+//! An SVG drawing's filled area as polygons with holes.
+//!
+//! 1. usvg parses the file and normalises it: basic shapes (`circle`, `rect`, `polygon`, …)
+//!    become paths, CSS and `transform`s are resolved, every path carries its absolute
+//!    transform and its fill (or none).
+//! 2. Every visible path with a fill of non-zero opacity is flattened: lines as they are,
+//!    quadratic and cubic Béziers by uniform subdivision into n pieces, n chosen from the
+//!    bound on the second derivative so that the distance between curve and chord is at most
+//!    the tolerance (for a cubic, |B''| ≤ 6·max(|P₀ − 2P₁ + P₂|, |P₁ − 2P₂ + P₃|), and the
+//!    chord error of a piece of parameter length 1/n is at most |B''|max / (8n²)). The y axis
+//!    is flipped, so that the drawing's up is the unit's +Y.
+//! 3. Each path's contours are resolved under its own fill rule (non-zero or even-odd) with
+//!    i_overlay, then all paths are unioned (non-zero over the resolved shapes, whose outers
+//!    are counter-clockwise and holes clockwise). Strokes are ignored: a unit is its fill.
+//! 4. The result is scaled uniformly so that its bounding box is `width` wide (its height
+//!    follows the aspect ratio) and moved so that the box's centre is the origin. The
+//!    drawing's canvas (`width`, `height`, `viewBox`) plays no part: margins around the art
+//!    do not shift the unit.
+//!
+//! The final scale is known only once the filled area is, so the drawing is flattened twice:
+//! once coarsely to measure it, then at the tolerance mapped back into drawing units.
+//!
+//! # References
+//! The flattening bound: e.g. J. Lane, R. Riesenfeld, "A Theoretical Development for the
+//! Computer Generation and Display of Piecewise Polynomial Surfaces", IEEE TPAMI 2 (1980).
+//!
+//! # Errors
+//! [`ShapeError::SvgIo`], [`ShapeError::SvgParse`], [`ShapeError::SvgEmpty`],
+//! [`ShapeError::SvgTooComplex`].
+
+use super::{PolygonWithHoles, ShapeError, bounds};
+use glam::DVec2;
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::float::simplify::SimplifyShape;
+use std::path::Path;
+use usvg::tiny_skia_path::{PathSegment, Point};
+
+/// The most vertices a flattened drawing may have.
+pub const MAX_VERTICES: usize = 2_000_000;
+
+/// The most pieces one curve segment is cut into.
+const MAX_PIECES: usize = 4096;
+
+/// A path's contours in drawing units (y up), with its fill rule.
+struct FilledPath {
+    contours: Vec<Vec<[f64; 2]>>,
+    rule: FillRule,
+}
+
+/// Reads `path` and returns its filled area, `width` wide, centred on the origin, flattened
+/// to `tolerance` (in the same length units as `width`).
+///
+/// # Errors
+/// See the module docs.
+pub fn polygons(
+    path: &Path,
+    width: f64,
+    tolerance: f64,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    let data = std::fs::read(path).map_err(|source| ShapeError::SvgIo {
+        path: path.to_owned(),
+        source,
+    })?;
+    from_data(&data, path, width, tolerance)
+}
+
+/// As [`polygons`], from the file's bytes; `path` names it in errors.
+///
+/// # Errors
+/// See the module docs.
+pub fn from_data(
+    data: &[u8],
+    path: &Path,
+    width: f64,
+    tolerance: f64,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    let tree = usvg::Tree::from_data(data, &usvg::Options::default()).map_err(|e| {
+        ShapeError::SvgParse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        }
+    })?;
+    let mut paths = Vec::new();
+    collect(tree.root(), &mut paths);
+    let empty = || ShapeError::SvgEmpty {
+        path: path.to_owned(),
+    };
+    // Pass 1: measure the filled area coarsely, relative to the outlines' extent.
+    let extent = outline_extent(&paths).ok_or_else(empty)?;
+    let coarse = fill(&paths, extent * 1e-4, path)?;
+    let (lo, hi) = bounds(&coarse).ok_or_else(empty)?;
+    let measured = hi.x - lo.x;
+    if !(measured > 0.0 && measured.is_finite()) {
+        return Err(empty());
+    }
+    // Pass 2: flatten at the tolerance in drawing units. The coarse width is within the
+    // coarse tolerance of the true one; half the tolerance leaves room for that.
+    let drawing_tolerance = 0.5 * tolerance * measured / width;
+    let mut polys = fill(&paths, drawing_tolerance.min(extent * 1e-4), path)?;
+    let (lo, hi) = bounds(&polys).ok_or_else(empty)?;
+    let scale = width / (hi.x - lo.x);
+    let centre = (lo + hi) / 2.0;
+    for p in &mut polys {
+        p.map(|q| (q - centre) * scale);
+    }
+    if polys.iter().map(PolygonWithHoles::area).sum::<f64>() <= 0.0 {
+        return Err(empty());
+    }
+    Ok(polys)
+}
+
+/// Every visible, filled path below `group`, with its absolute transform applied.
+fn collect(group: &usvg::Group, out: &mut Vec<(usvg::tiny_skia_path::Path, FillRule)>) {
+    for node in group.children() {
+        match node {
+            usvg::Node::Group(g) => collect(g, out),
+            usvg::Node::Path(p) => {
+                let Some(fill) = p.fill() else { continue };
+                if !p.is_visible() || fill.opacity().get() <= 0.0 {
+                    continue;
+                }
+                let rule = match fill.rule() {
+                    usvg::FillRule::NonZero => FillRule::NonZero,
+                    usvg::FillRule::EvenOdd => FillRule::EvenOdd,
+                };
+                let data = p.data().clone();
+                if let Some(t) = data.transform(p.abs_transform()) {
+                    out.push((t, rule));
+                }
+            }
+            // Images have no outline; text needs fonts, which this build leaves out.
+            usvg::Node::Image(_) | usvg::Node::Text(_) => {}
+        }
+    }
+}
+
+/// The larger side of the box around all path points (control points included).
+fn outline_extent(paths: &[(usvg::tiny_skia_path::Path, FillRule)]) -> Option<f64> {
+    let mut it = paths.iter().flat_map(|(p, _)| p.points().iter().copied());
+    let first = it.next()?;
+    let (lo, hi) = it.fold((first, first), |(lo, hi), q| {
+        (
+            Point::from_xy(lo.x.min(q.x), lo.y.min(q.y)),
+            Point::from_xy(hi.x.max(q.x), hi.y.max(q.y)),
+        )
+    });
+    let e = f64::from((hi.x - lo.x).max(hi.y - lo.y));
+    (e > 0.0 && e.is_finite()).then_some(e)
+}
+
+/// Flattens every path at `tolerance` (drawing units), resolves each one's fill rule, and
+/// unions the results.
+fn fill(
+    paths: &[(usvg::tiny_skia_path::Path, FillRule)],
+    tolerance: f64,
+    file: &Path,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    let mut budget = MAX_VERTICES;
+    let mut resolved: Vec<Vec<[f64; 2]>> = Vec::new();
+    for (data, rule) in paths {
+        let filled = flatten(data, *rule, tolerance, &mut budget).ok_or_else(|| {
+            ShapeError::SvgTooComplex {
+                path: file.to_owned(),
+                limit: MAX_VERTICES,
+            }
+        })?;
+        for shape in filled.contours.simplify_shape(filled.rule) {
+            resolved.extend(shape);
+        }
+    }
+    let union = resolved.simplify_shape(FillRule::NonZero);
+    Ok(union
+        .into_iter()
+        .filter_map(|shape| {
+            let mut rings = shape
+                .into_iter()
+                .map(|c| c.into_iter().map(|[x, y]| DVec2::new(x, y)).collect());
+            let outer: Vec<DVec2> = rings.next()?;
+            Some(PolygonWithHoles {
+                outer,
+                holes: rings.collect(),
+            })
+        })
+        .collect())
+}
+
+/// One path's contours, flattened; `None` if it would exceed the vertex budget.
+fn flatten(
+    data: &usvg::tiny_skia_path::Path,
+    rule: FillRule,
+    tolerance: f64,
+    budget: &mut usize,
+) -> Option<FilledPath> {
+    let mut contours: Vec<Vec<[f64; 2]>> = Vec::new();
+    let mut current: Vec<[f64; 2]> = Vec::new();
+    let mut last = DVec2::ZERO;
+    let mut start = DVec2::ZERO;
+    let p = |q: Point| DVec2::new(f64::from(q.x), -f64::from(q.y));
+    let push = |current: &mut Vec<[f64; 2]>, q: DVec2, budget: &mut usize| -> Option<()> {
+        *budget = budget.checked_sub(1)?;
+        current.push([q.x, q.y]);
+        Some(())
+    };
+    let finish = |current: &mut Vec<[f64; 2]>, contours: &mut Vec<Vec<[f64; 2]>>| {
+        if current.len() >= 3 {
+            contours.push(std::mem::take(current));
+        } else {
+            current.clear();
+        }
+    };
+    for segment in data.segments() {
+        let draws = !matches!(segment, PathSegment::MoveTo(_) | PathSegment::Close);
+        if draws && current.is_empty() {
+            // A segment right after a close starts where that subpath started.
+            push(&mut current, start, budget)?;
+        }
+        match segment {
+            PathSegment::MoveTo(q) => {
+                finish(&mut current, &mut contours);
+                last = p(q);
+                start = last;
+                push(&mut current, last, budget)?;
+            }
+            PathSegment::LineTo(q) => {
+                last = p(q);
+                push(&mut current, last, budget)?;
+            }
+            PathSegment::QuadTo(c, q) => {
+                let (c, q) = (p(c), p(q));
+                let d = (last - 2.0 * c + q).length();
+                let n = pieces((d / (4.0 * tolerance)).sqrt());
+                for k in 1..=n {
+                    let t = k as f64 / n as f64;
+                    let s = 1.0 - t;
+                    push(
+                        &mut current,
+                        last * s * s + c * 2.0 * s * t + q * t * t,
+                        budget,
+                    )?;
+                }
+                last = q;
+            }
+            PathSegment::CubicTo(c1, c2, q) => {
+                let (c1, c2, q) = (p(c1), p(c2), p(q));
+                let d = (last - 2.0 * c1 + c2)
+                    .length()
+                    .max((c1 - 2.0 * c2 + q).length());
+                let n = pieces((0.75 * d / tolerance).sqrt());
+                for k in 1..=n {
+                    let t = k as f64 / n as f64;
+                    let s = 1.0 - t;
+                    let b = last * s * s * s
+                        + c1 * 3.0 * s * s * t
+                        + c2 * 3.0 * s * t * t
+                        + q * t * t * t;
+                    push(&mut current, b, budget)?;
+                }
+                last = q;
+            }
+            PathSegment::Close => {
+                finish(&mut current, &mut contours);
+                last = start;
+            }
+        }
+    }
+    finish(&mut current, &mut contours);
+    Some(FilledPath { contours, rule })
+}
+
+/// A piece count from its real-valued bound: at least 1, at most [`MAX_PIECES`].
+fn pieces(bound: f64) -> usize {
+    if bound.is_finite() {
+        (bound.ceil() as usize).clamp(1, MAX_PIECES)
+    } else {
+        MAX_PIECES
+    }
+}
