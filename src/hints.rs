@@ -12,11 +12,10 @@
 //! line and column.
 //!
 //! How positions are found: serde_json parses the text into a [`serde_json::Value`] (a syntax
-//! error comes with serde_json's own line and column), then [`locate`] scans the same text
-//! once more and maps every JSON pointer to the position of its key and value. The typed
-//! reader ([`read`](self::read)'s private counterpart in `hints/read.rs`) walks the `Value`,
-//! keeping the pointer of where it is, and looks the position up only when it has an error to
-//! report. Duplicate keys, which serde_json would resolve silently to the last, are an error.
+//! error comes with serde_json's own line and column), then a small scanner (`hints/locate.rs`)
+//! walks the same text once more and maps every JSON pointer to the position of its key and
+//! value. The typed reader (`hints/read.rs`) walks the `Value`, keeping the pointer of where
+//! it is, and looks the position up only when it has an error to report. Duplicate keys, which serde_json would resolve silently to the last, are an error.
 //!
 //! Lengths and points are kept in the file's own [`Hints::units`]; [`Hints::in_unit`] converts
 //! every one of them to the model's unit, which [`Hints::model_unit`] decides.

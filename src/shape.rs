@@ -1,6 +1,6 @@
 //! Texture-unit shapes as 2D polygons with holes.
 //!
-//! [`polygons`] turns a [`hints::Shape`] into polygons in length units, centred on the unit's
+//! [`polygons`] turns a hints [`Shape`] into polygons in length units, centred on the unit's
 //! origin, with outer rings counter-clockwise and holes clockwise (positive signed area for
 //! outers, negative for holes). The pattern's first axis is +X, its second +Y.
 //!

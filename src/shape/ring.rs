@@ -82,7 +82,10 @@ pub fn check_simple(ring: &[DVec2]) -> Result<(), RingError> {
     if n < 3 {
         return Err(RingError::TooFew(n));
     }
-    if signed_area(&ring) == 0.0 {
+    if ring[1..]
+        .iter()
+        .all(|&p| orient(ring[0], ring[1], p) == 0.0)
+    {
         return Err(RingError::ZeroArea);
     }
     for i in 0..n {
@@ -104,6 +107,10 @@ pub fn check_simple(ring: &[DVec2]) -> Result<(), RingError> {
                 return Err(RingError::SelfIntersection(i, j));
             }
         }
+    }
+    // A simple ring that is not a straight line encloses area; rounding could still cancel it.
+    if signed_area(&ring) == 0.0 {
+        return Err(RingError::ZeroArea);
     }
     Ok(())
 }
