@@ -1,0 +1,598 @@
+//! Cut a charted surface region along unit polygons, watertight by construction.
+//!
+//! [`imprint`] takes a mesh, a region of it with one UV triangle per face ([`UvRegion`]) and
+//! unit polygons placed in UV ([`Placed`]), and returns the whole mesh with the region's faces
+//! split along the units' boundaries, each output face labelled inside or outside a unit
+//! ([`Imprint`]). There is no general polygon clipping; everything happens inside one convex
+//! triangle at a time:
+//!
+//! 1. The units are unioned in 2D ([`super::union`]), so overlapping units merge, and their
+//!    rings are oriented with the inside on the left.
+//! 2. Per region face ([`classify`]): the unit vertices inside it, the points where a ring edge
+//!    crosses one of its sides, and the pieces of ring between them. A crossing is a parameter
+//!    `t` on the *undirected* mesh edge, computed from that edge's two UVs in its canonical
+//!    direction (lower vertex index first), so both faces of the edge compute the same `t`. A
+//!    point within ε of a mesh vertex snaps to it; a unit vertex within ε of a side moves onto
+//!    it. ε is `ImprintOptions::epsilon` times the diagonal of the region's UV box.
+//! 3. Per mesh edge: the first region face (in region order) to see crossings on it creates
+//!    their vertices, at the linear blend of the edge's ends in 3D; every other face of the edge
+//!    reuses them, and must see the same number (across an annulus seam the two faces see the
+//!    same crossings through two shifted copies of a unit, in two UV frames).
+//! 4. Per cut face ([`triangulate`]): a spade CDT of its corners, its side points in order and
+//!    its interior unit vertices, constrained by its split sides and the ring pieces; triangles
+//!    outside the loop are dropped, and a split that lands on a side is asserted against (it
+//!    would be a crack). Points are lifted to 3D by barycentric coordinates in the face's own UV
+//!    triangle. Faces outside the region that share a cut edge are split at the same points.
+//! 5. Labels: a small triangle that holds a ring piece as one of its edges is inside when the
+//!    piece runs counter-clockwise around it. The rest are filled in by a flood fill that does
+//!    not cross ring edges; a component that touches no ring is tested with an exact
+//!    winding-number test (`robust::orient2d`).
+//!
+//! Parts of a unit outside the region are simply never met by a region face: the unit is cut at
+//! the region's border.
+//!
+//! # Preconditions
+//!
+//! The mesh satisfies [`Mesh::sanity_check`]. Every region face that a unit boundary touches has
+//! a counter-clockwise UV triangle (the chart preserves orientation there).
+//!
+//! # Complexity
+//!
+//! Candidate segments are found through a uniform grid over the region's UV box with about one
+//! cell per face, so the work is linear in the number of faces plus the number of (face,
+//! segment) contacts; steps 2 and 4 run in parallel over faces.
+//!
+//! # Errors
+//!
+//! See [`ImprintError`]: each variant names the face, unit or edge at fault.
+//!
+//! # References
+//!
+//! - J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust Geometric
+//!   Predicates", Discrete & Computational Geometry 18(3), 1997.
+//! - L. P. Chew, "Constrained Delaunay triangulations", Algorithmica 4, 1989.
+
+mod classify;
+mod label;
+mod triangulate;
+
+use super::union;
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::{Mesh, Vec3};
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use thiserror::Error;
+use triangulate::{FaceOut, LOCAL, SidePoints, TriangulateError};
+
+/// A charted region: its faces and, per face, the UV of its three corners in the order of
+/// `mesh.triangles[face]`. UVs are per face so that a seam can give one vertex two UVs.
+#[derive(Clone, Copy, Debug)]
+pub struct UvRegion<'a> {
+    /// The region's faces (indices into `mesh.triangles`), each at most once.
+    pub faces: &'a [u32],
+    /// `corner_uv[i]` is the UV of the corners of `faces[i]`.
+    pub corner_uv: &'a [[DVec2; 3]],
+}
+
+/// One unit polygon placed in UV: an outer ring and holes, in either orientation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placed {
+    /// The unit (element) it is a copy of; shifted copies across a seam share it.
+    pub unit: u32,
+    /// The outer ring, not closed (the last point is not a repeat of the first).
+    pub outer: Vec<DVec2>,
+    /// Holes, each a ring inside `outer`.
+    pub holes: Vec<Vec<DVec2>>,
+}
+
+/// How [`imprint`] snaps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImprintOptions {
+    /// The snapping distance ε as a fraction of the diagonal of the region's UV box: crossings
+    /// and unit vertices within ε of a mesh vertex become it, unit vertices within ε of a side
+    /// move onto it. Default: 1e-9.
+    pub epsilon: f64,
+}
+
+impl ImprintOptions {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: ImprintOptions = ImprintOptions { epsilon: 1e-9 };
+}
+
+impl Default for ImprintOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Where an output vertex comes from, for lifting and for blending normals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VertexOrigin {
+    /// An input vertex, kept with its index.
+    Vertex(u32),
+    /// A point on the input edge `a < b`: `(1 − t) a + t b`.
+    Edge {
+        /// The lower vertex.
+        a: u32,
+        /// The higher vertex.
+        b: u32,
+        /// The parameter from `a` to `b`.
+        t: f64,
+    },
+    /// A point inside an input face, by barycentric coordinates of its corners.
+    Face {
+        /// The input face.
+        face: u32,
+        /// Its three corners (input vertex indices).
+        corners: [u32; 3],
+        /// The weights of its three corners.
+        barycentric: DVec3,
+    },
+}
+
+/// The imprinted mesh.
+#[derive(Clone, Debug)]
+pub struct Imprint {
+    /// The whole mesh: input vertices keep their indices and positions, new vertices follow.
+    pub mesh: Mesh,
+    /// Per output face: inside a unit.
+    pub inside: Vec<bool>,
+    /// Per output face: part of the region.
+    pub in_region: Vec<bool>,
+    /// Per output face: the input face it is part of.
+    pub face_origin: Vec<u32>,
+    /// Per output face in the region: the UV of its corners (in its input face's frame).
+    pub face_uv: Vec<Option<[DVec2; 3]>>,
+    /// Per output vertex: where it comes from.
+    pub vertex_origin: Vec<VertexOrigin>,
+    /// The boundaries of the inside patches as vertex cycles, each running with the inside on
+    /// its left (as the inside faces traverse their edges).
+    pub boundary_loops: Vec<Vec<u32>>,
+}
+
+/// Why an imprint failed.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum ImprintError {
+    /// `faces` and `corner_uv` differ in length.
+    #[error("the region lists {faces} faces but {uvs} UV triangles")]
+    RegionLength {
+        /// `faces.len()`.
+        faces: usize,
+        /// `corner_uv.len()`.
+        uvs: usize,
+    },
+    /// A region entry names a face the mesh does not have.
+    #[error("region entry {index} names face {face}, but the mesh has {count} faces")]
+    FaceOutOfRange {
+        /// The entry.
+        index: usize,
+        /// The face it names.
+        face: u32,
+        /// How many faces the mesh has.
+        count: usize,
+    },
+    /// A face is in the region twice.
+    #[error("face {face} is listed twice in the region (entries {first} and {second})")]
+    DuplicateFace {
+        /// The face.
+        face: u32,
+        /// Its first entry.
+        first: usize,
+        /// Its second entry.
+        second: usize,
+    },
+    /// A UV is NaN or infinite.
+    #[error("the UV of region face {face} is not finite")]
+    NonFiniteUv {
+        /// The face.
+        face: u32,
+    },
+    /// A face that a unit boundary cuts has a flipped or zero-area UV triangle.
+    #[error("region face {face} is cut by a unit, but its UV triangle is flipped or degenerate")]
+    InvertedUv {
+        /// The face.
+        face: u32,
+    },
+    /// A UV too large or too small for the triangulation.
+    #[error("region face {face} has a cut point whose UV is out of the supported range")]
+    UvOutOfRange {
+        /// The face.
+        face: u32,
+    },
+    /// Two distinct cut points of a face have the same UV (units touching closer than
+    /// floating point resolves).
+    #[error("two cut points of region face {face} have the same UV")]
+    CoincidentPoints {
+        /// The face.
+        face: u32,
+    },
+    /// A polygon coordinate is NaN or infinite.
+    #[error("unit {unit}, ring {ring} (0 = outer), vertex {vertex} is not finite")]
+    NonFinitePolygon {
+        /// Index into the units.
+        unit: usize,
+        /// 0 for the outer ring, 1 + i for hole i.
+        ring: usize,
+        /// Index in the ring.
+        vertex: usize,
+    },
+    /// A ring with fewer than three distinct points or no area.
+    #[error("unit {unit}, ring {ring} (0 = outer) has fewer than three distinct points or no area")]
+    DegeneratePolygon {
+        /// Index into the units.
+        unit: usize,
+        /// 0 for the outer ring, 1 + i for hole i.
+        ring: usize,
+    },
+    /// The faces on one mesh edge disagree on how many unit crossings it has: across a seam,
+    /// the caller placed a unit on one side without its shifted copy on the other.
+    #[error(
+        "mesh edge {edge:?} has {first} unit crossings seen from face {first_face} but {other} \
+         from face {other_face} (a unit crosses a seam without its shifted copy?)"
+    )]
+    SeamMismatch {
+        /// The edge's vertices.
+        edge: [u32; 2],
+        /// The face that created the crossings.
+        first_face: u32,
+        /// How many it saw.
+        first: usize,
+        /// The face that disagrees.
+        other_face: u32,
+        /// How many it saw.
+        other: usize,
+    },
+}
+
+/// A unit boundary piece endpoint within one face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Ref {
+    /// Corner `j` of the face.
+    Corner(u8),
+    /// Merged event `i` (ascending canonical `t`) of side `k`.
+    Side(u8, u32),
+    /// Interior unit vertex `i` of the face.
+    Interior(u32),
+}
+
+/// The unioned rings as points and directed segments (inside on the left).
+pub(crate) struct SegmentSet {
+    pub points: Vec<DVec2>,
+    pub segments: Vec<[u32; 2]>,
+    pub rings: Vec<Vec<DVec2>>,
+}
+
+/// A uniform grid of segment ids over a UV box.
+struct Grid {
+    lo: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    fn range(&self, lo: DVec2, hi: DVec2) -> Option<[usize; 4]> {
+        let f = |x: f64, n: usize| ((x / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let a = lo - self.lo;
+        let b = hi - self.lo;
+        if b.x < 0.0 || b.y < 0.0 {
+            return None;
+        }
+        let (x0, y0) = (f(a.x, self.nx), f(a.y, self.ny));
+        let (x1, y1) = (f(b.x, self.nx), f(b.y, self.ny));
+        if a.x > self.cell * self.nx as f64 || a.y > self.cell * self.ny as f64 {
+            return None;
+        }
+        Some([x0, x1, y0, y1])
+    }
+
+    fn new(set: &SegmentSet, lo: DVec2, hi: DVec2, cells: usize) -> Grid {
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let cell = ((size.x * size.y / cells.max(1) as f64).sqrt())
+            .max(size.x.max(size.y) / 4096.0)
+            .max(f64::MIN_POSITIVE);
+        let nx = ((size.x / cell).ceil() as usize).clamp(1, 4096);
+        let ny = ((size.y / cell).ceil() as usize).clamp(1, 4096);
+        let mut grid = Grid {
+            lo,
+            cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+        };
+        let boxes: Vec<Option<[usize; 4]>> = set
+            .segments
+            .iter()
+            .map(|&[a, b]| {
+                let (p, q) = (set.points[a as usize], set.points[b as usize]);
+                grid.range(p.min(q), p.max(q))
+            })
+            .collect();
+        for r in boxes.iter().flatten() {
+            for y in r[2]..=r[3] {
+                for x in r[0]..=r[1] {
+                    grid.start[y * nx + x + 1] += 1;
+                }
+            }
+        }
+        for i in 0..nx * ny {
+            grid.start[i + 1] += grid.start[i];
+        }
+        let mut fill = grid.start.clone();
+        grid.items = vec![0; grid.start[nx * ny] as usize];
+        for (s, r) in boxes.iter().enumerate() {
+            let Some(r) = r else { continue };
+            for y in r[2]..=r[3] {
+                for x in r[0]..=r[1] {
+                    let c = y * nx + x;
+                    grid.items[fill[c] as usize] = s as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        grid
+    }
+
+    fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
+        out.clear();
+        if let Some(r) = self.range(lo, hi) {
+            for y in r[2]..=r[3] {
+                for x in r[0]..=r[1] {
+                    let c = y * self.nx + x;
+                    out.extend_from_slice(
+                        &self.items[self.start[c] as usize..self.start[c + 1] as usize],
+                    );
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+}
+
+fn uv_area2(c: &[DVec2; 3]) -> f64 {
+    robust::orient2d(
+        classify::coord(c[0]),
+        classify::coord(c[1]),
+        classify::coord(c[2]),
+    )
+}
+
+/// Cuts `region` of `mesh` along the union of `units`. See the module documentation.
+pub fn imprint(
+    mesh: &Mesh,
+    region: &UvRegion,
+    units: &[Placed],
+    options: &ImprintOptions,
+) -> Result<Imprint, ImprintError> {
+    let nf = mesh.triangles.len();
+    if region.faces.len() != region.corner_uv.len() {
+        return Err(ImprintError::RegionLength {
+            faces: region.faces.len(),
+            uvs: region.corner_uv.len(),
+        });
+    }
+    let mut region_index = vec![u32::MAX; nf];
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for (i, (&f, uv)) in region.faces.iter().zip(region.corner_uv).enumerate() {
+        let slot = region_index
+            .get_mut(f as usize)
+            .ok_or(ImprintError::FaceOutOfRange {
+                index: i,
+                face: f,
+                count: nf,
+            })?;
+        if *slot != u32::MAX {
+            return Err(ImprintError::DuplicateFace {
+                face: f,
+                first: *slot as usize,
+                second: i,
+            });
+        }
+        *slot = i as u32;
+        if !uv.iter().all(|p| p.is_finite()) {
+            return Err(ImprintError::NonFiniteUv { face: f });
+        }
+        for &p in uv {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    let rings = union::union(units)?;
+    let mut set = SegmentSet {
+        points: Vec::new(),
+        segments: Vec::new(),
+        rings,
+    };
+    for ring in &set.rings {
+        let base = set.points.len() as u32;
+        let n = ring.len() as u32;
+        set.points.extend_from_slice(ring);
+        set.segments
+            .extend((0..n).map(|i| [base + i, base + (i + 1) % n]));
+    }
+    let eps = if region.faces.is_empty() {
+        0.0
+    } else {
+        options.epsilon.max(0.0) * (hi - lo).length()
+    };
+    let adjacency = Adjacency::new(mesh);
+    let grid = (!region.faces.is_empty()).then(|| Grid::new(&set, lo, hi, region.faces.len()));
+
+    // Step 2, in parallel: what each region face sees.
+    let cuts: Vec<Option<classify::FaceCut>> = region
+        .faces
+        .par_iter()
+        .zip(region.corner_uv.par_iter())
+        .map_init(Vec::new, |cand, (&f, c)| {
+            let grid = grid.as_ref()?;
+            let (a, b) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
+            grid.query(a - DVec2::splat(eps), b + DVec2::splat(eps), cand);
+            if cand.is_empty() {
+                return None;
+            }
+            let cut = classify::classify(c, &mesh.triangles[f as usize], &set, cand, eps);
+            (!cut.is_empty()).then_some(cut)
+        })
+        .collect();
+    for (i, cut) in cuts.iter().enumerate() {
+        if cut.is_some() && uv_area2(&region.corner_uv[i]) <= 0.0 {
+            return Err(ImprintError::InvertedUv {
+                face: region.faces[i],
+            });
+        }
+    }
+
+    // Step 3: the crossings of each edge, created once.
+    let mut positions: Vec<Vec3> = mesh.positions.clone();
+    let mut origin: Vec<VertexOrigin> = (0..mesh.positions.len() as u32)
+        .map(VertexOrigin::Vertex)
+        .collect();
+    // edge -> (first face, its canonical t list, first vertex id)
+    let mut crossings: FxHashMap<u32, (u32, Vec<f64>, u32)> = FxHashMap::default();
+    for (i, cut) in cuts.iter().enumerate() {
+        let Some(cut) = cut else { continue };
+        let f = region.faces[i];
+        for k in 0..3 {
+            let ts = &cut.events[k];
+            if ts.is_empty() {
+                continue;
+            }
+            let e = adjacency.face_edges(f)[k];
+            if crossings.contains_key(&e) {
+                continue;
+            }
+            let [a, b] = adjacency.edge(e);
+            let first = positions.len() as u32;
+            for &t in ts {
+                positions.push(mesh.positions[a as usize].lerp(mesh.positions[b as usize], t));
+                origin.push(VertexOrigin::Edge { a, b, t });
+            }
+            crossings.insert(e, (f, ts.clone(), first));
+        }
+    }
+    // Every region face on a cut edge must agree; faces outside the region get split.
+    let mut split_outside: Vec<u32> = Vec::new();
+    let mut edges: Vec<&u32> = crossings.keys().collect();
+    edges.sort_unstable();
+    for &e in edges {
+        let (first_face, ts, _) = &crossings[&e];
+        for side in adjacency.edge_sides(e) {
+            let g = side.face();
+            let r = region_index[g as usize];
+            if r == u32::MAX {
+                split_outside.push(g);
+                continue;
+            }
+            let seen = cuts[r as usize]
+                .as_ref()
+                .map_or(0, |c| c.events[side.side()].len());
+            if seen != ts.len() {
+                return Err(ImprintError::SeamMismatch {
+                    edge: adjacency.edge(e),
+                    first_face: *first_face,
+                    first: ts.len(),
+                    other_face: g,
+                    other: seen,
+                });
+            }
+        }
+    }
+    split_outside.sort_unstable();
+    split_outside.dedup();
+
+    // Step 4, in parallel: triangulate every cut face.
+    let empty = classify::FaceCut::default();
+    let side_points = |f: u32| {
+        let fe = adjacency.face_edges(f);
+        [0, 1, 2].map(|k| match crossings.get(&fe[k]) {
+            Some((_, t, first)) => SidePoints { t, first: *first },
+            None => SidePoints { t: &[], first: 0 },
+        })
+    };
+    let region_outs: Vec<Option<Result<FaceOut, TriangulateError>>> = cuts
+        .par_iter()
+        .enumerate()
+        .map(|(i, cut)| {
+            let cut = cut.as_ref()?;
+            let f = region.faces[i];
+            let c = &region.corner_uv[i];
+            Some(triangulate::triangulate(
+                c,
+                &mesh.triangles[f as usize],
+                side_points(f),
+                cut,
+            ))
+        })
+        .collect();
+    let reference = [DVec2::ZERO, DVec2::X, DVec2::Y];
+    let outside_outs: Vec<Result<FaceOut, TriangulateError>> = split_outside
+        .par_iter()
+        .map(|&f| {
+            triangulate::triangulate(&reference, &mesh.triangles[f as usize], side_points(f), &empty)
+        })
+        .collect();
+
+    // Assembly, in input face order.
+    let mut outs: Vec<Option<(FaceOut, [DVec2; 3])>> = (0..nf).map(|_| None).collect();
+    for (i, out) in region_outs.into_iter().enumerate() {
+        if let Some(out) = out {
+            let f = region.faces[i];
+            let out = out.map_err(|e| tri_error(e, f))?;
+            outs[f as usize] = Some((out, region.corner_uv[i]));
+        }
+    }
+    for (&f, out) in split_outside.iter().zip(outside_outs) {
+        outs[f as usize] = Some((out.map_err(|e| tri_error(e, f))?, reference));
+    }
+    let mut result = label::Assembled::default();
+    for f in 0..nf {
+        let r = region_index[f];
+        let uv = (r != u32::MAX).then(|| region.corner_uv[r as usize]);
+        match outs[f].take() {
+            None => result.push(mesh.triangles[f], f as u32, uv, None),
+            Some((out, frame)) => {
+                let base = positions.len() as u32;
+                let tri = mesh.triangles[f];
+                for &p in &out.local_uv {
+                    let w = barycentric(&frame, p);
+                    let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
+                    positions.push(a * w.x + b * w.y + c * w.z);
+                    origin.push(VertexOrigin::Face {
+                        face: f as u32,
+                        corners: tri,
+                        barycentric: w,
+                    });
+                }
+                let map = |k: u32| if k >= LOCAL { base + (k - LOCAL) } else { k };
+                for ((t, t_uv), label) in out.tris.iter().zip(&out.uvs).zip(&out.labels) {
+                    let label = if uv.is_some() { *label } else { Some(false) };
+                    result.push(t.map(map), f as u32, uv.map(|_| *t_uv), label);
+                }
+                result
+                    .boundary
+                    .extend(out.dirs.iter().map(|d| d.map(map)));
+            }
+        }
+    }
+    Ok(result.finish(positions, origin, &set.rings))
+}
+
+fn tri_error(e: TriangulateError, face: u32) -> ImprintError {
+    match e {
+        TriangulateError::OutOfRange => ImprintError::UvOutOfRange { face },
+        TriangulateError::Coincident => ImprintError::CoincidentPoints { face },
+    }
+}
+
+/// The barycentric coordinates of `p` in the UV triangle `c`.
+fn barycentric(c: &[DVec2; 3], p: DVec2) -> DVec3 {
+    let d = (c[1] - c[0]).perp_dot(c[2] - c[0]);
+    let w1 = (p - c[0]).perp_dot(c[2] - c[0]) / d;
+    let w2 = (c[1] - c[0]).perp_dot(p - c[0]) / d;
+    DVec3::new(1.0 - w1 - w2, w1, w2)
+}
