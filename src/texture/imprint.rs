@@ -65,6 +65,10 @@ use rustc_hash::FxHashMap;
 use thiserror::Error;
 use triangulate::{FaceOut, LOCAL, SidePoints, TriangulateError};
 
+/// The largest UV coordinate accepted: products of three must stay finite for the exact
+/// orientation predicates (Shewchuk 1997), and spade refuses larger values too.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 /// A charted region: its faces and, per face, the UV of its three corners in the order of
 /// `mesh.triangles[face]`. UVs are per face so that a seam can give one vertex two UVs.
 #[derive(Clone, Copy, Debug)]
@@ -194,8 +198,8 @@ pub enum ImprintError {
         /// The face.
         face: u32,
     },
-    /// A UV too large or too small for the triangulation.
-    #[error("region face {face} has a cut point whose UV is out of the supported range")]
+    /// A UV beyond ±[`MAX_COORDINATE`], or a cut point too close to zero for the triangulation.
+    #[error("region face {face} has a UV out of the supported range (|u|, |v| ≤ 1e100)")]
     UvOutOfRange {
         /// The face.
         face: u32,
@@ -396,6 +400,9 @@ pub fn imprint(
         *slot = i as u32;
         if !uv.iter().all(|p| p.is_finite()) {
             return Err(ImprintError::NonFiniteUv { face: f });
+        }
+        if !uv.iter().all(|p| p.abs().max_element() <= MAX_COORDINATE) {
+            return Err(ImprintError::UvOutOfRange { face: f });
         }
         for &p in uv {
             lo = lo.min(p);
