@@ -14,3 +14,4 @@ pub mod hints;
 pub mod io;
 pub mod mesh;
 pub mod shape;
+pub mod texture;
