@@ -65,6 +65,10 @@ pub const MAX_MAGNITUDE: f64 = 1e9;
 /// The most vertices a `points` ring, or sides a polygon or points a star, may have.
 pub const MAX_VERTICES: u64 = 100_000;
 
+/// The most vertices all rings of one `points` shape may have together: their simplicity is
+/// checked pairwise, in O(n²).
+pub const MAX_RING_VERTICES: usize = 10_000;
+
 /// A parsed, validated hints file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hints {

@@ -274,6 +274,21 @@ fn wrong_length() {
         "],\n      \"stroke\": [[0, 0, 0]]\n    }\n  ]",
     ));
     assert!(matches!(e, HintsError::Length { .. }), "{e}");
+    // A points shape is bounded, since its simplicity check is quadratic.
+    let n = hints::MAX_RING_VERTICES + 1;
+    let ring: Vec<String> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            format!("[{}, {}]", a.cos(), a.sin())
+        })
+        .collect();
+    let text = BASE.replace(
+        "{\"circle\": {\"diameter\": 2}}",
+        &format!("{{\"points\": {{\"outer\": [{}]}}}}", ring.join(", ")),
+    );
+    let e = refuse(&text);
+    assert!(matches!(e, HintsError::Length { .. }), "{e}");
+    assert_eq!(location(&e).0, "/textures/0/element/shape/points/outer");
 }
 
 #[test]

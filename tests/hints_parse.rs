@@ -435,3 +435,25 @@ fn tabby_schema_prints_the_schema() {
     let printed: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(printed, hints::json_schema());
 }
+
+#[test]
+fn largest_points_shape_is_accepted() {
+    let n = hints::MAX_RING_VERTICES;
+    let ring: Vec<String> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            format!("[{}, {}]", a.cos(), a.sin())
+        })
+        .collect();
+    let text = MINIMAL.replace(
+        "{\"circle\": {\"diameter\": 2}}",
+        &format!("{{\"points\": {{\"outer\": [{}]}}}}", ring.join(", ")),
+    );
+    let start = std::time::Instant::now();
+    let h = parse(&text);
+    eprintln!("{n} vertices checked in {:?}", start.elapsed());
+    let Shape::Points { outer, .. } = &h.textures[0].element.shape else {
+        panic!("points")
+    };
+    assert_eq!(outer.len(), n);
+}

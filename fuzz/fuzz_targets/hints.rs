@@ -24,7 +24,9 @@ fuzz_target!(|data: &[u8]| {
                 }
                 let polys = shape::polygons(&t.element.shape, Path::new("."), 0.01)
                     .expect("validated shapes make polygons");
-                assert!(shape::area(&polys) > 0.0);
+                // Positive, except where a length so small that its square underflows.
+                let area = shape::area(&polys);
+                assert!(!polys.is_empty() && area.is_finite() && area >= 0.0);
             }
         }
     }

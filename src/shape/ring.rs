@@ -52,6 +52,14 @@ pub fn signed_area(ring: &[DVec2]) -> f64 {
 
 /// Whether two closed segments share a point, exactly.
 pub fn segments_intersect(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    // Disjoint bounding boxes: exact comparisons, and most pairs stop here.
+    if a.x.max(b.x) < c.x.min(d.x)
+        || c.x.max(d.x) < a.x.min(b.x)
+        || a.y.max(b.y) < c.y.min(d.y)
+        || c.y.max(d.y) < a.y.min(b.y)
+    {
+        return false;
+    }
     let o1 = orient(a, b, c);
     let o2 = orient(a, b, d);
     let o3 = orient(c, d, a);

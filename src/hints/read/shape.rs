@@ -2,7 +2,7 @@
 //! inside), and `svg` references.
 
 use super::{Reader, Result, child, present};
-use crate::hints::{HintsError, MAX_VERTICES, Shape};
+use crate::hints::{HintsError, MAX_RING_VERTICES, MAX_VERTICES, Shape};
 use crate::shape::ring;
 use glam::DVec2;
 use serde_json::Value;
@@ -102,7 +102,7 @@ impl Reader<'_> {
 
     fn points(&self, body: &Value, bp: &str) -> Result<Shape> {
         let m = self.object(body, bp, "a points object", &["outer", "holes"])?;
-        let max = MAX_VERTICES as usize;
+        let max = MAX_RING_VERTICES;
         let ring_of = |v: &Value, p: &str| -> Result<Vec<DVec2>> {
             let items = self.array(v, p, "ring vertices [x, y]", 3, max)?;
             items
