@@ -255,3 +255,27 @@ fn width_is_honoured_at_any_size() {
         let _: DVec2 = hi - lo;
     }
 }
+
+#[test]
+fn mutated_svgs_never_panic() {
+    // Byte flips and truncations of real drawings: each is polygons or a typed error.
+    for name in ["heart.svg", "star-2.svg", "fish.svg"] {
+        let data = std::fs::read(common::paper(&format!("svg/{name}"))).expect("reads");
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for round in 0..300 {
+            let mut d = data.clone();
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let at = (state >> 33) as usize % d.len();
+            if round % 3 == 0 {
+                d.truncate(at);
+            } else {
+                d[at] = b"0-.e9,Z<\"M"[(state >> 20) as usize % 10];
+            }
+            if let Ok(polys) = svg::from_data(&d, Path::new(name), 5.0, TOLERANCE) {
+                assert!(shape::area(&polys) > 0.0, "{name} round {round}");
+            }
+        }
+    }
+}
