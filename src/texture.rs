@@ -16,6 +16,4 @@ pub mod imprint;
 pub mod union;
 
 pub use extrude::{ExtrudeError, ExtrudeOptions, extrude};
-pub use imprint::{
-    Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint,
-};
+pub use imprint::{Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};

@@ -75,7 +75,11 @@ fn a_bump_and_an_emboss_on_a_cube_face_change_the_volume_by_area_times_depth() {
         let out = extrude(&im, &ExtrudeOptions { depth }).unwrap();
         assert_solid(&out);
         let dv = out.signed_volume() - 1.0;
-        assert!((dv - area * depth).abs() < 1e-9, "depth {depth}: {dv} vs {}", area * depth);
+        assert!(
+            (dv - area * depth).abs() < 1e-9,
+            "depth {depth}: {dv} vs {}",
+            area * depth
+        );
     }
 }
 
@@ -139,7 +143,11 @@ fn bumps_and_embosses_on_a_cylinder_side_across_its_seam_stay_closed() {
         let out = extrude(&im, &ExtrudeOptions { depth }).unwrap();
         assert_solid(&out);
         let dv = out.signed_volume() - v0;
-        assert!((dv - area * depth).abs() < 0.03 * area * depth.abs(), "{dv} vs {}", area * depth);
+        assert!(
+            (dv - area * depth).abs() < 0.03 * area * depth.abs(),
+            "{dv} vs {}",
+            area * depth
+        );
     }
 }
 

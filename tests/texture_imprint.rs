@@ -95,7 +95,11 @@ fn assert_solid(mesh: &Mesh) {
         "{:?}",
         report.warnings()
     );
-    assert!(report.non_manifold_vertices.is_empty(), "{:?}", report.warnings());
+    assert!(
+        report.non_manifold_vertices.is_empty(),
+        "{:?}",
+        report.warnings()
+    );
 }
 
 fn run(mesh: &Mesh, faces: &[u32], uvs: &[[DVec2; 3]], units: &[Placed]) -> Imprint {
@@ -109,7 +113,10 @@ fn run(mesh: &Mesh, faces: &[u32], uvs: &[[DVec2; 3]], units: &[Placed]) -> Impr
 /// Faces outside the region are copied unless a cut edge forces a split, and all input
 /// vertices keep their positions bit for bit.
 fn assert_outside_exact(input: &Mesh, im: &Imprint) {
-    assert_eq!(&im.mesh.positions[..input.positions.len()], &input.positions[..]);
+    assert_eq!(
+        &im.mesh.positions[..input.positions.len()],
+        &input.positions[..]
+    );
     for (f, &o) in im.face_origin.iter().enumerate() {
         if !im.in_region[f] && im.mesh.triangles[f] == input.triangles[o as usize] {
             continue;
@@ -135,7 +142,11 @@ fn a_circle_on_a_cube_face_is_watertight_with_the_exact_area() {
     assert!((im.mesh.area() - 6.0).abs() < 1e-9);
     assert_outside_exact(&cube, &im);
     assert_eq!(im.boundary_loops.len(), 1);
-    assert_eq!(im.boundary_loops[0].len(), 64 + 2, "64 vertices plus 2 diagonal crossings");
+    assert_eq!(
+        im.boundary_loops[0].len(),
+        64 + 2,
+        "64 vertices plus 2 diagonal crossings"
+    );
 }
 
 #[test]
@@ -149,7 +160,9 @@ fn a_circle_on_a_grid_face_is_watertight_with_the_exact_area() {
     assert_outside_exact(&mesh, &im);
     // Wholly inside faces were found by the flood fill.
     let whole = (0..im.mesh.triangles.len())
-        .filter(|&f| im.inside[f] && im.mesh.triangles[f] == mesh.triangles[im.face_origin[f] as usize])
+        .filter(|&f| {
+            im.inside[f] && im.mesh.triangles[f] == mesh.triangles[im.face_origin[f] as usize]
+        })
         .count();
     assert!(whole > 10, "{whole} untouched faces inside");
 }
@@ -167,9 +180,15 @@ fn overlapping_units_merge_into_one_patch() {
     // raster of the two (exact) polygon membership tests.
     let single = area2(&a) / 2.0;
     let area = inside_area(&im);
-    assert!(area > single * 1.2 && area < single * 2.0, "{area} vs {single}");
+    assert!(
+        area > single * 1.2 && area < single * 2.0,
+        "{area} vs {single}"
+    );
     let lens = tabby_lens_area(&a, &b);
-    assert!((area - (2.0 * single - lens)).abs() < 2e-4, "{area} {single} {lens}");
+    assert!(
+        (area - (2.0 * single - lens)).abs() < 2e-4,
+        "{area} {single} {lens}"
+    );
 }
 
 /// The overlap area of two polygons by sampling on a fine grid.
@@ -214,7 +233,11 @@ fn polygon_vertices_on_mesh_vertices_and_edges_stay_watertight() {
     let im = run(&mesh, &faces, &uvs, &units);
     assert_solid(&im.mesh);
     let expected: f64 = units.iter().map(|u| area2(&u.outer) / 2.0).sum();
-    assert!((inside_area(&im) - expected).abs() < 1e-9, "{} vs {expected}", inside_area(&im));
+    assert!(
+        (inside_area(&im) - expected).abs() < 1e-9,
+        "{} vs {expected}",
+        inside_area(&im)
+    );
     assert_eq!(im.boundary_loops.len(), 4);
     assert_outside_exact(&mesh, &im);
 }
@@ -319,7 +342,10 @@ fn a_unit_across_an_annulus_seam_agrees_from_both_sides() {
     assert_solid(&im.mesh);
     assert_eq!(im.boundary_loops.len(), 1, "one loop across the seam");
     // The same unit away from the seam has the same area on the surface.
-    let away: Vec<DVec2> = ring.iter().map(|p| *p + DVec2::new(period / 2.0, 0.0)).collect();
+    let away: Vec<DVec2> = ring
+        .iter()
+        .map(|p| *p + DVec2::new(period / 2.0, 0.0))
+        .collect();
     let im2 = run(&mesh, &faces, &uvs, &[unit(away)]);
     let (a1, a2) = (inside_area(&im), inside_area(&im2));
     assert!((a1 - a2).abs() < 1e-3 * a2, "{a1} vs {a2}");
@@ -392,28 +418,48 @@ fn small() -> Placed {
 #[test]
 fn error_region_length() {
     let (m, f, u) = cube_region();
-    assert_eq!(err(&m, &f, &u[..1], &[]), ImprintError::RegionLength { faces: 2, uvs: 1 });
+    assert_eq!(
+        err(&m, &f, &u[..1], &[]),
+        ImprintError::RegionLength { faces: 2, uvs: 1 }
+    );
 }
 
 #[test]
 fn error_face_out_of_range() {
     let (m, _, u) = cube_region();
     let e = err(&m, &[2, 99], &u, &[]);
-    assert_eq!(e, ImprintError::FaceOutOfRange { index: 1, face: 99, count: 12 });
+    assert_eq!(
+        e,
+        ImprintError::FaceOutOfRange {
+            index: 1,
+            face: 99,
+            count: 12
+        }
+    );
 }
 
 #[test]
 fn error_duplicate_face() {
     let (m, f, u) = cube_region();
     let e = err(&m, &[f[0], f[0]], &u, &[]);
-    assert_eq!(e, ImprintError::DuplicateFace { face: f[0], first: 0, second: 1 });
+    assert_eq!(
+        e,
+        ImprintError::DuplicateFace {
+            face: f[0],
+            first: 0,
+            second: 1
+        }
+    );
 }
 
 #[test]
 fn error_non_finite_uv() {
     let (m, f, mut u) = cube_region();
     u[1][2].y = f64::NAN;
-    assert_eq!(err(&m, &f, &u, &[]), ImprintError::NonFiniteUv { face: f[1] });
+    assert_eq!(
+        err(&m, &f, &u, &[]),
+        ImprintError::NonFiniteUv { face: f[1] }
+    );
 }
 
 #[test]
@@ -425,7 +471,10 @@ fn error_inverted_uv() {
         }
     }
     let p = unit(circle(DVec2::new(-0.5, 0.5), 0.2, 8));
-    assert!(matches!(err(&m, &f, &u, &[p]), ImprintError::InvertedUv { .. }));
+    assert!(matches!(
+        err(&m, &f, &u, &[p]),
+        ImprintError::InvertedUv { .. }
+    ));
 }
 
 #[test]
@@ -434,7 +483,14 @@ fn error_non_finite_polygon() {
     let mut p = small();
     p.outer[3].x = f64::INFINITY;
     let e = err(&m, &f, &u, &[small(), p]);
-    assert_eq!(e, ImprintError::NonFinitePolygon { unit: 1, ring: 0, vertex: 3 });
+    assert_eq!(
+        e,
+        ImprintError::NonFinitePolygon {
+            unit: 1,
+            ring: 0,
+            vertex: 3
+        }
+    );
 }
 
 #[test]
@@ -442,7 +498,10 @@ fn error_degenerate_polygon() {
     let (m, f, u) = cube_region();
     let mut p = small();
     p.holes.push(vec![DVec2::ZERO, DVec2::ONE, DVec2::ZERO]);
-    assert_eq!(err(&m, &f, &u, &[p]), ImprintError::DegeneratePolygon { unit: 0, ring: 1 });
+    assert_eq!(
+        err(&m, &f, &u, &[p]),
+        ImprintError::DegeneratePolygon { unit: 0, ring: 1 }
+    );
 }
 
 #[test]
@@ -454,7 +513,10 @@ fn error_uv_out_of_range() {
         }
     }
     let p = unit(circle(DVec2::splat(0.5e200), 0.2e200, 8));
-    assert!(matches!(err(&m, &f, &u, &[p]), ImprintError::UvOutOfRange { .. }));
+    assert!(matches!(
+        err(&m, &f, &u, &[p]),
+        ImprintError::UvOutOfRange { .. }
+    ));
 }
 
 #[test]
@@ -462,9 +524,20 @@ fn error_coincident_points() {
     // Two units that touch at one interior point, closer than the union can separate: the
     // union keeps both rings through the same point in one face.
     let (m, f, u) = cube_region();
-    let a = vec![DVec2::new(0.2, 0.2), DVec2::new(0.3, 0.2), DVec2::new(0.3, 0.3)];
-    let b = vec![DVec2::new(0.3, 0.3), DVec2::new(0.4, 0.3), DVec2::new(0.4, 0.4)];
-    let region = UvRegion { faces: &f, corner_uv: &u };
+    let a = vec![
+        DVec2::new(0.2, 0.2),
+        DVec2::new(0.3, 0.2),
+        DVec2::new(0.3, 0.3),
+    ];
+    let b = vec![
+        DVec2::new(0.3, 0.3),
+        DVec2::new(0.4, 0.3),
+        DVec2::new(0.4, 0.4),
+    ];
+    let region = UvRegion {
+        faces: &f,
+        corner_uv: &u,
+    };
     // Touching units merge into one ring through a pinch point; the imprint either
     // triangulates it or reports the coincidence, never panics or cracks.
     match imprint(&m, &region, &[unit(a), unit(b)], &ImprintOptions::DEFAULT) {

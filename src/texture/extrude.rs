@@ -99,7 +99,12 @@ pub fn extrude(imprint: &Imprint, options: &ExtrudeOptions) -> Result<Mesh, Extr
     let normals = vertex_normals(&region);
     let nv = mesh.positions.len();
     let mut in_patch = vec![false; nv];
-    for (t, _) in mesh.triangles.iter().zip(&imprint.inside).filter(|(_, i)| **i) {
+    for (t, _) in mesh
+        .triangles
+        .iter()
+        .zip(&imprint.inside)
+        .filter(|(_, i)| **i)
+    {
         for &v in t {
             in_patch[v as usize] = true;
         }
@@ -128,7 +133,13 @@ pub fn extrude(imprint: &Imprint, options: &ExtrudeOptions) -> Result<Mesh, Extr
         .triangles
         .iter()
         .zip(&imprint.inside)
-        .map(|(t, &inside)| if inside { t.map(|v| top[v as usize]) } else { *t })
+        .map(|(t, &inside)| {
+            if inside {
+                t.map(|v| top[v as usize])
+            } else {
+                *t
+            }
+        })
         .collect();
     for lp in &imprint.boundary_loops {
         for i in 0..lp.len() {

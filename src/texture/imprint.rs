@@ -540,7 +540,12 @@ pub fn imprint(
     let outside_outs: Vec<Result<FaceOut, TriangulateError>> = split_outside
         .par_iter()
         .map(|&f| {
-            triangulate::triangulate(&reference, &mesh.triangles[f as usize], side_points(f), &empty)
+            triangulate::triangulate(
+                &reference,
+                &mesh.triangles[f as usize],
+                side_points(f),
+                &empty,
+            )
         })
         .collect();
 
@@ -580,9 +585,7 @@ pub fn imprint(
                     let label = if uv.is_some() { *label } else { Some(false) };
                     result.push(t.map(map), f as u32, uv.map(|_| *t_uv), label);
                 }
-                result
-                    .boundary
-                    .extend(out.dirs.iter().map(|d| d.map(map)));
+                result.boundary.extend(out.dirs.iter().map(|d| d.map(map)));
             }
         }
     }

@@ -25,7 +25,11 @@ impl Side {
     pub fn new(c: &[DVec2; 3], v: &[u32; 3], k: usize) -> Side {
         let k1 = (k + 1) % 3;
         let forward = v[k] < v[k1];
-        let (lo, hi) = if forward { (c[k], c[k1]) } else { (c[k1], c[k]) };
+        let (lo, hi) = if forward {
+            (c[k], c[k1])
+        } else {
+            (c[k1], c[k])
+        };
         Side {
             lo,
             hi,

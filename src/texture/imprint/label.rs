@@ -29,10 +29,16 @@ impl Assembled {
         self.triangles.push(t);
         self.face_origin.push(origin);
         self.face_uv.push(uv);
-        self.labels.push(if uv.is_some() { label } else { Some(false) });
+        self.labels
+            .push(if uv.is_some() { label } else { Some(false) });
     }
 
-    pub fn finish(self, positions: Vec<Vec3>, origin: Vec<VertexOrigin>, rings: &[Vec<DVec2>]) -> Imprint {
+    pub fn finish(
+        self,
+        positions: Vec<Vec3>,
+        origin: Vec<VertexOrigin>,
+        rings: &[Vec<DVec2>],
+    ) -> Imprint {
         let mesh = Mesh::new(positions, self.triangles);
         let adjacency = Adjacency::new(&mesh);
         let walls: FxHashSet<[u32; 2]> = self
@@ -132,10 +138,7 @@ fn loops(mesh: &Mesh, adjacency: &Adjacency, inside: &[bool]) -> Vec<Vec<u32>> {
         while next.get(&s).is_some_and(|v| !v.is_empty()) {
             let mut cycle = vec![s];
             let mut at = s;
-            loop {
-                let Some(b) = next.get_mut(&at).and_then(Vec::pop) else {
-                    break;
-                };
+            while let Some(b) = next.get_mut(&at).and_then(Vec::pop) {
                 used += 1;
                 if b == s {
                     break;

@@ -100,7 +100,11 @@ pub(super) fn triangulate(
         ring.push(b.insert(c[k], v[k])?);
         let k1 = (k + 1) % 3;
         let forward = v[k] < v[k1];
-        let (lo, hi) = if forward { (c[k], c[k1]) } else { (c[k1], c[k]) };
+        let (lo, hi) = if forward {
+            (c[k], c[k1])
+        } else {
+            (c[k1], c[k])
+        };
         let n = sides[k].t.len();
         for step in 0..n {
             let i = if forward { step } else { n - 1 - step };
@@ -146,8 +150,7 @@ pub(super) fn triangulate(
         }
     };
     for &[r1, r2] in &cut.pieces {
-        if let Some((k, l1, l2)) =
-            (0..3).find_map(|k| Some((k, on_side(r1, k)?, on_side(r2, k)?)))
+        if let Some((k, l1, l2)) = (0..3).find_map(|k| Some((k, on_side(r1, k)?, on_side(r2, k)?)))
         {
             // A piece along a side runs over the loop's own edges.
             let at = |l: usize| b.key[ring[(side_start[k] + l) % len].index()];
@@ -194,9 +197,10 @@ fn collect(b: Builder) -> Result<FaceOut, TriangulateError> {
     let mut outside = vec![false; cdt.num_all_faces()];
     let mut stack = Vec::new();
     for face in cdt.inner_faces() {
-        let seeded = face.adjacent_edges().iter().any(|e| {
-            e.rev().face().is_outer() && !cdt.is_constraint_edge(e.as_undirected().fix())
-        });
+        let seeded = face
+            .adjacent_edges()
+            .iter()
+            .any(|e| e.rev().face().is_outer() && !cdt.is_constraint_edge(e.as_undirected().fix()));
         if seeded {
             outside[face.fix().index()] = true;
             stack.push(face.fix());
