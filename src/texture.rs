@@ -1,10 +1,10 @@
 //! Textures as geometry: cut a surface region along unit polygons, then raise or sink them.
 //!
-//! - [`imprint`] cuts the triangles of a charted region (a face set with UV coordinates) along
+//! - [`imprint()`] cuts the triangles of a charted region (a face set with UV coordinates) along
 //!   the boundaries of placed unit polygons, so that the units become patches of the mesh. The
 //!   cut is watertight by construction: every point where a unit boundary crosses a mesh edge is
 //!   computed once for that edge and shared by all faces on it.
-//! - [`extrude`] turns the inside patches into bumps (+depth) or pockets (−depth), closed by
+//! - [`extrude()`] turns the inside patches into bumps (+depth) or pockets (−depth), closed by
 //!   wall strips along every patch boundary.
 //!
 //! The UV chart itself comes from the parameterization stage; these modules only read it, one

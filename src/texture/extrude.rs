@@ -14,6 +14,13 @@
 //! wall), so the result is closed and consistently oriented whenever the imprint is; a negative
 //! depth (emboss) uses the same triangles, whose normals then turn by themselves.
 //!
+//! # Limitations
+//!
+//! Only the flat profile exists yet. A patch cut at the region's border gets a wall along the
+//! border edge; for an emboss (negative depth) where the neighbouring face continues in the
+//! wall's direction (a pocket at a cube's edge) that wall lies on the neighbour and the result
+//! self-intersects. Keep embossed units inside the region.
+//!
 //! # Complexity
 //!
 //! Linear in the size of the mesh.

@@ -8,7 +8,7 @@
 //!
 //! 1. The units are unioned in 2D ([`super::union`]), so overlapping units merge, and their
 //!    rings are oriented with the inside on the left.
-//! 2. Per region face ([`classify`]): the unit vertices inside it, the points where a ring edge
+//! 2. Per region face (`classify`): the unit vertices inside it, the points where a ring edge
 //!    crosses one of its sides, and the pieces of ring between them. A crossing is a parameter
 //!    `t` on the *undirected* mesh edge, computed from that edge's two UVs in its canonical
 //!    direction (lower vertex index first), so both faces of the edge compute the same `t`. A
@@ -18,7 +18,7 @@
 //!    their vertices, at the linear blend of the edge's ends in 3D; every other face of the edge
 //!    reuses them, and must see the same number (across an annulus seam the two faces see the
 //!    same crossings through two shifted copies of a unit, in two UV frames).
-//! 4. Per cut face ([`triangulate`]): a spade CDT of its corners, its side points in order and
+//! 4. Per cut face (`triangulate`): a spade CDT of its corners, its side points in order and
 //!    its interior unit vertices, constrained by its split sides and the ring pieces; triangles
 //!    outside the loop are dropped, and a split that lands on a side is asserted against (it
 //!    would be a crack). Points are lifted to 3D by barycentric coordinates in the face's own UV
