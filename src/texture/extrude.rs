@@ -14,6 +14,13 @@
 //! wall), so the result is closed and consistently oriented whenever the imprint is; a negative
 //! depth (emboss) uses the same triangles, whose normals then turn by themselves.
 //!
+//! # Limitations
+//!
+//! Only the flat profile exists yet. A patch cut at the region's border gets a wall along the
+//! border edge; for an emboss (negative depth) where the neighbouring face continues in the
+//! wall's direction (a pocket at a cube's edge) that wall lies on the neighbour and the result
+//! self-intersects. Keep embossed units inside the region.
+//!
 //! # Complexity
 //!
 //! Linear in the size of the mesh.
@@ -99,7 +106,12 @@ pub fn extrude(imprint: &Imprint, options: &ExtrudeOptions) -> Result<Mesh, Extr
     let normals = vertex_normals(&region);
     let nv = mesh.positions.len();
     let mut in_patch = vec![false; nv];
-    for (t, _) in mesh.triangles.iter().zip(&imprint.inside).filter(|(_, i)| **i) {
+    for (t, _) in mesh
+        .triangles
+        .iter()
+        .zip(&imprint.inside)
+        .filter(|(_, i)| **i)
+    {
         for &v in t {
             in_patch[v as usize] = true;
         }
@@ -128,7 +140,13 @@ pub fn extrude(imprint: &Imprint, options: &ExtrudeOptions) -> Result<Mesh, Extr
         .triangles
         .iter()
         .zip(&imprint.inside)
-        .map(|(t, &inside)| if inside { t.map(|v| top[v as usize]) } else { *t })
+        .map(|(t, &inside)| {
+            if inside {
+                t.map(|v| top[v as usize])
+            } else {
+                *t
+            }
+        })
         .collect();
     for lp in &imprint.boundary_loops {
         for i in 0..lp.len() {
