@@ -74,6 +74,26 @@ fn output_is_deterministic_and_reads_back() {
 }
 
 #[test]
+fn output_does_not_depend_on_the_thread_count() {
+    // Enough vertices and triangles for many formatting chunks.
+    let sphere = primitives::uv_sphere(7.5, 150, 300);
+    assert!(sphere.triangles.len() > 80_000);
+    let model = one(sphere.clone(), "sphere");
+    let write = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| threemf::write_model(&model, &options()).unwrap())
+    };
+    let one_thread = write(1);
+    assert_eq!(one_thread, write(2));
+    assert_eq!(one_thread, write(5));
+    let back = threemf::read(&one_thread).unwrap().to_model();
+    assert_eq!(back.objects[0].mesh, sphere);
+}
+
+#[test]
 fn other_units_are_written_in_millimetres() {
     let mut model = one(primitives::cube(1.0), "inch cube");
     model.unit = Unit::Inch;
@@ -112,23 +132,27 @@ fn invalid_metadata_key() {
     assert!(matches!(e, ThreeMfError::InvalidMetadataKey { .. }));
 }
 
-/// Deflate levels on a million-triangle mesh: time and size (run with `--ignored --nocapture`).
+/// Writer time on a million-triangle mesh: formatting alone (level 0, stored) and each deflate
+/// level, best of three (run with `cargo test --release --test threemf_write -- --ignored
+/// --nocapture`).
 #[test]
 #[ignore = "a measurement, not a check; takes a few seconds"]
-fn measure_deflate_levels() {
+fn measure_writer() {
     let mesh = primitives::uv_sphere(50.0, 708, 708);
     eprintln!("{} triangles", mesh.triangles.len());
-    for level in [0u8, 1, 3, 6, 9] {
+    let model = one(mesh, "big");
+    for level in [0u8, 1, 2, 3, 6] {
         let opts = WriteOptions {
             compression_level: level,
             ..WriteOptions::DEFAULT
         };
-        let t = std::time::Instant::now();
-        let bytes = threemf::write_model(&one(mesh.clone(), "big"), &opts).unwrap();
-        eprintln!(
-            "level {level}: {:.2} s, {:.1} MB",
-            t.elapsed().as_secs_f64(),
-            bytes.len() as f64 / 1e6
-        );
+        let mut best = f64::INFINITY;
+        let mut size = 0;
+        for _ in 0..3 {
+            let t = std::time::Instant::now();
+            size = threemf::write_model(&model, &opts).unwrap().len();
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        eprintln!("level {level}: {best:.3} s, {:.1} MB", size as f64 / 1e6);
     }
 }

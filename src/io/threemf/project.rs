@@ -111,7 +111,7 @@ impl Package {
                 continue;
             };
             let xt = xml::utf8(part, bytes)?;
-            let mut text = xt.text.to_owned();
+            let text = xt.text;
             let mut spans: Vec<_> = meshes
                 .iter()
                 .filter_map(|&(id, mesh)| match &model.object(id)?.content {
@@ -119,19 +119,20 @@ impl Package {
                     Content::Components(_) => None,
                 })
                 .collect();
-            spans.sort_by_key(|(span, _)| std::cmp::Reverse(span.start));
+            spans.sort_by_key(|(span, _)| span.start);
+            let mut out = bytes[..xt.bom].to_vec();
+            let mut done = 0;
             for (span, mesh) in spans {
                 let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
                 let indent: String = text[line_start..span.start]
                     .chars()
                     .take_while(|c| c.is_whitespace())
                     .collect();
-                let mut new = String::new();
-                writer::mesh_xml(&mut new, mesh, 1.0, &indent);
-                text.replace_range(span, &new);
+                out.extend_from_slice(&text.as_bytes()[done..span.start]);
+                out.extend_from_slice(&writer::mesh_xml(mesh, 1.0, &indent));
+                done = span.end;
             }
-            let mut out = bytes[..xt.bom].to_vec();
-            out.extend_from_slice(text.as_bytes());
+            out.extend_from_slice(&text.as_bytes()[done..]);
             changed.insert(entry.to_ascii_lowercase(), out);
         }
         let counts: Vec<(u32, u32, usize)> = self

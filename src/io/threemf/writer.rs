@@ -1,10 +1,11 @@
 //! The writer for new 3MF files: one model part at `/3D/3dmodel.model`, one object and one
 //! build item per [`Model`] object, coordinates in millimetres.
 //!
-//! Output is deterministic: the same model and options give the same bytes. Parts are written
-//! in a fixed order with the zip epoch (1980-01-01 00:00) as their time and mode 0644;
-//! coordinates use Rust's shortest representation that reads back to the same `f64` (never an
-//! exponent; `-0` is written `0`); metadata is written in the order given.
+//! Output is deterministic: the same model and options give the same bytes, whatever the
+//! number of threads formatting the meshes (see the `mesh` submodule). Parts are written in a
+//! fixed order with the zip epoch (1980-01-01 00:00) as their time and mode 0644; coordinates
+//! use the shortest representation that reads back to the same `f64`, as Rust's `Display`
+//! writes it (never an exponent; `-0` is written `0`); metadata is written in the order given.
 //!
 //! Metadata: the well-known `Application` (`tabby <version>`), then tabby's own keys under the
 //! prefix [`METADATA_PREFIX`] bound to [`METADATA_NAMESPACE`]: `tabby:version` (the crate
@@ -23,6 +24,8 @@ use crate::io::Model;
 use crate::mesh::Mesh;
 use std::fmt::Write as _;
 use std::io::Write as _;
+
+mod mesh;
 
 /// The namespace of tabby's own metadata names.
 pub const METADATA_NAMESPACE: &str = "urn:tabby:3mf:2026";
@@ -83,13 +86,31 @@ pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, Thr
         }
     }
     let scale = model.unit.in_mm();
-    let mut s = String::with_capacity(
-        200 + model
+    for (i, o) in model.objects.iter().enumerate() {
+        check_mesh(&o.mesh, i as u32 + 1)?;
+    }
+    let estimate = 4096
+        + model
             .objects
             .iter()
-            .map(|o| o.mesh.positions.len() * 60 + o.mesh.triangles.len() * 50)
-            .sum::<usize>(),
-    );
+            .map(|o| o.mesh.positions.len() * 70 + o.mesh.triangles.len() * 45)
+            .sum::<usize>();
+    let level = options.compression_level;
+    let capacity = if level == 0 { estimate } else { estimate / 4 };
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::with_capacity(capacity)))
+        .set_auto_large_file();
+    let rels = root_rels("/3D/3dmodel.model");
+    for (name, data) in [
+        ("[Content_Types].xml", CONTENT_TYPES.as_bytes()),
+        ("_rels/.rels", rels.as_bytes()),
+    ] {
+        w.start_file(name, entry_options(level, None, data.len()))
+            .map_err(|e| zip_error(&e))?;
+        w.write_all(data).map_err(|e| zip_error(&e))?;
+    }
+    w.start_file("3D/3dmodel.model", entry_options(level, None, estimate))
+        .map_err(|e| zip_error(&e))?;
+    let mut s = String::new();
     s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
         s,
@@ -118,13 +139,17 @@ pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, Thr
     s.push_str(" <resources>\n");
     for (i, o) in model.objects.iter().enumerate() {
         let id = i as u32 + 1;
-        check_mesh(&o.mesh, id)?;
         let _ = write!(s, "  <object id=\"{id}\" type=\"model\"");
         if let Some(n) = &o.name {
             let _ = write!(s, " name=\"{}\"", xml::escape(n));
         }
         s.push_str(">\n   ");
-        mesh_xml(&mut s, &o.mesh, scale, "   ");
+        w.write_all(std::mem::take(&mut s).as_bytes())
+            .map_err(|e| zip_error(&e))?;
+        mesh::write_mesh(&o.mesh, scale, "   ", &mut |piece: &[u8]| {
+            w.write_all(piece)
+        })
+        .map_err(|e| zip_error(&e))?;
         s.push_str("\n  </object>\n");
     }
     s.push_str(" </resources>\n <build>\n");
@@ -132,15 +157,14 @@ pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, Thr
         let _ = writeln!(s, "  <item objectid=\"{}\"/>", i + 1);
     }
     s.push_str(" </build>\n</model>\n");
-    let rels = root_rels("/3D/3dmodel.model");
-    zip_parts(
-        &[
-            ("[Content_Types].xml", CONTENT_TYPES.as_bytes()),
-            ("_rels/.rels", rels.as_bytes()),
-            ("3D/3dmodel.model", s.as_bytes()),
-        ],
-        options.compression_level,
-    )
+    w.write_all(s.as_bytes()).map_err(|e| zip_error(&e))?;
+    Ok(w.finish().map_err(|e| zip_error(&e))?.into_inner())
+}
+
+fn zip_error(e: &dyn std::fmt::Display) -> ThreeMfError {
+    ThreeMfError::ZipWrite {
+        reason: e.to_string(),
+    }
 }
 
 /// `_rels/.rels` pointing at `start`.
@@ -174,42 +198,10 @@ pub fn check_mesh(mesh: &Mesh, object: u32) -> Result<(), ThreeMfError> {
     Ok(())
 }
 
-/// Appends `<mesh>…</mesh>` for `mesh`, coordinates multiplied by `scale`, each line after the
-/// first indented by `indent`; no newline after the closing tag.
-pub fn mesh_xml(s: &mut String, mesh: &Mesh, scale: f64, indent: &str) {
-    let num = |v: f64| {
-        let v = v * scale;
-        if v == 0.0 { 0.0 } else { v }
-    };
-    let _ = writeln!(s, "<mesh>\n{indent} <vertices>");
-    for p in &mesh.positions {
-        let _ = writeln!(
-            s,
-            "{indent}  <vertex x=\"{}\" y=\"{}\" z=\"{}\"/>",
-            num(p.x),
-            num(p.y),
-            num(p.z)
-        );
-    }
-    let _ = writeln!(s, "{indent} </vertices>\n{indent} <triangles>");
-    for [a, b, c] in &mesh.triangles {
-        let _ = writeln!(s, "{indent}  <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"/>");
-    }
-    let _ = write!(s, "{indent} </triangles>\n{indent}</mesh>");
-}
-
-/// A zip archive of `(entry, bytes)` in order, deflated at `level`, with fixed metadata.
-pub fn zip_parts(parts: &[(&str, &[u8])], level: u8) -> Result<Vec<u8>, ThreeMfError> {
-    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    let err = |e: &dyn std::fmt::Display| ThreeMfError::ZipWrite {
-        reason: e.to_string(),
-    };
-    for (name, data) in parts {
-        let opts = entry_options(level, None, data.len());
-        w.start_file(*name, opts).map_err(|e| err(&e))?;
-        w.write_all(data).map_err(|e| err(&e))?;
-    }
-    Ok(w.finish().map_err(|e| err(&e))?.into_inner())
+/// `<mesh>…</mesh>` for `mesh`, coordinates multiplied by `scale`, each line after the first
+/// indented by `indent`; no newline after the closing tag.
+pub fn mesh_xml(mesh: &Mesh, scale: f64, indent: &str) -> Vec<u8> {
+    mesh::mesh_bytes(mesh, scale, indent)
 }
 
 /// The zip options of one entry: stored at level 0, else deflated at `level` (at most 9).
