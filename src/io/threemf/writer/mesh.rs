@@ -219,7 +219,7 @@ mod tests {
             assert_eq!(formatted(v), format!("{v}"), "{v:e}");
         }
         // An exact tie between two shortest candidates: either reads back.
-        let tie = 1658206780088562.25;
+        let tie = 1658206780088562.0 + 0.25;
         assert_eq!(formatted(tie), "1658206780088562.2");
         assert_eq!(format!("{tie}"), "1658206780088562.3");
         assert_eq!(formatted(-0.0), "0");
