@@ -35,9 +35,12 @@ pub const METADATA_PREFIX: &str = "tabby";
 /// Options for [`write_model`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct WriteOptions {
-    /// The deflate level, 0 (stored) to 9. On a million-triangle sphere (94 MB of XML), level 1
-    /// took 0.63 s for 19.8 MB, level 3 0.88 s for 11.0 MB, level 6 1.68 s for 10.5 MB and
-    /// level 9 5.0 s for 10.3 MB: level 3 is nearly as small as 6 at half the time. Default: 3.
+    /// The deflate level, 0 (stored) to 9. On a million-triangle sphere (94 MB of XML, the
+    /// `measure_writer` test, best of three on the 2-core build machine under a load of about
+    /// 6), the whole write took 0.39 s stored, 0.75 s at level 1 (19.8 MB), 0.85 s at level 2
+    /// (12.8 MB), 1.04 s at level 3 (11.0 MB) and 2.15 s at level 6 (10.5 MB); level 9 is
+    /// about 10.3 MB at over twice the time of 6. Deflate is most of the time at every level.
+    /// Default: 3.
     pub compression_level: u8,
     /// Extra metadata, written as `tabby:<key>` in this order. Keys must be NCNames.
     /// Default: none.
