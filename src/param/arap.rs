@@ -1,0 +1,321 @@
+//! ARAP local/global iterations (Liu et al. 2008) on a chart's layout.
+//!
+//! # Notation
+//!
+//! Every face has an isometric 2D copy `x` of its 3D triangle. The half-edge opposite corner
+//! `k` runs from corner `k + 1` to corner `k + 2`; its weight is `w_k = ½ cot θ_k`, and its UV
+//! difference is `Δu = z_j − z_i + (s_j − s_i) T` (`s` the sheets, `T` the period). The
+//! energy of a face with rotation `R` is `Σ_k w_k |Δu_k − R Δx_k|²`, which equals
+//! `area · ‖J − R‖²_F` for the face's Jacobian `J` ([`energy_by_jacobians`] checks this).
+//!
+//! - **Local step**: the best rotation of `S = Σ_k w_k Δu_k Δx_kᵀ` is the rotation by
+//!   `atan2(S₁₀ − S₀₁, S₀₀ + S₁₁)` (the closed form of the 2×2 polar decomposition; it is a
+//!   rotation even when `det S < 0`).
+//! - **Global step**: the least-squares `z` (and `T`) for fixed rotations, unknown 0 pinned at
+//!   the origin. Its matrix, the cotangent Laplacian (with the period row and column), does
+//!   not change: it is factored once.
+//!
+//! Sliver faces (see the parent module) get weight [`SLIVER_WEIGHT`] on each side instead of
+//! cotangents and are left out of the energy and the flip check.
+
+use super::cut::Layout;
+use super::init::InitialMap;
+use super::linear::{System, Term};
+use super::region::Region;
+use super::{ChartError, ChartOptions, StopReason};
+use glam::{DMat2, DVec2};
+use std::time::Instant;
+
+/// The weight of each side of a sliver face, in place of its cotangents.
+pub const SLIVER_WEIGHT: f64 = 1e-4;
+
+/// Cotangent weights above this (angles below about 1e-6 rad) are clamped; a face that needs
+/// it is a sliver by quality first, so this only guards rounding.
+const MAX_COT: f64 = 1e8;
+
+/// What ARAP produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// One UV per unknown of the layout.
+    pub uv: Vec<DVec2>,
+    /// The period of a periodic layout.
+    pub period: Option<DVec2>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// The energy of the initial map.
+    pub initial_energy: f64,
+    /// The energy of the returned map.
+    pub energy: f64,
+    /// Whether the last iterate folded and an earlier one was returned.
+    pub fell_back: bool,
+    /// Faces with non-positive UV area in the returned map (slivers not counted).
+    pub flipped: usize,
+    /// The relative residual of the last global solve.
+    pub residual: f64,
+    /// Seconds to build and factor the global matrix.
+    pub factor_seconds: f64,
+    /// Seconds per iteration, on average.
+    pub iteration_seconds: f64,
+}
+
+/// The per-face data of the energy.
+pub struct Faces {
+    /// The isometric 2D copy of each face.
+    pub x: Vec<[DVec2; 3]>,
+    /// The weight of the half-edge opposite each corner.
+    pub w: Vec<[f64; 3]>,
+    /// Whether each face is a sliver.
+    pub sliver: Vec<bool>,
+    /// The 3D area of each face.
+    pub area: Vec<f64>,
+}
+
+impl Faces {
+    /// The isometric copies and cotangent weights of `region`'s faces.
+    pub fn new(region: &Region) -> Faces {
+        let n = region.mesh.triangles.len();
+        let (mut x, mut w, mut area) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        for f in 0..n {
+            let [a, b, c] = region.mesh.corners(f);
+            let (ab, ac) = (b - a, c - a);
+            let l = ab.length();
+            let cross = ab.cross(ac).length();
+            let x2 = if l > 0.0 {
+                DVec2::new(ab.dot(ac) / l, cross / l)
+            } else {
+                DVec2::ZERO
+            };
+            let p = [DVec2::ZERO, DVec2::new(l, 0.0), x2];
+            x.push(p);
+            area.push(0.5 * cross);
+            w.push(if region.sliver[f] {
+                [SLIVER_WEIGHT; 3]
+            } else {
+                std::array::from_fn(|k| {
+                    let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                    let cot = u.dot(v) / u.perp_dot(v);
+                    0.5 * cot.clamp(-MAX_COT, MAX_COT)
+                })
+            });
+        }
+        Faces { x, w, sliver: region.sliver.clone(), area }
+    }
+}
+
+/// The UV of every corner of face `f`.
+pub fn corner_uv(layout: &Layout, uv: &[DVec2], period: DVec2, f: usize) -> [DVec2; 3] {
+    std::array::from_fn(|k| {
+        let c = 3 * f + k;
+        uv[layout.corner_unknown[c] as usize] + layout.corner_sheet[c] as f64 * period
+    })
+}
+
+fn rotation(angle: f64) -> DMat2 {
+    DMat2::from_angle(angle)
+}
+
+/// The best rotation of each face (local step).
+pub fn local_step(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2) -> Vec<DMat2> {
+    (0..faces.x.len())
+        .map(|f| {
+            let q = corner_uv(layout, uv, period, f);
+            let p = &faces.x[f];
+            let mut s = [[0.0; 2]; 2];
+            for k in 0..3 {
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let (du, dx) = (q[j] - q[i], p[j] - p[i]);
+                let w = faces.w[f][k];
+                s[0][0] += w * du.x * dx.x;
+                s[0][1] += w * du.x * dx.y;
+                s[1][0] += w * du.y * dx.x;
+                s[1][1] += w * du.y * dx.y;
+            }
+            rotation((s[1][0] - s[0][1]).atan2(s[0][0] + s[1][1]))
+        })
+        .collect()
+}
+
+/// The ARAP energy `Σ_k w_k |Δu_k − R Δx_k|²` over the faces that are not slivers.
+pub fn energy(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2, r: &[DMat2]) -> f64 {
+    (0..faces.x.len())
+        .filter(|&f| !faces.sliver[f])
+        .map(|f| {
+            let q = corner_uv(layout, uv, period, f);
+            let p = &faces.x[f];
+            (0..3)
+                .map(|k| {
+                    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                    faces.w[f][k] * ((q[j] - q[i]) - r[f] * (p[j] - p[i])).length_squared()
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+/// The same energy as `Σ area · ‖J − R‖²_F`, with `J` the Jacobian of the face's map from its
+/// isometric copy to UV: an independent check of [`energy`].
+pub fn energy_by_jacobians(
+    faces: &Faces,
+    layout: &Layout,
+    uv: &[DVec2],
+    period: DVec2,
+    r: &[DMat2],
+) -> f64 {
+    (0..faces.x.len())
+        .filter(|&f| !faces.sliver[f])
+        .map(|f| {
+            let q = corner_uv(layout, uv, period, f);
+            let p = &faces.x[f];
+            let dx = DMat2::from_cols(p[1] - p[0], p[2] - p[0]);
+            let du = DMat2::from_cols(q[1] - q[0], q[2] - q[0]);
+            let d = du * dx.inverse() - r[f];
+            faces.area[f] * (d.x_axis.length_squared() + d.y_axis.length_squared())
+        })
+        .sum()
+}
+
+/// Faces (not slivers) whose UV area is not positive.
+pub fn flipped(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2) -> usize {
+    (0..faces.x.len())
+        .filter(|&f| {
+            let q = corner_uv(layout, uv, period, f);
+            !faces.sliver[f] && (q[1] - q[0]).perp_dot(q[2] - q[0]) <= 0.0
+        })
+        .count()
+}
+
+/// The global step's terms: one per half-edge.
+fn terms(faces: &Faces, layout: &Layout) -> Vec<Term> {
+    let period_var = layout.unknowns() as u32;
+    let mut terms = Vec::with_capacity(3 * faces.x.len());
+    for f in 0..faces.x.len() {
+        for k in 0..3 {
+            let (ci, cj) = (3 * f + (k + 1) % 3, 3 * f + (k + 2) % 3);
+            let ds = layout.corner_sheet[cj] as i8 - layout.corner_sheet[ci] as i8;
+            terms.push(Term::edge(
+                layout.corner_unknown[ci],
+                layout.corner_unknown[cj],
+                ds,
+                period_var,
+                faces.w[f][k],
+            ));
+        }
+    }
+    terms
+}
+
+fn targets(faces: &Faces, r: &[DMat2], out: &mut Vec<[f64; 2]>) {
+    out.clear();
+    for f in 0..faces.x.len() {
+        let p = &faces.x[f];
+        for k in 0..3 {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let t = r[f] * (p[j] - p[i]);
+            out.push([t.x, t.y]);
+        }
+    }
+}
+
+/// Runs ARAP from `init` on `layout`.
+pub fn solve(
+    region: &Region,
+    layout: &Layout,
+    init: &InitialMap,
+    options: &ChartOptions,
+) -> Result<Outcome, ChartError> {
+    let started = Instant::now();
+    let faces = Faces::new(region);
+    let m = layout.unknowns();
+    let vars = m + layout.periodic as usize;
+    let terms = terms(&faces, layout);
+    let mut fixed = vec![false; vars];
+    fixed[0] = true;
+    let system = System::new(vars, &fixed, &terms, "ARAP")?;
+    let factor_seconds = started.elapsed().as_secs_f64();
+
+    let mut uv = init.uv.clone();
+    let mut period = init.period.unwrap_or(DVec2::ZERO);
+    // Pin unknown 0 at the origin, where the initial map is moved to start.
+    let origin = uv[0];
+    uv.iter_mut().for_each(|p| *p -= origin);
+    let area: f64 = faces.area.iter().sum();
+    let zero = 1e-16 * area.max(f64::MIN_POSITIVE);
+
+    let mut r = local_step(&faces, layout, &uv, period);
+    let initial_energy = energy(&faces, layout, &uv, period, &r);
+    let mut good = (flipped(&faces, layout, &uv, period) == 0).then(|| (uv.clone(), period, initial_energy));
+    let mut previous = initial_energy;
+    let mut current = initial_energy;
+    let mut stop = StopReason::IterationLimit;
+    let mut iterations = 0;
+    let mut residual = 0.0;
+    let mut target = Vec::with_capacity(terms.len());
+    let values = vec![[0.0; 2]; vars];
+    let loop_started = Instant::now();
+    if initial_energy <= zero {
+        stop = StopReason::ZeroEnergy;
+    } else {
+        for it in 1..=options.max_iterations {
+            iterations = it;
+            targets(&faces, &r, &mut target);
+            let z = system.solve(&terms, &target, &values);
+            if it == 1 || it == options.max_iterations {
+                residual = system.residual(&terms, &target, &z);
+            }
+            uv = z[..m].iter().map(|&[x, y]| DVec2::new(x, y)).collect();
+            if layout.periodic {
+                period = DVec2::new(z[m][0], z[m][1]);
+            }
+            r = local_step(&faces, layout, &uv, period);
+            current = energy(&faces, layout, &uv, period, &r);
+            if flipped(&faces, layout, &uv, period) == 0 {
+                good = Some((uv.clone(), period, current));
+            }
+            if current <= zero {
+                stop = StopReason::ZeroEnergy;
+                break;
+            }
+            if (previous - current).abs() <= options.tolerance * previous {
+                stop = StopReason::Converged;
+                break;
+            }
+            previous = current;
+        }
+    }
+    let iteration_seconds = if iterations > 0 {
+        loop_started.elapsed().as_secs_f64() / iterations as f64
+    } else {
+        0.0
+    };
+
+    let final_flips = flipped(&faces, layout, &uv, period);
+    let (uv, period, energy, fell_back) = match (final_flips, good) {
+        (0, _) => (uv, period, current, false),
+        (_, Some((g, p, e))) => (g, p, e, true),
+        (_, None) => {
+            // Not even the initial map is fold-free: return it as it is, as the least bad.
+            let mut u = init.uv.clone();
+            u.iter_mut().for_each(|p| *p -= origin);
+            let p = init.period.unwrap_or(DVec2::ZERO);
+            let rr = local_step(&faces, layout, &u, p);
+            let e = energy(&faces, layout, &u, p, &rr);
+            (u, p, e, true)
+        }
+    };
+    let flips = flipped(&faces, layout, &uv, period);
+    Ok(Outcome {
+        uv,
+        period: layout.periodic.then_some(period),
+        iterations,
+        stop,
+        initial_energy,
+        energy,
+        fell_back,
+        flipped: flips,
+        residual,
+        factor_seconds,
+        iteration_seconds,
+    })
+}

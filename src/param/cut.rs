@@ -1,0 +1,386 @@
+//! Where a region is cut open, and the unknowns of the chart that results.
+//!
+//! The cut graph is grown as a tree of shortest edge paths (Dijkstra on edge lengths), each
+//! from a new source to the set of vertices already on the border:
+//!
+//! - a disk: from every cone point (an interior vertex with |2π − Σθ| above the threshold) to
+//!   the boundary or an earlier cut, largest deficit first;
+//! - an annulus: its seam is the shortest path from the first loop to the second; cone points
+//!   are cut to either loop;
+//! - closed: the first cone point seeds the border, and the others are cut to it; without cone
+//!   points, the cut is the shortest path between two far vertices (the farthest vertex from
+//!   vertex 0, and the farthest from that);
+//! - three or more loops: every loop after the first is joined to the border by a path.
+//!
+//! Cutting along a tree attached to the border keeps a disk a disk, so Tutte's theorem
+//! applies to the result. Corners of one vertex are one unknown unless a cut separates them
+//! (`region::corner_classes`). An annulus's seam does not split unknowns: corners on its far
+//! side get sheet 1, meaning "this vertex's UV plus the period".
+
+use super::region::{Region, boundary_loops, corner_classes};
+use super::{ChartError, ChartOptions, TopologyKind};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// The unknowns of a chart: which unknown each corner's UV is, and on which sheet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// For each corner `3f + k`, its unknown.
+    pub corner_unknown: Vec<u32>,
+    /// For each unknown, its local vertex.
+    pub unknown_vertex: Vec<u32>,
+    /// For each corner, 1 when its UV is its unknown's plus the period, else 0.
+    pub corner_sheet: Vec<u8>,
+    /// Whether there is a period unknown.
+    pub periodic: bool,
+}
+
+impl Layout {
+    /// The number of vertex unknowns (the period not counted).
+    pub fn unknowns(&self) -> usize {
+        self.unknown_vertex.len()
+    }
+}
+
+/// How the initial map is built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitPlan {
+    /// Tutte's embedding of a disk, with this boundary loop of unknowns on a circle.
+    Disk {
+        /// The loop, in the direction the faces traverse it.
+        boundary: Vec<u32>,
+    },
+    /// The harmonic annulus map on `periodic`, which has a period unknown. When the plan's
+    /// layout is not periodic (a tapered annulus), `split_from[u]` says which unknown of
+    /// `periodic`, on which sheet, the layout's unknown `u` starts from.
+    Annulus {
+        /// The periodic layout.
+        periodic: Layout,
+        /// For a tapered annulus, the origin of each unknown of the plan's layout.
+        split_from: Option<Vec<(u32, u8)>>,
+    },
+}
+
+/// Everything the chart needs to know about its cuts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The unknowns ARAP solves for.
+    pub layout: Layout,
+    /// The initial map.
+    pub init: InitPlan,
+    /// The local edges cut open (cones, closed and multiply connected cuts, and the seam).
+    pub cut_edges: Vec<u32>,
+    /// The local edges of an annulus's seam.
+    pub seam_edges: Vec<u32>,
+    /// The local vertices cut as cone points.
+    pub cones: Vec<u32>,
+    /// For an annulus, the taper: half the difference of the loops' total geodesic curvature.
+    pub taper: Option<f64>,
+}
+
+/// For each local vertex, the sum of its corner angles in the region.
+pub fn angle_sums(region: &Region) -> Vec<f64> {
+    let mut sums = vec![0.0; region.vertex_count()];
+    for (f, tri) in region.mesh.triangles.iter().enumerate() {
+        let p = region.mesh.corners(f);
+        for k in 0..3 {
+            let (a, b) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+            sums[tri[k] as usize] += a.cross(b).length().atan2(a.dot(b));
+        }
+    }
+    sums
+}
+
+/// The vertex graph of a region: neighbours with edge lengths, in compressed rows.
+struct Graph {
+    start: Vec<usize>,
+    next: Vec<(u32, f64)>,
+}
+
+impl Graph {
+    fn new(region: &Region) -> Graph {
+        let n = region.vertex_count();
+        let mut start = vec![0usize; n + 1];
+        for &[a, b] in region.adjacency.edges() {
+            start[a as usize + 1] += 1;
+            start[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut next = vec![(0u32, 0.0); start[n]];
+        for &[a, b] in region.adjacency.edges() {
+            let d = region.mesh.positions[a as usize].distance(region.mesh.positions[b as usize]);
+            next[fill[a as usize]] = (b, d);
+            fill[a as usize] += 1;
+            next[fill[b as usize]] = (a, d);
+            fill[b as usize] += 1;
+        }
+        Graph { start, next }
+    }
+
+    /// Dijkstra from `sources` until a vertex with `target` is settled (or all are). Returns
+    /// the distances, predecessors and the target reached.
+    fn search(&self, sources: &[u32], target: impl Fn(u32) -> bool) -> Search {
+        #[derive(PartialEq)]
+        struct Item(f64, u32);
+        impl Eq for Item {}
+        impl PartialOrd for Item {
+            fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+                Some(self.cmp(other))
+            }
+        }
+        impl Ord for Item {
+            fn cmp(&self, other: &Self) -> Ordering {
+                other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+            }
+        }
+        let n = self.start.len() - 1;
+        let mut dist = vec![f64::INFINITY; n];
+        let mut pred = vec![u32::MAX; n];
+        let mut heap = BinaryHeap::new();
+        for &s in sources {
+            dist[s as usize] = 0.0;
+            heap.push(Item(0.0, s));
+        }
+        while let Some(Item(d, v)) = heap.pop() {
+            if d > dist[v as usize] {
+                continue;
+            }
+            if target(v) {
+                return Search { dist, pred, reached: Some(v) };
+            }
+            for &(w, len) in &self.next[self.start[v as usize]..self.start[v as usize + 1]] {
+                let dw = d + len;
+                if dw < dist[w as usize] {
+                    dist[w as usize] = dw;
+                    pred[w as usize] = v;
+                    heap.push(Item(dw, w));
+                }
+            }
+        }
+        Search { dist, pred, reached: None }
+    }
+}
+
+struct Search {
+    dist: Vec<f64>,
+    pred: Vec<u32>,
+    reached: Option<u32>,
+}
+
+impl Search {
+    /// The vertices from a source to `end`.
+    fn path_to(&self, end: u32) -> Vec<u32> {
+        let mut path = vec![end];
+        let mut v = end;
+        while self.pred[v as usize] != u32::MAX {
+            v = self.pred[v as usize];
+            path.push(v);
+        }
+        path.reverse();
+        path
+    }
+}
+
+/// Marks the edges of a vertex path in `cut` and its vertices in `border`.
+fn mark_path(region: &Region, path: &[u32], cut: &mut [bool], border: &mut [bool]) -> Vec<u32> {
+    let mut edges = Vec::new();
+    for w in path.windows(2) {
+        if let Some(e) = region.adjacency.find_edge(w[0], w[1]) {
+            cut[e as usize] = true;
+            edges.push(e);
+        }
+    }
+    for &v in path {
+        border[v as usize] = true;
+    }
+    edges
+}
+
+fn unsupported(region: &Region) -> ChartError {
+    ChartError::UnsupportedTopology {
+        loops: region.loops.len(),
+        euler: region.euler,
+        genus: (2 - region.euler - region.loops.len() as i64) / 2,
+    }
+}
+
+/// Total geodesic curvature of a boundary loop: Σ (π − Σθ) over its vertices.
+fn turning(sums: &[f64], ring: &[u32]) -> f64 {
+    ring.iter()
+        .map(|&v| std::f64::consts::PI - sums[v as usize])
+        .sum()
+}
+
+/// Chooses the cuts of `region` and the unknowns of its chart.
+pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError> {
+    let n = region.vertex_count();
+    let graph = Graph::new(region);
+    let sums = angle_sums(region);
+    let mut cut = vec![false; region.adjacency.edge_count()];
+    let mut border = region.on_boundary.clone();
+    let mut cut_edges = Vec::new();
+
+    let mut cones: Vec<u32> = (0..n as u32)
+        .filter(|&v| {
+            !region.on_boundary[v as usize]
+                && (std::f64::consts::TAU - sums[v as usize]).abs() > options.cone_deficit
+        })
+        .collect();
+    cones.sort_by(|&a, &b| {
+        let d = |v: u32| (std::f64::consts::TAU - sums[v as usize]).abs();
+        d(b).total_cmp(&d(a)).then(a.cmp(&b))
+    });
+
+    let mut seam = vec![false; cut.len()];
+    let mut seam_path = Vec::new();
+    let mut taper = None;
+    match region.kind {
+        TopologyKind::Disk => {}
+        TopologyKind::Annulus => {
+            let search = graph.search(&region.loops[0], |v| {
+                region.on_boundary[v as usize] && !region.loops[0].contains(&v)
+            });
+            let end = search.reached.ok_or_else(|| unsupported(region))?;
+            seam_path = search.path_to(end);
+            let mut unused = vec![false; n];
+            mark_path(region, &seam_path, &mut seam, &mut unused);
+            let (a, b) = (turning(&sums, &region.loops[0]), turning(&sums, &region.loops[1]));
+            taper = Some(0.5 * (a - b));
+        }
+        TopologyKind::Closed => {
+            if cones.len() >= 2 {
+                border[cones[0] as usize] = true;
+            } else {
+                let far = |s: &Search| {
+                    (0..n as u32)
+                        .filter(|&v| s.dist[v as usize].is_finite())
+                        .max_by(|&a, &b| s.dist[a as usize].total_cmp(&s.dist[b as usize]))
+                        .unwrap_or(0)
+                };
+                let a = far(&graph.search(&[0], |_| false));
+                let from_a = graph.search(&[a], |_| false);
+                let b = far(&from_a);
+                if a == b {
+                    return Err(unsupported(region));
+                }
+                let path = from_a.path_to(b);
+                cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
+            }
+        }
+        TopologyKind::MultiplyConnected { .. } => {
+            border.fill(false);
+            for &v in &region.loops[0] {
+                border[v as usize] = true;
+            }
+            for ring in &region.loops[1..] {
+                let search = graph.search(ring, |v| border[v as usize]);
+                let end = search.reached.ok_or_else(|| unsupported(region))?;
+                let path = search.path_to(end);
+                cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
+                for &v in ring {
+                    border[v as usize] = true;
+                }
+            }
+        }
+    }
+
+    let mut cut_cones = Vec::new();
+    for &cone in &cones {
+        if border[cone as usize] {
+            if region.kind == TopologyKind::Closed && cut_cones.is_empty() {
+                cut_cones.push(cone);
+            }
+            continue;
+        }
+        let search = graph.search(&[cone], |v| border[v as usize]);
+        let end = search.reached.ok_or_else(|| unsupported(region))?;
+        let path = search.path_to(end);
+        cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
+        cut_cones.push(cone);
+    }
+
+    let mesh = &region.mesh;
+    let adjacency = &region.adjacency;
+    let (base, base_count) = corner_classes(mesh, adjacency, |e| cut[e as usize]);
+    let vertex_of = |class: &[u32], count: usize| {
+        let mut out = vec![0u32; count];
+        for (c, &k) in class.iter().enumerate() {
+            out[k as usize] = mesh.triangles[c / 3][c % 3];
+        }
+        out
+    };
+
+    if region.kind != TopologyKind::Annulus {
+        let loops = boundary_loops(adjacency, &base, base_count, |e| cut[e as usize])
+            .ok_or_else(|| unsupported(region))?;
+        let [boundary]: [Vec<u32>; 1] = loops.try_into().map_err(|_| unsupported(region))?;
+        return Ok(Plan {
+            layout: Layout {
+                corner_sheet: vec![0; base.len()],
+                unknown_vertex: vertex_of(&base, base_count),
+                corner_unknown: base,
+                periodic: false,
+            },
+            init: InitPlan::Disk { boundary },
+            cut_edges,
+            seam_edges: Vec::new(),
+            cones: cut_cones,
+            taper: None,
+        });
+    }
+
+    // The annulus: corners on the far side of the seam are on sheet 1.
+    let (full, full_count) = corner_classes(mesh, adjacency, |e| cut[e as usize] || seam[e as usize]);
+    let mut far = vec![false; full_count];
+    let mut seam_edges = Vec::new();
+    for w in seam_path.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let Some(e) = adjacency.find_edge(a, b) else {
+            continue;
+        };
+        seam_edges.push(e);
+        for s in adjacency.edge_sides(e) {
+            let (f, k) = (s.face() as usize, s.side());
+            let tri = mesh.triangles[f];
+            if tri[k] == b && tri[(k + 1) % 3] == a {
+                far[full[3 * f + k] as usize] = true;
+                far[full[3 * f + (k + 1) % 3] as usize] = true;
+            }
+        }
+    }
+    let corner_sheet: Vec<u8> = full.iter().map(|&c| far[c as usize] as u8).collect();
+    let periodic = Layout {
+        unknown_vertex: vertex_of(&base, base_count),
+        corner_unknown: base,
+        corner_sheet,
+        periodic: true,
+    };
+    cut_edges.extend_from_slice(&seam_edges);
+    let tapered = taper.is_some_and(|t: f64| t.abs() > options.taper_angle);
+    let (layout, split_from) = if tapered {
+        let mut from = vec![(0u32, 0u8); full_count];
+        for (c, &k) in full.iter().enumerate() {
+            from[k as usize] = (periodic.corner_unknown[c], periodic.corner_sheet[c]);
+        }
+        let layout = Layout {
+            unknown_vertex: vertex_of(&full, full_count),
+            corner_sheet: vec![0; full.len()],
+            corner_unknown: full,
+            periodic: false,
+        };
+        (layout, Some(from))
+    } else {
+        (periodic.clone(), None)
+    };
+    Ok(Plan {
+        layout,
+        init: InitPlan::Annulus { periodic, split_from },
+        cut_edges,
+        seam_edges,
+        cones: cut_cones,
+        taper,
+    })
+}

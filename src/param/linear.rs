@@ -1,0 +1,176 @@
+//! Weighted linear least squares over a chart's unknowns, factored once.
+//!
+//! A problem is a sum of terms `w (a · z − c)²`, each `a` with at most three non-zero
+//! coefficients (two vertex unknowns and the period), and `c` a 2D target (the two UV
+//! coordinates share the matrix). Some variables are fixed at given values. The normal
+//! equations `Σ w a aᵀ z = Σ w a c` over the free variables are symmetric positive definite
+//! when every free variable is tied to a fixed one through terms of positive weight; they are
+//! factored once with faer's sparse Cholesky and solved for any targets.
+
+use super::ChartError;
+use faer::prelude::*;
+use faer::sparse::linalg::solvers::Llt;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Mat, Side};
+
+/// One term `w (a · z − c)²`; `c` is given per solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Term {
+    /// The variables of `a`'s non-zero coefficients (only the first `len`).
+    pub vars: [u32; 3],
+    /// Their coefficients.
+    pub coef: [f64; 3],
+    /// How many entries are used.
+    pub len: u8,
+    /// The weight, positive.
+    pub w: f64,
+}
+
+impl Term {
+    /// The term `w (z_j − z_i + ds · z_period − c)²`, the period present when `ds != 0`.
+    pub fn edge(i: u32, j: u32, ds: i8, period: u32, w: f64) -> Term {
+        if ds == 0 {
+            Term {
+                vars: [j, i, 0],
+                coef: [1.0, -1.0, 0.0],
+                len: 2,
+                w,
+            }
+        } else {
+            Term {
+                vars: [j, i, period],
+                coef: [1.0, -1.0, ds as f64],
+                len: 3,
+                w,
+            }
+        }
+    }
+
+    /// The used variables and coefficients.
+    pub fn entries(&self) -> impl Iterator<Item = (u32, f64)> + '_ {
+        (0..self.len as usize).map(|k| (self.vars[k], self.coef[k]))
+    }
+}
+
+const FIXED: u32 = u32::MAX;
+
+/// A factored least-squares problem.
+pub struct System {
+    row: Vec<u32>,
+    rows: usize,
+    llt: Llt<usize, f64>,
+}
+
+impl System {
+    /// Factors the normal equations of `terms` over `vars` variables, of which those with
+    /// `fixed[v]` are known.
+    pub fn new(
+        vars: usize,
+        fixed: &[bool],
+        terms: &[Term],
+        stage: &'static str,
+    ) -> Result<System, ChartError> {
+        let mut row = vec![FIXED; vars];
+        let mut rows = 0usize;
+        for v in 0..vars {
+            if !fixed[v] {
+                row[v] = rows as u32;
+                rows += 1;
+            }
+        }
+        let mut triplets = Vec::with_capacity(terms.len() * 6);
+        for t in terms {
+            for (p, a) in t.entries() {
+                let rp = row[p as usize];
+                if rp == FIXED {
+                    continue;
+                }
+                for (q, b) in t.entries() {
+                    let rq = row[q as usize];
+                    if rq != FIXED && rq <= rp {
+                        triplets.push(Triplet::new(rp as usize, rq as usize, t.w * a * b));
+                    }
+                }
+            }
+        }
+        let failed = |reason: String| ChartError::Solver { stage, reason };
+        let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(rows, rows, &triplets)
+            .map_err(|e| failed(format!("{e:?}")))?;
+        drop(triplets);
+        let llt = matrix
+            .sp_cholesky(Side::Lower)
+            .map_err(|e| failed(format!("{e:?}")))?;
+        Ok(System { row, rows, llt })
+    }
+
+    /// The right-hand side `Σ w a (c − a_fixed · z_fixed)` over the free rows.
+    fn rhs(&self, terms: &[Term], targets: &[[f64; 2]], values: &[[f64; 2]]) -> Mat<f64> {
+        let mut b = Mat::<f64>::zeros(self.rows, 2);
+        for (t, c) in terms.iter().zip(targets) {
+            let mut c = *c;
+            for (v, a) in t.entries() {
+                if self.row[v as usize] == FIXED {
+                    c[0] -= a * values[v as usize][0];
+                    c[1] -= a * values[v as usize][1];
+                }
+            }
+            for (v, a) in t.entries() {
+                let r = self.row[v as usize];
+                if r != FIXED {
+                    b[(r as usize, 0)] += t.w * a * c[0];
+                    b[(r as usize, 1)] += t.w * a * c[1];
+                }
+            }
+        }
+        b
+    }
+
+    /// Minimizes `Σ w (a · z − c)²` with the fixed variables at `values`; returns every
+    /// variable (the fixed ones at their values).
+    pub fn solve(&self, terms: &[Term], targets: &[[f64; 2]], values: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let mut x = self.rhs(terms, targets, values);
+        self.llt.solve_in_place(x.as_mut());
+        (0..self.row.len())
+            .map(|v| match self.row[v] {
+                FIXED => values[v],
+                r => [x[(r as usize, 0)], x[(r as usize, 1)]],
+            })
+            .collect()
+    }
+
+    /// The relative residual ‖A z − b‖ / ‖b‖ of a solution, with `A` applied term by term
+    /// (independently of the factored matrix).
+    pub fn residual(
+        &self,
+        terms: &[Term],
+        targets: &[[f64; 2]],
+        solution: &[[f64; 2]],
+    ) -> f64 {
+        let b = self.rhs(terms, targets, solution);
+        let mut ax = Mat::<f64>::zeros(self.rows, 2);
+        for t in terms {
+            let mut free = [0.0; 2];
+            for (v, a) in t.entries() {
+                if self.row[v as usize] != FIXED {
+                    free[0] += a * solution[v as usize][0];
+                    free[1] += a * solution[v as usize][1];
+                }
+            }
+            for (v, a) in t.entries() {
+                let r = self.row[v as usize];
+                if r != FIXED {
+                    ax[(r as usize, 0)] += t.w * a * free[0];
+                    ax[(r as usize, 1)] += t.w * a * free[1];
+                }
+            }
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for r in 0..self.rows {
+            for k in 0..2 {
+                num += (ax[(r, k)] - b[(r, k)]).powi(2);
+                den += b[(r, k)].powi(2);
+            }
+        }
+        if den > 0.0 { (num / den).sqrt() } else { num.sqrt() }
+    }
+}

@@ -1,0 +1,341 @@
+//! A region as a mesh of its own: validation, corner classes, boundary loops and topology.
+//!
+//! # Notation
+//!
+//! Local face `f` is region entry `f`; its corner `k` is *corner* `3f + k`. A *class* is a set
+//! of corners that are one point of the flattened chart: the corners of one vertex that can be
+//! reached from each other across uncut manifold edges ([`corner_classes`]). Without cuts, a
+//! manifold region has exactly one class per vertex.
+
+use super::{ChartError, TopologyKind};
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::{Mesh, Vec3};
+
+/// A validated region as its own mesh, with its topology.
+#[derive(Clone, Debug)]
+pub struct Region {
+    /// For each local face, the mesh face.
+    pub faces: Vec<u32>,
+    /// For each local vertex, the mesh vertex.
+    pub vertices: Vec<u32>,
+    /// The region with local vertex indices.
+    pub mesh: Mesh,
+    /// The adjacency of `mesh`.
+    pub adjacency: Adjacency,
+    /// For each local vertex, whether it lies on a boundary loop.
+    pub on_boundary: Vec<bool>,
+    /// The boundary loops as local vertices, each in the direction its faces traverse it.
+    pub loops: Vec<Vec<u32>>,
+    /// V − E + F.
+    pub euler: i64,
+    /// The classification.
+    pub kind: TopologyKind,
+    /// For each local face, whether it is a sliver (see `SLIVER_QUALITY`).
+    pub sliver: Vec<bool>,
+}
+
+/// Disjoint sets over corners, with path halving.
+struct UnionFind(Vec<u32>);
+
+impl UnionFind {
+    fn find(&mut self, mut x: u32) -> u32 {
+        while self.0[x as usize] != x {
+            let up = self.0[self.0[x as usize] as usize];
+            self.0[x as usize] = up;
+            x = up;
+        }
+        x
+    }
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (a, b) = (self.find(a), self.find(b));
+        if a != b {
+            self.0[a.max(b) as usize] = a.min(b);
+        }
+    }
+}
+
+/// The classes of corners joined across every manifold edge for which `cut(edge)` is false.
+/// Returns the class of every corner and the number of classes; classes are numbered in the
+/// order of their first corner.
+pub fn corner_classes(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    cut: impl Fn(u32) -> bool,
+) -> (Vec<u32>, usize) {
+    let corners = 3 * mesh.triangles.len();
+    let mut sets = UnionFind((0..corners as u32).collect());
+    for e in 0..adjacency.edge_count() as u32 {
+        if cut(e) {
+            continue;
+        }
+        if let [s, t] = *adjacency.edge_sides(e) {
+            let (f, g) = (s.face(), t.face());
+            let (tf, tg) = (mesh.triangles[f as usize], mesh.triangles[g as usize]);
+            for k in [s.side(), (s.side() + 1) % 3] {
+                if let Some(m) = tg.iter().position(|&v| v == tf[k]) {
+                    sets.union(3 * f + k as u32, 3 * g + m as u32);
+                }
+            }
+        }
+    }
+    let mut class = vec![u32::MAX; corners];
+    let mut count = 0u32;
+    for c in 0..corners as u32 {
+        let root = sets.find(c);
+        if class[root as usize] == u32::MAX {
+            class[root as usize] = count;
+            count += 1;
+        }
+        class[c as usize] = class[root as usize];
+    }
+    (class, count as usize)
+}
+
+/// The open sides (on boundary edges, or on edges for which `cut` is true) chained into loops
+/// of classes. Each loop lists classes in the direction the faces traverse the sides. Returns
+/// `None` when a class has two open sides leaving it, which a manifold region cut along a
+/// graph of edges never has.
+pub fn boundary_loops(
+    adjacency: &Adjacency,
+    class: &[u32],
+    classes: usize,
+    cut: impl Fn(u32) -> bool,
+) -> Option<Vec<Vec<u32>>> {
+    let mut next = vec![u32::MAX; classes];
+    let mut open = 0usize;
+    for e in 0..adjacency.edge_count() as u32 {
+        if adjacency.edge_valence(e) != 1 && !cut(e) {
+            continue;
+        }
+        for s in adjacency.edge_sides(e) {
+            let (f, k) = (s.face() as usize, s.side());
+            let from = class[3 * f + k];
+            let to = class[3 * f + (k + 1) % 3];
+            if next[from as usize] != u32::MAX {
+                return None;
+            }
+            next[from as usize] = to;
+            open += 1;
+        }
+    }
+    let mut seen = vec![false; classes];
+    let mut loops = Vec::new();
+    let mut walked = 0usize;
+    for start in 0..classes as u32 {
+        if next[start as usize] == u32::MAX || seen[start as usize] {
+            continue;
+        }
+        let mut ring = Vec::new();
+        let mut c = start;
+        while !seen[c as usize] {
+            seen[c as usize] = true;
+            ring.push(c);
+            c = next[c as usize];
+            if c == u32::MAX {
+                return None;
+            }
+        }
+        if c != start {
+            return None;
+        }
+        walked += ring.len();
+        loops.push(ring);
+    }
+    (walked == open).then_some(loops)
+}
+
+/// The quality 4√3·area / Σ edge² of a triangle: 1 when equilateral, 0 when degenerate.
+pub fn quality(p: [Vec3; 3]) -> f64 {
+    let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
+    let edges = p[0].distance_squared(p[1]) + p[1].distance_squared(p[2]) + p[2].distance_squared(p[0]);
+    if edges > 0.0 {
+        2.0 * 3f64.sqrt() * area2 / edges
+    } else {
+        0.0
+    }
+}
+
+impl Region {
+    /// Validates `region` against `mesh` and builds its local mesh and topology.
+    pub fn new(mesh: &Mesh, region: &[u32]) -> Result<Region, ChartError> {
+        if region.is_empty() {
+            return Err(ChartError::EmptyRegion);
+        }
+        let mut listed = vec![false; mesh.triangles.len()];
+        for (position, &face) in region.iter().enumerate() {
+            let slot = listed
+                .get_mut(face as usize)
+                .ok_or(ChartError::FaceOutOfRange {
+                    position,
+                    face,
+                    faces: mesh.triangles.len(),
+                })?;
+            if *slot {
+                return Err(ChartError::DuplicateFace { face });
+            }
+            *slot = true;
+            let [a, b, c] = mesh.triangles[face as usize];
+            if a == b || b == c || c == a {
+                return Err(ChartError::RepeatedVertex { face });
+            }
+        }
+        drop(listed);
+
+        // Local vertices in order of first use.
+        let mut local = vec![u32::MAX; mesh.positions.len()];
+        let mut vertices = Vec::new();
+        let mut triangles = Vec::with_capacity(region.len());
+        for &face in region {
+            triangles.push(mesh.triangles[face as usize].map(|v| {
+                let slot = &mut local[v as usize];
+                if *slot == u32::MAX {
+                    *slot = vertices.len() as u32;
+                    vertices.push(v);
+                }
+                *slot
+            }));
+        }
+        drop(local);
+        let positions = vertices.iter().map(|&v| mesh.positions[v as usize]).collect();
+        let sub = Mesh::new(positions, triangles);
+        let adjacency = Adjacency::new(&sub);
+
+        for e in 0..adjacency.edge_count() as u32 {
+            let [a, b] = adjacency.edge(e).map(|v| vertices[v as usize]);
+            let sides = adjacency.edge_sides(e);
+            if sides.len() > 2 {
+                return Err(ChartError::NonManifoldEdge {
+                    a: a.min(b),
+                    b: a.max(b),
+                    faces: sides.len(),
+                });
+            }
+            if sides.len() == 2 && !adjacency.is_consistent(e) {
+                return Err(ChartError::InconsistentWinding {
+                    f: region[sides[0].face() as usize],
+                    g: region[sides[1].face() as usize],
+                    a: a.min(b),
+                    b: a.max(b),
+                });
+            }
+        }
+
+        check_connected(&adjacency, region)?;
+
+        let (class, classes) = corner_classes(&sub, &adjacency, |_| false);
+        if classes != vertices.len() {
+            let mut fans = vec![0usize; vertices.len()];
+            let mut counted = vec![false; classes];
+            for (c, &k) in class.iter().enumerate() {
+                if !counted[k as usize] {
+                    counted[k as usize] = true;
+                    fans[sub.triangles[c / 3][c % 3] as usize] += 1;
+                }
+            }
+            if let Some((v, &n)) = fans.iter().enumerate().find(|(_, n)| **n > 1) {
+                return Err(ChartError::NonManifoldVertex {
+                    vertex: vertices[v],
+                    fans: n,
+                });
+            }
+        }
+
+        let sliver: Vec<bool> = (0..sub.triangles.len())
+            .map(|f| quality(sub.corners(f)) < super::SLIVER_QUALITY)
+            .collect();
+        if sliver.iter().all(|&s| s) {
+            return Err(ChartError::NoArea { faces: region.len() });
+        }
+
+        // One class per vertex, so loops of classes are loops of vertices.
+        let class_vertex = {
+            let mut cv = vec![0u32; classes];
+            for (c, &k) in class.iter().enumerate() {
+                cv[k as usize] = sub.triangles[c / 3][c % 3];
+            }
+            cv
+        };
+        let loops: Vec<Vec<u32>> = boundary_loops(&adjacency, &class, classes, |_| false)
+            .ok_or(ChartError::NonManifoldVertex {
+                vertex: vertices[0],
+                fans: 2,
+            })?
+            .into_iter()
+            .map(|l| l.into_iter().map(|c| class_vertex[c as usize]).collect())
+            .collect();
+        let mut on_boundary = vec![false; vertices.len()];
+        for &v in loops.iter().flatten() {
+            on_boundary[v as usize] = true;
+        }
+
+        let euler = vertices.len() as i64 - adjacency.edge_count() as i64 + region.len() as i64;
+        let genus2 = 2 - euler - loops.len() as i64;
+        let kind = match (loops.len(), euler) {
+            (1, 1) => TopologyKind::Disk,
+            (2, 0) => TopologyKind::Annulus,
+            (0, 2) => TopologyKind::Closed,
+            (n, e) if n >= 3 && e == 2 - n as i64 => TopologyKind::MultiplyConnected { loops: n },
+            _ => {
+                return Err(ChartError::UnsupportedTopology {
+                    loops: loops.len(),
+                    euler,
+                    genus: genus2 / 2,
+                });
+            }
+        };
+
+        Ok(Region {
+            faces: region.to_vec(),
+            vertices,
+            mesh: sub,
+            adjacency,
+            on_boundary,
+            loops,
+            euler,
+            kind,
+            sliver,
+        })
+    }
+
+    /// The number of local vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.vertices.len()
+    }
+}
+
+/// Breadth-first search across manifold edges from the first face.
+fn check_connected(adjacency: &Adjacency, region: &[u32]) -> Result<(), ChartError> {
+    let n = adjacency.face_count();
+    let mut component = vec![u32::MAX; n];
+    let mut components = 0u32;
+    let mut stray = None;
+    let mut queue = Vec::new();
+    for start in 0..n {
+        if component[start] != u32::MAX {
+            continue;
+        }
+        if components == 1 && stray.is_none() {
+            stray = Some(start);
+        }
+        component[start] = components;
+        queue.push(start as u32);
+        while let Some(f) = queue.pop() {
+            for g in adjacency.neighbours(f) {
+                if g != crate::mesh::adjacency::NO_FACE && component[g as usize] == u32::MAX {
+                    component[g as usize] = components;
+                    queue.push(g);
+                }
+            }
+        }
+        components += 1;
+    }
+    match stray {
+        Some(face) => Err(ChartError::NotConnected {
+            first: region[0],
+            face: region[face],
+            components: components as usize,
+        }),
+        None => Ok(()),
+    }
+}
