@@ -61,7 +61,11 @@ fn bench(name: &str, mesh: &Mesh, faces: &[u32]) {
         "{name}: {} triangles, {} unknowns{}",
         faces.len(),
         plan.layout.unknowns(),
-        if plan.layout.periodic { " + period" } else { "" }
+        if plan.layout.periodic {
+            " + period"
+        } else {
+            ""
+        }
     );
     println!("  topology       {:8.1} ms", ms(t0, t1));
     println!("  cuts           {:8.1} ms", ms(t1, t2));

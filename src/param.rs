@@ -168,6 +168,9 @@ pub struct Chart {
     /// The mesh edges (vertex pairs, lower index first) that the chart cut open: cone cuts,
     /// the cut of a closed or multiply connected region, and the seam of an annulus.
     pub cut_edges: Vec<[u32; 2]>,
+    /// The cut edges that are an annulus's seam, where the chart is periodic: the UV
+    /// difference along any edge is the same from both of its faces.
+    pub seam_edges: Vec<[u32; 2]>,
     /// How good the chart is.
     pub report: DistortionReport,
 }

@@ -49,14 +49,20 @@ fn face_out_of_range() {
 
 #[test]
 fn duplicate_face() {
-    assert_eq!(run(&grid(2), &[0, 1, 0]), ChartError::DuplicateFace { face: 0 });
+    assert_eq!(
+        run(&grid(2), &[0, 1, 0]),
+        ChartError::DuplicateFace { face: 0 }
+    );
 }
 
 #[test]
 fn repeated_vertex() {
     let mut mesh = grid(2);
     mesh.triangles[3] = [1, 1, 4];
-    assert_eq!(run(&mesh, &all(&mesh)), ChartError::RepeatedVertex { face: 3 });
+    assert_eq!(
+        run(&mesh, &all(&mesh)),
+        ChartError::RepeatedVertex { face: 3 }
+    );
 }
 
 #[test]
@@ -82,7 +88,11 @@ fn non_manifold_edge() {
     mesh.triangles.push([0, 3, 4]);
     assert_eq!(
         run(&mesh, &all(&mesh)),
-        ChartError::NonManifoldEdge { a: 0, b: 3, faces: 3 }
+        ChartError::NonManifoldEdge {
+            a: 0,
+            b: 3,
+            faces: 3
+        }
     );
 }
 
@@ -124,7 +134,12 @@ fn inconsistent_winding() {
     mesh.triangles[1] = [0, 2, 3];
     assert_eq!(
         run(&mesh, &all(&mesh)),
-        ChartError::InconsistentWinding { f: 0, g: 1, a: 0, b: 3 }
+        ChartError::InconsistentWinding {
+            f: 0,
+            g: 1,
+            a: 0,
+            b: 3
+        }
     );
 }
 

@@ -76,7 +76,11 @@ impl Faces {
     /// The isometric copies and cotangent weights of `region`'s faces.
     pub fn new(region: &Region) -> Faces {
         let n = region.mesh.triangles.len();
-        let (mut x, mut w, mut area) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut x, mut w, mut area) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
         for f in 0..n {
             let [a, b, c] = region.mesh.corners(f);
             let (ab, ac) = (b - a, c - a);
@@ -100,7 +104,12 @@ impl Faces {
                 })
             });
         }
-        Faces { x, w, sliver: region.sliver.clone(), area }
+        Faces {
+            x,
+            w,
+            sliver: region.sliver.clone(),
+            area,
+        }
     }
 }
 
@@ -208,11 +217,10 @@ fn terms(faces: &Faces, layout: &Layout) -> Vec<Term> {
 
 fn targets(faces: &Faces, r: &[DMat2], out: &mut Vec<[f64; 2]>) {
     out.clear();
-    for f in 0..faces.x.len() {
-        let p = &faces.x[f];
+    for (p, rf) in faces.x.iter().zip(r) {
         for k in 0..3 {
             let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-            let t = r[f] * (p[j] - p[i]);
+            let t = *rf * (p[j] - p[i]);
             out.push([t.x, t.y]);
         }
     }
@@ -241,11 +249,12 @@ pub fn solve(
     let origin = uv[0];
     uv.iter_mut().for_each(|p| *p -= origin);
     let area: f64 = faces.area.iter().sum();
-    let zero = 1e-16 * area.max(f64::MIN_POSITIVE);
+    let zero = 1e-24 * area.max(f64::MIN_POSITIVE);
 
     let mut r = local_step(&faces, layout, &uv, period);
     let initial_energy = energy(&faces, layout, &uv, period, &r);
-    let mut good = (flipped(&faces, layout, &uv, period) == 0).then(|| (uv.clone(), period, initial_energy));
+    let mut good =
+        (flipped(&faces, layout, &uv, period) == 0).then(|| (uv.clone(), period, initial_energy));
     let mut previous = initial_energy;
     let mut current = initial_energy;
     let mut stop = StopReason::IterationLimit;

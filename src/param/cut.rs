@@ -149,7 +149,11 @@ impl Graph {
                 continue;
             }
             if target(v) {
-                return Search { dist, pred, reached: Some(v) };
+                return Search {
+                    dist,
+                    pred,
+                    reached: Some(v),
+                };
             }
             for &(w, len) in &self.next[self.start[v as usize]..self.start[v as usize + 1]] {
                 let dw = d + len;
@@ -160,7 +164,11 @@ impl Graph {
                 }
             }
         }
-        Search { dist, pred, reached: None }
+        Search {
+            dist,
+            pred,
+            reached: None,
+        }
     }
 }
 
@@ -247,7 +255,10 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
             seam_path = search.path_to(end);
             let mut unused = vec![false; n];
             mark_path(region, &seam_path, &mut seam, &mut unused);
-            let (a, b) = (turning(&sums, &region.loops[0]), turning(&sums, &region.loops[1]));
+            let (a, b) = (
+                turning(&sums, &region.loops[0]),
+                turning(&sums, &region.loops[1]),
+            );
             taper = Some(0.5 * (a - b));
         }
         TopologyKind::Closed => {
@@ -333,7 +344,8 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
     }
 
     // The annulus: corners on the far side of the seam are on sheet 1.
-    let (full, full_count) = corner_classes(mesh, adjacency, |e| cut[e as usize] || seam[e as usize]);
+    let (full, full_count) =
+        corner_classes(mesh, adjacency, |e| cut[e as usize] || seam[e as usize]);
     let mut far = vec![false; full_count];
     let mut seam_edges = Vec::new();
     for w in seam_path.windows(2) {
@@ -377,7 +389,10 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
     };
     Ok(Plan {
         layout,
-        init: InitPlan::Annulus { periodic, split_from },
+        init: InitPlan::Annulus {
+            periodic,
+            split_from,
+        },
         cut_edges,
         seam_edges,
         cones: cut_cones,

@@ -39,7 +39,11 @@ fn mean_value_terms(region: &Region, layout: &Layout, period: u32, sheets: bool)
             for other in [(k + 1) % 3, (k + 2) % 3] {
                 let third = 3 - k - other;
                 let (a, b) = (p[other] - p[k], p[third] - p[k]);
-                let angle = a.cross(b).length().atan2(a.dot(b)).clamp(1e-6, std::f64::consts::PI - 1e-6);
+                let angle = a
+                    .cross(b)
+                    .length()
+                    .atan2(a.dot(b))
+                    .clamp(1e-6, std::f64::consts::PI - 1e-6);
                 let len = a.length();
                 let mut w = (0.5 * angle).tan() / len;
                 if !w.is_finite() || w <= 0.0 {
@@ -88,7 +92,11 @@ pub fn initial_map(region: &Region, plan: &Plan) -> Result<InitialMap, ChartErro
             let mut values = vec![[0.0; 2]; n];
             let mut s = 0.0;
             for (i, &u) in boundary.iter().enumerate() {
-                let t = if total > 0.0 { s / total } else { i as f64 / boundary.len() as f64 };
+                let t = if total > 0.0 {
+                    s / total
+                } else {
+                    i as f64 / boundary.len() as f64
+                };
                 let angle = std::f64::consts::TAU * t;
                 fixed[u as usize] = true;
                 values[u as usize] = [radius * angle.cos(), radius * angle.sin()];
@@ -106,14 +114,18 @@ pub fn initial_map(region: &Region, plan: &Plan) -> Result<InitialMap, ChartErro
             }
             Ok(InitialMap { uv, period: None })
         }
-        InitPlan::Annulus { periodic, split_from } => {
+        InitPlan::Annulus {
+            periodic,
+            split_from,
+        } => {
             let m = periodic.unknowns();
             let period_var = m as u32;
             let loop_length = |ring: &[u32]| -> f64 {
                 (0..ring.len())
                     .map(|i| {
                         let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-                        region.mesh.positions[a as usize].distance(region.mesh.positions[b as usize])
+                        region.mesh.positions[a as usize]
+                            .distance(region.mesh.positions[b as usize])
                     })
                     .sum()
             };
@@ -137,7 +149,8 @@ pub fn initial_map(region: &Region, plan: &Plan) -> Result<InitialMap, ChartErro
             }
             let terms = mean_value_terms(region, periodic, period_var, false);
             let targets = vec![[0.0; 2]; terms.len()];
-            let h = System::new(m, &fixed, &terms, "annulus height")?.solve(&terms, &targets, &values);
+            let h =
+                System::new(m, &fixed, &terms, "annulus height")?.solve(&terms, &targets, &values);
 
             // θ: a jump of 1 across the seam, one unknown pinned.
             let mut fixed = vec![false; m + 1];
@@ -147,8 +160,8 @@ pub fn initial_map(region: &Region, plan: &Plan) -> Result<InitialMap, ChartErro
             values[m] = [1.0, 0.0];
             let terms = mean_value_terms(region, periodic, period_var, true);
             let targets = vec![[0.0; 2]; terms.len()];
-            let theta =
-                System::new(m + 1, &fixed, &terms, "annulus angle")?.solve(&terms, &targets, &values);
+            let theta = System::new(m + 1, &fixed, &terms, "annulus angle")?
+                .solve(&terms, &targets, &values);
 
             let mut uv: Vec<DVec2> = (0..m)
                 .map(|u| DVec2::new(l * theta[u][0], h_scale * h[u][0]))
@@ -159,7 +172,10 @@ pub fn initial_map(region: &Region, plan: &Plan) -> Result<InitialMap, ChartErro
                 period.x = -period.x;
             }
             match split_from {
-                None => Ok(InitialMap { uv, period: Some(period) }),
+                None => Ok(InitialMap {
+                    uv,
+                    period: Some(period),
+                }),
                 Some(from) => Ok(InitialMap {
                     uv: from
                         .iter()

@@ -127,7 +127,12 @@ impl System {
 
     /// Minimizes `Σ w (a · z − c)²` with the fixed variables at `values`; returns every
     /// variable (the fixed ones at their values).
-    pub fn solve(&self, terms: &[Term], targets: &[[f64; 2]], values: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    pub fn solve(
+        &self,
+        terms: &[Term],
+        targets: &[[f64; 2]],
+        values: &[[f64; 2]],
+    ) -> Vec<[f64; 2]> {
         let mut x = self.rhs(terms, targets, values);
         self.llt.solve_in_place(x.as_mut());
         (0..self.row.len())
@@ -140,12 +145,7 @@ impl System {
 
     /// The relative residual ‖A z − b‖ / ‖b‖ of a solution, with `A` applied term by term
     /// (independently of the factored matrix).
-    pub fn residual(
-        &self,
-        terms: &[Term],
-        targets: &[[f64; 2]],
-        solution: &[[f64; 2]],
-    ) -> f64 {
+    pub fn residual(&self, terms: &[Term], targets: &[[f64; 2]], solution: &[[f64; 2]]) -> f64 {
         let b = self.rhs(terms, targets, solution);
         let mut ax = Mat::<f64>::zeros(self.rows, 2);
         for t in terms {
@@ -171,6 +171,10 @@ impl System {
                 den += b[(r, k)].powi(2);
             }
         }
-        if den > 0.0 { (num / den).sqrt() } else { num.sqrt() }
+        if den > 0.0 {
+            (num / den).sqrt()
+        } else {
+            num.sqrt()
+        }
     }
 }

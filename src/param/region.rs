@@ -148,7 +148,8 @@ pub fn boundary_loops(
 /// The quality 4√3·area / Σ edge² of a triangle: 1 when equilateral, 0 when degenerate.
 pub fn quality(p: [Vec3; 3]) -> f64 {
     let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
-    let edges = p[0].distance_squared(p[1]) + p[1].distance_squared(p[2]) + p[2].distance_squared(p[0]);
+    let edges =
+        p[0].distance_squared(p[1]) + p[1].distance_squared(p[2]) + p[2].distance_squared(p[0]);
     if edges > 0.0 {
         2.0 * 3f64.sqrt() * area2 / edges
     } else {
@@ -197,7 +198,10 @@ impl Region {
             }));
         }
         drop(local);
-        let positions = vertices.iter().map(|&v| mesh.positions[v as usize]).collect();
+        let positions = vertices
+            .iter()
+            .map(|&v| mesh.positions[v as usize])
+            .collect();
         let sub = Mesh::new(positions, triangles);
         let adjacency = Adjacency::new(&sub);
 
@@ -245,7 +249,9 @@ impl Region {
             .map(|f| quality(sub.corners(f)) < super::SLIVER_QUALITY)
             .collect();
         if sliver.iter().all(|&s| s) {
-            return Err(ChartError::NoArea { faces: region.len() });
+            return Err(ChartError::NoArea {
+                faces: region.len(),
+            });
         }
 
         // One class per vertex, so loops of classes are loops of vertices.

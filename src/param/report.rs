@@ -35,7 +35,8 @@ impl AngleStats {
             return AngleStats::default();
         }
         values.sort_by(f64::total_cmp);
-        let rank = |q: f64| values[((q * values.len() as f64).ceil() as usize).clamp(1, values.len()) - 1];
+        let rank =
+            |q: f64| values[((q * values.len() as f64).ceil() as usize).clamp(1, values.len()) - 1];
         AngleStats {
             median: rank(0.5),
             p95: rank(0.95),
@@ -136,7 +137,10 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
     }
 
     let seam_rotation_degrees = match &plan.init {
-        InitPlan::Annulus { split_from: Some(from), .. } => seam_rotation(&outcome.uv, from),
+        InitPlan::Annulus {
+            split_from: Some(from),
+            ..
+        } => seam_rotation(&outcome.uv, from),
         _ => None,
     };
     let per_area = |e: f64| if xyz_area > 0.0 { e / xyz_area } else { e };
@@ -144,7 +148,11 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
         topology: region.kind,
         area_error: AngleStats::of(area_error),
         angle_error_degrees: AngleStats::of(angle_error),
-        scale: if xyz_area > 0.0 { (uv_area.max(0.0) / xyz_area).sqrt() } else { 0.0 },
+        scale: if xyz_area > 0.0 {
+            (uv_area.max(0.0) / xyz_area).sqrt()
+        } else {
+            0.0
+        },
         iterations: outcome.iterations,
         stop: outcome.stop,
         initial_energy: per_area(outcome.initial_energy),
@@ -162,20 +170,31 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
         factor_seconds: outcome.factor_seconds,
         iteration_seconds: outcome.iteration_seconds,
     };
-    let cut_edges = plan
-        .cut_edges
-        .iter()
-        .map(|&e| {
-            let [a, b] = region.adjacency.edge(e).map(|v| region.vertices[v as usize]);
-            [a.min(b), a.max(b)]
-        })
-        .collect();
+    let mesh_edges = |edges: &[u32]| -> Vec<[u32; 2]> {
+        edges
+            .iter()
+            .map(|&e| {
+                let [a, b] = region
+                    .adjacency
+                    .edge(e)
+                    .map(|v| region.vertices[v as usize]);
+                [a.min(b), a.max(b)]
+            })
+            .collect()
+    };
+    let cut_edges = mesh_edges(&plan.cut_edges);
+    let seam_edges = if outcome.period.is_some() {
+        mesh_edges(&plan.seam_edges)
+    } else {
+        Vec::new()
+    };
     Chart {
         faces: region.faces.clone(),
         corner_uv: corners,
         vertex_uv,
         period: outcome.period,
         cut_edges,
+        seam_edges,
         report,
     }
 }
@@ -201,7 +220,9 @@ fn seam_rotation(uv: &[DVec2], from: &[(u32, u8)]) -> Option<f64> {
     let n = pairs.len() as f64;
     let (ca, cb) = pairs
         .iter()
-        .fold((DVec2::ZERO, DVec2::ZERO), |(x, y), (a, b)| (x + *a / n, y + *b / n));
+        .fold((DVec2::ZERO, DVec2::ZERO), |(x, y), (a, b)| {
+            (x + *a / n, y + *b / n)
+        });
     let (mut s, mut c) = (0.0, 0.0);
     for (a, b) in &pairs {
         let (p, q) = (*a - ca, *b - cb);
