@@ -80,8 +80,8 @@ fn bench(name: &str, mesh: &Mesh, faces: &[u32]) {
     println!("  ARAP total     {:8.1} ms", ms(t3, t4));
     println!("  all            {:8.1} ms", ms(t0, t4));
     println!(
-        "  energy/area {:.3e} -> {:.3e}, flipped {}, residual {:.1e}, period {:?}",
-        outcome.initial_energy / mesh.area().max(f64::MIN_POSITIVE),
+        "  energy {:.3e} -> {:.3e}, flipped {}, residual {:.1e}, period {:?}",
+        outcome.initial_energy,
         outcome.energy,
         outcome.flipped,
         outcome.residual,
@@ -90,6 +90,9 @@ fn bench(name: &str, mesh: &Mesh, faces: &[u32]) {
 }
 
 fn main() {
+    if std::env::args().any(|a| a == "--sequential") {
+        faer::set_global_parallelism(faer::Par::Seq);
+    }
     let (mesh, region) = bumpy_sphere_cap();
     bench("bumpy sphere cap", &mesh, &region);
     let (mesh, region) = cylinder_side();

@@ -78,7 +78,7 @@ pub mod cut;
 pub mod init;
 mod linear;
 pub mod region;
-mod report;
+pub mod report;
 
 pub use report::{AngleStats, DistortionReport};
 

@@ -8,9 +8,10 @@
 //! energy of a face with rotation `R` is `Σ_k w_k |Δu_k − R Δx_k|²`, which equals
 //! `area · ‖J − R‖²_F` for the face's Jacobian `J` ([`energy_by_jacobians`] checks this).
 //!
-//! - **Local step**: the best rotation of `S = Σ_k w_k Δu_k Δx_kᵀ` is the rotation by
-//!   `atan2(S₁₀ − S₀₁, S₀₀ + S₁₁)` (the closed form of the 2×2 polar decomposition; it is a
-//!   rotation even when `det S < 0`).
+//! - **Local step**: the best rotation of `S = Σ_k w_k Δu_k Δx_kᵀ` (the one maximising
+//!   `tr(Rᵀ S)`) is the rotation by the angle of the vector `(S₀₀ + S₁₁, S₁₀ − S₀₁)`: the
+//!   closed form of the 2×2 polar decomposition, with no SVD and no trigonometry. It is a
+//!   rotation even when `det S < 0`, where an SVD would need its sign fixed.
 //! - **Global step**: the least-squares `z` (and `T`) for fixed rotations, unknown 0 pinned at
 //!   the origin. Its matrix, the cotangent Laplacian (with the period row and column), does
 //!   not change: it is factored once.
@@ -24,6 +25,7 @@ use super::linear::{System, Term};
 use super::region::Region;
 use super::{ChartError, ChartOptions, StopReason};
 use glam::{DMat2, DVec2};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// The weight of each side of a sliver face, in place of its cotangents.
@@ -121,13 +123,21 @@ pub fn corner_uv(layout: &Layout, uv: &[DVec2], period: DVec2, f: usize) -> [DVe
     })
 }
 
-fn rotation(angle: f64) -> DMat2 {
-    DMat2::from_angle(angle)
+/// The rotation by the angle of the vector `(c, s)`, without trigonometry; the identity for
+/// the zero vector.
+fn rotation(c: f64, s: f64) -> DMat2 {
+    let n = c.hypot(s);
+    if n > 0.0 {
+        DMat2::from_cols_array(&[c / n, s / n, -s / n, c / n])
+    } else {
+        DMat2::IDENTITY
+    }
 }
 
 /// The best rotation of each face (local step).
 pub fn local_step(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2) -> Vec<DMat2> {
     (0..faces.x.len())
+        .into_par_iter()
         .map(|f| {
             let q = corner_uv(layout, uv, period, f);
             let p = &faces.x[f];
@@ -141,7 +151,7 @@ pub fn local_step(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2) -
                 s[1][0] += w * du.y * dx.x;
                 s[1][1] += w * du.y * dx.y;
             }
-            rotation((s[1][0] - s[0][1]).atan2(s[0][0] + s[1][1]))
+            rotation(s[0][0] + s[1][1], s[1][0] - s[0][1])
         })
         .collect()
 }
@@ -149,6 +159,7 @@ pub fn local_step(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2) -
 /// The ARAP energy `Σ_k w_k |Δu_k − R Δx_k|²` over the faces that are not slivers.
 pub fn energy(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2, r: &[DMat2]) -> f64 {
     (0..faces.x.len())
+        .into_par_iter()
         .filter(|&f| !faces.sliver[f])
         .map(|f| {
             let q = corner_uv(layout, uv, period, f);
@@ -188,6 +199,7 @@ pub fn energy_by_jacobians(
 /// Faces (not slivers) whose UV area is not positive.
 pub fn flipped(faces: &Faces, layout: &Layout, uv: &[DVec2], period: DVec2) -> usize {
     (0..faces.x.len())
+        .into_par_iter()
         .filter(|&f| {
             let q = corner_uv(layout, uv, period, f);
             !faces.sliver[f] && (q[1] - q[0]).perp_dot(q[2] - q[0]) <= 0.0
@@ -249,7 +261,7 @@ pub fn solve(
     let origin = uv[0];
     uv.iter_mut().for_each(|p| *p -= origin);
     let area: f64 = faces.area.iter().sum();
-    let zero = 1e-24 * area.max(f64::MIN_POSITIVE);
+    let zero = 1e-20 * area.max(f64::MIN_POSITIVE);
 
     let mut r = local_step(&faces, layout, &uv, period);
     let initial_energy = energy(&faces, layout, &uv, period, &r);
