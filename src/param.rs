@@ -163,7 +163,7 @@ pub struct Chart {
     /// side of the seam, for a cut vertex one of its copies; NaN for vertices outside the region.
     pub vertex_uv: Vec<DVec2>,
     /// The translation period of a seamless annulus: the surface point at `u` is also at
-    /// `u + period`.
+    /// `u + period`. The chart is turned so that the period runs along +u.
     pub period: Option<DVec2>,
     /// The mesh edges (vertex pairs, lower index first) that the chart cut open: cone cuts,
     /// the cut of a closed or multiply connected region, and the seam of an annulus.

@@ -178,3 +178,58 @@ impl System {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_path_with_one_end_fixed_solves_exactly_and_the_residual_is_small() {
+        // z1 - z0 = 1, z2 - z1 = 2, z2 - z0 = 3 (consistent), z0 fixed at 5.
+        let terms = [
+            Term::edge(0, 1, 0, 0, 1.0),
+            Term::edge(1, 2, 0, 0, 2.0),
+            Term::edge(0, 2, 0, 0, 0.5),
+        ];
+        let targets = [[1.0, -1.0], [2.0, 0.0], [3.0, -1.0]];
+        let fixed = [true, false, false];
+        let values = [[5.0, 0.0], [0.0; 2], [0.0; 2]];
+        let system = System::new(3, &fixed, &terms, "test").expect("factor");
+        let z = system.solve(&terms, &targets, &values);
+        for (got, want) in z.iter().zip([[5.0, 0.0], [6.0, -1.0], [8.0, -1.0]]) {
+            assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12);
+        }
+        assert!(system.residual(&terms, &targets, &z) < 1e-12);
+        // A wrong solution has a large residual: the check is not vacuous.
+        let mut wrong = z.clone();
+        wrong[2][0] += 1.0;
+        assert!(system.residual(&terms, &targets, &wrong) > 0.1);
+    }
+
+    #[test]
+    fn a_period_term_couples_the_period_unknown() {
+        // A ring of three unknowns, each step 1 with the last crossing a seam: z0 -> z1 -> z2
+        // -> z0 + T. With z0 fixed, the least-squares period is 3.
+        let terms = [
+            Term::edge(0, 1, 0, 3, 1.0),
+            Term::edge(1, 2, 0, 3, 1.0),
+            Term::edge(2, 0, 1, 3, 1.0),
+        ];
+        let targets = [[1.0, 0.0]; 3];
+        let system = System::new(4, &[true, false, false, false], &terms, "test").expect("factor");
+        let z = system.solve(&terms, &targets, &[[0.0; 2]; 4]);
+        assert!((z[3][0] - 3.0).abs() < 1e-12, "{z:?}");
+    }
+
+    #[test]
+    fn a_free_floating_system_is_a_solver_error() {
+        // Nothing fixed: the matrix is singular.
+        let terms = [Term::edge(0, 1, 0, 0, 1.0)];
+        let err = System::new(2, &[false, false], &terms, "test").err();
+        assert!(
+            matches!(err, Some(ChartError::Solver { stage: "test", .. })),
+            "{:?}",
+            err.is_some()
+        );
+    }
+}

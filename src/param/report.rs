@@ -7,6 +7,8 @@
 //! - **angle error** of a corner: `|uv angle − 3D angle|`, in degrees.
 //! - **scale**: `sqrt(Σ uv area / Σ 3D area)`, UV units per mesh unit (≈ 1 for ARAP).
 //!
+//! A periodic chart is turned so that its period runs along +u.
+//!
 //! Statistics are the median, the 95th percentile (nearest rank) and the maximum.
 
 use super::arap::{Faces, Outcome, corner_uv};
@@ -103,6 +105,14 @@ fn angles(p: [DVec2; 3]) -> [f64; 3] {
 pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> Chart {
     let layout = &plan.layout;
     let faces = Faces::new(region);
+    // Turn a periodic chart so that its period runs along +u (ARAP leaves the rotation free).
+    let mut outcome = outcome;
+    if let Some(t) = outcome.period.filter(|t| t.length() > 0.0) {
+        let d = t.normalize();
+        let turn = |p: DVec2| DVec2::new(d.x * p.x + d.y * p.y, d.x * p.y - d.y * p.x);
+        outcome.uv.iter_mut().for_each(|p| *p = turn(*p));
+        outcome.period = Some(turn(t));
+    }
     let period = outcome.period.unwrap_or(DVec2::ZERO);
     let mut corners: Vec<[DVec2; 3]> = (0..region.faces.len())
         .map(|f| corner_uv(layout, &outcome.uv, period, f))
@@ -230,4 +240,35 @@ fn seam_rotation(uv: &[DVec2], from: &[(u32, u8)]) -> Option<f64> {
         c += p.dot(q);
     }
     Some(s.atan2(c).to_degrees())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics_use_the_nearest_rank() {
+        let s = AngleStats::of((1..=100).map(f64::from).collect());
+        assert_eq!((s.median, s.p95, s.max), (50.0, 95.0, 100.0));
+        assert_eq!(AngleStats::of(Vec::new()), AngleStats::default());
+        assert_eq!(AngleStats::of(vec![3.0]).p95, 3.0);
+    }
+
+    #[test]
+    fn a_report_serializes_with_its_topology_and_period() {
+        let mesh = crate::mesh::primitives::cylinder(5.0, 10.0, 32, 4);
+        let side: Vec<u32> = (0..mesh.triangles.len() as u32)
+            .filter(|&f| mesh.face_cross(f as usize).normalize().z.abs() < 1e-9)
+            .collect();
+        let chart =
+            super::super::chart(&mesh, &side, &super::super::ChartOptions::DEFAULT).expect("chart");
+        let json = serde_json::to_value(&chart.report).expect("json");
+        assert_eq!(json["topology"], "annulus");
+        assert!(
+            json["period_length"]
+                .as_f64()
+                .is_some_and(|t| t > 31.0 && t < 31.5)
+        );
+        assert!(json["angle_error_degrees"]["max"].is_number());
+    }
 }
