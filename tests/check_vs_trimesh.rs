@@ -8,7 +8,6 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// Models where welding removes zero-area slivers that trimesh keeps, so that tabby calls
 /// them closed and trimesh does not.
@@ -20,32 +19,18 @@ struct Verdict {
     winding_consistent: bool,
 }
 
-fn trimesh_verdicts(python: &Path, files: &[PathBuf]) -> BTreeMap<PathBuf, Verdict> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scripts/trimesh_verdict.py");
-    let out = Command::new(python)
-        .arg(script)
-        .args(files)
-        .output()
-        .expect("run python");
-    assert!(
-        out.status.success(),
-        "trimesh failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|line| {
-            let v: Value = serde_json::from_str(line).unwrap();
-            (
-                PathBuf::from(v["path"].as_str().unwrap()),
-                Verdict {
-                    watertight: v["watertight"].as_bool().unwrap(),
-                    winding_consistent: v["winding_consistent"].as_bool().unwrap(),
-                },
-            )
-        })
-        .collect()
+fn trimesh_verdicts(files: &[PathBuf]) -> Option<BTreeMap<PathBuf, Verdict>> {
+    let lines = common::python_json_lines("trimesh_verdict.py", &["trimesh"], files)?;
+    Some(
+        files
+            .iter()
+            .cloned()
+            .zip(lines.iter().map(|v| Verdict {
+                watertight: v["watertight"].as_bool().unwrap(),
+                winding_consistent: v["winding_consistent"].as_bool().unwrap(),
+            }))
+            .collect(),
+    )
 }
 
 fn tabby_verdict(file: &Path) -> (Verdict, Value) {
@@ -77,10 +62,9 @@ fn tabby_verdict(file: &Path) -> (Verdict, Value) {
 }
 
 fn compare(files: &[PathBuf], exceptions: &[&str]) {
-    let Some(python) = common::python_with(&["trimesh"]) else {
+    let Some(theirs) = trimesh_verdicts(files) else {
         return;
     };
-    let theirs = trimesh_verdicts(&python, files);
     let mut table = String::new();
     let mut disagreements = Vec::new();
     for file in files {

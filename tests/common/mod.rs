@@ -79,26 +79,45 @@ pub struct Lib3mfVerdict {
     pub manifold_and_oriented: bool,
 }
 
-/// Reads each file with lib3mf in strict mode (`tests/scripts/lib3mf_strict.py`), or `None`
-/// (after saying so) where lib3mf is missing outside CI.
-pub fn lib3mf_strict(files: &[PathBuf]) -> Option<Vec<Lib3mfVerdict>> {
-    let python = python_with(&["lib3mf"])?;
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scripts/lib3mf_strict.py");
+/// Runs `tests/scripts/SCRIPT` with a Python that has `modules` on `files`, and parses the one
+/// JSON object it prints per file; `None` (after saying so) where Python or a module is missing
+/// outside CI.
+pub fn python_json_lines(
+    script: &str,
+    modules: &[&str],
+    files: &[PathBuf],
+) -> Option<Vec<serde_json::Value>> {
+    let python = python_with(modules)?;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scripts")
+        .join(script);
     let out = Command::new(python)
-        .arg(script)
+        .arg(&script)
         .args(files)
         .output()
         .expect("run python");
     assert!(
         out.status.success(),
-        "lib3mf script failed: {}",
+        "{} failed: {}",
+        script.display(),
         String::from_utf8_lossy(&out.stderr)
     );
-    let verdicts: Vec<Lib3mfVerdict> = String::from_utf8_lossy(&out.stdout)
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
         .lines()
-        .map(|line| {
-            let v: serde_json::Value = serde_json::from_str(line).expect("lib3mf script JSON");
-            Lib3mfVerdict {
+        .map(|line| serde_json::from_str(line).expect("one JSON object a line"))
+        .collect();
+    assert_eq!(lines.len(), files.len(), "one line per file");
+    Some(lines)
+}
+
+/// Reads each file with lib3mf in strict mode (`tests/scripts/lib3mf_strict.py`), or `None`
+/// (after saying so) where lib3mf is missing outside CI.
+pub fn lib3mf_strict(files: &[PathBuf]) -> Option<Vec<Lib3mfVerdict>> {
+    let lines = python_json_lines("lib3mf_strict.py", &["lib3mf"], files)?;
+    Some(
+        lines
+            .iter()
+            .map(|v| Lib3mfVerdict {
                 error: v["error"].as_str().map(str::to_owned),
                 warnings: v["warnings"]
                     .as_array()
@@ -111,11 +130,9 @@ pub fn lib3mf_strict(files: &[PathBuf]) -> Option<Vec<Lib3mfVerdict>> {
                     .unwrap_or_default(),
                 meshes: v["meshes"].as_u64().unwrap_or(0),
                 manifold_and_oriented: v["manifold_and_oriented"].as_bool().unwrap_or(false),
-            }
-        })
-        .collect();
-    assert_eq!(verdicts.len(), files.len());
-    Some(verdicts)
+            })
+            .collect(),
+    )
 }
 
 /// `prusa-slicer --info FILE` as `key = value` pairs (it exits 0 even on broken meshes, so
