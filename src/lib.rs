@@ -10,6 +10,22 @@
 //! - [`param`]: charts, near-isometric UV coordinates of a surface region (ARAP);
 //! - [`texture`]: the imprint of unit polygons into a charted region, and its extrusion.
 //!
+//! # Example
+//! Read a model, weld it and check that it is a printable solid:
+//! ```
+//! use tabby::io::stl;
+//! use tabby::mesh::{primitives, validate, weld};
+//!
+//! let bytes = stl::write_binary(&primitives::cube(10.0), "cube");
+//! let model = stl::read(&bytes)?;
+//! let welded = weld::weld(&model.objects[0].mesh, &weld::WeldOptions::DEFAULT);
+//! assert_eq!(welded.mesh.positions.len(), 8);
+//! let report = validate::validate(&welded.mesh, &validate::ValidateOptions::DEFAULT);
+//! assert!(report.is_printable());
+//! assert!((report.volume - 1000.0).abs() < 1e-9);
+//! # Ok::<(), tabby::io::stl::StlError>(())
+//! ```
+//!
 //! See `ARCHITECTURE.md` for the module graph and the invariants each stage relies on.
 
 pub mod hints;
