@@ -25,6 +25,25 @@ fn target_part<'a>(part: &'a str, r: &'a Reference) -> &'a str {
     r.path.as_deref().unwrap_or(part)
 }
 
+/// The part a component of `part` points into, and the frame it is placed in there: the
+/// parent's frame, the component's transform, and the scale between the two parts' units.
+fn component_frame<'a>(
+    package: &Package,
+    part: &'a str,
+    c: &'a Reference,
+    to_frame: DAffine3,
+) -> (&'a str, DAffine3) {
+    let tp = target_part(part, c);
+    let scale = if tp == part {
+        DAffine3::IDENTITY
+    } else {
+        DAffine3::from_scale(glam::DVec3::splat(
+            unit_scale(package, tp) / unit_scale(package, part),
+        ))
+    };
+    (tp, to_frame * c.transform * scale)
+}
+
 /// Per object: how many triangles it flattens to, and whether it contains an `other` object.
 #[derive(Clone, Copy)]
 struct Summary {
@@ -157,15 +176,8 @@ fn append(package: &Package, part: &str, id: u32, to_frame: DAffine3, out: &mut 
         }
         Content::Components(cs) => {
             for c in cs {
-                let tp = target_part(part, c);
-                let scale = if tp == part {
-                    DAffine3::IDENTITY
-                } else {
-                    DAffine3::from_scale(glam::DVec3::splat(
-                        unit_scale(package, tp) / unit_scale(package, part),
-                    ))
-                };
-                append(package, tp, c.object, to_frame * c.transform * scale, out);
+                let (tp, frame) = component_frame(package, part, c, to_frame);
+                append(package, tp, c.object, frame, out);
             }
         }
     }
@@ -234,15 +246,8 @@ fn collect_leaves(
         Content::Mesh(..) => out.push(((part.to_owned(), id), to_frame)),
         Content::Components(cs) => {
             for c in cs {
-                let tp = target_part(part, c);
-                let scale = if tp == part {
-                    DAffine3::IDENTITY
-                } else {
-                    DAffine3::from_scale(glam::DVec3::splat(
-                        unit_scale(package, tp) / unit_scale(package, part),
-                    ))
-                };
-                collect_leaves(package, tp, c.object, to_frame * c.transform * scale, out);
+                let (tp, frame) = component_frame(package, part, c, to_frame);
+                collect_leaves(package, tp, c.object, frame, out);
             }
         }
     }
