@@ -1,6 +1,9 @@
 //! Bumps and embosses on imprinted meshes: closed, manifold, oriented, free of
 //! self-intersections, and with the volume change the patch area and depth predict.
 
+mod common;
+
+use common::texture::{area2, circle, cylinder_side, unit};
 use glam::DVec2;
 use std::f64::consts::TAU;
 use tabby::mesh::validate::{ValidateOptions, validate};
@@ -9,26 +12,6 @@ use tabby::texture::{
     ExtrudeError, ExtrudeOptions, Imprint, ImprintOptions, Placed, UvRegion, VertexOrigin, extrude,
     imprint,
 };
-
-fn circle(c: DVec2, r: f64, n: usize) -> Vec<DVec2> {
-    (0..n)
-        .map(|i| c + r * DVec2::from_angle(TAU * i as f64 / n as f64))
-        .collect()
-}
-
-fn unit(outer: Vec<DVec2>) -> Placed {
-    Placed {
-        unit: 0,
-        outer,
-        holes: vec![],
-    }
-}
-
-fn area2(ring: &[DVec2]) -> f64 {
-    (0..ring.len())
-        .map(|i| ring[i].perp_dot(ring[(i + 1) % ring.len()]))
-        .sum()
-}
 
 fn assert_solid(mesh: &Mesh) {
     let report = validate(mesh, &ValidateOptions::DEFAULT);
@@ -106,24 +89,7 @@ fn a_bump_across_the_region_border_stays_closed() {
 #[test]
 fn bumps_and_embosses_on_a_cylinder_side_across_its_seam_stay_closed() {
     let r = 1.0;
-    let mesh = primitives::cylinder(r, 1.0, 64, 8);
-    let mut faces = Vec::new();
-    let mut uvs = Vec::new();
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let p = t.map(|v| mesh.positions[v as usize]);
-        if p.iter().any(|q| q.x * q.x + q.y * q.y < 0.5 * r * r) {
-            continue;
-        }
-        let mut uv = p.map(|q| DVec2::new(r * q.y.atan2(q.x).rem_euclid(TAU), q.z));
-        let max = uv.iter().map(|q| q.x).fold(0.0, f64::max);
-        for q in &mut uv {
-            if max - q.x > r * std::f64::consts::PI {
-                q.x += TAU * r;
-            }
-        }
-        faces.push(f as u32);
-        uvs.push(uv);
-    }
+    let (mesh, faces, uvs) = cylinder_side(r, 64, 8);
     let region = UvRegion {
         faces: &faces,
         corner_uv: &uvs,

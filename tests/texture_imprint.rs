@@ -1,6 +1,9 @@
 //! The imprint on closed meshes: watertight, exact areas on flat faces, exact positions outside,
 //! merging, degenerate placements, region borders, annulus seams, random placements.
 
+mod common;
+
+use common::texture::{area2, circle, cylinder_side, unit};
 use glam::DVec2;
 use proptest::prelude::*;
 use std::collections::HashMap;
@@ -57,26 +60,6 @@ fn top_region(mesh: &Mesh) -> (Vec<u32>, Vec<[DVec2; 3]>) {
         }
     }
     (faces, uvs)
-}
-
-fn circle(c: DVec2, r: f64, n: usize) -> Vec<DVec2> {
-    (0..n)
-        .map(|i| c + r * DVec2::from_angle(TAU * i as f64 / n as f64))
-        .collect()
-}
-
-fn unit(outer: Vec<DVec2>) -> Placed {
-    Placed {
-        unit: 0,
-        outer,
-        holes: vec![],
-    }
-}
-
-fn area2(ring: &[DVec2]) -> f64 {
-    (0..ring.len())
-        .map(|i| ring[i].perp_dot(ring[(i + 1) % ring.len()]))
-        .sum()
 }
 
 fn inside_area(im: &Imprint) -> f64 {
@@ -304,30 +287,6 @@ fn a_unit_larger_than_the_region_covers_it_all() {
     assert_solid(&im.mesh);
     assert!((inside_area(&im) - 1.0).abs() < 1e-12);
     assert_eq!(im.mesh, cube);
-}
-
-/// The side of `primitives::cylinder` unrolled by hand: u = r·angle, v = z, with the faces of
-/// the last slice given u + 2πr at their seam corners.
-fn cylinder_side(r: f64, segments: u32, stacks: u32) -> (Mesh, Vec<u32>, Vec<[DVec2; 3]>) {
-    let mesh = primitives::cylinder(r, 1.0, segments, stacks);
-    let mut faces = Vec::new();
-    let mut uvs = Vec::new();
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let p = t.map(|v| mesh.positions[v as usize]);
-        if p.iter().any(|q| q.x * q.x + q.y * q.y < 0.5 * r * r) {
-            continue; // a cap
-        }
-        let mut uv = p.map(|q| DVec2::new(r * q.y.atan2(q.x).rem_euclid(TAU), q.z));
-        let max = uv.iter().map(|q| q.x).fold(0.0, f64::max);
-        for q in &mut uv {
-            if max - q.x > r * std::f64::consts::PI {
-                q.x += TAU * r;
-            }
-        }
-        faces.push(f as u32);
-        uvs.push(uv);
-    }
-    (mesh, faces, uvs)
 }
 
 #[test]

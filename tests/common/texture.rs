@@ -1,0 +1,53 @@
+//! Fixtures shared by the texture tests: unit polygons and a hand-made cylinder chart.
+
+use glam::DVec2;
+use std::f64::consts::TAU;
+use tabby::mesh::{Mesh, primitives};
+use tabby::texture::Placed;
+
+/// A regular `n`-gon of circumradius `r` around `c`, counter-clockwise.
+pub fn circle(c: DVec2, r: f64, n: usize) -> Vec<DVec2> {
+    (0..n)
+        .map(|i| c + r * DVec2::from_angle(TAU * i as f64 / n as f64))
+        .collect()
+}
+
+/// A unit with `outer` as its only ring.
+pub fn unit(outer: Vec<DVec2>) -> Placed {
+    Placed {
+        unit: 0,
+        outer,
+        holes: vec![],
+    }
+}
+
+/// Twice the signed area of a ring.
+pub fn area2(ring: &[DVec2]) -> f64 {
+    (0..ring.len())
+        .map(|i| ring[i].perp_dot(ring[(i + 1) % ring.len()]))
+        .sum()
+}
+
+/// The side of `primitives::cylinder` unrolled by hand: u = r·angle, v = z, with the faces of
+/// the last slice given u + 2πr at their seam corners.
+pub fn cylinder_side(r: f64, segments: u32, stacks: u32) -> (Mesh, Vec<u32>, Vec<[DVec2; 3]>) {
+    let mesh = primitives::cylinder(r, 1.0, segments, stacks);
+    let mut faces = Vec::new();
+    let mut uvs = Vec::new();
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let p = t.map(|v| mesh.positions[v as usize]);
+        if p.iter().any(|q| q.x * q.x + q.y * q.y < 0.5 * r * r) {
+            continue; // a cap
+        }
+        let mut uv = p.map(|q| DVec2::new(r * q.y.atan2(q.x).rem_euclid(TAU), q.z));
+        let max = uv.iter().map(|q| q.x).fold(0.0, f64::max);
+        for q in &mut uv {
+            if max - q.x > r * std::f64::consts::PI {
+                q.x += TAU * r;
+            }
+        }
+        faces.push(f as u32);
+        uvs.push(uv);
+    }
+    (mesh, faces, uvs)
+}
