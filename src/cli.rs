@@ -1,5 +1,6 @@
 //! The subcommands, and the mapping from library errors to exit codes.
 
+pub mod apply;
 pub mod check;
 pub mod convert;
 pub mod schema;

@@ -366,6 +366,18 @@ pub fn read_path(path: &Path) -> Result<Hints, HintsError> {
     parse(&text, path)
 }
 
+/// Where the value at JSON `pointer` is in the hints `text` read from `path` (the closest
+/// enclosing value when the pointer is not in the text), for errors found after parsing.
+pub fn locate(text: &str, path: &Path, pointer: &str) -> Location {
+    let position = locate::Locations::scan(text).value(pointer);
+    Location {
+        path: path.to_owned(),
+        pointer: pointer.to_owned(),
+        line: position.line,
+        column: position.column,
+    }
+}
+
 /// SHA-256 of a hints text, lowercase hex.
 pub fn hash(text: &str) -> String {
     let digest = Sha256::digest(text.as_bytes());

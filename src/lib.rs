@@ -32,5 +32,7 @@ pub mod hints;
 pub mod io;
 pub mod mesh;
 pub mod param;
+pub mod pipeline;
+pub mod region;
 pub mod shape;
 pub mod texture;

@@ -26,6 +26,9 @@ struct Args {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Texture a model as its hints describe, verify it, and write a 3MF and a report.
+    #[command(after_help = EXIT_CODES)]
+    Apply(cli::apply::ApplyArgs),
     /// Check that models are closed, manifold, consistently oriented solids.
     #[command(after_help = EXIT_CODES)]
     Check(cli::check::CheckArgs),
@@ -40,6 +43,7 @@ enum Command {
 fn main() -> ExitCode {
     let args = Args::parse();
     let result = match args.command {
+        Command::Apply(a) => cli::apply::run(&a),
         Command::Check(a) => cli::check::run(&a),
         Command::Convert(a) => cli::convert::run(&a),
         Command::Schema => cli::schema::run(),
@@ -47,7 +51,9 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code.into(),
         Err(e) => {
-            eprintln!("tabby: {}", e.message);
+            if !e.message.is_empty() {
+                eprintln!("tabby: {}", e.message);
+            }
             e.code.into()
         }
     }

@@ -1,0 +1,204 @@
+//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--json] [--quiet]`.
+//!
+//! Runs the pipeline, then writes the report and the 3MF, in that order, each atomically, so
+//! that a 3MF's presence means the job is done. On failure nothing is written (a report already
+//! written is removed if the 3MF then cannot be), and the error goes to stderr: one line, or
+//! with `--json` one JSON object `{"error": {"kind", "message", "file", "line", "column",
+//! "pointer", "hint"}}`.
+
+use super::{CliError, Exit, io_exit};
+use clap::Args;
+use serde_json::{Value, json};
+use std::cell::Cell;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use tabby::hints;
+use tabby::io::atomic;
+use tabby::pipeline::{self, ErrorClass, PipelineError, RunOptions};
+
+/// Arguments of `tabby apply`.
+#[derive(Args)]
+pub struct ApplyArgs {
+    /// The model to texture (.stl, .obj or .3mf).
+    model: PathBuf,
+    /// The hints file. Default: the sidecar beside the model (`part.tabby.json`).
+    #[arg(long)]
+    hints: Option<PathBuf>,
+    /// The 3MF to write. Default: `part.textured.3mf` beside the model.
+    #[arg(short = 'o', long = "output")]
+    output: Option<PathBuf>,
+    /// The report to write. Default: `<output stem>.report.json` beside the output.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Print the report to stdout, and errors to stderr, as JSON.
+    #[arg(long)]
+    json: bool,
+    /// No progress or summary on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// How long a run goes before progress is shown.
+const PROGRESS_AFTER: Duration = Duration::from_secs(1);
+
+/// The default output of a model: `dir/part.stl` → `dir/part.textured.3mf`.
+pub fn default_output(model: &Path) -> PathBuf {
+    model.with_extension("textured.3mf")
+}
+
+/// The default report of an output: `dir/x.3mf` → `dir/x.report.json`.
+pub fn default_report(output: &Path) -> PathBuf {
+    output.with_extension("report.json")
+}
+
+/// Runs `tabby apply`.
+pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
+    let hints_path = args
+        .hints
+        .clone()
+        .unwrap_or_else(|| hints::sidecar_path(&args.model));
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.model));
+    let report_path = args
+        .report
+        .clone()
+        .unwrap_or_else(|| default_report(&output));
+    let fail = |e: CliError| Err(failure(args.json, e, None));
+    if output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        != Some("3mf".into())
+    {
+        return fail(CliError::bad_input(format!(
+            "{}: the output must be a .3mf file",
+            output.display()
+        )));
+    }
+    for written in [&output, &report_path] {
+        for input in [&args.model, &hints_path] {
+            if same_path(written, input) {
+                return fail(CliError::bad_input(format!(
+                    "{}: the output would overwrite the input {}",
+                    written.display(),
+                    input.display()
+                )));
+            }
+        }
+    }
+    if args.hints.is_none() && !hints_path.exists() {
+        return fail(CliError::bad_input(format!(
+            "{}: no hints file; write one beside the model (see `tabby schema`) or name it with --hints",
+            hints_path.display()
+        )));
+    }
+
+    let started = Instant::now();
+    let shown = Cell::new(false);
+    let quiet = args.quiet;
+    let progress = |stage: &str| {
+        if !quiet && started.elapsed() >= PROGRESS_AFTER {
+            shown.set(true);
+            eprintln!("tabby: {stage}… ({:.1} s)", started.elapsed().as_secs_f64());
+        }
+    };
+    let options = RunOptions {
+        progress: &progress,
+        ..RunOptions::DEFAULT
+    };
+    let outcome = match pipeline::run(&args.model, &hints_path, &options) {
+        Ok(o) => o,
+        Err(e) => return Err(pipeline_failure(args.json, &e)),
+    };
+    let report = serde_json::to_vec_pretty(&outcome.report).expect("reports serialize");
+    let write = |path: &Path, bytes: &[u8]| {
+        atomic::write(path, bytes).map_err(|e| CliError {
+            code: io_exit(&e),
+            message: format!("{}: {e}", path.display()),
+        })
+    };
+    write(&report_path, &report).map_err(|e| failure(args.json, e, None))?;
+    if let Err(e) = write(&output, &outcome.model) {
+        let _ = std::fs::remove_file(&report_path);
+        return Err(failure(args.json, e, None));
+    }
+    if args.json {
+        println!("{}", String::from_utf8_lossy(&report));
+    }
+    if !quiet {
+        for w in &outcome.report.warnings {
+            eprintln!("tabby: warning: {w}");
+        }
+        let units: usize = outcome
+            .report
+            .textures
+            .iter()
+            .map(|t| t.pattern.units)
+            .sum();
+        eprintln!(
+            "tabby: wrote {} ({units} unit{}) and {} in {:.2} s",
+            output.display(),
+            if units == 1 { "" } else { "s" },
+            report_path.display(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(Exit::Ok)
+}
+
+/// The CLI error for a pipeline error, printed as JSON when asked.
+fn pipeline_failure(json: bool, e: &PipelineError) -> CliError {
+    let code = match e.class() {
+        ErrorClass::Failed => Exit::Failed,
+        ErrorClass::BadInput => Exit::BadInput,
+        ErrorClass::Environment => Exit::Environment,
+    };
+    let mut message = e.to_string();
+    if let Some(hint) = e.hint()
+        && !json
+    {
+        message.push_str(&format!("\n  hint: {hint}"));
+    }
+    let mut detail = json!({ "kind": e.kind(), "message": e.to_string() });
+    if let Some(at) = e.location() {
+        detail["file"] = json!(at.path.display().to_string());
+        detail["line"] = json!(at.line);
+        detail["column"] = json!(at.column);
+        detail["pointer"] = json!(at.pointer);
+    }
+    if let Some(hint) = e.hint() {
+        detail["hint"] = json!(hint);
+    }
+    failure(json, CliError { code, message }, Some(detail))
+}
+
+/// Prints the error as JSON when asked (then the caller prints nothing more).
+fn failure(json: bool, e: CliError, detail: Option<Value>) -> CliError {
+    if !json {
+        return e;
+    }
+    let detail = detail.unwrap_or_else(|| {
+        json!({
+            "kind": match e.code {
+                Exit::Environment => "environment",
+                _ => "usage",
+            },
+            "message": e.message,
+        })
+    });
+    eprintln!("{}", json!({ "error": detail }));
+    CliError {
+        code: e.code,
+        message: String::new(),
+    }
+}
+
+/// Whether two paths name the same file (or would: the same absolute path).
+fn same_path(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
+    }
+}
