@@ -30,6 +30,7 @@
 //! column and JSON pointer where the problem is in the hints), and which exit class it is
 //! ([`PipelineError::class`]).
 
+pub mod measure;
 pub mod place;
 pub mod report;
 pub mod surface;
@@ -652,8 +653,9 @@ fn apply_texture(
                     ),
                 });
             }
+            let faces = region::within(&mesh, &adjacency, c.face, c.point, *radius);
             (
-                region::within(&mesh, &adjacency, c.face, c.point, *radius),
+                region::fill_pinches(&mesh, &adjacency, &faces),
                 "within".to_owned(),
             )
         }
@@ -748,6 +750,7 @@ fn apply_texture(
     }
     let imprinted = texture::imprint(&mesh, &region_uv, &placed, &ImprintOptions::DEFAULT)
         .map_err(|source| PipelineError::Imprint { texture: i, source })?;
+    let footprints = measure::footprints(&imprinted);
     let out = texture::extrude(&imprinted, &ExtrudeOptions { depth })
         .map_err(|source| PipelineError::Extrude { texture: i, source })?;
     timings.texture += t.elapsed().as_secs_f64();
@@ -766,6 +769,7 @@ fn apply_texture(
         region: region_report,
         chart: chart.report,
         demonstration_offsets: points.iter().map(|p| p.distance).collect(),
+        footprints,
     };
     Ok((out, report))
 }

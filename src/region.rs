@@ -5,8 +5,8 @@
 //! - [`faces`]: triangles listed by their index in the file (before welding), mapped to the
 //!   welded mesh through [`Welded::face_origin`](crate::mesh::weld::Welded::face_origin);
 //! - [`within`]: the faces reached from a surface point within a distance measured *along the
-//!   surface* (Dijkstra over the edge graph, started from the seed face's corners at their
-//!   straight distance to the point), so the far side of a thin wall is not included;
+//!   surface* (Dijkstra over faces, each entered at the nearest point of its edge), so the far
+//!   side of a thin wall is not included;
 //! - [`smooth`]: a flood fill from a seed face across edges whose dihedral angle (the angle
 //!   between the two faces' normals) stays under a limit.
 //!
@@ -123,52 +123,126 @@ impl Ord for Entry {
     }
 }
 
-/// The geodesic distance (along edges) from `point` on face `seed` to every vertex, up to
-/// `limit`; vertices farther away are `f64::INFINITY`.
-pub fn surface_distances(
-    mesh: &Mesh,
-    adjacency: &Adjacency,
-    seed: u32,
-    point: Vec3,
-    limit: f64,
-) -> Vec<f64> {
-    let mut dist = vec![f64::INFINITY; mesh.positions.len()];
+/// The faces within `radius` along the surface of `point`, which lies on face `seed`.
+///
+/// A face's distance is that of the path that enters it: from the point where it reached the
+/// previous face, straight to the nearest point of the shared edge (a greedy unfolding, which
+/// bounds the geodesic distance from above and is exact across flat faces). Large faces count
+/// from the edge they are entered by, not their corners, so a coarse plate works as well as a
+/// fine sphere; the far side of a thin wall is as far as the way round its rim.
+pub fn within(mesh: &Mesh, adjacency: &Adjacency, seed: u32, point: Vec3, radius: f64) -> Vec<u32> {
+    let mut dist = vec![f64::INFINITY; mesh.triangles.len()];
+    let mut entry = vec![point; mesh.triangles.len()];
+    dist[seed as usize] = 0.0;
     let mut heap = BinaryHeap::new();
-    for v in mesh.triangles[seed as usize] {
-        let d = (mesh.positions[v as usize] - point).length();
-        if d < dist[v as usize] {
-            dist[v as usize] = d;
-            heap.push(Entry(d, v));
-        }
-    }
-    while let Some(Entry(d, v)) = heap.pop() {
-        if d > dist[v as usize] || d > limit {
+    heap.push(Entry(0.0, seed));
+    while let Some(Entry(d, f)) = heap.pop() {
+        if d > dist[f as usize] {
             continue;
         }
-        for &f in adjacency.vertex_faces(v) {
-            for w in mesh.triangles[f as usize] {
-                let nd = d + (mesh.positions[w as usize] - mesh.positions[v as usize]).length();
-                if nd < dist[w as usize] {
-                    dist[w as usize] = nd;
-                    heap.push(Entry(nd, w));
+        let q = entry[f as usize];
+        let t = mesh.triangles[f as usize];
+        for k in 0..3 {
+            let Some(g) = adjacency.neighbour(f, k) else {
+                continue;
+            };
+            let (a, b) = (
+                mesh.positions[t[k] as usize],
+                mesh.positions[t[(k + 1) % 3] as usize],
+            );
+            let p = closest_on_segment(q, a, b);
+            let nd = d + (p - q).length();
+            if nd <= radius && nd < dist[g as usize] {
+                dist[g as usize] = nd;
+                entry[g as usize] = p;
+                heap.push(Entry(nd, g));
+            }
+        }
+    }
+    (0..mesh.triangles.len() as u32)
+        .filter(|&f| dist[f as usize] <= radius)
+        .collect()
+}
+
+/// The point of segment `ab` nearest `q`.
+fn closest_on_segment(q: Vec3, a: Vec3, b: Vec3) -> Vec3 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    if len2 == 0.0 {
+        return a;
+    }
+    a + ab * ((q - a).dot(ab) / len2).clamp(0.0, 1.0)
+}
+
+/// `faces` with its pinches filled: where the region's faces around a vertex form more than
+/// one fan (two pieces touching at a corner, which no chart can flatten), every face around
+/// that vertex joins the region. Repeats until no pinch is left; sorted face indices.
+pub fn fill_pinches(mesh: &Mesh, adjacency: &Adjacency, faces: &[u32]) -> Vec<u32> {
+    let mut member = vec![false; mesh.triangles.len()];
+    for &f in faces {
+        member[f as usize] = true;
+    }
+    let mut candidates: Vec<u32> = faces
+        .iter()
+        .flat_map(|&f| mesh.triangles[f as usize])
+        .collect();
+    candidates.sort_unstable();
+    candidates.dedup();
+    while !candidates.is_empty() {
+        let mut next = Vec::new();
+        for &v in &candidates {
+            if fans(mesh, adjacency, v, &member) > 1 {
+                for &f in adjacency.vertex_faces(v) {
+                    if !member[f as usize] {
+                        member[f as usize] = true;
+                        next.extend(mesh.triangles[f as usize]);
+                    }
+                }
+            }
+        }
+        next.sort_unstable();
+        next.dedup();
+        candidates = next;
+    }
+    (0..mesh.triangles.len() as u32)
+        .filter(|&f| member[f as usize])
+        .collect()
+}
+
+/// How many fans the member faces around vertex `v` form, joined across their shared edges.
+fn fans(mesh: &Mesh, adjacency: &Adjacency, v: u32, member: &[bool]) -> usize {
+    let around: Vec<u32> = adjacency
+        .vertex_faces(v)
+        .iter()
+        .copied()
+        .filter(|&f| member[f as usize])
+        .collect();
+    let mut seen = vec![false; around.len()];
+    let mut count = 0;
+    for start in 0..around.len() {
+        if seen[start] {
+            continue;
+        }
+        count += 1;
+        seen[start] = true;
+        let mut stack = vec![around[start]];
+        while let Some(f) = stack.pop() {
+            for (k, g) in adjacency.neighbours(f).into_iter().enumerate() {
+                let t = mesh.triangles[f as usize];
+                // Only across the two sides of f that meet at v.
+                if t[k] != v && t[(k + 1) % 3] != v {
+                    continue;
+                }
+                if let Some(i) = around.iter().position(|&h| h == g)
+                    && !seen[i]
+                {
+                    seen[i] = true;
+                    stack.push(g);
                 }
             }
         }
     }
-    dist
-}
-
-/// The faces within `radius` along the surface of `point`, which lies on face `seed`: every
-/// face with a corner that close, plus the seed, reduced to the piece edge-connected to the
-/// seed.
-pub fn within(mesh: &Mesh, adjacency: &Adjacency, seed: u32, point: Vec3, radius: f64) -> Vec<u32> {
-    let dist = surface_distances(mesh, adjacency, seed, point, radius);
-    let inside: Vec<bool> = mesh
-        .triangles
-        .iter()
-        .map(|t| t.iter().any(|&v| dist[v as usize] <= radius))
-        .collect();
-    grow(mesh, adjacency, seed, |f, _| inside[f as usize])
+    count
 }
 
 /// The faces reached from `seed` across manifold edges whose dihedral angle is at most
@@ -298,6 +372,25 @@ mod tests {
         let report = report(&m, &a, &region, "within".into());
         assert_eq!(report.faces, region.len());
         assert!(report.border_length > 0.0 && report.area > 0.0);
+    }
+
+    #[test]
+    fn pinched_regions_are_filled_at_the_pinch() {
+        // Two opposite triangles of a fan around the centre of a subdivided square touch only
+        // at the centre.
+        let mesh = Mesh::new(
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(-1.0, 0.0, 0.0),
+                Vec3::new(0.0, -1.0, 0.0),
+            ],
+            vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]],
+        );
+        let a = Adjacency::new(&mesh);
+        assert_eq!(fill_pinches(&mesh, &a, &[0, 2]), vec![0, 1, 2, 3]);
+        assert_eq!(fill_pinches(&mesh, &a, &[0, 1]), vec![0, 1]);
     }
 
     #[test]

@@ -50,7 +50,11 @@ fn volume(path: &Path) -> f64 {
     let model = io::read_path(path).unwrap();
     let mesh = weld(&model.merged(), &WeldOptions::DEFAULT).mesh;
     let report = validate(&mesh, &ValidateOptions::DEFAULT);
-    assert!(report.is_strictly_clean(), "{path:?}: {:?}", report.errors());
+    assert!(
+        report.is_strictly_clean(),
+        "{path:?}: {:?}",
+        report.errors()
+    );
     report.volume
 }
 
@@ -65,7 +69,11 @@ fn bumps_and_embosses_change_the_volume_by_area_times_depth() {
     for (kind, sign) in [("bump", 1.0), ("emboss", -1.0)] {
         write_hints(&model, &three_bumps(kind));
         let out = apply(&[&model]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let output = dir.path().join("tube.textured.3mf");
         let change = volume(&output) - before;
         assert!(
@@ -80,8 +88,13 @@ fn bumps_and_embosses_change_the_volume_by_area_times_depth() {
         assert_eq!(report["textures"][0]["pattern"]["units"], 3);
         assert_eq!(report["textures"][0]["chart"]["topology"], "annulus");
         assert_eq!(report["verification"][0]["ok"], true);
-        let offsets = report["textures"][0]["demonstration_offsets"].as_array().unwrap();
-        assert!((offsets[0].as_f64().unwrap() - 0.2).abs() < 0.01, "{offsets:?}");
+        let offsets = report["textures"][0]["demonstration_offsets"]
+            .as_array()
+            .unwrap();
+        assert!(
+            (offsets[0].as_f64().unwrap() - 0.2).abs() < 0.01,
+            "{offsets:?}"
+        );
         if let Some(verdicts) = common::lib3mf_strict(std::slice::from_ref(&output)) {
             assert_eq!(verdicts[0].error, None);
             assert!(verdicts[0].manifold_and_oriented);
@@ -99,7 +112,11 @@ fn the_3mf_records_the_version_and_the_hints_hash() {
     let hints = write_hints(&model, &three_bumps("bump"));
     let output = dir.path().join("custom.3mf");
     let out = apply(&[&model, Path::new("-o"), &output]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let package = tabby::io::threemf::read(&std::fs::read(&output).unwrap()).unwrap();
     let meta = package.metadata();
     let text = std::fs::read_to_string(&hints).unwrap();
@@ -108,7 +125,10 @@ fn the_3mf_records_the_version_and_the_hints_hash() {
             .any(|(k, v)| k == "tabby:hints_sha256" && *v == tabby::hints::hash(&text)),
         "{meta:?}"
     );
-    assert!(meta.iter().any(|(k, v)| k == "tabby:version" && v == env!("CARGO_PKG_VERSION")));
+    assert!(
+        meta.iter()
+            .any(|(k, v)| k == "tabby:version" && v == env!("CARGO_PKG_VERSION"))
+    );
     assert!(dir.path().join("custom.report.json").exists());
 }
 
@@ -130,7 +150,10 @@ fn a_point_far_from_the_surface_is_an_error_with_its_location() {
     assert_eq!(err["error"]["pointer"], "/textures/0/demonstration/1/at");
     assert!(err["error"]["line"].as_u64().unwrap() > 1);
     assert!(
-        err["error"]["message"].as_str().unwrap().contains("demonstrated unit 2"),
+        err["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("demonstrated unit 2"),
         "{err}"
     );
     assert!(!dir.path().join("tube.textured.3mf").exists());
@@ -148,7 +171,10 @@ fn an_open_model_is_refused_before_any_work() {
     let out = apply(&[&path]);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("not a closed solid") && stderr.contains("boundary edges"), "{stderr}");
+    assert!(
+        stderr.contains("not a closed solid") && stderr.contains("boundary edges"),
+        "{stderr}"
+    );
     assert!(!dir.path().join("open.textured.3mf").exists());
 }
 
@@ -169,11 +195,19 @@ fn missing_hints_and_overwriting_the_input_are_usage_errors() {
         .status()
         .unwrap();
     assert!(converted.success());
-    std::fs::copy(tabby::hints::sidecar_path(&model), tabby::hints::sidecar_path(&threemf)).unwrap();
+    std::fs::copy(
+        tabby::hints::sidecar_path(&model),
+        tabby::hints::sidecar_path(&threemf),
+    )
+    .unwrap();
     let before = std::fs::read(&threemf).unwrap();
     let out = apply(&[&threemf, Path::new("-o"), &threemf]);
     assert_eq!(out.status.code(), Some(2));
-    assert_eq!(std::fs::read(&threemf).unwrap(), before, "the input is untouched");
+    assert_eq!(
+        std::fs::read(&threemf).unwrap(),
+        before,
+        "the input is untouched"
+    );
     let out = apply(&[&model, Path::new("-o"), &dir.path().join("x.stl")]);
     assert_eq!(out.status.code(), Some(2));
 }
@@ -213,11 +247,23 @@ fn a_3mf_keeps_its_other_objects_and_the_named_one_is_textured() {
     hints["textures"][0]["object"] = json!("tube");
     write_hints(&path, &hints);
     let out = apply(&[&path]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let result = io::read_path(&dir.path().join("pair.textured.3mf")).unwrap();
     assert_eq!(result.objects.len(), 2);
-    let base = result.objects.iter().find(|o| o.name.as_deref() == Some("base")).unwrap();
+    let base = result
+        .objects
+        .iter()
+        .find(|o| o.name.as_deref() == Some("base"))
+        .unwrap();
     assert_eq!(base.mesh.triangles.len(), cube.triangles.len());
-    let textured = result.objects.iter().find(|o| o.name.as_deref() == Some("tube")).unwrap();
+    let textured = result
+        .objects
+        .iter()
+        .find(|o| o.name.as_deref() == Some("tube"))
+        .unwrap();
     assert!(textured.mesh.triangles.len() > 96 * 16 * 2 + 2 * 96);
 }

@@ -13,24 +13,11 @@ use std::path::{Path, PathBuf};
 /// them closed and trimesh does not.
 const SLIVER_DIFFERENCES: [&str; 2] = ["lamp-2.obj", "simple-vase.obj"];
 
-#[derive(Debug, PartialEq)]
-struct Verdict {
-    watertight: bool,
-    winding_consistent: bool,
-}
+use common::TrimeshVerdict as Verdict;
 
 fn trimesh_verdicts(files: &[PathBuf]) -> Option<BTreeMap<PathBuf, Verdict>> {
-    let lines = common::python_json_lines("trimesh_verdict.py", &["trimesh"], files)?;
-    Some(
-        files
-            .iter()
-            .cloned()
-            .zip(lines.iter().map(|v| Verdict {
-                watertight: v["watertight"].as_bool().unwrap(),
-                winding_consistent: v["winding_consistent"].as_bool().unwrap(),
-            }))
-            .collect(),
-    )
+    let verdicts = common::trimesh_verdicts(files)?;
+    Some(files.iter().cloned().zip(verdicts).collect())
 }
 
 fn tabby_verdict(file: &Path) -> (Verdict, Value) {

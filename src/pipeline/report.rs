@@ -1,5 +1,6 @@
 //! The report written beside every output (hints.md, "What comes back").
 
+use super::measure::Footprint;
 use crate::param::DistortionReport;
 use crate::region::RegionReport;
 use serde::Serialize;
@@ -70,6 +71,8 @@ pub struct TextureReport {
     pub chart: DistortionReport,
     /// How far each demonstrated point was from the surface, in the model's unit.
     pub demonstration_offsets: Vec<f64>,
+    /// Each unit's footprint on the surface (overlapping units share one).
+    pub footprints: Vec<Footprint>,
 }
 
 /// The pattern, as far as the report needs it.

@@ -137,6 +137,32 @@ pub fn lib3mf_strict(files: &[PathBuf]) -> Option<Vec<Lib3mfVerdict>> {
     )
 }
 
+/// What trimesh says of one file: watertight, and consistently wound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TrimeshVerdict {
+    /// `is_watertight`.
+    pub watertight: bool,
+    /// `is_winding_consistent`.
+    pub winding_consistent: bool,
+}
+
+/// trimesh's verdict on each file (`tests/scripts/trimesh_verdict.py`), or `None` (after
+/// saying so) where trimesh is missing outside CI.
+pub fn trimesh_verdicts(files: &[PathBuf]) -> Option<Vec<TrimeshVerdict>> {
+    let lines = python_json_lines("trimesh_verdict.py", &["trimesh", "lxml"], files)?;
+    Some(
+        lines
+            .iter()
+            .map(|v| TrimeshVerdict {
+                watertight: v["watertight"].as_bool().expect("watertight is a bool"),
+                winding_consistent: v["winding_consistent"]
+                    .as_bool()
+                    .expect("winding_consistent is a bool"),
+            })
+            .collect(),
+    )
+}
+
 /// `prusa-slicer --info FILE` as `key = value` pairs (it exits 0 even on broken meshes, so
 /// its report is all there is to read), or `None` where PrusaSlicer is missing outside CI.
 pub fn prusa_info(file: &Path) -> Option<Vec<(String, String)>> {
