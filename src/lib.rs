@@ -34,5 +34,6 @@ pub mod mesh;
 pub mod param;
 pub mod pipeline;
 pub mod region;
+pub mod render;
 pub mod shape;
 pub mod texture;

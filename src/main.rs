@@ -38,6 +38,9 @@ enum Command {
     /// Print the JSON Schema of the hints file (`part.tabby.json`).
     #[command(after_help = EXIT_CODES)]
     Schema,
+    /// Show what `apply` would do (units, region, chart) and draw a preview PNG.
+    #[command(after_help = EXIT_CODES)]
+    Suggest(cli::suggest::SuggestArgs),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
         Command::Check(a) => cli::check::run(&a),
         Command::Convert(a) => cli::convert::run(&a),
         Command::Schema => cli::schema::run(),
+        Command::Suggest(a) => cli::suggest::run(&a),
     };
     match result {
         Ok(code) => code.into(),

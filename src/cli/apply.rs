@@ -149,7 +149,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
 }
 
 /// The CLI error for a pipeline error, printed as JSON when asked.
-fn pipeline_failure(json: bool, e: &PipelineError) -> CliError {
+pub fn pipeline_failure(json: bool, e: &PipelineError) -> CliError {
     let code = match e.class() {
         ErrorClass::Failed => Exit::Failed,
         ErrorClass::BadInput => Exit::BadInput,

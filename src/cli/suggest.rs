@@ -1,0 +1,95 @@
+//! `tabby suggest MODEL [--hints FILE] [--png FILE] [--json]`: what `apply` would do, and a
+//! preview, without writing geometry.
+
+use super::apply::pipeline_failure;
+use super::{CliError, Exit, io_exit};
+use clap::Args;
+use std::path::PathBuf;
+use tabby::hints;
+use tabby::io::atomic;
+use tabby::pipeline::{self, RunOptions};
+
+/// Arguments of `tabby suggest`.
+#[derive(Args)]
+pub struct SuggestArgs {
+    /// The model (.stl, .obj or .3mf).
+    model: PathBuf,
+    /// The hints file. Default: the sidecar beside the model (`part.tabby.json`).
+    #[arg(long)]
+    hints: Option<PathBuf>,
+    /// Write a preview: the model shaded, the region tinted, the units drawn on it.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// The preview's size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1024x768", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Print the report as JSON on stdout instead of a summary.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once('x')
+        .ok_or("expected WIDTHxHEIGHT, e.g. 1024x768")?;
+    let n = |v: &str| match v.parse::<u32>() {
+        Ok(n) if (16..=8192).contains(&n) => Ok(n),
+        _ => Err(format!("{v:?} is not a size from 16 to 8192")),
+    };
+    Ok((n(w)?, n(h)?))
+}
+
+/// Runs `tabby suggest`.
+pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
+    let hints_path = args
+        .hints
+        .clone()
+        .unwrap_or_else(|| hints::sidecar_path(&args.model));
+    let (w, h) = args.size;
+    let s = pipeline::suggest(&args.model, &hints_path, &RunOptions::DEFAULT, w, h)
+        .map_err(|e| pipeline_failure(args.json, &e))?;
+    if let Some(png) = &args.png {
+        atomic::write(png, &s.preview.to_png()).map_err(|e| CliError {
+            code: io_exit(&e),
+            message: format!("{}: {e}", png.display()),
+        })?;
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&s.report).expect("reports serialize")
+        );
+        return Ok(Exit::Ok);
+    }
+    for t in &s.report.textures {
+        println!(
+            "texture {}: {} {} unit{} ({} pattern) on object {}",
+            t.index,
+            t.pattern.units,
+            t.kind,
+            if t.pattern.units == 1 { "" } else { "s" },
+            t.pattern.kind,
+            t.object
+        );
+        println!(
+            "  region: {} — {} faces, {:.1} area, border {:.1}",
+            t.region.method, t.region.faces, t.region.area, t.region.border_length
+        );
+        let c = &t.chart;
+        println!(
+            "  chart: {:?}, scale {:.4}, angle error median {:.2}° p95 {:.2}°, area error p95 {:.2}%",
+            c.topology,
+            c.scale,
+            c.angle_error_degrees.median,
+            c.angle_error_degrees.p95,
+            c.area_error.p95 * 100.0
+        );
+    }
+    for w in &s.report.warnings {
+        println!("warning: {w}");
+    }
+    if let Some(png) = &args.png {
+        println!("preview: {}", png.display());
+    }
+    Ok(Exit::Ok)
+}

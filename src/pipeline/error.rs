@@ -1,0 +1,189 @@
+//! Why a run fails, and which exit class each failure is.
+
+use crate::hints::{HintsError, Location};
+use crate::io::ReadError;
+use crate::io::threemf::ThreeMfError;
+use crate::param::ChartError;
+use crate::region::RegionError;
+use crate::shape::ShapeError;
+use crate::texture::{ExtrudeError, ImprintError};
+use std::path::PathBuf;
+
+/// Which kind of failure, for the exit code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// The result failed verification.
+    Failed,
+    /// The model or the hints are wrong.
+    BadInput,
+    /// The environment: a file that cannot be read for lack of permission, say.
+    Environment,
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The model cannot be read.
+    #[error(transparent)]
+    Model(#[from] ReadError),
+    /// The hints cannot be read or are invalid.
+    #[error(transparent)]
+    Hints(#[from] HintsError),
+    /// The hints name an object the model does not have, or none when it has several.
+    #[error("{at}: {message}")]
+    Object {
+        /// The texture's `object` (or the texture, when it names none).
+        at: Location,
+        /// What is wrong, with the objects there are.
+        message: String,
+    },
+    /// An object to texture is not a closed, oriented solid.
+    #[error("{}: object {object} is not a closed solid, so it cannot be textured: {reason}", path.display())]
+    NotSolid {
+        /// The model file.
+        path: PathBuf,
+        /// The object.
+        object: String,
+        /// What the validator found.
+        reason: String,
+    },
+    /// A demonstrated point (or a region centre) is too far from the surface, or off the
+    /// region.
+    #[error("{at}: {message}")]
+    Point {
+        /// The point in the hints.
+        at: Location,
+        /// What is wrong.
+        message: String,
+    },
+    /// The region cannot be selected.
+    #[error("{at}: {source}")]
+    Region {
+        /// The texture's `region`.
+        at: Location,
+        /// Why.
+        source: RegionError,
+    },
+    /// The region cannot be flattened.
+    #[error("{at}: the region cannot be charted: {source}")]
+    Chart {
+        /// The texture's `region`.
+        at: Location,
+        /// Why.
+        source: ChartError,
+    },
+    /// The unit's shape cannot be made.
+    #[error("{at}: {source}")]
+    Shape {
+        /// The texture's `element.shape`.
+        at: Location,
+        /// Why.
+        source: ShapeError,
+    },
+    /// What the hints ask for is not supported.
+    #[error("{at}: {message}")]
+    Unsupported {
+        /// The option.
+        at: Location,
+        /// What is not supported.
+        message: String,
+    },
+    /// The imprint failed.
+    #[error("texture {texture}: the imprint failed: {source}")]
+    Imprint {
+        /// The texture's index.
+        texture: usize,
+        /// Why.
+        source: ImprintError,
+    },
+    /// The extrusion failed.
+    #[error("texture {texture}: {source}")]
+    Extrude {
+        /// The texture's index.
+        texture: usize,
+        /// Why.
+        source: ExtrudeError,
+    },
+    /// The result is not a clean solid; nothing was written.
+    #[error("object {object}: the textured mesh failed verification: {}", errors.join("; "))]
+    Verification {
+        /// The object.
+        object: String,
+        /// What is wrong.
+        errors: Vec<String>,
+    },
+    /// The output cannot be encoded.
+    #[error("cannot write the 3MF: {0}")]
+    Encode(ThreeMfError),
+}
+
+impl PipelineError {
+    /// The exit class of the error.
+    pub fn class(&self) -> ErrorClass {
+        match self {
+            PipelineError::Model(ReadError::Io { source, .. })
+            | PipelineError::Hints(HintsError::Io { source, .. })
+                if source.kind() != std::io::ErrorKind::NotFound =>
+            {
+                ErrorClass::Environment
+            }
+            PipelineError::Imprint { .. }
+            | PipelineError::Extrude { .. }
+            | PipelineError::Verification { .. }
+            | PipelineError::Encode(_) => ErrorClass::Failed,
+            _ => ErrorClass::BadInput,
+        }
+    }
+
+    /// A short machine-readable name of the variant.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PipelineError::Model(_) => "model",
+            PipelineError::Hints(_) => "hints",
+            PipelineError::Object { .. } => "object",
+            PipelineError::NotSolid { .. } => "not_solid",
+            PipelineError::Point { .. } => "point",
+            PipelineError::Region { .. } => "region",
+            PipelineError::Chart { .. } => "chart",
+            PipelineError::Shape { .. } => "shape",
+            PipelineError::Unsupported { .. } => "unsupported",
+            PipelineError::Imprint { .. } => "imprint",
+            PipelineError::Extrude { .. } => "extrude",
+            PipelineError::Verification { .. } => "verification",
+            PipelineError::Encode(_) => "encode",
+        }
+    }
+
+    /// Where in the hints file the problem is, when it is there.
+    pub fn location(&self) -> Option<&Location> {
+        match self {
+            PipelineError::Hints(e) => e.location(),
+            PipelineError::Object { at, .. }
+            | PipelineError::Point { at, .. }
+            | PipelineError::Region { at, .. }
+            | PipelineError::Chart { at, .. }
+            | PipelineError::Shape { at, .. }
+            | PipelineError::Unsupported { at, .. } => Some(at),
+            _ => None,
+        }
+    }
+
+    /// What the user can do about it, when there is something to say.
+    pub fn hint(&self) -> Option<&'static str> {
+        match self {
+            PipelineError::NotSolid { .. } => Some(
+                "repair the model in its CAD program or a mesh repair tool; `tabby check` lists the problems",
+            ),
+            PipelineError::Point { .. } => {
+                Some("put demonstrated points on (or just above) the surface to texture")
+            }
+            PipelineError::Chart { .. } => Some(
+                "choose a smaller region, e.g. {\"within\": {\"center\": [...], \"radius\": r}}",
+            ),
+            PipelineError::Verification { .. } => {
+                Some("try a smaller depth, or units further apart or further from sharp edges")
+            }
+            _ => None,
+        }
+    }
+}

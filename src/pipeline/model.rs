@@ -1,0 +1,167 @@
+//! The model side of a run: reading the objects to texture, and writing the result back.
+
+use super::{HintsText, PipelineError};
+use crate::hints::{Hints, ObjectRef};
+use crate::io::threemf::{self, Package, WriteOptions};
+use crate::io::{self, Format, Model, Object, ReadError, Unit};
+use crate::mesh::Mesh;
+use crate::mesh::weld::{WeldOptions, weld};
+use std::path::Path;
+
+/// One object of the model, as the hints can name it.
+pub struct Target {
+    /// Its name, or `#id`, or `#index`.
+    pub label: String,
+    /// Its name in the file.
+    pub name: Option<String>,
+    /// Its 3MF id.
+    pub id: Option<u32>,
+    /// Its mesh as the file stores it, in its own frame.
+    pub mesh: Mesh,
+}
+
+/// The model as read.
+pub enum Source {
+    /// A 3MF package, written back with its meshes replaced.
+    ThreeMf(Box<Package>),
+    /// An STL or OBJ model, written as a new 3MF.
+    Plain(Model),
+}
+
+/// Reads the model: its objects (each in its own frame) and its unit.
+pub fn load(
+    path: &Path,
+    format: Format,
+    hints: &Hints,
+) -> Result<(Source, Vec<Target>, Unit), PipelineError> {
+    if format == Format::ThreeMf {
+        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let package = threemf::read(&bytes).map_err(|source| ReadError::ThreeMf {
+            path: path.to_owned(),
+            source,
+        })?;
+        let unit = hints.model_unit(format, package.unit())?;
+        let model = package.to_model();
+        let mut targets: Vec<Target> = Vec::new();
+        for o in &model.objects {
+            let Some(id) = o.id else { continue };
+            if targets.iter().any(|t| t.id == Some(id)) {
+                continue;
+            }
+            let Some(mesh) = package.object_mesh(id) else {
+                continue;
+            };
+            targets.push(Target {
+                label: o.name.clone().unwrap_or_else(|| format!("#{id}")),
+                name: o.name.clone(),
+                id: Some(id),
+                mesh,
+            });
+        }
+        Ok((Source::ThreeMf(Box::new(package)), targets, unit))
+    } else {
+        let model = io::read_path(path)?;
+        let unit = hints.model_unit(format, model.unit)?;
+        let targets = model
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| Target {
+                label: o.name.clone().unwrap_or_else(|| format!("#{}", i + 1)),
+                name: o.name.clone(),
+                id: None,
+                mesh: o.mesh.clone(),
+            })
+            .collect();
+        Ok((Source::Plain(model), targets, unit))
+    }
+}
+
+/// The object a texture names (or the only one).
+pub fn pick_object(
+    targets: &[Target],
+    wanted: Option<&ObjectRef>,
+    located: &HintsText,
+    texture: usize,
+) -> Result<usize, PipelineError> {
+    let list = || {
+        targets
+            .iter()
+            .map(|t| match (t.id, &t.name) {
+                (Some(id), Some(n)) => format!("{n:?} (id {id})"),
+                (Some(id), None) => format!("id {id}"),
+                (None, Some(n)) => format!("{n:?}"),
+                (None, None) => t.label.clone(),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let found = match wanted {
+        None if targets.len() == 1 => return Ok(0),
+        None => {
+            return Err(PipelineError::Object {
+                at: located.at(format!("/textures/{texture}")),
+                message: format!(
+                    "the model has {} objects; say which with \"object\": {}",
+                    targets.len(),
+                    list()
+                ),
+            });
+        }
+        Some(ObjectRef::Name(n)) => targets.iter().position(|t| t.name.as_deref() == Some(n)),
+        Some(ObjectRef::Id(id)) => targets.iter().position(|t| t.id == Some(*id)),
+    };
+    found.ok_or_else(|| PipelineError::Object {
+        at: located.at(format!("/textures/{texture}/object")),
+        message: format!("the model has no such object; it has {}", list()),
+    })
+}
+
+/// The output 3MF: the package written back with textured meshes, or a new package.
+pub fn encode(
+    source: Source,
+    targets: &[Target],
+    textured: Vec<Option<Mesh>>,
+    unit: Unit,
+    metadata: Vec<(String, String)>,
+) -> Result<Vec<u8>, PipelineError> {
+    match source {
+        Source::ThreeMf(mut package) => {
+            for (t, mesh) in targets.iter().zip(&textured) {
+                if let (Some(mesh), Some(id)) = (mesh, t.id) {
+                    package
+                        .replace_mesh(id, mesh)
+                        .map_err(PipelineError::Encode)?;
+                }
+            }
+            package.write().map_err(PipelineError::Encode)
+        }
+        Source::Plain(model) => {
+            let objects = model
+                .objects
+                .into_iter()
+                .zip(textured)
+                .map(|(o, mesh)| Object {
+                    mesh: mesh.unwrap_or_else(|| weld(&o.mesh, &WeldOptions::DEFAULT).mesh),
+                    ..o
+                })
+                .collect();
+            let out = Model {
+                unit,
+                objects,
+                warnings: Vec::new(),
+            };
+            threemf::write_model(
+                &out,
+                &WriteOptions {
+                    metadata,
+                    ..WriteOptions::DEFAULT
+                },
+            )
+            .map_err(PipelineError::Encode)
+        }
+    }
+}

@@ -1,0 +1,307 @@
+//! One texture's stages: demonstration, region, chart, placement, imprint and extrusion.
+
+use super::measure;
+use super::place::{self, Placement};
+use super::report::{PatternSummary, TextureReport, Timings};
+use super::surface::{self, ChartIndex};
+use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
+use crate::hints::{self, Kind, Pattern, Profile, Region};
+use crate::mesh::Mesh;
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::bvh::ClosestPoint;
+use crate::mesh::weld::{WeldOptions, weld};
+use crate::param::Chart;
+use crate::param::{self, ChartOptions};
+use crate::region;
+use crate::shape;
+use crate::texture::{self, ExtrudeOptions, Imprint, ImprintOptions, Placed, UvRegion};
+use std::path::Path;
+use std::time::Instant;
+
+/// One texture's inputs.
+pub struct TextureJob<'a> {
+    pub index: usize,
+    /// The object's index among the model's objects.
+    pub object: usize,
+    pub texture: &'a hints::Texture,
+    pub label: &'a str,
+    pub base_dir: &'a Path,
+    pub tolerance: f64,
+    /// Model units per millimetre.
+    pub per_mm: f64,
+    /// The object's triangle count in the file, for `faces` regions.
+    pub file_faces: usize,
+    /// The object as the file stores it, for mapping `faces` through the weld.
+    pub original: &'a Mesh,
+    pub located: &'a HintsText<'a>,
+}
+
+/// Where one texture's units go, before any geometry is made.
+pub struct Plan {
+    /// The region's chart.
+    pub chart: Chart,
+    /// The unit polygons in the chart, seam copies included.
+    pub placed: Vec<Placed>,
+    /// The surface point of the first demonstrated unit.
+    pub first: ClosestPoint,
+    /// The report, without footprints yet.
+    pub report: TextureReport,
+}
+
+/// Applies one texture to `mesh`, returning the new mesh and the texture's report.
+pub fn apply_texture(
+    mesh: Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    timings: &mut Timings,
+    warnings: &mut Vec<String>,
+) -> Result<(Mesh, TextureReport), PipelineError> {
+    let plan = plan_texture(&mesh, job, options, timings, warnings)?;
+    let i = job.index;
+    let element = &job.texture.element;
+    let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
+    (options.progress)(&format!("imprinting {} units", plan.report.pattern.units));
+    let t = Instant::now();
+    let depth = match element.kind {
+        Kind::Bump => element.depth,
+        Kind::Emboss => -element.depth,
+        Kind::Hole => {
+            return Err(PipelineError::Unsupported {
+                at: at("/element/kind"),
+                message: "\"hole\" is not supported yet".into(),
+            });
+        }
+    };
+    if element.profile != Profile::Flat {
+        return Err(PipelineError::Unsupported {
+            at: at("/element/profile"),
+            message: "only the \"flat\" profile is supported yet".into(),
+        });
+    }
+    let imprinted = imprint(&mesh, &plan, i)?;
+    let mut report = plan.report;
+    report.footprints = measure::footprints(&imprinted);
+    let out = texture::extrude(&imprinted, &ExtrudeOptions { depth })
+        .map_err(|source| PipelineError::Extrude { texture: i, source })?;
+    timings.texture += t.elapsed().as_secs_f64();
+    Ok((out, report))
+}
+
+/// The imprint of a plan's units on `mesh`.
+pub fn imprint(mesh: &Mesh, plan: &Plan, texture: usize) -> Result<Imprint, PipelineError> {
+    let region = UvRegion {
+        faces: &plan.chart.faces,
+        corner_uv: &plan.chart.corner_uv,
+    };
+    texture::imprint(mesh, &region, &plan.placed, &ImprintOptions::DEFAULT)
+        .map_err(|source| PipelineError::Imprint { texture, source })
+}
+
+/// Projects the demonstration, selects and charts the region, and places the units.
+pub fn plan_texture(
+    mesh: &Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    timings: &mut Timings,
+    warnings: &mut Vec<String>,
+) -> Result<Plan, PipelineError> {
+    let i = job.index;
+    let texture = job.texture;
+    let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
+    let element = &texture.element;
+    if texture.space == hints::Space::Build {
+        return Err(PipelineError::Unsupported {
+            at: at("/space"),
+            message: "\"space\": \"build\" is not supported yet; give points in the object's frame"
+                .into(),
+        });
+    }
+    let pattern = match texture.pattern {
+        Pattern::Single | Pattern::Auto if texture.stroke.is_none() => Pattern::Single,
+        other => {
+            return Err(PipelineError::Unsupported {
+                at: at("/pattern"),
+                message: format!(
+                    "pattern {other:?} is not supported yet; use \"single\" and list every unit"
+                ),
+            });
+        }
+    };
+    let shape = shape::polygons(&element.shape, job.base_dir, job.tolerance).map_err(|source| {
+        PipelineError::Shape {
+            at: at("/element/shape"),
+            source,
+        }
+    })?;
+    let (lo, hi) = shape::bounds(&shape).unwrap_or_default();
+    let unit_size = (hi - lo).max_element();
+
+    // Project the demonstration.
+    let t = Instant::now();
+    (options.progress)("selecting the region");
+    let bvh = Bvh::new(mesh);
+    let adjacency = Adjacency::new(mesh);
+    let mut points = Vec::with_capacity(texture.demonstration.len());
+    for (k, d) in texture.demonstration.iter().enumerate() {
+        let scale = d.scale.max(1.0);
+        let Some(p) = surface::project(&bvh, mesh, d.at) else {
+            unreachable!("a validated solid has faces")
+        };
+        if p.distance > options.max_offset_units * unit_size * scale {
+            return Err(PipelineError::Point {
+                at: at(&format!("/demonstration/{k}/at")),
+                message: format!(
+                    "demonstrated unit {} is {:.3} from the surface, more than {} unit sizes ({:.3}); the nearest surface point is [{:.3}, {:.3}, {:.3}]",
+                    k + 1,
+                    p.distance,
+                    options.max_offset_units,
+                    options.max_offset_units * unit_size * scale,
+                    p.point.x,
+                    p.point.y,
+                    p.point.z
+                ),
+            });
+        }
+        points.push(p);
+    }
+    let seed = points[0].face;
+    let (faces, method) = match &texture.region {
+        Region::All => (region::all(mesh), "all".to_owned()),
+        Region::Faces(list) => {
+            let welded = weld(job.original, &WeldOptions::DEFAULT);
+            let faces =
+                region::faces(list, &welded.face_origin, job.file_faces).map_err(|source| {
+                    PipelineError::Region {
+                        at: at("/region"),
+                        source,
+                    }
+                })?;
+            (faces, "faces".to_owned())
+        }
+        Region::Within { center, radius } => {
+            let Some(c) = surface::project(&bvh, mesh, *center) else {
+                unreachable!("a validated solid has faces")
+            };
+            if c.distance > *radius + options.max_offset_units * unit_size {
+                return Err(PipelineError::Point {
+                    at: at("/region/within/center"),
+                    message: format!(
+                        "the region's centre is {:.3} from the surface, farther than its radius",
+                        c.distance
+                    ),
+                });
+            }
+            let faces = region::within(mesh, &adjacency, c.face, c.point, *radius);
+            (
+                region::fill_pinches(mesh, &adjacency, &faces),
+                "within".to_owned(),
+            )
+        }
+        Region::Smooth { max_angle } => (
+            region::smooth(mesh, &adjacency, seed, *max_angle),
+            "smooth".to_owned(),
+        ),
+        Region::Auto { .. } => (
+            region::smooth(mesh, &adjacency, seed, 30.0),
+            "smooth (auto: dihedral angle under 30°)".to_owned(),
+        ),
+    };
+    let region_report = region::report(mesh, &adjacency, &faces, method);
+    timings.region += t.elapsed().as_secs_f64();
+
+    (options.progress)(&format!("charting the region ({} faces)", faces.len()));
+    let t = Instant::now();
+    let chart = param::chart(mesh, &faces, &ChartOptions::DEFAULT).map_err(|source| {
+        PipelineError::Chart {
+            at: at("/region"),
+            source,
+        }
+    })?;
+    timings.chart += t.elapsed().as_secs_f64();
+    let index = ChartIndex::new(&chart, mesh.triangles.len());
+    let mut uv = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        let Some(entry) = index.entry(p.face) else {
+            return Err(PipelineError::Point {
+                at: at(&format!("/demonstration/{k}/at")),
+                message: format!(
+                    "demonstrated unit {} lies on face {}, outside the region",
+                    k + 1,
+                    p.face
+                ),
+            });
+        };
+        uv.push((entry, surface::uv_of(&chart, entry, p)));
+    }
+
+    let axis = if uv.len() >= 2 && (uv[1].1 - uv[0].1).length() > 0.0 {
+        (uv[1].1 - uv[0].1).normalize()
+    } else {
+        surface::default_axis(mesh, &chart, uv[0].0)
+    };
+    let base_angle = axis.y.atan2(axis.x).to_degrees();
+    debug_assert_eq!(pattern, Pattern::Single);
+    let placements: Vec<Placement> = texture
+        .demonstration
+        .iter()
+        .zip(&uv)
+        .map(|(d, (_, c))| Placement {
+            center: *c,
+            angle: base_angle + element.rotation + d.rotation,
+            scale: d.scale,
+        })
+        .collect();
+    let narrowest = (hi - lo).min_element()
+        * placements
+            .iter()
+            .map(|p| p.scale)
+            .fold(f64::INFINITY, f64::min);
+    if narrowest < NOZZLE_MM * job.per_mm {
+        warnings.push(format!(
+            "texture {i}: units {:.2} mm across are narrower than a {NOZZLE_MM} mm nozzle",
+            narrowest / job.per_mm
+        ));
+    }
+    let placed = place::placed(&placements, &shape, &chart);
+
+    let report = TextureReport {
+        index: i,
+        object: job.label.to_owned(),
+        kind: kind_name(element.kind),
+        profile: profile_name(element.profile),
+        depth: element.depth,
+        pattern: PatternSummary {
+            kind: "single",
+            units: placements.len(),
+            dropped: 0,
+        },
+        region: region_report,
+        chart: chart.report.clone(),
+        demonstration_offsets: points.iter().map(|p| p.distance).collect(),
+        footprints: Vec::new(),
+    };
+    Ok(Plan {
+        first: points[0],
+        placed,
+        report,
+        chart,
+    })
+}
+
+fn kind_name(k: Kind) -> &'static str {
+    match k {
+        Kind::Bump => "bump",
+        Kind::Emboss => "emboss",
+        Kind::Hole => "hole",
+    }
+}
+
+fn profile_name(p: Profile) -> &'static str {
+    match p {
+        Profile::Flat => "flat",
+        Profile::Dome => "dome",
+        Profile::Cone => "cone",
+        Profile::Chamfer => "chamfer",
+    }
+}

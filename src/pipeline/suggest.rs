@@ -1,0 +1,132 @@
+//! `suggest`: what `apply` would do, without making geometry — the report's pattern, region
+//! and chart, and a preview in the manner of the paper's suggestion view: the model shaded,
+//! the region tinted, and each unit's footprint drawn on the surface like a shadow.
+
+use super::report::{HintsSource, TextureReport, Timings, Tool};
+use super::stage::{imprint, plan_texture};
+use super::{PipelineError, RunOptions, each_texture, load_all, measure};
+use crate::mesh::Vec3;
+use crate::render::{self, Image, View};
+use serde::Serialize;
+use std::path::Path;
+
+/// The colour of faces outside every region.
+pub const MODEL_COLOR: [u8; 3] = [196, 196, 190];
+/// The tint of a region.
+pub const REGION_COLOR: [u8; 3] = [120, 170, 230];
+/// The colour of a unit's footprint.
+pub const UNIT_COLOR: [u8; 3] = [60, 50, 70];
+
+/// What a suggestion tells.
+#[derive(Clone, Debug, Serialize)]
+pub struct SuggestReport {
+    /// `tabby` and its version.
+    pub tool: Tool,
+    /// The model read.
+    pub model: String,
+    /// The hints file and its hash.
+    pub hints: HintsSource,
+    /// One entry per texture: pattern, region, chart and footprints.
+    pub textures: Vec<TextureReport>,
+    /// Printability warnings.
+    pub warnings: Vec<String>,
+    /// Seconds per stage.
+    pub timings: Timings,
+}
+
+/// A suggestion: the report and the preview of the first texture's object.
+pub struct Suggestion {
+    /// What `apply` would do.
+    pub report: SuggestReport,
+    /// The preview.
+    pub preview: Image,
+}
+
+/// Plans every texture of the hints on the model and renders a `width × height` preview,
+/// looking at the first demonstrated unit from just above its surface normal.
+///
+/// # Errors
+/// As [`super::run`], but for verification and encoding, which a suggestion does not do.
+pub fn suggest(
+    model_path: &Path,
+    hints_path: &Path,
+    options: &RunOptions,
+    width: u32,
+    height: u32,
+) -> Result<Suggestion, PipelineError> {
+    let mut timings = Timings::default();
+    let mut warnings = Vec::new();
+    let mut loaded = load_all(model_path, hints_path)?;
+    let mut colors: Vec<Option<Vec<[u8; 3]>>> = loaded
+        .current
+        .iter()
+        .map(|m| m.as_ref().map(|m| vec![MODEL_COLOR; m.triangles.len()]))
+        .collect();
+    let mut look: Option<(usize, Vec3, Vec3)> = None;
+    let textures = each_texture(
+        &mut loaded,
+        hints_path,
+        options,
+        &mut timings,
+        &mut warnings,
+        &mut |mesh, job, timings, warnings| {
+            let plan = plan_texture(&mesh, job, options, timings, warnings)?;
+            let imprinted = imprint(&mesh, &plan, job.index)?;
+            let old = colors[job.object]
+                .take()
+                .expect("every loaded object has colours");
+            let new = (0..imprinted.mesh.triangles.len())
+                .map(|f| {
+                    if imprinted.inside[f] {
+                        UNIT_COLOR
+                    } else if imprinted.in_region[f] {
+                        REGION_COLOR
+                    } else {
+                        old[imprinted.face_origin[f] as usize]
+                    }
+                })
+                .collect();
+            colors[job.object] = Some(new);
+            if look.is_none() {
+                let n = mesh
+                    .face_cross(plan.first.face as usize)
+                    .normalize_or_zero();
+                look = Some((job.object, plan.first.point, n));
+            }
+            let mut report = plan.report;
+            report.footprints = measure::footprints(&imprinted);
+            Ok((imprinted.mesh, report))
+        },
+    )?;
+    let (object, _, normal) = look.expect("hints have at least one texture");
+    let mesh = loaded.current[object]
+        .as_ref()
+        .expect("the textured object is loaded");
+    // Look along −n, tilted a little from above (model +Z, or +Y when n is nearly vertical).
+    let up = if normal.z.abs() < 0.9 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    };
+    let above = (up - normal * up.dot(normal)).normalize_or_zero();
+    let view = View {
+        forward: (-normal - above * 0.5).normalize_or_zero(),
+        up,
+    };
+    let face_colors = colors[object].as_deref().unwrap_or(&[]);
+    let preview = render::render(mesh, face_colors, &view, width, height);
+    Ok(Suggestion {
+        report: SuggestReport {
+            tool: Tool::THIS,
+            model: model_path.display().to_string(),
+            hints: HintsSource {
+                path: hints_path.display().to_string(),
+                sha256: loaded.hints_file.hash.clone(),
+            },
+            textures,
+            warnings,
+            timings,
+        },
+        preview,
+    })
+}
