@@ -66,6 +66,7 @@ mod flatten;
 mod model;
 mod opc;
 mod project;
+mod stamp;
 mod writer;
 mod xml;
 
@@ -588,6 +589,8 @@ pub struct Package {
     pub(crate) replaced: BTreeMap<(String, u32), Mesh>,
     /// For each replaced start-part object, the mesh object that holds its geometry.
     pub(crate) replaced_roots: BTreeMap<u32, (String, u32)>,
+    /// tabby metadata to write into the start part on write-back, `(key, value)`.
+    pub(crate) stamped: Vec<(String, String)>,
 }
 
 impl Package {

@@ -130,6 +130,9 @@ pub fn encode(
 ) -> Result<Vec<u8>, PipelineError> {
     match source {
         Source::ThreeMf(mut package) => {
+            package
+                .set_metadata(&metadata)
+                .map_err(PipelineError::Encode)?;
             for (t, mesh) in targets.iter().zip(&textured) {
                 if let (Some(mesh), Some(id)) = (mesh, t.id) {
                     package

@@ -174,6 +174,7 @@ pub fn read_package(bytes: &[u8], options: &ReadOptions) -> Result<Package, Thre
         warnings: loader.warnings,
         replaced: Default::default(),
         replaced_roots: Default::default(),
+        stamped: Vec::new(),
     })
 }
 

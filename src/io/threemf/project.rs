@@ -21,6 +21,7 @@
 
 use super::flatten;
 use super::model::Content;
+use super::stamp;
 use super::writer::{self, entry_options};
 use super::xml;
 use super::{Package, ThreeMfError};
@@ -88,6 +89,22 @@ impl Package {
         Ok(())
     }
 
+    /// Sets tabby's metadata for write-back: the start part's `tabby:*` entries become the
+    /// tool's version followed by `entries` (`key`, `value`; keys must be NCNames).
+    ///
+    /// # Errors
+    /// [`ThreeMfError::InvalidMetadataKey`] for a key that is not an NCName.
+    pub fn set_metadata(&mut self, entries: &[(String, String)]) -> Result<(), ThreeMfError> {
+        if let Some((key, _)) = entries.iter().find(|(k, _)| !xml::is_ncname(k)) {
+            return Err(ThreeMfError::InvalidMetadataKey { key: key.clone() });
+        }
+        self.stamped =
+            std::iter::once(("version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()))
+                .chain(entries.iter().cloned())
+                .collect();
+        Ok(())
+    }
+
     /// The package as a 3MF file: replaced meshes spliced into their model parts and slicer
     /// metadata updated, those entries deflated at level 3 (stored ones stay stored); every
     /// other entry is copied from the original archive as it was, compressed bytes, CRC and
@@ -134,6 +151,17 @@ impl Package {
             }
             out.extend_from_slice(&text.as_bytes()[done..]);
             changed.insert(entry.to_ascii_lowercase(), out);
+        }
+        if !self.stamped.is_empty() {
+            let entry = self.start.trim_start_matches('/').to_ascii_lowercase();
+            let current = match changed.get(&entry) {
+                Some(bytes) => bytes.as_slice(),
+                None => self.entry_ci(&entry).unwrap_or(&[]),
+            };
+            let xt = xml::utf8(&self.start, current)?;
+            let mut out = current[..xt.bom].to_vec();
+            out.extend_from_slice(stamp::stamp(&self.start, xt.text, &self.stamped)?.as_bytes());
+            changed.insert(entry, out);
         }
         let counts: Vec<(u32, u32, usize)> = self
             .replaced_roots
