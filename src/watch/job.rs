@@ -1,0 +1,498 @@
+//! One job: run `apply` on a claimed model as a child process under limits, then put its
+//! outputs in place or write its error file, and move its inputs.
+//!
+//! The child writes into `OUT/.tabby-staging/CLAIM/`; on success the report and then the 3MF
+//! are renamed into `OUT` (one filesystem, so each rename is atomic) and the folder is synced.
+//! On failure `OUT/NAME.error.json` is written atomically, an older output of that name is
+//! removed, and the inputs move to `IN/failed/`. An environment failure (exit code 3, or our
+//! own I/O error) puts the model back for a later retry instead.
+//!
+//! # Errors
+//! None escape: every failure becomes an [`Outcome`] and, where it is the job's, an error file.
+
+use super::claim::Claim;
+use super::ledger::{Inputs, Ledger};
+use super::{DoneAction, Folders, Runner, STAGING_DIR};
+use crate::io::atomic;
+use serde_json::{Value, json};
+use std::fs::{self, File};
+use std::io;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Where a job's hints come from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum HintsSource {
+    /// The sidecar beside the model.
+    Sidecar(PathBuf),
+    /// The folder default `IN/.tabby.json`.
+    Folder(PathBuf),
+    /// Neither exists.
+    Missing,
+}
+
+/// A claimed job.
+#[derive(Debug)]
+pub struct Job {
+    /// Its name: the model's file name without extension.
+    pub name: String,
+    /// The claim on its model.
+    pub claim: Claim,
+    /// Its hints.
+    pub hints: HintsSource,
+}
+
+/// How a job ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Outputs written, inputs done.
+    Done,
+    /// The output existed for the same inputs.
+    Skipped,
+    /// An error file was written; the kind of error.
+    Failed(String),
+    /// An environment failure; the model is back in `IN` for a later try.
+    Retry(String),
+    /// Stopped by an abort; the model is back in `IN`.
+    Aborted,
+}
+
+/// What every job shares.
+#[derive(Debug)]
+pub struct JobContext {
+    /// The folders.
+    pub folders: Folders,
+    /// The command that applies hints.
+    pub runner: Runner,
+    /// The time limit of one job.
+    pub time_limit: Option<Duration>,
+    /// The memory cap of one job, in bytes.
+    pub memory_limit: Option<u64>,
+    /// What becomes of done inputs.
+    pub done: DoneAction,
+    /// The ledger of done jobs.
+    pub ledger: Ledger,
+    /// Set to kill running children at once.
+    pub abort: Arc<AtomicBool>,
+}
+
+/// The end of a child process.
+enum ChildEnd {
+    Exited(ExitStatus),
+    TimedOut(Duration),
+    Aborted,
+}
+
+/// Runs a job to its end.
+pub fn execute(job: Job, ctx: &JobContext) -> Outcome {
+    let Job { name, claim, hints } = job;
+    let out = &ctx.folders.output;
+    let staging = out.join(STAGING_DIR).join(claim.id());
+    let outcome = execute_in(&name, claim, &hints, ctx, &staging);
+    let _ = fs::remove_dir_all(&staging);
+    if let Some(parent) = staging.parent() {
+        let _ = fs::remove_dir(parent); // only if empty
+    }
+    outcome
+}
+
+fn execute_in(
+    name: &str,
+    claim: Claim,
+    hints: &HintsSource,
+    ctx: &JobContext,
+    staging: &Path,
+) -> Outcome {
+    let input = &ctx.folders.input;
+    let hints_path = match hints {
+        HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
+        HintsSource::Missing => {
+            let model = file_name(&claim.original);
+            let error = json!({
+                "kind": "no-hints",
+                "message": format!(
+                    "{}: no hints: put {name}.tabby.json beside it, or a folder default {}",
+                    claim.original.display(),
+                    input.join(super::FOLDER_HINTS).display()
+                ),
+                "file": claim.original.display().to_string(),
+                "hint": format!("write {name}.tabby.json (see `tabby schema`) and drop {model} again"),
+            });
+            return fail(name, claim, hints, error, None, ctx);
+        }
+    };
+    let inputs = match Inputs::of(&claim.model, &hints_path) {
+        Ok(i) => i,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            let error = json!({
+                "kind": "no-hints",
+                "message": format!("{}: the hints file disappeared: {e}", hints_path.display()),
+                "file": hints_path.display().to_string(),
+            });
+            return fail(name, claim, hints, error, None, ctx);
+        }
+        Err(e) => return retry(name, claim, format!("reading the inputs: {e}"), ctx),
+    };
+    let outputs = Outputs::new(&ctx.folders.output, name);
+    if ctx.ledger.get(name).as_ref() == Some(&inputs) && outputs.model.exists() {
+        tracing::info!(job = name, "output exists for the same inputs; not redone");
+        finish_done(claim, hints, ctx);
+        return Outcome::Skipped;
+    }
+    let _ = fs::remove_dir_all(staging);
+    if let Err(e) = fs::create_dir_all(staging) {
+        return retry(name, claim, format!("{}: {e}", staging.display()), ctx);
+    }
+    let staged = Outputs::new(staging, name);
+    let started = Instant::now();
+    let end = match run_child(ctx, &claim.model, &hints_path, &staged, staging) {
+        Ok(end) => end,
+        Err(e) => return retry(name, claim, format!("starting the job: {e}"), ctx),
+    };
+    let stderr = read_tail(&staging.join(".stderr"));
+    let status = match end {
+        ChildEnd::Aborted => {
+            if let Err(e) = claim.restore() {
+                tracing::warn!(job = name, "putting the model back: {e}");
+            }
+            return Outcome::Aborted;
+        }
+        ChildEnd::TimedOut(limit) => {
+            let error = json!({
+                "kind": "time-limit",
+                "message": format!("the job ran over its time limit of {} s and was stopped", limit.as_secs_f64()),
+                "hint": "raise --time-limit, or use a smaller model or fewer units",
+            });
+            return fail(name, claim, hints, error, None, ctx);
+        }
+        ChildEnd::Exited(status) => status,
+    };
+    let seconds = started.elapsed().as_secs_f64();
+    match status.code() {
+        Some(0) if staged.model.is_file() && staged.report.is_file() => {
+            match promote(&staged, &outputs) {
+                Ok(()) => {}
+                Err(e) => return retry(name, claim, format!("writing the outputs: {e}"), ctx),
+            }
+            if let Err(e) = ctx.ledger.put(name, &inputs) {
+                tracing::warn!(job = name, "recording the job in the ledger: {e}");
+            }
+            tracing::info!(job = name, seconds, output = %outputs.model.display(), "done");
+            finish_done(claim, hints, ctx);
+            Outcome::Done
+        }
+        Some(0) => {
+            let error = json!({
+                "kind": "no-output",
+                "message": "apply exited 0 but wrote no 3MF or no report",
+            });
+            fail(name, claim, hints, error, Some(0), ctx)
+        }
+        Some(3) => {
+            let error = child_error(&stderr, claim.dir(), input);
+            let message = error["message"].as_str().unwrap_or("environment problem");
+            let message = message.to_owned();
+            retry(name, claim, message, ctx)
+        }
+        Some(code) => {
+            let error = child_error(&stderr, claim.dir(), input);
+            fail(name, claim, hints, error, Some(code), ctx)
+        }
+        None => {
+            use std::os::unix::process::ExitStatusExt;
+            let signal = status.signal().unwrap_or(0);
+            let out_of_memory = ctx.memory_limit.is_some()
+                && (stderr.contains("memory allocation") || stderr.contains("Cannot allocate"));
+            let error = if out_of_memory {
+                json!({
+                    "kind": "memory-limit",
+                    "message": format!(
+                        "the job ran out of its memory cap of {} MiB",
+                        ctx.memory_limit.unwrap_or(0) >> 20
+                    ),
+                    "hint": "raise --memory-limit, or use a smaller model",
+                })
+            } else {
+                json!({
+                    "kind": "crashed",
+                    "message": format!("the job was killed by signal {signal}: {}", last_lines(&stderr)),
+                })
+            };
+            fail(name, claim, hints, error, None, ctx)
+        }
+    }
+}
+
+/// A job's two output files in one folder.
+struct Outputs {
+    model: PathBuf,
+    report: PathBuf,
+}
+
+impl Outputs {
+    fn new(dir: &Path, name: &str) -> Outputs {
+        Outputs {
+            model: dir.join(format!("{name}.3mf")),
+            report: dir.join(format!("{name}.report.json")),
+        }
+    }
+}
+
+/// Renames the staged report, then the staged 3MF, into place, and syncs the folder.
+fn promote(staged: &Outputs, outputs: &Outputs) -> io::Result<()> {
+    fs::rename(&staged.report, &outputs.report)?;
+    fs::rename(&staged.model, &outputs.model)?;
+    if let Some(dir) = outputs.model.parent() {
+        let _ = File::open(dir).and_then(|d| d.sync_all());
+        let stale_error = error_path(dir, &crate::watch::files::job_name(&outputs.model));
+        let _ = fs::remove_file(stale_error);
+    }
+    Ok(())
+}
+
+fn error_path(out: &Path, name: &str) -> PathBuf {
+    out.join(format!("{name}.error.json"))
+}
+
+/// Starts the child, waits for it under the limits.
+fn run_child(
+    ctx: &JobContext,
+    model: &Path,
+    hints: &Path,
+    staged: &Outputs,
+    staging: &Path,
+) -> io::Result<ChildEnd> {
+    let stderr = File::create(staging.join(".stderr"))?;
+    let mut command = Command::new(&ctx.runner.program);
+    command
+        .args(&ctx.runner.args)
+        .arg("apply")
+        .arg(model)
+        .arg("--hints")
+        .arg(hints)
+        .arg("-o")
+        .arg(&staged.model)
+        .arg("--report")
+        .arg(&staged.report)
+        .args(["--json", "--quiet"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(stderr);
+    limits::apply(&mut command, ctx.memory_limit);
+    let mut child = command.spawn()?;
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait()? {
+            return Ok(ChildEnd::Exited(status));
+        }
+        if ctx.abort.load(Ordering::SeqCst) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Ok(ChildEnd::Aborted);
+        }
+        if let Some(limit) = ctx.time_limit.filter(|l| started.elapsed() > *l) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Ok(ChildEnd::TimedOut(limit));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+mod limits {
+    //! The child's memory cap and its death with the daemon (Linux system calls).
+    use std::process::Command;
+
+    /// Sets `RLIMIT_AS` to `memory` and `PR_SET_PDEATHSIG` to SIGKILL in the child.
+    pub fn apply(command: &mut Command, memory: Option<u64>) {
+        use std::os::unix::process::CommandExt;
+        // SAFETY: the closure runs in the forked child before exec and calls only
+        // async-signal-safe functions (setrlimit, prctl, getppid); it allocates nothing.
+        let parent = std::process::id() as libc::pid_t;
+        unsafe {
+            command.pre_exec(move || {
+                if let Some(bytes) = memory {
+                    let limit = libc::rlimit {
+                        rlim_cur: bytes as libc::rlim_t,
+                        rlim_max: bytes as libc::rlim_t,
+                    };
+                    if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
+                        return Err(std::io::Error::last_os_error());
+                    }
+                }
+                #[cfg(target_os = "linux")]
+                {
+                    if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                        return Err(std::io::Error::last_os_error());
+                    }
+                    // The daemon may have died between fork and prctl.
+                    if libc::getppid() != parent {
+                        libc::_exit(3);
+                    }
+                }
+                #[cfg(not(target_os = "linux"))]
+                let _ = parent;
+                Ok(())
+            });
+        }
+    }
+}
+
+/// Reads at most the last 64 KiB of the child's stderr.
+fn read_tail(path: &Path) -> String {
+    let bytes = fs::read(path).unwrap_or_default();
+    let start = bytes.len().saturating_sub(64 << 10);
+    String::from_utf8_lossy(&bytes[start..]).into_owned()
+}
+
+fn last_lines(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let start = lines.len().saturating_sub(3);
+    lines[start..].join(" | ")
+}
+
+/// The `error` object the child printed (`{"error": {...}}` on one line of stderr), with the
+/// claim folder in its paths turned back into the watched folder; or one made from stderr.
+fn child_error(stderr: &str, claim_dir: &Path, input: &Path) -> Value {
+    let found = stderr.lines().rev().find_map(|line| {
+        let v: Value = serde_json::from_str(line.trim()).ok()?;
+        let e = v.get("error")?;
+        (e.get("kind").is_some() && e.get("message").is_some()).then(|| e.clone())
+    });
+    let mut error = found.unwrap_or_else(|| {
+        json!({
+            "kind": "crashed",
+            "message": format!("apply failed without saying why: {}", last_lines(stderr)),
+        })
+    });
+    let from = claim_dir.display().to_string();
+    let to = input.display().to_string();
+    rewrite_strings(&mut error, &from, &to);
+    error
+}
+
+fn rewrite_strings(v: &mut Value, from: &str, to: &str) {
+    match v {
+        Value::String(s) if s.contains(from) => *s = s.replace(from, to),
+        Value::Array(a) => a.iter_mut().for_each(|x| rewrite_strings(x, from, to)),
+        Value::Object(o) => o.values_mut().for_each(|x| rewrite_strings(x, from, to)),
+        _ => {}
+    }
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+}
+
+/// Moves, keeps or deletes the inputs of a done job.
+fn finish_done(claim: Claim, hints: &HintsSource, ctx: &JobContext) {
+    let done = ctx.folders.input.join("done");
+    let model_name = file_name(&claim.original);
+    let result = match ctx.done {
+        DoneAction::Move => claim.finish_move(&done.join(&model_name)),
+        DoneAction::Keep => claim.restore(),
+        DoneAction::Delete => claim.finish_delete(),
+    };
+    if let Err(e) = result {
+        tracing::warn!(model = model_name, "finishing the inputs: {e}");
+    }
+    if let HintsSource::Sidecar(sidecar) = hints {
+        let result = match ctx.done {
+            DoneAction::Move => fs::rename(sidecar, done.join(file_name(sidecar))),
+            DoneAction::Keep => Ok(()),
+            DoneAction::Delete => fs::remove_file(sidecar),
+        };
+        if let Err(e) = result {
+            tracing::warn!(sidecar = %sidecar.display(), "finishing the sidecar: {e}");
+        }
+    }
+}
+
+/// Writes the error file, removes an older output, moves the inputs to `IN/failed/`.
+fn fail(
+    name: &str,
+    claim: Claim,
+    hints: &HintsSource,
+    error: Value,
+    exit_code: Option<i32>,
+    ctx: &JobContext,
+) -> Outcome {
+    let input = &ctx.folders.input;
+    let failed = input.join("failed");
+    let kind = error["kind"].as_str().unwrap_or("error").to_owned();
+    let hints_name = match hints {
+        HintsSource::Sidecar(p) | HintsSource::Folder(p) => Value::String(file_name(p)),
+        HintsSource::Missing => Value::Null,
+    };
+    let record = json!({
+        "error": error,
+        "model": file_name(&claim.original),
+        "hints": hints_name,
+        "exit_code": exit_code,
+        "inputs_moved_to": failed.display().to_string(),
+        "tabby": env!("CARGO_PKG_VERSION"),
+    });
+    let out = &ctx.folders.output;
+    let text = serde_json::to_vec_pretty(&record).unwrap_or_default();
+    if let Err(e) = atomic::write(&error_path(out, name), &text) {
+        return retry(name, claim, format!("writing the error file: {e}"), ctx);
+    }
+    let outputs = Outputs::new(out, name);
+    let _ = fs::remove_file(&outputs.model);
+    let _ = fs::remove_file(&outputs.report);
+    ctx.ledger.remove(name);
+    tracing::warn!(job = name, kind, message = %record["error"]["message"].as_str().unwrap_or(""), "failed");
+    let model_name = file_name(&claim.original);
+    if let Err(e) = claim.finish_move(&failed.join(&model_name)) {
+        tracing::warn!(model = model_name, "moving to failed/: {e}");
+    }
+    if let HintsSource::Sidecar(sidecar) = hints
+        && let Err(e) = fs::rename(sidecar, failed.join(file_name(sidecar)))
+    {
+        tracing::warn!(sidecar = %sidecar.display(), "moving to failed/: {e}");
+    }
+    Outcome::Failed(kind)
+}
+
+/// Puts the model back for a later try (an environment failure).
+fn retry(name: &str, claim: Claim, message: String, ctx: &JobContext) -> Outcome {
+    tracing::warn!(job = name, "environment problem, will retry: {message}");
+    let record = json!({
+        "error": {"kind": "environment", "message": message, "hint": "the job is retried later"},
+        "model": file_name(&claim.original),
+        "retry": true,
+        "tabby": env!("CARGO_PKG_VERSION"),
+    });
+    let text = serde_json::to_vec_pretty(&record).unwrap_or_default();
+    let _ = atomic::write(&error_path(&ctx.folders.output, name), &text);
+    if let Err(e) = claim.restore() {
+        tracing::warn!(job = name, "putting the model back: {e}");
+    }
+    Outcome::Retry(message)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_child_error_is_found_and_its_paths_rewritten() {
+        let stderr = "note: something\n{\"error\": {\"kind\": \"read\", \"message\": \"/in/.tabby-watch/claims/c-1/part.stl: line 3: bad\", \"file\": \"/in/.tabby-watch/claims/c-1/part.stl\", \"line\": 3}}\n";
+        let e = child_error(stderr, Path::new("/in/.tabby-watch/claims/c-1"), Path::new("/in"));
+        assert_eq!(e["kind"], "read");
+        assert_eq!(e["file"], "/in/part.stl");
+        assert_eq!(e["message"], "/in/part.stl: line 3: bad");
+        assert_eq!(e["line"], 3);
+    }
+
+    #[test]
+    fn a_child_that_says_nothing_useful_is_a_crash() {
+        let e = child_error("thread 'main' panicked at x\nboom\n", Path::new("/c"), Path::new("/in"));
+        assert_eq!(e["kind"], "crashed");
+        assert!(e["message"].as_str().unwrap().contains("boom"));
+    }
+}
