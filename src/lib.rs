@@ -32,6 +32,8 @@ pub mod hints;
 pub mod io;
 pub mod mesh;
 pub mod param;
+pub mod pipeline;
+pub mod region;
 pub mod shape;
 pub mod texture;
 pub mod watch;
