@@ -4,6 +4,7 @@ pub mod apply;
 pub mod check;
 pub mod convert;
 pub mod schema;
+pub mod watch;
 
 use std::process::ExitCode;
 use tabby::io::ReadError;

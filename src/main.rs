@@ -38,6 +38,9 @@ enum Command {
     /// Print the JSON Schema of the hints file (`part.tabby.json`).
     #[command(after_help = EXIT_CODES)]
     Schema,
+    /// Watch a folder: texture every model that arrives with its hints (a daemon).
+    #[command(after_help = EXIT_CODES)]
+    Watch(cli::watch::WatchArgs),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
         Command::Check(a) => cli::check::run(&a),
         Command::Convert(a) => cli::convert::run(&a),
         Command::Schema => cli::schema::run(),
+        Command::Watch(a) => cli::watch::run(&a),
     };
     match result {
         Ok(code) => code.into(),

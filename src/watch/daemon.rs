@@ -170,7 +170,7 @@ impl Daemon<'_> {
         let mut last_takeover: Option<Instant> = None;
         let mut draining = false;
         let mut dirty = true;
-        let mut last_status = Instant::now();
+        let mut last_status: Option<Instant> = None;
         loop {
             let now = Instant::now();
             let level = control.level();
@@ -218,9 +218,9 @@ impl Daemon<'_> {
                     break;
                 }
             }
-            if dirty && last_status.elapsed() >= Duration::from_millis(200) {
+            if dirty && last_status.is_none_or(|t| t.elapsed() >= Duration::from_millis(200)) {
                 status.write(&self.status(draining));
-                last_status = Instant::now();
+                last_status = Some(Instant::now());
                 dirty = false;
             }
             match self.rx.recv_timeout(TICK) {
