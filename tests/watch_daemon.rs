@@ -381,3 +381,21 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
     assert!(per_daemon.iter().all(|n| *n > 0), "both daemons worked: {per_daemon:?}");
     check_outcomes(&input.join("out"), &names);
 }
+
+#[test]
+fn a_job_over_its_memory_cap_fails_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    fs::create_dir(&input).unwrap();
+    drop_pair(&input, "big", Case::Good);
+    // 16 MiB of address space is less than the program itself needs to run.
+    let status = watch(&input, &["--once", "--memory-limit", "16"])
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(1));
+    let text = fs::read_to_string(input.join("out/big.error.json")).unwrap();
+    let e: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(e["error"]["kind"], "memory-limit", "{text}");
+    assert!(input.join("failed/big.stl").is_file());
+}

@@ -21,6 +21,7 @@ case "$mode" in
   bad) echo "{\"error\": {\"kind\": \"hints\", \"message\": \"$hints: line 1: no\", \"file\": \"$hints\", \"line\": 1}}" >&2; exit 2 ;;
   full) echo '{"error": {"kind": "environment", "message": "No space left on device"}}' >&2; exit 3 ;;
   crash) kill -SEGV $$ ;;
+  limits) printf '{"address_space_kib": "%s"}' "$(ulimit -v)" > "$report"; printf 'model' > "$out" ;;
 esac
 "#;
 
@@ -140,6 +141,20 @@ fn a_crash_is_an_error_file() {
     let e = s.error("c");
     assert_eq!(e["error"]["kind"], "crashed");
     assert!(e["error"]["message"].as_str().unwrap().contains("signal 11"));
+}
+
+#[test]
+fn the_memory_cap_is_the_jobs_address_space_limit() {
+    let s = setup();
+    s.drop_model("capped", "limits", true);
+    let summary = s.run(&WatchOptions {
+        memory_limit: Some(256 << 20),
+        ..options()
+    });
+    assert_eq!(summary.done, 1);
+    let report: serde_json::Value =
+        serde_json::from_slice(&fs::read(s.out.join("capped.report.json")).unwrap()).unwrap();
+    assert_eq!(report["address_space_kib"], (256 << 10).to_string());
 }
 
 #[test]

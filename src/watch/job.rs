@@ -198,28 +198,30 @@ fn execute_in(
             retry(name, claim, message, ctx)
         }
         Some(code) => {
-            let error = child_error(&stderr, claim.dir(), input);
+            let mut error = child_error(&stderr, claim.dir(), input);
+            if error["kind"] == "crashed"
+                && let Some(cap) = ctx.memory_limit.filter(|_| out_of_memory(&stderr))
+            {
+                error = memory_error(cap, &format!("exit code {code}"), &stderr);
+            }
             fail(name, claim, hints, error, Some(code), ctx)
         }
         None => {
             use std::os::unix::process::ExitStatusExt;
             let signal = status.signal().unwrap_or(0);
-            let out_of_memory = ctx.memory_limit.is_some()
-                && (stderr.contains("memory allocation") || stderr.contains("Cannot allocate"));
-            let error = if out_of_memory {
-                json!({
-                    "kind": "memory-limit",
-                    "message": format!(
-                        "the job ran out of its memory cap of {} MiB",
-                        ctx.memory_limit.unwrap_or(0) >> 20
-                    ),
-                    "hint": "raise --memory-limit, or use a smaller model",
-                })
-            } else {
-                json!({
-                    "kind": "crashed",
-                    "message": format!("the job was killed by signal {signal}: {}", last_lines(&stderr)),
-                })
+            let error = match ctx.memory_limit.filter(|_| out_of_memory(&stderr)) {
+                Some(cap) => memory_error(cap, &format!("signal {signal}"), &stderr),
+                None => {
+                    // A fault with no word about memory may still be the cap (a stack that
+                    // could not be mapped): say so without claiming it.
+                    let cap = ctx.memory_limit.map_or_else(String::new, |cap| {
+                        format!(" (it ran under a memory cap of {} MiB; a larger --memory-limit may help)", cap >> 20)
+                    });
+                    json!({
+                        "kind": "crashed",
+                        "message": format!("the job was killed by signal {signal}{cap}: {}", last_lines(&stderr)),
+                    })
+                }
             };
             fail(name, claim, hints, error, None, ctx)
         }
@@ -339,6 +341,32 @@ mod limits {
             });
         }
     }
+}
+
+/// Whether stderr shows a failure to get memory (allocation, mapping, thread stacks).
+fn out_of_memory(stderr: &str) -> bool {
+    [
+        "memory allocation of",
+        "Cannot allocate memory",
+        "failed to map segment",
+        "out of memory",
+        "ThreadPoolBuildError",
+        "failed to spawn thread",
+    ]
+    .iter()
+    .any(|s| stderr.contains(s))
+}
+
+fn memory_error(cap: u64, how: &str, stderr: &str) -> Value {
+    json!({
+        "kind": "memory-limit",
+        "message": format!(
+            "the job stopped ({how}) under its memory cap of {} MiB, which it most likely needed more than: {}",
+            cap >> 20,
+            last_lines(stderr)
+        ),
+        "hint": "raise --memory-limit, or use a smaller model or fewer units",
+    })
 }
 
 /// Reads at most the last 64 KiB of the child's stderr.
