@@ -380,6 +380,8 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
     assert!(started.values().all(|n| *n == 1), "a job ran twice: {started:?}");
     assert!(per_daemon.iter().all(|n| *n > 0), "both daemons worked: {per_daemon:?}");
     check_outcomes(&input.join("out"), &names);
+    assert!(claim_dirs(&input).is_empty(), "a lost race leaves no claim folder");
+    assert!(partial_files(dir.path()).is_empty(), "{:?}", partial_files(dir.path()));
 }
 
 #[test]

@@ -52,7 +52,9 @@ impl Claim {
                 _lock: lock,
             })),
             Err(e) => {
+                let _ = fs::remove_file(dir.join(LOCK));
                 remove_dir(&dir);
+                drop(lock);
                 if e.kind() == io::ErrorKind::NotFound {
                     Ok(None)
                 } else {
@@ -299,6 +301,7 @@ mod tests {
     #[test]
     fn an_empty_claim_folder_is_left_alone_while_young() {
         let (dir, claims, _model) = setup();
+        fs::create_dir_all(&claims).unwrap();
         let (folder, lock) = new_claim_dir(&claims).unwrap();
         drop(lock);
         assert!(Claim::take_over(&folder, dir.path()).unwrap().is_none());
