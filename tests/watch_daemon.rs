@@ -82,7 +82,14 @@ fn watch(input: &Path, extra: &[&str]) -> Command {
     let mut c = common::tabby();
     c.arg("watch")
         .arg(input)
-        .args(["--settle", "0.3", "--pair-grace", "0.5", "--log-format", "json"])
+        .args([
+            "--settle",
+            "0.3",
+            "--pair-grace",
+            "0.5",
+            "--log-format",
+            "json",
+        ])
         .args(extra)
         .stdin(Stdio::null());
     c
@@ -131,10 +138,7 @@ fn partial_files(dir: &Path) -> Vec<PathBuf> {
 /// Names whose model is still in the watched folder or in a claim.
 fn leftover_models(input: &Path) -> Vec<String> {
     let mut left = Vec::new();
-    for dir in [input.to_owned()]
-        .into_iter()
-        .chain(claim_dirs(input))
-    {
+    for dir in [input.to_owned()].into_iter().chain(claim_dirs(input)) {
         for e in fs::read_dir(dir).unwrap().flatten() {
             let n = e.file_name().to_string_lossy().into_owned();
             if n.ends_with(".stl") {
@@ -189,7 +193,10 @@ fn check_outcomes(out: &Path, names: &[(String, Case)]) {
             match case {
                 Case::BadJson | Case::UnknownKey => {
                     let file = error["file"].as_str().unwrap_or(message);
-                    assert!(file.contains(&format!("{name}.tabby.json")), "{name}: {text}");
+                    assert!(
+                        file.contains(&format!("{name}.tabby.json")),
+                        "{name}: {text}"
+                    );
                     if *case == Case::UnknownKey {
                         assert!(message.contains("colour"), "{name}: {text}");
                     }
@@ -201,7 +208,10 @@ fn check_outcomes(out: &Path, names: &[(String, Case)]) {
                 }
                 Case::Good => unreachable!(),
             }
-            assert!(!message.contains(".tabby-watch"), "claim paths are not shown: {text}");
+            assert!(
+                !message.contains(".tabby-watch"),
+                "claim paths are not shown: {text}"
+            );
         }
     }
     let Some(verdicts) = common::lib3mf_strict(&made) else {
@@ -226,7 +236,11 @@ fn check_outcomes(out: &Path, names: &[(String, Case)]) {
                 .stderr(Stdio::null())
                 .status()
                 .unwrap();
-            assert!(status.success() && gcode.is_file(), "{} slices", file.display());
+            assert!(
+                status.success() && gcode.is_file(),
+                "{} slices",
+                file.display()
+            );
             fs::remove_file(&gcode).unwrap();
         }
     }
@@ -237,7 +251,9 @@ fn fifty_pairs_dropped_at_once_give_fifty_outcomes() {
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("in");
     fs::create_dir(&input).unwrap();
-    let names: Vec<(String, Case)> = (0..50).map(|i| (format!("part{i:02}"), Case::of(i))).collect();
+    let names: Vec<(String, Case)> = (0..50)
+        .map(|i| (format!("part{i:02}"), Case::of(i)))
+        .collect();
     for (name, case) in &names {
         drop_pair(&input, name, *case);
     }
@@ -251,11 +267,19 @@ fn fifty_pairs_dropped_at_once_give_fifty_outcomes() {
     let log = log.join().unwrap();
     assert_eq!(status.code(), Some(1), "some jobs failed: {log}");
     check_outcomes(&input.join("out"), &names);
-    assert!(partial_files(dir.path()).is_empty(), "{:?}", partial_files(dir.path()));
+    assert!(
+        partial_files(dir.path()).is_empty(),
+        "{:?}",
+        partial_files(dir.path())
+    );
     assert!(leftover_models(&input).is_empty());
     let good = names.iter().filter(|(_, c)| *c == Case::Good).count();
     let done = fs::read_dir(input.join("done")).unwrap().count();
-    assert_eq!(done, 2 * good, "models and sidecars of done jobs are in done/");
+    assert_eq!(
+        done,
+        2 * good,
+        "models and sidecars of done jobs are in done/"
+    );
     assert!(input.join("failed").join("part03.tabby.json").is_file());
 }
 
@@ -269,7 +293,10 @@ fn sigkill_mid_burst_and_restart_gives_each_outcome_once() {
         drop_pair(&input, name, *case);
     }
     let out = input.join("out");
-    let mut first = watch(&input, &["-j", "2"]).stderr(Stdio::null()).spawn().unwrap();
+    let mut first = watch(&input, &["-j", "2"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     // Kill it once a few outcomes exist, with jobs in flight.
     let start = Instant::now();
     while outcomes_count(&out) < 4 {
@@ -279,12 +306,26 @@ fn sigkill_mid_burst_and_restart_gives_each_outcome_once() {
     first.kill().unwrap(); // SIGKILL
     first.wait().unwrap();
     let after_kill = outcomes_count(&out);
-    assert!(after_kill < names.len(), "killed mid-burst ({after_kill} done)");
-    let mut second = watch(&input, &["--once", "-j", "2"]).stderr(Stdio::null()).spawn().unwrap();
+    assert!(
+        after_kill < names.len(),
+        "killed mid-burst ({after_kill} done)"
+    );
+    let mut second = watch(&input, &["--once", "-j", "2"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     wait_for(&mut second, Duration::from_secs(300));
     check_outcomes(&out, &names);
-    assert!(partial_files(dir.path()).is_empty(), "{:?}", partial_files(dir.path()));
-    assert!(leftover_models(&input).is_empty(), "{:?}", leftover_models(&input));
+    assert!(
+        partial_files(dir.path()).is_empty(),
+        "{:?}",
+        partial_files(dir.path())
+    );
+    assert!(
+        leftover_models(&input).is_empty(),
+        "{:?}",
+        leftover_models(&input)
+    );
     assert!(claim_dirs(&input).is_empty());
 }
 
@@ -323,7 +364,11 @@ fn a_model_written_slowly_is_not_taken_early() {
         file.write_all(chunk).unwrap();
         file.flush().unwrap();
         std::thread::sleep(Duration::from_millis(200));
-        assert!(path.is_file(), "taken while being written, after {:?}", start.elapsed());
+        assert!(
+            path.is_file(),
+            "taken while being written, after {:?}",
+            start.elapsed()
+        );
     }
     drop(file);
     assert!(start.elapsed() >= Duration::from_secs(3));
@@ -356,7 +401,10 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
         c.args(extra).stderr(Stdio::piped());
         let mut child = c.spawn().unwrap();
         let stderr = child.stderr.take().unwrap();
-        (child, std::thread::spawn(move || std::io::read_to_string(stderr).unwrap()))
+        (
+            child,
+            std::thread::spawn(move || std::io::read_to_string(stderr).unwrap()),
+        )
     };
     let (mut a, log_a) = spawn(&[]);
     let (mut b, log_b) = spawn(&["--poll", "0.2"]);
@@ -364,7 +412,10 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
     wait_for(&mut b, Duration::from_secs(300));
     let mut started: BTreeMap<String, usize> = BTreeMap::new();
     let mut per_daemon = [0, 0];
-    for (i, log) in [log_a.join().unwrap(), log_b.join().unwrap()].iter().enumerate() {
+    for (i, log) in [log_a.join().unwrap(), log_b.join().unwrap()]
+        .iter()
+        .enumerate()
+    {
         for line in log.lines() {
             let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
                 continue;
@@ -377,11 +428,24 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
         }
     }
     assert_eq!(started.len(), names.len(), "{started:?}");
-    assert!(started.values().all(|n| *n == 1), "a job ran twice: {started:?}");
-    assert!(per_daemon.iter().all(|n| *n > 0), "both daemons worked: {per_daemon:?}");
+    assert!(
+        started.values().all(|n| *n == 1),
+        "a job ran twice: {started:?}"
+    );
+    assert!(
+        per_daemon.iter().all(|n| *n > 0),
+        "both daemons worked: {per_daemon:?}"
+    );
     check_outcomes(&input.join("out"), &names);
-    assert!(claim_dirs(&input).is_empty(), "a lost race leaves no claim folder");
-    assert!(partial_files(dir.path()).is_empty(), "{:?}", partial_files(dir.path()));
+    assert!(
+        claim_dirs(&input).is_empty(),
+        "a lost race leaves no claim folder"
+    );
+    assert!(
+        partial_files(dir.path()).is_empty(),
+        "{:?}",
+        partial_files(dir.path())
+    );
 }
 
 #[test]

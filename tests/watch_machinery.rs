@@ -111,7 +111,9 @@ fn outputs_and_errors_land_and_inputs_move() {
         s.input.join("b.tabby.json").display().to_string()
     );
     assert!(!s.out.join("b.3mf").exists() && !s.out.join("b.report.json").exists());
-    assert!(s.input.join("failed/b.stl").is_file() && s.input.join("failed/b.tabby.json").is_file());
+    assert!(
+        s.input.join("failed/b.stl").is_file() && s.input.join("failed/b.tabby.json").is_file()
+    );
     no_staging(&s.out);
 }
 
@@ -140,7 +142,12 @@ fn a_crash_is_an_error_file() {
     assert_eq!(summary.failed, 1);
     let e = s.error("c");
     assert_eq!(e["error"]["kind"], "crashed");
-    assert!(e["error"]["message"].as_str().unwrap().contains("signal 11"));
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("signal 11")
+    );
 }
 
 #[test]
@@ -163,7 +170,10 @@ fn an_environment_failure_puts_the_model_back_and_a_later_run_retries_it() {
     s.drop_model("disk", "full", true);
     let summary = s.run(&options());
     assert_eq!((summary.retrying, summary.failed), (1, 0));
-    assert!(s.input.join("disk.stl").is_file(), "the model is back for a retry");
+    assert!(
+        s.input.join("disk.stl").is_file(),
+        "the model is back for a retry"
+    );
     assert!(s.input.join("disk.tabby.json").is_file());
     assert_eq!(s.error("disk")["retry"], true);
     // Space again: the retry succeeds and the stale error file goes.
@@ -181,14 +191,22 @@ fn a_model_without_a_sidecar_takes_the_folder_default_or_fails() {
     assert_eq!(summary.failed, 1);
     let e = s.error("lonely");
     assert_eq!(e["error"]["kind"], "no-hints");
-    assert!(e["error"]["message"].as_str().unwrap().contains("lonely.tabby.json"));
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("lonely.tabby.json")
+    );
     assert!(s.runs().is_empty(), "no job ran without hints");
     fs::write(s.input.join(".tabby.json"), "{}").unwrap();
     s.drop_model("lonely", "ok", false);
     assert_eq!(s.run(&options()).done, 1);
     assert_eq!(s.runs(), vec!["lonely.stl .tabby.json"]);
     assert!(!s.out.join("lonely.error.json").exists());
-    assert!(s.input.join(".tabby.json").is_file(), "the folder default stays");
+    assert!(
+        s.input.join(".tabby.json").is_file(),
+        "the folder default stays"
+    );
 }
 
 #[test]
@@ -311,7 +329,10 @@ fn a_second_stop_aborts_and_leaves_no_partial_file() {
     control.stop();
     let started = Instant::now();
     let summary = daemon.join().unwrap();
-    assert!(started.elapsed() < Duration::from_secs(5), "aborted at once");
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "aborted at once"
+    );
     assert!(summary.aborted);
     assert!(s.input.join("stuck.stl").is_file(), "the input is put back");
     assert_eq!(fs::read_dir(&s.out).unwrap().count(), 0, "nothing in OUT");

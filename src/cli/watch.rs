@@ -119,8 +119,8 @@ pub fn run(args: &WatchArgs) -> Result<Exit, CliError> {
     };
     listen_for_signals()?;
     let folders = Folders::new(&args.input, args.out.clone());
-    let summary = watch::run(&folders, &Runner::new(program), &options, &CONTROL)
-        .map_err(watch_failure)?;
+    let summary =
+        watch::run(&folders, &Runner::new(program), &options, &CONTROL).map_err(watch_failure)?;
     Ok(if !args.once {
         Exit::Ok
     } else if summary.retrying > 0 {
@@ -159,12 +159,11 @@ fn status(args: &WatchArgs) -> Result<Exit, CliError> {
 /// SIGINT and SIGTERM raise the stop counter: once drains, twice aborts.
 fn listen_for_signals() -> Result<(), CliError> {
     use signal_hook::consts::{SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(|e| {
-        CliError {
+    let mut signals =
+        signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(|e| CliError {
             code: Exit::Environment,
             message: format!("cannot listen for signals: {e}"),
-        }
-    })?;
+        })?;
     std::thread::Builder::new()
         .name("signals".into())
         .spawn(move || {

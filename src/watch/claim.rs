@@ -67,7 +67,11 @@ impl Claim {
     /// Takes over the claim in `dir` if its owner died; `input` is the watched folder the
     /// model came from. `Ok(None)`: the claim is alive, or empty.
     pub fn take_over(dir: &Path, input: &Path) -> io::Result<Option<Claim>> {
-        let lock = match OpenOptions::new().read(true).write(true).open(dir.join(LOCK)) {
+        let lock = match OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(dir.join(LOCK))
+        {
             Ok(f) => f,
             Err(e) if e.kind() == io::ErrorKind::NotFound => {
                 remove_if_stale(dir);
@@ -260,7 +264,9 @@ mod tests {
         // Dropping the claim without finishing it is what a dead owner leaves: the lock is
         // released, the model stays.
         drop(claim);
-        let taken = Claim::take_over(&folder, dir.path()).unwrap().expect("taken over");
+        let taken = Claim::take_over(&folder, dir.path())
+            .unwrap()
+            .expect("taken over");
         assert_eq!(taken.original, model);
         assert!(Claim::take_over(&folder, dir.path()).unwrap().is_none());
         taken.restore().unwrap();

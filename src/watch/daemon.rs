@@ -182,7 +182,10 @@ impl Daemon<'_> {
             if level >= 1 && !draining {
                 draining = true;
                 dirty = true;
-                tracing::info!(running = self.running.len(), "draining: finishing the running jobs");
+                tracing::info!(
+                    running = self.running.len(),
+                    "draining: finishing the running jobs"
+                );
                 self.ready.clear();
                 for job in self.taken.drain(..) {
                     let _ = job.claim.restore();
@@ -272,7 +275,8 @@ impl Daemon<'_> {
                         } else {
                             self.options.retry_after
                         };
-                        self.retry_at.insert(original.clone(), Instant::now() + later);
+                        self.retry_at
+                            .insert(original.clone(), Instant::now() + later);
                         "retry".to_owned()
                     }
                     Outcome::Aborted => "aborted".to_owned(),
@@ -332,13 +336,21 @@ impl Daemon<'_> {
                 }
                 self.known_done.remove(&path);
                 self.retry_at.remove(&path);
-                models.push((path.clone(), self.settler.observe(&path, signature, now, settle)));
-            } else if self.settler.observe(&path, signature, now, settle).is_some() {
+                models.push((
+                    path.clone(),
+                    self.settler.observe(&path, signature, now, settle),
+                ));
+            } else if self
+                .settler
+                .observe(&path, signature, now, settle)
+                .is_some()
+            {
                 sidecars.insert(path);
             }
         }
         self.settler.forget_older(now);
-        self.settled_at.retain(|p, _| models.iter().any(|(m, _)| m == p));
+        self.settled_at
+            .retain(|p, _| models.iter().any(|(m, _)| m == p));
         models.sort();
         self.pending.clear();
         self.ready.clear();
@@ -579,7 +591,10 @@ mod tests {
 
     #[test]
     fn inotify_limits_explain_the_sysctl() {
-        let e = watch_error(Path::new("/in"), notify::Error::new(notify::ErrorKind::MaxFilesWatch));
+        let e = watch_error(
+            Path::new("/in"),
+            notify::Error::new(notify::ErrorKind::MaxFilesWatch),
+        );
         let text = e.to_string();
         assert!(text.contains("fs.inotify.max_user_watches"), "{text}");
         assert!(e.is_environment());

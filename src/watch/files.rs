@@ -208,7 +208,10 @@ mod tests {
         let since = s.observe(p, sig(20), t0 + Duration::from_millis(1900), settle);
         assert_eq!(since, Some(t0 + Duration::from_millis(900)));
         // A new inode (replaced by rename) starts over.
-        let replaced = Signature { inode: 8, ..sig(20) };
+        let replaced = Signature {
+            inode: 8,
+            ..sig(20)
+        };
         assert!(
             s.observe(p, replaced, t0 + Duration::from_millis(2000), settle)
                 .is_none()

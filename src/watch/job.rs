@@ -510,7 +510,11 @@ mod tests {
     #[test]
     fn the_child_error_is_found_and_its_paths_rewritten() {
         let stderr = "note: something\n{\"error\": {\"kind\": \"read\", \"message\": \"/in/.tabby-watch/claims/c-1/part.stl: line 3: bad\", \"file\": \"/in/.tabby-watch/claims/c-1/part.stl\", \"line\": 3}}\n";
-        let e = child_error(stderr, Path::new("/in/.tabby-watch/claims/c-1"), Path::new("/in"));
+        let e = child_error(
+            stderr,
+            Path::new("/in/.tabby-watch/claims/c-1"),
+            Path::new("/in"),
+        );
         assert_eq!(e["kind"], "read");
         assert_eq!(e["file"], "/in/part.stl");
         assert_eq!(e["message"], "/in/part.stl: line 3: bad");
@@ -519,7 +523,11 @@ mod tests {
 
     #[test]
     fn a_child_that_says_nothing_useful_is_a_crash() {
-        let e = child_error("thread 'main' panicked at x\nboom\n", Path::new("/c"), Path::new("/in"));
+        let e = child_error(
+            "thread 'main' panicked at x\nboom\n",
+            Path::new("/c"),
+            Path::new("/in"),
+        );
         assert_eq!(e["kind"], "crashed");
         assert!(e["message"].as_str().unwrap().contains("boom"));
     }

@@ -262,7 +262,11 @@ mod tests {
         assert_eq!(read.waiting, 1);
         assert!(read.to_string().contains("running b"));
         // A dead daemon: its lock is released but its files stay behind.
-        let StatusFile { path, lock_path, _lock } = file;
+        let StatusFile {
+            path,
+            lock_path,
+            _lock,
+        } = file;
         drop(_lock);
         assert!(path.exists());
         let read = read_status(dir.path()).unwrap();
