@@ -465,3 +465,41 @@ fn a_job_over_its_memory_cap_fails_and_says_so() {
     assert_eq!(e["error"]["kind"], "memory-limit", "{text}");
     assert!(input.join("failed/big.stl").is_file());
 }
+
+#[test]
+fn sigterm_stops_the_daemon_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    fs::create_dir(&input).unwrap();
+    let mut daemon = watch(&input, &[]).stderr(Stdio::null()).spawn().unwrap();
+    drop_pair(&input, "one", Case::Good);
+    let out = input.join("out");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !out.join("one.3mf").is_file() {
+        assert!(Instant::now() < deadline, "no outcome");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = common::tabby()
+        .args(["watch", "--status"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains(&format!("daemon {}", daemon.id())), "{text}");
+    // SAFETY: kill(2) on our own child's pid.
+    let pid = daemon.id() as libc::pid_t;
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    let code = wait_for(&mut daemon, Duration::from_secs(10));
+    assert_eq!(code.code(), Some(0));
+    assert!(
+        fs::read_dir(input.join(".tabby-watch/daemons"))
+            .unwrap()
+            .next()
+            .is_none()
+    );
+    assert!(
+        partial_files(dir.path()).is_empty(),
+        "{:?}",
+        partial_files(dir.path())
+    );
+}

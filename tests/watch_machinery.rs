@@ -135,6 +135,29 @@ fn a_job_over_its_time_limit_fails_and_the_others_go_on() {
 }
 
 #[test]
+fn a_slow_job_does_not_hold_up_the_quick_ones() {
+    let s = setup();
+    s.drop_model("a-slow", "slow", true);
+    for i in 0..5 {
+        s.drop_model(&format!("quick{i}"), "ok", true);
+    }
+    let summary = s.run(&options());
+    assert_eq!(summary.done, 6);
+    let finished = |name: &str| {
+        fs::metadata(s.out.join(format!("{name}.3mf")))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
+    for i in 0..5 {
+        assert!(
+            finished(&format!("quick{i}")) < finished("a-slow"),
+            "quick{i} waited for the slow job"
+        );
+    }
+}
+
+#[test]
 fn a_crash_is_an_error_file() {
     let s = setup();
     s.drop_model("c", "crash", true);
