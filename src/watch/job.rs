@@ -283,6 +283,11 @@ fn run_child(
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(stderr);
+    if ctx.memory_limit.is_some() {
+        // glibc reserves 64 MiB of address space per malloc arena (about one per thread), which
+        // counts against RLIMIT_AS on a many-core machine without being memory in use.
+        command.env("MALLOC_ARENA_MAX", "2");
+    }
     limits::apply(&mut command, ctx.memory_limit);
     let mut child = command.spawn()?;
     let started = Instant::now();
