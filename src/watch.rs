@@ -53,6 +53,7 @@
 
 mod claim;
 mod daemon;
+mod events;
 mod files;
 mod job;
 mod ledger;

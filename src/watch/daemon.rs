@@ -14,7 +14,6 @@ use super::{
     WatchOptions, folder_error,
 };
 use crate::hints::sidecar_path;
-use notify_debouncer_full::{Debouncer, RecommendedCache};
 use std::collections::{HashMap, HashSet, VecDeque};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -34,7 +33,7 @@ const TAKEOVER_EVERY: Duration = Duration::from_secs(5);
 /// How many finished jobs the status lists.
 const RECENT: usize = 20;
 
-enum Msg {
+pub(super) enum Msg {
     Fs,
     Finished {
         name: String,
@@ -80,7 +79,11 @@ pub fn run(
     let (tx, rx) = mpsc::channel();
     let _watcher = match options.poll {
         Some(_) => None,
-        None => Some(start_watcher(input, options.debounce, tx.clone())?),
+        None => Some(super::events::start_watcher(
+            input,
+            options.debounce,
+            tx.clone(),
+        )?),
     };
     let workers = match options.workers {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -537,69 +540,4 @@ fn remove_dead_staging(output: &Path, claims: &Path) {
         }
     }
     let _ = fs::remove_dir(&staging);
-}
-
-fn start_watcher(
-    input: &Path,
-    debounce: Duration,
-    tx: Sender<Msg>,
-) -> Result<Debouncer<notify::RecommendedWatcher, RecommendedCache>, WatchError> {
-    use notify::RecursiveMode;
-    use notify_debouncer_full::{DebounceEventResult, new_debouncer};
-    let handler = move |result: DebounceEventResult| {
-        if let Err(errors) = &result {
-            for e in errors {
-                tracing::warn!("watcher: {e}");
-            }
-        }
-        let _ = tx.send(Msg::Fs);
-    };
-    let mut debouncer =
-        new_debouncer(debounce, None, handler).map_err(|e| watch_error(input, e))?;
-    debouncer
-        .watch(input, RecursiveMode::NonRecursive)
-        .map_err(|e| watch_error(input, e))?;
-    Ok(debouncer)
-}
-
-/// Turns notify's error into ours, with advice for inotify's limits.
-fn watch_error(path: &Path, e: notify::Error) -> WatchError {
-    let os = match &e.kind {
-        notify::ErrorKind::MaxFilesWatch => Some(libc::ENOSPC),
-        notify::ErrorKind::Io(io) => io.raw_os_error(),
-        _ => None,
-    };
-    match os {
-        Some(libc::ENOSPC) => WatchError::WatchLimit {
-            path: path.to_owned(),
-            what: "max_user_watches",
-        },
-        Some(libc::EMFILE) => WatchError::WatchLimit {
-            path: path.to_owned(),
-            what: "max_user_instances",
-        },
-        _ => WatchError::Watcher {
-            path: path.to_owned(),
-            message: e.to_string(),
-        },
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn inotify_limits_explain_the_sysctl() {
-        let e = watch_error(
-            Path::new("/in"),
-            notify::Error::new(notify::ErrorKind::MaxFilesWatch),
-        );
-        let text = e.to_string();
-        assert!(text.contains("fs.inotify.max_user_watches"), "{text}");
-        assert!(e.is_environment());
-        let io = std::io::Error::from_raw_os_error(libc::EMFILE);
-        let e = watch_error(Path::new("/in"), notify::Error::io(io));
-        assert!(e.to_string().contains("max_user_instances"));
-    }
 }
