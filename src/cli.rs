@@ -5,6 +5,7 @@ pub mod check;
 pub mod convert;
 pub mod schema;
 pub mod suggest;
+pub mod watch;
 
 use std::process::ExitCode;
 use tabby::io::ReadError;

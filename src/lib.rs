@@ -37,3 +37,4 @@ pub mod region;
 pub mod render;
 pub mod shape;
 pub mod texture;
+pub mod watch;

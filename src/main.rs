@@ -41,6 +41,9 @@ enum Command {
     /// Show what `apply` would do (units, region, chart) and draw a preview PNG.
     #[command(after_help = EXIT_CODES)]
     Suggest(cli::suggest::SuggestArgs),
+    /// Watch a folder: texture every model that arrives with its hints (a daemon).
+    #[command(after_help = EXIT_CODES)]
+    Watch(cli::watch::WatchArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Convert(a) => cli::convert::run(&a),
         Command::Schema => cli::schema::run(),
         Command::Suggest(a) => cli::suggest::run(&a),
+        Command::Watch(a) => cli::watch::run(&a),
     };
     match result {
         Ok(code) => code.into(),
