@@ -8,6 +8,7 @@
 //! - [`hints`]: the hints file (the user's demonstration), read strictly, and its JSON Schema;
 //! - [`shape`]: texture-unit shapes (primitives and SVG) as 2D polygons with holes;
 //! - [`param`]: charts, near-isometric UV coordinates of a surface region (ARAP);
+//! - [`pattern`]: pattern inference, from a few demonstrated units to every unit in the chart;
 //! - [`texture`]: the imprint of unit polygons into a charted region, and its extrusion.
 //!
 //! # Example
@@ -32,5 +33,6 @@ pub mod hints;
 pub mod io;
 pub mod mesh;
 pub mod param;
+pub mod pattern;
 pub mod shape;
 pub mod texture;

@@ -1,0 +1,752 @@
+//! Pattern inference: from a few demonstrated units to every unit of the pattern, in UV.
+//!
+//! [`infer`] takes the demonstrated units, already mapped into a region's chart, and continues
+//! them over the region's UV domain (the union of the chart's UV triangles, modulo the period
+//! of a periodic chart); [`placed`] turns the result into the polygons the imprint takes.
+//!
+//! # Patterns
+//!
+//! - `single`: the demonstrated units only.
+//! - `line`: the step `a = uv₁ − uv₀` from the first unit to the second; units at `uv₀ + i·a`
+//!   for every whole `i` whose unit lies in the region, both ways.
+//! - `grid`: the lattice `uv₀ + i·a + j·b`, `b = uv₂ − uv₀`. When the angle between `a` and `b`
+//!   is under [`PatternOptions::collinear_degrees`] the third unit is taken as lying on the
+//!   line, the pattern is a line, and the report says why.
+//! - `stroke`: units along the stroke by arc length, at the spacing `|a|` ([`stroke`]).
+//! - `scatter`: blue noise at the spacing `|a|`, deterministic from the seed ([`scatter`]).
+//! - `auto`: a stroke → stroke; one unit → single; two → line; three → grid (or a line, as
+//!   above); four or more → single.
+//!
+//! A pattern's first axis runs from the first unit to the second (for one unit it is
+//! [`PatternInput::first_axis`]); a unit's rotation is relative to it, counter-clockwise in UV
+//! (a chart's UV triangles are counter-clockwise for outward faces, so this is
+//! counter-clockwise seen from outside). Along a stroke the first axis turns with the stroke.
+//!
+//! # Progressions
+//!
+//! The rotation continues by the difference between consecutive demonstrated units: unit `i`
+//! of a line has `r₀ + i·(r₁ − r₀)`; a grid adds `j·(r₂ − r₀)`. The scale continues by the
+//! ratio: `s₀ · (s₁/s₀)ⁱ · (s₂/s₀)ʲ`, a geometric progression, so it never reaches zero.
+//! Scatter gives every unit the first unit's rotation and scale.
+//!
+//! # Count and edge
+//!
+//! `count` includes the demonstrated units and counts from the first unit along the first axis
+//! (and the second, for a grid): `[n]` keeps `0 ≤ i < n`, `[n, m]` also `0 ≤ j < m`; for a
+//! stroke it keeps the first `n` steps from the first unit, for scatter `n` units in all.
+//! `edge: whole` keeps a unit only if its footprint (the outer rings of the shape, rotated,
+//! scaled and moved) lies wholly inside the domain; `edge: clip` keeps it if it overlaps the
+//! domain. A demonstrated unit that is not kept is an error that names it; a generated unit
+//! whose centre lies in the region but whose footprint does not fit is dropped and counted in
+//! [`PatternReport::dropped_outside`]. Containment is decided by exact predicates
+//! ([`domain`]).
+//!
+//! # Periodic charts
+//!
+//! On a chart with a period `T` (the side of a cylinder) a line that runs around and every grid
+//! are snapped minimally so that `T` is a lattice vector ([`lattice`]): a whole number of units
+//! around, with no gap and no overlap at the seam. The report gives the snap (from → to). Each
+//! unit appears once, its centre in the period strip that starts just before the first unit;
+//! [`placed`] adds the copies shifted by whole periods that the imprint needs on the far side of
+//! the seam. A line that runs more across the chart than around it is a helix and is not
+//! snapped. A progression that does not come back to its start after a whole turn breaks just
+//! before the first unit (the report says so).
+//!
+//! # Tapered annuli
+//!
+//! A tapered annulus (a cone's side) is charted with an ordinary cut ([`Chart::period`] is
+//! `None`): the cut is part of the domain's border, so under `edge: whole` no unit crosses it,
+//! and the report notes that the pattern does not wrap there. Rings with their own whole counts
+//! would need a chart with an exact rotation period, which [`crate::param`] does not build yet.
+//!
+//! # Complexity
+//!
+//! Building the domain is linear in the chart's faces; each candidate unit costs O(n) for a
+//! footprint of n vertices plus the border edges near it. Lattices visit the index box that
+//! covers the domain, at most [`PatternOptions::max_units`] index pairs.
+//!
+//! # Errors
+//!
+//! [`PatternError`]: no or invalid demonstration, too few units for the pattern, coincident
+//! units, a missing or degenerate stroke, a count below the demonstration or one that does not
+//! apply, an empty shape or chart, a chart that does not belong to the mesh, a demonstrated unit
+//! outside the region, and more units than the limit.
+
+pub mod domain;
+pub mod lattice;
+pub mod scatter;
+pub mod stroke;
+
+use crate::hints::{Count, Edge, Pattern};
+use crate::mesh::Mesh;
+use crate::param::Chart;
+use crate::shape::PolygonWithHoles;
+use crate::texture::Placed;
+use domain::Domain;
+use glam::DVec2;
+use lattice::{Candidate, Snap, Spec};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One demonstrated unit, already projected to the surface and mapped into the chart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Demonstrated {
+    /// Its centre in UV.
+    pub uv: DVec2,
+    /// Degrees counter-clockwise from the pattern's first axis: `element.rotation` plus its own.
+    pub rotation: f64,
+    /// Its scale (the element's times its own), > 0.
+    pub scale: f64,
+}
+
+/// How [`infer`] decides.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PatternOptions {
+    /// A third unit within this angle (degrees) of the line through the first two makes a
+    /// line instead of a grid. Default: 10.
+    pub collinear_degrees: f64,
+    /// The most candidate units a pattern may visit (lattice index pairs, scatter samples).
+    /// Default: 2 000 000.
+    pub max_units: usize,
+}
+
+impl PatternOptions {
+    /// The documented defaults.
+    pub const DEFAULT: PatternOptions = PatternOptions {
+        collinear_degrees: 10.0,
+        max_units: 2_000_000,
+    };
+}
+
+impl Default for PatternOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Everything [`infer`] needs.
+#[derive(Clone, Copy, Debug)]
+pub struct PatternInput<'a> {
+    /// The pattern asked for.
+    pub pattern: Pattern,
+    /// A limit on repetitions.
+    pub count: Option<Count>,
+    /// Whether units are kept whole or clipped at the border.
+    pub edge: Edge,
+    /// The demonstrated units, at least one.
+    pub demonstrated: &'a [Demonstrated],
+    /// The user's stroke mapped into UV.
+    pub stroke: Option<&'a [DVec2]>,
+    /// For one unit: model +X (or +Y) projected into UV, unit length.
+    pub first_axis: DVec2,
+    /// The unit at scale 1, rotation 0, origin at its centre.
+    pub shape: &'a [PolygonWithHoles],
+    /// The mesh the chart belongs to (for the region's border: which sides are shared).
+    pub mesh: &'a Mesh,
+    /// The region's chart.
+    pub chart: &'a Chart,
+    /// Scatter's seed.
+    pub seed: u64,
+    /// How to decide.
+    pub options: PatternOptions,
+}
+
+/// One unit of the pattern.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// Its centre in UV (on a periodic chart, within one period of the first unit).
+    pub center: DVec2,
+    /// Degrees counter-clockwise from +u: the shape's +X axis points this way.
+    pub rotation: f64,
+    /// The shape's scale.
+    pub scale: f64,
+    /// The demonstrated unit it continues, if it is one.
+    pub demonstrated: Option<usize>,
+}
+
+/// The pattern that was made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PatternKind {
+    /// The demonstrated units only.
+    Single,
+    /// A line.
+    Line,
+    /// A lattice.
+    Grid,
+    /// Along a stroke.
+    Stroke,
+    /// Blue noise.
+    Scatter,
+}
+
+/// What [`infer`] did, for the tool's report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PatternReport {
+    /// The pattern made.
+    pub pattern: PatternKind,
+    /// Why, when it is not what was asked for (or `auto` chose it).
+    pub reason: Option<String>,
+    /// The first axis in UV, unit length.
+    pub first_axis: [f64; 2],
+    /// The steps between units after any snap: the first axis, then the second for a grid.
+    pub steps: Vec<[f64; 2]>,
+    /// Their lengths (for a stroke or scatter, the one spacing).
+    pub spacing: Vec<f64>,
+    /// The snap that made the pattern wrap a periodic chart.
+    pub snap: Option<Snap>,
+    /// The chart's period.
+    pub period: Option<[f64; 2]>,
+    /// Units per period along the first axis' row, on a periodic chart that wraps.
+    pub units_around: Option<i64>,
+    /// The rotation step along each axis, degrees.
+    pub rotation_step_degrees: [f64; 2],
+    /// The scale ratio along each axis.
+    pub scale_ratio: [f64; 2],
+    /// Units placed.
+    pub units: usize,
+    /// Of which demonstrated.
+    pub demonstrated: usize,
+    /// Generated units whose centre lies in the region but whose footprint does not fit
+    /// (`edge: whole`), dropped.
+    pub dropped_outside: usize,
+    /// Whether `count` stopped the pattern short of the region's border.
+    pub count: Option<[u32; 2]>,
+    /// Anything else worth knowing (seams, tapers, breaks in a progression).
+    pub notes: Vec<String>,
+}
+
+/// The inferred pattern.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// Every unit, demonstrated ones included.
+    pub placements: Vec<Placement>,
+    /// What was done.
+    pub report: PatternReport,
+}
+
+/// Why a pattern cannot be inferred.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PatternError {
+    /// No demonstrated unit.
+    #[error("the demonstration has no unit")]
+    NoDemonstration,
+    /// A demonstrated unit with a non-finite position or rotation, or a scale that is not > 0.
+    #[error("demonstrated unit {unit}: its {what} is {value}, which is not valid")]
+    InvalidDemonstration {
+        /// Which unit (0-based).
+        unit: usize,
+        /// `uv`, `rotation` or `scale`.
+        what: &'static str,
+        /// The value (for `uv`, its first non-finite coordinate).
+        value: f64,
+    },
+    /// The first axis given for a single unit is not a non-zero finite vector.
+    #[error("the first axis {x}, {y} is not a non-zero direction")]
+    InvalidFirstAxis {
+        /// Its u.
+        x: f64,
+        /// Its v.
+        y: f64,
+    },
+    /// The pattern needs more demonstrated units.
+    #[error("pattern \"{pattern}\" needs at least {needed} demonstrated units, there are {got}")]
+    TooFewUnits {
+        /// The pattern.
+        pattern: &'static str,
+        /// How many it needs.
+        needed: usize,
+        /// How many there are.
+        got: usize,
+    },
+    /// Two demonstrated units that define the pattern's steps are at the same place.
+    #[error("demonstrated units {first} and {second} are {distance} apart: they cannot give a step")]
+    CoincidentUnits {
+        /// One unit.
+        first: usize,
+        /// The other.
+        second: usize,
+        /// Their distance in UV.
+        distance: f64,
+    },
+    /// `pattern: stroke` without a usable stroke.
+    #[error("pattern \"stroke\" needs a stroke of at least two distinct points")]
+    NoStroke,
+    /// A stroke point is not finite.
+    #[error("stroke point {point} is not finite")]
+    NonFiniteStroke {
+        /// Which point (0-based).
+        point: usize,
+    },
+    /// The count is smaller than the demonstrated units along an axis.
+    #[error(
+        "count {count} along axis {axis} is below the {needed} demonstrated units it must include"
+    )]
+    CountBelowDemonstrated {
+        /// 0 the first axis, 1 the second.
+        axis: usize,
+        /// The count.
+        count: u32,
+        /// The units demonstrated along it.
+        needed: u32,
+    },
+    /// A count that does not apply to the pattern.
+    #[error("a count of {given} does not apply to pattern \"{pattern}\"")]
+    CountNotApplicable {
+        /// The pattern.
+        pattern: &'static str,
+        /// The count as written.
+        given: String,
+    },
+    /// The shape has no polygon with an outer ring.
+    #[error("the unit's shape has no polygon")]
+    EmptyShape,
+    /// The chart has no face, or its UV list does not match its faces.
+    #[error("the chart has {faces} faces and {uvs} UV triangles")]
+    EmptyChart {
+        /// Its faces.
+        faces: usize,
+        /// Its UV triangles.
+        uvs: usize,
+    },
+    /// A chart face is not a face of the mesh.
+    #[error("chart face {face} is not a face of the mesh")]
+    ChartMismatch {
+        /// The face.
+        face: u32,
+    },
+    /// A demonstrated unit does not lie in the region (wholly, with `edge: whole`).
+    #[error(
+        "demonstrated unit {unit} does not fit in the region{}",
+        if *whole { " (edge: whole keeps only units wholly inside; try edge: clip)" } else { "" }
+    )]
+    DemonstratedOutside {
+        /// Which unit (0-based).
+        unit: usize,
+        /// Whether `edge` is `whole`.
+        whole: bool,
+    },
+    /// The pattern would visit more units than [`PatternOptions::max_units`].
+    #[error("the pattern would visit {estimated} units, more than the limit of {limit}")]
+    TooManyUnits {
+        /// The estimate.
+        estimated: u64,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+fn name(p: Pattern) -> &'static str {
+    match p {
+        Pattern::Auto => "auto",
+        Pattern::Single => "single",
+        Pattern::Line => "line",
+        Pattern::Grid => "grid",
+        Pattern::Stroke => "stroke",
+        Pattern::Scatter => "scatter",
+    }
+}
+
+/// The outer rings of `shape` for a unit at `center`, turned by `rotation` degrees and scaled.
+pub fn footprint(shape: &[PolygonWithHoles], center: DVec2, rotation: f64, scale: f64) -> Vec<Vec<DVec2>> {
+    let r = DVec2::from_angle(rotation.to_radians()) * scale;
+    shape
+        .iter()
+        .map(|p| p.outer.iter().map(|&q| center + r.rotate(q)).collect())
+        .collect()
+}
+
+/// The shortest copy of `d` modulo the period.
+fn shortest(d: DVec2, period: Option<DVec2>) -> DVec2 {
+    match period {
+        Some(t) => d - (d.dot(t) / t.length_squared()).round() * t,
+        None => d,
+    }
+}
+
+/// Infers the pattern; see the [module documentation](self).
+///
+/// # Errors
+/// See [`PatternError`].
+pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
+    let demo = input.demonstrated;
+    if demo.is_empty() {
+        return Err(PatternError::NoDemonstration);
+    }
+    for (unit, d) in demo.iter().enumerate() {
+        let bad = |what, value| Err(PatternError::InvalidDemonstration { unit, what, value });
+        if !d.uv.is_finite() {
+            return bad("uv", if d.uv.x.is_finite() { d.uv.y } else { d.uv.x });
+        }
+        if !d.rotation.is_finite() {
+            return bad("rotation", d.rotation);
+        }
+        if !(d.scale.is_finite() && d.scale > 0.0) {
+            return bad("scale", d.scale);
+        }
+    }
+    if !input.shape.iter().any(|p| p.outer.len() >= 3) {
+        return Err(PatternError::EmptyShape);
+    }
+    let chart = input.chart;
+    if chart.faces.is_empty() || chart.faces.len() != chart.corner_uv.len() {
+        return Err(PatternError::EmptyChart {
+            faces: chart.faces.len(),
+            uvs: chart.corner_uv.len(),
+        });
+    }
+    let domain = Domain::new(input.mesh, chart).map_err(|face| PatternError::ChartMismatch { face })?;
+    let stroke = match input.stroke {
+        Some(s) => {
+            if let Some(point) = s.iter().position(|p| !p.is_finite()) {
+                return Err(PatternError::NonFiniteStroke { point });
+            }
+            Some(stroke::unwrap(s, domain.period)).filter(|l| l.len() >= 2)
+        }
+        None => None,
+    };
+    let mut reason = None;
+    let chosen = match input.pattern {
+        Pattern::Auto => {
+            let (kind, why) = match (&stroke, demo.len()) {
+                (Some(_), _) => (PatternKind::Stroke, "a stroke was drawn"),
+                (None, 1) => (PatternKind::Single, "one demonstrated unit"),
+                (None, 2) => (PatternKind::Line, "two demonstrated units"),
+                (None, 3) => (PatternKind::Grid, "three demonstrated units"),
+                (None, _) => (PatternKind::Single, "four or more demonstrated units"),
+            };
+            reason = Some(format!("auto: {why}"));
+            kind
+        }
+        Pattern::Single => PatternKind::Single,
+        Pattern::Line => PatternKind::Line,
+        Pattern::Grid => PatternKind::Grid,
+        Pattern::Stroke => PatternKind::Stroke,
+        Pattern::Scatter => PatternKind::Scatter,
+    };
+    let needed = match chosen {
+        PatternKind::Single => 1,
+        PatternKind::Grid => 3,
+        _ => 2,
+    };
+    if demo.len() < needed {
+        return Err(PatternError::TooFewUnits {
+            pattern: name(input.pattern),
+            needed,
+            got: demo.len(),
+        });
+    }
+    if chosen == PatternKind::Stroke && stroke.is_none() {
+        return Err(PatternError::NoStroke);
+    }
+    let period = domain.period;
+    let step = |k: usize| -> Result<DVec2, PatternError> {
+        let d = shortest(demo[k].uv - demo[0].uv, period);
+        let distance = d.length();
+        if distance <= 1e-9 * domain.diagonal().max(f64::MIN_POSITIVE) {
+            return Err(PatternError::CoincidentUnits { first: 0, second: k, distance });
+        }
+        Ok(d)
+    };
+    let first_axis = if demo.len() >= 2 {
+        step(1)?.normalize()
+    } else {
+        let a = input.first_axis;
+        if !(a.is_finite() && a.length() > 0.0) {
+            return Err(PatternError::InvalidFirstAxis { x: a.x, y: a.y });
+        }
+        a.normalize()
+    };
+    let mut chosen = chosen;
+    if chosen == PatternKind::Grid {
+        let (a, b) = (step(1)?, step(2)?);
+        let angle = (a.perp_dot(b).abs() / (a.length() * b.length())).asin().to_degrees();
+        if angle < input.options.collinear_degrees {
+            chosen = PatternKind::Line;
+            reason = Some(format!(
+                "the third unit lies {angle:.2}° off the line through the first two (under {}°): \
+                 the units are nearly collinear, so the pattern is a line",
+                input.options.collinear_degrees
+            ));
+        }
+    }
+    let count = match (input.count, chosen) {
+        (None, _) => [None, None],
+        (Some(Count::Along(n)), PatternKind::Grid) => [Some(n), None],
+        (Some(Count::Grid(n, m)), PatternKind::Grid) => [Some(n), Some(m)],
+        (Some(Count::Along(n)), PatternKind::Line | PatternKind::Stroke | PatternKind::Scatter) => {
+            [Some(n), None]
+        }
+        (Some(Count::Grid(n, _)), PatternKind::Line) if input.pattern == Pattern::Grid => {
+            [Some(n), None]
+        }
+        (Some(c), _) => {
+            let given = match c {
+                Count::Along(n) => format!("[{n}]"),
+                Count::Grid(n, m) => format!("[{n}, {m}]"),
+            };
+            return Err(PatternError::CountNotApplicable { pattern: name(input.pattern), given });
+        }
+    };
+    let along_needed: [u32; 2] = match chosen {
+        PatternKind::Grid => [2, 2],
+        PatternKind::Scatter => [demo.len() as u32, 0],
+        _ => [2, 0],
+    };
+    for axis in 0..2 {
+        if let Some(n) = count[axis]
+            && n < along_needed[axis]
+        {
+            return Err(PatternError::CountBelowDemonstrated { axis, count: n, needed: along_needed[axis] });
+        }
+    }
+
+    let radius = input
+        .shape
+        .iter()
+        .flat_map(|p| p.outer.iter())
+        .map(|q| q.length())
+        .fold(0.0, f64::max);
+    let axis_angle = first_axis.y.atan2(first_axis.x).to_degrees();
+    let mut report = PatternReport {
+        pattern: chosen,
+        reason,
+        first_axis: [first_axis.x, first_axis.y],
+        steps: Vec::new(),
+        spacing: Vec::new(),
+        snap: None,
+        period: period.map(|t| [t.x, t.y]),
+        units_around: None,
+        rotation_step_degrees: [0.0; 2],
+        scale_ratio: [1.0; 2],
+        units: 0,
+        demonstrated: 0,
+        dropped_outside: 0,
+        count: match input.count {
+            Some(Count::Along(n)) => Some([n, 0]),
+            Some(Count::Grid(n, m)) => Some([n, m]),
+            None => None,
+        },
+        notes: Vec::new(),
+    };
+    if period.is_none() && chart.report.seam_rotation_degrees.is_some() {
+        report.notes.push(format!(
+            "the region is a tapered annulus (seam rotation {:.2}°), charted with a cut: the \
+             pattern does not wrap across the cut, and whole units stay off it",
+            chart.report.seam_rotation_degrees.unwrap_or(0.0)
+        ));
+    }
+    let rot_step = |k: usize| demo.get(k).map_or(0.0, |d| d.rotation - demo[0].rotation);
+    let scale_ratio = |k: usize| demo.get(k).map_or(1.0, |d| d.scale / demo[0].scale);
+    let scale_bound = demo.iter().map(|d| d.scale).fold(0.0, f64::max);
+    let margin = radius * scale_bound;
+
+    let candidates: Vec<Candidate> = match chosen {
+        PatternKind::Single => demo
+            .iter()
+            .enumerate()
+            .map(|(k, d)| Candidate {
+                centre: d.uv,
+                rotation: axis_angle + d.rotation,
+                scale: d.scale,
+                index: [k as i64, 0],
+            })
+            .collect(),
+        PatternKind::Line | PatternKind::Grid => {
+            let a = step(1)?;
+            let b = if chosen == PatternKind::Grid { Some(step(2)?) } else { None };
+            let spec = Spec {
+                origin: demo[0].uv,
+                a,
+                b,
+                rotation: [demo[0].rotation, rot_step(1), if b.is_some() { rot_step(2) } else { 0.0 }],
+                scale: [demo[0].scale, scale_ratio(1), if b.is_some() { scale_ratio(2) } else { 1.0 }],
+                count,
+            };
+            report.rotation_step_degrees = [spec.rotation[1], spec.rotation[2]];
+            report.scale_ratio = [spec.scale[1], spec.scale[2]];
+            let g = lattice::generate(&spec, &domain, margin, input.options.max_units)?;
+            report.steps = std::iter::once(g.steps.0).chain(g.steps.1).map(|v| [v.x, v.y]).collect();
+            report.spacing = std::iter::once(g.steps.0).chain(g.steps.1).map(|v| v.length()).collect();
+            if let Some(s) = &g.snap {
+                report.units_around = Some(s.period_in_steps[0]);
+                let turn = s.period_in_steps[0] as f64 * spec.rotation[1] + s.period_in_steps[1] as f64 * spec.rotation[2];
+                if (turn / 360.0 - (turn / 360.0).round()).abs() > 1e-9
+                    || (spec.scale[1] != 1.0 || spec.scale[2] != 1.0)
+                {
+                    report.notes.push(
+                        "the rotation or scale progression does not come back to its start after \
+                         a whole turn: it breaks just before the first unit"
+                            .into(),
+                    );
+                }
+            } else if period.is_some() {
+                report.notes.push("the line runs across the chart more than around it: a helix, not snapped".into());
+            }
+            report.snap = g.snap;
+            g.candidates
+        }
+        PatternKind::Stroke => {
+            let line = stroke.as_deref().unwrap_or_default();
+            let s = step(1)?.length();
+            report.spacing = vec![s];
+            report.rotation_step_degrees = [rot_step(1), 0.0];
+            report.scale_ratio = [scale_ratio(1), 1.0];
+            let total: f64 = line.windows(2).map(|w| w[0].distance(w[1])).sum();
+            if total / s > input.options.max_units as f64 {
+                return Err(PatternError::TooManyUnits { estimated: (total / s) as u64, limit: input.options.max_units });
+            }
+            stroke::generate(line, demo[0].uv, s, [demo[0].rotation, rot_step(1)], [demo[0].scale, scale_ratio(1)], count[0])
+        }
+        PatternKind::Scatter => {
+            let s = step(1)?.length();
+            report.spacing = vec![s];
+            let area: f64 = chart.corner_uv.iter().map(|q| (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / 2.0).sum();
+            let estimate = area / (s * s * 0.5);
+            if estimate > input.options.max_units as f64 {
+                return Err(PatternError::TooManyUnits { estimated: estimate as u64, limit: input.options.max_units });
+            }
+            let seeds: Vec<DVec2> = demo.iter().map(|d| d.uv).collect();
+            let limit = count[0].map_or(usize::MAX, |n| n as usize);
+            let points = scatter::sample(&domain, &seeds, s, input.seed, limit);
+            points
+                .into_iter()
+                .enumerate()
+                .map(|(k, c)| {
+                    let d = demo.get(k).unwrap_or(&demo[0]);
+                    Candidate { centre: if k < demo.len() { d.uv } else { c }, rotation: axis_angle + d.rotation, scale: d.scale, index: [k as i64, 0] }
+                })
+                .collect()
+        }
+    };
+    finish(input, &domain, candidates, report)
+}
+
+/// Marks the demonstrated units, tests every footprint and assembles the layout.
+fn finish(
+    input: &PatternInput,
+    domain: &Domain,
+    mut candidates: Vec<Candidate>,
+    mut report: PatternReport,
+) -> Result<Layout, PatternError> {
+    let demo = input.demonstrated;
+    let period = domain.period;
+    let tolerance = if demo.len() >= 2 {
+        0.25 * report.spacing.iter().copied().fold(f64::INFINITY, f64::min).min(shortest(demo[1].uv - demo[0].uv, period).length())
+    } else {
+        0.0
+    };
+    let mut marks: Vec<Option<usize>> = vec![None; candidates.len()];
+    if report.pattern == PatternKind::Single {
+        marks = (0..candidates.len()).map(Some).collect();
+    } else {
+        for (k, d) in demo.iter().enumerate() {
+            let nearest = candidates
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| marks[*i].is_none())
+                .map(|(i, c)| (i, shortest(c.centre - d.uv, period).length()))
+                .min_by(|x, y| x.1.total_cmp(&y.1));
+            match nearest {
+                Some((i, dist)) if dist <= tolerance || k == 0 && dist <= 2.0 * tolerance => marks[i] = Some(k),
+                _ => {
+                    candidates.push(Candidate {
+                        centre: d.uv,
+                        rotation: report.first_axis[1].atan2(report.first_axis[0]).to_degrees() + d.rotation,
+                        scale: d.scale,
+                        index: [i64::MIN, k as i64],
+                    });
+                    marks.push(Some(k));
+                    report.notes.push(format!("demonstrated unit {k} lies off the pattern: placed as given"));
+                }
+            }
+        }
+    }
+    let whole = input.edge == Edge::Whole;
+    let verdicts: Vec<(bool, bool)> = candidates
+        .par_iter()
+        .map(|c| {
+            let centre_in = domain.contains(c.centre);
+            let rings = || footprint(input.shape, c.centre, c.rotation, c.scale);
+            let keep = if whole {
+                centre_in && domain.fits(&rings())
+            } else {
+                centre_in || domain.overlaps(&rings())
+            };
+            (keep, centre_in)
+        })
+        .collect();
+    let mut placements = Vec::new();
+    for ((c, mark), (keep, centre_in)) in candidates.iter().zip(&marks).zip(&verdicts) {
+        if !keep {
+            if let Some(unit) = *mark {
+                return Err(PatternError::DemonstratedOutside { unit, whole });
+            }
+            report.dropped_outside += (*centre_in && whole) as usize;
+            continue;
+        }
+        placements.push(Placement {
+            center: c.centre,
+            rotation: c.rotation,
+            scale: c.scale,
+            demonstrated: *mark,
+        });
+    }
+    report.units = placements.len();
+    report.demonstrated = placements.iter().filter(|p| p.demonstrated.is_some()).count();
+    Ok(Layout { placements, report })
+}
+
+/// The placed polygons the imprint takes; see the [module documentation](self). `unit` is the
+/// placement's index; on a periodic chart, copies shifted by whole periods are added wherever
+/// a unit's box meets the box of the chart's UV triangles.
+pub fn placed(layout: &Layout, shape: &[PolygonWithHoles], chart: &Chart) -> Vec<Placed> {
+    let (lo, hi) = chart
+        .corner_uv
+        .iter()
+        .flatten()
+        .fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(l, h), p| (l.min(*p), h.max(*p)));
+    let period = chart.period.filter(|t| t.length() > 0.0 && t.is_finite());
+    let mut out = Vec::new();
+    for (unit, p) in layout.placements.iter().enumerate() {
+        let r = DVec2::from_angle(p.rotation.to_radians()) * p.scale;
+        let polys: Vec<PolygonWithHoles> = shape
+            .iter()
+            .map(|s| {
+                let mut s = s.clone();
+                s.map(|q| p.center + r.rotate(q));
+                s
+            })
+            .collect();
+        let Some((plo, phi)) = crate::shape::bounds(&polys) else { continue };
+        let shifts: Vec<DVec2> = match period {
+            Some(t) => {
+                let d = t.normalize();
+                let (len, span) = (t.length(), |a: DVec2, b: DVec2| {
+                    let c = [a, b, DVec2::new(a.x, b.y), DVec2::new(b.x, a.y)].map(|q| q.dot(d));
+                    c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(x, y), &v| (x.min(v), y.max(v)))
+                });
+                let ((u0, u1), (c0, c1)) = (span(plo, phi), span(lo, hi));
+                let (k0, k1) = (((c0 - u1) / len).floor() as i64, ((c1 - u0) / len).ceil() as i64);
+                (k0..=k1)
+                    .map(|k| k as f64 * t)
+                    .filter(|s| {
+                        let (a, b) = (plo + *s, phi + *s);
+                        a.cmple(hi).all() && b.cmpge(lo).all()
+                    })
+                    .collect()
+            }
+            None => vec![DVec2::ZERO],
+        };
+        for s in shifts {
+            for poly in &polys {
+                out.push(Placed {
+                    unit: unit as u32,
+                    outer: poly.outer.iter().map(|&q| q + s).collect(),
+                    holes: poly.holes.iter().map(|h| h.iter().map(|&q| q + s).collect()).collect(),
+                });
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,308 @@
+//! The region's UV domain: point location and footprint containment, modulo the period.
+//!
+//! The domain `D` is the union of a chart's UV triangles. On a periodic chart (period `T`) the
+//! region is the strip `S = ∪ₖ (D + k·T)`; on any other chart `S = D`. Its border is made of
+//! the triangle sides that no other region face shares: sides on a mesh edge with one region
+//! face, and both copies of an edge the chart cut open, except the seam of a periodic chart
+//! (where the neighbour sits one period away, so the side is inside `S`).
+//!
+//! - **Point location**: a uniform grid over the UV box, about one cell per triangle, lists the
+//!   triangles whose boxes meet each cell; a point is inside a triangle when no two of the exact
+//!   orientations (`robust::orient2d`) of its sides disagree in sign (points on a side count).
+//! - **Footprints**: a ring lies wholly inside `S` when one of its vertices is in `S`, none of
+//!   its edges meets a border edge (touching counts, so a unit that grazes the border does not
+//!   fit), and no border vertex lies inside it (a hole of the region under the unit). A ring
+//!   overlaps `S` when one of its vertices is in `S`, an edge meets the border, or a border
+//!   vertex lies inside it. Border edges are found through a second uniform grid; on a periodic
+//!   chart the tests run for every shift `k·T` that brings the ring over `D`'s box.
+//!
+//! # Complexity
+//!
+//! Building is O(F) for F region faces (plus the border's length); a point query is O(1) on a
+//! chart of well-shaped triangles; a ring of n vertices costs O(n + the border edges near it).
+
+use crate::mesh::Mesh;
+use crate::param::Chart;
+use crate::shape::ring;
+use glam::DVec2;
+use rustc_hash::{FxHashMap, FxHashSet};
+
+/// A uniform grid of item boxes: the items whose box meets each cell, in compressed rows.
+#[derive(Debug)]
+struct Grid {
+    lo: DVec2,
+    inv_cell: DVec2,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    /// A grid over `[lo, hi]` with about `target` cells, holding `boxes`.
+    fn new(lo: DVec2, hi: DVec2, target: usize, boxes: &[(DVec2, DVec2)]) -> Grid {
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let aspect = size.x / size.y;
+        let target = target.max(1) as f64;
+        let nx = ((target * aspect).sqrt().ceil() as usize).clamp(1, 4096);
+        let ny = ((target / aspect).sqrt().ceil() as usize).clamp(1, 4096);
+        let inv_cell = DVec2::new(nx as f64 / size.x, ny as f64 / size.y);
+        let mut grid = Grid {
+            lo,
+            inv_cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+        };
+        for &(a, b) in boxes {
+            let (x0, x1, y0, y1) = grid.cell_range(a, b);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    grid.start[y * nx + x] += 1;
+                }
+            }
+        }
+        let mut acc = 0;
+        for s in grid.start.iter_mut() {
+            let n = *s;
+            *s = acc;
+            acc += n;
+        }
+        grid.items = vec![0; acc as usize];
+        let mut fill = grid.start.clone();
+        for (i, &(a, b)) in boxes.iter().enumerate() {
+            let (x0, x1, y0, y1) = grid.cell_range(a, b);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = y * grid.nx + x;
+                    grid.items[fill[c] as usize] = i as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        grid
+    }
+
+    fn cell_range(&self, a: DVec2, b: DVec2) -> (usize, usize, usize, usize) {
+        let ix = |x: f64| (((x - self.lo.x) * self.inv_cell.x).floor().max(0.0) as usize).min(self.nx - 1);
+        let iy = |y: f64| (((y - self.lo.y) * self.inv_cell.y).floor().max(0.0) as usize).min(self.ny - 1);
+        (ix(a.x), ix(b.x), iy(a.y), iy(b.y))
+    }
+
+    /// The items listed in the cells that box `[a, b]` meets (with repeats).
+    fn query(&self, a: DVec2, b: DVec2, mut f: impl FnMut(u32) -> bool) -> bool {
+        let (x0, x1, y0, y1) = self.cell_range(a, b);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let c = y * self.nx + x;
+                for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                    if f(i) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+fn bbox(points: impl IntoIterator<Item = DVec2>) -> (DVec2, DVec2) {
+    points.into_iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    )
+}
+
+/// The region's UV domain; see the [module documentation](self).
+#[derive(Debug)]
+pub struct Domain {
+    triangles: Vec<[DVec2; 3]>,
+    triangle_grid: Grid,
+    border: Vec<[DVec2; 2]>,
+    border_grid: Grid,
+    /// The UV box of `D`.
+    pub lo: DVec2,
+    /// The UV box of `D`.
+    pub hi: DVec2,
+    /// The chart's period.
+    pub period: Option<DVec2>,
+    /// The range of `p · T̂` over `D` (periodic charts only).
+    along: (f64, f64),
+}
+
+impl Domain {
+    /// The domain of `chart`, a chart of a region of `mesh`.
+    ///
+    /// # Errors
+    /// The first chart face that is not a face of `mesh`.
+    pub fn new(mesh: &Mesh, chart: &Chart) -> Result<Domain, u32> {
+        let mut uses: FxHashMap<[u32; 2], u32> = FxHashMap::default();
+        for &f in &chart.faces {
+            let t = mesh.triangles.get(f as usize).ok_or(f)?;
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *uses.entry([a.min(b), a.max(b)]).or_default() += 1;
+            }
+        }
+        let seam: FxHashSet<[u32; 2]> = chart.seam_edges.iter().copied().collect();
+        let cut: FxHashSet<[u32; 2]> = chart
+            .cut_edges
+            .iter()
+            .copied()
+            .filter(|e| chart.period.is_none() || !seam.contains(e))
+            .collect();
+        let mut border = Vec::new();
+        for (&f, q) in chart.faces.iter().zip(&chart.corner_uv) {
+            let t = mesh.triangles[f as usize];
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let e = [a.min(b), a.max(b)];
+                if uses.get(&e) == Some(&1) || cut.contains(&e) {
+                    border.push([q[k], q[(k + 1) % 3]]);
+                }
+            }
+        }
+        let triangles = chart.corner_uv.clone();
+        let (lo, hi) = bbox(triangles.iter().flatten().copied());
+        let boxes: Vec<_> = triangles.iter().map(|t| bbox(t.iter().copied())).collect();
+        let triangle_grid = Grid::new(lo, hi, triangles.len(), &boxes);
+        let boxes: Vec<_> = border.iter().map(|s| bbox(s.iter().copied())).collect();
+        let border_grid = Grid::new(lo, hi, border.len(), &boxes);
+        let period = chart.period.filter(|t| t.length() > 0.0 && t.is_finite());
+        let along = match period {
+            Some(t) => {
+                let d = t.normalize();
+                triangles
+                    .iter()
+                    .flatten()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                        (a.min(p.dot(d)), b.max(p.dot(d)))
+                    })
+            }
+            None => (0.0, 0.0),
+        };
+        Ok(Domain {
+            triangles,
+            triangle_grid,
+            border,
+            border_grid,
+            lo,
+            hi,
+            period,
+            along,
+        })
+    }
+
+    /// The diagonal of `D`'s box.
+    pub fn diagonal(&self) -> f64 {
+        (self.hi - self.lo).length()
+    }
+
+    /// The shifts `k` for which `k·T` moves points whose `p · T̂` spans `[min, max]` over `D`
+    /// (just `0` on a chart without a period).
+    pub fn shifts(&self, min: f64, max: f64) -> std::ops::RangeInclusive<i64> {
+        match self.period {
+            Some(t) => {
+                let len = t.length();
+                let k0 = ((min - self.along.1) / len).ceil() as i64;
+                let k1 = ((max - self.along.0) / len).floor() as i64;
+                k0..=k1
+            }
+            None => 0..=0,
+        }
+    }
+
+    fn along_range(&self, points: &[DVec2]) -> (f64, f64) {
+        match self.period {
+            Some(t) => {
+                let d = t.normalize();
+                points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                        (a.min(p.dot(d)), b.max(p.dot(d)))
+                    })
+            }
+            None => (0.0, 0.0),
+        }
+    }
+
+    fn offset(&self, k: i64) -> DVec2 {
+        self.period.map_or(DVec2::ZERO, |t| k as f64 * t)
+    }
+
+    /// Whether `p` lies in `D` itself (not shifted).
+    fn in_triangles(&self, p: DVec2) -> bool {
+        if !(p.cmpge(self.lo).all() && p.cmple(self.hi).all()) {
+            return false;
+        }
+        self.triangle_grid.query(p, p, |i| {
+            let [a, b, c] = self.triangles[i as usize];
+            let s = [ring::orient(a, b, p), ring::orient(b, c, p), ring::orient(c, a, p)];
+            let pos = s.iter().any(|&x| x > 0.0);
+            let neg = s.iter().any(|&x| x < 0.0);
+            !(pos && neg)
+        })
+    }
+
+    /// Whether `p` lies in the region's domain `S` (modulo the period).
+    pub fn contains(&self, p: DVec2) -> bool {
+        let (a, b) = self.along_range(&[p]);
+        self.shifts(a, b)
+            .any(|k| self.in_triangles(p - self.offset(k)))
+    }
+
+    /// Whether a border edge meets the ring `r` (shifted by `-k·T`), or a border vertex lies
+    /// inside it.
+    fn ring_meets_border(&self, r: &[DVec2]) -> bool {
+        let n = r.len();
+        for i in 0..n {
+            let (a, b) = (r[i], r[(i + 1) % n]);
+            let hit = self.border_grid.query(a.min(b), a.max(b), |e| {
+                let [c, d] = self.border[e as usize];
+                ring::segments_intersect(a, b, c, d)
+            });
+            if hit {
+                return true;
+            }
+        }
+        let (lo, hi) = bbox(r.iter().copied());
+        self.border_grid.query(lo, hi, |e| {
+            let c = self.border[e as usize][0];
+            c.cmpge(lo).all() && c.cmple(hi).all() && ring::point_inside(c, r)
+        })
+    }
+
+    fn meets_border(&self, r: &[DVec2]) -> bool {
+        let (a, b) = self.along_range(r);
+        self.shifts(a, b).any(|k| {
+            let o = self.offset(k);
+            if o == DVec2::ZERO {
+                self.ring_meets_border(r)
+            } else {
+                let shifted: Vec<DVec2> = r.iter().map(|&p| p - o).collect();
+                self.ring_meets_border(&shifted)
+            }
+        })
+    }
+
+    /// Whether every ring lies wholly inside the domain (closed rings, counter-clockwise or
+    /// not); a ring that touches the border does not.
+    pub fn fits(&self, rings: &[Vec<DVec2>]) -> bool {
+        rings
+            .iter()
+            .all(|r| !r.is_empty() && self.contains(r[0]) && !self.meets_border(r))
+    }
+
+    /// Whether some ring overlaps the domain.
+    pub fn overlaps(&self, rings: &[Vec<DVec2>]) -> bool {
+        rings
+            .iter()
+            .any(|r| r.iter().any(|&p| self.contains(p)) || self.meets_border(r))
+    }
+
+    /// The number of border edges (for the report).
+    pub fn border_edges(&self) -> usize {
+        self.border.len()
+    }
+}

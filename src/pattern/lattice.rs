@@ -1,0 +1,303 @@
+//! Lines and lattices: the centres `o + i·a + j·b`, snapped to wrap a periodic chart.
+//!
+//! # Snapping
+//!
+//! On a chart with period `T` a lattice wraps without a break exactly when `T` is a lattice
+//! vector, `T = p·a + q·b` for integers `p`, `q`. The real coefficients `(α, β)` of `T` in the
+//! basis are rounded down and up; among those integer pairs (not both zero) the one whose
+//! correction is smallest is taken, and the error `e = T − (p·a + q·b)` is spread over the
+//! basis as `a′ = a + p·e/(p² + q²)`, `b′ = b + q·e/(p² + q²)`: the least change (in the sum
+//! of squares) that makes `p·a′ + q·b′ = T`. A line is a lattice with `b` absent: it wraps
+//! (`a′ = T/p`) when it runs more around the chart than across it (`|a·T̂| ≥ |a × T̂|`); a
+//! line that runs more across becomes a helix that is not snapped.
+//!
+//! # Generation
+//!
+//! The index range is that of the corners of a box in lattice coordinates: the domain's box
+//! grown by the footprint radius, or on a periodic chart the strip of one period along `T`
+//! that starts just before the first unit. On a periodic chart every lattice point is kept in
+//! that strip only (one copy per unit; `placed` adds the copies across the seam), so indices
+//! run from the first unit around the chart and the progressions break just before it.
+
+use super::PatternError;
+use super::domain::Domain;
+use glam::DVec2;
+
+/// One unit before the containment test.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate {
+    /// Its centre in UV.
+    pub centre: DVec2,
+    /// Its rotation in UV, degrees counter-clockwise from +u.
+    pub rotation: f64,
+    /// Its scale.
+    pub scale: f64,
+    /// Its lattice index (along the first axis, the second).
+    pub index: [i64; 2],
+}
+
+/// A lattice and its progressions.
+#[derive(Clone, Copy, Debug)]
+pub struct Spec {
+    /// The first unit's centre.
+    pub origin: DVec2,
+    /// The first axis' step.
+    pub a: DVec2,
+    /// The second axis' step (a grid).
+    pub b: Option<DVec2>,
+    /// The first unit's rotation relative to the first axis, and its step along each axis.
+    pub rotation: [f64; 3],
+    /// The first unit's scale, and its ratio along each axis.
+    pub scale: [f64; 3],
+    /// `[n, m]`: only indices `0 ≤ i < n`, `0 ≤ j < m`.
+    pub count: [Option<u32>; 2],
+}
+
+/// The snap that made a lattice wrap.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Snap {
+    /// The demonstrated steps (the first axis, then the second for a grid).
+    pub from: Vec<[f64; 2]>,
+    /// The snapped steps.
+    pub to: Vec<[f64; 2]>,
+    /// `T = p·a′ + q·b′`.
+    pub period_in_steps: [i64; 2],
+    /// The largest relative change of a step, `|a′ − a| / |a|`.
+    pub relative_change: f64,
+}
+
+/// What [`generate`] made.
+#[derive(Debug)]
+pub struct Generated {
+    /// The units, in index order.
+    pub candidates: Vec<Candidate>,
+    /// The snap, on a periodic chart.
+    pub snap: Option<Snap>,
+    /// The steps after snapping.
+    pub steps: (DVec2, Option<DVec2>),
+}
+
+fn arr(v: DVec2) -> [f64; 2] {
+    [v.x, v.y]
+}
+
+/// Snaps `(a, b)` so that `t` is a lattice vector; `None` if a line does not wrap.
+fn snap(a: DVec2, b: Option<DVec2>, t: DVec2) -> Option<(DVec2, Option<DVec2>, [i64; 2])> {
+    let d = t.normalize();
+    match b {
+        None => {
+            let around = a.dot(d);
+            if around.abs() < a.perp_dot(d).abs() {
+                return None;
+            }
+            let alpha = t.length() / around;
+            let best = [alpha.floor(), alpha.ceil()]
+                .into_iter()
+                .filter(|&p| p != 0.0)
+                .min_by(|&p, &q| (t / p - a).length().total_cmp(&(t / q - a).length()))?;
+            Some((t / best, None, [best as i64, 0]))
+        }
+        Some(b) => {
+            let det = a.perp_dot(b);
+            let (alpha, beta) = (t.perp_dot(b) / det, a.perp_dot(t) / det);
+            let mut best: Option<(f64, f64, f64)> = None;
+            for p in [alpha.floor(), alpha.ceil()] {
+                for q in [beta.floor(), beta.ceil()] {
+                    if p == 0.0 && q == 0.0 {
+                        continue;
+                    }
+                    let e = t - (p * a + q * b);
+                    let cost = e.length_squared() / (p * p + q * q);
+                    if best.is_none_or(|(_, _, c)| cost < c) {
+                        best = Some((p, q, cost));
+                    }
+                }
+            }
+            let (p, q, _) = best?;
+            let e = t - (p * a + q * b);
+            let w = e / (p * p + q * q);
+            let (a2, b2) = (a + p * w, b + q * w);
+            if a2.perp_dot(b2).abs() <= 1e-12 * a2.length() * b2.length() {
+                return None;
+            }
+            Some((a2, Some(b2), [p as i64, q as i64]))
+        }
+    }
+}
+
+/// The lattice points of `spec` over `domain`, with footprints of radius up to `margin`.
+///
+/// # Errors
+/// [`PatternError::TooManyUnits`] when more than `max_units` index pairs would be visited.
+pub fn generate(
+    spec: &Spec,
+    domain: &Domain,
+    margin: f64,
+    max_units: usize,
+) -> Result<Generated, PatternError> {
+    let (mut a, mut b) = (spec.a, spec.b);
+    let mut snapped = None;
+    let mut helix = false;
+    if let Some(t) = domain.period {
+        match snap(a, b, t) {
+            Some((a2, b2, pq)) => {
+                let mut from = vec![arr(a)];
+                let mut to = vec![arr(a2)];
+                let mut change = (a2 - a).length() / a.length();
+                if let (Some(b), Some(b2)) = (b, b2) {
+                    from.push(arr(b));
+                    to.push(arr(b2));
+                    change = change.max((b2 - b).length() / b.length());
+                }
+                snapped = Some(Snap {
+                    from,
+                    to,
+                    period_in_steps: pq,
+                    relative_change: change,
+                });
+                (a, b) = (a2, b2);
+            }
+            None => helix = true,
+        }
+    }
+    let o = spec.origin;
+    // The box to cover, as corners, and (on a periodic chart) the strip's start along T̂.
+    let (corners, strip) = match domain.period {
+        Some(t) => {
+            let (d, len) = (t.normalize(), t.length());
+            let n = d.perp();
+            let steps = [a.dot(d).abs(), b.map_or(0.0, |b| b.dot(d).abs())];
+            let delta = steps
+                .into_iter()
+                .filter(|&s| s > 1e-9 * len)
+                .fold(len, f64::min)
+                / 2.0;
+            let start = o.dot(d) - delta;
+            let (lo, hi) = [domain.lo, domain.hi, DVec2::new(domain.lo.x, domain.hi.y), DVec2::new(domain.hi.x, domain.lo.y)]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                    (l.min(p.dot(n)), h.max(p.dot(n)))
+                });
+            let (lo, hi) = (lo - margin, hi + margin);
+            let c = [
+                start * d + lo * n,
+                (start + len) * d + lo * n,
+                start * d + hi * n,
+                (start + len) * d + hi * n,
+            ];
+            (c, Some((d, n, start, len, lo, hi)))
+        }
+        None => {
+            let (lo, hi) = (domain.lo - margin, domain.hi + margin);
+            (
+                [lo, hi, DVec2::new(lo.x, hi.y), DVec2::new(hi.x, lo.y)],
+                None,
+            )
+        }
+    };
+    // Index ranges from the corners in lattice coordinates.
+    let coords = |p: DVec2| -> (f64, f64) {
+        let q = p - o;
+        match b {
+            Some(b) => {
+                let det = a.perp_dot(b);
+                (q.perp_dot(b) / det, a.perp_dot(q) / det)
+            }
+            None => (q.dot(a) / a.length_squared(), 0.0),
+        }
+    };
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
+    for &c in &corners {
+        let (i, j) = coords(c);
+        range[0] = (range[0].0.min(i), range[0].1.max(i));
+        range[1] = (range[1].0.min(j), range[1].1.max(j));
+    }
+    if helix && let Some((_, n, _, _, lo, hi)) = strip {
+        // A helix: the indices whose centre lies between the chart's borders.
+        let across = a.dot(n);
+        let (i0, i1) = ((lo - o.dot(n)) / across, (hi - o.dot(n)) / across);
+        range[0] = (i0.min(i1), i0.max(i1));
+    }
+    let mut lim = [(range[0].0.floor() as i64 - 1, range[0].1.ceil() as i64 + 1), (0, 0)];
+    if b.is_some() {
+        lim[1] = (range[1].0.floor() as i64 - 1, range[1].1.ceil() as i64 + 1);
+    }
+    for (axis, n) in spec.count.iter().enumerate() {
+        if let Some(n) = n {
+            lim[axis] = (lim[axis].0.max(0), lim[axis].1.min(*n as i64 - 1));
+        }
+    }
+    let visits = (lim[0].1 - lim[0].0 + 1).max(0) as f64 * (lim[1].1 - lim[1].0 + 1).max(0) as f64;
+    if !visits.is_finite() || visits > max_units as f64 {
+        return Err(PatternError::TooManyUnits {
+            estimated: if visits.is_finite() { visits as u64 } else { u64::MAX },
+            limit: max_units,
+        });
+    }
+    let axis_angle = a.y.atan2(a.x).to_degrees();
+    let mut candidates = Vec::new();
+    for j in lim[1].0..=lim[1].1 {
+        for i in lim[0].0..=lim[0].1 {
+            let mut c = o + i as f64 * a + b.map_or(DVec2::ZERO, |b| j as f64 * b);
+            match strip {
+                Some((d, n, start, len, lo, hi)) => {
+                    let k = ((c.dot(d) - start) / len).floor();
+                    if helix {
+                        c -= k * len * d;
+                    } else if k != 0.0 {
+                        continue;
+                    }
+                    let across = c.dot(n);
+                    if across < lo || across > hi {
+                        continue;
+                    }
+                }
+                None => {
+                    let (lo, hi) = (corners[0], corners[1]);
+                    if c.cmplt(lo).any() || c.cmpgt(hi).any() {
+                        continue;
+                    }
+                }
+            }
+            let (fi, fj) = (i as f64, j as f64);
+            candidates.push(Candidate {
+                centre: c,
+                rotation: axis_angle + spec.rotation[0] + fi * spec.rotation[1] + fj * spec.rotation[2],
+                scale: spec.scale[0] * spec.scale[1].powf(fi) * spec.scale[2].powf(fj),
+                index: [i, j],
+            });
+        }
+    }
+    Ok(Generated {
+        candidates,
+        snap: snapped,
+        steps: (a, b),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_around_snaps_to_a_whole_count() {
+        let t = DVec2::new(100.0, 0.0);
+        let (a, b, pq) = snap(DVec2::new(9.7, 0.3), None, t).expect("wraps");
+        assert!(b.is_none());
+        assert_eq!(pq, [10, 0]);
+        assert!((a - DVec2::new(10.0, 0.0)).length() < 1e-12);
+        // Running across the chart, it does not wrap.
+        assert!(snap(DVec2::new(1.0, 5.0), None, t).is_none());
+    }
+
+    #[test]
+    fn a_lattice_snaps_so_the_period_is_a_lattice_vector() {
+        let t = DVec2::new(94.2, 0.0);
+        let (a, b) = (DVec2::new(6.1, 0.2), DVec2::new(3.0, 5.0));
+        let (a2, b2, [p, q]) = snap(a, Some(b), t).expect("snaps");
+        let b2 = b2.expect("grid");
+        assert!((p as f64 * a2 + q as f64 * b2 - t).length() < 1e-9);
+        // The correction is small compared with the steps.
+        assert!((a2 - a).length() < 0.5 && (b2 - b).length() < 0.5, "{a2} {b2}");
+    }
+}
