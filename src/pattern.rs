@@ -197,7 +197,8 @@ pub struct PatternReport {
     pub snap: Option<Snap>,
     /// The chart's period.
     pub period: Option<[f64; 2]>,
-    /// Units per period along the first axis' row, on a periodic chart that wraps.
+    /// Units around the chart along the first axis (`|p|` when `T = p·a′`), on a periodic chart
+    /// whose first axis wraps.
     pub units_around: Option<i64>,
     /// The rotation step along each axis, degrees.
     pub rotation_step_degrees: [f64; 2],
@@ -260,7 +261,9 @@ pub enum PatternError {
         got: usize,
     },
     /// Two demonstrated units that define the pattern's steps are at the same place.
-    #[error("demonstrated units {first} and {second} are {distance} apart: they cannot give a step")]
+    #[error(
+        "demonstrated units {first} and {second} are {distance} apart: they cannot give a step"
+    )]
     CoincidentUnits {
         /// One unit.
         first: usize,
@@ -348,7 +351,12 @@ fn name(p: Pattern) -> &'static str {
 }
 
 /// The outer rings of `shape` for a unit at `center`, turned by `rotation` degrees and scaled.
-pub fn footprint(shape: &[PolygonWithHoles], center: DVec2, rotation: f64, scale: f64) -> Vec<Vec<DVec2>> {
+pub fn footprint(
+    shape: &[PolygonWithHoles],
+    center: DVec2,
+    rotation: f64,
+    scale: f64,
+) -> Vec<Vec<DVec2>> {
     let r = DVec2::from_angle(rotation.to_radians()) * scale;
     shape
         .iter()
@@ -395,7 +403,8 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
             uvs: chart.corner_uv.len(),
         });
     }
-    let domain = Domain::new(input.mesh, chart).map_err(|face| PatternError::ChartMismatch { face })?;
+    let domain =
+        Domain::new(input.mesh, chart).map_err(|face| PatternError::ChartMismatch { face })?;
     let stroke = match input.stroke {
         Some(s) => {
             if let Some(point) = s.iter().position(|p| !p.is_finite()) {
@@ -444,7 +453,11 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         let d = shortest(demo[k].uv - demo[0].uv, period);
         let distance = d.length();
         if distance <= 1e-9 * domain.diagonal().max(f64::MIN_POSITIVE) {
-            return Err(PatternError::CoincidentUnits { first: 0, second: k, distance });
+            return Err(PatternError::CoincidentUnits {
+                first: 0,
+                second: k,
+                distance,
+            });
         }
         Ok(d)
     };
@@ -460,7 +473,9 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
     let mut chosen = chosen;
     if chosen == PatternKind::Grid {
         let (a, b) = (step(1)?, step(2)?);
-        let angle = (a.perp_dot(b).abs() / (a.length() * b.length())).asin().to_degrees();
+        let angle = (a.perp_dot(b).abs() / (a.length() * b.length()))
+            .asin()
+            .to_degrees();
         if angle < input.options.collinear_degrees {
             chosen = PatternKind::Line;
             reason = Some(format!(
@@ -485,7 +500,10 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 Count::Along(n) => format!("[{n}]"),
                 Count::Grid(n, m) => format!("[{n}, {m}]"),
             };
-            return Err(PatternError::CountNotApplicable { pattern: name(input.pattern), given });
+            return Err(PatternError::CountNotApplicable {
+                pattern: name(input.pattern),
+                given,
+            });
         }
     };
     let along_needed: [u32; 2] = match chosen {
@@ -497,7 +515,11 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         if let Some(n) = count[axis]
             && n < along_needed[axis]
         {
-            return Err(PatternError::CountBelowDemonstrated { axis, count: n, needed: along_needed[axis] });
+            return Err(PatternError::CountBelowDemonstrated {
+                axis,
+                count: n,
+                needed: along_needed[axis],
+            });
         }
     }
 
@@ -554,23 +576,43 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
             .collect(),
         PatternKind::Line | PatternKind::Grid => {
             let a = step(1)?;
-            let b = if chosen == PatternKind::Grid { Some(step(2)?) } else { None };
+            let b = if chosen == PatternKind::Grid {
+                Some(step(2)?)
+            } else {
+                None
+            };
             let spec = Spec {
                 origin: demo[0].uv,
                 a,
                 b,
-                rotation: [demo[0].rotation, rot_step(1), if b.is_some() { rot_step(2) } else { 0.0 }],
-                scale: [demo[0].scale, scale_ratio(1), if b.is_some() { scale_ratio(2) } else { 1.0 }],
+                rotation: [
+                    demo[0].rotation,
+                    rot_step(1),
+                    if b.is_some() { rot_step(2) } else { 0.0 },
+                ],
+                scale: [
+                    demo[0].scale,
+                    scale_ratio(1),
+                    if b.is_some() { scale_ratio(2) } else { 1.0 },
+                ],
                 count,
             };
             report.rotation_step_degrees = [spec.rotation[1], spec.rotation[2]];
             report.scale_ratio = [spec.scale[1], spec.scale[2]];
             let g = lattice::generate(&spec, &domain, margin, input.options.max_units)?;
-            report.steps = std::iter::once(g.steps.0).chain(g.steps.1).map(|v| [v.x, v.y]).collect();
-            report.spacing = std::iter::once(g.steps.0).chain(g.steps.1).map(|v| v.length()).collect();
+            report.steps = std::iter::once(g.steps.0)
+                .chain(g.steps.1)
+                .map(|v| [v.x, v.y])
+                .collect();
+            report.spacing = std::iter::once(g.steps.0)
+                .chain(g.steps.1)
+                .map(|v| v.length())
+                .collect();
             if let Some(s) = &g.snap {
-                report.units_around = Some(s.period_in_steps[0]);
-                let turn = s.period_in_steps[0] as f64 * spec.rotation[1] + s.period_in_steps[1] as f64 * spec.rotation[2];
+                report.units_around =
+                    (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
+                let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
+                    + s.period_in_steps[1] as f64 * spec.rotation[2];
                 if (turn / 360.0 - (turn / 360.0).round()).abs() > 1e-9
                     || (spec.scale[1] != 1.0 || spec.scale[2] != 1.0)
                 {
@@ -581,7 +623,10 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                     );
                 }
             } else if period.is_some() {
-                report.notes.push("the line runs across the chart more than around it: a helix, not snapped".into());
+                report.notes.push(
+                    "the line runs across the chart more than around it: a helix, not snapped"
+                        .into(),
+                );
             }
             report.snap = g.snap;
             g.candidates
@@ -594,17 +639,34 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
             report.scale_ratio = [scale_ratio(1), 1.0];
             let total: f64 = line.windows(2).map(|w| w[0].distance(w[1])).sum();
             if total / s > input.options.max_units as f64 {
-                return Err(PatternError::TooManyUnits { estimated: (total / s) as u64, limit: input.options.max_units });
+                return Err(PatternError::TooManyUnits {
+                    estimated: (total / s) as u64,
+                    limit: input.options.max_units,
+                });
             }
-            stroke::generate(line, demo[0].uv, s, [demo[0].rotation, rot_step(1)], [demo[0].scale, scale_ratio(1)], count[0])
+            stroke::generate(
+                line,
+                demo[0].uv,
+                s,
+                [demo[0].rotation, rot_step(1)],
+                [demo[0].scale, scale_ratio(1)],
+                count[0],
+            )
         }
         PatternKind::Scatter => {
             let s = step(1)?.length();
             report.spacing = vec![s];
-            let area: f64 = chart.corner_uv.iter().map(|q| (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / 2.0).sum();
+            let area: f64 = chart
+                .corner_uv
+                .iter()
+                .map(|q| (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / 2.0)
+                .sum();
             let estimate = area / (s * s * 0.5);
             if estimate > input.options.max_units as f64 {
-                return Err(PatternError::TooManyUnits { estimated: estimate as u64, limit: input.options.max_units });
+                return Err(PatternError::TooManyUnits {
+                    estimated: estimate as u64,
+                    limit: input.options.max_units,
+                });
             }
             let seeds: Vec<DVec2> = demo.iter().map(|d| d.uv).collect();
             let limit = count[0].map_or(usize::MAX, |n| n as usize);
@@ -614,7 +676,12 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 .enumerate()
                 .map(|(k, c)| {
                     let d = demo.get(k).unwrap_or(&demo[0]);
-                    Candidate { centre: if k < demo.len() { d.uv } else { c }, rotation: axis_angle + d.rotation, scale: d.scale, index: [k as i64, 0] }
+                    Candidate {
+                        centre: if k < demo.len() { d.uv } else { c },
+                        rotation: axis_angle + d.rotation,
+                        scale: d.scale,
+                        index: [k as i64, 0],
+                    }
                 })
                 .collect()
         }
@@ -632,7 +699,12 @@ fn finish(
     let demo = input.demonstrated;
     let period = domain.period;
     let tolerance = if demo.len() >= 2 {
-        0.25 * report.spacing.iter().copied().fold(f64::INFINITY, f64::min).min(shortest(demo[1].uv - demo[0].uv, period).length())
+        0.25 * report
+            .spacing
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .min(shortest(demo[1].uv - demo[0].uv, period).length())
     } else {
         0.0
     };
@@ -648,16 +720,23 @@ fn finish(
                 .map(|(i, c)| (i, shortest(c.centre - d.uv, period).length()))
                 .min_by(|x, y| x.1.total_cmp(&y.1));
             match nearest {
-                Some((i, dist)) if dist <= tolerance || k == 0 && dist <= 2.0 * tolerance => marks[i] = Some(k),
+                Some((i, dist)) if dist <= tolerance || k == 0 && dist <= 2.0 * tolerance => {
+                    marks[i] = Some(k)
+                }
                 _ => {
                     candidates.push(Candidate {
                         centre: d.uv,
-                        rotation: report.first_axis[1].atan2(report.first_axis[0]).to_degrees() + d.rotation,
+                        rotation: report.first_axis[1]
+                            .atan2(report.first_axis[0])
+                            .to_degrees()
+                            + d.rotation,
                         scale: d.scale,
                         index: [i64::MIN, k as i64],
                     });
                     marks.push(Some(k));
-                    report.notes.push(format!("demonstrated unit {k} lies off the pattern: placed as given"));
+                    report.notes.push(format!(
+                        "demonstrated unit {k} lies off the pattern: placed as given"
+                    ));
                 }
             }
         }
@@ -693,7 +772,10 @@ fn finish(
         });
     }
     report.units = placements.len();
-    report.demonstrated = placements.iter().filter(|p| p.demonstrated.is_some()).count();
+    report.demonstrated = placements
+        .iter()
+        .filter(|p| p.demonstrated.is_some())
+        .count();
     Ok(Layout { placements, report })
 }
 
@@ -701,11 +783,10 @@ fn finish(
 /// placement's index; on a periodic chart, copies shifted by whole periods are added wherever
 /// a unit's box meets the box of the chart's UV triangles.
 pub fn placed(layout: &Layout, shape: &[PolygonWithHoles], chart: &Chart) -> Vec<Placed> {
-    let (lo, hi) = chart
-        .corner_uv
-        .iter()
-        .flatten()
-        .fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(l, h), p| (l.min(*p), h.max(*p)));
+    let (lo, hi) = chart.corner_uv.iter().flatten().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(l, h), p| (l.min(*p), h.max(*p)),
+    );
     let period = chart.period.filter(|t| t.length() > 0.0 && t.is_finite());
     let mut out = Vec::new();
     for (unit, p) in layout.placements.iter().enumerate() {
@@ -718,16 +799,24 @@ pub fn placed(layout: &Layout, shape: &[PolygonWithHoles], chart: &Chart) -> Vec
                 s
             })
             .collect();
-        let Some((plo, phi)) = crate::shape::bounds(&polys) else { continue };
+        let Some((plo, phi)) = crate::shape::bounds(&polys) else {
+            continue;
+        };
         let shifts: Vec<DVec2> = match period {
             Some(t) => {
                 let d = t.normalize();
                 let (len, span) = (t.length(), |a: DVec2, b: DVec2| {
                     let c = [a, b, DVec2::new(a.x, b.y), DVec2::new(b.x, a.y)].map(|q| q.dot(d));
-                    c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(x, y), &v| (x.min(v), y.max(v)))
+                    c.iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(x, y), &v| {
+                            (x.min(v), y.max(v))
+                        })
                 });
                 let ((u0, u1), (c0, c1)) = (span(plo, phi), span(lo, hi));
-                let (k0, k1) = (((c0 - u1) / len).floor() as i64, ((c1 - u0) / len).ceil() as i64);
+                let (k0, k1) = (
+                    ((c0 - u1) / len).floor() as i64,
+                    ((c1 - u0) / len).ceil() as i64,
+                );
                 (k0..=k1)
                     .map(|k| k as f64 * t)
                     .filter(|s| {
@@ -743,7 +832,11 @@ pub fn placed(layout: &Layout, shape: &[PolygonWithHoles], chart: &Chart) -> Vec
                 out.push(Placed {
                     unit: unit as u32,
                     outer: poly.outer.iter().map(|&q| q + s).collect(),
-                    holes: poly.holes.iter().map(|h| h.iter().map(|&q| q + s).collect()).collect(),
+                    holes: poly
+                        .holes
+                        .iter()
+                        .map(|h| h.iter().map(|&q| q + s).collect())
+                        .collect(),
                 });
             }
         }

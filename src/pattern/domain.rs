@@ -85,8 +85,12 @@ impl Grid {
     }
 
     fn cell_range(&self, a: DVec2, b: DVec2) -> (usize, usize, usize, usize) {
-        let ix = |x: f64| (((x - self.lo.x) * self.inv_cell.x).floor().max(0.0) as usize).min(self.nx - 1);
-        let iy = |y: f64| (((y - self.lo.y) * self.inv_cell.y).floor().max(0.0) as usize).min(self.ny - 1);
+        let ix = |x: f64| {
+            (((x - self.lo.x) * self.inv_cell.x).floor().max(0.0) as usize).min(self.nx - 1)
+        };
+        let iy = |y: f64| {
+            (((y - self.lo.y) * self.inv_cell.y).floor().max(0.0) as usize).min(self.ny - 1)
+        };
         (ix(a.x), ix(b.x), iy(a.y), iy(b.y))
     }
 
@@ -238,7 +242,11 @@ impl Domain {
         }
         self.triangle_grid.query(p, p, |i| {
             let [a, b, c] = self.triangles[i as usize];
-            let s = [ring::orient(a, b, p), ring::orient(b, c, p), ring::orient(c, a, p)];
+            let s = [
+                ring::orient(a, b, p),
+                ring::orient(b, c, p),
+                ring::orient(c, a, p),
+            ];
             let pos = s.iter().any(|&x| x > 0.0);
             let neg = s.iter().any(|&x| x < 0.0);
             !(pos && neg)

@@ -15,7 +15,8 @@
 //!
 //! The index range is that of the corners of a box in lattice coordinates: the domain's box
 //! grown by the footprint radius, or on a periodic chart the strip of one period along `T`
-//! that starts just before the first unit. On a periodic chart every lattice point is kept in
+//! that starts just before the first unit and runs the way the first axis goes around. On a
+//! periodic chart every lattice point is kept in
 //! that strip only (one copy per unit; `placed` adds the copies across the seam), so indices
 //! run from the first unit around the chart and the progressions break just before it.
 
@@ -172,12 +173,28 @@ pub fn generate(
                 .filter(|&s| s > 1e-9 * len)
                 .fold(len, f64::min)
                 / 2.0;
-            let start = o.dot(d) - delta;
-            let (lo, hi) = [domain.lo, domain.hi, DVec2::new(domain.lo.x, domain.hi.y), DVec2::new(domain.hi.x, domain.lo.y)]
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                    (l.min(p.dot(n)), h.max(p.dot(n)))
-                });
+            // The strip runs from just before the first unit in the direction the first
+            // axis (or the second, if the first runs straight across) goes around.
+            let around = if a.dot(d).abs() > 1e-9 * len {
+                a.dot(d)
+            } else {
+                b.map_or(1.0, |b| b.dot(d))
+            };
+            let start = if around >= 0.0 {
+                o.dot(d) - delta
+            } else {
+                o.dot(d) + delta - len
+            };
+            let (lo, hi) = [
+                domain.lo,
+                domain.hi,
+                DVec2::new(domain.lo.x, domain.hi.y),
+                DVec2::new(domain.hi.x, domain.lo.y),
+            ]
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.dot(n)), h.max(p.dot(n)))
+            });
             let (lo, hi) = (lo - margin, hi + margin);
             let c = [
                 start * d + lo * n,
@@ -218,7 +235,10 @@ pub fn generate(
         let (i0, i1) = ((lo - o.dot(n)) / across, (hi - o.dot(n)) / across);
         range[0] = (i0.min(i1), i0.max(i1));
     }
-    let mut lim = [(range[0].0.floor() as i64 - 1, range[0].1.ceil() as i64 + 1), (0, 0)];
+    let mut lim = [
+        (range[0].0.floor() as i64 - 1, range[0].1.ceil() as i64 + 1),
+        (0, 0),
+    ];
     if b.is_some() {
         lim[1] = (range[1].0.floor() as i64 - 1, range[1].1.ceil() as i64 + 1);
     }
@@ -230,7 +250,11 @@ pub fn generate(
     let visits = (lim[0].1 - lim[0].0 + 1).max(0) as f64 * (lim[1].1 - lim[1].0 + 1).max(0) as f64;
     if !visits.is_finite() || visits > max_units as f64 {
         return Err(PatternError::TooManyUnits {
-            estimated: if visits.is_finite() { visits as u64 } else { u64::MAX },
+            estimated: if visits.is_finite() {
+                visits as u64
+            } else {
+                u64::MAX
+            },
             limit: max_units,
         });
     }
@@ -262,12 +286,17 @@ pub fn generate(
             let (fi, fj) = (i as f64, j as f64);
             candidates.push(Candidate {
                 centre: c,
-                rotation: axis_angle + spec.rotation[0] + fi * spec.rotation[1] + fj * spec.rotation[2],
+                rotation: axis_angle
+                    + spec.rotation[0]
+                    + fi * spec.rotation[1]
+                    + fj * spec.rotation[2],
                 scale: spec.scale[0] * spec.scale[1].powf(fi) * spec.scale[2].powf(fj),
                 index: [i, j],
             });
         }
     }
+    // The first unit first, the others in index order.
+    candidates.sort_by_key(|c| c.index != [0, 0]);
     Ok(Generated {
         candidates,
         snap: snapped,
@@ -298,6 +327,9 @@ mod tests {
         let b2 = b2.expect("grid");
         assert!((p as f64 * a2 + q as f64 * b2 - t).length() < 1e-9);
         // The correction is small compared with the steps.
-        assert!((a2 - a).length() < 0.5 && (b2 - b).length() < 0.5, "{a2} {b2}");
+        assert!(
+            (a2 - a).length() < 0.5 && (b2 - b).length() < 0.5,
+            "{a2} {b2}"
+        );
     }
 }

@@ -76,7 +76,11 @@ pub fn sample(domain: &Domain, seeds: &[DVec2], r: f64, seed: u64, limit: usize)
     }
     let far = |p: DVec2, points: &[DVec2], grid: &FxHashMap<(i64, i64), Vec<u32>>| {
         let q = reduce(p);
-        let shifts: &[f64] = if period.is_some() { &[-1.0, 0.0, 1.0] } else { &[0.0] };
+        let shifts: &[f64] = if period.is_some() {
+            &[-1.0, 0.0, 1.0]
+        } else {
+            &[0.0]
+        };
         shifts.iter().all(|&k| {
             let c = q + k * period.unwrap_or(DVec2::ZERO);
             let (x, y) = key(c);
@@ -123,7 +127,10 @@ mod tests {
         let mut b = SplitMix64::new(7);
         let xs: Vec<f64> = (0..10_000).map(|_| a.next_f64()).collect();
         assert!(xs.iter().all(|&x| (0.0..1.0).contains(&x)));
-        assert_eq!(xs[9_999], (0..10_000).map(|_| b.next_f64()).last().unwrap_or(0.0));
+        assert_eq!(
+            xs[9_999],
+            (0..10_000).map(|_| b.next_f64()).last().unwrap_or(0.0)
+        );
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         assert!((mean - 0.5).abs() < 0.02, "{mean}");
     }

@@ -101,12 +101,26 @@ mod tests {
     #[test]
     fn units_follow_an_l_shaped_stroke_by_arc_length() {
         let line = [DVec2::ZERO, DVec2::new(10.0, 0.0), DVec2::new(10.0, 10.0)];
-        let c = generate(&line, DVec2::new(0.0, 0.5), 2.5, [0.0, 0.0], [1.0, 1.0], None);
+        let c = generate(
+            &line,
+            DVec2::new(0.0, 0.5),
+            2.5,
+            [0.0, 0.0],
+            [1.0, 1.0],
+            None,
+        );
         assert_eq!(c.len(), 9);
         assert!((c[4].centre - DVec2::new(10.0, 0.0)).length() < 1e-12);
         assert!((c[6].centre - DVec2::new(10.0, 5.0)).length() < 1e-12);
         assert!((c[6].rotation - 90.0).abs() < 1e-12);
-        let limited = generate(&line, DVec2::new(5.0, 0.0), 2.5, [0.0, 0.0], [1.0, 1.0], Some(3));
+        let limited = generate(
+            &line,
+            DVec2::new(5.0, 0.0),
+            2.5,
+            [0.0, 0.0],
+            [1.0, 1.0],
+            Some(3),
+        );
         assert_eq!(limited.len(), 3);
         assert!((limited[0].centre - DVec2::new(5.0, 0.0)).length() < 1e-12);
     }
