@@ -55,9 +55,11 @@
 //! # Tapered annuli
 //!
 //! A tapered annulus (a cone's side) is charted with an ordinary cut ([`Chart::period`] is
-//! `None`): the cut is part of the domain's border, so under `edge: whole` no unit crosses it,
-//! and the report notes that the pattern does not wrap there. Rings with their own whole counts
-//! would need a chart with an exact rotation period, which [`crate::param`] does not build yet.
+//! `None`, the report gives the seam rotation): it unrolls to a sector. There a line or grid
+//! whose first step runs around becomes rings about the sector's apex, each with its own whole
+//! count from its length ([`taper`]); the report lists the rings. The cut is part of the
+//! domain's border, so no unit is imprinted across it: with `edge: whole` the unit of a ring
+//! that would cross it is dropped (a gap of one unit at most per ring), and the report notes it.
 //!
 //! # Complexity
 //!
@@ -76,6 +78,7 @@ pub mod domain;
 pub mod lattice;
 pub mod scatter;
 pub mod stroke;
+pub mod taper;
 
 use crate::hints::{Count, Edge, Pattern};
 use crate::mesh::Mesh;
@@ -213,8 +216,21 @@ pub struct PatternReport {
     pub dropped_outside: usize,
     /// Whether `count` stopped the pattern short of the region's border.
     pub count: Option<[u32; 2]>,
+    /// On a tapered annulus, the apex of the sector it unrolls to, in UV.
+    pub sector_apex: Option<[f64; 2]>,
+    /// On a tapered annulus, the rings of units about the sector's apex.
+    pub rings: Vec<Ring>,
     /// Anything else worth knowing (seams, tapers, breaks in a progression).
     pub notes: Vec<String>,
+}
+
+/// One ring of units on a tapered annulus.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Ring {
+    /// Its radius about the sector's apex, in UV.
+    pub radius: f64,
+    /// Its whole count of units around (before units on the cut are dropped).
+    pub around: i64,
 }
 
 /// The inferred pattern.
@@ -549,12 +565,14 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
             Some(Count::Grid(n, m)) => Some([n, m]),
             None => None,
         },
+        sector_apex: None,
+        rings: Vec::new(),
         notes: Vec::new(),
     };
     if period.is_none() && chart.report.seam_rotation_degrees.is_some() {
         report.notes.push(format!(
-            "the region is a tapered annulus (seam rotation {:.2}°), charted with a cut: the \
-             pattern does not wrap across the cut, and whole units stay off it",
+            "the region is a tapered annulus (seam rotation {:.2}°), charted with a cut: no unit \
+             is imprinted across the cut, and whole units stay off it",
             chart.report.seam_rotation_degrees.unwrap_or(0.0)
         ));
     }
@@ -599,37 +617,73 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
             };
             report.rotation_step_degrees = [spec.rotation[1], spec.rotation[2]];
             report.scale_ratio = [spec.scale[1], spec.scale[2]];
-            let g = lattice::generate(&spec, &domain, margin, input.options.max_units)?;
-            report.steps = std::iter::once(g.steps.0)
-                .chain(g.steps.1)
-                .map(|v| [v.x, v.y])
-                .collect();
-            report.spacing = std::iter::once(g.steps.0)
-                .chain(g.steps.1)
-                .map(|v| v.length())
-                .collect();
-            if let Some(s) = &g.snap {
-                report.units_around =
-                    (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
-                let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
-                    + s.period_in_steps[1] as f64 * spec.rotation[2];
-                if (turn / 360.0 - (turn / 360.0).round()).abs() > 1e-9
-                    || (spec.scale[1] != 1.0 || spec.scale[2] != 1.0)
-                {
-                    report.notes.push(
+            let sector = if period.is_none() {
+                taper::sector(input.mesh, chart)
+            } else {
+                None
+            };
+            if let Some(sec) = sector
+                && let Some(r) = taper::rings(&sec, &spec, &chart.corner_uv, margin)
+            {
+                report.steps = std::iter::once(r.step)
+                    .chain(b)
+                    .map(|v| [v.x, v.y])
+                    .collect();
+                report.spacing = std::iter::once(r.step)
+                    .chain(b)
+                    .map(|v| v.length())
+                    .collect();
+                report.units_around = Some(r.around);
+                report.rings = r.rings;
+                report.sector_apex = Some([sec.apex.x, sec.apex.y]);
+                report.snap = Some(Snap {
+                    from: vec![[a.x, a.y]],
+                    to: vec![[r.step.x, r.step.y]],
+                    period_in_steps: [r.around, 0],
+                    relative_change: (r.step - a).length() / a.length(),
+                });
+                report.notes.push(format!(
+                    "rings about the sector's apex ({:.3}, {:.3}), sector angle {:.3}°: each ring \
+                     has its own whole count at the first ring's spacing; units that would cross \
+                     the cut are dropped",
+                    sec.apex.x,
+                    sec.apex.y,
+                    sec.angle.to_degrees()
+                ));
+                r.candidates
+            } else {
+                let g = lattice::generate(&spec, &domain, margin, input.options.max_units)?;
+                report.steps = std::iter::once(g.steps.0)
+                    .chain(g.steps.1)
+                    .map(|v| [v.x, v.y])
+                    .collect();
+                report.spacing = std::iter::once(g.steps.0)
+                    .chain(g.steps.1)
+                    .map(|v| v.length())
+                    .collect();
+                if let Some(s) = &g.snap {
+                    report.units_around =
+                        (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
+                    let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
+                        + s.period_in_steps[1] as f64 * spec.rotation[2];
+                    if (turn / 360.0 - (turn / 360.0).round()).abs() > 1e-9
+                        || (spec.scale[1] != 1.0 || spec.scale[2] != 1.0)
+                    {
+                        report.notes.push(
                         "the rotation or scale progression does not come back to its start after \
                          a whole turn: it breaks just before the first unit"
                             .into(),
                     );
+                    }
+                } else if period.is_some() {
+                    report.notes.push(
+                        "the line runs across the chart more than around it: a helix, not snapped"
+                            .into(),
+                    );
                 }
-            } else if period.is_some() {
-                report.notes.push(
-                    "the line runs across the chart more than around it: a helix, not snapped"
-                        .into(),
-                );
+                report.snap = g.snap;
+                g.candidates
             }
-            report.snap = g.snap;
-            g.candidates
         }
         PatternKind::Stroke => {
             let line = stroke.as_deref().unwrap_or_default();

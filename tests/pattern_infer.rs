@@ -63,7 +63,13 @@ fn frustum() -> Charted {
     let region: Vec<u32> = (0..mesh.triangles.len() as u32)
         .filter(|&f| mesh.face_cross(f as usize).normalize().z.abs() < 0.9)
         .collect();
-    let chart = chart(&mesh, &region, &ChartOptions::DEFAULT).expect("frustum side charts");
+    // ARAP needs more than the default steps to unroll the cone to its exact sector.
+    let exact = ChartOptions {
+        max_iterations: 2000,
+        tolerance: 1e-13,
+        ..ChartOptions::DEFAULT
+    };
+    let chart = chart(&mesh, &region, &exact).expect("frustum side charts");
     Charted { mesh, chart }
 }
 
@@ -555,7 +561,7 @@ fn a_stroke_places_units_by_arc_length_turning_with_it() {
 }
 
 #[test]
-fn on_a_tapered_annulus_units_stay_off_the_cut() {
+fn on_a_tapered_annulus_the_pattern_becomes_rings() {
     let c = frustum();
     assert!(c.chart.period.is_none() && c.chart.report.seam_rotation_degrees.is_some());
     // Demonstrate opposite the cut.
@@ -577,12 +583,46 @@ fn on_a_tapered_annulus_units_stay_off_the_cut() {
     ]);
     let shape = disc(2.0);
     let layout = pattern::infer(&c.input(Pattern::Grid, &demo, &shape)).expect("infers");
+    let r = &layout.report;
+    assert!(r.notes.iter().any(|n| n.contains("tapered")), "{r:#?}");
+    assert!(r.rings.len() >= 3, "{r:#?}");
+    // The cone's apex is 75 above the base, its slant 31.05 per 8 of radius: a ring of radius
+    // ρ in the sector is a circle of radius ρ·8/31.05 on the cone, and holds a whole number of
+    // units at the first ring's spacing, which is the demonstrated one snapped.
+    let sin = 8.0 / (30.0f64 * 30.0 + 64.0).sqrt();
+    let s = r.spacing[0];
+    let a = (demo[1].uv - demo[0].uv).length();
     assert!(
-        layout.report.notes.iter().any(|n| n.contains("tapered")),
-        "{:#?}",
-        layout.report
+        (s - a).abs() < 0.5 * a / r.rings[0].around as f64 + 0.01 * a,
+        "{s} vs {a}"
     );
-    assert!(layout.placements.len() > 20, "{:#?}", layout.report);
+    for ring in &r.rings {
+        let circumference = std::f64::consts::TAU * ring.radius * sin;
+        assert!(
+            (ring.around as f64 - circumference / s).abs() < 0.5 + 0.02 * ring.around as f64,
+            "{ring:?}: {circumference} / {s}"
+        );
+    }
+    // Ring by ring: the rings whose units fit between the frustum's rims (radii 12 and 20 on
+    // the cone, 1 mm of disc either side) have every unit but at most one (on the cut); no unit
+    // lies off a ring.
+    let apex = DVec2::from(r.sector_apex.expect("an apex"));
+    let mut seen = 0;
+    for ring in &r.rings {
+        let on: usize = layout
+            .placements
+            .iter()
+            .filter(|p| (p.center.distance(apex) - ring.radius).abs() < 1e-6)
+            .count();
+        seen += on;
+        let (inner, outer) = ((ring.radius - 1.0) * sin, (ring.radius + 1.0) * sin);
+        if inner > 12.05 && outer < 19.95 {
+            assert!(on as i64 >= ring.around - 1, "{ring:?}: {on}");
+        }
+        assert!(on as i64 <= ring.around);
+    }
+    assert_eq!(seen, layout.placements.len());
+    assert!(seen >= 50, "{r:#?}");
     let region = UvRegion {
         faces: &c.chart.faces,
         corner_uv: &c.chart.corner_uv,
