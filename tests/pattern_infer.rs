@@ -632,3 +632,54 @@ fn on_a_tapered_annulus_the_pattern_becomes_rings() {
     imprint(&c.mesh, &region, &placed, &ImprintOptions::DEFAULT).expect("imprints");
     assert_no_overlap(&layout, &shape, None);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// Any grid demonstrated on the plate, with units smaller than its steps: every unit lies
+    /// wholly on the plate (checked in the plate's own frame) and no two overlap.
+    #[test]
+    fn any_grid_on_the_plate_fits_and_does_not_overlap(
+        x in 15.0f64..45.0,
+        y in 12.0f64..28.0,
+        angle in 0.0f64..std::f64::consts::TAU,
+        step in 3.0f64..7.0,
+        skew in 50.0f64..130.0,
+        ratio in 0.8f64..1.5,
+        rotation in -30.0f64..30.0,
+    ) {
+        let c = plate();
+        let p0 = Vec3::new(x, y, 0.0);
+        let d1 = DVec2::from_angle(angle) * step;
+        let d2 = DVec2::from_angle(angle + skew.to_radians()) * step * ratio;
+        let demo = c.demo(&[
+            (p0, 0.0, 1.0),
+            (p0 + Vec3::new(d1.x, d1.y, 0.0), rotation, 1.0),
+            (p0 + Vec3::new(d2.x, d2.y, 0.0), 0.0, 1.0),
+        ]);
+        // A square whose circumradius is under a third of the shortest lattice distance.
+        let shortest = step * ratio.min(1.0) * skew.to_radians().sin();
+        let h = shortest / 3.0 / std::f64::consts::SQRT_2;
+        let shape = vec![PolygonWithHoles::new(vec![
+            DVec2::new(-h, -h),
+            DVec2::new(h, -h),
+            DVec2::new(h, h),
+            DVec2::new(-h, h),
+        ])];
+        let layout = pattern::infer(&c.input(Pattern::Grid, &demo, &shape)).expect("infers");
+        proptest::prop_assert!(layout.placements.len() >= 3);
+        let (o, ex, ey) = (
+            c.uv(Vec3::ZERO),
+            c.uv(Vec3::new(60.0, 0.0, 0.0)),
+            c.uv(Vec3::new(0.0, 40.0, 0.0)),
+        );
+        let (ex, ey) = ((ex - o) / 60.0, (ey - o) / 40.0);
+        for rs in rings(&layout, &shape) {
+            for p in &rs[0] {
+                let q = DVec2::new((*p - o).dot(ex), (*p - o).dot(ey));
+                proptest::prop_assert!(q.x > -1e-9 && q.x < 60.0 + 1e-9 && q.y > -1e-9 && q.y < 40.0 + 1e-9, "{q}");
+            }
+        }
+        assert_no_overlap(&layout, &shape, None);
+    }
+}
