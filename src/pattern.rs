@@ -652,7 +652,32 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 ));
                 r.candidates
             } else {
-                let g = lattice::generate(&spec, &domain, margin, input.options.max_units)?;
+                // A snap must not make neighbours overlap that the demonstration keeps apart.
+                let shape = input.shape;
+                let touch = |a: DVec2, b: Option<DVec2>, i: f64, j: f64| {
+                    let offset = i * a + j * b.unwrap_or(DVec2::ZERO);
+                    let base = footprint(shape, DVec2::ZERO, spec.rotation[0], spec.scale[0]);
+                    let other = footprint(
+                        shape,
+                        offset,
+                        spec.rotation[0] + i * spec.rotation[1] + j * spec.rotation[2],
+                        spec.scale[0] * spec.scale[1].powf(i) * spec.scale[2].powf(j),
+                    );
+                    base.iter()
+                        .any(|p| other.iter().any(|q| crate::shape::ring::rings_touch(p, q)))
+                };
+                let neighbours: &[(f64, f64)] = if b.is_some() {
+                    &[(1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, -1.0)]
+                } else {
+                    &[(1.0, 0.0)]
+                };
+                let acceptable = |a2: DVec2, b2: Option<DVec2>| {
+                    neighbours
+                        .iter()
+                        .all(|&(i, j)| !touch(a2, b2, i, j) || touch(a, b, i, j))
+                };
+                let g =
+                    lattice::generate(&spec, &domain, margin, input.options.max_units, acceptable)?;
                 report.steps = std::iter::once(g.steps.0)
                     .chain(g.steps.1)
                     .map(|v| [v.x, v.y])

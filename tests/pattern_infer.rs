@@ -281,6 +281,30 @@ fn two_units_on_a_cylinder_give_one_seamless_ring() {
 }
 
 #[test]
+fn a_snap_that_would_make_units_overlap_takes_the_next_count() {
+    let c = cylinder();
+    let t = c.chart.period.expect("periodic");
+    // 15.6 units around: the least snap is to 16, which would make these 6 mm discs overlap;
+    // the demonstrated ones are 6.04 apart and do not, so the ring has 15.
+    let demo = c.demo(&[
+        (on_cylinder(1.0, 20.0), 0.0, 1.0),
+        (on_cylinder(1.0 + std::f64::consts::TAU / 15.6, 20.0), 0.0, 1.0),
+    ]);
+    let s = shortest(demo[1].uv - demo[0].uv, t).length();
+    assert!(s > 6.0 && (t.length() / s).round() == 16.0, "{s}");
+    let shape = disc(6.0);
+    let layout = pattern::infer(&c.input(Pattern::Line, &demo, &shape)).expect("infers");
+    assert_eq!(layout.report.units_around, Some(15), "{:#?}", layout.report);
+    assert_eq!(layout.placements.len(), 15);
+    assert_no_overlap(&layout, &shape, Some(t));
+    // Smaller units take the least snap.
+    let small = disc(5.0);
+    let layout = pattern::infer(&c.input(Pattern::Line, &demo, &small)).expect("infers");
+    assert_eq!(layout.report.units_around, Some(16));
+    assert_no_overlap(&layout, &small, Some(t));
+}
+
+#[test]
 fn three_units_on_a_cylinder_give_a_lattice_over_the_whole_side() {
     let c = cylinder();
     let t = c.chart.period.expect("periodic");

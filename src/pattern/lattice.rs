@@ -7,7 +7,8 @@
 //! basis are rounded down and up; among those integer pairs (not both zero) the one whose
 //! correction is smallest is taken, and the error `e = T − (p·a + q·b)` is spread over the
 //! basis as `a′ = a + p·e/(p² + q²)`, `b′ = b + q·e/(p² + q²)`: the least change (in the sum
-//! of squares) that makes `p·a′ + q·b′ = T`. A line is a lattice with `b` absent: it wraps
+//! of squares) that makes `p·a′ + q·b′ = T`. If that snap makes neighbouring units overlap where
+//! the demonstrated ones did not, the next least change is taken. A line is a lattice with `b` absent: it wraps
 //! (`a′ = T/p`) when it runs more around the chart than across it (`|a·T̂| ≥ |a × T̂|`); a
 //! line that runs more across becomes a helix that is not snapped.
 //!
@@ -82,51 +83,60 @@ fn arr(v: DVec2) -> [f64; 2] {
     [v.x, v.y]
 }
 
-/// Snaps `(a, b)` so that `t` is a lattice vector; `None` if a line does not wrap.
-fn snap(a: DVec2, b: Option<DVec2>, t: DVec2) -> Option<(DVec2, Option<DVec2>, [i64; 2])> {
+/// A snapped basis and `[p, q]` with `T = p·a′ + q·b′`.
+type Snapped = (DVec2, Option<DVec2>, [i64; 2]);
+
+/// The ways to snap `(a, b)` so that `t` is a lattice vector, the least change first; empty if
+/// a line does not wrap.
+fn snaps(a: DVec2, b: Option<DVec2>, t: DVec2) -> Vec<Snapped> {
     let d = t.normalize();
+    let mut out: Vec<(f64, Snapped)> = Vec::new();
     match b {
         None => {
             let around = a.dot(d);
             if around.abs() < a.perp_dot(d).abs() {
-                return None;
+                return Vec::new();
             }
             let alpha = t.length() / around;
-            let best = [alpha.floor(), alpha.ceil()]
-                .into_iter()
-                .filter(|&p| p != 0.0)
-                .min_by(|&p, &q| (t / p - a).length().total_cmp(&(t / q - a).length()))?;
-            Some((t / best, None, [best as i64, 0]))
+            for p in [alpha.floor(), alpha.ceil()] {
+                if p != 0.0 && !out.iter().any(|(_, s)| s.2[0] == p as i64) {
+                    out.push(((t / p - a).length(), (t / p, None, [p as i64, 0])));
+                }
+            }
         }
         Some(b) => {
             let det = a.perp_dot(b);
             let (alpha, beta) = (t.perp_dot(b) / det, a.perp_dot(t) / det);
-            let mut best: Option<(f64, f64, f64)> = None;
             for p in [alpha.floor(), alpha.ceil()] {
                 for q in [beta.floor(), beta.ceil()] {
-                    if p == 0.0 && q == 0.0 {
+                    let pq = [p as i64, q as i64];
+                    if (p == 0.0 && q == 0.0) || out.iter().any(|(_, s)| s.2 == pq) {
                         continue;
                     }
                     let e = t - (p * a + q * b);
-                    let cost = e.length_squared() / (p * p + q * q);
-                    if best.is_none_or(|(_, _, c)| cost < c) {
-                        best = Some((p, q, cost));
+                    let w = e / (p * p + q * q);
+                    let (a2, b2) = (a + p * w, b + q * w);
+                    if a2.perp_dot(b2).abs() <= 1e-12 * a2.length() * b2.length() {
+                        continue;
                     }
+                    out.push((e.length_squared() / (p * p + q * q), (a2, Some(b2), pq)));
                 }
             }
-            let (p, q, _) = best?;
-            let e = t - (p * a + q * b);
-            let w = e / (p * p + q * q);
-            let (a2, b2) = (a + p * w, b + q * w);
-            if a2.perp_dot(b2).abs() <= 1e-12 * a2.length() * b2.length() {
-                return None;
-            }
-            Some((a2, Some(b2), [p as i64, q as i64]))
         }
     }
+    out.sort_by(|x, y| x.0.total_cmp(&y.0));
+    out.into_iter().map(|(_, s)| s).collect()
 }
 
-/// The lattice points of `spec` over `domain`, with footprints of radius up to `margin`.
+/// The least snap, or `None` if a line does not wrap.
+#[cfg(test)]
+fn snap(a: DVec2, b: Option<DVec2>, t: DVec2) -> Option<Snapped> {
+    snaps(a, b, t).into_iter().next()
+}
+
+/// The lattice points of `spec` over `domain`, with footprints of radius up to `margin`. Of
+/// the ways to snap, the least change that `acceptable` accepts is taken (the least change if
+/// it accepts none).
 ///
 /// # Errors
 /// [`PatternError::TooManyUnits`] when more than `max_units` index pairs would be visited.
@@ -135,12 +145,19 @@ pub fn generate(
     domain: &Domain,
     margin: f64,
     max_units: usize,
+    acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
 ) -> Result<Generated, PatternError> {
     let (mut a, mut b) = (spec.a, spec.b);
     let mut snapped = None;
     let mut helix = false;
     if let Some(t) = domain.period {
-        match snap(a, b, t) {
+        let all = snaps(a, b, t);
+        let chosen = all
+            .iter()
+            .find(|s| acceptable(s.0, s.1))
+            .or(all.first())
+            .copied();
+        match chosen {
             Some((a2, b2, pq)) => {
                 let mut from = vec![arr(a)];
                 let mut to = vec![arr(a2)];
