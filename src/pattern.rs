@@ -75,21 +75,26 @@
 //! outside the region, and more units than the limit.
 
 pub mod domain;
+mod error;
+mod keep;
 pub mod lattice;
+mod placed;
+mod report;
 pub mod scatter;
 pub mod stroke;
 pub mod taper;
+
+pub use error::PatternError;
+pub use placed::placed;
+pub use report::{Layout, PatternKind, PatternReport, Ring};
 
 use crate::hints::{Count, Edge, Pattern};
 use crate::mesh::Mesh;
 use crate::param::Chart;
 use crate::shape::PolygonWithHoles;
-use crate::texture::Placed;
 use domain::Domain;
 use glam::DVec2;
 use lattice::{Candidate, Snap, Spec};
-use rayon::prelude::*;
-use serde::Serialize;
 
 /// One demonstrated unit, already projected to the surface and mapped into the chart.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -165,194 +170,6 @@ pub struct Placement {
     pub scale: f64,
     /// The demonstrated unit it continues, if it is one.
     pub demonstrated: Option<usize>,
-}
-
-/// The pattern that was made.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PatternKind {
-    /// The demonstrated units only.
-    Single,
-    /// A line.
-    Line,
-    /// A lattice.
-    Grid,
-    /// Along a stroke.
-    Stroke,
-    /// Blue noise.
-    Scatter,
-}
-
-/// What [`infer`] did, for the tool's report.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PatternReport {
-    /// The pattern made.
-    pub pattern: PatternKind,
-    /// Why, when it is not what was asked for (or `auto` chose it).
-    pub reason: Option<String>,
-    /// The first axis in UV, unit length.
-    pub first_axis: [f64; 2],
-    /// The steps between units after any snap: the first axis, then the second for a grid.
-    pub steps: Vec<[f64; 2]>,
-    /// Their lengths (for a stroke or scatter, the one spacing).
-    pub spacing: Vec<f64>,
-    /// The snap that made the pattern wrap a periodic chart.
-    pub snap: Option<Snap>,
-    /// The chart's period.
-    pub period: Option<[f64; 2]>,
-    /// Units around the chart along the first axis (`|p|` when `T = p·a′`), on a periodic chart
-    /// whose first axis wraps.
-    pub units_around: Option<i64>,
-    /// The rotation step along each axis, degrees.
-    pub rotation_step_degrees: [f64; 2],
-    /// The scale ratio along each axis.
-    pub scale_ratio: [f64; 2],
-    /// Units placed.
-    pub units: usize,
-    /// Of which demonstrated.
-    pub demonstrated: usize,
-    /// Generated units whose centre lies in the region but whose footprint does not fit
-    /// (`edge: whole`), dropped.
-    pub dropped_outside: usize,
-    /// Whether `count` stopped the pattern short of the region's border.
-    pub count: Option<[u32; 2]>,
-    /// On a tapered annulus, the apex of the sector it unrolls to, in UV.
-    pub sector_apex: Option<[f64; 2]>,
-    /// On a tapered annulus, the rings of units about the sector's apex.
-    pub rings: Vec<Ring>,
-    /// Anything else worth knowing (seams, tapers, breaks in a progression).
-    pub notes: Vec<String>,
-}
-
-/// One ring of units on a tapered annulus.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Ring {
-    /// Its radius about the sector's apex, in UV.
-    pub radius: f64,
-    /// Its whole count of units around (before units on the cut are dropped).
-    pub around: i64,
-}
-
-/// The inferred pattern.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Layout {
-    /// Every unit, demonstrated ones included.
-    pub placements: Vec<Placement>,
-    /// What was done.
-    pub report: PatternReport,
-}
-
-/// Why a pattern cannot be inferred.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum PatternError {
-    /// No demonstrated unit.
-    #[error("the demonstration has no unit")]
-    NoDemonstration,
-    /// A demonstrated unit with a non-finite position or rotation, or a scale that is not > 0.
-    #[error("demonstrated unit {unit}: its {what} is {value}, which is not valid")]
-    InvalidDemonstration {
-        /// Which unit (0-based).
-        unit: usize,
-        /// `uv`, `rotation` or `scale`.
-        what: &'static str,
-        /// The value (for `uv`, its first non-finite coordinate).
-        value: f64,
-    },
-    /// The first axis given for a single unit is not a non-zero finite vector.
-    #[error("the first axis {x}, {y} is not a non-zero direction")]
-    InvalidFirstAxis {
-        /// Its u.
-        x: f64,
-        /// Its v.
-        y: f64,
-    },
-    /// The pattern needs more demonstrated units.
-    #[error("pattern \"{pattern}\" needs at least {needed} demonstrated units, there are {got}")]
-    TooFewUnits {
-        /// The pattern.
-        pattern: &'static str,
-        /// How many it needs.
-        needed: usize,
-        /// How many there are.
-        got: usize,
-    },
-    /// Two demonstrated units that define the pattern's steps are at the same place.
-    #[error(
-        "demonstrated units {first} and {second} are {distance} apart: they cannot give a step"
-    )]
-    CoincidentUnits {
-        /// One unit.
-        first: usize,
-        /// The other.
-        second: usize,
-        /// Their distance in UV.
-        distance: f64,
-    },
-    /// `pattern: stroke` without a usable stroke.
-    #[error("pattern \"stroke\" needs a stroke of at least two distinct points")]
-    NoStroke,
-    /// A stroke point is not finite.
-    #[error("stroke point {point} is not finite")]
-    NonFiniteStroke {
-        /// Which point (0-based).
-        point: usize,
-    },
-    /// The count is smaller than the demonstrated units along an axis.
-    #[error(
-        "count {count} along axis {axis} is below the {needed} demonstrated units it must include"
-    )]
-    CountBelowDemonstrated {
-        /// 0 the first axis, 1 the second.
-        axis: usize,
-        /// The count.
-        count: u32,
-        /// The units demonstrated along it.
-        needed: u32,
-    },
-    /// A count that does not apply to the pattern.
-    #[error("a count of {given} does not apply to pattern \"{pattern}\"")]
-    CountNotApplicable {
-        /// The pattern.
-        pattern: &'static str,
-        /// The count as written.
-        given: String,
-    },
-    /// The shape has no polygon with an outer ring.
-    #[error("the unit's shape has no polygon")]
-    EmptyShape,
-    /// The chart has no face, or its UV list does not match its faces.
-    #[error("the chart has {faces} faces and {uvs} UV triangles")]
-    EmptyChart {
-        /// Its faces.
-        faces: usize,
-        /// Its UV triangles.
-        uvs: usize,
-    },
-    /// A chart face is not a face of the mesh.
-    #[error("chart face {face} is not a face of the mesh")]
-    ChartMismatch {
-        /// The face.
-        face: u32,
-    },
-    /// A demonstrated unit does not lie in the region (wholly, with `edge: whole`).
-    #[error(
-        "demonstrated unit {unit} does not fit in the region{}",
-        if *whole { " (edge: whole keeps only units wholly inside; try edge: clip)" } else { "" }
-    )]
-    DemonstratedOutside {
-        /// Which unit (0-based).
-        unit: usize,
-        /// Whether `edge` is `whole`.
-        whole: bool,
-    },
-    /// The pattern would visit more units than [`PatternOptions::max_units`].
-    #[error("the pattern would visit {estimated} units, more than the limit of {limit}")]
-    TooManyUnits {
-        /// The estimate.
-        estimated: u64,
-        /// The limit.
-        limit: usize,
-    },
 }
 
 fn name(p: Pattern) -> &'static str {
@@ -765,160 +582,5 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 .collect()
         }
     };
-    finish(input, &domain, candidates, report)
-}
-
-/// Marks the demonstrated units, tests every footprint and assembles the layout.
-fn finish(
-    input: &PatternInput,
-    domain: &Domain,
-    mut candidates: Vec<Candidate>,
-    mut report: PatternReport,
-) -> Result<Layout, PatternError> {
-    let demo = input.demonstrated;
-    let period = domain.period;
-    let tolerance = if demo.len() >= 2 {
-        0.25 * report
-            .spacing
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-            .min(shortest(demo[1].uv - demo[0].uv, period).length())
-    } else {
-        0.0
-    };
-    let mut marks: Vec<Option<usize>> = vec![None; candidates.len()];
-    if report.pattern == PatternKind::Single {
-        marks = (0..candidates.len()).map(Some).collect();
-    } else {
-        for (k, d) in demo.iter().enumerate() {
-            let nearest = candidates
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| marks[*i].is_none())
-                .map(|(i, c)| (i, shortest(c.centre - d.uv, period).length()))
-                .min_by(|x, y| x.1.total_cmp(&y.1));
-            match nearest {
-                Some((i, dist)) if dist <= tolerance || k == 0 && dist <= 2.0 * tolerance => {
-                    marks[i] = Some(k)
-                }
-                _ => {
-                    candidates.push(Candidate {
-                        centre: d.uv,
-                        rotation: report.first_axis[1]
-                            .atan2(report.first_axis[0])
-                            .to_degrees()
-                            + d.rotation,
-                        scale: d.scale,
-                        index: [i64::MIN, k as i64],
-                    });
-                    marks.push(Some(k));
-                    report.notes.push(format!(
-                        "demonstrated unit {k} lies off the pattern: placed as given"
-                    ));
-                }
-            }
-        }
-    }
-    let whole = input.edge == Edge::Whole;
-    let verdicts: Vec<(bool, bool)> = candidates
-        .par_iter()
-        .map(|c| {
-            let centre_in = domain.contains(c.centre);
-            let rings = || footprint(input.shape, c.centre, c.rotation, c.scale);
-            let keep = if whole {
-                centre_in && domain.fits(&rings())
-            } else {
-                centre_in || domain.overlaps(&rings())
-            };
-            (keep, centre_in)
-        })
-        .collect();
-    let mut placements = Vec::new();
-    for ((c, mark), (keep, centre_in)) in candidates.iter().zip(&marks).zip(&verdicts) {
-        if !keep {
-            if let Some(unit) = *mark {
-                return Err(PatternError::DemonstratedOutside { unit, whole });
-            }
-            report.dropped_outside += (*centre_in && whole) as usize;
-            continue;
-        }
-        placements.push(Placement {
-            center: c.centre,
-            rotation: c.rotation,
-            scale: c.scale,
-            demonstrated: *mark,
-        });
-    }
-    report.units = placements.len();
-    report.demonstrated = placements
-        .iter()
-        .filter(|p| p.demonstrated.is_some())
-        .count();
-    Ok(Layout { placements, report })
-}
-
-/// The placed polygons the imprint takes; see the [module documentation](self). `unit` is the
-/// placement's index; on a periodic chart, copies shifted by whole periods are added wherever
-/// a unit's box meets the box of the chart's UV triangles.
-pub fn placed(layout: &Layout, shape: &[PolygonWithHoles], chart: &Chart) -> Vec<Placed> {
-    let (lo, hi) = chart.corner_uv.iter().flatten().fold(
-        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-        |(l, h), p| (l.min(*p), h.max(*p)),
-    );
-    let period = chart.period.filter(|t| t.length() > 0.0 && t.is_finite());
-    let mut out = Vec::new();
-    for (unit, p) in layout.placements.iter().enumerate() {
-        let r = DVec2::from_angle(p.rotation.to_radians()) * p.scale;
-        let polys: Vec<PolygonWithHoles> = shape
-            .iter()
-            .map(|s| {
-                let mut s = s.clone();
-                s.map(|q| p.center + r.rotate(q));
-                s
-            })
-            .collect();
-        let Some((plo, phi)) = crate::shape::bounds(&polys) else {
-            continue;
-        };
-        let shifts: Vec<DVec2> = match period {
-            Some(t) => {
-                let d = t.normalize();
-                let (len, span) = (t.length(), |a: DVec2, b: DVec2| {
-                    let c = [a, b, DVec2::new(a.x, b.y), DVec2::new(b.x, a.y)].map(|q| q.dot(d));
-                    c.iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(x, y), &v| {
-                            (x.min(v), y.max(v))
-                        })
-                });
-                let ((u0, u1), (c0, c1)) = (span(plo, phi), span(lo, hi));
-                let (k0, k1) = (
-                    ((c0 - u1) / len).floor() as i64,
-                    ((c1 - u0) / len).ceil() as i64,
-                );
-                (k0..=k1)
-                    .map(|k| k as f64 * t)
-                    .filter(|s| {
-                        let (a, b) = (plo + *s, phi + *s);
-                        a.cmple(hi).all() && b.cmpge(lo).all()
-                    })
-                    .collect()
-            }
-            None => vec![DVec2::ZERO],
-        };
-        for s in shifts {
-            for poly in &polys {
-                out.push(Placed {
-                    unit: unit as u32,
-                    outer: poly.outer.iter().map(|&q| q + s).collect(),
-                    holes: poly
-                        .holes
-                        .iter()
-                        .map(|h| h.iter().map(|&q| q + s).collect())
-                        .collect(),
-                });
-            }
-        }
-    }
-    out
+    keep::finish(input, &domain, candidates, report)
 }
