@@ -288,7 +288,11 @@ fn a_snap_that_would_make_units_overlap_takes_the_next_count() {
     // the demonstrated ones are 6.04 apart and do not, so the ring has 15.
     let demo = c.demo(&[
         (on_cylinder(1.0, 20.0), 0.0, 1.0),
-        (on_cylinder(1.0 + std::f64::consts::TAU / 15.6, 20.0), 0.0, 1.0),
+        (
+            on_cylinder(1.0 + std::f64::consts::TAU / 15.6, 20.0),
+            0.0,
+            1.0,
+        ),
     ]);
     let s = shortest(demo[1].uv - demo[0].uv, t).length();
     assert!(s > 6.0 && (t.length() / s).round() == 16.0, "{s}");

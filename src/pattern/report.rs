@@ -51,7 +51,7 @@ pub struct PatternReport {
     /// Generated units whose centre lies in the region but whose footprint does not fit
     /// (`edge: whole`), dropped.
     pub dropped_outside: usize,
-    /// Whether `count` stopped the pattern short of the region's border.
+    /// The count asked for: `[n, 0]` for `[n]`, `[n, m]` for a grid.
     pub count: Option<[u32; 2]>,
     /// On a tapered annulus, the apex of the sector it unrolls to, in UV.
     pub sector_apex: Option<[f64; 2]>,
