@@ -8,7 +8,12 @@
 //! - [`hints`]: the hints file (the user's demonstration), read strictly, and its JSON Schema;
 //! - [`shape`]: texture-unit shapes (primitives and SVG) as 2D polygons with holes;
 //! - [`param`]: charts, near-isometric UV coordinates of a surface region (ARAP);
-//! - [`texture`]: the imprint of unit polygons into a charted region, and its extrusion.
+//! - [`pattern`]: pattern inference, from a few demonstrated units to every unit in the chart;
+//! - [`texture`]: the imprint of unit polygons into a charted region, and its extrusion;
+//! - [`region`]: which faces a texture covers;
+//! - [`pipeline`]: the whole job of `tabby apply` and `tabby suggest`, and its report;
+//! - [`render`]: the preview rasterizer;
+//! - [`watch`]: the watch-folder daemon.
 //!
 //! # Example
 //! Read a model, weld it and check that it is a printable solid:
@@ -32,6 +37,7 @@ pub mod hints;
 pub mod io;
 pub mod mesh;
 pub mod param;
+pub mod pattern;
 pub mod pipeline;
 pub mod region;
 pub mod render;
