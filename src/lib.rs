@@ -34,3 +34,4 @@ pub mod mesh;
 pub mod param;
 pub mod shape;
 pub mod texture;
+pub mod verify;

@@ -12,6 +12,7 @@
 //! handled like any other.
 
 pub mod extrude;
+pub mod hole;
 pub mod imprint;
 pub mod union;
 

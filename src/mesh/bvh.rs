@@ -13,7 +13,8 @@
 //! - [`Bvh::overlapping_pairs`] and [`Bvh::overlapping_pairs_where`]: every pair of triangles
 //!   whose boxes overlap, found by a simultaneous descent of the tree against itself, in
 //!   parallel;
-//! - [`Bvh::faces_in_box`] and [`Bvh::for_each_in_box`]: the triangles whose boxes meet a box.
+//! - [`Bvh::faces_in_box`] and [`Bvh::for_each_in_box`]: the triangles whose boxes meet a box;
+//! - [`Bvh::for_each_on_ray`]: the triangles whose boxes a segment meets (slab tests).
 //!
 //! The tree stores boxes, not geometry: every query that needs triangles takes the same mesh
 //! that built the tree.
@@ -447,6 +448,37 @@ impl Bvh {
             if node.is_leaf() {
                 for slot in self.leaf(node) {
                     if self.boxes[slot].overlaps(query) {
+                        visit(self.order[slot]);
+                    }
+                }
+            } else {
+                stack.push(node.first);
+                stack.push(n + 1);
+            }
+        }
+    }
+
+    /// Calls `visit` with every triangle whose box the segment `origin + t·dir`, `0 ≤ t ≤
+    /// t_max`, meets (a slab test per box, conservative like the boxes). The caller tests the
+    /// triangles themselves.
+    pub fn for_each_on_ray(&self, origin: Vec3, dir: Vec3, t_max: f64, mut visit: impl FnMut(u32)) {
+        // A zero component of `dir` gives infinite slab bounds; 0·∞ = NaN, which `min` and
+        // `max` ignore, so a ray lying in a slab's plane counts as inside it.
+        let inv = dir.recip();
+        let meets = |b: &Box32| {
+            let b = b.to_aabb();
+            let (t0, t1) = ((b.min - origin) * inv, (b.max - origin) * inv);
+            t0.min(t1).max_element().max(0.0) <= t0.max(t1).min_element().min(t_max)
+        };
+        let mut stack = if self.nodes.is_empty() { vec![] } else { vec![0u32] };
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !meets(&node.bounds) {
+                continue;
+            }
+            if node.is_leaf() {
+                for slot in self.leaf(node) {
+                    if meets(&self.boxes[slot]) {
                         visit(self.order[slot]);
                     }
                 }

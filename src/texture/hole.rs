@@ -1,0 +1,444 @@
+//! Holes through a wall: cut every placed unit through to the opposite surface.
+//!
+//! [`cut_holes`] takes a closed mesh, a charted region of it and units placed in UV, and
+//! returns the mesh with a hole through the wall under every connected union of units (a
+//! lampshade's perforation, the openings of a phone case's back):
+//!
+//! 1. The units are imprinted on the region ([`super::imprint()`]); each connected set of
+//!    inside faces is one patch, named by the units (`Placed::unit`) whose polygons hold its
+//!    faces.
+//! 2. Every patch vertex gets the blended vertex normal `n` of [`super::extrude()`] (vertex
+//!    normals over the region's faces, blended along edges and inside faces).
+//! 3. Rays along `−n` from every patch vertex and face centroid, against the original mesh
+//!    (the BVH), measure the wall: the first crossing is the wall's inner surface, the next
+//!    one a farther surface (the opposite side of a lampshade). The cutter's depth is the
+//!    largest wall thickness under the patch plus [`HoleOptions::margin`], one depth for the
+//!    whole cutter so that its inner cap is even; every ray must reach no farther surface
+//!    before the depth plus [`HoleOptions::clearance`].
+//! 4. The cutter (`cutter`): the patch pushed out by the margin, the patch pushed in by the
+//!    depth, and walls along the normals between them; it is checked to be a clean solid
+//!    (a wall too thick for the surface's curvature would fold it).
+//! 5. Manifold's boolean difference (`manifold-rust`) of the *original* mesh minus the union
+//!    of the cutters: the imprinted mesh would put edges on the cutter's walls exactly. The
+//!    result is welded and verified by every checker of [`crate::verify`].
+//!
+//! # Preconditions
+//!
+//! The mesh is welded, closed and manifold (a solid), the region's UV chart preserves
+//! orientation where units lie, and the units lie where the wall has an inside: a ray along
+//! `−n` from every patch point leaves the solid.
+//!
+//! # Complexity
+//!
+//! The imprint is linear in the region (see [`super::imprint()`]); each ray visits `O(log F)`
+//! nodes of the BVH plus the faces along it; the boolean is Manifold's, about
+//! `O((F + C) log (F + C))` for `C` cutter faces.
+//!
+//! # Errors
+//!
+//! [`HoleError`]: bad options, an imprint error, and per patch (naming its units) a vanishing
+//! normal, a wall with no inside, a cutter that would reach a farther surface or that folds;
+//! an input Manifold refuses, and a result that fails verification.
+//!
+//! # References
+//!
+//! - T. Möller, B. Trumbore, "Fast, minimum storage ray-triangle intersection", Journal of
+//!   Graphics Tools 2(1), 1997.
+//! - Manifold's booleans: see [`crate::verify`].
+
+mod cutter;
+
+use super::imprint::{ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::normals::vertex_normals;
+use crate::mesh::validate::{ValidateOptions, validate};
+use crate::mesh::weld::{WeldOptions, weld};
+use crate::mesh::{Mesh, Vec3};
+use crate::verify::{self, ManifoldReport, VerifyOptions, manifold_rust};
+use glam::DVec2;
+use ::manifold_rust::manifold::Manifold;
+use ::manifold_rust::types::{Error as Status, OpType};
+use serde::Serialize;
+use thiserror::Error;
+
+/// How [`cut_holes`] cuts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HoleOptions {
+    /// How far the cutter's outer cap stands off the surface, and how far its inner cap
+    /// reaches past the deepest point of the wall's inner surface (model units, millimetres
+    /// in a 3MF). Default: 0.2.
+    pub margin: f64,
+    /// The least distance along the normal between the cutter's inner cap and any farther
+    /// surface (model units). Default: 0.2.
+    pub clearance: f64,
+    /// How the units are imprinted to make the patches. Default: [`ImprintOptions::DEFAULT`].
+    pub imprint: ImprintOptions,
+    /// How the result is verified. Default: [`VerifyOptions::DEFAULT`].
+    pub verify: VerifyOptions,
+}
+
+impl HoleOptions {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: HoleOptions = HoleOptions {
+        margin: 0.2,
+        clearance: 0.2,
+        imprint: ImprintOptions::DEFAULT,
+        verify: VerifyOptions::DEFAULT,
+    };
+}
+
+impl Default for HoleOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// One hole: the cutter of one connected union of units.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Hole {
+    /// The units it cuts (`Placed::unit`), sorted, each once.
+    pub units: Vec<u32>,
+    /// The largest wall thickness under the units, measured along the normals.
+    pub wall_thickness: f64,
+    /// The thinnest wall under the units.
+    pub min_wall_thickness: f64,
+    /// The cutter's depth below the surface: `wall_thickness + margin`.
+    pub depth: f64,
+    /// The area of the patch on the outer surface.
+    pub area: f64,
+    /// How many triangles the cutter has.
+    pub cutter_triangles: usize,
+}
+
+/// The mesh with its holes.
+#[derive(Clone, Debug)]
+pub struct Holes {
+    /// The result, welded.
+    pub mesh: Mesh,
+    /// One entry per cutter, in order of the patches' first faces.
+    pub holes: Vec<Hole>,
+    /// Manifold's genus of the input and of the result (each hole through a wall adds one).
+    pub genus: [i64; 2],
+    /// The verification of `mesh`; it passed.
+    pub report: ManifoldReport,
+}
+
+/// Why holes could not be cut.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum HoleError {
+    /// An option is out of range.
+    #[error("hole option {name} is {value}, but must be finite and positive")]
+    BadOption {
+        /// The option.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The units could not be imprinted.
+    #[error(transparent)]
+    Imprint(#[from] ImprintError),
+    /// The blended normal vanishes at a patch vertex (opposite normals across a knife edge).
+    #[error("units {units:?}: no surface normal at imprinted vertex {vertex}")]
+    NoNormal {
+        /// The units of the patch.
+        units: Vec<u32>,
+        /// The imprinted vertex.
+        vertex: u32,
+    },
+    /// A ray along −n from the patch never leaves the solid: no wall behind the units.
+    #[error(
+        "units {units:?}: the surface at {point:?} has no inner wall behind it (is the mesh \
+         closed there?)"
+    )]
+    NoInnerWall {
+        /// The units of the patch.
+        units: Vec<u32>,
+        /// The point whose ray found nothing.
+        point: [f64; 3],
+    },
+    /// The cutter would reach a surface behind the wall.
+    #[error(
+        "units {units:?}: a hole {depth} deep would come within {clearance} of the surface \
+         {distance} behind {point:?}"
+    )]
+    FarSurface {
+        /// The units of the patch.
+        units: Vec<u32>,
+        /// The cutter's depth.
+        depth: f64,
+        /// The distance along −n from `point` to the farther surface.
+        distance: f64,
+        /// The required clearance.
+        clearance: f64,
+        /// The surface point whose ray met it.
+        point: [f64; 3],
+    },
+    /// The cutter is not a clean solid (the wall is too thick for the surface's curvature
+    /// under the units, so the inner cap folds).
+    #[error("units {units:?}: the cutter is not a clean solid: {reason}")]
+    BadCutter {
+        /// The units of the patch.
+        units: Vec<u32>,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// Manifold refuses the input mesh.
+    #[error("the mesh is not a manifold solid, Manifold says {status}")]
+    NotManifold {
+        /// Manifold's status.
+        status: String,
+    },
+    /// The result fails verification.
+    #[error("the mesh with holes fails verification: {}", .report.errors().join("; "))]
+    Verification {
+        /// The report.
+        report: Box<ManifoldReport>,
+    },
+}
+
+/// The blended, normalized normal at imprinted vertex `v` (as [`super::extrude()`] computes it).
+fn blended(origin: VertexOrigin, normals: &[Vec3]) -> Vec3 {
+    let n = |i: u32| normals[i as usize];
+    match origin {
+        VertexOrigin::Vertex(i) => n(i),
+        VertexOrigin::Edge { a, b, t } => n(a) * (1.0 - t) + n(b) * t,
+        VertexOrigin::Face {
+            corners,
+            barycentric: w,
+            ..
+        } => n(corners[0]) * w.x + n(corners[1]) * w.y + n(corners[2]) * w.z,
+    }
+    .normalize_or_zero()
+}
+
+/// Whether `p` lies inside `unit` (outer ring minus holes), by crossing numbers.
+fn unit_holds(unit: &Placed, p: DVec2) -> bool {
+    let crosses = |ring: &[DVec2]| {
+        let mut inside = false;
+        for i in 0..ring.len() {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+        inside
+    };
+    crosses(&unit.outer) && !unit.holes.iter().any(|h| crosses(h))
+}
+
+/// The connected sets of inside faces of an imprint, by lowest face.
+fn patches(mesh: &Mesh, inside: &[bool]) -> Vec<Vec<u32>> {
+    let adj = Adjacency::new(mesh);
+    let nf = mesh.triangles.len();
+    let mut label = vec![u32::MAX; nf];
+    let mut out: Vec<Vec<u32>> = Vec::new();
+    for start in 0..nf as u32 {
+        if !inside[start as usize] || label[start as usize] != u32::MAX {
+            continue;
+        }
+        let id = out.len() as u32;
+        let mut faces = vec![start];
+        label[start as usize] = id;
+        let mut i = 0;
+        while i < faces.len() {
+            let f = faces[i];
+            i += 1;
+            for e in adj.face_edges(f) {
+                for s in adj.edge_sides(e) {
+                    let g = s.face();
+                    if inside[g as usize] && label[g as usize] == u32::MAX {
+                        label[g as usize] = id;
+                        faces.push(g);
+                    }
+                }
+            }
+        }
+        out.push(faces);
+    }
+    out
+}
+
+fn check_option(name: &'static str, value: f64) -> Result<(), HoleError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(HoleError::BadOption { name, value })
+    }
+}
+
+/// Cuts a hole through the wall under every connected union of `placed` units in `region`.
+/// See the [module documentation](self).
+pub fn cut_holes(
+    mesh: &Mesh,
+    region: &UvRegion,
+    placed: &[Placed],
+    options: &HoleOptions,
+) -> Result<Holes, HoleError> {
+    check_option("margin", options.margin)?;
+    check_option("clearance", options.clearance)?;
+    let base = manifold_rust::to_manifold(mesh);
+    if base.status() != Status::NoError || base.is_empty() {
+        return Err(HoleError::NotManifold {
+            status: manifold_rust::status_name(base.status()),
+        });
+    }
+    let im = imprint(mesh, region, placed, &options.imprint)?;
+    let m = &im.mesh;
+    let region_mesh = Mesh::new(
+        m.positions.clone(),
+        m.triangles
+            .iter()
+            .zip(&im.in_region)
+            .filter(|(_, r)| **r)
+            .map(|(t, _)| *t)
+            .collect(),
+    );
+    let vertex_normal = vertex_normals(&region_mesh);
+    let normals: Vec<Vec3> = im
+        .vertex_origin
+        .iter()
+        .map(|&o| blended(o, &vertex_normal))
+        .collect();
+    let bvh = Bvh::new(mesh);
+    let eps = 1e-7 * mesh.bounds().diagonal();
+
+    // Which patch traverses each directed boundary edge, to hand the loops out.
+    let patch_faces = patches(m, &im.inside);
+    let mut patch_of_face = vec![u32::MAX; m.triangles.len()];
+    for (i, faces) in patch_faces.iter().enumerate() {
+        for &f in faces {
+            patch_of_face[f as usize] = i as u32;
+        }
+    }
+    let mut directed = rustc_hash::FxHashMap::default();
+    for (f, t) in m.triangles.iter().enumerate() {
+        if im.inside[f] {
+            for k in 0..3 {
+                directed.insert((t[k], t[(k + 1) % 3]), patch_of_face[f]);
+            }
+        }
+    }
+    let mut loops: Vec<Vec<&[u32]>> = vec![Vec::new(); patch_faces.len()];
+    for lp in &im.boundary_loops {
+        if lp.len() >= 2
+            && let Some(&p) = directed.get(&(lp[0], lp[1]))
+        {
+            loops[p as usize].push(lp.as_slice());
+        }
+    }
+
+    let mut holes = Vec::with_capacity(patch_faces.len());
+    let mut cutters = Vec::with_capacity(patch_faces.len());
+    for (faces, loops) in patch_faces.iter().zip(loops) {
+        let mut units: Vec<u32> = placed
+            .iter()
+            .filter(|u| {
+                faces.iter().any(|&f| {
+                    im.face_uv[f as usize]
+                        .is_some_and(|uv| unit_holds(u, (uv[0] + uv[1] + uv[2]) / 3.0))
+                })
+            })
+            .map(|u| u.unit)
+            .collect();
+        units.sort_unstable();
+        units.dedup();
+
+        // Rays from every patch vertex and face centroid.
+        let mut samples: Vec<(Vec3, Vec3)> = Vec::new();
+        let mut seen = rustc_hash::FxHashSet::default();
+        for &f in faces {
+            let t = m.triangles[f as usize];
+            for &v in &t {
+                if normals[v as usize] == Vec3::ZERO {
+                    return Err(HoleError::NoNormal {
+                        units,
+                        vertex: v,
+                    });
+                }
+                if seen.insert(v) {
+                    samples.push((m.positions[v as usize], normals[v as usize]));
+                }
+            }
+            let c = t.map(|v| m.positions[v as usize]);
+            let n = t
+                .iter()
+                .map(|&v| normals[v as usize])
+                .sum::<Vec3>()
+                .normalize_or_zero();
+            if n != Vec3::ZERO {
+                samples.push(((c[0] + c[1] + c[2]) / 3.0, n));
+            }
+        }
+        let mut walls = Vec::with_capacity(samples.len());
+        for &(p, n) in &samples {
+            let hits = cutter::ray_hits(mesh, &bvh, p, -n, eps);
+            let Some(&inner) = hits.first() else {
+                return Err(HoleError::NoInnerWall {
+                    units,
+                    point: p.to_array(),
+                });
+            };
+            walls.push((inner, hits.get(1).copied().unwrap_or(f64::INFINITY), p));
+        }
+        let thickness = walls.iter().map(|w| w.0).fold(0.0, f64::max);
+        let thinnest = walls.iter().map(|w| w.0).fold(f64::INFINITY, f64::min);
+        let depth = thickness + options.margin;
+        if let Some(&(_, far, p)) = walls
+            .iter()
+            .filter(|w| w.1 < depth + options.clearance)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        {
+            return Err(HoleError::FarSurface {
+                units,
+                depth,
+                distance: far,
+                clearance: options.clearance,
+                point: p.to_array(),
+            });
+        }
+        let patch = cutter::Patch {
+            positions: &m.positions,
+            normals: &normals,
+            faces: faces.iter().map(|&f| m.triangles[f as usize]).collect(),
+            loops,
+        };
+        let area: f64 = faces.iter().map(|&f| 0.5 * m.face_cross(f as usize).length()).sum();
+        let c = cutter::build(&patch, options.margin, depth);
+        let report = validate(&c, &ValidateOptions::DEFAULT);
+        if !report.is_strictly_clean() {
+            let reason = [report.errors(), report.warnings()].concat().join("; ");
+            return Err(HoleError::BadCutter { units, reason });
+        }
+        holes.push(Hole {
+            units,
+            wall_thickness: thickness,
+            min_wall_thickness: thinnest,
+            depth,
+            area,
+            cutter_triangles: c.triangles.len(),
+        });
+        cutters.push(manifold_rust::to_manifold(&c));
+    }
+
+    let result = if cutters.is_empty() {
+        base.clone()
+    } else {
+        let all = Manifold::batch_boolean(&cutters, OpType::Add);
+        base.difference(&all)
+    };
+    let genus = [base.genus() as i64, result.genus() as i64];
+    let out = weld(&manifold_rust::to_mesh(&result), &WeldOptions::DEFAULT).mesh;
+    let report = verify::verify(&out, &options.verify);
+    if !report.is_ok() {
+        return Err(HoleError::Verification {
+            report: Box::new(report),
+        });
+    }
+    Ok(Holes {
+        mesh: out,
+        holes,
+        genus,
+        report,
+    })
+}
