@@ -15,7 +15,7 @@ use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::weld::{WeldOptions, weld};
 use tabby::mesh::{Mesh, Vec3, primitives};
 use tabby::param::{ChartOptions, chart};
-use tabby::texture::hole::{HoleError, HoleOptions, Holes, cut_holes};
+use tabby::texture::hole::{HoleDirection, HoleError, HoleOptions, Holes, cut_holes};
 use tabby::texture::{ImprintError, Placed, UvRegion};
 
 fn placed(unit: u32, outer: Vec<DVec2>) -> Placed {
@@ -84,8 +84,19 @@ fn holes_through_a_thin_walled_tube_open_it_by_the_unit_area() {
             ],
         ),
     ];
-    let holes = cut_holes(&mesh, &region, &units, &HoleOptions::DEFAULT).expect("cut");
-    assert_clean(&holes, 1 + 4);
+    for direction in [HoleDirection::Straight, HoleDirection::Normals] {
+        let options = HoleOptions {
+            direction,
+            ..HoleOptions::DEFAULT
+        };
+        let holes = cut_holes(&mesh, &region, &units, &options).expect("cut");
+        check_tube_holes(&mesh, &holes, direction, (r, w));
+    }
+}
+
+fn check_tube_holes(mesh: &Mesh, holes: &Holes, direction: HoleDirection, (r, w): (f64, f64)) {
+    let ring = |c: DVec2| circle(c, 3.0, 64);
+    assert_clean(holes, 1 + 4);
     assert_eq!(holes.genus, [1, 5]);
     assert_eq!(holes.holes.len(), 4);
     let mut named: Vec<Vec<u32>> = holes.holes.iter().map(|h| h.units.clone()).collect();
@@ -95,16 +106,21 @@ fn holes_through_a_thin_walled_tube_open_it_by_the_unit_area() {
     let circle_area = area2(&ring(DVec2::ZERO)) / 2.0;
     let unit_area = 3.0 * circle_area + 36.0;
     for hole in &holes.holes {
-        // The wall is 2 thick across its faces (a little less at the facets' middles).
+        // Along the normals the wall is 2 thick (a little less at the facets' middles); a
+        // straight cutter crosses it obliquely away from its axis, by up to 3 / 20 radians.
+        let widest = match direction {
+            HoleDirection::Normals => 1.001 * w,
+            HoleDirection::Straight => 1.02 * w,
+        };
         assert!(
-            (hole.wall_thickness - w).abs() < 0.01 && hole.min_wall_thickness > 0.99 * w,
-            "{hole:?}"
+            hole.wall_thickness < widest && hole.min_wall_thickness > 0.99 * w,
+            "{direction:?}: {hole:?}"
         );
         assert!((hole.depth - hole.wall_thickness - 0.2).abs() < 1e-12);
         let expect = if hole.units == [3] { 36.0 } else { circle_area };
         assert!((hole.area - expect).abs() < 0.01 * expect, "{hole:?}");
     }
-    let opened = outer_area(&mesh, r, w) - outer_area(&holes.mesh, r, w);
+    let opened = outer_area(mesh, r, w) - outer_area(&holes.mesh, r, w);
     assert!(
         (opened - unit_area).abs() < 0.05 * unit_area,
         "opened {opened}, units {unit_area}"
@@ -153,7 +169,8 @@ fn a_cutter_that_would_reach_the_far_side_is_an_error_naming_its_unit() {
             units, distance, ..
         }) => {
             assert_eq!(units, vec![7]);
-            assert!((distance - 9.0).abs() < 0.1, "{distance}");
+            // Straight rays off the axis meet the far side a little sooner.
+            assert!(distance > 8.5 && distance < 9.05, "{distance}");
         }
         other => panic!("{other:?}"),
     }
@@ -163,9 +180,9 @@ fn a_cutter_that_would_reach_the_far_side_is_an_error_naming_its_unit() {
 }
 
 #[test]
-fn a_hole_through_a_solid_rod_folds_its_cutter() {
+fn a_hole_through_a_solid_rod_is_drilled_straight_and_folds_along_normals() {
     // Through a solid cylinder of radius 3 the wall is the whole diameter: pushed in by 6.2
-    // along converging normals, the inner cap turns inside out.
+    // along converging normals, the inner cap turns inside out; a straight cutter drills it.
     let rod = primitives::cylinder(3.0, 10.0, 64, 10);
     let (_, faces, uvs) = common::texture::cylinder_side(3.0, 64, 10);
     // `cylinder_side` charts a cylinder of height 1: scale its v to this one's.
@@ -178,13 +195,21 @@ fn a_hole_through_a_solid_rod_folds_its_cutter() {
         corner_uv: &uvs,
     };
     let units = vec![placed(9, circle(DVec2::new(5.0, 5.0), 1.5, 32))];
-    match cut_holes(&rod, &region, &units, &HoleOptions::DEFAULT) {
+    let along_normals = HoleOptions {
+        direction: HoleDirection::Normals,
+        ..HoleOptions::DEFAULT
+    };
+    match cut_holes(&rod, &region, &units, &along_normals) {
         Err(HoleError::BadCutter { units, reason }) => {
             assert_eq!(units, vec![9]);
             assert!(!reason.is_empty());
         }
         other => panic!("{other:?}"),
     }
+    let holes = cut_holes(&rod, &region, &units, &HoleOptions::DEFAULT).expect("drill");
+    assert_clean(&holes, 1);
+    let hole = &holes.holes[0];
+    assert!((hole.wall_thickness - 6.0).abs() < 0.05, "{hole:?}");
 }
 
 #[test]
@@ -238,8 +263,8 @@ fn bad_options_and_inputs_are_errors() {
     assert!((holes.mesh.signed_volume() - mesh.signed_volume()).abs() < 1e-9);
 }
 
-/// The paper's lamp, scaled by 3 (96 mm tall, a wall of about 6 mm), with three round holes in
-/// a small charted patch of its outer wall.
+/// The paper's lamp, scaled by 3 (96 mm tall), with three round holes in a small charted patch
+/// of its outer wall.
 #[test]
 fn holes_through_the_paper_lamp() {
     let path = common::paper("lamp.obj");
@@ -253,20 +278,18 @@ fn holes_through_the_paper_lamp() {
     assert!(before.is_printable(), "{:?}", before.errors());
     let genus = before.components[0].genus.expect("closed");
 
-    // A point on the outer wall at mid-height, on the side facing +x from the axis.
+    // A point on the lamp's core (radius about 15.5 after scaling) facing +x, between its ribs
+    // (which reach out to 21.2): the hole goes through the whole core to the opposite side.
     let b = mesh.bounds();
     let axis = 0.5 * (b.min + b.max);
     let bvh = Bvh::new(&mesh);
-    let probe = Vec3::new(b.max.x + 10.0, axis.y, axis.z);
+    let probe = Vec3::new(axis.x + 16.0, axis.y, b.min.z + 0.6 * (b.max.z - b.min.z));
     let hit = bvh.closest_point(&mesh, probe).expect("closest");
-    let n0 = mesh.face_cross(hit.face as usize).normalize();
-    // The region: faces within 15 of it that face the same way, connected to its face.
+    // The region: the faces whose centroid is within 12 of it, connected to its face.
     let near: Vec<bool> = (0..mesh.triangles.len())
         .map(|f| {
             let c = mesh.corners(f);
-            let centroid = (c[0] + c[1] + c[2]) / 3.0;
-            (centroid - hit.point).length() < 15.0
-                && mesh.face_cross(f).normalize().dot(n0) > 0.5
+            ((c[0] + c[1] + c[2]) / 3.0 - hit.point).length() < 12.0
         })
         .collect();
     let adj = tabby::mesh::adjacency::Adjacency::new(&mesh);
@@ -285,25 +308,53 @@ fn holes_through_the_paper_lamp() {
     }
     let c = chart(&mesh, &faces, &ChartOptions::DEFAULT).expect("chart");
     assert_eq!(c.report.flipped_faces, 0);
-    // The UV of the probe point, and three circles of diameter 4 along u around it.
+    // The UV of the probe point, and three circles of diameter 3 around it along the chart's
+    // image of the lamp's axis (+z), where the wall's section does not change.
     let k = c.faces.iter().position(|&f| f == hit.face).unwrap();
     let q = c.corner_uv[k];
     let w = hit.barycentric;
     let uv0 = q[0] * w.x + q[1] * w.y + q[2] * w.z;
+    // The largest face near the probe (the probe's own may be a sliver) gives the direction.
+    let big = (0..c.faces.len())
+        .filter(|&i| {
+            let p = mesh.corners(c.faces[i] as usize);
+            ((p[0] + p[1] + p[2]) / 3.0 - hit.point).length() < 8.0
+        })
+        .max_by(|&i, &j| {
+            let area = |i: usize| mesh.face_cross(c.faces[i] as usize).length();
+            area(i).total_cmp(&area(j))
+        })
+        .unwrap();
+    let q = c.corner_uv[big];
+    let [a, b3, c3] = mesh.corners(c.faces[big] as usize);
+    let (e1, e2) = (b3 - a, c3 - a);
+    let gram = [[e1.dot(e1), e1.dot(e2)], [e1.dot(e2), e2.dot(e2)]];
+    let rhs = [e1.dot(Vec3::Z), e2.dot(Vec3::Z)];
+    let det = gram[0][0] * gram[1][1] - gram[0][1] * gram[1][0];
+    let alpha = (rhs[0] * gram[1][1] - rhs[1] * gram[0][1]) / det;
+    let beta = (gram[0][0] * rhs[1] - gram[1][0] * rhs[0]) / det;
+    let up = (alpha * (q[1] - q[0]) + beta * (q[2] - q[0])).normalize();
     let units: Vec<Placed> = (0..3)
-        .map(|i| placed(i, circle(uv0 + DVec2::new(6.0 * (i as f64 - 1.0), 0.0), 2.0, 48)))
+        .map(|i| placed(i, circle(uv0 + 4.0 * (i as f64 - 1.0) * up, 1.5, 48)))
         .collect();
     let region = UvRegion {
         faces: &c.faces,
         corner_uv: &c.corner_uv,
     };
     let holes = cut_holes(&mesh, &region, &units, &HoleOptions::DEFAULT).expect("cut");
+    assert_eq!(holes.holes.len(), 3, "{:#?}", holes.holes);
+    // Each hole adds a handle; our genus and Manifold's agree.
+    assert_eq!(holes.genus, [genus as i64, genus as i64 + 3]);
     assert_clean(&holes, genus + 3);
-    assert_eq!(holes.holes.len(), 3);
-    let circle_area = area2(&circle(DVec2::ZERO, 2.0, 48)) / 2.0;
+    let circle_area = area2(&circle(DVec2::ZERO, 1.5, 48)) / 2.0;
     for hole in &holes.holes {
-        assert!((hole.area - circle_area).abs() < 0.05 * circle_area, "{hole:?}");
-        assert!(hole.wall_thickness > 3.0 && hole.wall_thickness < 9.0, "{hole:?}");
+        assert!(
+            (hole.area - circle_area).abs() < 0.05 * circle_area,
+            "{hole:?}"
+        );
+        // The lamp is solid far behind this part of its wall: the holes go through it all.
+        assert!(hole.min_wall_thickness > 3.0, "{hole:?}");
+        assert!((hole.depth - hole.wall_thickness - 0.2).abs() < 1e-12);
     }
     let lost = mesh.signed_volume() - holes.mesh.signed_volume();
     assert!(lost > 0.0);

@@ -25,7 +25,12 @@ fn reasons(report: &ManifoldReport, checker: Checker) -> Vec<String> {
         .unwrap_or_else(|| panic!("{checker:?} did not run"));
     c.failures
         .iter()
-        .map(|f| serde_json::to_value(f).unwrap()["reason"].as_str().unwrap().to_owned())
+        .map(|f| {
+            serde_json::to_value(f).unwrap()["reason"]
+                .as_str()
+                .unwrap()
+                .to_owned()
+        })
         .collect()
 }
 
@@ -51,7 +56,11 @@ fn clean_primitives_pass_every_checker_with_their_volume_and_genus() {
         (primitives::cube(10.0), 1000.0, 0),
         (primitives::uv_sphere(5.0, 24, 48), 523.6, 0),
         (primitives::cylinder(3.0, 10.0, 64, 4), 282.7, 0),
-        (tube::tube(10.0, 2.0, 20.0, 96, 2), std::f64::consts::PI * 36.0 * 20.0, 1),
+        (
+            tube::tube(10.0, 2.0, 20.0, 96, 2),
+            std::f64::consts::PI * 36.0 * 20.0,
+            1,
+        ),
     ];
     for (mesh, volume, genus) in cases {
         let report = verify(&mesh, &VerifyOptions::DEFAULT);
@@ -60,7 +69,11 @@ fn clean_primitives_pass_every_checker_with_their_volume_and_genus() {
         for c in &report.checkers {
             assert_eq!(c.verdict, Verdict::Pass);
             let v = c.volume.expect("volume");
-            assert!((v - volume).abs() < 0.01 * volume, "{:?}: {v} vs {volume}", c.checker);
+            assert!(
+                (v - volume).abs() < 0.01 * volume,
+                "{:?}: {v} vs {volume}",
+                c.checker
+            );
             assert_eq!(c.genus, Some(genus), "{:?}", c.checker);
         }
     }
@@ -172,13 +185,19 @@ fn checkers_can_be_left_out_and_the_report_serializes() {
 fn checker_versions_match_the_lock_file() {
     let lock = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.lock")).unwrap();
     let locked = |name: &str| {
+        let needle = format!("name = \"{name}\"\nversion = \"");
         let start = lock
-            .find(&format!("name = \"{name}\"\nversion = \""))
+            .find(&needle)
             .unwrap_or_else(|| panic!("{name} not in Cargo.lock"));
-        let rest = &lock[start + name.len() + 19..];
+        let rest = &lock[start + needle.len()..];
         rest[..rest.find('"').unwrap()].to_owned()
     };
-    assert_eq!(tabby::verify::manifold_rust::VERSION, locked("manifold-rust"));
+    assert_eq!(
+        tabby::verify::manifold_rust::VERSION,
+        locked("manifold-rust")
+    );
     #[cfg(feature = "manifold-cpp")]
-    assert!(tabby::verify::manifold_cpp::VERSION.starts_with(&format!("{} ", locked("manifold-rs"))));
+    assert!(
+        tabby::verify::manifold_cpp::VERSION.starts_with(&format!("{} ", locked("manifold-rs")))
+    );
 }

@@ -470,7 +470,11 @@ impl Bvh {
             let (t0, t1) = ((b.min - origin) * inv, (b.max - origin) * inv);
             t0.min(t1).max_element().max(0.0) <= t0.max(t1).min_element().min(t_max)
         };
-        let mut stack = if self.nodes.is_empty() { vec![] } else { vec![0u32] };
+        let mut stack = if self.nodes.is_empty() {
+            vec![]
+        } else {
+            vec![0u32]
+        };
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
             if !meets(&node.bounds) {

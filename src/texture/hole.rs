@@ -7,8 +7,10 @@
 //! 1. The units are imprinted on the region ([`super::imprint()`]); each connected set of
 //!    inside faces is one patch, named by the units (`Placed::unit`) whose polygons hold its
 //!    faces.
-//! 2. Every patch vertex gets the blended vertex normal `n` of [`super::extrude()`] (vertex
-//!    normals over the region's faces, blended along edges and inside faces).
+//! 2. Every patch vertex gets a direction `n`: the patch's area-weighted mean normal (a straight
+//!    prism, [`HoleDirection::Straight`], the default), or the blended vertex normal of
+//!    [`super::extrude()`] (vertex normals over the region's faces, blended along edges and
+//!    inside faces; [`HoleDirection::Normals`]).
 //! 3. Rays along `−n` from every patch vertex and face centroid, against the original mesh
 //!    (the BVH), measure the wall: the first crossing is the wall's inner surface, the next
 //!    one a farther surface (the opposite side of a lampshade). The cutter's depth is the
@@ -16,7 +18,7 @@
 //!    whole cutter so that its inner cap is even; every ray must reach no farther surface
 //!    before the depth plus [`HoleOptions::clearance`].
 //! 4. The cutter (`cutter`): the patch pushed out by the margin, the patch pushed in by the
-//!    depth, and walls along the normals between them; it is checked to be a clean solid
+//!    depth, and walls along `n` between them; it is checked to be a clean solid
 //!    (a wall too thick for the surface's curvature would fold it).
 //! 5. Manifold's boolean difference (`manifold-rust`) of the *original* mesh minus the union
 //!    of the cutters: the imprinted mesh would put edges on the cutter's walls exactly. The
@@ -56,15 +58,30 @@ use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
 use crate::verify::{self, ManifoldReport, VerifyOptions, manifold_rust};
-use glam::DVec2;
 use ::manifold_rust::manifold::Manifold;
 use ::manifold_rust::types::{Error as Status, OpType};
+use glam::DVec2;
 use serde::Serialize;
 use thiserror::Error;
+
+/// Which way a cutter runs into the wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HoleDirection {
+    /// One direction per cutter, the area-weighted mean normal of its patch: a prism with
+    /// straight walls, as drilled. Robust on faceted or pleated surfaces, whose vertex normals
+    /// tilt from facet to facet.
+    Straight,
+    /// Each patch vertex along its own blended normal: the walls follow the surface's normal,
+    /// so the hole narrows on the inside of a convex wall.
+    Normals,
+}
 
 /// How [`cut_holes`] cuts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HoleOptions {
+    /// Which way the cutters run. Default: [`HoleDirection::Straight`].
+    pub direction: HoleDirection,
     /// How far the cutter's outer cap stands off the surface, and how far its inner cap
     /// reaches past the deepest point of the wall's inner surface (model units, millimetres
     /// in a 3MF). Default: 0.2.
@@ -81,6 +98,7 @@ pub struct HoleOptions {
 impl HoleOptions {
     /// The defaults, as documented on each field.
     pub const DEFAULT: HoleOptions = HoleOptions {
+        direction: HoleDirection::Straight,
         margin: 0.2,
         clearance: 0.2,
         imprint: ImprintOptions::DEFAULT,
@@ -344,26 +362,43 @@ pub fn cut_holes(
         units.sort_unstable();
         units.dedup();
 
+        for &f in faces
+            .iter()
+            .filter(|_| options.direction == HoleDirection::Normals)
+        {
+            for &v in &m.triangles[f as usize] {
+                if normals[v as usize] == Vec3::ZERO {
+                    return Err(HoleError::NoNormal { units, vertex: v });
+                }
+            }
+        }
+        let mean = faces
+            .iter()
+            .map(|&f| m.face_cross(f as usize))
+            .sum::<Vec3>()
+            .normalize_or_zero();
+        if mean == Vec3::ZERO {
+            let vertex = m.triangles[faces[0] as usize][0];
+            return Err(HoleError::NoNormal { units, vertex });
+        }
+        let direction = |v: u32| match options.direction {
+            HoleDirection::Straight => mean,
+            HoleDirection::Normals => normals[v as usize],
+        };
         // Rays from every patch vertex and face centroid.
         let mut samples: Vec<(Vec3, Vec3)> = Vec::new();
         let mut seen = rustc_hash::FxHashSet::default();
         for &f in faces {
             let t = m.triangles[f as usize];
             for &v in &t {
-                if normals[v as usize] == Vec3::ZERO {
-                    return Err(HoleError::NoNormal {
-                        units,
-                        vertex: v,
-                    });
-                }
                 if seen.insert(v) {
-                    samples.push((m.positions[v as usize], normals[v as usize]));
+                    samples.push((m.positions[v as usize], direction(v)));
                 }
             }
             let c = t.map(|v| m.positions[v as usize]);
             let n = t
                 .iter()
-                .map(|&v| normals[v as usize])
+                .map(|&v| direction(v))
                 .sum::<Vec3>()
                 .normalize_or_zero();
             if n != Vec3::ZERO {
@@ -399,11 +434,14 @@ pub fn cut_holes(
         }
         let patch = cutter::Patch {
             positions: &m.positions,
-            normals: &normals,
+            direction: &direction,
             faces: faces.iter().map(|&f| m.triangles[f as usize]).collect(),
             loops,
         };
-        let area: f64 = faces.iter().map(|&f| 0.5 * m.face_cross(f as usize).length()).sum();
+        let area: f64 = faces
+            .iter()
+            .map(|&f| 0.5 * m.face_cross(f as usize).length())
+            .sum();
         let c = cutter::build(&patch, options.margin, depth);
         let report = validate(&c, &ValidateOptions::DEFAULT);
         if !report.is_strictly_clean() {

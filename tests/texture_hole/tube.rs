@@ -28,8 +28,18 @@ pub fn tube(r: f64, w: f64, h: f64, segments: u32, stacks: u32) -> Mesh {
     };
     for s in 0..n {
         for k in 0..m {
-            quad(outer(k, s), outer(k, s + 1), outer(k + 1, s + 1), outer(k + 1, s));
-            quad(inner(k, s + 1), inner(k, s), inner(k + 1, s), inner(k + 1, s + 1));
+            quad(
+                outer(k, s),
+                outer(k, s + 1),
+                outer(k + 1, s + 1),
+                outer(k + 1, s),
+            );
+            quad(
+                inner(k, s + 1),
+                inner(k, s),
+                inner(k + 1, s),
+                inner(k + 1, s + 1),
+            );
         }
         quad(inner(0, s), inner(0, s + 1), outer(0, s + 1), outer(0, s));
         quad(outer(m, s), outer(m, s + 1), inner(m, s + 1), inner(m, s));

@@ -52,10 +52,11 @@ fn ray_triangle(origin: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<f6
 }
 
 /// A patch to turn into a cutter: its faces (triangles of the imprinted mesh), its boundary
-/// loops, and per imprinted vertex its position and blended normal.
+/// loops, the imprinted positions, and the unit direction the cutter runs along at each
+/// imprinted vertex.
 pub(super) struct Patch<'a> {
     pub positions: &'a [Vec3],
-    pub normals: &'a [Vec3],
+    pub direction: &'a dyn Fn(u32) -> Vec3,
     pub faces: Vec<[u32; 3]>,
     pub loops: Vec<&'a [u32]>,
 }
@@ -75,11 +76,11 @@ pub(super) fn build(patch: &Patch, margin: f64, depth: f64) -> Mesh {
     let k = order.len() as u32;
     let mut positions = Vec::with_capacity(2 * order.len());
     for &v in &order {
-        let (p, n) = (patch.positions[v as usize], patch.normals[v as usize]);
+        let (p, n) = (patch.positions[v as usize], (patch.direction)(v));
         positions.push(p + margin * n);
     }
     for &v in &order {
-        let (p, n) = (patch.positions[v as usize], patch.normals[v as usize]);
+        let (p, n) = (patch.positions[v as usize], (patch.direction)(v));
         positions.push(p - depth * n);
     }
     let outer = |v: u32| local[&v];
@@ -127,11 +128,10 @@ mod tests {
             Vec3::new(1.0, 1.0, 0.0),
             Vec3::new(0.0, 1.0, 0.0),
         ];
-        let normals = vec![Vec3::Z; 4];
         let lp = [0u32, 1, 2, 3];
         let patch = Patch {
             positions: &positions,
-            normals: &normals,
+            direction: &|_| Vec3::Z,
             faces: vec![[0, 1, 2], [0, 2, 3]],
             loops: vec![&lp],
         };
