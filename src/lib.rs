@@ -44,3 +44,4 @@ pub mod render;
 pub mod shape;
 pub mod texture;
 pub mod watch;
+pub mod verify;
