@@ -140,6 +140,7 @@ fn error_no_normal() {
     let im = Imprint {
         mesh: sheet,
         inside: vec![true, false],
+        level: vec![1, 0],
         in_region: vec![true, true],
         face_origin: vec![0, 1],
         face_uv: vec![Some(uv), Some(uv)],

@@ -56,6 +56,8 @@ mod classify;
 mod label;
 mod triangulate;
 
+pub(crate) use label::winding;
+
 use super::union;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
@@ -142,6 +144,10 @@ pub struct Imprint {
     pub mesh: Mesh,
     /// Per output face: inside a unit.
     pub inside: Vec<bool>,
+    /// Per output face: how many nested rings surround it, 0 outside every unit (so `inside`
+    /// is `level > 0`). [`imprint`] gives levels 0 and 1; extra rings given to
+    /// [`imprint_nested`] (the insets of a profile) add one level each.
+    pub level: Vec<u32>,
     /// Per output face: part of the region.
     pub in_region: Vec<bool>,
     /// Per output face: the input face it is part of.
@@ -260,10 +266,12 @@ pub(crate) enum Ref {
     Interior(u32),
 }
 
-/// The unioned rings as points and directed segments (inside on the left).
+/// The unioned rings as points and directed segments (inside on the left), with the level on
+/// the left of each segment.
 pub(crate) struct SegmentSet {
     pub points: Vec<DVec2>,
     pub segments: Vec<[u32; 2]>,
+    pub levels: Vec<u32>,
     pub rings: Vec<Vec<DVec2>>,
 }
 
@@ -373,6 +381,44 @@ pub fn imprint(
     units: &[Placed],
     options: &ImprintOptions,
 ) -> Result<Imprint, ImprintError> {
+    imprint_nested(mesh, region, units, &[], options)
+}
+
+/// Cuts `region` of `mesh` along the union of `units` and along `inner` rings nested in it:
+/// each `inner` ring has its filled side on its left (outer rings counter-clockwise, holes
+/// clockwise) and lies strictly inside the union, and the rings of one inset level strictly
+/// inside those of the level before. [`Imprint::level`] counts the rings around each face.
+/// The rings are taken as they are (no union); rings that cross one another give levels that
+/// are plain winding numbers.
+///
+/// # Errors
+///
+/// As [`imprint`]; a non-finite or degenerate inner ring is
+/// [`ImprintError::NonFinitePolygon`] or [`ImprintError::DegeneratePolygon`] with `unit` equal
+/// to `units.len()` plus its index in `inner`.
+pub fn imprint_nested(
+    mesh: &Mesh,
+    region: &UvRegion,
+    units: &[Placed],
+    inner: &[(Vec<DVec2>, u32)],
+    options: &ImprintOptions,
+) -> Result<Imprint, ImprintError> {
+    let mut rings: Vec<(Vec<DVec2>, u32)> =
+        union::union(units)?.into_iter().map(|r| (r, 1)).collect();
+    for (i, (ring, level)) in inner.iter().enumerate() {
+        union::check_ring(units.len() + i, ring)?;
+        rings.push((ring.clone(), *level));
+    }
+    imprint_rings(mesh, region, rings, options)
+}
+
+/// The imprint of rings already oriented, each with the level on its left.
+fn imprint_rings(
+    mesh: &Mesh,
+    region: &UvRegion,
+    rings: Vec<(Vec<DVec2>, u32)>,
+    options: &ImprintOptions,
+) -> Result<Imprint, ImprintError> {
     let nf = mesh.triangles.len();
     if region.faces.len() != region.corner_uv.len() {
         return Err(ImprintError::RegionLength {
@@ -409,18 +455,20 @@ pub fn imprint(
             hi = hi.max(p);
         }
     }
-    let rings = union::union(units)?;
     let mut set = SegmentSet {
         points: Vec::new(),
         segments: Vec::new(),
-        rings,
+        levels: Vec::new(),
+        rings: Vec::with_capacity(rings.len()),
     };
-    for ring in &set.rings {
+    for (ring, level) in rings {
         let base = set.points.len() as u32;
         let n = ring.len() as u32;
-        set.points.extend_from_slice(ring);
+        set.points.extend_from_slice(&ring);
         set.segments
             .extend((0..n).map(|i| [base + i, base + (i + 1) % n]));
+        set.levels.extend((0..n).map(|_| level.max(1)));
+        set.rings.push(ring);
     }
     let eps = if region.faces.is_empty() {
         0.0
@@ -582,10 +630,10 @@ pub fn imprint(
                 }
                 let map = |k: u32| if k >= LOCAL { base + (k - LOCAL) } else { k };
                 for ((t, t_uv), label) in out.tris.iter().zip(&out.uvs).zip(&out.labels) {
-                    let label = if uv.is_some() { *label } else { Some(false) };
+                    let label = if uv.is_some() { *label } else { Some(0) };
                     result.push(t.map(map), f as u32, uv.map(|_| *t_uv), label);
                 }
-                result.boundary.extend(out.dirs.iter().map(|d| d.map(map)));
+                result.boundary.extend(out.dirs.iter().map(|(d, _)| d.map(map)));
             }
         }
     }

@@ -54,6 +54,12 @@ fn clean_ring(unit: usize, ring_index: usize, ring: &[DVec2]) -> Result<Vec<DVec
     Ok(out)
 }
 
+/// Checks a ring given as it is (finite, at least three distinct points, some area), naming it
+/// as ring 0 of `unit` in errors.
+pub fn check_ring(unit: usize, ring: &[DVec2]) -> Result<(), ImprintError> {
+    clean_ring(unit, 0, ring).map(|_| ())
+}
+
 /// The unit's rings, cleaned and oriented: outer counter-clockwise, holes clockwise.
 fn oriented_rings(unit: usize, placed: &Placed) -> Result<Vec<Vec<DVec2>>, ImprintError> {
     let mut rings = Vec::with_capacity(1 + placed.holes.len());
@@ -86,8 +92,26 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
     i
 }
 
+/// One connected filled area of the union: its outer ring (counter-clockwise) first, then its
+/// holes (clockwise), and the units (indices into the input) that make it up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnionShape {
+    /// Outer ring first, then holes, each with the filled side on its left.
+    pub rings: Vec<Vec<DVec2>>,
+    /// The input units whose polygons lie in this shape, ascending.
+    pub units: Vec<usize>,
+}
+
 /// The union of all units as rings with the filled side on their left.
 pub fn union(units: &[Placed]) -> Result<Vec<Vec<DVec2>>, ImprintError> {
+    Ok(union_shapes(units)?
+        .into_iter()
+        .flat_map(|s| s.rings)
+        .collect())
+}
+
+/// The union of all units as separate shapes, each with the units it came from.
+pub fn union_shapes(units: &[Placed]) -> Result<Vec<UnionShape>, ImprintError> {
     let shapes: Vec<Vec<Vec<DVec2>>> = units
         .iter()
         .enumerate()
@@ -119,7 +143,10 @@ pub fn union(units: &[Placed]) -> Result<Vec<Vec<DVec2>>, ImprintError> {
     let mut out = Vec::new();
     for cluster in clusters.into_iter().filter(|c| !c.is_empty()) {
         if let [only] = cluster[..] {
-            out.extend(shapes[only].iter().cloned());
+            out.push(UnionShape {
+                rings: shapes[only].clone(),
+                units: vec![only],
+            });
             continue;
         }
         let subject: Vec<Vec<Vec<[f64; 2]>>> = cluster
@@ -132,7 +159,9 @@ pub fn union(units: &[Placed]) -> Result<Vec<Vec<DVec2>>, ImprintError> {
             })
             .collect();
         let merged = subject.simplify_shape_as::<i64>(FillRule::NonZero);
+        let first = out.len();
         for shape in merged {
+            let mut rings = Vec::new();
             for (r, ring) in shape.into_iter().enumerate() {
                 let mut ring: Vec<DVec2> = ring.into_iter().map(DVec2::from).collect();
                 if ring.len() < 3 {
@@ -145,11 +174,40 @@ pub fn union(units: &[Placed]) -> Result<Vec<Vec<DVec2>>, ImprintError> {
                 if (area > 0.0) != (r == 0) {
                     ring.reverse();
                 }
-                out.push(ring);
+                rings.push(ring);
+            }
+            if !rings.is_empty() {
+                out.push(UnionShape {
+                    rings,
+                    units: Vec::new(),
+                });
+            }
+        }
+        // Each unit goes to the shape that holds its outer ring's centre of area, or the first.
+        for &u in &cluster {
+            let c = centroid(&shapes[u][0]);
+            let at = (first..out.len())
+                .find(|&s| super::imprint::winding(&out[s].rings, c) > 0)
+                .unwrap_or(first);
+            if at < out.len() {
+                out[at].units.push(u);
             }
         }
     }
     Ok(out)
+}
+
+/// The centre of area of a ring (its first point when it has no area).
+pub fn centroid(ring: &[DVec2]) -> DVec2 {
+    let n = ring.len();
+    let (mut a, mut c) = (0.0, DVec2::ZERO);
+    for i in 0..n {
+        let (p, q) = (ring[i], ring[(i + 1) % n]);
+        let w = p.perp_dot(q);
+        a += w;
+        c += (p + q) * w;
+    }
+    if a == 0.0 { ring[0] } else { c / (3.0 * a) }
 }
 
 #[cfg(test)]

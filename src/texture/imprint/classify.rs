@@ -64,12 +64,12 @@ pub(super) fn coord(p: DVec2) -> Coord<f64> {
 
 /// What step 1 finds in one face: the points on its sides (canonical `t`, sorted, merged), the
 /// unit vertices inside it, and the pieces of unit boundary that run through it, directed with
-/// the unit's inside on their left.
+/// the unit's inside on their left, each with the level of its ring (the level on its left).
 #[derive(Clone, Debug, Default)]
 pub(super) struct FaceCut {
     pub events: [Vec<f64>; 3],
     pub interior: Vec<DVec2>,
-    pub pieces: Vec<[Ref; 2]>,
+    pub pieces: Vec<([Ref; 2], u32)>,
 }
 
 impl FaceCut {
@@ -118,9 +118,10 @@ pub(super) fn classify(
     };
     // Raw events carry a provisional index; crossings are appended below.
     let mut points: Vec<(f64, RawRef)> = Vec::new();
-    let mut raw_pieces: Vec<[RawRef; 2]> = Vec::new();
+    let mut raw_pieces: Vec<([RawRef; 2], u32)> = Vec::new();
     for &s in cand {
         let [pa, pb] = set.segments[s as usize];
+        let level = set.levels[s as usize];
         let (a, b) = (set.points[pa as usize], set.points[pb as usize]);
         points.clear();
         for (lambda, p) in [(0.0, pa), (1.0, pb)] {
@@ -156,7 +157,7 @@ pub(super) fn classify(
         points.sort_by(|x, y| x.0.total_cmp(&y.0));
         points.dedup_by(|x, y| x.1 == y.1);
         for w in points.windows(2) {
-            raw_pieces.push([w[0].1, w[1].1]);
+            raw_pieces.push(([w[0].1, w[1].1], level));
         }
     }
     // Sort and merge the events of each side; map the raw indices.
@@ -182,8 +183,8 @@ pub(super) fn classify(
     };
     cut.pieces = raw_pieces
         .into_iter()
-        .map(|[a, b]| [fix(a), fix(b)])
-        .filter(|[a, b]| a != b)
+        .map(|([a, b], level)| ([fix(a), fix(b)], level))
+        .filter(|([a, b], _)| a != b)
         .collect();
     cut
 }

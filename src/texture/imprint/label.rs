@@ -1,10 +1,13 @@
-//! Step 5 of the imprint: inside/outside labels for every output face, and the boundary loops.
+//! Step 5 of the imprint: the level of every output face, and the boundary loops.
 //!
-//! Seeds are the small triangles that hold a ring piece as an edge (inside when the piece runs
-//! counter-clockwise around them). A flood fill over the region's output faces spreads each
-//! seed's label without crossing a ring edge. A component that no ring touches (a region face
-//! set wholly inside or outside every unit) is decided by the winding number of one UV point,
-//! with exact orientation predicates.
+//! A face's level is the number of nested rings around it: 0 outside every unit, 1 inside a
+//! unit, 2 inside its first inset ring, and so on (the winding number of all rings, since every
+//! ring runs with its filled side on its left). Seeds are the small triangles that hold a ring
+//! piece as an edge: the ring's level when the piece runs counter-clockwise around them, one
+//! less otherwise. A flood fill over the region's output faces spreads each seed's level
+//! without crossing a ring edge. A component that no ring touches (a region face set wholly
+//! inside or outside every unit) is decided by the winding number of one UV point, with exact
+//! orientation predicates.
 
 use super::{Imprint, VertexOrigin, classify::coord};
 use crate::mesh::adjacency::Adjacency;
@@ -19,18 +22,17 @@ pub(super) struct Assembled {
     pub triangles: Vec<[u32; 3]>,
     pub face_origin: Vec<u32>,
     pub face_uv: Vec<Option<[DVec2; 3]>>,
-    pub labels: Vec<Option<bool>>,
+    pub labels: Vec<Option<u32>>,
     /// Ring edges, directed with the inside on the left.
     pub boundary: Vec<[u32; 2]>,
 }
 
 impl Assembled {
-    pub fn push(&mut self, t: [u32; 3], origin: u32, uv: Option<[DVec2; 3]>, label: Option<bool>) {
+    pub fn push(&mut self, t: [u32; 3], origin: u32, uv: Option<[DVec2; 3]>, label: Option<u32>) {
         self.triangles.push(t);
         self.face_origin.push(origin);
         self.face_uv.push(uv);
-        self.labels
-            .push(if uv.is_some() { label } else { Some(false) });
+        self.labels.push(if uv.is_some() { label } else { Some(0) });
     }
 
     pub fn finish(
@@ -52,7 +54,7 @@ impl Assembled {
         let mut stack: Vec<u32> = (0..n as u32)
             .filter(|&f| in_region[f as usize] && labels[f as usize].is_some())
             .collect();
-        let spread = |stack: &mut Vec<u32>, labels: &mut Vec<Option<bool>>| {
+        let spread = |stack: &mut Vec<u32>, labels: &mut Vec<Option<u32>>| {
             while let Some(f) = stack.pop() {
                 let l = labels[f as usize];
                 let t = mesh.triangles[f as usize];
@@ -76,16 +78,18 @@ impl Assembled {
             if labels[f].is_none() {
                 let uv = self.face_uv[f].unwrap_or([DVec2::ZERO; 3]);
                 let centroid = (uv[0] + uv[1] + uv[2]) / 3.0;
-                labels[f] = Some(winding(rings, centroid) != 0);
+                labels[f] = Some(winding(rings, centroid).max(0) as u32);
                 stack.push(f as u32);
                 spread(&mut stack, &mut labels);
             }
         }
-        let inside: Vec<bool> = labels.iter().map(|l| l.unwrap_or(false)).collect();
+        let level: Vec<u32> = labels.iter().map(|l| l.unwrap_or(0)).collect();
+        let inside: Vec<bool> = level.iter().map(|&l| l > 0).collect();
         let boundary_loops = loops(&mesh, &adjacency, &inside);
         Imprint {
             mesh,
             inside,
+            level,
             in_region,
             face_origin: self.face_origin,
             face_uv: self.face_uv,
@@ -96,7 +100,7 @@ impl Assembled {
 }
 
 /// The winding number of the rings around `p`, from exact orientation signs.
-pub(super) fn winding(rings: &[Vec<DVec2>], p: DVec2) -> i32 {
+pub(crate) fn winding(rings: &[Vec<DVec2>], p: DVec2) -> i32 {
     let mut w = 0;
     for ring in rings {
         let n = ring.len();

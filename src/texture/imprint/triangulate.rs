@@ -9,7 +9,7 @@
 use super::Ref;
 use super::classify::FaceCut;
 use glam::DVec2;
-use rustc_hash::FxHashSet;
+use rustc_hash::FxHashMap;
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
@@ -21,10 +21,11 @@ pub(super) const LOCAL: u32 = 1 << 31;
 pub(super) struct FaceOut {
     pub tris: Vec<[u32; 3]>,
     pub uvs: Vec<[DVec2; 3]>,
-    /// Per triangle: inside (`Some(true)`) or outside when it touches a boundary piece.
-    pub labels: Vec<Option<bool>>,
-    /// Unit-boundary edges, directed with the inside on the left.
-    pub dirs: Vec<[u32; 2]>,
+    /// Per triangle: its level when it touches a boundary piece (the piece's level on its
+    /// left, one less on its right).
+    pub labels: Vec<Option<u32>>,
+    /// Unit-boundary edges, directed with the inside on the left, and the level on their left.
+    pub dirs: Vec<([u32; 2], u32)>,
     /// The UV of each local vertex.
     pub local_uv: Vec<DVec2>,
 }
@@ -149,15 +150,15 @@ pub(super) fn triangulate(
             Ref::Interior(i) => interior[i as usize],
         }
     };
-    for &[r1, r2] in &cut.pieces {
+    for &([r1, r2], level) in &cut.pieces {
         if let Some((k, l1, l2)) = (0..3).find_map(|k| Some((k, on_side(r1, k)?, on_side(r2, k)?)))
         {
             // A piece along a side runs over the loop's own edges.
             let at = |l: usize| b.key[ring[(side_start[k] + l) % len].index()];
             if l1 < l2 {
-                (l1..l2).for_each(|l| b.out.dirs.push([at(l), at(l + 1)]));
+                (l1..l2).for_each(|l| b.out.dirs.push(([at(l), at(l + 1)], level)));
             } else {
-                (l2..l1).for_each(|l| b.out.dirs.push([at(l + 1), at(l)]));
+                (l2..l1).for_each(|l| b.out.dirs.push(([at(l + 1), at(l)], level)));
             }
             continue;
         }
@@ -167,9 +168,10 @@ pub(super) fn triangulate(
         b.adopt_new_vertices();
         for e in edges {
             let [from, to] = b.cdt.directed_edge(e).vertices();
-            b.out
-                .dirs
-                .push([b.key[from.fix().index()], b.key[to.fix().index()]]);
+            b.out.dirs.push((
+                [b.key[from.fix().index()], b.key[to.fix().index()]],
+                level,
+            ));
         }
     }
     check_sides_intact(&b.cdt, &ring);
@@ -220,7 +222,7 @@ fn collect(b: Builder) -> Result<FaceOut, TriangulateError> {
             }
         }
     }
-    let dirs: FxHashSet<[u32; 2]> = out.dirs.iter().copied().collect();
+    let dirs: FxHashMap<[u32; 2], u32> = out.dirs.iter().copied().collect();
     for face in cdt.inner_faces() {
         if outside[face.fix().index()] {
             continue;
@@ -234,10 +236,10 @@ fn collect(b: Builder) -> Result<FaceOut, TriangulateError> {
         let mut label = None;
         for i in 0..3 {
             let (a, b) = (k[i], k[(i + 1) % 3]);
-            if dirs.contains(&[a, b]) {
-                label = Some(true);
-            } else if dirs.contains(&[b, a]) {
-                label = label.or(Some(false));
+            if let Some(&level) = dirs.get(&[a, b]) {
+                label = Some(level);
+            } else if let Some(&level) = dirs.get(&[b, a]) {
+                label = label.or(Some(level - 1));
             }
         }
         out.tris.push(k);
