@@ -6,6 +6,10 @@
 //!   computed once for that edge and shared by all faces on it.
 //! - [`extrude()`] turns the inside patches into bumps (+depth) or pockets (−depth), closed by
 //!   wall strips along every patch boundary.
+//! - [`relief()`] is the two together with a profile (flat, chamfer, cone, dome: inset rings
+//!   imprinted as nested constraints, each vertex at the profile's height for its distance to
+//!   the unit's boundary), and the checks that name a unit whose extrusion would make the
+//!   solid intersect itself.
 //!
 //! The UV chart itself comes from the parameterization stage; these modules only read it, one
 //! UV triangle per region face, so that an annulus chart whose seam gives one vertex two UVs is
@@ -13,7 +17,11 @@
 
 pub mod extrude;
 pub mod imprint;
+pub mod relief;
 pub mod union;
 
 pub use extrude::{ExtrudeError, ExtrudeOptions, extrude};
-pub use imprint::{Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};
+pub use imprint::{
+    Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint, imprint_nested,
+};
+pub use relief::{Relief, ReliefError, ReliefOptions, ReliefShape, relief};

@@ -72,8 +72,23 @@ pub enum ExtrudeError {
     },
 }
 
+/// The angle-weighted vertex normals of the input mesh over the region's faces only.
+pub(crate) fn region_normals(imprint: &Imprint) -> Vec<Vec3> {
+    let mesh = &imprint.mesh;
+    let region = Mesh::new(
+        mesh.positions.clone(),
+        mesh.triangles
+            .iter()
+            .zip(&imprint.in_region)
+            .filter(|(_, r)| **r)
+            .map(|(t, _)| *t)
+            .collect(),
+    );
+    vertex_normals(&region)
+}
+
 /// The blended, normalized normal at output vertex `v` of the imprint.
-fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
+pub(crate) fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
     let n = |i: u32| normals[i as usize];
     match imprint.vertex_origin[v as usize] {
         VertexOrigin::Vertex(i) => n(i),
@@ -94,16 +109,7 @@ pub fn extrude(imprint: &Imprint, options: &ExtrudeOptions) -> Result<Mesh, Extr
         return Err(ExtrudeError::NonFiniteDepth { depth });
     }
     let mesh = &imprint.mesh;
-    let region = Mesh::new(
-        mesh.positions.clone(),
-        mesh.triangles
-            .iter()
-            .zip(&imprint.in_region)
-            .filter(|(_, r)| **r)
-            .map(|(t, _)| *t)
-            .collect(),
-    );
-    let normals = vertex_normals(&region);
+    let normals = region_normals(imprint);
     let nv = mesh.positions.len();
     let mut in_patch = vec![false; nv];
     for (t, _) in mesh

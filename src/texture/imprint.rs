@@ -413,7 +413,7 @@ pub fn imprint_nested(
 }
 
 /// The imprint of rings already oriented, each with the level on its left.
-fn imprint_rings(
+pub(crate) fn imprint_rings(
     mesh: &Mesh,
     region: &UvRegion,
     rings: Vec<(Vec<DVec2>, u32)>,

@@ -51,3 +51,26 @@ pub fn cylinder_side(r: f64, segments: u32, stacks: u32) -> (Mesh, Vec<u32>, Vec
     }
     (mesh, faces, uvs)
 }
+
+/// The faces of `mesh` whose corners all lie on the plane z = `z`, with UV = (x, y).
+pub fn plane_region(mesh: &Mesh, z: f64) -> (Vec<u32>, Vec<[DVec2; 3]>) {
+    let mut faces = Vec::new();
+    let mut uvs = Vec::new();
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let p = t.map(|v| mesh.positions[v as usize]);
+        if p.iter().all(|q| q.z == z) {
+            faces.push(f as u32);
+            uvs.push(p.map(|q| DVec2::new(q.x, q.y)));
+        }
+    }
+    (faces, uvs)
+}
+
+/// A unit polygon with the unit id `id`.
+pub fn unit_id(id: u32, outer: Vec<DVec2>) -> Placed {
+    Placed {
+        unit: id,
+        outer,
+        holes: vec![],
+    }
+}

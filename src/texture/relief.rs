@@ -1,0 +1,459 @@
+//! Relief: the units of a charted region raised (bump) or sunk (emboss) with a profile, and
+//! checked for the self-intersections an extrusion can cause. This is the entry point the
+//! pipeline calls; [`imprint()`](super::imprint()) and [`extrude()`](super::extrude()) are its
+//! steps for the flat profile.
+//!
+//! # Profiles
+//!
+//! Let `d(p)` be the UV distance from a point inside a unit to the unit's boundary (the
+//! boundary of the union of overlapping units), `r` the shape's inradius (the largest `d`),
+//! and `h` the signed depth. A vertex of the patch moves by `H(d) · n(p)`, with `n` the blended
+//! normal of [`extrude`](super::extrude):
+//!
+//! | profile   | `H(d)`                          | walls                                  |
+//! |-----------|---------------------------------|----------------------------------------|
+//! | `flat`    | `h`                             | vertical quads along the boundary      |
+//! | `chamfer` | `sign(h) · min(d, |h|)`         | sloped at 45°, plateau at `|h|`        |
+//! | `cone`    | `h · d / r`                     | straight to a point or ridge at `r`    |
+//! | `dome`    | `h · sqrt(1 − (1 − d / r)²)`    | a quarter ellipse, flat top at `r`     |
+//!
+//! `flat` is exactly [`extrude`](super::extrude). The others are zero on the boundary, so the
+//! boundary stays where it is and the mesh keeps the imprint's topology: it is closed and
+//! oriented whenever the imprint is. To give the profile vertices where it bends, inset rings
+//! of each shape (curves `d = d_k`, see [`inset`]) are imprinted as nested constraint rings
+//! ([`imprint_nested`](super::imprint::imprint_nested)): for `chamfer` one ring at `|h|` (the
+//! plateau's edge; none when `|h| ≥ r`, where it becomes a cone of slope 1), for `cone` rings
+//! evenly spaced in `d`, for `dome` rings evenly spaced in the angle of the quarter ellipse
+//! (`d_k = r (1 − cos θ_k)`), their number `ceil(max(r, |h|) / ring_spacing)` clamped to
+//! `3..=max_rings` (`6..` for the dome), and for cone and dome one more ring just short of the
+//! top (`θ = π/2 · (1 − 1/4n)`, `d = r (1 − 1/4n)`). An inset that vanishes (a thin unit) adds no ring. Every vertex gets
+//! `H(d)` from its own distance `d`, so mesh vertices between rings follow the profile too.
+//!
+//! # Checks
+//!
+//! - **Border walls** (flat profile): a unit cut at the region's border gets a wall on the
+//!   border edge. Seen across that edge, the wall must leave into the material (emboss) or into
+//!   the air (bump) *before* it reaches the neighbouring face outside the region; where the
+//!   neighbour bends back within [`BORDER_ANGLE_TOLERANCE`] of the wall (an emboss at a cube's
+//!   edge, a bump in a right-angled inner corner) the wall would lie on or cross the neighbour:
+//!   [`ReliefError::BorderWall`] names the unit and the edge.
+//! - **Self-intersections** ([`ReliefOptions::check_intersections`]): every face that moved is
+//!   tested against the faces whose boxes it overlaps (a BVH of the result, exact
+//!   triangle–triangle tests); the first hit is [`ReliefError::SelfIntersection`], which names
+//!   the unit: an emboss deeper than the wall under it, bumps colliding in a tight concave spot.
+//!
+//! # Limitations
+//!
+//! The distance `d` is measured to the unit's own boundary only, not to the region's border:
+//! a profiled unit cut at the border drops from `H(d)` to zero across the border faces.
+//!
+//! # Complexity
+//!
+//! The imprint's, plus one nearest-boundary query per patch vertex (a uniform grid of the
+//! boundary segments) and the BVH pair search of the check, O(n log n).
+//!
+//! # Errors
+//!
+//! [`ReliefError`]: the imprint's and the extrusion's errors, a bad option, and the two checks.
+
+pub mod inset;
+mod nearest;
+
+use super::extrude::{ExtrudeError, ExtrudeOptions, blended, extrude, region_normals};
+use super::imprint::{Imprint, ImprintError, ImprintOptions, Placed, UvRegion, imprint_rings};
+use super::union::{UnionShape, union_shapes};
+use crate::hints::Profile;
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
+use crate::mesh::{Mesh, Vec3};
+use glam::DVec2;
+use inset::InsetCache;
+use nearest::Nearest;
+use std::f64::consts::{FRAC_PI_2, TAU};
+use thiserror::Error;
+
+/// How close (radians) a border wall may come to the neighbouring face before
+/// [`ReliefError::BorderWall`]: 1°.
+pub const BORDER_ANGLE_TOLERANCE: f64 = std::f64::consts::PI / 180.0;
+
+/// What [`relief`] builds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReliefOptions {
+    /// The signed height: positive raises a bump, negative sinks an emboss (model units).
+    /// Default: 0.5.
+    pub depth: f64,
+    /// The profile of the walls and the top. Default: [`Profile::Flat`].
+    pub profile: Profile,
+    /// The target distance between inset rings of the `dome` and `cone` profiles (model
+    /// units). Default: 0.2 (half a 0.4 mm nozzle).
+    pub ring_spacing: f64,
+    /// The most inset rings per unit. Default: 12.
+    pub max_rings: u32,
+    /// Whether to test the result for self-intersections at the moved faces. Default: true.
+    pub check_intersections: bool,
+    /// How the imprint snaps. Default: [`ImprintOptions::DEFAULT`].
+    pub imprint: ImprintOptions,
+}
+
+impl ReliefOptions {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: ReliefOptions = ReliefOptions {
+        depth: 0.5,
+        profile: Profile::Flat,
+        ring_spacing: 0.2,
+        max_rings: 12,
+        check_intersections: true,
+        imprint: ImprintOptions::DEFAULT,
+    };
+}
+
+impl Default for ReliefOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// One patch of the relief: a unit, or several overlapping units merged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReliefShape {
+    /// The [`Placed::unit`] ids of the placed polygons it is made of, ascending, no repeats.
+    pub units: Vec<u32>,
+    /// The area of its polygon in UV (outer ring minus holes), also the part outside the region.
+    pub uv_area: f64,
+    /// The inradius of its polygon in UV (0 for the flat profile, which does not need it).
+    pub inradius: f64,
+    /// How many inset rings were imprinted for it.
+    pub rings: u32,
+    /// The 3D area of its imprinted patch on the surface, before moving.
+    pub footprint_area: f64,
+    /// The 3D area of its moved faces (the top cap for `flat`).
+    pub top_area: f64,
+}
+
+/// The result of [`relief`].
+#[derive(Clone, Debug)]
+pub struct Relief {
+    /// The textured mesh: closed and oriented when the input is.
+    pub mesh: Mesh,
+    /// The patches, in the order of the union.
+    pub shapes: Vec<ReliefShape>,
+    /// Per face of `mesh`: the index in `shapes` of the patch it belongs to (moved faces and
+    /// walls), or `u32::MAX`.
+    pub face_shape: Vec<u32>,
+}
+
+/// Why a relief failed.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum ReliefError {
+    /// The imprint failed.
+    #[error(transparent)]
+    Imprint(#[from] ImprintError),
+    /// The extrusion failed (non-finite depth, a vanishing normal).
+    #[error(transparent)]
+    Extrude(#[from] ExtrudeError),
+    /// `ring_spacing` is not a positive finite number.
+    #[error("the ring spacing {spacing} is not a positive number")]
+    RingSpacing {
+        /// The spacing given.
+        spacing: f64,
+    },
+    /// A wall at the region's border would lie on or cross the neighbouring face.
+    #[error(
+        "unit {unit} is cut at the region's border at edge {edge:?}, where its wall would lie \
+         on the neighbouring face outside the region; keep the unit inside the region or \
+         choose a region that includes that face"
+    )]
+    BorderWall {
+        /// The unit ([`Placed::unit`]).
+        unit: u32,
+        /// The border edge (output vertices of the imprint).
+        edge: [u32; 2],
+    },
+    /// The extruded unit intersects the rest of the solid.
+    #[error(
+        "unit {unit} makes the solid intersect itself (face {face} meets face {other}): it is \
+         deeper than the wall under it, or it collides with its surroundings; reduce the depth"
+    )]
+    SelfIntersection {
+        /// The unit ([`Placed::unit`]).
+        unit: u32,
+        /// A moved face of the output.
+        face: u32,
+        /// The face it meets.
+        other: u32,
+    },
+}
+
+/// The profile height at distance `d` from the boundary, for inradius `r` and signed depth `h`.
+pub fn profile_height(profile: Profile, h: f64, d: f64, r: f64) -> f64 {
+    let x = if r > 0.0 { (d / r).clamp(0.0, 1.0) } else { 1.0 };
+    match profile {
+        Profile::Flat => h,
+        Profile::Chamfer => h.signum() * d.clamp(0.0, h.abs()),
+        Profile::Cone => h * x,
+        Profile::Dome => h * (x * (2.0 - x)).sqrt(),
+    }
+}
+
+/// The inset distances of a profile for inradius `r`.
+fn schedule(options: &ReliefOptions, r: f64) -> Vec<f64> {
+    let h = options.depth.abs();
+    let least = if options.profile == Profile::Dome { 6 } else { 3 };
+    let n = ((r.max(h) / options.ring_spacing).ceil() as u32).clamp(least, options.max_rings.max(least));
+    let even = |k: u32| r * k as f64 / n as f64;
+    match options.profile {
+        Profile::Flat => Vec::new(),
+        Profile::Chamfer if h < r => vec![h],
+        Profile::Cone | Profile::Chamfer => {
+            let mut d: Vec<f64> = (1..n).map(even).collect();
+            d.push(r * (1.0 - 0.25 / n as f64));
+            d
+        }
+        Profile::Dome => {
+            let at = |theta: f64| r * (1.0 - theta.cos());
+            let mut d: Vec<f64> = (1..n).map(|k| at(FRAC_PI_2 * k as f64 / n as f64)).collect();
+            d.push(at(FRAC_PI_2 * (1.0 - 0.25 / n as f64)));
+            d
+        }
+    }
+}
+
+/// Raises or sinks `placed` on `region` of `mesh` with `options.profile`; see the
+/// [module documentation](self).
+///
+/// # Errors
+///
+/// See [`ReliefError`].
+pub fn relief(
+    mesh: &Mesh,
+    region: &UvRegion,
+    placed: &[Placed],
+    options: &ReliefOptions,
+) -> Result<Relief, ReliefError> {
+    let depth = options.depth;
+    if !depth.is_finite() {
+        return Err(ExtrudeError::NonFiniteDepth { depth }.into());
+    }
+    if !(options.ring_spacing.is_finite() && options.ring_spacing > 0.0) {
+        return Err(ReliefError::RingSpacing {
+            spacing: options.ring_spacing,
+        });
+    }
+    let union = union_shapes(placed)?;
+    let mut rings: Vec<(Vec<DVec2>, u32)> = Vec::new();
+    let mut inradius = vec![0.0; union.len()];
+    let mut ring_count = vec![0u32; union.len()];
+    for shape in &union {
+        rings.extend(shape.rings.iter().map(|r| (r.clone(), 1)));
+    }
+    if options.profile != Profile::Flat {
+        let mut cache = InsetCache::default();
+        for (s, shape) in union.iter().enumerate() {
+            let (r, insets) = cache.insets(&shape.rings, |r| schedule(options, r));
+            inradius[s] = r;
+            ring_count[s] = insets.len() as u32;
+            for (k, (_, inset)) in insets.into_iter().enumerate() {
+                rings.extend(inset.into_iter().map(|ring| (ring, 2 + k as u32)));
+            }
+        }
+    }
+    let im = imprint_rings(mesh, region, rings, &options.imprint)?;
+    let nearest = Nearest::new(union.iter().map(|s| s.rings.as_slice()));
+    let unit_of = |s: u32| -> u32 {
+        union
+            .get(s as usize)
+            .and_then(|shape: &UnionShape| shape.units.first())
+            .map_or(0, |&u| placed[u].unit)
+    };
+    // The shape of every inside face, from the boundary nearest its UV centroid.
+    let face_shape_in: Vec<u32> = (0..im.mesh.triangles.len())
+        .map(|f| match (im.inside[f], im.face_uv[f]) {
+            (true, Some(uv)) => nearest
+                .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
+                .map_or(u32::MAX, |(_, s)| s),
+            _ => u32::MAX,
+        })
+        .collect();
+    let normals = region_normals(&im);
+    let (out, face_shape) = if options.profile == Profile::Flat {
+        check_border_walls(&im, &normals, depth, &face_shape_in, &unit_of)?;
+        let out = extrude(&im, &ExtrudeOptions { depth })?;
+        let mut face_shape = face_shape_in.clone();
+        let mut vertex_shape = vec![u32::MAX; im.mesh.positions.len()];
+        for (t, &s) in im.mesh.triangles.iter().zip(&face_shape_in) {
+            if s != u32::MAX {
+                t.iter().for_each(|&v| vertex_shape[v as usize] = s);
+            }
+        }
+        for t in &out.triangles[im.mesh.triangles.len()..] {
+            face_shape.push(vertex_shape[t[0] as usize]);
+        }
+        (out, face_shape)
+    } else {
+        let out = displace(&im, &normals, &nearest, &inradius, options)?;
+        (out, face_shape_in.clone())
+    };
+    let mut shapes: Vec<ReliefShape> = union
+        .iter()
+        .enumerate()
+        .map(|(s, shape)| {
+            let mut units: Vec<u32> = shape.units.iter().map(|&u| placed[u].unit).collect();
+            units.sort_unstable();
+            units.dedup();
+            ReliefShape {
+                units,
+                uv_area: inset::shape_area(&shape.rings),
+                inradius: inradius[s],
+                rings: ring_count[s],
+                footprint_area: 0.0,
+                top_area: 0.0,
+            }
+        })
+        .collect();
+    for (f, &s) in face_shape_in.iter().enumerate() {
+        if s != u32::MAX {
+            shapes[s as usize].footprint_area += 0.5 * im.mesh.face_cross(f).length();
+            shapes[s as usize].top_area += 0.5 * out.face_cross(f).length();
+        }
+    }
+    if options.check_intersections {
+        check_intersections(&out, &face_shape, &unit_of)?;
+    }
+    Ok(Relief {
+        mesh: out,
+        shapes,
+        face_shape,
+    })
+}
+
+/// The profiled patch: every inside vertex off the boundary moves by `H(d) · n`.
+fn displace(
+    im: &Imprint,
+    normals: &[Vec3],
+    nearest: &Nearest,
+    inradius: &[f64],
+    options: &ReliefOptions,
+) -> Result<Mesh, ReliefError> {
+    let nv = im.mesh.positions.len();
+    let mut uv: Vec<Option<DVec2>> = vec![None; nv];
+    for (f, t) in im.mesh.triangles.iter().enumerate() {
+        if let (true, Some(c)) = (im.inside[f], im.face_uv[f]) {
+            for k in 0..3 {
+                uv[t[k] as usize].get_or_insert(c[k]);
+            }
+        }
+    }
+    for lp in &im.boundary_loops {
+        for &v in lp {
+            uv[v as usize] = None;
+        }
+    }
+    let mut positions = im.mesh.positions.clone();
+    for v in 0..nv {
+        let Some(p) = uv[v] else { continue };
+        let Some((d, s)) = nearest.nearest(p) else {
+            continue;
+        };
+        let n = blended(im, normals, v as u32);
+        if n == Vec3::ZERO {
+            return Err(ExtrudeError::NoNormal { vertex: v as u32 }.into());
+        }
+        let h = profile_height(options.profile, options.depth, d, inradius[s as usize]);
+        positions[v] += h * n;
+    }
+    Ok(Mesh::new(positions, im.mesh.triangles.clone()))
+}
+
+/// [`ReliefError::BorderWall`] for the first border edge whose wall meets its neighbour.
+fn check_border_walls(
+    im: &Imprint,
+    normals: &[Vec3],
+    depth: f64,
+    face_shape: &[u32],
+    unit_of: &impl Fn(u32) -> u32,
+) -> Result<(), ReliefError> {
+    if depth == 0.0 {
+        return Ok(());
+    }
+    let mesh = &im.mesh;
+    let adjacency = Adjacency::new(mesh);
+    let p = |v: u32| mesh.positions[v as usize];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if !im.inside[f] {
+            continue;
+        }
+        for k in 0..3 {
+            let Some(g) = adjacency.neighbour(f as u32, k) else {
+                continue;
+            };
+            if im.in_region[g as usize] {
+                continue;
+            }
+            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let Some(&o) = mesh.triangles[g as usize]
+                .iter()
+                .find(|&&v| v != a && v != b)
+            else {
+                continue;
+            };
+            let e = (p(b) - p(a)).normalize_or_zero();
+            let perp = |v: Vec3| (v - e * v.dot(e)).normalize_or_zero();
+            let m_f = perp(p(c) - p(a));
+            let n_f = mesh.face_cross(f).normalize_or_zero();
+            let m_g = perp(p(o) - p(a));
+            let w = perp((blended(im, normals, a) + blended(im, normals, b)) * depth.signum());
+            if m_f == Vec3::ZERO || m_g == Vec3::ZERO || w == Vec3::ZERO {
+                continue;
+            }
+            // Angles about the edge from the patch's face, turning into the material.
+            let angle = |v: Vec3| v.dot(-n_f).atan2(v.dot(m_f)).rem_euclid(TAU);
+            let (ag, aw) = (angle(m_g), angle(w));
+            let meets = if depth < 0.0 {
+                aw >= ag - BORDER_ANGLE_TOLERANCE
+            } else {
+                aw <= ag + BORDER_ANGLE_TOLERANCE
+            };
+            if meets {
+                return Err(ReliefError::BorderWall {
+                    unit: unit_of(face_shape[f]),
+                    edge: [a, b],
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// [`ReliefError::SelfIntersection`] for the first moved face that meets another face.
+fn check_intersections(
+    mesh: &Mesh,
+    face_shape: &[u32],
+    unit_of: &impl Fn(u32) -> u32,
+) -> Result<(), ReliefError> {
+    let degenerate: Vec<bool> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+            is_degenerate(a, b, c)
+        })
+        .collect();
+    let bvh = Bvh::new(mesh);
+    let moved = |f: u32| face_shape[f as usize] != u32::MAX;
+    let pairs = bvh.overlapping_pairs_where(|f, g| {
+        (moved(f) || moved(g))
+            && !degenerate[f as usize]
+            && !degenerate[g as usize]
+            && faces_intersect(mesh, f, g)
+    });
+    if let Some(&[f, g]) = pairs.first() {
+        let (face, other) = if moved(f) { (f, g) } else { (g, f) };
+        return Err(ReliefError::SelfIntersection {
+            unit: unit_of(face_shape[face as usize]),
+            face,
+            other,
+        });
+    }
+    Ok(())
+}

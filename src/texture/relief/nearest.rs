@@ -1,0 +1,197 @@
+//! The distance from a UV point to the nearest unit boundary, and which shape that boundary
+//! belongs to: a uniform grid of boundary segments searched in growing square rings of cells.
+//!
+//! # Complexity
+//!
+//! Building is linear in the segments (times the cells each covers); a query visits the cells
+//! within the distance found, about a constant number for points near a boundary.
+
+use glam::DVec2;
+
+/// Boundary segments of shapes, bucketed in a grid.
+#[derive(Debug)]
+pub struct Nearest {
+    lo: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    segments: Vec<[DVec2; 2]>,
+    shape: Vec<u32>,
+}
+
+/// The distance from `p` to the segment `s`.
+fn segment_distance(p: DVec2, s: &[DVec2; 2]) -> f64 {
+    let d = s[1] - s[0];
+    let len2 = d.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - s[0]).dot(d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(s[0] + t * d)
+}
+
+impl Nearest {
+    /// A grid over the rings of `shapes` (each a list of rings); segment ids map to shape ids.
+    pub fn new<'a>(shapes: impl IntoIterator<Item = &'a [Vec<DVec2>]>) -> Nearest {
+        let mut segments = Vec::new();
+        let mut shape = Vec::new();
+        for (s, rings) in shapes.into_iter().enumerate() {
+            for ring in rings {
+                for i in 0..ring.len() {
+                    segments.push([ring[i], ring[(i + 1) % ring.len()]]);
+                    shape.push(s as u32);
+                }
+            }
+        }
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        let mut total = 0.0;
+        for s in &segments {
+            lo = lo.min(s[0]).min(s[1]);
+            hi = hi.max(s[0]).max(s[1]);
+            total += s[0].distance(s[1]);
+        }
+        if segments.is_empty() {
+            lo = DVec2::ZERO;
+            hi = DVec2::ONE;
+        }
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        // About two segment lengths per cell, at most 2048 cells a side.
+        let mean = total / segments.len().max(1) as f64;
+        let cell = (2.0 * mean)
+            .max(size.x.max(size.y) / 2048.0)
+            .max(f64::MIN_POSITIVE);
+        let nx = ((size.x / cell).ceil() as usize).clamp(1, 2048);
+        let ny = ((size.y / cell).ceil() as usize).clamp(1, 2048);
+        let mut grid = Nearest {
+            lo,
+            cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+            segments,
+            shape,
+        };
+        let ranges: Vec<[usize; 4]> = grid
+            .segments
+            .iter()
+            .map(|s| {
+                let (a, b) = (grid.cell_of(s[0].min(s[1])), grid.cell_of(s[0].max(s[1])));
+                [a.0, b.0, a.1, b.1]
+            })
+            .collect();
+        for r in &ranges {
+            for y in r[2]..=r[3] {
+                for x in r[0]..=r[1] {
+                    grid.start[y * nx + x + 1] += 1;
+                }
+            }
+        }
+        for i in 0..nx * ny {
+            grid.start[i + 1] += grid.start[i];
+        }
+        let mut fill = grid.start.clone();
+        grid.items = vec![0; grid.start[nx * ny] as usize];
+        for (s, r) in ranges.iter().enumerate() {
+            for y in r[2]..=r[3] {
+                for x in r[0]..=r[1] {
+                    let c = y * nx + x;
+                    grid.items[fill[c] as usize] = s as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        grid
+    }
+
+    fn cell_of(&self, p: DVec2) -> (usize, usize) {
+        let q = (p - self.lo) / self.cell;
+        let f = |x: f64, n: usize| (x.floor().max(0.0) as usize).min(n - 1);
+        (f(q.x, self.nx), f(q.y, self.ny))
+    }
+
+    /// The distance from `p` to the nearest boundary segment and that segment's shape, or
+    /// `None` when there is no segment.
+    pub fn nearest(&self, p: DVec2) -> Option<(f64, u32)> {
+        if self.segments.is_empty() {
+            return None;
+        }
+        let (cx, cy) = self.cell_of(p);
+        let mut best: Option<(f64, u32)> = None;
+        let reach = self.nx.max(self.ny);
+        for r in 0..=reach {
+            let (x0, x1) = (cx.saturating_sub(r), (cx + r).min(self.nx - 1));
+            let (y0, y1) = (cy.saturating_sub(r), (cy + r).min(self.ny - 1));
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    // Only the cells on the ring's rim are new.
+                    if x.abs_diff(cx) != r && y.abs_diff(cy) != r {
+                        continue;
+                    }
+                    let c = y * self.nx + x;
+                    for &s in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                        let d = segment_distance(p, &self.segments[s as usize]);
+                        if best.is_none_or(|(b, _)| d < b) {
+                            best = Some((d, self.shape[s as usize]));
+                        }
+                    }
+                }
+            }
+            // Every cell of the next ring is at least r cells away from p's cell.
+            if let Some((b, _)) = best
+                && b <= r as f64 * self.cell
+            {
+                break;
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_agrees_with_brute_force() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let shapes: Vec<Vec<Vec<DVec2>>> = (0..30)
+            .map(|_| {
+                let c = DVec2::new(next() * 50.0, next() * 20.0);
+                vec![
+                    (0..7)
+                        .map(|k| c + (0.5 + next()) * DVec2::from_angle(k as f64 * 0.9))
+                        .collect(),
+                ]
+            })
+            .collect();
+        let grid = Nearest::new(shapes.iter().map(|s| s.as_slice()));
+        for _ in 0..500 {
+            let p = DVec2::new(next() * 60.0 - 5.0, next() * 30.0 - 5.0);
+            let (d, s) = grid.nearest(p).unwrap();
+            let mut brute = (f64::INFINITY, 0);
+            for (i, shape) in shapes.iter().enumerate() {
+                let ring = &shape[0];
+                for k in 0..ring.len() {
+                    let e = segment_distance(p, &[ring[k], ring[(k + 1) % ring.len()]]);
+                    if e < brute.0 {
+                        brute = (e, i as u32);
+                    }
+                }
+            }
+            assert!((d - brute.0).abs() < 1e-12, "{p}: {d} vs {}", brute.0);
+            if (d - brute.0).abs() == 0.0 {
+                assert_eq!(s, brute.1);
+            }
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! Relief profiles on imprinted meshes (closed, oriented, free of self-intersections, with the
+//! volumes their profiles predict), and the checks that name a unit whose extrusion breaks the
+//! solid.
+
+mod common;
+
+use common::texture::{area2, circle, plane_region, unit, unit_id};
+use glam::DVec2;
+use tabby::hints::Profile;
+use tabby::mesh::validate::{ValidateOptions, validate};
+use tabby::mesh::{Mesh, Vec3, primitives};
+use tabby::texture::{ReliefError, ReliefOptions, UvRegion, relief};
+
+fn assert_solid(mesh: &Mesh) {
+    let report = validate(mesh, &ValidateOptions::DEFAULT);
+    assert!(report.is_printable(), "{:?}", report.errors());
+    assert_eq!(
+        report.self_intersections.as_ref().map(|f| f.count),
+        Some(0),
+        "{:?}",
+        report.warnings()
+    );
+}
+
+/// A 20 × 20 × `t` plate; its top at z = t.
+fn plate(t: f64) -> Mesh {
+    primitives::cube(1.0).transformed(|p| Vec3::new(20.0 * p.x, 20.0 * p.y, t * p.z), false)
+}
+
+fn options(depth: f64, profile: Profile) -> ReliefOptions {
+    ReliefOptions {
+        depth,
+        profile,
+        ..ReliefOptions::DEFAULT
+    }
+}
+
+#[test]
+fn every_profile_on_a_plate_stays_a_clean_solid_with_its_volume() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let (r, n) = (3.0, 96);
+    let ring = circle(DVec2::new(10.0, 10.0), r, n);
+    let area = area2(&ring) / 2.0;
+    // The polygon's inradius (apothem); the profiles are measured from it.
+    let ri = r * (std::f64::consts::PI / n as f64).cos();
+    let v0 = mesh.signed_volume();
+    for depth in [1.0, -1.0] {
+        for (profile, exact) in [
+            (Profile::Flat, area * depth),
+            // A frustum of heights min(d, h): radii ri and ri − h.
+            (Profile::Chamfer, {
+                let (a, b) = (ri, ri - depth.abs());
+                std::f64::consts::PI * depth / 3.0 * (a * a + a * b + b * b)
+            }),
+            (Profile::Cone, area * depth / 3.0),
+            (Profile::Dome, 2.0 * area * depth / 3.0),
+        ] {
+            let out = relief(&mesh, &region, &[unit(ring.clone())], &options(depth, profile))
+                .unwrap_or_else(|e| panic!("{profile:?} {depth}: {e}"));
+            assert_solid(&out.mesh);
+            let dv = out.mesh.signed_volume() - v0;
+            // Flat is exact; the others sample the profile at rings and vertices (see the
+            // fidelity tests for the tolerance).
+            let tol = if profile == Profile::Flat { 1e-9 } else { 0.03 };
+            assert!(
+                (dv - exact).abs() <= tol * exact.abs(),
+                "{profile:?} {depth}: {dv} vs {exact}"
+            );
+            assert_eq!(out.shapes.len(), 1);
+            assert!((out.shapes[0].footprint_area - area).abs() < 1e-9 * area);
+            assert!(
+                profile == Profile::Flat || out.shapes[0].rings >= 1,
+                "{profile:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_thin_unit_whose_insets_vanish_still_gets_its_profile() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    // 6 × 0.1: inradius 0.05, far below the ring spacing and the depth.
+    let bar = vec![
+        DVec2::new(7.0, 10.0),
+        DVec2::new(13.0, 10.0),
+        DVec2::new(13.0, 10.1),
+        DVec2::new(7.0, 10.1),
+    ];
+    // Away from its ends the bar's cross-section is a triangle of width 0.1: of height 0.05
+    // (chamfer, slope 1) or 0.5 (cone, a ridge), or a half ellipse of height 0.5 (dome).
+    let area = 0.6;
+    for (profile, exact) in [
+        (Profile::Chamfer, area * 0.05 / 2.0),
+        (Profile::Cone, area * 0.5 / 2.0),
+        (Profile::Dome, area * 0.5 * std::f64::consts::FRAC_PI_4),
+    ] {
+        let out = relief(&mesh, &region, &[unit(bar.clone())], &options(0.5, profile)).unwrap();
+        assert_solid(&out.mesh);
+        let s = &out.shapes[0];
+        assert!((s.inradius - 0.05).abs() < 1e-3, "{}", s.inradius);
+        let dv = out.mesh.signed_volume() - mesh.signed_volume();
+        assert!((dv - exact).abs() < 0.05 * exact, "{profile:?}: {dv} vs {exact}");
+    }
+}
+
+#[test]
+fn overlapping_units_merge_and_the_shape_names_both() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let units = [
+        unit_id(3, circle(DVec2::new(9.0, 10.0), 2.0, 48)),
+        unit_id(5, circle(DVec2::new(11.0, 10.0), 2.0, 48)),
+    ];
+    for profile in [Profile::Flat, Profile::Dome] {
+        let out = relief(&mesh, &region, &units, &options(0.6, profile)).unwrap();
+        assert_solid(&out.mesh);
+        assert_eq!(out.shapes.len(), 1);
+        assert_eq!(out.shapes[0].units, vec![3, 5]);
+    }
+}
+
+/// Regression: an emboss pocket cut at the region's border where the neighbouring face
+/// continues in the wall's direction (a pocket at a cube's edge) put its wall on the side face
+/// and the solid intersected itself. It is now refused before output, naming the unit.
+#[test]
+fn an_emboss_pocket_at_a_cube_edge_is_refused_naming_the_unit() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let sq = vec![
+        DVec2::new(18.0, 8.0),
+        DVec2::new(22.0, 8.0),
+        DVec2::new(22.0, 12.0),
+        DVec2::new(18.0, 12.0),
+    ];
+    let units = [
+        unit_id(1, circle(DVec2::new(5.0, 5.0), 1.0, 24)),
+        unit_id(7, sq),
+    ];
+    let e = relief(&mesh, &region, &units, &options(-1.0, Profile::Flat)).unwrap_err();
+    match e {
+        ReliefError::BorderWall { unit, .. } => assert_eq!(unit, 7),
+        other => panic!("{other}"),
+    }
+    // Without the border check the same pocket is caught as a self-intersection.
+    // The bump at the same place is fine: its wall rises from the edge into the air.
+    let out = relief(&mesh, &region, &units, &options(1.0, Profile::Flat)).unwrap();
+    assert_solid(&out.mesh);
+}
+
+#[test]
+fn an_emboss_deeper_than_the_plate_is_refused_naming_the_unit() {
+    let mesh = plate(0.8);
+    let (faces, uvs) = plane_region(&mesh, 0.8);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let units = [
+        unit_id(2, circle(DVec2::new(5.0, 5.0), 1.5, 24)),
+        unit_id(9, circle(DVec2::new(12.0, 12.0), 1.5, 24)),
+    ];
+    for profile in [Profile::Flat, Profile::Cone] {
+        let e = relief(&mesh, &region, &units, &options(-1.2, profile)).unwrap_err();
+        match e {
+            ReliefError::SelfIntersection { unit, .. } => assert!(unit == 2 || unit == 9),
+            other => panic!("{other}"),
+        }
+        // Shallower than the plate: fine.
+        let out = relief(&mesh, &region, &units, &options(-0.5, profile)).unwrap();
+        assert_solid(&out.mesh);
+    }
+}
+
+#[test]
+fn error_ring_spacing() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let o = ReliefOptions {
+        ring_spacing: 0.0,
+        ..options(0.5, Profile::Dome)
+    };
+    let e = relief(&mesh, &region, &[unit(circle(DVec2::splat(10.0), 1.0, 12))], &o).unwrap_err();
+    assert_eq!(e, ReliefError::RingSpacing { spacing: 0.0 });
+}
