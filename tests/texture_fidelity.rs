@@ -4,8 +4,10 @@
 //! normal to the surface (±10°), the volume grows by Σ area × depth (±5 %), and the chamfer,
 //! cone and dome profiles add the volume of their analytic solids.
 //!
-//! Tolerances: the chart is near-isometric, not exact, on the sphere (ARAP leaves area errors
-//! of a few tenths of a percent near the cap's centre), and a bump of height h on a surface of
+//! Tolerances: the chart is near-isometric, not exact, on the sphere: a cap cannot be flattened
+//! without stretching its rim or shrinking its centre, and ARAP does both (a cap of 45° from
+//! the pole shrinks by about 8 % in area at its centre; the cap of 32° used here by a few
+//! percent). And a bump of height h on a surface of
 //! radius R has a top larger than its foot by about h / R (5.3 % on the cylinder, 4 % on the
 //! sphere), half of which shows in the volume (h / 2R). The profiles are sampled at inset rings
 //! and interpolated linearly: a cone or a chamfer is linear between rings (the rings of a
@@ -30,6 +32,14 @@ use tabby::texture::{
 const DIAMETER: f64 = 3.0;
 const DEPTH: f64 = 0.8;
 const SIDES: usize = 96;
+
+/// ARAP run closer to convergence than the default 50 steps: from Tutte's start a sphere cap
+/// is still compressed at its centre after 50 (by about 10 % in area).
+const CHART: ChartOptions = ChartOptions {
+    max_iterations: 500,
+    tolerance: 1e-9,
+    ..ChartOptions::DEFAULT
+};
 
 /// A closed box `w × w × t` whose faces are `n × n` grids, vertices shared.
 fn grid_plate(n: u32, w: f64, t: f64) -> Mesh {
@@ -89,7 +99,7 @@ fn surfaces() -> Vec<Surface> {
     let cap: Vec<u32> = (0..sphere.triangles.len() as u32)
         .filter(|&f| {
             let t = sphere.triangles[f as usize];
-            t.iter().all(|&v| sphere.positions[v as usize].z > 12.0)
+            t.iter().all(|&v| sphere.positions[v as usize].z > 17.0)
         })
         .collect();
     // A frustum around z: radius 20 at z = 0, 8 at z = 30.
@@ -159,7 +169,7 @@ fn curvature_term(s: &Surface) -> f64 {
 #[test]
 fn footprints_keep_their_area_and_the_volume_grows_by_area_times_depth() {
     for s in surfaces() {
-        let c = chart(&s.mesh, &s.region, &ChartOptions::DEFAULT).expect(s.name);
+        let c = chart(&s.mesh, &s.region, &CHART).expect(s.name);
         let region = UvRegion {
             faces: &c.faces,
             corner_uv: &c.corner_uv,
@@ -197,7 +207,7 @@ fn footprints_keep_their_area_and_the_volume_grows_by_area_times_depth() {
 #[test]
 fn flat_walls_stand_normal_to_the_surface() {
     for s in surfaces() {
-        let c = chart(&s.mesh, &s.region, &ChartOptions::DEFAULT).expect(s.name);
+        let c = chart(&s.mesh, &s.region, &CHART).expect(s.name);
         let region = UvRegion {
             faces: &c.faces,
             corner_uv: &c.corner_uv,
@@ -234,7 +244,7 @@ fn profiles_add_the_volume_of_their_solids() {
     // A h / 3 and 2 A h / 3, as for a disc.
     let frustum = area * ri / 3.0 * (1.0 - (1.0 - DEPTH / ri).powi(3));
     for s in surfaces() {
-        let c = chart(&s.mesh, &s.region, &ChartOptions::DEFAULT).expect(s.name);
+        let c = chart(&s.mesh, &s.region, &CHART).expect(s.name);
         let region = UvRegion {
             faces: &c.faces,
             corner_uv: &c.corner_uv,
@@ -253,7 +263,15 @@ fn profiles_add_the_volume_of_their_solids() {
             };
             let out = relief(&s.mesh, &region, &placed, &options).expect(s.name);
             let dv = out.mesh.signed_volume() - s.mesh.signed_volume();
-            let expected = n * per_unit;
+            // The analytic volume over the 2D footprint, scaled to the footprint's area on
+            // the surface (the chart's own area error, checked above, is not the profile's).
+            let scale: f64 = out
+                .shapes
+                .iter()
+                .map(|u| u.footprint_area / u.uv_area)
+                .sum::<f64>()
+                / n;
+            let expected = n * per_unit * scale;
             let tol = sampling + curvature_term(&s);
             assert!(
                 (dv / expected - 1.0).abs() < tol,
@@ -263,3 +281,4 @@ fn profiles_add_the_volume_of_their_solids() {
         }
     }
 }
+

@@ -21,8 +21,8 @@
 //! boundary stays where it is and the mesh keeps the imprint's topology: it is closed and
 //! oriented whenever the imprint is. To give the profile vertices where it bends, inset rings
 //! of each shape (curves `d = d_k`, see [`inset`]) are imprinted as nested constraint rings
-//! ([`imprint_nested`](super::imprint::imprint_nested)): for `chamfer` one ring at `|h|` (the
-//! plateau's edge; none when `|h| ≥ r`, where it becomes a cone of slope 1), for `cone` rings
+//! ([`imprint_nested`](super::imprint::imprint_nested)): for `chamfer` rings evenly spaced up
+//! to `|h|` (the plateau's edge; when `|h| ≥ r` it is a cone of slope 1), for `cone` rings
 //! evenly spaced in `d`, for `dome` rings evenly spaced in the angle of the quarter ellipse
 //! (`d_k = r (1 − cos θ_k)`), their number `ceil(max(r, |h|) / ring_spacing)` clamped to
 //! `3..=max_rings` (`6..` for the dome), and for cone and dome one more ring just short of the
@@ -66,7 +66,8 @@ use crate::hints::Profile;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
-use crate::mesh::{Mesh, Vec3};
+use crate::mesh::{Aabb, Mesh, Vec3};
+use rayon::prelude::*;
 use glam::DVec2;
 use inset::InsetCache;
 use nearest::Nearest;
@@ -204,7 +205,10 @@ fn schedule(options: &ReliefOptions, r: f64) -> Vec<f64> {
     let even = |k: u32| r * k as f64 / n as f64;
     match options.profile {
         Profile::Flat => Vec::new(),
-        Profile::Chamfer if h < r => vec![h],
+        Profile::Chamfer if h < r => {
+            let n = ((h / options.ring_spacing).ceil() as u32).clamp(3, options.max_rings.max(3));
+            (1..=n).map(|k| h * k as f64 / n as f64).collect()
+        }
         Profile::Cone | Profile::Chamfer => {
             let mut d: Vec<f64> = (1..n).map(even).collect();
             d.push(r * (1.0 - 0.25 / n as f64));
@@ -268,6 +272,7 @@ pub fn relief(
     };
     // The shape of every inside face, from the boundary nearest its UV centroid.
     let face_shape_in: Vec<u32> = (0..im.mesh.triangles.len())
+        .into_par_iter()
         .map(|f| match (im.inside[f], im.face_uv[f]) {
             (true, Some(uv)) => nearest
                 .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
@@ -349,19 +354,21 @@ fn displace(
             uv[v as usize] = None;
         }
     }
-    let mut positions = im.mesh.positions.clone();
-    for v in 0..nv {
-        let Some(p) = uv[v] else { continue };
-        let Some((d, s)) = nearest.nearest(p) else {
-            continue;
-        };
-        let n = blended(im, normals, v as u32);
-        if n == Vec3::ZERO {
-            return Err(ExtrudeError::NoNormal { vertex: v as u32 }.into());
-        }
-        let h = profile_height(options.profile, options.depth, d, inradius[s as usize]);
-        positions[v] += h * n;
-    }
+    let positions: Vec<Vec3> = (0..nv)
+        .into_par_iter()
+        .map(|v| {
+            let base = im.mesh.positions[v];
+            let Some((d, s)) = uv[v].and_then(|p| nearest.nearest(p)) else {
+                return Ok(base);
+            };
+            let n = blended(im, normals, v as u32);
+            if n == Vec3::ZERO {
+                return Err(ExtrudeError::NoNormal { vertex: v as u32 });
+            }
+            let h = profile_height(options.profile, options.depth, d, inradius[s as usize]);
+            Ok(base + h * n)
+        })
+        .collect::<Result<_, _>>()?;
     Ok(Mesh::new(positions, im.mesh.triangles.clone()))
 }
 
@@ -429,7 +436,7 @@ fn check_border_walls(
 fn check_intersections(
     mesh: &Mesh,
     face_shape: &[u32],
-    unit_of: &impl Fn(u32) -> u32,
+    unit_of: &(impl Fn(u32) -> u32 + Sync),
 ) -> Result<(), ReliefError> {
     let degenerate: Vec<bool> = mesh
         .triangles
@@ -441,14 +448,26 @@ fn check_intersections(
         .collect();
     let bvh = Bvh::new(mesh);
     let moved = |f: u32| face_shape[f as usize] != u32::MAX;
-    let pairs = bvh.overlapping_pairs_where(|f, g| {
-        (moved(f) || moved(g))
-            && !degenerate[f as usize]
-            && !degenerate[g as usize]
-            && faces_intersect(mesh, f, g)
-    });
-    if let Some(&[f, g]) = pairs.first() {
-        let (face, other) = if moved(f) { (f, g) } else { (g, f) };
+    // Each moved face against the faces its box meets; a pair of moved faces is tested once.
+    let hit = (0..mesh.triangles.len() as u32)
+        .into_par_iter()
+        .filter(|&f| moved(f) && !degenerate[f as usize])
+        .find_map_first(|f| {
+            let corners = mesh.triangles[f as usize].map(|v| mesh.positions[v as usize]);
+            let mut found = None;
+            bvh.for_each_in_box(&Aabb::of_points(&corners), |g| {
+                if found.is_none()
+                    && g != f
+                    && !degenerate[g as usize]
+                    && (!moved(g) || g > f)
+                    && faces_intersect(mesh, f, g)
+                {
+                    found = Some(g);
+                }
+            });
+            found.map(|g| (f, g))
+        });
+    if let Some((face, other)) = hit {
         return Err(ReliefError::SelfIntersection {
             unit: unit_of(face_shape[face as usize]),
             face,
