@@ -4,7 +4,8 @@
 //! `relief` adds, and a profiled relief; then, for comparison, the naive approach: a Manifold
 //! union of the base solid with one small prism per unit.
 //!
-//! Run with `cargo run --release --example texture_bench`.
+//! Run with `cargo run --release --example texture_bench` (add `-- --quick` to leave out the
+//! Manifold union, which takes minutes).
 
 use glam::DVec2;
 use manifold_rust::manifold::Manifold;
@@ -47,7 +48,11 @@ fn prism(ring: &[DVec2], o: Vec3, x: Vec3, y: Vec3, n: Vec3, below: f64, above: 
 fn to_manifold(mesh: &Mesh) -> Manifold {
     let gl = MeshGL64 {
         num_prop: 3,
-        vert_properties: mesh.positions.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+        vert_properties: mesh
+            .positions
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z])
+            .collect(),
         tri_verts: mesh
             .triangles
             .iter()
@@ -102,7 +107,10 @@ fn main() {
                 .collect();
             for shift in [-period, 0.0, period] {
                 let moved: Vec<DVec2> = ring.iter().map(|p| *p + DVec2::new(shift, 0.0)).collect();
-                if moved.iter().any(|p| p.x >= lo.x - radius && p.x <= hi.x + radius) {
+                if moved
+                    .iter()
+                    .any(|p| p.x >= lo.x - radius && p.x <= hi.x + radius)
+                {
                     units.push(Placed {
                         unit: id,
                         outer: moved,
@@ -179,6 +187,9 @@ fn main() {
         );
     }
 
+    if std::env::args().any(|a| a == "--quick") {
+        return;
+    }
     // The naive approach: the base solid united with one prism per unit, on the surface.
     let t0 = Instant::now();
     let mut parts = vec![to_manifold(&mesh)];

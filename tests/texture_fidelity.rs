@@ -212,8 +212,13 @@ fn flat_walls_stand_normal_to_the_surface() {
             faces: &c.faces,
             corner_uv: &c.corner_uv,
         };
-        let im = imprint(&s.mesh, &region, &units(&c.corner_uv), &ImprintOptions::DEFAULT)
-            .expect(s.name);
+        let im = imprint(
+            &s.mesh,
+            &region,
+            &units(&c.corner_uv),
+            &ImprintOptions::DEFAULT,
+        )
+        .expect(s.name);
         let out = extrude(&im, &ExtrudeOptions { depth: DEPTH }).expect(s.name);
         let bvh = Bvh::new(&s.mesh);
         let mut worst: f64 = 0.0;
@@ -281,4 +286,3 @@ fn profiles_add_the_volume_of_their_solids() {
         }
     }
 }
-

@@ -60,8 +60,13 @@ fn every_profile_on_a_plate_stays_a_clean_solid_with_its_volume() {
             (Profile::Cone, area * depth / 3.0),
             (Profile::Dome, 2.0 * area * depth / 3.0),
         ] {
-            let out = relief(&mesh, &region, &[unit(ring.clone())], &options(depth, profile))
-                .unwrap_or_else(|e| panic!("{profile:?} {depth}: {e}"));
+            let out = relief(
+                &mesh,
+                &region,
+                &[unit(ring.clone())],
+                &options(depth, profile),
+            )
+            .unwrap_or_else(|e| panic!("{profile:?} {depth}: {e}"));
             assert_solid(&out.mesh);
             let dv = out.mesh.signed_volume() - v0;
             // Flat is exact; the others sample the profile at rings and vertices (see the
@@ -109,7 +114,10 @@ fn a_thin_unit_whose_insets_vanish_still_gets_its_profile() {
         let s = &out.shapes[0];
         assert!((s.inradius - 0.05).abs() < 1e-3, "{}", s.inradius);
         let dv = out.mesh.signed_volume() - mesh.signed_volume();
-        assert!((dv - exact).abs() < 0.05 * exact, "{profile:?}: {dv} vs {exact}");
+        assert!(
+            (dv - exact).abs() < 0.05 * exact,
+            "{profile:?}: {dv} vs {exact}"
+        );
     }
 }
 
@@ -201,6 +209,12 @@ fn error_ring_spacing() {
         ring_spacing: 0.0,
         ..options(0.5, Profile::Dome)
     };
-    let e = relief(&mesh, &region, &[unit(circle(DVec2::splat(10.0), 1.0, 12))], &o).unwrap_err();
+    let e = relief(
+        &mesh,
+        &region,
+        &[unit(circle(DVec2::splat(10.0), 1.0, 12))],
+        &o,
+    )
+    .unwrap_err();
     assert_eq!(e, ReliefError::RingSpacing { spacing: 0.0 });
 }

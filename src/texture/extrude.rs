@@ -16,10 +16,13 @@
 //!
 //! # Limitations
 //!
-//! Only the flat profile exists yet. A patch cut at the region's border gets a wall along the
-//! border edge; for an emboss (negative depth) where the neighbouring face continues in the
-//! wall's direction (a pocket at a cube's edge) that wall lies on the neighbour and the result
-//! self-intersects. Keep embossed units inside the region.
+//! This is the flat profile; [`relief`](super::relief()) adds the others. A patch cut at the
+//! region's border gets a wall along the border edge; for an emboss (negative depth) where the
+//! neighbouring face continues in the wall's direction (a pocket at a cube's edge) that wall
+//! lies on the neighbour and the result self-intersects. `extrude` does not check this;
+//! [`relief`](super::relief()) refuses it before output
+//! ([`ReliefError::BorderWall`](super::ReliefError::BorderWall)), and also tests the result
+//! for self-intersections.
 //!
 //! # Complexity
 //!

@@ -633,7 +633,9 @@ pub(crate) fn imprint_rings(
                     let label = if uv.is_some() { *label } else { Some(0) };
                     result.push(t.map(map), f as u32, uv.map(|_| *t_uv), label);
                 }
-                result.boundary.extend(out.dirs.iter().map(|(d, _)| d.map(map)));
+                result
+                    .boundary
+                    .extend(out.dirs.iter().map(|(d, _)| d.map(map)));
             }
         }
     }

@@ -67,10 +67,10 @@ use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
 use crate::mesh::{Aabb, Mesh, Vec3};
-use rayon::prelude::*;
 use glam::DVec2;
 use inset::InsetCache;
 use nearest::Nearest;
+use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, TAU};
 use thiserror::Error;
 
@@ -188,7 +188,11 @@ pub enum ReliefError {
 
 /// The profile height at distance `d` from the boundary, for inradius `r` and signed depth `h`.
 pub fn profile_height(profile: Profile, h: f64, d: f64, r: f64) -> f64 {
-    let x = if r > 0.0 { (d / r).clamp(0.0, 1.0) } else { 1.0 };
+    let x = if r > 0.0 {
+        (d / r).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
     match profile {
         Profile::Flat => h,
         Profile::Chamfer => h.signum() * d.clamp(0.0, h.abs()),
@@ -200,8 +204,13 @@ pub fn profile_height(profile: Profile, h: f64, d: f64, r: f64) -> f64 {
 /// The inset distances of a profile for inradius `r`.
 fn schedule(options: &ReliefOptions, r: f64) -> Vec<f64> {
     let h = options.depth.abs();
-    let least = if options.profile == Profile::Dome { 6 } else { 3 };
-    let n = ((r.max(h) / options.ring_spacing).ceil() as u32).clamp(least, options.max_rings.max(least));
+    let least = if options.profile == Profile::Dome {
+        6
+    } else {
+        3
+    };
+    let n = ((r.max(h) / options.ring_spacing).ceil() as u32)
+        .clamp(least, options.max_rings.max(least));
     let even = |k: u32| r * k as f64 / n as f64;
     match options.profile {
         Profile::Flat => Vec::new(),
@@ -216,7 +225,9 @@ fn schedule(options: &ReliefOptions, r: f64) -> Vec<f64> {
         }
         Profile::Dome => {
             let at = |theta: f64| r * (1.0 - theta.cos());
-            let mut d: Vec<f64> = (1..n).map(|k| at(FRAC_PI_2 * k as f64 / n as f64)).collect();
+            let mut d: Vec<f64> = (1..n)
+                .map(|k| at(FRAC_PI_2 * k as f64 / n as f64))
+                .collect();
             d.push(at(FRAC_PI_2 * (1.0 - 0.25 / n as f64)));
             d
         }

@@ -168,10 +168,9 @@ pub(super) fn triangulate(
         b.adopt_new_vertices();
         for e in edges {
             let [from, to] = b.cdt.directed_edge(e).vertices();
-            b.out.dirs.push((
-                [b.key[from.fix().index()], b.key[to.fix().index()]],
-                level,
-            ));
+            b.out
+                .dirs
+                .push(([b.key[from.fix().index()], b.key[to.fix().index()]], level));
         }
     }
     check_sides_intact(&b.cdt, &ring);

@@ -65,7 +65,10 @@ pub fn shape_area(shape: &[Vec<DVec2>]) -> f64 {
 
 /// The inradius of `shape`, by bisection on the inset vanishing.
 pub fn inradius(shape: &[Vec<DVec2>]) -> f64 {
-    let (mut lo, mut hi) = (0.0, (shape_area(shape).max(0.0) / std::f64::consts::PI).sqrt());
+    let (mut lo, mut hi) = (
+        0.0,
+        (shape_area(shape).max(0.0) / std::f64::consts::PI).sqrt(),
+    );
     for _ in 0..BISECTION_STEPS {
         let mid = 0.5 * (lo + hi);
         if inset(shape, mid).is_empty() {
@@ -77,12 +80,15 @@ pub fn inradius(shape: &[Vec<DVec2>]) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// Insets at given distances: (distance, rings) for each distance whose inset is not empty.
+pub type Insets = Vec<(f64, Vec<Vec<DVec2>>)>;
+
 /// A shape's insets, relative to its first point.
 #[derive(Clone, Debug)]
 struct Entry {
     inradius: f64,
     /// (distance, rings) for every requested distance whose inset is not empty.
-    insets: Vec<(f64, Vec<Vec<DVec2>>)>,
+    insets: Insets,
 }
 
 /// Insets of shapes that repeat by translation, computed once per distinct shape.
@@ -117,7 +123,7 @@ impl InsetCache {
         &mut self,
         shape: &[Vec<DVec2>],
         schedule: impl Fn(f64) -> Vec<f64>,
-    ) -> (f64, Vec<(f64, Vec<Vec<DVec2>>)>) {
+    ) -> (f64, Insets) {
         let o = shape[0][0];
         let entry = self.entries.entry(key(shape)).or_insert_with(|| {
             let local: Vec<Vec<DVec2>> = shape
