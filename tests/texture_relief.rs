@@ -218,3 +218,41 @@ fn error_ring_spacing() {
     .unwrap_err();
     assert_eq!(e, ReliefError::RingSpacing { spacing: 0.0 });
 }
+
+fn profile_of(i: u8) -> Profile {
+    [
+        Profile::Flat,
+        Profile::Chamfer,
+        Profile::Cone,
+        Profile::Dome,
+    ][i as usize % 4]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// Random, possibly overlapping circles and polygons with any profile and depth: the
+    /// result is a clean solid whose volume moves in the depth's direction.
+    #[test]
+    fn random_reliefs_stay_clean_solids(
+        spots in proptest::collection::vec((2.0f64..18.0, 2.0f64..18.0, 0.3f64..2.0, 3usize..40), 1..6),
+        depth in proptest::prop_oneof![0.1f64..1.5, -1.5f64..-0.1],
+        profile in 0u8..4,
+    ) {
+        let mesh = plate(4.0);
+        let (faces, uvs) = plane_region(&mesh, 4.0);
+        let region = UvRegion { faces: &faces, corner_uv: &uvs };
+        let units: Vec<_> = spots
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y, r, n))| unit_id(i as u32, circle(DVec2::new(x, y), r, n)))
+            .collect();
+        let out = relief(&mesh, &region, &units, &options(depth, profile_of(profile)))
+            .map_err(|e| proptest::test_runner::TestCaseError::fail(e.to_string()))?;
+        assert_solid(&out.mesh);
+        let dv = out.mesh.signed_volume() - mesh.signed_volume();
+        proptest::prop_assert!(dv * depth > 0.0, "{dv} for depth {depth}");
+        let footprint: f64 = out.shapes.iter().map(|s| s.footprint_area).sum();
+        proptest::prop_assert!(dv.abs() <= footprint * depth.abs() * (1.0 + 1e-9));
+    }
+}
