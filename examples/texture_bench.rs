@@ -144,15 +144,28 @@ fn main() {
         )
         .expect("relief");
         let t3 = Instant::now();
+        relief(
+            &mesh,
+            &region,
+            &units,
+            &ReliefOptions {
+                depth,
+                check_intersections: false,
+                ..ReliefOptions::DEFAULT
+            },
+        )
+        .expect("relief");
+        let t4 = Instant::now();
         println!(
             "round {round}: imprint {:.1} ms ({} triangles, {} loops), extrude {:.1} ms, \
-             imprint + extrude {:.1} ms; relief with checks {:.1} ms",
+             imprint + extrude {:.1} ms; relief {:.1} ms with checks, {:.1} ms without",
             ms(t1 - t0),
             im.mesh.triangles.len(),
             im.boundary_loops.len(),
             ms(t2 - t1),
             ms(t2 - t0),
             ms(t3 - t2),
+            ms(t4 - t3),
         );
         assert_eq!(checked.mesh.triangles.len(), out.triangles.len());
         textured = Some((ms(t2 - t0), out));
