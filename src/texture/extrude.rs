@@ -16,10 +16,13 @@
 //!
 //! # Limitations
 //!
-//! Only the flat profile exists yet. A patch cut at the region's border gets a wall along the
-//! border edge; for an emboss (negative depth) where the neighbouring face continues in the
-//! wall's direction (a pocket at a cube's edge) that wall lies on the neighbour and the result
-//! self-intersects. Keep embossed units inside the region.
+//! This is the flat profile; [`relief`](super::relief()) adds the others. A patch cut at the
+//! region's border gets a wall along the border edge; for an emboss (negative depth) where the
+//! neighbouring face continues in the wall's direction (a pocket at a cube's edge) that wall
+//! lies on the neighbour and the result self-intersects. `extrude` does not check this;
+//! [`relief`](super::relief()) refuses it before output
+//! ([`ReliefError::BorderWall`](super::ReliefError::BorderWall)), and also tests the result
+//! for self-intersections.
 //!
 //! # Complexity
 //!
@@ -72,8 +75,23 @@ pub enum ExtrudeError {
     },
 }
 
+/// The angle-weighted vertex normals of the input mesh over the region's faces only.
+pub(crate) fn region_normals(imprint: &Imprint) -> Vec<Vec3> {
+    let mesh = &imprint.mesh;
+    let region = Mesh::new(
+        mesh.positions.clone(),
+        mesh.triangles
+            .iter()
+            .zip(&imprint.in_region)
+            .filter(|(_, r)| **r)
+            .map(|(t, _)| *t)
+            .collect(),
+    );
+    vertex_normals(&region)
+}
+
 /// The blended, normalized normal at output vertex `v` of the imprint.
-fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
+pub(crate) fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
     let n = |i: u32| normals[i as usize];
     match imprint.vertex_origin[v as usize] {
         VertexOrigin::Vertex(i) => n(i),
@@ -94,16 +112,7 @@ pub fn extrude(imprint: &Imprint, options: &ExtrudeOptions) -> Result<Mesh, Extr
         return Err(ExtrudeError::NonFiniteDepth { depth });
     }
     let mesh = &imprint.mesh;
-    let region = Mesh::new(
-        mesh.positions.clone(),
-        mesh.triangles
-            .iter()
-            .zip(&imprint.in_region)
-            .filter(|(_, r)| **r)
-            .map(|(t, _)| *t)
-            .collect(),
-    );
-    let normals = vertex_normals(&region);
+    let normals = region_normals(imprint);
     let nv = mesh.positions.len();
     let mut in_patch = vec![false; nv];
     for (t, _) in mesh
