@@ -43,5 +43,5 @@ pub mod region;
 pub mod render;
 pub mod shape;
 pub mod texture;
-pub mod watch;
 pub mod verify;
+pub mod watch;

@@ -33,7 +33,6 @@
 mod error;
 pub mod measure;
 mod model;
-pub mod place;
 pub mod report;
 mod stage;
 pub mod suggest;
@@ -47,6 +46,7 @@ use crate::io::{Format, ReadError};
 use crate::mesh::Mesh;
 use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
+use crate::verify::{self, Failure};
 use model::{encode, load, pick_object};
 use report::{HintsSource, Report, TextureReport, Timings, Tool, Verification};
 use stage::{TextureJob, apply_texture};
@@ -277,6 +277,22 @@ pub fn run(
                 "{crossings} intersecting face pairs, the input had {crossings_before}"
             ));
         }
+        // Manifold's own verdict. Its self-intersection finding is left to the comparison
+        // above, so that a model's own intersections are not blamed on the texture.
+        let checkers = [
+            Some(verify::manifold_rust::check(mesh)),
+            #[cfg(feature = "manifold-cpp")]
+            Some(verify::manifold_cpp::check(mesh)),
+        ];
+        let checkers: Vec<_> = checkers.into_iter().flatten().collect();
+        for c in &checkers {
+            errors.extend(
+                c.failures
+                    .iter()
+                    .filter(|f| !matches!(f, Failure::SelfIntersecting { .. }))
+                    .map(|f| format!("{}: {f}", c.name)),
+            );
+        }
         if !errors.is_empty() {
             return Err(PipelineError::Verification {
                 object: targets[k].label.clone(),
@@ -291,7 +307,9 @@ pub fn run(
         }
         verification.push(Verification {
             object: targets[k].label.clone(),
-            checker: "tabby validate",
+            checkers: std::iter::once("tabby validate".to_owned())
+                .chain(checkers.iter().map(|c| format!("{} {}", c.name, c.version)))
+                .collect(),
             ok: true,
             triangles: mesh.triangles.len(),
             volume_before,

@@ -62,15 +62,41 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         return Ok(Exit::Ok);
     }
     for t in &s.report.textures {
+        let p = &t.pattern;
         println!(
-            "texture {}: {} {} unit{} ({} pattern) on object {}",
+            "texture {}: {} {} unit{} ({:?} pattern) on object {}",
             t.index,
-            t.pattern.units,
+            p.units,
             t.kind,
-            if t.pattern.units == 1 { "" } else { "s" },
-            t.pattern.kind,
+            if p.units == 1 { "" } else { "s" },
+            p.pattern,
             t.object
         );
+        if let Some(reason) = &p.reason {
+            println!("  why: {reason}");
+        }
+        if !p.spacing.is_empty() {
+            let axes: Vec<String> = p
+                .steps
+                .iter()
+                .map(|s| format!("[{:.3}, {:.3}]", s[0], s[1]))
+                .collect();
+            println!(
+                "  axes {} (UV, mm), spacing {:?} mm, {} dropped at the border",
+                axes.join(" and "),
+                p.spacing
+                    .iter()
+                    .map(|s| (s * 1000.0).round() / 1000.0)
+                    .collect::<Vec<_>>(),
+                p.dropped_outside
+            );
+        }
+        if let Some(snap) = &p.snap {
+            println!(
+                "  snapped by {:.2}% so that a whole number of units goes around",
+                snap.relative_change * 100.0
+            );
+        }
         println!(
             "  region: {} — {} faces, {:.1} area, border {:.1}",
             t.region.method, t.region.faces, t.region.area, t.region.border_length

@@ -4,9 +4,10 @@ use crate::hints::{HintsError, Location};
 use crate::io::ReadError;
 use crate::io::threemf::ThreeMfError;
 use crate::param::ChartError;
+use crate::pattern::PatternError;
 use crate::region::RegionError;
 use crate::shape::ShapeError;
-use crate::texture::{ExtrudeError, ImprintError};
+use crate::texture::ImprintError;
 use std::path::PathBuf;
 
 /// Which kind of failure, for the exit code.
@@ -96,13 +97,32 @@ pub enum PipelineError {
         /// Why.
         source: ImprintError,
     },
-    /// The extrusion failed.
-    #[error("texture {texture}: {source}")]
-    Extrude {
+    /// The pattern cannot be inferred.
+    #[error("{at}: {source}")]
+    Pattern {
+        /// The hints value it is about.
+        at: Location,
+        /// Why.
+        source: PatternError,
+    },
+    /// A unit would break the solid (too deep for the wall under it, colliding with another
+    /// part of the surface, a pocket at the region's border along a sharp edge).
+    #[error("{at}: unit {unit}: {message}")]
+    Unit {
+        /// The option to change (the depth, or the kind).
+        at: Location,
+        /// The unit, counted from 1 in the pattern's order (demonstrated units first).
+        unit: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Making the texture's geometry failed.
+    #[error("texture {texture}: {message}")]
+    Texture {
         /// The texture's index.
         texture: usize,
         /// Why.
-        source: ExtrudeError,
+        message: String,
     },
     /// The result is not a clean solid; nothing was written.
     #[error("object {object}: the textured mesh failed verification: {}", errors.join("; "))]
@@ -128,7 +148,8 @@ impl PipelineError {
                 ErrorClass::Environment
             }
             PipelineError::Imprint { .. }
-            | PipelineError::Extrude { .. }
+            | PipelineError::Unit { .. }
+            | PipelineError::Texture { .. }
             | PipelineError::Verification { .. }
             | PipelineError::Encode(_) => ErrorClass::Failed,
             _ => ErrorClass::BadInput,
@@ -148,7 +169,9 @@ impl PipelineError {
             PipelineError::Shape { .. } => "shape",
             PipelineError::Unsupported { .. } => "unsupported",
             PipelineError::Imprint { .. } => "imprint",
-            PipelineError::Extrude { .. } => "extrude",
+            PipelineError::Pattern { .. } => "pattern",
+            PipelineError::Unit { .. } => "unit",
+            PipelineError::Texture { .. } => "texture",
             PipelineError::Verification { .. } => "verification",
             PipelineError::Encode(_) => "encode",
         }
@@ -163,6 +186,8 @@ impl PipelineError {
             | PipelineError::Region { at, .. }
             | PipelineError::Chart { at, .. }
             | PipelineError::Shape { at, .. }
+            | PipelineError::Pattern { at, .. }
+            | PipelineError::Unit { at, .. }
             | PipelineError::Unsupported { at, .. } => Some(at),
             _ => None,
         }
@@ -180,6 +205,9 @@ impl PipelineError {
             PipelineError::Chart { .. } => Some(
                 "choose a smaller region, e.g. {\"within\": {\"center\": [...], \"radius\": r}}",
             ),
+            PipelineError::Unit { .. } => {
+                Some("make the depth smaller, or move the unit away from the edge or the wall")
+            }
             PipelineError::Verification { .. } => {
                 Some("try a smaller depth, or units further apart or further from sharp edges")
             }

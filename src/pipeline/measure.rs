@@ -9,12 +9,12 @@ use serde::Serialize;
 /// overlap merge into one patch).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Footprint {
-    /// The area-weighted centroid of the patch (just under a convex surface).
-    pub center: [f64; 3],
+    /// The units (placements, from 0 in the pattern's order) it holds; empty when unknown.
+    pub units: Vec<usize>,
+    /// The area-weighted centroid of the patch (just under a convex surface), where known.
+    pub center: Option<[f64; 3]>,
     /// The patch's area on the surface, in the model's unit squared.
     pub area: f64,
-    /// How many faces it has.
-    pub faces: usize,
 }
 
 /// The inside patches of `imprint`, connected across edges whose faces are both inside, in
@@ -30,13 +30,12 @@ pub fn footprints(imprint: &Imprint) -> Vec<Footprint> {
         }
         seen[start] = true;
         let mut stack = vec![start as u32];
-        let (mut area, mut moment, mut faces) = (0.0, Vec3::ZERO, 0);
+        let (mut area, mut moment) = (0.0, Vec3::ZERO);
         while let Some(f) = stack.pop() {
             let [a, b, c] = mesh.corners(f as usize);
             let da = (b - a).cross(c - a).length() / 2.0;
             area += da;
             moment += (a + b + c) / 3.0 * da;
-            faces += 1;
             for g in adjacency.neighbours(f) {
                 if g != NO_FACE && !seen[g as usize] && imprint.inside[g as usize] {
                     seen[g as usize] = true;
@@ -44,11 +43,10 @@ pub fn footprints(imprint: &Imprint) -> Vec<Footprint> {
                 }
             }
         }
-        let c = if area > 0.0 { moment / area } else { Vec3::NAN };
         out.push(Footprint {
-            center: c.to_array(),
+            units: Vec::new(),
+            center: (area > 0.0).then(|| (moment / area).to_array()),
             area,
-            faces,
         });
     }
     out

@@ -2,7 +2,9 @@
 
 use super::measure::Footprint;
 use crate::param::DistortionReport;
+use crate::pattern::PatternReport;
 use crate::region::RegionReport;
+use crate::texture::hole::Hole;
 use serde::Serialize;
 
 /// Everything a run tells its user.
@@ -63,8 +65,8 @@ pub struct TextureReport {
     pub profile: &'static str,
     /// The depth used, in the model's unit.
     pub depth: f64,
-    /// The pattern.
-    pub pattern: PatternSummary,
+    /// The inferred pattern: its kind and why, axes, spacing, snap, units placed and dropped.
+    pub pattern: PatternReport,
     /// The region.
     pub region: RegionReport,
     /// How the region was flattened.
@@ -73,17 +75,8 @@ pub struct TextureReport {
     pub demonstration_offsets: Vec<f64>,
     /// Each unit's footprint on the surface (overlapping units share one).
     pub footprints: Vec<Footprint>,
-}
-
-/// The pattern, as far as the report needs it.
-#[derive(Clone, Debug, Serialize)]
-pub struct PatternSummary {
-    /// The pattern used.
-    pub kind: &'static str,
-    /// How many units were placed.
-    pub units: usize,
-    /// How many generated units were dropped because they did not fit.
-    pub dropped: usize,
+    /// For `hole`: each hole's wall thickness and depth.
+    pub holes: Vec<Hole>,
 }
 
 /// The verdict on one output mesh.
@@ -91,8 +84,8 @@ pub struct PatternSummary {
 pub struct Verification {
     /// The object.
     pub object: String,
-    /// The checker.
-    pub checker: &'static str,
+    /// The checkers that passed it: ours, then Manifold's.
+    pub checkers: Vec<String>,
     /// Closed, manifold, consistently oriented, no new self-intersection.
     pub ok: bool,
     /// Triangles in the result.

@@ -1,11 +1,10 @@
 //! One texture's stages: demonstration, region, chart, placement, imprint and extrusion.
 
-use super::measure;
-use super::place::{self, Placement};
-use super::report::{PatternSummary, TextureReport, Timings};
+use super::measure::Footprint;
+use super::report::{TextureReport, Timings};
 use super::surface::{self, ChartIndex};
 use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
-use crate::hints::{self, Kind, Pattern, Profile, Region};
+use crate::hints::{self, Kind, Location, Profile, Region};
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
@@ -13,9 +12,12 @@ use crate::mesh::bvh::ClosestPoint;
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::param::Chart;
 use crate::param::{self, ChartOptions};
+use crate::pattern::{self, Demonstrated, PatternError, PatternInput, PatternOptions};
 use crate::region;
 use crate::shape;
-use crate::texture::{self, ExtrudeOptions, Imprint, ImprintOptions, Placed, UvRegion};
+use crate::texture::hole::{self, HoleError, HoleOptions};
+use crate::texture::relief::{ReliefError, ReliefOptions};
+use crate::texture::{self, Imprint, ImprintOptions, Placed, UvRegion};
 use std::path::Path;
 use std::time::Instant;
 
@@ -41,7 +43,7 @@ pub struct TextureJob<'a> {
 pub struct Plan {
     /// The region's chart.
     pub chart: Chart,
-    /// The unit polygons in the chart, seam copies included.
+    /// The unit polygons in the chart, seam copies included; `unit` is the placement's index.
     pub placed: Vec<Placed>,
     /// The surface point of the first demonstrated unit.
     pub first: ClosestPoint,
@@ -63,29 +65,113 @@ pub fn apply_texture(
     let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
     (options.progress)(&format!("imprinting {} units", plan.report.pattern.units));
     let t = Instant::now();
-    let depth = match element.kind {
-        Kind::Bump => element.depth,
-        Kind::Emboss => -element.depth,
+    let region = UvRegion {
+        faces: &plan.chart.faces,
+        corner_uv: &plan.chart.corner_uv,
+    };
+    let mut report = plan.report;
+    let out = match element.kind {
+        Kind::Bump | Kind::Emboss => {
+            let sign = if element.kind == Kind::Bump {
+                1.0
+            } else {
+                -1.0
+            };
+            let relief = texture::relief(
+                &mesh,
+                &region,
+                &plan.placed,
+                &ReliefOptions {
+                    depth: sign * element.depth,
+                    profile: element.profile,
+                    ..ReliefOptions::DEFAULT
+                },
+            )
+            .map_err(|source| relief_error(source, i, &at))?;
+            report.footprints = relief
+                .shapes
+                .iter()
+                .map(|s| Footprint {
+                    units: units(&s.units),
+                    center: Some(s.footprint_center.to_array()),
+                    area: s.footprint_area,
+                })
+                .collect();
+            relief.mesh
+        }
         Kind::Hole => {
-            return Err(PipelineError::Unsupported {
-                at: at("/element/kind"),
-                message: "\"hole\" is not supported yet".into(),
-            });
+            let holes = hole::cut_holes(&mesh, &region, &plan.placed, &HoleOptions::DEFAULT)
+                .map_err(|source| hole_error(source, i, &at))?;
+            report.footprints = holes
+                .holes
+                .iter()
+                .map(|h| Footprint {
+                    units: units(&h.units),
+                    center: None,
+                    area: h.area,
+                })
+                .collect();
+            report.holes = holes.holes;
+            holes.mesh
         }
     };
-    if element.profile != Profile::Flat {
-        return Err(PipelineError::Unsupported {
-            at: at("/element/profile"),
-            message: "only the \"flat\" profile is supported yet".into(),
-        });
-    }
-    let imprinted = imprint(&mesh, &plan, i)?;
-    let mut report = plan.report;
-    report.footprints = measure::footprints(&imprinted);
-    let out = texture::extrude(&imprinted, &ExtrudeOptions { depth })
-        .map_err(|source| PipelineError::Extrude { texture: i, source })?;
     timings.texture += t.elapsed().as_secs_f64();
     Ok((out, report))
+}
+
+/// Placement indices as a sorted list without repeats.
+fn units(units: &[u32]) -> Vec<usize> {
+    let mut out: Vec<usize> = units.iter().map(|&u| u as usize).collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// A relief error, naming the unit (placement) at fault when there is one.
+fn relief_error(
+    source: ReliefError,
+    texture: usize,
+    at: &dyn Fn(&str) -> Location,
+) -> PipelineError {
+    let unit = match &source {
+        ReliefError::BorderWall { unit, .. } | ReliefError::SelfIntersection { unit, .. } => {
+            Some(*unit as usize)
+        }
+        _ => None,
+    };
+    match unit {
+        Some(unit) => PipelineError::Unit {
+            at: at("/element/depth"),
+            unit: unit + 1,
+            message: source.to_string(),
+        },
+        None => PipelineError::Texture {
+            texture,
+            message: source.to_string(),
+        },
+    }
+}
+
+/// A hole error, naming the first unit at fault when there is one.
+fn hole_error(source: HoleError, texture: usize, at: &dyn Fn(&str) -> Location) -> PipelineError {
+    let units = match &source {
+        HoleError::NoNormal { units: u, .. }
+        | HoleError::NoInnerWall { units: u, .. }
+        | HoleError::FarSurface { units: u, .. }
+        | HoleError::BadCutter { units: u, .. } => units(u),
+        _ => Vec::new(),
+    };
+    match units.first() {
+        Some(&unit) => PipelineError::Unit {
+            at: at("/element/kind"),
+            unit: unit + 1,
+            message: source.to_string(),
+        },
+        None => PipelineError::Texture {
+            texture,
+            message: source.to_string(),
+        },
+    }
 }
 
 /// The imprint of a plan's units on `mesh`.
@@ -117,17 +203,6 @@ pub fn plan_texture(
                 .into(),
         });
     }
-    let pattern = match texture.pattern {
-        Pattern::Single | Pattern::Auto if texture.stroke.is_none() => Pattern::Single,
-        other => {
-            return Err(PipelineError::Unsupported {
-                at: at("/pattern"),
-                message: format!(
-                    "pattern {other:?} is not supported yet; use \"single\" and list every unit"
-                ),
-            });
-        }
-    };
     let shape = shape::polygons(&element.shape, job.base_dir, job.tolerance).map_err(|source| {
         PipelineError::Shape {
             at: at("/element/shape"),
@@ -235,23 +310,36 @@ pub fn plan_texture(
         uv.push((entry, surface::uv_of(&chart, entry, p)));
     }
 
-    let axis = if uv.len() >= 2 && (uv[1].1 - uv[0].1).length() > 0.0 {
-        (uv[1].1 - uv[0].1).normalize()
-    } else {
-        surface::default_axis(mesh, &chart, uv[0].0)
-    };
-    let base_angle = axis.y.atan2(axis.x).to_degrees();
-    debug_assert_eq!(pattern, Pattern::Single);
-    let placements: Vec<Placement> = texture
+    let first_axis = surface::default_axis(mesh, &chart, uv[0].0);
+    let demonstrated: Vec<Demonstrated> = texture
         .demonstration
         .iter()
         .zip(&uv)
-        .map(|(d, (_, c))| Placement {
-            center: *c,
-            angle: base_angle + element.rotation + d.rotation,
+        .map(|(d, (_, c))| Demonstrated {
+            uv: *c,
+            rotation: element.rotation + d.rotation,
             scale: d.scale,
         })
         .collect();
+    let stroke = match &texture.stroke {
+        None => None,
+        Some(points) => Some(stroke_uv(mesh, &bvh, &chart, &index, points, &at)?),
+    };
+    let layout = pattern::infer(&PatternInput {
+        pattern: texture.pattern,
+        count: texture.count,
+        edge: texture.edge,
+        demonstrated: &demonstrated,
+        stroke: stroke.as_deref(),
+        first_axis,
+        shape: &shape,
+        chart: &chart,
+        seed: SCATTER_SEED,
+        mesh,
+        options: PatternOptions::DEFAULT,
+    })
+    .map_err(|source| pattern_error(source, &at))?;
+    let placements = &layout.placements;
     let narrowest = (hi - lo).min_element()
         * placements
             .iter()
@@ -263,7 +351,7 @@ pub fn plan_texture(
             narrowest / job.per_mm
         ));
     }
-    let placed = place::placed(&placements, &shape, &chart);
+    let placed = pattern::placed(&layout, &shape, &chart);
 
     let report = TextureReport {
         index: i,
@@ -271,15 +359,12 @@ pub fn plan_texture(
         kind: kind_name(element.kind),
         profile: profile_name(element.profile),
         depth: element.depth,
-        pattern: PatternSummary {
-            kind: "single",
-            units: placements.len(),
-            dropped: 0,
-        },
+        pattern: layout.report,
         region: region_report,
         chart: chart.report.clone(),
         demonstration_offsets: points.iter().map(|p| p.distance).collect(),
         footprints: Vec::new(),
+        holes: Vec::new(),
     };
     Ok(Plan {
         first: points[0],
@@ -303,5 +388,54 @@ fn profile_name(p: Profile) -> &'static str {
         Profile::Dome => "dome",
         Profile::Cone => "cone",
         Profile::Chamfer => "chamfer",
+    }
+}
+
+/// The seed of `scatter` patterns: fixed, so that a hints file always gives the same units.
+const SCATTER_SEED: u64 = 0x0074_6162_6279; // "tabby" in ASCII
+
+/// A stroke's points projected to the surface and mapped into the chart.
+fn stroke_uv(
+    mesh: &Mesh,
+    bvh: &Bvh,
+    chart: &Chart,
+    index: &ChartIndex,
+    points: &[crate::mesh::Vec3],
+    at: &dyn Fn(&str) -> Location,
+) -> Result<Vec<glam::DVec2>, PipelineError> {
+    let mut out = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        let Some(c) = surface::project(bvh, mesh, *p) else {
+            unreachable!("a validated solid has faces")
+        };
+        let Some(entry) = index.entry(c.face) else {
+            return Err(PipelineError::Point {
+                at: at(&format!("/stroke/{k}")),
+                message: format!(
+                    "stroke point {} lies on face {}, outside the region",
+                    k + 1,
+                    c.face
+                ),
+            });
+        };
+        out.push(surface::uv_of(chart, entry, &c));
+    }
+    Ok(out)
+}
+
+/// A pattern error at the hints value it is about.
+fn pattern_error(source: PatternError, at: &dyn Fn(&str) -> Location) -> PipelineError {
+    let pointer = match &source {
+        PatternError::DemonstratedOutside { unit, .. } => format!("/demonstration/{unit}/at"),
+        PatternError::NoStroke | PatternError::NonFiniteStroke { .. } => "/stroke".to_owned(),
+        PatternError::CountBelowDemonstrated { .. } | PatternError::CountNotApplicable { .. } => {
+            "/count".to_owned()
+        }
+        PatternError::EmptyShape => "/element/shape".to_owned(),
+        _ => "/pattern".to_owned(),
+    };
+    PipelineError::Pattern {
+        at: at(&pointer),
+        source,
     }
 }

@@ -130,6 +130,9 @@ pub struct ReliefShape {
     pub footprint_area: f64,
     /// The 3D area of its moved faces (the top cap for `flat`).
     pub top_area: f64,
+    /// The area-weighted centroid of its imprinted patch, before moving (just under a convex
+    /// surface).
+    pub footprint_center: Vec3,
 }
 
 /// The result of [`relief`].
@@ -324,13 +327,23 @@ pub fn relief(
                 rings: ring_count[s],
                 footprint_area: 0.0,
                 top_area: 0.0,
+                footprint_center: Vec3::ZERO,
             }
         })
         .collect();
     for (f, &s) in face_shape_in.iter().enumerate() {
         if s != u32::MAX {
-            shapes[s as usize].footprint_area += 0.5 * im.mesh.face_cross(f).length();
-            shapes[s as usize].top_area += 0.5 * out.face_cross(f).length();
+            let area = 0.5 * im.mesh.face_cross(f).length();
+            let [a, b, c] = im.mesh.corners(f);
+            let shape = &mut shapes[s as usize];
+            shape.footprint_area += area;
+            shape.footprint_center += (a + b + c) * (area / 3.0);
+            shape.top_area += 0.5 * out.face_cross(f).length();
+        }
+    }
+    for shape in &mut shapes {
+        if shape.footprint_area > 0.0 {
+            shape.footprint_center /= shape.footprint_area;
         }
     }
     if options.check_intersections {
