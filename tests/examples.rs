@@ -34,15 +34,24 @@ fn every_example_applies_and_its_output_is_valid() {
             .arg(&output)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
-        let report: Value =
-            serde_json::from_slice(&std::fs::read(dir.path().join(format!("{name}.report.json"))).unwrap())
-                .unwrap();
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join(format!("{name}.report.json"))).unwrap(),
+        )
+        .unwrap();
         let t = &report["textures"][0];
         assert_eq!(t["kind"], kind, "{name}");
         let units = t["pattern"]["units"].as_u64().unwrap();
         assert!(units >= at_least, "{name}: {units} units");
-        let check = common::tabby().args(["check", "--strict"]).arg(&output).status().unwrap();
+        let check = common::tabby()
+            .args(["check", "--strict"])
+            .arg(&output)
+            .status()
+            .unwrap();
         assert!(check.success(), "{name}: tabby check --strict");
         outputs.push(output);
     }
@@ -69,6 +78,9 @@ fn the_examples_scad_sources_sit_beside_their_models() {
     for (name, _, _) in EXAMPLES {
         let stl = example(name);
         assert!(stl.with_extension("scad").exists(), "{name}.scad");
-        assert!(tabby::hints::sidecar_path(&stl).exists(), "{name}.tabby.json");
+        assert!(
+            tabby::hints::sidecar_path(&stl).exists(),
+            "{name}.tabby.json"
+        );
     }
 }

@@ -8,7 +8,7 @@
 //! Let `d(p)` be the UV distance from a point inside a unit to the unit's boundary (the
 //! boundary of the union of overlapping units), `r` the shape's inradius (the largest `d`),
 //! and `h` the signed depth. A vertex of the patch moves by `H(d) · n(p)`, with `n` the blended
-//! normal of [`extrude`](super::extrude):
+//! normal of [`extrude`](super::extrude()):
 //!
 //! | profile   | `H(d)`                          | walls                                  |
 //! |-----------|---------------------------------|----------------------------------------|
@@ -17,7 +17,7 @@
 //! | `cone`    | `h · d / r`                     | straight to a point or ridge at `r`    |
 //! | `dome`    | `h · sqrt(1 − (1 − d / r)²)`    | a quarter ellipse, flat top at `r`     |
 //!
-//! `flat` is exactly [`extrude`](super::extrude). The others are zero on the boundary, so the
+//! `flat` is exactly [`extrude`](super::extrude()). The others are zero on the boundary, so the
 //! boundary stays where it is and the mesh keeps the imprint's topology: it is closed and
 //! oriented whenever the imprint is. To give the profile vertices where it bends, inset rings
 //! of each shape (curves `d = d_k`, see [`inset`]) are imprinted as nested constraint rings
