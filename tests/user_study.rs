@@ -1,7 +1,8 @@
 //! The paper's user-study task, end to end through `tabby apply`: a 3×3 grid of small
 //! cylinders, 0.8 mm high, demonstrated point by point on each of the study's six surfaces (a
 //! flat plate, the side of `cylinder.obj`, `sphere.obj`, the side of `cone.obj`, the head of
-//! `knight.stl`, the body of the bunny closed here), as bumps and as embosses.
+//! `knight.stl`, the body of the bunny closed here), as bumps and as embosses; and three holes
+//! through `lamp.obj`.
 //!
 //! Each result must pass our validator and, where installed (always in CI), lib3mf's strict
 //! reader, `prusa-slicer --info` and trimesh. Fidelity is pinned per surface: every footprint's
@@ -445,4 +446,71 @@ fn grid_of_nine_on_the_head_of_the_knight() {
 #[test]
 fn grid_of_nine_on_the_body_of_the_closed_bunny() {
     study("bunny");
+}
+
+/// The study's hole task: three round holes through `lamp.obj` (scaled to 96 mm tall) between
+/// its ribs, through `tabby apply`: the result is a clean solid with three more handles.
+#[test]
+fn holes_through_the_lamp() {
+    let Some(mesh) = paper_mesh("lamp.obj", 3.0) else {
+        return;
+    };
+    let input = validate(&mesh, &ValidateOptions::DEFAULT);
+    let b = mesh.bounds();
+    let axis = (b.min + b.max) / 2.0;
+    let z = b.min.z + 0.6 * (b.max.z - b.min.z);
+    let centre = DVec3::new(axis.x + 16.0, axis.y, z);
+    let points: Vec<Value> = [-4.0, 0.0, 4.0]
+        .iter()
+        .map(|dz| json!({ "at": (centre + DVec3::Z * *dz).to_array() }))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("lamp.stl");
+    std::fs::write(&model, stl::write_binary(&mesh, "lamp")).unwrap();
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": { "shape": { "circle": { "diameter": 3 } }, "kind": "hole" },
+            "demonstration": points,
+            "pattern": "single",
+            "region": { "within": { "center": centre.to_array(), "radius": 8 } }
+        }]
+    });
+    std::fs::write(tabby::hints::sidecar_path(&model), hints.to_string()).unwrap();
+    let output = dir.path().join("lamp.3mf");
+    let out = common::tabby()
+        .arg("apply")
+        .arg(&model)
+        .arg("-o")
+        .arg(&output)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("lamp.report.json")).unwrap())
+            .unwrap();
+    let holes = report["textures"][0]["holes"].as_array().unwrap();
+    assert_eq!(holes.len(), 3, "{holes:?}");
+    let area = unit_area(3.0);
+    for f in report["textures"][0]["footprints"].as_array().unwrap() {
+        let a = f["area"].as_f64().unwrap();
+        assert!((a / area - 1.0).abs() < 0.05, "hole area {a} vs {area}");
+    }
+    let result = weld(
+        &io::read_path(&output).unwrap().merged(),
+        &WeldOptions::DEFAULT,
+    )
+    .mesh;
+    let after = validate(&result, &ValidateOptions::DEFAULT);
+    assert!(after.is_printable(), "{:?}", after.errors());
+    assert_eq!(
+        after.components[0].genus,
+        input.components[0].genus.map(|g| g + 3),
+        "three holes, three more handles"
+    );
+    external_checks(&[output]);
 }
