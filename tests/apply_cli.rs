@@ -267,3 +267,38 @@ fn a_3mf_keeps_its_other_objects_and_the_named_one_is_textured() {
         .unwrap();
     assert!(textured.mesh.triangles.len() > 96 * 16 * 2 + 2 * 96);
 }
+
+#[test]
+fn units_on_the_face_the_part_rests_on_are_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plate.stl");
+    let plate = primitives::cube(1.0).transformed(|p| p * glam::DVec3::new(40.0, 40.0, 6.0), false);
+    std::fs::write(&path, stl::write_binary(&plate, "plate")).unwrap();
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": { "shape": { "circle": { "diameter": 4 } }, "kind": "emboss", "depth": 0.6 },
+            "demonstration": [ { "at": [20, 20, 0] } ],
+            "pattern": "single",
+            "region": "auto"
+        }]
+    });
+    write_hints(&path, &hints);
+    let out = apply(&[&path]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(
+        &std::fs::read(dir.path().join("plate.textured.report.json")).unwrap(),
+    )
+    .unwrap();
+    let warnings = report["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("rests on")),
+        "{warnings:?}"
+    );
+}

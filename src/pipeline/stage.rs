@@ -116,7 +116,40 @@ pub fn apply_texture(
         }
     };
     timings.texture += t.elapsed().as_secs_f64();
+    printability(&mesh, &report, job, warnings);
     Ok((out, report))
+}
+
+/// Warnings about where units sit: on the face the part rests on (the lowest, downward face),
+/// or facing down by more than 45°, where their walls overhang.
+fn printability(mesh: &Mesh, report: &TextureReport, job: &TextureJob, warnings: &mut Vec<String>) {
+    let bvh = Bvh::new(mesh);
+    let floor = mesh.bounds().min.z;
+    let tolerance = 0.05 * job.per_mm;
+    let (mut resting, mut overhanging) = (0, 0);
+    for f in &report.footprints {
+        let Some(c) = f.center else { continue };
+        let Some(at) = surface::project(&bvh, mesh, glam::DVec3::from_array(c)) else {
+            continue;
+        };
+        let n = mesh.face_cross(at.face as usize).normalize_or_zero();
+        if n.z < -0.99 && at.point.z - floor < tolerance {
+            resting += 1;
+        } else if n.z < -std::f64::consts::FRAC_1_SQRT_2 {
+            overhanging += 1;
+        }
+    }
+    let i = job.index;
+    if resting > 0 {
+        warnings.push(format!(
+            "texture {i}: {resting} unit(s) on the face the part rests on (z = {floor:.2}); turn the part or move them"
+        ));
+    }
+    if overhanging > 0 {
+        warnings.push(format!(
+            "texture {i}: {overhanging} unit(s) face down by more than 45°; their walls overhang and may need support"
+        ));
+    }
 }
 
 /// Placement indices as a sorted list without repeats.
