@@ -302,3 +302,38 @@ fn units_on_the_face_the_part_rests_on_are_warned_about() {
         "{warnings:?}"
     );
 }
+
+/// A unit demonstrated exactly on the seam of a periodic chart used to be refused as not
+/// fitting: its centre fell between the two copies of the seam edge by a rounding error.
+#[test]
+fn a_unit_demonstrated_exactly_on_the_seam_is_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let grip = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/grip/grip.stl");
+    let model = dir.path().join("grip.stl");
+    std::fs::copy(&grip, &model).unwrap();
+    // The grip's chart has its seam along the vertex column at +x.
+    for at in [[16.0, 0.0, 15.0], [16.0, 0.0, 60.0]] {
+        let hints = json!({
+            "version": 1,
+            "textures": [{
+                "element": { "shape": { "circle": { "diameter": 4 } }, "depth": 0.8 },
+                "demonstration": [ { "at": at } ],
+                "pattern": "single",
+                "region": { "smooth": { "max_angle": 30 } }
+            }]
+        });
+        write_hints(&model, &hints);
+        let out = apply(&[&model]);
+        assert!(
+            out.status.success(),
+            "{at:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join("grip.textured.report.json")).unwrap(),
+        )
+        .unwrap();
+        let footprints = report["textures"][0]["footprints"].as_array().unwrap();
+        assert_eq!(footprints.len(), 1, "one unit, whole across the seam");
+    }
+}

@@ -135,6 +135,10 @@ pub struct Domain {
     along: (f64, f64),
 }
 
+/// How far outside a triangle, relative to the domain's diagonal, a point on a periodic chart
+/// still counts as inside it (see [`Domain::contains`]).
+pub const SEAM_TOLERANCE: f64 = 1e-9;
+
 impl Domain {
     /// The domain of `chart`, a chart of a region of `mesh`.
     ///
@@ -235,12 +239,20 @@ impl Domain {
         self.period.map_or(DVec2::ZERO, |t| k as f64 * t)
     }
 
-    /// Whether `p` lies in `D` itself (not shifted).
+    /// Whether `p` lies in `D` itself (not shifted). On a periodic chart the two copies of a
+    /// seam edge are shifted by `T` in floating point, so they are not exactly parallel: a point
+    /// on the seam can fall between them by a rounding error. There, and only there, a point
+    /// within [`SEAM_TOLERANCE`] × the domain's diagonal of a triangle counts as inside it.
     fn in_triangles(&self, p: DVec2) -> bool {
-        if !(p.cmpge(self.lo).all() && p.cmple(self.hi).all()) {
+        let eps = match self.period {
+            Some(_) => SEAM_TOLERANCE * self.diagonal(),
+            None => 0.0,
+        };
+        let margin = DVec2::splat(eps);
+        if !(p.cmpge(self.lo - margin).all() && p.cmple(self.hi + margin).all()) {
             return false;
         }
-        self.triangle_grid.query(p, p, |i| {
+        self.triangle_grid.query(p - margin, p + margin, |i| {
             let [a, b, c] = self.triangles[i as usize];
             let s = [
                 ring::orient(a, b, p),
@@ -249,7 +261,17 @@ impl Domain {
             ];
             let pos = s.iter().any(|&x| x > 0.0);
             let neg = s.iter().any(|&x| x < 0.0);
-            !(pos && neg)
+            if !(pos && neg) {
+                return true;
+            }
+            if eps == 0.0 {
+                return false;
+            }
+            // Signed distances to the three sides' lines, in the triangle's orientation.
+            let sign = ring::orient(a, b, c).signum();
+            [(a, b, s[0]), (b, c, s[1]), (c, a, s[2])]
+                .iter()
+                .all(|&(u, v, o)| sign * o >= -eps * (v - u).length())
         })
     }
 

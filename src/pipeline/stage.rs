@@ -88,13 +88,26 @@ pub fn apply_texture(
                 },
             )
             .map_err(|source| relief_error(source, i, &at))?;
-            report.footprints = relief
-                .shapes
-                .iter()
-                .map(|s| Footprint {
-                    units: units(&s.units),
-                    center: Some(s.footprint_center.to_array()),
-                    area: s.footprint_area,
+            // A unit across a periodic chart's seam is imprinted as two shifted copies, which
+            // come back as two shapes of the same units: one footprint on the surface.
+            let mut merged: Vec<(Vec<usize>, crate::mesh::Vec3, f64)> = Vec::new();
+            for shape in &relief.shapes {
+                let key = units(&shape.units);
+                let moment = shape.footprint_center * shape.footprint_area;
+                match merged.iter_mut().find(|(k, _, _)| *k == key) {
+                    Some((_, m, a)) => {
+                        *m += moment;
+                        *a += shape.footprint_area;
+                    }
+                    None => merged.push((key, moment, shape.footprint_area)),
+                }
+            }
+            report.footprints = merged
+                .into_iter()
+                .map(|(units, moment, area)| Footprint {
+                    units,
+                    center: (area > 0.0).then(|| (moment / area).to_array()),
+                    area,
                 })
                 .collect();
             relief.mesh
