@@ -3,6 +3,7 @@
 pub mod apply;
 pub mod check;
 pub mod convert;
+pub mod scad;
 pub mod schema;
 pub mod suggest;
 pub mod watch;

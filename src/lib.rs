@@ -41,6 +41,7 @@ pub mod pattern;
 pub mod pipeline;
 pub mod region;
 pub mod render;
+pub mod scad;
 pub mod shape;
 pub mod texture;
 pub mod verify;

@@ -38,6 +38,9 @@ enum Command {
     /// Print the JSON Schema of the hints file (`part.tabby.json`).
     #[command(after_help = EXIT_CODES)]
     Schema,
+    /// Run OpenSCAD on a .scad file that uses tabby.scad, then texture it or drop it in a watch folder.
+    #[command(after_help = EXIT_CODES)]
+    Scad(cli::scad::ScadArgs),
     /// Show what `apply` would do (units, region, chart) and draw a preview PNG.
     #[command(after_help = EXIT_CODES)]
     Suggest(cli::suggest::SuggestArgs),
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
         Command::Check(a) => cli::check::run(&a),
         Command::Convert(a) => cli::convert::run(&a),
         Command::Schema => cli::schema::run(),
+        Command::Scad(a) => cli::scad::run(&a),
         Command::Suggest(a) => cli::suggest::run(&a),
         Command::Watch(a) => cli::watch::run(&a),
     };
