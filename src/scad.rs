@@ -504,7 +504,9 @@ mod tests {
         assert_eq!(v[7], Scad::List(vec![]));
         assert!(parse_values(r#""open"#).is_err());
         assert!(parse_values("[1, 2").is_err());
-        assert!(parse_values("1 2").is_err());
+        // A token OpenSCAD would not print as a number is kept as text, not guessed.
+        assert_eq!(parse_values("1 2").unwrap(), [Scad::Other("1 2".into())]);
+        assert!(parse_values("1 [2]").is_err());
     }
 
     #[test]
@@ -513,6 +515,7 @@ mod tests {
 ECHO: "tabby", "element", ["circle", 4], "bump", 0.8, "dome", 0
 ECHO: "tabby", "demo", [15, 0, 12], 0, 1
 ECHO: "tabby", "demo", [0, 15, 20], 15, 1.1
+ECHO: "tabby", "demo", [-15, 0, 20], 30, 1.2
 ECHO: "tabby", "pattern", "grid", [3, 2]
 ECHO: "tabby", "region", "within", [15, 0, 12], 20
 ECHO: "not tabby"

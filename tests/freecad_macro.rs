@@ -45,9 +45,8 @@ fn the_macro_logic_writes_a_pair_that_tabby_applies() {
         "{}",
         String::from_utf8_lossy(&applied.stderr)
     );
-    let report: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(output.path().join("cube.report.json")).unwrap(),
-    )
-    .unwrap();
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(output.path().join("cube.report.json")).unwrap())
+            .unwrap();
     assert_eq!(report["textures"][0]["pattern"]["units"], 3, "{report}");
 }
