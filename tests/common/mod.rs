@@ -50,7 +50,11 @@ pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
         .map(PathBuf::from)
         .into_iter()
         .chain([venv, PathBuf::from("python3")]);
-    let import = format!("import {}", modules.join(", "));
+    let import = if modules.is_empty() {
+        "pass".to_owned()
+    } else {
+        format!("import {}", modules.join(", "))
+    };
     for python in candidates {
         let ok = Command::new(&python)
             .args(["-c", &import])
@@ -60,7 +64,7 @@ pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
             return Some(python);
         }
     }
-    missing(&format!("a Python with {}", modules.join(", ")))
+    missing(&format!("a Python with [{}]", modules.join(", ")))
 }
 
 /// The `tabby` binary that cargo built for these tests.
