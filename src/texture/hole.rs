@@ -53,7 +53,7 @@ mod cutter;
 use super::imprint::{ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
-use crate::mesh::normals::vertex_normals;
+use super::extrude::region_normals;
 use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
@@ -303,16 +303,7 @@ pub fn cut_holes(
     }
     let im = imprint(mesh, region, placed, &options.imprint)?;
     let m = &im.mesh;
-    let region_mesh = Mesh::new(
-        m.positions.clone(),
-        m.triangles
-            .iter()
-            .zip(&im.in_region)
-            .filter(|(_, r)| **r)
-            .map(|(t, _)| *t)
-            .collect(),
-    );
-    let vertex_normal = vertex_normals(&region_mesh);
+    let vertex_normal = region_normals(&im);
     let normals: Vec<Vec3> = im
         .vertex_origin
         .iter()
