@@ -50,10 +50,10 @@
 
 mod cutter;
 
+use super::extrude::region_normals;
 use super::imprint::{ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
-use super::extrude::region_normals;
 use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
