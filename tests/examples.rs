@@ -55,22 +55,7 @@ fn every_example_applies_and_its_output_is_valid() {
         assert!(check.success(), "{name}: tabby check --strict");
         outputs.push(output);
     }
-    if let Some(verdicts) = common::lib3mf_strict(&outputs) {
-        for (o, v) in outputs.iter().zip(verdicts) {
-            assert_eq!(v.error, None, "{o:?}");
-            assert!(v.manifold_and_oriented, "{o:?}");
-        }
-    }
-    if let Some(verdicts) = common::trimesh_verdicts(&outputs) {
-        for (o, v) in outputs.iter().zip(verdicts) {
-            assert!(v.watertight && v.winding_consistent, "{o:?}: {v:?}");
-        }
-    }
-    for o in &outputs {
-        if let Some(info) = common::prusa_info(o) {
-            assert_eq!(common::info_value(&info, "manifold"), "yes", "{o:?}");
-        }
-    }
+    common::assert_valid_3mf(&outputs);
 }
 
 #[test]

@@ -20,7 +20,6 @@ mod common;
 
 use common::texture::{area2, circle};
 use glam::DVec2;
-use std::collections::HashMap;
 use tabby::hints::Profile;
 use tabby::mesh::bvh::Bvh;
 use tabby::mesh::{Mesh, Vec3, primitives};
@@ -43,38 +42,7 @@ const CHART: ChartOptions = ChartOptions {
 
 /// A closed box `w × w × t` whose faces are `n × n` grids, vertices shared.
 fn grid_plate(n: u32, w: f64, t: f64) -> Mesh {
-    let mut index: HashMap<[u32; 3], u32> = HashMap::new();
-    let mut positions = Vec::new();
-    let mut triangles = Vec::new();
-    let mut vertex = |p: [u32; 3]| {
-        *index.entry(p).or_insert_with(|| {
-            let q = Vec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / n as f64;
-            positions.push(Vec3::new(w * q.x, w * q.y, t * q.z));
-            positions.len() as u32 - 1
-        })
-    };
-    let faces: [([u32; 3], [u32; 3], [u32; 3]); 6] = [
-        ([0, 0, n], [1, 0, 0], [0, 1, 0]),
-        ([0, 0, 0], [0, 1, 0], [1, 0, 0]),
-        ([0, 0, 0], [1, 0, 0], [0, 0, 1]),
-        ([0, n, 0], [0, 0, 1], [1, 0, 0]),
-        ([0, 0, 0], [0, 0, 1], [0, 1, 0]),
-        ([n, 0, 0], [0, 1, 0], [0, 0, 1]),
-    ];
-    for (o, a, b) in faces {
-        let at = |i: u32, j: u32| [0, 1, 2].map(|k| o[k] + i * a[k] + j * b[k]);
-        for i in 0..n {
-            for j in 0..n {
-                let v00 = vertex(at(i, j));
-                let v10 = vertex(at(i + 1, j));
-                let v01 = vertex(at(i, j + 1));
-                let v11 = vertex(at(i + 1, j + 1));
-                triangles.push([v00, v10, v11]);
-                triangles.push([v00, v11, v01]);
-            }
-        }
-    }
-    Mesh::new(positions, triangles)
+    primitives::grid_box(n, Vec3::new(w, w, t))
 }
 
 /// A test surface: the mesh, its region, and the surface's smallest radius of curvature.

@@ -6,7 +6,6 @@ mod common;
 use common::texture::{area2, circle, cylinder_side, unit};
 use glam::DVec2;
 use proptest::prelude::*;
-use std::collections::HashMap;
 use std::f64::consts::TAU;
 use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::{Mesh, Vec3, primitives};
@@ -14,38 +13,7 @@ use tabby::texture::{Imprint, ImprintError, ImprintOptions, Placed, UvRegion, im
 
 /// A closed unit box whose six faces are `n × n` grids of squares, vertices shared.
 fn grid_box(n: u32) -> Mesh {
-    let mut index: HashMap<[u32; 3], u32> = HashMap::new();
-    let mut positions = Vec::new();
-    let mut triangles = Vec::new();
-    let mut vertex = |p: [u32; 3]| {
-        *index.entry(p).or_insert_with(|| {
-            positions.push(Vec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / n as f64);
-            positions.len() as u32 - 1
-        })
-    };
-    // Each face: an origin, two in-plane axes (right-handed with the outward normal).
-    let faces: [([u32; 3], [u32; 3], [u32; 3]); 6] = [
-        ([0, 0, n], [1, 0, 0], [0, 1, 0]),
-        ([0, 0, 0], [0, 1, 0], [1, 0, 0]),
-        ([0, 0, 0], [1, 0, 0], [0, 0, 1]),
-        ([0, n, 0], [0, 0, 1], [1, 0, 0]),
-        ([0, 0, 0], [0, 0, 1], [0, 1, 0]),
-        ([n, 0, 0], [0, 1, 0], [0, 0, 1]),
-    ];
-    for (o, a, b) in faces {
-        let at = |i: u32, j: u32| [0, 1, 2].map(|k| o[k] + i * a[k] + j * b[k]);
-        for i in 0..n {
-            for j in 0..n {
-                let v00 = vertex(at(i, j));
-                let v10 = vertex(at(i + 1, j));
-                let v01 = vertex(at(i, j + 1));
-                let v11 = vertex(at(i + 1, j + 1));
-                triangles.push([v00, v10, v11]);
-                triangles.push([v00, v11, v01]);
-            }
-        }
-    }
-    Mesh::new(positions, triangles)
+    primitives::grid_box(n, Vec3::ONE)
 }
 
 /// The faces of `mesh` on the plane z = 1 with UV = (x, y).

@@ -379,29 +379,6 @@ fn surface_normals(surface: &Surface, centre: DVec3) -> Vec<DVec3> {
     tabby::mesh::normals::vertex_normals(&Mesh::new(mesh.positions.clone(), near))
 }
 
-fn external_checks(outputs: &[PathBuf]) {
-    if let Some(verdicts) = common::lib3mf_strict(outputs) {
-        for (o, v) in outputs.iter().zip(verdicts) {
-            assert_eq!(v.error, None, "{o:?}: lib3mf");
-            assert!(v.manifold_and_oriented, "{o:?}: lib3mf manifold");
-        }
-    }
-    if let Some(verdicts) = common::trimesh_verdicts(outputs) {
-        for (o, v) in outputs.iter().zip(verdicts) {
-            assert!(v.watertight && v.winding_consistent, "{o:?}: trimesh {v:?}");
-        }
-    }
-    for o in outputs {
-        if let Some(info) = common::prusa_info(o) {
-            assert_eq!(
-                common::info_value(&info, "manifold"),
-                "yes",
-                "{o:?}: PrusaSlicer"
-            );
-        }
-    }
-}
-
 fn study(name: &str) {
     let Some(surface) = surface(name) else {
         return;
@@ -415,7 +392,7 @@ fn study(name: &str) {
         check_fidelity(&surface, kind, &run, input.volume);
         outputs.push(run.output);
     }
-    external_checks(&outputs);
+    common::assert_valid_3mf(&outputs);
 }
 
 #[test]
@@ -512,5 +489,5 @@ fn holes_through_the_lamp() {
         input.components[0].genus.map(|g| g + 3),
         "three holes, three more handles"
     );
-    external_checks(&[output]);
+    common::assert_valid_3mf(&[output]);
 }

@@ -25,6 +25,44 @@ pub fn cube(size: f64) -> Mesh {
     Mesh::new(positions, triangles)
 }
 
+/// A closed axis-aligned box from the origin to `size` whose six faces are `n × n` grids
+/// (each cell two triangles), with shared vertices: a flat-faced mesh fine enough to cut into.
+pub fn grid_box(n: u32, size: Vec3) -> Mesh {
+    let n = n.max(1);
+    let mut index: std::collections::HashMap<[u32; 3], u32> = std::collections::HashMap::new();
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    let mut vertex = |p: [u32; 3]| {
+        *index.entry(p).or_insert_with(|| {
+            positions.push(Vec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / n as f64 * size);
+            positions.len() as u32 - 1
+        })
+    };
+    // Each face: an origin, two in-plane axes (right-handed with the outward normal).
+    let faces: [([u32; 3], [u32; 3], [u32; 3]); 6] = [
+        ([0, 0, n], [1, 0, 0], [0, 1, 0]),
+        ([0, 0, 0], [0, 1, 0], [1, 0, 0]),
+        ([0, 0, 0], [1, 0, 0], [0, 0, 1]),
+        ([0, n, 0], [0, 0, 1], [1, 0, 0]),
+        ([0, 0, 0], [0, 0, 1], [0, 1, 0]),
+        ([n, 0, 0], [0, 1, 0], [0, 0, 1]),
+    ];
+    for (o, a, b) in faces {
+        let at = |i: u32, j: u32| [0, 1, 2].map(|k| o[k] + i * a[k] + j * b[k]);
+        for i in 0..n {
+            for j in 0..n {
+                let v00 = vertex(at(i, j));
+                let v10 = vertex(at(i + 1, j));
+                let v01 = vertex(at(i, j + 1));
+                let v11 = vertex(at(i + 1, j + 1));
+                triangles.push([v00, v10, v11]);
+                triangles.push([v00, v11, v01]);
+            }
+        }
+    }
+    Mesh::new(positions, triangles)
+}
+
 /// A latitude–longitude sphere about the origin with `rings` bands (at least 2) and `segments`
 /// slices (at least 3): `2 * segments * (rings - 1)` triangles.
 pub fn uv_sphere(radius: f64, rings: u32, segments: u32) -> Mesh {

@@ -192,3 +192,25 @@ pub fn info_value<'a>(info: &'a [(String, String)], key: &str) -> &'a str {
         .map(|(_, v)| v.as_str())
         .unwrap_or_else(|| panic!("no {key} in {info:?}"))
 }
+
+/// Asserts that every 3MF in `outputs` passes lib3mf's strict reader (manifold and oriented),
+/// trimesh (watertight, consistently wound) and `prusa-slicer --info` (manifold = yes), each
+/// where installed (always in CI).
+pub fn assert_valid_3mf(outputs: &[PathBuf]) {
+    if let Some(verdicts) = lib3mf_strict(outputs) {
+        for (o, v) in outputs.iter().zip(verdicts) {
+            assert_eq!(v.error, None, "{o:?}: lib3mf");
+            assert!(v.manifold_and_oriented, "{o:?}: lib3mf manifold");
+        }
+    }
+    if let Some(verdicts) = trimesh_verdicts(outputs) {
+        for (o, v) in outputs.iter().zip(verdicts) {
+            assert!(v.watertight && v.winding_consistent, "{o:?}: trimesh {v:?}");
+        }
+    }
+    for o in outputs {
+        if let Some(info) = prusa_info(o) {
+            assert_eq!(info_value(&info, "manifold"), "yes", "{o:?}: PrusaSlicer");
+        }
+    }
+}
