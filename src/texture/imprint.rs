@@ -324,28 +324,7 @@ impl Grid {
                 grid.range(p.min(q), p.max(q))
             })
             .collect();
-        for r in boxes.iter().flatten() {
-            for y in r[2]..=r[3] {
-                for x in r[0]..=r[1] {
-                    grid.start[y * nx + x + 1] += 1;
-                }
-            }
-        }
-        for i in 0..nx * ny {
-            grid.start[i + 1] += grid.start[i];
-        }
-        let mut fill = grid.start.clone();
-        grid.items = vec![0; grid.start[nx * ny] as usize];
-        for (s, r) in boxes.iter().enumerate() {
-            let Some(r) = r else { continue };
-            for y in r[2]..=r[3] {
-                for x in r[0]..=r[1] {
-                    let c = y * nx + x;
-                    grid.items[fill[c] as usize] = s as u32;
-                    fill[c] += 1;
-                }
-            }
-        }
+        (grid.start, grid.items) = super::cells::bucket(nx, ny, &boxes);
         grid
     }
 

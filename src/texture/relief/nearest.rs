@@ -75,35 +75,15 @@ impl Nearest {
             segments,
             shape,
         };
-        let ranges: Vec<[usize; 4]> = grid
+        let ranges: Vec<Option<[usize; 4]>> = grid
             .segments
             .iter()
             .map(|s| {
                 let (a, b) = (grid.cell_of(s[0].min(s[1])), grid.cell_of(s[0].max(s[1])));
-                [a.0, b.0, a.1, b.1]
+                Some([a.0, b.0, a.1, b.1])
             })
             .collect();
-        for r in &ranges {
-            for y in r[2]..=r[3] {
-                for x in r[0]..=r[1] {
-                    grid.start[y * nx + x + 1] += 1;
-                }
-            }
-        }
-        for i in 0..nx * ny {
-            grid.start[i + 1] += grid.start[i];
-        }
-        let mut fill = grid.start.clone();
-        grid.items = vec![0; grid.start[nx * ny] as usize];
-        for (s, r) in ranges.iter().enumerate() {
-            for y in r[2]..=r[3] {
-                for x in r[0]..=r[1] {
-                    let c = y * nx + x;
-                    grid.items[fill[c] as usize] = s as u32;
-                    fill[c] += 1;
-                }
-            }
-        }
+        (grid.start, grid.items) = crate::texture::cells::bucket(nx, ny, &ranges);
         grid
     }
 
