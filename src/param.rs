@@ -76,7 +76,7 @@
 pub mod arap;
 pub mod cut;
 pub mod init;
-mod linear;
+pub(crate) mod linear;
 pub mod region;
 pub mod report;
 

@@ -27,11 +27,14 @@
 //!
 //! [`RegionError`]: an index out of range, a region with no face left.
 
+pub mod auto;
+pub mod features;
+
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
+use features::face_distances;
 use serde::Serialize;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// How a region was found, and how large it is.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -62,6 +65,12 @@ pub enum RegionError {
     /// Every listed face was a zero-area sliver that welding removed.
     #[error("every listed face has zero area; none is left to texture")]
     NothingLeft,
+    /// The automatic region's field could not be solved (a degenerate mesh).
+    #[error("the automatic region's harmonic field cannot be solved: {reason}")]
+    Solver {
+        /// The solver's message.
+        reason: String,
+    },
 }
 
 /// Every face.
@@ -131,47 +140,10 @@ impl Ord for Entry {
 /// from the edge they are entered by, not their corners, so a coarse plate works as well as a
 /// fine sphere; the far side of a thin wall is as far as the way round its rim.
 pub fn within(mesh: &Mesh, adjacency: &Adjacency, seed: u32, point: Vec3, radius: f64) -> Vec<u32> {
-    let mut dist = vec![f64::INFINITY; mesh.triangles.len()];
-    let mut entry = vec![point; mesh.triangles.len()];
-    dist[seed as usize] = 0.0;
-    let mut heap = BinaryHeap::new();
-    heap.push(Entry(0.0, seed));
-    while let Some(Entry(d, f)) = heap.pop() {
-        if d > dist[f as usize] {
-            continue;
-        }
-        let q = entry[f as usize];
-        let t = mesh.triangles[f as usize];
-        for k in 0..3 {
-            let Some(g) = adjacency.neighbour(f, k) else {
-                continue;
-            };
-            let (a, b) = (
-                mesh.positions[t[k] as usize],
-                mesh.positions[t[(k + 1) % 3] as usize],
-            );
-            let p = closest_on_segment(q, a, b);
-            let nd = d + (p - q).length();
-            if nd <= radius && nd < dist[g as usize] {
-                dist[g as usize] = nd;
-                entry[g as usize] = p;
-                heap.push(Entry(nd, g));
-            }
-        }
-    }
+    let dist = face_distances(mesh, adjacency, seed, point, radius, |_| false).0;
     (0..mesh.triangles.len() as u32)
         .filter(|&f| dist[f as usize] <= radius)
         .collect()
-}
-
-/// The point of segment `ab` nearest `q`.
-fn closest_on_segment(q: Vec3, a: Vec3, b: Vec3) -> Vec3 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    if len2 == 0.0 {
-        return a;
-    }
-    a + ab * ((q - a).dot(ab) / len2).clamp(0.0, 1.0)
 }
 
 /// `faces` with its pinches filled: where the region's faces around a vertex form more than

@@ -323,10 +323,21 @@ pub fn plan_texture(
             region::smooth(mesh, &adjacency, seed, *max_angle),
             "smooth".to_owned(),
         ),
-        Region::Auto { .. } => (
-            region::smooth(mesh, &adjacency, seed, 30.0),
-            "smooth (auto: dihedral angle under 30°)".to_owned(),
-        ),
+        Region::Auto { radius } => {
+            let radius = radius.unwrap_or_else(|| {
+                region::auto::default_radius(
+                    &points.iter().map(|p| p.point).collect::<Vec<_>>(),
+                    unit_size,
+                )
+            });
+            let found = region::auto::auto(mesh, &adjacency, seed, points[0].point, radius)
+                .map_err(|source| PipelineError::Region {
+                    at: at("/region"),
+                    source,
+                })?;
+            let method = found.report.describe();
+            (found.faces, method)
+        }
     };
     let region_report = region::report(mesh, &adjacency, &faces, method);
     timings.region += t.elapsed().as_secs_f64();

@@ -1,0 +1,667 @@
+//! `region: auto`: the surface the user meant, found from the first demonstrated unit.
+//!
+//! The paper's segmentation, adapted to whole faces:
+//!
+//! 1. **Features** ([`super::features`]): signed dihedral angles and normal curvatures across
+//!    edges, angle deficits at vertices, geodesic distances from the demonstration.
+//! 2. **Creases**: an edge is a crease when its dihedral angle is large, or when the surface's
+//!    curvature across it leaves the range seen around the demonstration (a fillet beside a
+//!    flat back, a rim beside a cylinder wall). This is the extrinsic term: the angle deficit
+//!    cannot see a straight fold.
+//! 3. **Distortion** (Sheffer & Hart): at vertices sampled within `3R` of the demonstration,
+//!    `D(i) = max over r ≤ R of |Σ K(j) over the disc of radius r| / 2π`, counting only vertices
+//!    off the creases. A sample with `D ≥` [`DISTORTION_LIMIT`] at least `R` away from the
+//!    demonstration is a cut candidate: a chart that reached past it would stretch.
+//! 4. **Terminals**: the face holding the demonstration is fixed at 0; the far face of every
+//!    crease (the one farther from the demonstration) and the faces around every distortion
+//!    candidate are fixed at 1. They fall into groups (connected pieces, the largest
+//!    [`MAX_FIELDS`] − 1 kept apart and the rest merged).
+//! 5. **Harmonic fields** (Zheng & Tai 2010): one field per group, each 1 on its group and 0 on
+//!    the others and on the demonstration, on the faces' dual graph. An edge's conductance is
+//!    the cotangent-like ratio of its length to the distance between its faces' centroids,
+//!    divided down where the edge is a crease, and more where it is concave. All fields share
+//!    the same fixed set, so one Cholesky factorisation serves them all.
+//! 6. **Cuts**: each field is cut along its best isoline: of the levels 0.02…0.98, the one
+//!    whose cut edges are most crease-like on average (length-weighted), the highest level
+//!    among near ties. A field with no crease-like cut (under 0.5) is cut at 0.5.
+//! 7. **Region**: the faces below every field's level, connected to the demonstration, with
+//!    pinches filled. When no field found a crease, or the region is the whole mesh, it falls
+//!    back to a geodesic disc whose radius is where the disc's own distortion reaches the
+//!    limit (at least `R`).
+//!
+//! # References
+//! - A. Sheffer, J. C. Hart, "Seamster: inconspicuous low-distortion texture seam layout",
+//!   IEEE Visualization 2002.
+//! - Y. Zheng, C.-L. Tai, "Mesh decomposition with cross-boundary brushes", Computer Graphics
+//!   Forum 29(2), 2010.
+//!
+//! # Complexity
+//!
+//! One geodesic distance pass and one sparse factorisation over the faces, a bounded Dijkstra
+//! per distortion sample, one back-substitution per two fields.
+
+use super::features::{Features, face_distances, vertex_distances};
+use super::{Entry, RegionError, fill_pinches};
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::{Mesh, Vec3};
+use crate::param::linear::{System, Term};
+use serde::Serialize;
+use std::collections::{BinaryHeap, HashMap};
+use std::f64::consts::TAU;
+
+/// The distortion at which a disc stops being chartable without visible stretch.
+pub const DISTORTION_LIMIT: f64 = 0.15;
+
+/// The most harmonic fields solved.
+pub const MAX_FIELDS: usize = 6;
+
+/// A dihedral angle that is a crease on any surface, in radians (35°).
+const CREASE_ANGLE: f64 = 35.0 * std::f64::consts::PI / 180.0;
+
+/// How the automatic region was found.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AutoReport {
+    /// The segmentation radius used.
+    pub radius: f64,
+    /// `harmonic field` or `geodesic disc`.
+    pub method: &'static str,
+    /// The number of crease edges found.
+    pub creases: usize,
+    /// The number of distortion candidates that became terminals.
+    pub distortion_candidates: usize,
+    /// The number of harmonic fields solved (one per terminal group).
+    pub fields: usize,
+    /// The number of terminal faces fixed at 1.
+    pub terminals: usize,
+    /// The isoline level cut along.
+    pub level: f64,
+    /// The length-weighted mean crease strength of the cut's edges, 0…1.
+    pub crease_support: f64,
+    /// For a geodesic disc: its radius along the surface.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disc_radius: Option<f64>,
+}
+
+/// A cut along an isoline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FieldCut {
+    /// The isoline level cut along.
+    pub level: f64,
+    /// The length-weighted mean crease strength of the cut's edges, 0…1.
+    pub crease_support: f64,
+}
+
+/// A region found by [`auto`].
+pub struct AutoRegion {
+    /// Sorted face indices.
+    pub faces: Vec<u32>,
+    /// How.
+    pub report: AutoReport,
+}
+
+/// The region around `point` on face `seed`, with segmentation radius `radius` (> 0).
+///
+/// # Errors
+/// [`RegionError::Solver`] when the field cannot be factored (a degenerate mesh).
+pub fn auto(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    seed: u32,
+    point: Vec3,
+    radius: f64,
+) -> Result<AutoRegion, RegionError> {
+    let features = Features::new(mesh, adjacency);
+    let (face_dist, entry) = face_distances(mesh, adjacency, seed, point, f64::INFINITY, |_| false);
+    let strength = crease_strengths(mesh, adjacency, &features, &face_dist, seed, radius);
+    let creases = strength.iter().filter(|&&s| s >= 1.0).count();
+    // Which side of a crease is far: the one farther when no crease may be crossed.
+    let (blocked_dist, _) = face_distances(mesh, adjacency, seed, point, f64::INFINITY, |e| {
+        strength[e as usize] >= 1.0
+    });
+
+    // Terminals: the far face of every crease, and the faces around distortion candidates.
+    let faces = mesh.triangles.len();
+    let mut terminal = vec![false; faces];
+    for e in 0..adjacency.edge_count() {
+        if strength[e] < 1.0 {
+            continue;
+        }
+        if let [s, t] = adjacency.edge_sides(e as u32) {
+            let (f, g) = (s.face() as usize, t.face() as usize);
+            let far = if blocked_dist[f] >= blocked_dist[g] {
+                f
+            } else {
+                g
+            };
+            terminal[far] = true;
+        }
+    }
+    let vertex_dist = vertex_distances(mesh, &face_dist, &entry);
+    let candidates =
+        distortion_candidates(mesh, adjacency, &features, &strength, &vertex_dist, radius);
+    for &v in &candidates {
+        for &f in adjacency.vertex_faces(v) {
+            terminal[f as usize] = true;
+        }
+    }
+    terminal[seed as usize] = false;
+    let groups = terminal_groups(adjacency, &terminal);
+
+    let mut member: Vec<bool> = vec![true; faces];
+    let mut cut = FieldCut {
+        level: 1.0,
+        crease_support: 0.0,
+    };
+    if !groups.is_empty() {
+        let fields = solve_fields(mesh, adjacency, &features, &strength, seed, &groups)?;
+        // The chance of reaching some terminal before the demonstration, cut along its best
+        // isoline; and a face goes with the group it most likely reaches first.
+        let total: Vec<f64> = (0..faces)
+            .map(|f| fields.iter().map(|field| field[f]).sum())
+            .collect();
+        cut = best_cut(adjacency, &features, &strength, &total);
+        for f in 0..faces {
+            if total[f] >= cut.level {
+                member[f] = false;
+            }
+        }
+        // Each field cut along its own best isoline too, where that isoline follows creases.
+        for field in &fields {
+            let own = best_cut(adjacency, &features, &strength, field);
+            if own.crease_support >= 0.5 {
+                for f in 0..faces {
+                    if field[f] >= own.level {
+                        member[f] = false;
+                    }
+                }
+            }
+        }
+    }
+    for (f, m) in member.iter_mut().enumerate() {
+        *m &= !terminal[f];
+    }
+    let region = connected(adjacency, seed, &member);
+    let supported = cut.crease_support >= 0.5;
+    if supported && region.len() < faces {
+        let region = fill_pinches(mesh, adjacency, &region);
+        return Ok(AutoRegion {
+            faces: region,
+            report: AutoReport {
+                radius,
+                method: "harmonic field",
+                creases,
+                distortion_candidates: candidates.len(),
+                fields: groups.len(),
+                terminals: groups.iter().map(Vec::len).sum(),
+                level: cut.level,
+                crease_support: cut.crease_support,
+                disc_radius: None,
+            },
+        });
+    }
+
+    // No crease bounds the demonstration: a geodesic disc, as large as its distortion allows.
+    let r = disc_radius(mesh, &features, &vertex_dist, radius);
+    let disc: Vec<u32> = (0..faces as u32)
+        .filter(|&f| face_dist[f as usize] <= r)
+        .collect();
+    let disc = connected(adjacency, seed, &{
+        let mut m = vec![false; faces];
+        for &f in &disc {
+            m[f as usize] = true;
+        }
+        m
+    });
+    Ok(AutoRegion {
+        faces: fill_pinches(mesh, adjacency, &disc),
+        report: AutoReport {
+            radius,
+            method: "geodesic disc",
+            creases,
+            distortion_candidates: candidates.len(),
+            fields: groups.len(),
+            terminals: groups.iter().map(Vec::len).sum(),
+            level: cut.level,
+            crease_support: cut.crease_support,
+            disc_radius: Some(r),
+        },
+    })
+}
+
+/// Per edge, how much of a crease it is: 1 or more is a crease.
+///
+/// The reference is the surface around the demonstration: the edges of the faces within
+/// `radius / 6` of it (at least the seed face's), leaving out those over the crease angle.
+/// An edge is measured against the largest dihedral angle and the range of curvatures seen
+/// there, so a coarse cylinder's facets are not creases on a cylinder, but a fillet's are on
+/// a flat face.
+fn crease_strengths(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    features: &Features,
+    face_dist: &[f64],
+    seed: u32,
+    radius: f64,
+) -> Vec<f64> {
+    let near = radius / 6.0;
+    // Curvature across an edge, over a width of at least a tenth of the radius: a sliver's
+    // tiny width would turn a small angle into a sharp bend.
+    let curvature = |e: usize| features.dihedral[e] / features.width[e].max(radius / 10.0);
+    let (mut theta_max, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+    let mut look = |e: u32| {
+        let d = features.dihedral[e as usize];
+        if d.abs() < CREASE_ANGLE {
+            theta_max = theta_max.max(d.abs());
+            lo = lo.min(curvature(e as usize));
+            hi = hi.max(curvature(e as usize));
+        }
+    };
+    for f in 0..mesh.triangles.len() {
+        if face_dist[f] <= near || f == seed as usize {
+            for e in adjacency.face_edges(f as u32) {
+                look(e);
+            }
+        }
+    }
+    if lo > hi {
+        (lo, hi) = (0.0, 0.0);
+    }
+    let angle_limit = CREASE_ANGLE.max(1.5 * theta_max);
+    let margin = ((hi - lo) / 2.0).max(1.0 / radius);
+    (0..adjacency.edge_count())
+        .map(|e| {
+            let d = features.dihedral[e];
+            if d == 0.0 {
+                return 0.0;
+            }
+            let k = curvature(e);
+            let excess = (k - hi).max(lo - k).max(0.0);
+            // Below two degrees the curvature estimate is noise.
+            let bend = if d.abs() >= 2f64.to_radians() {
+                excess / margin
+            } else {
+                0.0
+            };
+            (d.abs() / angle_limit).max(bend)
+        })
+        .collect()
+}
+
+/// Vertices sampled within `3 radius` of the demonstration, at least `radius` away, whose
+/// Sheffer–Hart distortion reaches [`DISTORTION_LIMIT`].
+fn distortion_candidates(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    features: &Features,
+    strength: &[f64],
+    vertex_dist: &[f64],
+    radius: f64,
+) -> Vec<u32> {
+    let neighbours = VertexGraph::new(mesh, adjacency);
+    let on_crease = crease_vertices(mesh, adjacency, strength);
+    let cell = radius / 4.0;
+    let mut taken: HashMap<[i64; 3], ()> = HashMap::new();
+    let mut out = Vec::new();
+    let mut scratch = Scratch::new(mesh.positions.len());
+    for (v, &d) in vertex_dist.iter().enumerate() {
+        if !(radius..=3.0 * radius).contains(&d) || on_crease[v] {
+            continue;
+        }
+        let p = mesh.positions[v] / cell;
+        let key = [p.x.floor() as i64, p.y.floor() as i64, p.z.floor() as i64];
+        if taken.insert(key, ()).is_some() {
+            continue;
+        }
+        let mut sum = 0.0f64;
+        let mut worst = 0.0f64;
+        neighbours.grow(mesh, v as u32, radius, &mut scratch, |u, _| {
+            if !on_crease[u as usize] {
+                sum += features.deficit[u as usize];
+                worst = worst.max(sum.abs());
+            }
+        });
+        if worst / TAU >= DISTORTION_LIMIT {
+            out.push(v as u32);
+        }
+    }
+    out
+}
+
+/// Whether each vertex lies on a crease edge.
+fn crease_vertices(mesh: &Mesh, adjacency: &Adjacency, strength: &[f64]) -> Vec<bool> {
+    let mut on = vec![false; mesh.positions.len()];
+    for (e, &s) in strength.iter().enumerate() {
+        if s >= 1.0 {
+            for v in adjacency.edge(e as u32) {
+                on[v as usize] = true;
+            }
+        }
+    }
+    on
+}
+
+/// The radius of the fallback disc: the distance at which the disc around the demonstration
+/// gathers a total angle deficit of [`DISTORTION_LIMIT`] · 2π, at least `radius`, and at most
+/// half the farthest distance (so that it is never the whole mesh).
+fn disc_radius(mesh: &Mesh, features: &Features, vertex_dist: &[f64], radius: f64) -> f64 {
+    let mut order: Vec<u32> = (0..mesh.positions.len() as u32)
+        .filter(|&v| vertex_dist[v as usize].is_finite())
+        .collect();
+    order.sort_by(|&a, &b| vertex_dist[a as usize].total_cmp(&vertex_dist[b as usize]));
+    let farthest = order.last().map_or(0.0, |&v| vertex_dist[v as usize]);
+    let mut sum = 0.0;
+    let mut limit = farthest / 2.0;
+    for &v in &order {
+        sum += features.deficit[v as usize];
+        if sum.abs() / TAU >= DISTORTION_LIMIT {
+            limit = vertex_dist[v as usize];
+            break;
+        }
+    }
+    limit.max(radius).min(farthest / 2.0)
+}
+
+/// The terminal faces in edge-connected groups: the largest [`MAX_FIELDS`] − 1 apart, the
+/// rest merged into one.
+fn terminal_groups(adjacency: &Adjacency, terminal: &[bool]) -> Vec<Vec<u32>> {
+    let mut seen = vec![false; terminal.len()];
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    for start in 0..terminal.len() {
+        if !terminal[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        let mut group = vec![start as u32];
+        let mut k = 0;
+        while k < group.len() {
+            for g in adjacency.neighbours(group[k]) {
+                if let Some(g) = (g != crate::mesh::adjacency::NO_FACE).then_some(g)
+                    && terminal[g as usize]
+                    && !seen[g as usize]
+                {
+                    seen[g as usize] = true;
+                    group.push(g);
+                }
+            }
+            k += 1;
+        }
+        groups.push(group);
+    }
+    groups.sort_by_key(|g| std::cmp::Reverse(g.len()));
+    if groups.len() > MAX_FIELDS {
+        let rest: Vec<u32> = groups.drain(MAX_FIELDS - 1..).flatten().collect();
+        groups.push(rest);
+    }
+    groups
+}
+
+/// The harmonic fields over the faces' dual graph: field `k` is 1 on group `k`, 0 on the other
+/// groups and on `seed`, harmonic elsewhere. Faces the fixed set does not reach get 1.
+fn solve_fields(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    features: &Features,
+    strength: &[f64],
+    seed: u32,
+    groups: &[Vec<u32>],
+) -> Result<Vec<Vec<f64>>, RegionError> {
+    let faces = mesh.triangles.len();
+    // Only the faces connected to the seed take part; the rest cannot be in the region.
+    let reach = connected(adjacency, seed, &vec![true; faces]);
+    let mut inside = vec![false; faces];
+    for &f in &reach {
+        inside[f as usize] = true;
+    }
+    let mut terms = Vec::new();
+    for e in 0..adjacency.edge_count() {
+        let [s, t] = adjacency.edge_sides(e as u32) else {
+            continue;
+        };
+        let (f, g) = (s.face(), t.face());
+        if !inside[f as usize] {
+            continue;
+        }
+        let width = (features.centroids[f as usize] - features.centroids[g as usize]).length();
+        let base = features.length[e] / width.max(1e-12 * features.length[e].max(1e-300));
+        let s = strength[e];
+        let drop = if s < 0.5 {
+            1.0
+        } else {
+            let k = if features.dihedral[e] < 0.0 { 3e4 } else { 1e4 };
+            1.0 / (1.0 + k * s * s)
+        };
+        terms.push(Term::edge(f, g, 0, 0, base * drop + 1e-12));
+    }
+    let mut fixed = vec![false; faces];
+    fixed[seed as usize] = true;
+    for group in groups {
+        for &f in group {
+            fixed[f as usize] = true;
+        }
+    }
+    // Faces outside the seed's piece are fixed too (at 1), so no free block floats.
+    for f in 0..faces {
+        if !inside[f] {
+            fixed[f] = true;
+        }
+    }
+    let system =
+        System::new(faces, &fixed, &terms, "region field").map_err(|e| RegionError::Solver {
+            reason: e.to_string(),
+        })?;
+    let targets = vec![[0.0; 2]; terms.len()];
+    let mut out = Vec::with_capacity(groups.len());
+    for pair in groups.chunks(2) {
+        let mut values = vec![[0.0; 2]; faces];
+        for (col, group) in pair.iter().enumerate() {
+            for &f in group {
+                values[f as usize][col] = 1.0;
+            }
+        }
+        for f in 0..faces {
+            if !inside[f] {
+                values[f] = [1.0, 1.0];
+            }
+        }
+        let z = system.solve(&terms, &targets, &values);
+        for col in 0..pair.len() {
+            out.push(z.iter().map(|v| v[col]).collect());
+        }
+    }
+    Ok(out)
+}
+
+/// The best isoline of `field`: the level whose cut edges are most crease-like.
+fn best_cut(
+    adjacency: &Adjacency,
+    features: &Features,
+    strength: &[f64],
+    field: &[f64],
+) -> FieldCut {
+    const LEVELS: usize = 49;
+    let level = |i: usize| (i + 1) as f64 / (LEVELS + 1) as f64;
+    let mut length = [0.0f64; LEVELS];
+    let mut crease = [0.0f64; LEVELS];
+    for e in 0..adjacency.edge_count() {
+        let [s, t] = adjacency.edge_sides(e as u32) else {
+            continue;
+        };
+        let (a, b) = (field[s.face() as usize], field[t.face() as usize]);
+        let (lo, hi) = (a.min(b), a.max(b));
+        // Level i cuts the edge when lo < level(i) <= hi.
+        let first = ((lo * (LEVELS + 1) as f64).floor() as usize).min(LEVELS);
+        let last = ((hi * (LEVELS + 1) as f64).floor() as usize).min(LEVELS);
+        for i in first..last {
+            if lo < level(i) && level(i) <= hi {
+                length[i] += features.length[e];
+                crease[i] += features.length[e] * strength[e].min(1.0);
+            }
+        }
+    }
+    let support = |i: usize| {
+        if length[i] > 0.0 {
+            crease[i] / length[i]
+        } else {
+            0.0
+        }
+    };
+    let best = (0..LEVELS).map(support).fold(0.0, f64::max);
+    if best < 0.5 {
+        return FieldCut {
+            level: 0.5,
+            crease_support: best,
+        };
+    }
+    let i = (0..LEVELS)
+        .rev()
+        .find(|&i| support(i) >= best - 0.02)
+        .unwrap_or(0);
+    FieldCut {
+        level: level(i),
+        crease_support: support(i),
+    }
+}
+
+/// The faces with `member` reached from `seed` across manifold edges; sorted. Empty when the
+/// seed is not a member.
+fn connected(adjacency: &Adjacency, seed: u32, member: &[bool]) -> Vec<u32> {
+    if !member[seed as usize] {
+        return vec![seed];
+    }
+    let mut taken = vec![false; member.len()];
+    taken[seed as usize] = true;
+    let mut stack = vec![seed];
+    while let Some(f) = stack.pop() {
+        for k in 0..3 {
+            if let Some(g) = adjacency.neighbour(f, k)
+                && member[g as usize]
+                && !taken[g as usize]
+            {
+                taken[g as usize] = true;
+                stack.push(g);
+            }
+        }
+    }
+    (0..member.len() as u32)
+        .filter(|&f| taken[f as usize])
+        .collect()
+}
+
+/// Vertex neighbours in compressed rows, for bounded Dijkstra.
+struct VertexGraph {
+    start: Vec<u32>,
+    next: Vec<u32>,
+}
+
+/// Reusable Dijkstra state.
+struct Scratch {
+    dist: Vec<f64>,
+    touched: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Scratch {
+        Scratch {
+            dist: vec![f64::INFINITY; n],
+            touched: Vec::new(),
+        }
+    }
+}
+
+impl VertexGraph {
+    fn new(mesh: &Mesh, adjacency: &Adjacency) -> VertexGraph {
+        let n = mesh.positions.len();
+        let mut count = vec![0u32; n + 1];
+        for &[a, b] in adjacency.edges() {
+            count[a as usize + 1] += 1;
+            count[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut next = vec![0u32; count[n] as usize];
+        for &[a, b] in adjacency.edges() {
+            next[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            next[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
+        }
+        VertexGraph { start: count, next }
+    }
+
+    /// Visits every vertex within `limit` of `from` along edges, nearest first, with its
+    /// distance.
+    fn grow(
+        &self,
+        mesh: &Mesh,
+        from: u32,
+        limit: f64,
+        scratch: &mut Scratch,
+        mut visit: impl FnMut(u32, f64),
+    ) {
+        for &v in &scratch.touched {
+            scratch.dist[v as usize] = f64::INFINITY;
+        }
+        scratch.touched.clear();
+        let mut heap = BinaryHeap::new();
+        scratch.dist[from as usize] = 0.0;
+        scratch.touched.push(from);
+        heap.push(Entry(0.0, from));
+        while let Some(Entry(d, v)) = heap.pop() {
+            if d > scratch.dist[v as usize] {
+                continue;
+            }
+            visit(v, d);
+            let p = mesh.positions[v as usize];
+            for &u in
+                &self.next[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+            {
+                let nd = d + (mesh.positions[u as usize] - p).length();
+                if nd <= limit && nd < scratch.dist[u as usize] {
+                    if scratch.dist[u as usize].is_infinite() {
+                        scratch.touched.push(u);
+                    }
+                    scratch.dist[u as usize] = nd;
+                    heap.push(Entry(nd, u));
+                }
+            }
+        }
+    }
+}
+
+/// The default segmentation radius: three times the demonstrated spacing (the distance from
+/// the first unit to the nearest other one), or six unit sizes with one unit. It does not
+/// change when only the unit is resized and there are two units or more.
+pub fn default_radius(points: &[Vec3], unit_size: f64) -> f64 {
+    let spacing = points[1..]
+        .iter()
+        .map(|p| (*p - points[0]).length())
+        .filter(|&d| d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if spacing.is_finite() {
+        3.0 * spacing
+    } else {
+        6.0 * unit_size
+    }
+}
+
+impl AutoReport {
+    /// One line for the region report's `method`.
+    pub fn describe(&self) -> String {
+        match self.disc_radius {
+            Some(r) => format!(
+                "auto: geodesic disc of radius {r:.3} (no crease bounds the demonstration; segmentation radius {:.3})",
+                self.radius
+            ),
+            None => format!(
+                "auto: harmonic field, {} field{} cut along {} crease edge{} (segmentation radius {:.3})",
+                self.fields,
+                if self.fields == 1 { "" } else { "s" },
+                self.creases,
+                if self.creases == 1 { "" } else { "s" },
+                self.radius
+            ),
+        }
+    }
+}
