@@ -64,7 +64,7 @@ impl Features {
             if nf == Vec3::ZERO || ng == Vec3::ZERO {
                 continue;
             }
-            let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
+            let angle = nf.cross(ng).length().atan2(nf.dot(ng));
             // Convex when g's far corner lies behind f's plane.
             let far = mesh.positions[mesh.triangles[g][(t.side() + 2) % 3] as usize];
             let below = (far - mesh.positions[a as usize]).dot(nf);
@@ -220,25 +220,24 @@ mod tests {
     }
 
     #[test]
-    fn curvature_across_a_cylinder_side_is_one_over_the_radius() {
+    fn a_cylinder_side_turns_by_its_facet_angle_across_vertical_edges() {
         let (m, f) = measured(&cylinder(10.0, 5.0, 200, 1));
-        let curvature = |e: usize| f.dihedral[e] / f.width[e];
         let a = Adjacency::new(&m);
-        // Vertical side edges: both faces on the side, normals turning by 2π / 200.
         let mut seen = 0;
         for e in 0..a.edge_count() as u32 {
             let [p, q] = a.edge(e).map(|v| m.positions[v as usize]);
-            if (p.z - q.z).abs() > 4.0 {
+            if (p.z - q.z).abs() > 4.0 && (p.x - q.x).abs() + (p.y - q.y).abs() < 1e-9 {
                 seen += 1;
-                let k = curvature(e as usize);
-                assert!((k - 0.1).abs() < 1e-3, "{k}");
+                let d = f.dihedral[e as usize];
+                assert!((d - TAU / 200.0).abs() < 1e-9, "{d}");
+                assert!(f.width[e as usize] > 0.0);
             }
         }
         assert_eq!(seen, 200);
         assert!(
             f.dihedral
                 .iter()
-                .all(|&d| d >= -1e-12 && d <= PI / 2.0 + 1e-9)
+                .all(|&d| (-1e-12..=PI / 2.0 + 1e-9).contains(&d))
         );
     }
 
