@@ -19,7 +19,7 @@ use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
-use std::sync::Arc;
+use std::sync::{Arc, mpsc};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -107,6 +107,7 @@ fn execute_in(
     staging: &Path,
 ) -> Outcome {
     let input = &ctx.folders.input;
+    let out = &ctx.folders.output;
     let hints_path = match hints {
         HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
         HintsSource::Missing => {
@@ -148,11 +149,10 @@ fn execute_in(
     }
     let staged = Outputs::new(staging, name);
     let started = Instant::now();
-    let end = match run_child(ctx, &claim.model, &hints_path, &staged, staging) {
-        Ok(end) => end,
+    let (end, stderr) = match run_child(ctx, &claim.model, &hints_path, &staged) {
+        Ok(ended) => ended,
         Err(e) => return retry(name, claim, format!("starting the job: {e}"), ctx),
     };
-    let stderr = read_tail(&staging.join(".stderr"));
     let status = match end {
         ChildEnd::Aborted => {
             if let Err(e) = claim.restore() {
@@ -192,13 +192,13 @@ fn execute_in(
             fail(name, claim, hints, error, Some(0), ctx)
         }
         Some(3) => {
-            let error = child_error(&stderr, claim.dir(), input);
+            let error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
             let message = error["message"].as_str().unwrap_or("environment problem");
             let message = message.to_owned();
             retry(name, claim, message, ctx)
         }
         Some(code) => {
-            let mut error = child_error(&stderr, claim.dir(), input);
+            let mut error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
             if error["kind"] == "crashed"
                 && let Some(cap) = ctx.memory_limit.filter(|_| out_of_memory(&stderr))
             {
@@ -259,15 +259,18 @@ fn error_path(out: &Path, name: &str) -> PathBuf {
     out.join(format!("{name}.error.json"))
 }
 
-/// Starts the child, waits for it under the limits.
+/// Starts the child, waits for it under the limits; returns how it ended and the tail of
+/// its stderr.
+///
+/// Its stderr is a pipe, not a file: a file in `OUT` would fill with the disk it reports on,
+/// and a child whose stderr write fails panics (exit 101), which would turn a full disk into
+/// a crash and the inputs into failed ones.
 fn run_child(
     ctx: &JobContext,
     model: &Path,
     hints: &Path,
     staged: &Outputs,
-    staging: &Path,
-) -> io::Result<ChildEnd> {
-    let stderr = File::create(staging.join(".stderr"))?;
+) -> io::Result<(ChildEnd, String)> {
     let mut command = Command::new(&ctx.runner.program);
     command
         .args(&ctx.runner.args)
@@ -282,7 +285,7 @@ fn run_child(
         .args(["--json", "--quiet"])
         .stdin(Stdio::null())
         .stdout(Stdio::null())
-        .stderr(stderr);
+        .stderr(Stdio::piped());
     if ctx.memory_limit.is_some() {
         // glibc reserves 64 MiB of address space per malloc arena (about one per thread), which
         // counts against RLIMIT_AS on a many-core machine without being memory in use.
@@ -290,23 +293,67 @@ fn run_child(
     }
     limits::apply(&mut command, ctx.memory_limit);
     let mut child = command.spawn()?;
+    let tail = match child.stderr.take().map(read_tail) {
+        Some(Ok(tail)) => tail,
+        Some(Err(e)) => {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(e);
+        }
+        None => return Err(io::Error::other("the child's stderr was not a pipe")),
+    };
     let started = Instant::now();
-    loop {
+    let end = loop {
         if let Some(status) = child.try_wait()? {
-            return Ok(ChildEnd::Exited(status));
+            break ChildEnd::Exited(status);
         }
         if ctx.abort.load(Ordering::SeqCst) {
             let _ = child.kill();
             let _ = child.wait();
-            return Ok(ChildEnd::Aborted);
+            break ChildEnd::Aborted;
         }
         if let Some(limit) = ctx.time_limit.filter(|l| started.elapsed() > *l) {
             let _ = child.kill();
             let _ = child.wait();
-            return Ok(ChildEnd::TimedOut(limit));
+            break ChildEnd::TimedOut(limit);
         }
         std::thread::sleep(Duration::from_millis(20));
-    }
+    };
+    // The pipe ends when the child does, unless something it started still holds it open:
+    // wait a little, then go on with what was read.
+    let stderr = tail.recv_timeout(STDERR_GRACE).unwrap_or_default();
+    Ok((end, stderr))
+}
+
+/// How long the end of a child's stderr is waited for after the child ended.
+const STDERR_GRACE: Duration = Duration::from_secs(2);
+/// How much of a child's stderr is kept (its end).
+const STDERR_TAIL: usize = 64 << 10;
+
+/// Reads `pipe` on a thread until it ends; the receiver gets its last [`STDERR_TAIL`] bytes.
+fn read_tail(mut pipe: std::process::ChildStderr) -> io::Result<mpsc::Receiver<String>> {
+    use std::io::Read;
+    let (tx, rx) = mpsc::channel();
+    std::thread::Builder::new()
+        .name("job stderr".into())
+        .spawn(move || {
+            let mut kept = Vec::new();
+            let mut buf = [0u8; 8192];
+            loop {
+                match pipe.read(&mut buf) {
+                    Ok(0) => break,
+                    Ok(n) => kept.extend_from_slice(&buf[..n]),
+                    Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                    Err(_) => break,
+                }
+                if kept.len() > 2 * STDERR_TAIL {
+                    kept.drain(..kept.len() - STDERR_TAIL);
+                }
+            }
+            let start = kept.len().saturating_sub(STDERR_TAIL);
+            let _ = tx.send(String::from_utf8_lossy(&kept[start..]).into_owned());
+        })?;
+    Ok(rx)
 }
 
 mod limits {
@@ -374,22 +421,16 @@ fn memory_error(cap: u64, how: &str, stderr: &str) -> Value {
     })
 }
 
-/// Reads at most the last 64 KiB of the child's stderr.
-fn read_tail(path: &Path) -> String {
-    let bytes = fs::read(path).unwrap_or_default();
-    let start = bytes.len().saturating_sub(64 << 10);
-    String::from_utf8_lossy(&bytes[start..]).into_owned()
-}
-
 fn last_lines(text: &str) -> String {
     let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
     let start = lines.len().saturating_sub(3);
     lines[start..].join(" | ")
 }
 
-/// The `error` object the child printed (`{"error": {...}}` on one line of stderr), with the
-/// claim folder in its paths turned back into the watched folder; or one made from stderr.
-fn child_error(stderr: &str, claim_dir: &Path, input: &Path) -> Value {
+/// The `error` object the child printed (`{"error": {...}}` on one line of stderr), with each
+/// `(from, to)` folder in its paths replaced (the claim folder by the watched folder, the
+/// staging folder by the output folder); or one made from stderr.
+fn child_error(stderr: &str, folders: &[(&Path, &Path)]) -> Value {
     let found = stderr.lines().rev().find_map(|line| {
         let v: Value = serde_json::from_str(line.trim()).ok()?;
         let e = v.get("error")?;
@@ -401,9 +442,11 @@ fn child_error(stderr: &str, claim_dir: &Path, input: &Path) -> Value {
             "message": format!("apply failed without saying why: {}", last_lines(stderr)),
         })
     });
-    let from = claim_dir.display().to_string();
-    let to = input.display().to_string();
-    rewrite_strings(&mut error, &from, &to);
+    for (from, to) in folders {
+        let from = from.display().to_string();
+        let to = to.display().to_string();
+        rewrite_strings(&mut error, &from, &to);
+    }
     error
 }
 
@@ -515,24 +558,27 @@ mod tests {
     #[test]
     fn the_child_error_is_found_and_its_paths_rewritten() {
         let stderr = "note: something\n{\"error\": {\"kind\": \"read\", \"message\": \"/in/.tabby-watch/claims/c-1/part.stl: line 3: bad\", \"file\": \"/in/.tabby-watch/claims/c-1/part.stl\", \"line\": 3}}\n";
-        let e = child_error(
-            stderr,
-            Path::new("/in/.tabby-watch/claims/c-1"),
-            Path::new("/in"),
-        );
+        let folders = [
+            (Path::new("/in/.tabby-watch/claims/c-1"), Path::new("/in")),
+            (Path::new("/out/.tabby-staging/c-1"), Path::new("/out")),
+        ];
+        let e = child_error(stderr, &folders);
         assert_eq!(e["kind"], "read");
         assert_eq!(e["file"], "/in/part.stl");
         assert_eq!(e["message"], "/in/part.stl: line 3: bad");
         assert_eq!(e["line"], 3);
+        let full = "{\"error\": {\"kind\": \"environment\", \"message\": \"/out/.tabby-staging/c-1/part.report.json: No space left on device (os error 28)\"}}";
+        let e = child_error(full, &folders);
+        assert_eq!(
+            e["message"],
+            "/out/part.report.json: No space left on device (os error 28)"
+        );
     }
 
     #[test]
     fn a_child_that_says_nothing_useful_is_a_crash() {
-        let e = child_error(
-            "thread 'main' panicked at x\nboom\n",
-            Path::new("/c"),
-            Path::new("/in"),
-        );
+        let folders = [(Path::new("/c"), Path::new("/in"))];
+        let e = child_error("thread 'main' panicked at x\nboom\n", &folders);
         assert_eq!(e["kind"], "crashed");
         assert!(e["message"].as_str().unwrap().contains("boom"));
     }
