@@ -1,9 +1,23 @@
-"""The logic of the tabby FreeCAD macro, in plain Python (no FreeCAD import here).
+"""The logic of the tabby FreeCAD macro.
 
-build_hints() makes a hints file (version 1, see `tabby schema`) from the points picked on
-the selected object; write_atomic() writes a file whole or not at all (temp file in the
-same folder, fsync, rename); export() drops NAME.tabby.json and then NAME.stl into a watch
-folder, the sidecar first and the model last, so the daemon pairs them at once.
+Plain Python (importable without FreeCAD):
+- build_hints() makes a hints file (version 1, see `tabby schema`) from the points picked
+  on the selected object;
+- write_atomic() writes a file whole or not at all (temp file in the same folder, fsync,
+  rename);
+- export() drops NAME.tabby.json and then NAME.stl into a watch folder, the sidecar first
+  and the model last, so the daemon pairs them at once;
+- file_name() turns an object's label into a file name.
+
+Given FreeCAD's objects (FreeCAD's modules are imported only by these):
+- object_triangles() meshes a Part object (or takes a Mesh object's facets) in the
+  document's global frame, in millimetres;
+- export_selection() is the macro: the first selected object and the points picked on it
+  become a pair in the watch folder.
+
+FreeCAD's lengths are millimetres internally, whatever unit its preferences display, and
+picked points are in the global frame, so the hints say "units": "mm" and the mesh is
+moved by the placements of the containers (App::Part) that hold the object.
 """
 
 import json
@@ -49,6 +63,9 @@ def write_atomic(path, data):
     fd, temp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp",
                                 dir=folder)
     try:
+        # mkstemp makes the file private (0600); a daemon running as another user must
+        # read it, so it gets the mode a plain open() would give.
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
@@ -68,6 +85,13 @@ def write_atomic(path, data):
             os.close(dfd)
     except OSError:
         pass
+
+
+def _umask():
+    """The process's umask (os.umask can only be read by setting it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def stl_bytes(triangles, name="tabby"):
@@ -92,3 +116,62 @@ def export(folder, name, triangles, hints):
     write_atomic(sidecar, json.dumps(hints, indent=2).encode("utf-8"))
     write_atomic(model, stl_bytes(triangles, name))
     return sidecar, model
+
+
+def file_name(label):
+    """A file name from an object's label: characters other than letters, digits, "-" and
+    "_" become "_", and a leading "." goes (the watch folder ignores hidden files)."""
+    name = "".join(c if c.isalnum() or c in "-_" else "_" for c in label).lstrip("._")
+    if not name:
+        raise ValueError("the object's label %r gives no file name; rename it" % (label,))
+    return name
+
+
+# Meshing of Part objects (MeshPart.meshFromShape): the largest distance from the true
+# surface (mm) and the largest angle between neighbouring facets (radians).
+LINEAR_DEFLECTION = 0.05
+ANGULAR_DEFLECTION = 0.1
+
+
+def object_triangles(obj, linear_deflection=LINEAR_DEFLECTION,
+                     angular_deflection=ANGULAR_DEFLECTION):
+    """The triangles of a FreeCAD object in the global frame: [((x, y, z), ...x3), ...]."""
+    if obj.isDerivedFrom("Mesh::Feature"):
+        mesh = obj.Mesh.copy()
+    elif hasattr(obj, "Shape"):
+        import MeshPart
+
+        shape = obj.Shape
+        if shape.isNull() or not shape.Faces:
+            raise ValueError("%s has no faces to texture" % obj.Label)
+        mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=linear_deflection,
+                                      AngularDeflection=angular_deflection)
+    else:
+        raise ValueError("%s is neither a Part nor a Mesh object" % obj.Label)
+    # obj.Shape and obj.Mesh include the object's own placement, not that of the App::Part
+    # containers above it; picked points are global.
+    parents = obj.getGlobalPlacement().multiply(obj.Placement.inverse())
+    if not parents.isIdentity():
+        mesh.transformGeometry(parents.toMatrix())
+    if mesh.CountFacets == 0:
+        raise ValueError("%s meshes to no triangles" % obj.Label)
+    points, facets = mesh.Topology
+    xyz = [(p.x, p.y, p.z) for p in points]
+    return [(xyz[a], xyz[b], xyz[c]) for a, b, c in facets]
+
+
+def export_selection(selection, folder, element):
+    """Exports the first selected object and the points picked on it (the selection as
+    FreeCADGui.Selection.getSelectionEx() returns it) into folder. element: the keyword
+    arguments of build_hints() but the points. Returns the two paths written."""
+    if not selection:
+        raise ValueError("select an object, and Ctrl+click the points on it first")
+    picked = selection[0]
+    obj = picked.Object
+    points = [(p.x, p.y, p.z) for p in picked.PickedPoints]
+    if not points:
+        raise ValueError("no points picked on %s: Ctrl+click where the first units go"
+                         % obj.Label)
+    hints = build_hints(points, **element)
+    triangles = object_triangles(obj)
+    return export(folder, file_name(obj.Label), triangles, hints)

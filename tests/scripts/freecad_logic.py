@@ -39,8 +39,26 @@ assert struct.unpack("<I", data[80:84])[0] == 12
 with open(sidecar) as f:
     assert json.load(f) == hints
 
+# Readable by a daemon running as another user: the mode of a plain open(), not mkstemp's 0600.
+umask = os.umask(0o022)
+os.umask(umask)
+for path in (sidecar, model):
+    assert os.stat(path).st_mode & 0o777 == 0o666 & ~umask, oct(os.stat(path).st_mode)
+
 # The sidecar lands before the model: its mtime is not later.
 assert os.stat(sidecar).st_mtime_ns <= os.stat(model).st_mtime_ns
+
+# File names from labels: no separators, no hidden files.
+assert tabby_freecad.file_name("Rounded box") == "Rounded_box"
+assert tabby_freecad.file_name("part/v2.1") == "part_v2_1"
+assert tabby_freecad.file_name(".hidden") == "hidden"
+assert tabby_freecad.file_name("Würfel") == "Würfel"
+try:
+    tabby_freecad.file_name("..")
+except ValueError as e:
+    assert "rename it" in str(e)
+else:
+    raise AssertionError("accepted the label '..'")
 
 # Refusals.
 for bad in [dict(points=[]), dict(points=[(1, 2)]), dict(points=points, kind="bumpy"),
