@@ -242,10 +242,7 @@ fn a_full_output_disk_loses_nothing_writes_nothing_partial_and_is_retried() {
         ["ball.3mf", "ball.report.json", "broken.error.json"],
         "{log}"
     );
-    assert_eq!(
-        names(&input.join("done")),
-        ["ball.stl", "ball.tabby.json"]
-    );
+    assert_eq!(names(&input.join("done")), ["ball.stl", "ball.tabby.json"]);
     let written = fs::metadata(out.join("ball.3mf")).unwrap().len()
         + fs::metadata(out.join("ball.report.json")).unwrap().len();
     assert!(

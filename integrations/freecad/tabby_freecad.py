@@ -7,13 +7,15 @@ Plain Python (importable without FreeCAD):
   rename);
 - export() drops NAME.tabby.json and then NAME.stl into a watch folder, the sidecar first
   and the model last, so the daemon pairs them at once;
-- file_name() turns an object's label into a file name.
+- file_name() turns an object's label into a file name;
+- PointCollector records clicks as a selection observer.
 
 Given FreeCAD's objects (FreeCAD's modules are imported only by these):
 - object_triangles() meshes a Part object (or takes a Mesh object's facets) in the
   document's global frame, in millimetres;
-- export_selection() is the macro: the first selected object and the points picked on it
-  become a pair in the watch folder.
+- export_object() writes an object and points picked on it as a pair in the watch folder;
+- run() is one run of the macro: export the selection's picked points, or collect clicks
+  until the next run.
 
 FreeCAD's lengths are millimetres internally, whatever unit its preferences display, and
 picked points are in the global frame, so the hints say "units": "mm" and the mesh is
@@ -160,18 +162,88 @@ def object_triangles(obj, linear_deflection=LINEAR_DEFLECTION,
     return [(xyz[a], xyz[b], xyz[c]) for a, b, c in facets]
 
 
-def export_selection(selection, folder, element):
-    """Exports the first selected object and the points picked on it (the selection as
-    FreeCADGui.Selection.getSelectionEx() returns it) into folder. element: the keyword
-    arguments of build_hints() but the points. Returns the two paths written."""
-    if not selection:
-        raise ValueError("select an object, and Ctrl+click the points on it first")
-    picked = selection[0]
-    obj = picked.Object
-    points = [(p.x, p.y, p.z) for p in picked.PickedPoints]
-    if not points:
-        raise ValueError("no points picked on %s: Ctrl+click where the first units go"
-                         % obj.Label)
+def export_object(folder, obj, points, element):
+    """Exports obj and the points picked on it into folder. element: the keyword arguments
+    of build_hints() but the points. Returns the two paths written."""
     hints = build_hints(points, **element)
     triangles = object_triangles(obj)
     return export(folder, file_name(obj.Label), triangles, hints)
+
+
+class PointCollector:
+    """A FreeCAD selection observer that collects the points clicked on one object.
+
+    FreeCAD's selection keeps one picked point per face (a second click on a selected face
+    replaces its point, or with Ctrl removes it), so two or three units on one flat face
+    cannot be shown by selecting. Installed with FreeCADGui.Selection.addObserver(), this
+    records every click on a face, edge or vertex of the first object clicked; clicks on
+    other objects, and whole objects chosen in the tree (they carry no point), are ignored.
+    """
+
+    def __init__(self, say=print):
+        self.document = None
+        self.object = None
+        self.points = []
+        self.say = say
+
+    def add(self, document, name, point):
+        """Records a point on object `name` of `document`, if it is the collected object."""
+        if self.object is None:
+            self.document, self.object = document, name
+        elif (document, name) != (self.document, self.object):
+            self.say("tabby: ignored a click on %s: the points go on %s" % (name, self.object))
+            return
+        self.points.append(tuple(float(c) for c in point))
+        self.say("tabby: point %d at (%.3f, %.3f, %.3f) on %s"
+                 % ((len(self.points),) + self.points[-1] + (name,)))
+
+    def addSelection(self, document, name, sub, point):  # noqa: N802 (FreeCAD's name)
+        if sub:
+            self.add(document, name, point)
+
+    def resolve(self):
+        """The collected object."""
+        if self.object is None:
+            raise ValueError("no points were clicked: click where the first units go, "
+                             "then run the macro again")
+        import FreeCAD
+
+        doc = FreeCAD.listDocuments().get(self.document)
+        obj = doc.getObject(self.object) if doc is not None else None
+        if obj is None:
+            raise ValueError("%s is gone from document %s" % (self.object, self.document))
+        return obj
+
+
+# The collector of a macro run that is waiting for clicks (this module stays imported
+# between runs of the macro in one FreeCAD session).
+_collecting = None
+
+
+def run(selection, folder, element, say=print):
+    """One run of the macro. selection: FreeCADGui.Selection.
+
+    Two or more picked points in the selection (on different faces, or a Mesh object's
+    facets) are exported at once. Otherwise the run starts collecting clicks (keeping a point
+    already picked), and the next run exports them. Returns the two paths written, or None
+    when it started collecting."""
+    global _collecting
+    if _collecting is not None:
+        collector, _collecting = _collecting, None
+        selection.removeObserver(collector)
+        obj = collector.resolve()
+        return export_object(folder, obj, collector.points, element)
+    chosen = selection.getSelectionEx()
+    points = [(p.x, p.y, p.z) for p in chosen[0].PickedPoints] if chosen else []
+    if len(points) >= 2:
+        return export_object(folder, chosen[0].Object, points, element)
+    if not os.path.isdir(folder):
+        raise ValueError("the watch folder %s does not exist" % folder)
+    collector = PointCollector(say)
+    for point in points:
+        collector.add(chosen[0].Object.Document.Name, chosen[0].Object.Name, point)
+    selection.addObserver(collector)
+    _collecting = collector
+    say("tabby: click the object where the first units go (each click adds a point, also on "
+        "one face), then run the macro again to export")
+    return None

@@ -4,13 +4,21 @@ Usage: TABBY_INTEGRATION=DIR TABBY_WATCH=DIR freecadcmd freecad_export.py
 
 Builds a new document with two objects: a Part box with filleted vertical edges inside an
 App::Part container that is moved and turned, and a Mesh object (a tessellated tube) with a
-placement of its own. For each, it hands the macro file the selection that
-FreeCADGui.Selection.getSelectionEx() would give after Ctrl+clicks on the surface (freecadcmd
-has no GUI, so the selection is a stand-in: the object and its picked points, global and in
-millimetres, as the GUI reports them), runs the macro, and checks what it wrote from inside
-FreeCAD: the hints hold the picked points, and the STL, read back by FreeCAD's Mesh module,
-is a closed solid in the global frame with the object's volume. Prints "tabby-freecad: ok" at
-the end; any failure exits 1 (freecadcmd exits 0 on an uncaught exception).
+placement of its own. freecadcmd has no GUI, so FreeCADGui.Selection is a stand-in: it
+returns the selection that getSelectionEx() gives after clicks on the surface (the object and
+its picked points, global and in millimetres), and keeps the observers the macro installs, to
+which clicks are then fed as FreeCAD's selection feeds them (document, object, sub-element,
+point). The macro file itself runs, as FreeCAD runs a macro:
+- the box: one point selected, so the macro starts collecting; two more clicks on the same
+  top face (which FreeCAD's selection cannot hold), one on another object and one whole-object
+  pick from the tree (both ignored); the second run exports three points;
+- the tube: two points on two facets, exported at once;
+- refusals: a run with nothing selected starts collecting, and a second without clicks says
+  so and writes nothing.
+Each pair is checked from inside FreeCAD: the hints hold the picked points, and the STL, read
+back by FreeCAD's Mesh module, is a closed solid in the global frame with the object's
+volume. Prints "tabby-freecad: ok" at the end; any failure exits 1 (freecadcmd exits 0 on an
+uncaught exception).
 """
 
 import json
@@ -33,18 +41,41 @@ V = FreeCAD.Vector
 class Picked:
     """What getSelectionEx() lists for one object: the object and the points clicked on it."""
 
-    def __init__(self, obj, points):
+    def __init__(self, obj, subs, points):
         self.Object = obj
         self.ObjectName = obj.Name
         self.PickedPoints = points
-        self.SubElementNames = ["Face"] * len(points)
+        self.SubElementNames = subs
         self.HasSubObjects = bool(points)
 
 
+class Selection:
+    """The part of FreeCADGui.Selection that the macro uses."""
+
+    def __init__(self, chosen):
+        self.chosen = list(chosen)
+        self.observers = []
+
+    def getSelectionEx(self, *args):  # noqa: N802 (FreeCAD's names)
+        return list(self.chosen)
+
+    def addObserver(self, observer):  # noqa: N802
+        self.observers.append(observer)
+
+    def removeObserver(self, observer):  # noqa: N802
+        self.observers.remove(observer)
+
+    def click(self, obj, sub, point):
+        """A click on obj: FreeCAD clears the selection and adds the clicked element."""
+        self.chosen = [Picked(obj, [sub], [point]) if sub else Picked(obj, [], [])]
+        for observer in self.observers:
+            observer.addSelection(obj.Document.Name, obj.Name, sub, (point.x, point.y, point.z))
+
+
 def run_macro(selection):
-    """Runs the macro file as FreeCAD runs a macro, with `selection` selected."""
+    """Runs the macro file as FreeCAD runs a macro, with the stand-in `selection`."""
     gui = types.ModuleType("FreeCADGui")
-    gui.Selection = types.SimpleNamespace(getSelectionEx=lambda *args: list(selection))
+    gui.Selection = selection
     saved = sys.modules.get("FreeCADGui")
     sys.modules["FreeCADGui"] = gui
     try:
@@ -54,6 +85,18 @@ def run_macro(selection):
             del sys.modules["FreeCADGui"]
         else:
             sys.modules["FreeCADGui"] = saved
+
+
+def nearest_facet(mesh, point):
+    """The index of the facet whose centre is nearest `point` (the one a click there hits)."""
+    def distance(facet):
+        centre = [sum(c) / 3 for c in zip(*facet.Points)]
+        return sum((a - b) ** 2 for a, b in zip(centre, point))
+    return min(mesh.Facets, key=distance).Index
+
+
+def listing():
+    return sorted(os.listdir(WATCH))
 
 
 def check_pair(name, picked, volume, bound_box):
@@ -106,12 +149,22 @@ def main():
     assert fillet.Shape.isValid() and len(fillet.Shape.Faces) == 10, fillet.Shape.Faces
     # Three points on the top face, 8 mm apart: a grid.
     local = [V(12, 10, 12), V(20, 10, 12), V(12, 18, 12)]
-    top = [f for f in fillet.Shape.Faces if abs(f.CenterOfMass.z - 12) < 1e-9]
+    faces = fillet.Shape.Faces
+    top = [i for i, f in enumerate(faces) if abs(f.CenterOfMass.z - 12) < 1e-9]
     assert len(top) == 1, top
     for p in local:
-        assert top[0].isInside(p, 1e-9, True), p
+        assert faces[top[0]].isInside(p, 1e-9, True), p
     picked = [holder.Placement.multVec(p) for p in local]
-    run_macro([Picked(fillet, picked)])
+    face = "Face%d" % (top[0] + 1)
+    selection = Selection([Picked(fillet, [face], picked[:1])])
+    run_macro(selection)
+    assert listing() == [] and len(selection.observers) == 1, (listing(), selection.observers)
+    selection.click(fillet, face, picked[1])
+    selection.click(box, "Face1", V(0, 0, 0))
+    selection.click(fillet, "", V(0, 0, 0))
+    selection.click(fillet, face, picked[2])
+    run_macro(selection)
+    assert selection.observers == [], "the observer stays installed"
     placed = fillet.Shape.copy()
     placed.transformShape(holder.Placement.toMatrix())
     check_pair("Rounded_box", picked, fillet.Shape.Volume, placed.BoundBox)
@@ -126,19 +179,25 @@ def main():
     local = [V(10, 10, 0), V(10, 10 * 0.8660254037844387, 5)]
     picked = [tube.Placement.multVec(p) for p in local]
     assert all(abs(p.z - 10) < 1e-9 for p in picked), picked
-    run_macro([Picked(tube, picked)])
+    facets = ["Facet%d" % (nearest_facet(tube.Mesh, p) + 1) for p in picked]
+    run_macro(Selection([Picked(tube, facets, picked)]))
     check_pair("Tube", picked, tube.Mesh.Volume, tube.Mesh.BoundBox)
 
-    # Refusals: nothing selected, and no points picked. Nothing more is written.
-    before = sorted(os.listdir(WATCH))
-    for selection in ([], [Picked(tube, [])]):
-        try:
-            run_macro(selection)
-        except ValueError as e:
-            print("tabby-freecad: refused: %s" % e)
-        else:
-            raise AssertionError("the macro accepted %r" % (selection,))
-    assert sorted(os.listdir(WATCH)) == before, (os.listdir(WATCH), before)
+    # Refusals: nothing selected starts collecting; running again without a click says so.
+    # Nothing more is written.
+    before = listing()
+    selection = Selection([])
+    run_macro(selection)
+    assert len(selection.observers) == 1, selection.observers
+    try:
+        run_macro(selection)
+    except ValueError as e:
+        assert "no points were clicked" in str(e), e
+        print("tabby-freecad: refused: %s" % e)
+    else:
+        raise AssertionError("the macro exported without points")
+    assert selection.observers == [], selection.observers
+    assert listing() == before, (listing(), before)
     assert before == ["Rounded_box.stl", "Rounded_box.tabby.json", "Tube.stl",
                       "Tube.tabby.json"], before
     FreeCAD.closeDocument(doc.Name)

@@ -60,6 +60,24 @@ except ValueError as e:
 else:
     raise AssertionError("accepted the label '..'")
 
+# The click collector: points on the first object clicked, in order; clicks on another object
+# and whole objects chosen in the tree (no sub-element, no point) are ignored.
+said = []
+collector = tabby_freecad.PointCollector(said.append)
+collector.addSelection("Doc", "Box", "Face6", (1.0, 2.0, 3.0))
+collector.addSelection("Doc", "Box", "", (0.0, 0.0, 0.0))
+collector.addSelection("Doc", "Cylinder", "Face1", (9.0, 9.0, 9.0))
+collector.addSelection("Doc", "Box", "Face6", (4, 5, 6))
+assert (collector.document, collector.object) == ("Doc", "Box")
+assert collector.points == [(1.0, 2.0, 3.0), (4.0, 5.0, 6.0)], collector.points
+assert len(said) == 3 and "ignored a click on Cylinder" in said[1], said
+try:
+    tabby_freecad.PointCollector().resolve()
+except ValueError as e:
+    assert "no points were clicked" in str(e)
+else:
+    raise AssertionError("resolved a collector without clicks")
+
 # Refusals.
 for bad in [dict(points=[]), dict(points=[(1, 2)]), dict(points=points, kind="bumpy"),
             dict(points=points, depth=0), dict(points=points, profile="round")]:
