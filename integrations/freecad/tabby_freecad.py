@@ -216,7 +216,7 @@ class PointCollector:
 
 
 # The collector of a macro run that is waiting for clicks (this module stays imported
-# between runs of the macro in one FreeCAD session).
+# between runs of the macro while FreeCAD runs).
 _collecting = None
 
 
