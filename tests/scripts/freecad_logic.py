@@ -39,8 +39,44 @@ assert struct.unpack("<I", data[80:84])[0] == 12
 with open(sidecar) as f:
     assert json.load(f) == hints
 
+# Readable by a daemon running as another user: the mode of a plain open(), not mkstemp's 0600.
+umask = os.umask(0o022)
+os.umask(umask)
+for path in (sidecar, model):
+    assert os.stat(path).st_mode & 0o777 == 0o666 & ~umask, oct(os.stat(path).st_mode)
+
 # The sidecar lands before the model: its mtime is not later.
 assert os.stat(sidecar).st_mtime_ns <= os.stat(model).st_mtime_ns
+
+# File names from labels: no separators, no hidden files.
+assert tabby_freecad.file_name("Rounded box") == "Rounded_box"
+assert tabby_freecad.file_name("part/v2.1") == "part_v2_1"
+assert tabby_freecad.file_name(".hidden") == "hidden"
+assert tabby_freecad.file_name("Würfel") == "Würfel"
+try:
+    tabby_freecad.file_name("..")
+except ValueError as e:
+    assert "rename it" in str(e)
+else:
+    raise AssertionError("accepted the label '..'")
+
+# The click collector: points on the first object clicked, in order; clicks on another object
+# and whole objects chosen in the tree (no sub-element, no point) are ignored.
+said = []
+collector = tabby_freecad.PointCollector(said.append)
+collector.addSelection("Doc", "Box", "Face6", (1.0, 2.0, 3.0))
+collector.addSelection("Doc", "Box", "", (0.0, 0.0, 0.0))
+collector.addSelection("Doc", "Cylinder", "Face1", (9.0, 9.0, 9.0))
+collector.addSelection("Doc", "Box", "Face6", (4, 5, 6))
+assert (collector.document, collector.object) == ("Doc", "Box")
+assert collector.points == [(1.0, 2.0, 3.0), (4.0, 5.0, 6.0)], collector.points
+assert len(said) == 3 and "ignored a click on Cylinder" in said[1], said
+try:
+    tabby_freecad.PointCollector().resolve()
+except ValueError as e:
+    assert "no points were clicked" in str(e)
+else:
+    raise AssertionError("resolved a collector without clicks")
 
 # Refusals.
 for bad in [dict(points=[]), dict(points=[(1, 2)]), dict(points=points, kind="bumpy"),
