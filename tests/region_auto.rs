@@ -187,7 +187,7 @@ fn the_outer_wall_of_the_cup() {
     let (iou, _, _) = m.case(
         "cup",
         Vec3::new(2.834, 2.378, 5.0),
-        1.5,
+        3.0,
         |m, seed| {
             // Outward-facing faces on the seed's cylinder: normal radial within 10°, centroid
             // at the seed's radius within 2%.
@@ -235,4 +235,192 @@ fn the_flat_back_of_the_phone() {
         Vec3::new(-0.4, -0.5, -1.0),
     );
     assert!(iou >= 0.95, "{iou}");
+}
+
+/// A closed surface of revolution about the z axis: `profile` runs from a point on the axis
+/// to another, as (radius, z) pairs; both ends are fanned to the axis point.
+fn revolve(profile: &[(f64, f64)], segments: u32) -> Mesh {
+    let ring = &profile[1..profile.len() - 1];
+    let mut positions = vec![Vec3::new(0.0, 0.0, profile[0].1)];
+    for &(r, z) in ring {
+        for s in 0..segments {
+            let phi = std::f64::consts::TAU * s as f64 / segments as f64;
+            positions.push(Vec3::new(r * phi.cos(), r * phi.sin(), z));
+        }
+    }
+    let top = positions.len() as u32;
+    positions.push(Vec3::new(0.0, 0.0, profile[profile.len() - 1].1));
+    let at = |k: usize, s: u32| 1 + k as u32 * segments + s % segments;
+    let mut triangles = Vec::new();
+    for s in 0..segments {
+        triangles.push([0, at(0, s + 1), at(0, s)]);
+        for k in 0..ring.len() - 1 {
+            let (a, b, c, d) = (at(k, s), at(k, s + 1), at(k + 1, s), at(k + 1, s + 1));
+            triangles.push([a, b, d]);
+            triangles.push([a, d, c]);
+        }
+        triangles.push([top, at(ring.len() - 1, s), at(ring.len() - 1, s + 1)]);
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// The faces whose normal makes `angle` degrees with +z, within `tolerance` degrees.
+fn tilted(m: &Model, angle: f64, tolerance: f64) -> HashSet<u32> {
+    (0..m.mesh.triangles.len() as u32)
+        .filter(|&f| {
+            let a = m.normal(f as usize).z.clamp(-1.0, 1.0).acos().to_degrees();
+            (a - angle).abs() <= tolerance
+        })
+        .collect()
+}
+
+#[test]
+fn a_stepped_vase_splits_at_its_shallow_crease() {
+    // A cylinder (r 10, 0 ≤ z ≤ 20) under a frustum narrowing to r 5 at z 35, in 6 and 8
+    // bands: the crease between them turns by only atan(5 / 15) = 18.4°, under the dihedral
+    // angle any coarse surface has, so the curvature term must find it.
+    let mut profile = vec![(0.0, 0.0)];
+    profile.extend((0..=6).map(|k| (10.0, 20.0 * k as f64 / 6.0)));
+    profile.extend((1..=8).map(|k| (10.0 - 5.0 * k as f64 / 8.0, 20.0 + 15.0 * k as f64 / 8.0)));
+    profile.push((0.0, 35.0));
+    let m = Model::new(&revolve(&profile, 96));
+    let view = Vec3::new(-1.0, -0.5, -0.4);
+    let (iou, _, _) = m.case(
+        "vase-side",
+        Vec3::new(10.0, 0.0, 8.0),
+        9.0,
+        |m, _| tilted(m, 90.0, 1.0),
+        view,
+    );
+    assert!(iou >= 0.95, "{iou}");
+    let slope = 90.0 - (5.0f64 / 15.0).atan().to_degrees();
+    let (iou, _, _) = m.case(
+        "vase-frustum",
+        Vec3::new(7.5, 0.0, 27.5),
+        6.0,
+        |m, _| tilted(m, slope, 1.0),
+        view,
+    );
+    assert!(iou >= 0.95, "{iou}");
+}
+
+#[test]
+fn a_filleted_puck_keeps_its_flat_top_and_its_side_apart() {
+    // A puck (r 20, height 11) whose top edge is rounded with a radius of 3 in 6 steps: no
+    // edge turns by more than 15°, and the flat top has no Gaussian curvature to tell it from
+    // the fillet.
+    let mut profile = vec![(0.0, 0.0), (20.0, 0.0), (20.0, 4.0)];
+    profile.extend((0..=6).map(|k| {
+        let a = std::f64::consts::FRAC_PI_2 * k as f64 / 6.0;
+        (17.0 + 3.0 * a.cos(), 8.0 + 3.0 * a.sin())
+    }));
+    profile.extend([(8.0, 11.0), (0.0, 11.0)]);
+    let m = Model::new(&revolve(&profile, 128));
+    let view = Vec3::new(-0.6, -0.5, -1.0);
+    let (iou, _, _) = m.case(
+        "puck-top",
+        Vec3::new(4.0, 3.0, 11.0),
+        12.0,
+        |m, _| tilted(m, 0.0, 0.5),
+        view,
+    );
+    assert!(iou >= 0.95, "{iou}");
+    // From the side, the fillet's first band (turned by half a step, 7.5°, from the wall)
+    // joins the region at this radius: a known limit of the curvature estimate on coarse
+    // fillets, kept visible here.
+    let (iou, _, _) = m.case(
+        "puck-side",
+        Vec3::new(20.0, 0.0, 2.0),
+        6.0,
+        |m, _| tilted(m, 90.0, 0.5),
+        view,
+    );
+    assert!(iou >= 0.9, "{iou}");
+}
+
+/// Asserts that a region is a connected proper part of the mesh holding the seed: at least
+/// `min` and at most `max` of the surface area.
+fn assert_proper(m: &Model, found: &AutoRegion, seed_at: Vec3, min: f64, max: f64) {
+    let hit = m.bvh.closest_point(&m.mesh, seed_at).unwrap();
+    assert!(
+        found.faces.binary_search(&hit.face).is_ok(),
+        "the seed is in the region"
+    );
+    let area: f64 = found.faces.iter().map(|&f| m.area(f as usize)).sum();
+    let share = area / m.mesh.area();
+    assert!((min..=max).contains(&share), "{share}");
+    let inside: HashSet<u32> = found.faces.iter().copied().collect();
+    let reached = m.grown(hit.face, |f| inside.contains(&(f as u32)));
+    assert_eq!(reached.len(), inside.len(), "one connected piece");
+}
+
+#[test]
+fn smooth_organic_shapes_fall_back_to_a_geodesic_disc() {
+    for (name, file, at, radius, view) in [
+        (
+            "egg",
+            "egg.obj",
+            Vec3::new(29.5, -3.5, 47.0),
+            15.0,
+            Vec3::new(-1.0, -0.3, -0.3),
+        ),
+        (
+            "bunny-back",
+            "bunny.obj",
+            Vec3::new(0.0036, 0.135, 0.0072),
+            0.06,
+            Vec3::new(-0.2, -1.0, -0.4),
+        ),
+    ] {
+        let m = Model::paper(file);
+        let (_, found, _) = m.case(name, at, radius, |_, s| HashSet::from([s]), view);
+        assert_proper(&m, &found, at, 0.02, 0.6);
+        if name == "egg" {
+            assert_eq!(found.report.method, "geodesic disc");
+            let r = found
+                .report
+                .disc_radius
+                .expect("the disc's radius is reported");
+            assert!(r >= radius, "{r}");
+        }
+    }
+}
+
+#[test]
+fn the_turtle_shell_and_the_knight_head_are_proper_parts() {
+    // Hand-made truths: the turtle's shell is the faces above z = 12 facing up (normal within
+    // 70° of +z); the knight's head, the faces above y = 0.45.
+    let turtle = Model::paper("turtle.obj");
+    let at = Vec3::new(0.0, 0.5, 30.0);
+    let (iou, found, _) = turtle.case(
+        "turtle-shell",
+        at,
+        20.0,
+        |m, _| {
+            (0..m.mesh.triangles.len() as u32)
+                .filter(|&f| {
+                    m.centroid(f as usize).z > 12.0
+                        && m.normal(f as usize).z > 70f64.to_radians().cos()
+                })
+                .collect()
+        },
+        Vec3::new(-0.3, -0.5, -1.0),
+    );
+    assert_proper(&turtle, &found, at, 0.05, 0.6);
+    println!("turtle shell IoU against the hand-made truth: {iou:.3}");
+    let knight = Model::paper("knight.stl");
+    let at = Vec3::new(0.3, 0.6, 0.0);
+    let (iou, found, _) = knight.case(
+        "knight-head",
+        at,
+        0.3,
+        |m, _| {
+            (0..m.mesh.triangles.len() as u32)
+                .filter(|&f| m.centroid(f as usize).y > 0.45)
+                .collect()
+        },
+        Vec3::new(-1.0, -0.3, -0.2),
+    );
+    assert_proper(&knight, &found, at, 0.005, 0.6);
+    println!("knight head IoU against the hand-made truth: {iou:.3}");
 }

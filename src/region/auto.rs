@@ -52,11 +52,28 @@ use std::f64::consts::TAU;
 /// The distortion at which a disc stops being chartable without visible stretch.
 pub const DISTORTION_LIMIT: f64 = 0.15;
 
+/// How crease-like a cut must be (its length-weighted mean crease strength) for the region
+/// to be bounded by it rather than fall back to a disc.
+pub const SUPPORTED: f64 = 0.75;
+
 /// The most harmonic fields solved.
 pub const MAX_FIELDS: usize = 6;
 
-/// A dihedral angle that is a crease on any surface, in radians (35°).
-const CREASE_ANGLE: f64 = 35.0 * std::f64::consts::PI / 180.0;
+/// A dihedral angle that is a crease on a smooth surface, in radians (15°); on a coarse one
+/// the limit is 1.5 times the angle most edges around the demonstration turn by.
+const CREASE_ANGLE: f64 = 15.0 * std::f64::consts::PI / 180.0;
+
+/// Edges bent more than this (60°) are left out of the reference around the demonstration.
+const REFERENCE_ANGLE: f64 = 60.0 * std::f64::consts::PI / 180.0;
+
+/// The `q`-quantile of `values` (0 when empty); sorts them.
+fn percentile(values: &mut [f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    values[((values.len() - 1) as f64 * q).round() as usize]
+}
 
 /// How the automatic region was found.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -112,7 +129,8 @@ pub fn auto(
 ) -> Result<AutoRegion, RegionError> {
     let features = Features::new(mesh, adjacency);
     let (face_dist, entry) = face_distances(mesh, adjacency, seed, point, f64::INFINITY, |_| false);
-    let strength = crease_strengths(mesh, adjacency, &features, &face_dist, seed, radius);
+    let vertex_dist = vertex_distances(mesh, &face_dist, &entry);
+    let strength = crease_strengths(adjacency, &features, &vertex_dist, radius);
     let creases = strength.iter().filter(|&&s| s >= 1.0).count();
     // Which side of a crease is far: the one farther when no crease may be crossed.
     let (blocked_dist, _) = face_distances(mesh, adjacency, seed, point, f64::INFINITY, |e| {
@@ -122,8 +140,8 @@ pub fn auto(
     // Terminals: the far face of every crease, and the faces around distortion candidates.
     let faces = mesh.triangles.len();
     let mut terminal = vec![false; faces];
-    for e in 0..adjacency.edge_count() {
-        if strength[e] < 1.0 {
+    for (e, &s) in strength.iter().enumerate() {
+        if s < 1.0 {
             continue;
         }
         if let [s, t] = adjacency.edge_sides(e as u32) {
@@ -136,7 +154,6 @@ pub fn auto(
             terminal[far] = true;
         }
     }
-    let vertex_dist = vertex_distances(mesh, &face_dist, &entry);
     let candidates =
         distortion_candidates(mesh, adjacency, &features, &strength, &vertex_dist, radius);
     for &v in &candidates {
@@ -181,8 +198,15 @@ pub fn auto(
         *m &= !terminal[f];
     }
     let region = connected(adjacency, seed, &member);
-    let supported = cut.crease_support >= 0.5;
-    if supported && region.len() < faces {
+    let supported = cut.crease_support >= SUPPORTED;
+    // A sliver is no region: at least the area of a disc of half the radius.
+    let area: f64 = region
+        .iter()
+        .map(|&f| mesh.face_cross(f as usize).length() / 2.0)
+        .sum();
+    let sliver = area < std::f64::consts::PI * (radius / 2.0).powi(2)
+        && region.len() < connected(adjacency, seed, &vec![true; faces]).len();
+    if supported && !sliver && region.len() < faces {
         let region = fill_pinches(mesh, adjacency, &region);
         return Ok(AutoRegion {
             faces: region,
@@ -236,36 +260,28 @@ pub fn auto(
 /// there, so a coarse cylinder's facets are not creases on a cylinder, but a fillet's are on
 /// a flat face.
 fn crease_strengths(
-    mesh: &Mesh,
     adjacency: &Adjacency,
     features: &Features,
-    face_dist: &[f64],
-    seed: u32,
+    vertex_dist: &[f64],
     radius: f64,
 ) -> Vec<f64> {
-    let near = radius / 6.0;
     // Curvature across an edge, over a width of at least a tenth of the radius: a sliver's
     // tiny width would turn a small angle into a sharp bend.
     let curvature = |e: usize| features.dihedral[e] / features.width[e].max(radius / 10.0);
-    let (mut theta_max, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-    let mut look = |e: u32| {
-        let d = features.dihedral[e as usize];
-        if d.abs() < CREASE_ANGLE {
-            theta_max = theta_max.max(d.abs());
-            lo = lo.min(curvature(e as usize));
-            hi = hi.max(curvature(e as usize));
-        }
-    };
-    for f in 0..mesh.triangles.len() {
-        if face_dist[f] <= near || f == seed as usize {
-            for e in adjacency.face_edges(f as u32) {
-                look(e);
-            }
-        }
-    }
-    if lo > hi {
-        (lo, hi) = (0.0, 0.0);
-    }
+    let near: Vec<u32> = (0..adjacency.edge_count() as u32)
+        .filter(|&e| {
+            let [a, b] = adjacency.edge(e);
+            vertex_dist[a as usize] + vertex_dist[b as usize] <= radius
+                && features.dihedral[e as usize].abs() < REFERENCE_ANGLE
+        })
+        .collect();
+    let mut angles: Vec<f64> = near
+        .iter()
+        .map(|&e| features.dihedral[e as usize].abs())
+        .collect();
+    let mut bends: Vec<f64> = near.iter().map(|&e| curvature(e as usize)).collect();
+    let theta_max = percentile(&mut angles, 0.85);
+    let (lo, hi) = (percentile(&mut bends, 0.05), percentile(&mut bends, 0.95));
     let angle_limit = CREASE_ANGLE.max(1.5 * theta_max);
     let margin = ((hi - lo) / 2.0).max(1.0 / radius);
     (0..adjacency.edge_count())
@@ -413,23 +429,24 @@ fn solve_fields(
         inside[f as usize] = true;
     }
     let mut terms = Vec::new();
-    for e in 0..adjacency.edge_count() {
-        let [s, t] = adjacency.edge_sides(e as u32) else {
+    for (e, &s) in strength.iter().enumerate() {
+        let [a, b] = adjacency.edge_sides(e as u32) else {
             continue;
         };
-        let (f, g) = (s.face(), t.face());
+        let (f, g) = (a.face(), b.face());
         if !inside[f as usize] {
             continue;
         }
+        let length = features.length[e];
         let width = (features.centroids[f as usize] - features.centroids[g as usize]).length();
-        let base = features.length[e] / width.max(1e-12 * features.length[e].max(1e-300));
-        let s = strength[e];
+        let base = length / width.max(1e-9 * length);
         let drop = if s < 0.5 {
             1.0
         } else {
             let k = if features.dihedral[e] < 0.0 { 3e4 } else { 1e4 };
             1.0 / (1.0 + k * s * s)
         };
+        // Never quite zero, so that every face stays tied to a fixed one.
         terms.push(Term::edge(f, g, 0, 0, base * drop + 1e-12));
     }
     let mut fixed = vec![false; faces];
@@ -482,7 +499,7 @@ fn best_cut(
     let level = |i: usize| (i + 1) as f64 / (LEVELS + 1) as f64;
     let mut length = [0.0f64; LEVELS];
     let mut crease = [0.0f64; LEVELS];
-    for e in 0..adjacency.edge_count() {
+    for (e, &strength) in strength.iter().enumerate() {
         let [s, t] = adjacency.edge_sides(e as u32) else {
             continue;
         };
@@ -494,7 +511,7 @@ fn best_cut(
         for i in first..last {
             if lo < level(i) && level(i) <= hi {
                 length[i] += features.length[e];
-                crease[i] += features.length[e] * strength[e].min(1.0);
+                crease[i] += features.length[e] * strength.min(1.0);
             }
         }
     }

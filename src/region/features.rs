@@ -4,7 +4,7 @@
 //! The angle deficit `K(v) = 2π − Σ corner angles at v` is the Gaussian curvature concentrated
 //! at a vertex (zero on a plane, a cylinder or a fold). The signed dihedral angle of an edge is
 //! the angle between its two faces' normals, positive where the surface is convex across it;
-//! dividing it by the distance between the two faces' centroids estimates the normal curvature
+//! dividing it by the lesser height of the two faces over the edge estimates the normal curvature
 //! across the edge, which tells a fillet from the flat face it rounds off even though both
 //! have no Gaussian curvature.
 //!
@@ -27,8 +27,9 @@ pub struct Features {
     /// Per edge: the signed dihedral angle in radians, positive where convex; zero on boundary
     /// and non-manifold edges and next to zero-area faces.
     pub dihedral: Vec<f64>,
-    /// Per edge: the distance between its two faces' centroids (zero where the dihedral angle
-    /// is); the dihedral angle over it is the curvature across the edge.
+    /// Per edge: the lesser height of its two faces over it (zero where the dihedral angle is),
+    /// the width the bend can spread over; the dihedral angle over it bounds the curvature
+    /// across the edge from below.
     pub width: Vec<f64>,
     /// Per vertex: the angle deficit; zero on a vertex of a boundary or non-manifold edge.
     pub deficit: Vec<f64>,
@@ -70,7 +71,11 @@ impl Features {
             let below = (far - mesh.positions[a as usize]).dot(nf);
             let signed = if below <= 0.0 { angle } else { -angle };
             dihedral[e as usize] = signed;
-            width[e as usize] = (centroids[f] - centroids[g]).length();
+            let len = length[e as usize];
+            if len > 0.0 {
+                let height = |t: usize| mesh.face_cross(t).length() / len;
+                width[e as usize] = height(f).min(height(g));
+            }
         }
         let mut deficit = vec![TAU; mesh.positions.len()];
         for t in 0..faces {
