@@ -8,7 +8,8 @@
 //!    curvature across it leaves the range seen around the demonstration (a fillet beside a
 //!    flat back, a rim beside a cylinder wall). This is the extrinsic term: the angle deficit
 //!    cannot see a straight fold.
-//! 3. **Distortion** (Sheffer & Hart): at vertices sampled within `3R` of the demonstration,
+//! 3. **Distortion** (Sheffer & Hart): at vertices sampled within `3R` of the demonstration
+//!    (one per cell of `R / 2`),
 //!    `D(i) = max over r ≤ R of |Σ K(j) over the disc of radius r| / 2π`, counting only vertices
 //!    off the creases. A sample with `D ≥` [`DISTORTION_LIMIT`] at least `R` away from the
 //!    demonstration is a cut candidate: a chart that reached past it would stretch.
@@ -315,7 +316,7 @@ fn distortion_candidates(
 ) -> Vec<u32> {
     let neighbours = VertexGraph::new(mesh, adjacency);
     let on_crease = crease_vertices(mesh, adjacency, strength);
-    let cell = radius / 4.0;
+    let cell = radius / 2.0;
     let mut taken: HashMap<[i64; 3], ()> = HashMap::new();
     let mut out = Vec::new();
     let mut scratch = Scratch::new(mesh.positions.len());
@@ -413,6 +414,10 @@ fn terminal_groups(adjacency: &Adjacency, terminal: &[bool]) -> Vec<Vec<u32>> {
 
 /// The harmonic fields over the faces' dual graph: field `k` is 1 on group `k`, 0 on the other
 /// groups and on `seed`, harmonic elsewhere. Faces the fixed set does not reach get 1.
+///
+/// On a large mesh the dual graph is first coarsened into clusters of about
+/// `faces / CLUSTER_TARGET` faces grown across non-crease edges (so creases stay exact), each
+/// of one kind (free, the seed, or one group); conductances between clusters add up.
 fn solve_fields(
     mesh: &Mesh,
     adjacency: &Adjacency,
@@ -422,23 +427,35 @@ fn solve_fields(
     groups: &[Vec<u32>],
 ) -> Result<Vec<Vec<f64>>, RegionError> {
     let faces = mesh.triangles.len();
-    // Only the faces connected to the seed take part; the rest cannot be in the region.
-    let reach = connected(adjacency, seed, &vec![true; faces]);
-    let mut inside = vec![false; faces];
-    for &f in &reach {
-        inside[f as usize] = true;
+    // Kinds: 0 free, 1 the seed, 2 + k group k, u32::MAX outside the seed's piece.
+    const OUTSIDE: u32 = u32::MAX;
+    let mut kind = vec![OUTSIDE; faces];
+    for f in connected(adjacency, seed, &vec![true; faces]) {
+        kind[f as usize] = 0;
     }
-    let mut terms = Vec::new();
+    kind[seed as usize] = 1;
+    for (k, group) in groups.iter().enumerate() {
+        for &f in group {
+            kind[f as usize] = 2 + k as u32;
+        }
+    }
+    let (cluster, clusters) = clusters(adjacency, strength, &kind, faces.div_ceil(CLUSTER_TARGET));
+    let mut cluster_kind = vec![0u32; clusters];
+    for f in 0..faces {
+        cluster_kind[cluster[f] as usize] = kind[f];
+    }
+    let mut weights: HashMap<(u32, u32), f64> = HashMap::new();
     for (e, &s) in strength.iter().enumerate() {
         let [a, b] = adjacency.edge_sides(e as u32) else {
             continue;
         };
-        let (f, g) = (a.face(), b.face());
-        if !inside[f as usize] {
+        let (f, g) = (a.face() as usize, b.face() as usize);
+        let (cf, cg) = (cluster[f], cluster[g]);
+        if cf == cg || kind[f] == OUTSIDE {
             continue;
         }
         let length = features.length[e];
-        let width = (features.centroids[f as usize] - features.centroids[g as usize]).length();
+        let width = (features.centroids[f] - features.centroids[g]).length();
         let base = length / width.max(1e-9 * length);
         let drop = if s < 0.5 {
             1.0
@@ -446,46 +463,85 @@ fn solve_fields(
             let k = if features.dihedral[e] < 0.0 { 3e4 } else { 1e4 };
             1.0 / (1.0 + k * s * s)
         };
-        // Never quite zero, so that every face stays tied to a fixed one.
-        terms.push(Term::edge(f, g, 0, 0, base * drop + 1e-12));
+        *weights.entry((cf.min(cg), cf.max(cg))).or_default() += base * drop;
     }
-    let mut fixed = vec![false; faces];
-    fixed[seed as usize] = true;
-    for group in groups {
-        for &f in group {
-            fixed[f as usize] = true;
-        }
-    }
-    // Faces outside the seed's piece are fixed too (at 1), so no free block floats.
-    for f in 0..faces {
-        if !inside[f] {
-            fixed[f] = true;
-        }
-    }
+    // Never quite zero, so that every cluster stays tied to a fixed one.
+    let terms: Vec<Term> = weights
+        .into_iter()
+        .map(|((a, b), w)| Term::edge(a, b, 0, 0, w + 1e-12))
+        .collect();
+    let fixed: Vec<bool> = cluster_kind.iter().map(|&k| k != 0).collect();
     let system =
-        System::new(faces, &fixed, &terms, "region field").map_err(|e| RegionError::Solver {
+        System::new(clusters, &fixed, &terms, "region field").map_err(|e| RegionError::Solver {
             reason: e.to_string(),
         })?;
     let targets = vec![[0.0; 2]; terms.len()];
     let mut out = Vec::with_capacity(groups.len());
-    for pair in groups.chunks(2) {
-        let mut values = vec![[0.0; 2]; faces];
-        for (col, group) in pair.iter().enumerate() {
-            for &f in group {
-                values[f as usize][col] = 1.0;
-            }
-        }
-        for f in 0..faces {
-            if !inside[f] {
-                values[f] = [1.0, 1.0];
-            }
-        }
+    for first in (0..groups.len()).step_by(2) {
+        let value = |k: u32, col: usize| match k {
+            OUTSIDE => 1.0,
+            k if k >= 2 && (k - 2) as usize == first + col => 1.0,
+            _ => 0.0,
+        };
+        let values: Vec<[f64; 2]> = cluster_kind
+            .iter()
+            .map(|&k| [value(k, 0), value(k, 1)])
+            .collect();
         let z = system.solve(&terms, &targets, &values);
-        for col in 0..pair.len() {
-            out.push(z.iter().map(|v| v[col]).collect());
+        for col in 0..2.min(groups.len() - first) {
+            out.push((0..faces).map(|f| z[cluster[f] as usize][col]).collect());
         }
     }
     Ok(out)
+}
+
+/// Faces per cluster target: meshes up to this many faces are solved face by face.
+const CLUSTER_TARGET: usize = 10_000;
+
+/// Clusters of at most `size` faces of one kind, grown breadth first across manifold edges
+/// that are not creases; returns each face's cluster and the number of clusters.
+fn clusters(
+    adjacency: &Adjacency,
+    strength: &[f64],
+    kind: &[u32],
+    size: usize,
+) -> (Vec<u32>, usize) {
+    let faces = kind.len();
+    let mut cluster = vec![u32::MAX; faces];
+    let mut count = 0u32;
+    let mut queue = std::collections::VecDeque::new();
+    for start in 0..faces {
+        if cluster[start] != u32::MAX {
+            continue;
+        }
+        cluster[start] = count;
+        queue.clear();
+        queue.push_back(start as u32);
+        let mut taken = 1;
+        while let Some(f) = queue.pop_front() {
+            if taken >= size {
+                break;
+            }
+            let edges = adjacency.face_edges(f);
+            for (k, g) in adjacency.neighbours(f).into_iter().enumerate() {
+                if taken >= size {
+                    break;
+                }
+                if g == crate::mesh::adjacency::NO_FACE
+                    || cluster[g as usize] != u32::MAX
+                    || kind[g as usize] != kind[start]
+                    || strength[edges[k] as usize] >= 1.0
+                {
+                    continue;
+                }
+                cluster[g as usize] = count;
+                taken += 1;
+                queue.push_back(g);
+            }
+        }
+        count += 1;
+    }
+    (cluster, count as usize)
 }
 
 /// The best isoline of `field`: the level whose cut edges are most crease-like.
