@@ -47,6 +47,9 @@ pub struct RegionReport {
     pub area: f64,
     /// The total length of the edges with one side in the region.
     pub border_length: f64,
+    /// For `auto`: how the region was found.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub auto: Option<auto::AutoReport>,
 }
 
 /// Why a region cannot be selected.
@@ -286,6 +289,7 @@ pub fn report(mesh: &Mesh, adjacency: &Adjacency, region: &[u32], method: String
         faces: region.len(),
         area,
         border_length,
+        auto: None,
     }
 }
 

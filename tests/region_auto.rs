@@ -424,3 +424,79 @@ fn the_turtle_shell_and_the_knight_head_are_proper_parts() {
     assert_proper(&knight, &found, at, 0.005, 0.6);
     println!("knight head IoU against the hand-made truth: {iou:.3}");
 }
+
+#[test]
+fn apply_and_suggest_use_the_automatic_region_end_to_end() {
+    // The stepped vase as STL, two units demonstrated up its frustum: the line of units stays
+    // on the frustum, the report says how the region was found, and the preview tints it.
+    let mut profile = vec![(0.0, 0.0)];
+    profile.extend((0..=6).map(|k| (10.0, 20.0 * k as f64 / 6.0)));
+    profile.extend((1..=8).map(|k| (10.0 - 5.0 * k as f64 / 8.0, 20.0 + 15.0 * k as f64 / 8.0)));
+    profile.push((0.0, 35.0));
+    let mesh = revolve(&profile, 96);
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("vase.stl");
+    std::fs::write(&stl, tabby::io::stl::write_binary(&mesh, "vase")).unwrap();
+    let hints = dir.path().join("vase.tabby.json");
+    std::fs::write(
+        &hints,
+        r#"{"version": 1, "textures": [{
+            "element": {"shape": {"circle": {"diameter": 1.5}}, "kind": "bump", "depth": 0.4},
+            "demonstration": [{"at": [0, 7.5, 27.5]}, {"at": [0, 7.2, 28.5]}]
+        }]}"#,
+    )
+    .unwrap();
+    let png = dir.path().join("vase.png");
+    let run = common::tabby()
+        .args([
+            "suggest",
+            stl.to_str().unwrap(),
+            "--png",
+            png.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    println!("{}", String::from_utf8_lossy(&run.stdout));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let out = dir.path().join("vase.3mf");
+    let run = common::tabby()
+        .args([
+            "apply",
+            stl.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("vase.report.json")).unwrap())
+            .unwrap();
+    let region = &report["textures"][0]["region"];
+    assert!(
+        region["method"]
+            .as_str()
+            .unwrap()
+            .starts_with("auto: harmonic field"),
+        "{region}"
+    );
+    assert_eq!(region["auto"]["method"], "harmonic field");
+    // The frustum alone: 96 × 8 × 2 faces, its area that of the cone's side.
+    assert_eq!(region["faces"], 1536);
+    let side = std::f64::consts::PI * (10.0 + 5.0) * (5.0f64.powi(2) + 15.0f64.powi(2)).sqrt();
+    let area = region["area"].as_f64().unwrap();
+    assert!((area - side).abs() < 0.01 * side, "{area} vs {side}");
+    assert!(region["border_length"].as_f64().unwrap() > 0.0);
+    common::assert_valid_3mf(&[out]);
+}

@@ -274,7 +274,7 @@ pub fn plan_texture(
                 at: at(&format!("/demonstration/{k}/at")),
                 message: format!(
                     "demonstrated unit {} is {:.3} from the surface, more than {} unit sizes ({:.3}); the nearest surface point is [{:.3}, {:.3}, {:.3}]",
-                    k + 1,
+                    k,
                     p.distance,
                     options.max_offset_units,
                     options.max_offset_units * unit_size * scale,
@@ -287,6 +287,7 @@ pub fn plan_texture(
         points.push(p);
     }
     let seed = points[0].face;
+    let mut auto_report = None;
     let (faces, method) = match &texture.region {
         Region::All => (region::all(mesh), "all".to_owned()),
         Region::Faces(list) => {
@@ -336,10 +337,12 @@ pub fn plan_texture(
                     source,
                 })?;
             let method = found.report.describe();
+            auto_report = Some(found.report);
             (found.faces, method)
         }
     };
-    let region_report = region::report(mesh, &adjacency, &faces, method);
+    let mut region_report = region::report(mesh, &adjacency, &faces, method);
+    region_report.auto = auto_report;
     timings.region += t.elapsed().as_secs_f64();
 
     (options.progress)(&format!("charting the region ({} faces)", faces.len()));
