@@ -488,8 +488,8 @@ fn solve_fields(
             .map(|&k| [value(k, 0), value(k, 1)])
             .collect();
         let z = system.solve(&terms, &targets, &values);
-        for col in 0..2.min(groups.len() - first) {
-            out.push((0..faces).map(|f| z[cluster[f] as usize][col]).collect());
+        for col in (0..2).take(groups.len() - first) {
+            out.push(cluster.iter().map(|&c| z[c as usize][col]).collect());
         }
     }
     Ok(out)
