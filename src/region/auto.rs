@@ -738,3 +738,116 @@ impl AutoReport {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives::{cube, cylinder, grid_box};
+    use crate::mesh::weld::{WeldOptions, weld};
+
+    fn welded(mesh: &Mesh) -> (Mesh, Adjacency) {
+        let m = weld(mesh, &WeldOptions::DEFAULT).mesh;
+        let a = Adjacency::new(&m);
+        (m, a)
+    }
+
+    fn centre(m: &Mesh, f: u32) -> Vec3 {
+        m.corners(f as usize).iter().sum::<Vec3>() / 3.0
+    }
+
+    #[test]
+    fn the_default_radius_follows_the_spacing_not_the_unit() {
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(4.0, 0.0, 0.0),
+            Vec3::new(0.0, 3.0, 0.0),
+        ];
+        assert_eq!(default_radius(&points, 1.0), 9.0);
+        assert_eq!(default_radius(&points, 5.0), 9.0);
+        assert_eq!(default_radius(&points[..1], 2.0), 12.0);
+    }
+
+    #[test]
+    fn a_box_face_is_its_own_region() {
+        let (m, a) = welded(&grid_box(6, Vec3::new(20.0, 20.0, 20.0)));
+        let top = (0..m.triangles.len() as u32)
+            .find(|&f| m.face_cross(f as usize).normalize().z > 0.99)
+            .unwrap();
+        let found = auto(&m, &a, top, centre(&m, top), 10.0).unwrap();
+        assert!(
+            found
+                .faces
+                .iter()
+                .all(|&f| m.face_cross(f as usize).normalize().z > 0.99)
+        );
+        assert_eq!(found.faces.len(), 6 * 6 * 2);
+        assert_eq!(found.report.method, "harmonic field");
+        assert!(found.report.crease_support >= SUPPORTED);
+    }
+
+    #[test]
+    fn clusters_keep_to_one_kind_and_never_cross_a_crease() {
+        let (m, a) = welded(&cylinder(10.0, 20.0, 64, 16));
+        let f = Features::new(&m, &a);
+        let strength: Vec<f64> = f.dihedral.iter().map(|d| d.abs() / 0.5).collect();
+        let kind: Vec<u32> = (0..m.triangles.len() as u32)
+            .map(|t| u32::from(centre(&m, t).x > 0.0))
+            .collect();
+        let (cluster, count) = clusters(&a, &strength, &kind, 7);
+        let mut size = vec![0; count];
+        for &c in &cluster {
+            size[c as usize] += 1;
+        }
+        assert!(size.iter().all(|&s| (1..=7).contains(&s)));
+        for e in 0..a.edge_count() as u32 {
+            if let [s, t] = a.edge_sides(e) {
+                let (p, q) = (s.face() as usize, t.face() as usize);
+                if cluster[p] == cluster[q] {
+                    assert!(strength[e as usize] < 1.0, "a cluster crosses crease {e}");
+                    assert_eq!(kind[p], kind[q]);
+                }
+            }
+        }
+        // Size one leaves every face alone.
+        assert_eq!(clusters(&a, &strength, &kind, 1).1, m.triangles.len());
+    }
+
+    #[test]
+    fn the_best_cut_follows_the_crease() {
+        // On a box's top the field rises gently along x, and it is 0.9 on the other faces:
+        // the best level cuts along the top's creased border, not across the top.
+        let (m, a) = welded(&grid_box(4, Vec3::new(10.0, 10.0, 10.0)));
+        let f = Features::new(&m, &a);
+        let top: Vec<u32> = (0..m.triangles.len() as u32)
+            .filter(|&t| m.face_cross(t as usize).normalize().z > 0.99)
+            .collect();
+        let field: Vec<f64> = (0..m.triangles.len() as u32)
+            .map(|t| {
+                if top.contains(&t) {
+                    0.1 + 0.01 * centre(&m, t).x
+                } else {
+                    0.9
+                }
+            })
+            .collect();
+        let strength: Vec<f64> = f.dihedral.iter().map(|d| d.abs()).collect();
+        let cut = best_cut(&a, &f, &strength, &field);
+        assert!(cut.crease_support >= 0.99, "{cut:?}");
+        assert!(cut.level > 0.1 + 0.01 * 10.0 && cut.level <= 0.9, "{cut:?}");
+    }
+
+    #[test]
+    fn the_region_holds_the_seed_in_one_piece() {
+        let (m, a) = welded(&cylinder(8.0, 30.0, 48, 12));
+        for seed in (0..m.triangles.len() as u32).step_by(97) {
+            let found = auto(&m, &a, seed, centre(&m, seed), 6.0).unwrap();
+            assert!(found.faces.binary_search(&seed).is_ok());
+            let mut member = vec![false; m.triangles.len()];
+            for &f in &found.faces {
+                member[f as usize] = true;
+            }
+            assert_eq!(connected(&a, seed, &member).len(), found.faces.len());
+            assert!(found.faces.len() < m.triangles.len());
+        }
+    }
+}
