@@ -742,7 +742,7 @@ impl AutoReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::primitives::{cube, cylinder, grid_box};
+    use crate::mesh::primitives::{cylinder, grid_box};
     use crate::mesh::weld::{WeldOptions, weld};
 
     fn welded(mesh: &Mesh) -> (Mesh, Adjacency) {
