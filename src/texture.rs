@@ -10,6 +10,8 @@
 //!   imprinted as nested constraints, each vertex at the profile's height for its distance to
 //!   the unit's boundary), and the checks that name a unit whose extrusion would make the
 //!   solid intersect itself.
+//! - [`separate()`] splits a raised relief into two solids that touch face to face: the base,
+//!   and the texture standing on it, for printing the texture as a part of its own.
 //!
 //! The UV chart itself comes from the parameterization stage; these modules only read it, one
 //! UV triangle per region face, so that an annulus chart whose seam gives one vertex two UVs is
@@ -20,6 +22,7 @@ pub mod extrude;
 pub mod hole;
 pub mod imprint;
 pub mod relief;
+pub mod separate;
 pub mod union;
 
 pub use extrude::{ExtrudeError, ExtrudeOptions, extrude};
@@ -27,3 +30,4 @@ pub use imprint::{
     Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint, imprint_nested,
 };
 pub use relief::{Relief, ReliefError, ReliefOptions, ReliefShape, relief};
+pub use separate::{SeparateError, Separated, separate};

@@ -9,7 +9,7 @@ use glam::DVec2;
 use tabby::hints::Profile;
 use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::{Mesh, Vec3, primitives};
-use tabby::texture::{ReliefError, ReliefOptions, UvRegion, relief};
+use tabby::texture::{ReliefError, ReliefOptions, SeparateError, UvRegion, relief, separate};
 
 fn assert_solid(mesh: &Mesh) {
     let report = validate(mesh, &ValidateOptions::DEFAULT);
@@ -219,6 +219,139 @@ fn error_ring_spacing() {
     assert_eq!(e, ReliefError::RingSpacing { spacing: 0.0 });
 }
 
+/// The volume of a closed mesh and its connected components, after our validator passes it.
+fn solid_parts(mesh: &Mesh) -> (f64, usize) {
+    assert_solid(mesh);
+    let report = validate(mesh, &ValidateOptions::DEFAULT);
+    (report.volume, report.component_count)
+}
+
+#[test]
+fn a_separated_relief_is_two_solids_whose_volumes_add_up() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let units = [
+        unit_id(0, circle(DVec2::new(5.0, 5.0), 2.0, 48)),
+        unit_id(1, circle(DVec2::new(12.0, 12.0), 3.0, 7)),
+        // Cut at the plate's edge, so its wall stands on the border.
+        unit_id(2, circle(DVec2::new(19.5, 5.0), 1.5, 24)),
+    ];
+    for profile in [
+        Profile::Flat,
+        Profile::Chamfer,
+        Profile::Cone,
+        Profile::Dome,
+    ] {
+        let out = relief(&mesh, &region, &units, &options(0.8, profile)).unwrap();
+        let whole = out.mesh.signed_volume();
+        let shapes = out.shapes.len();
+        let footprint: f64 = out.shapes.iter().map(|s| s.footprint_area).sum();
+        let parts = separate(out).unwrap();
+        let (base, base_components) = solid_parts(&parts.base);
+        let (texture, texture_components) = solid_parts(&parts.texture);
+        assert_eq!(base_components, 1, "{profile:?}");
+        assert_eq!(
+            texture_components, shapes,
+            "{profile:?}: one solid per bump"
+        );
+        assert!(
+            (base - mesh.signed_volume()).abs() < 1e-9 * base,
+            "{profile:?}: the base is the plate"
+        );
+        assert!(
+            (base + texture - whole).abs() < 1e-9 * whole,
+            "{profile:?}: {base} + {texture} vs {whole}"
+        );
+        // The cap is the footprint facing into the base: all of it for the flat profile;
+        // the others leave out the footprint faces that do not move.
+        let cap: f64 = parts
+            .texture
+            .triangles
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| parts.texture.face_cross(*f).z < 0.0)
+            .map(|(f, _)| parts.texture.face_cross(f).length() / 2.0)
+            .sum();
+        let tolerance = 1e-9 * footprint;
+        assert!(
+            if profile == Profile::Flat {
+                (cap - footprint).abs() < tolerance
+            } else {
+                cap > 0.5 * footprint && cap < footprint + tolerance
+            },
+            "{profile:?}: cap {cap} vs footprint {footprint}"
+        );
+        let inside = parts.footprint.iter().filter(|i| **i).count();
+        assert!(inside > 0 && parts.footprint.len() == parts.base.triangles.len());
+        assert_eq!(parts.base_origin.len(), parts.base.triangles.len());
+    }
+}
+
+/// Regression (found by the proptest below): two units that barely overlap meet in a neck
+/// narrower than the first inset. An edge across the neck had both ends on the boundary, so
+/// the cone profile left it on the surface while the faces on both sides rose; separated, it
+/// was an edge of four faces. Such chords are now split, and the neck rises.
+#[test]
+fn a_neck_between_barely_overlapping_units_separates_into_one_solid() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let units = [
+        unit_id(
+            0,
+            circle(
+                DVec2::new(7.842901928800872, 10.19390776519827),
+                1.6543595455972382,
+                23,
+            ),
+        ),
+        unit_id(
+            1,
+            circle(
+                DVec2::new(7.628231330030305, 12.809633358339754),
+                0.9822770664563132,
+                17,
+            ),
+        ),
+    ];
+    for profile in [Profile::Cone, Profile::Dome, Profile::Chamfer] {
+        let out = relief(&mesh, &region, &units, &options(0.1, profile)).unwrap();
+        assert_solid(&out.mesh);
+        assert_eq!(out.shapes.len(), 1, "the two units merge");
+        let parts = separate(out).unwrap();
+        let (_, components) = solid_parts(&parts.texture);
+        assert_eq!(components, 1, "{profile:?}");
+    }
+}
+
+#[test]
+fn an_emboss_cannot_be_separated() {
+    let mesh = plate(4.0);
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let out = relief(
+        &mesh,
+        &region,
+        &[unit(circle(DVec2::splat(10.0), 2.0, 24))],
+        &options(-0.5, Profile::Flat),
+    )
+    .unwrap();
+    assert_eq!(
+        separate(out).unwrap_err(),
+        SeparateError::NotRaised { depth: -0.5 }
+    );
+}
+
 fn profile_of(i: u8) -> Profile {
     [
         Profile::Flat,
@@ -254,5 +387,15 @@ proptest::proptest! {
         proptest::prop_assert!(dv * depth > 0.0, "{dv} for depth {depth}");
         let footprint: f64 = out.shapes.iter().map(|s| s.footprint_area).sum();
         proptest::prop_assert!(dv.abs() <= footprint * depth.abs() * (1.0 + 1e-9));
+        // Bumps separate into the base and the texture, whose volumes add up to the whole.
+        if depth > 0.0 {
+            let whole = out.mesh.signed_volume();
+            let shapes = out.shapes.len();
+            let parts = separate(out).map_err(|e| proptest::test_runner::TestCaseError::fail(e.to_string()))?;
+            let (base, _) = solid_parts(&parts.base);
+            let (texture, components) = solid_parts(&parts.texture);
+            proptest::prop_assert_eq!(components, shapes);
+            proptest::prop_assert!((base + texture - whole).abs() < 1e-9 * whole);
+        }
     }
 }

@@ -28,6 +28,10 @@
 //! `3..=max_rings` (`6..` for the dome), and for cone and dome one more ring just short of the
 //! top (`θ = π/2 · (1 − 1/4n)`, `d = r (1 − 1/4n)`). An inset that vanishes (a thin unit) adds no ring. Every vertex gets
 //! `H(d)` from its own distance `d`, so mesh vertices between rings follow the profile too.
+//! An interior edge whose two ends lie on the boundary (a chord across a neck where two units
+//! barely overlap, or across a unit thinner than its first inset) would stay on the surface
+//! while its faces rise, pinching the bump to zero thickness; each is split at its midpoint
+//! first (`chord`), so that the profile raises it.
 //!
 //! # Checks
 //!
@@ -56,6 +60,7 @@
 //!
 //! [`ReliefError`]: the imprint's and the extrusion's errors, a bad option, and the two checks.
 
+mod chord;
 pub mod inset;
 mod nearest;
 
@@ -145,6 +150,20 @@ pub struct Relief {
     /// Per face of `mesh`: the index in `shapes` of the patch it belongs to (moved faces and
     /// walls), or `u32::MAX`.
     pub face_shape: Vec<u32>,
+    /// The imprinted surface before anything moved: the input cut along the units'
+    /// boundaries, closed and oriented when the input is. Its faces are the first faces of
+    /// `mesh`, in the same order, and its vertices keep their indices in `mesh`; a vertex on a
+    /// patch boundary also keeps its position there.
+    pub base: Mesh,
+    /// Per face of `base`: the input face it is part of.
+    pub base_origin: Vec<u32>,
+    /// Per face of `base`: inside a unit (the faces that moved).
+    pub base_inside: Vec<bool>,
+    /// The boundaries of the inside patches of `base` as vertex cycles, each with the inside
+    /// on its left ([`Imprint::boundary_loops`]).
+    pub boundary_loops: Vec<Vec<u32>>,
+    /// The signed depth it was made with ([`ReliefOptions::depth`]).
+    pub depth: f64,
 }
 
 /// Why a relief failed.
@@ -276,7 +295,10 @@ pub fn relief(
             }
         }
     }
-    let im = imprint_rings(mesh, region, rings, &options.imprint)?;
+    let mut im = imprint_rings(mesh, region, rings, &options.imprint)?;
+    if options.profile != Profile::Flat {
+        chord::split_chords(&mut im, mesh);
+    }
     let nearest = Nearest::new(union.iter().map(|s| s.rings.as_slice()));
     let unit_of = |s: u32| -> u32 {
         union
@@ -353,6 +375,11 @@ pub fn relief(
         mesh: out,
         shapes,
         face_shape,
+        base: im.mesh,
+        base_origin: im.face_origin,
+        base_inside: im.inside,
+        boundary_loops: im.boundary_loops,
+        depth,
     })
 }
 
