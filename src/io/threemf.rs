@@ -65,12 +65,16 @@
 mod flatten;
 mod model;
 mod opc;
+mod parts;
 mod project;
 mod stamp;
 mod writer;
 mod xml;
 
-pub use writer::{METADATA_NAMESPACE, METADATA_PREFIX, WriteOptions, write_model};
+pub use parts::{PartsLayout, PartsPlacement};
+pub use writer::{
+    METADATA_NAMESPACE, METADATA_PREFIX, WriteOptions, write_model, write_model_parts,
+};
 
 use super::{Model, Unit};
 use crate::mesh::Mesh;
@@ -591,6 +595,8 @@ pub struct Package {
     pub(crate) replaced_roots: BTreeMap<u32, (String, u32)>,
     /// tabby metadata to write into the start part on write-back, `(key, value)`.
     pub(crate) stamped: Vec<(String, String)>,
+    /// Start-part objects replaced by parts since reading, by object id.
+    pub(crate) separated: BTreeMap<u32, parts::Separation>,
 }
 
 impl Package {

@@ -252,3 +252,22 @@ fn collect_leaves(
         }
     }
 }
+
+/// Object `id` of the start part as the mesh objects under it, each in the object's frame.
+pub fn object_parts(package: &Package, id: u32) -> Option<Vec<Object>> {
+    package.models.get(&package.start)?.object(id)?;
+    let mut out = Vec::new();
+    for ((part, leaf), to_frame) in leaves(package, &package.start, id) {
+        let Some(o) = package.models.get(&part).and_then(|m| m.object(leaf)) else {
+            continue;
+        };
+        let mut mesh = Mesh::default();
+        append(package, &part, leaf, to_frame, &mut mesh);
+        out.push(Object {
+            name: o.name.clone(),
+            id: Some(leaf),
+            mesh,
+        });
+    }
+    Some(out)
+}

@@ -62,6 +62,8 @@ pub struct ObjectDef {
     pub kind: ObjectType,
     /// Its mesh or components.
     pub content: Content,
+    /// The byte range of its start tag (`<object …>`) in the part's text.
+    pub tag: Range<usize>,
 }
 
 /// What an object is made of.
@@ -594,6 +596,7 @@ impl Parser<'_> {
                         name,
                         kind,
                         content: Content::Components(Vec::new()),
+                        tag: offset as usize..end as usize,
                     },
                     has_pid: pid.is_some(),
                     mesh: None,

@@ -175,6 +175,7 @@ pub fn read_package(bytes: &[u8], options: &ReadOptions) -> Result<Package, Thre
         replaced: Default::default(),
         replaced_roots: Default::default(),
         stamped: Vec::new(),
+        separated: Default::default(),
     })
 }
 

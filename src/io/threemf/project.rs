@@ -21,6 +21,7 @@
 
 use super::flatten;
 use super::model::Content;
+use super::parts::{Separation, components_edits, split_volumes};
 use super::stamp;
 use super::writer::{self, entry_options};
 use super::xml;
@@ -30,7 +31,7 @@ use quick_xml::events::Event;
 use std::collections::BTreeMap;
 use std::io::Write as _;
 
-const PRUSA_CONFIG: &str = "Metadata/Slic3r_PE_model.config";
+pub(crate) const PRUSA_CONFIG: &str = "Metadata/Slic3r_PE_model.config";
 const BAMBU_CONFIG: &str = "Metadata/model_settings.config";
 
 impl Package {
@@ -59,6 +60,9 @@ impl Package {
             .is_none()
         {
             return Err(cannot(format!("{start} has no such object")));
+        }
+        if self.separated.contains_key(&object_id) {
+            return Err(cannot("it was replaced by parts already".into()));
         }
         writer::check_mesh(mesh, object_id)?;
         let leaves = flatten::leaves(self, &start, object_id);
@@ -119,6 +123,17 @@ impl Package {
         for ((part, id), mesh) in &self.replaced {
             by_part.entry(part).or_default().push((*id, mesh));
         }
+        let components: Vec<(u32, &[(u32, Option<String>, Mesh)])> = self
+            .separated
+            .iter()
+            .filter_map(|(&id, s)| match s {
+                Separation::Components(parts) => Some((id, parts.as_slice())),
+                Separation::PrusaVolumes(_) => None,
+            })
+            .collect();
+        if !components.is_empty() {
+            by_part.entry(self.start.as_str()).or_default();
+        }
         for (part, meshes) in by_part {
             let Some(model) = self.models.get(part) else {
                 continue;
@@ -129,25 +144,34 @@ impl Package {
             };
             let xt = xml::utf8(part, bytes)?;
             let text = xt.text;
-            let mut spans: Vec<_> = meshes
+            let mut edits: Vec<(std::ops::Range<usize>, Vec<u8>)> = meshes
                 .iter()
                 .filter_map(|&(id, mesh)| match &model.object(id)?.content {
-                    Content::Mesh(_, span) => Some((span.clone(), mesh)),
+                    Content::Mesh(_, span) => {
+                        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+                        let indent: String = text[line_start..span.start]
+                            .chars()
+                            .take_while(|c| c.is_whitespace())
+                            .collect();
+                        Some((span.clone(), writer::mesh_xml(mesh, 1.0, &indent)))
+                    }
                     Content::Components(_) => None,
                 })
                 .collect();
-            spans.sort_by_key(|(span, _)| span.start);
+            if part == self.start {
+                for &(id, parts) in &components {
+                    if let Some(def) = model.object(id) {
+                        edits.extend(components_edits(text, def, parts));
+                    }
+                }
+            }
+            edits.sort_by_key(|(range, _)| (range.start, range.end));
             let mut out = bytes[..xt.bom].to_vec();
             let mut done = 0;
-            for (span, mesh) in spans {
-                let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
-                let indent: String = text[line_start..span.start]
-                    .chars()
-                    .take_while(|c| c.is_whitespace())
-                    .collect();
-                out.extend_from_slice(&text.as_bytes()[done..span.start]);
-                out.extend_from_slice(&writer::mesh_xml(mesh, 1.0, &indent));
-                done = span.end;
+            for (range, replacement) in edits {
+                out.extend_from_slice(&text.as_bytes()[done..range.start]);
+                out.extend_from_slice(&replacement);
+                done = range.end;
             }
             out.extend_from_slice(&text.as_bytes()[done..]);
             changed.insert(entry.to_ascii_lowercase(), out);
@@ -172,7 +196,7 @@ impl Package {
             let leaves: Vec<(u32, usize)> = self
                 .replaced_roots
                 .values()
-                .filter(|k| k.0 == self.start)
+                .filter(|k| k.0 == self.start && !self.separated.contains_key(&k.1))
                 .filter_map(|k| Some((k.1, self.replaced.get(k)?.triangles.len())))
                 .collect();
             let updated = edit_config(PRUSA_CONFIG, config, |stack, local| {
@@ -190,6 +214,19 @@ impl Package {
                     None => Vec::new(),
                 }
             })?;
+            let volumes: Vec<(u32, &[(String, usize, usize)])> = self
+                .separated
+                .iter()
+                .filter_map(|(&id, s)| match s {
+                    Separation::PrusaVolumes(v) => Some((id, v.as_slice())),
+                    Separation::Components(_) => None,
+                })
+                .collect();
+            let updated = if volumes.is_empty() {
+                updated
+            } else {
+                split_volumes(&updated, &volumes)?
+            };
             if updated != config {
                 changed.insert(PRUSA_CONFIG.to_ascii_lowercase(), updated);
             }
@@ -260,7 +297,7 @@ impl Package {
 }
 
 /// How many `<volume>` elements PrusaSlicer's config gives object `id`.
-fn prusa_volumes(config: &[u8], id: u32) -> Result<usize, ThreeMfError> {
+pub(crate) fn prusa_volumes(config: &[u8], id: u32) -> Result<usize, ThreeMfError> {
     let mut n = 0;
     let want = id.to_string();
     edit_config(PRUSA_CONFIG, config, |stack, local| {
@@ -344,7 +381,7 @@ fn edit_config(
 
 /// `tag` (a start tag's text) with attribute `name` set to `value` (already escaped), or
 /// `None` when the tag has no such attribute.
-fn set_attribute(tag: &str, name: &str, value: &str) -> Option<String> {
+pub(crate) fn set_attribute(tag: &str, name: &str, value: &str) -> Option<String> {
     let b = tag.as_bytes();
     let mut from = 0;
     while let Some(i) = tag[from..].find(name).map(|i| i + from) {

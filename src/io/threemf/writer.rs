@@ -1,6 +1,12 @@
 //! The writer for new 3MF files: one model part at `/3D/3dmodel.model`, one object and one
 //! build item per [`Model`] object, coordinates in millimetres.
 //!
+//! An object may instead be written as parts ([`write_model_parts`]): each part a mesh object
+//! of its own, and the object a components object that places them all (3MF core §4.2, the
+//! way Bambu Studio and OrcaSlicer store the parts of one object). Objects are numbered from 1
+//! in file order, each part just before the object it belongs to, since a component may only
+//! refer to an object defined before it.
+//!
 //! Output is deterministic: the same model and options give the same bytes, whatever the
 //! number of threads formatting the meshes (see the `mesh` submodule). Parts are written in a
 //! fixed order with the zip epoch (1980-01-01 00:00) as their time and mode 0644; coordinates
@@ -20,7 +26,7 @@ use super::ThreeMfError;
 use super::model::CORE_NS;
 use super::opc::{MODEL_TYPE, RELS_TYPE, START_REL};
 use super::xml;
-use crate::io::Model;
+use crate::io::{Model, Object};
 use crate::mesh::Mesh;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -82,6 +88,21 @@ pub const CONTENT_TYPES: &str = concat!(
 /// # Errors
 /// See the module docs.
 pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, ThreeMfError> {
+    write_model_parts(model, &[], options).map(|(bytes, _)| bytes)
+}
+
+/// Writes a new 3MF package holding `model`, where `parts[i]`, when given and not empty,
+/// replaces the mesh of object `i` by parts: one mesh object per part (named by its `name`),
+/// placed by a components object that keeps the object's name. Returns the package and, per
+/// object, the ids of its parts' mesh objects (empty for an object written as one mesh).
+///
+/// # Errors
+/// See the module docs.
+pub fn write_model_parts(
+    model: &Model,
+    parts: &[Vec<Object>],
+    options: &WriteOptions,
+) -> Result<(Vec<u8>, Vec<Vec<u32>>), ThreeMfError> {
     debug_assert!(CONTENT_TYPES.contains(RELS_TYPE) && CONTENT_TYPES.contains(MODEL_TYPE));
     for (key, _) in &options.metadata {
         if !xml::is_ncname(key) {
@@ -89,14 +110,34 @@ pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, Thr
         }
     }
     let scale = model.unit.in_mm();
+    let parts_of = |i: usize| parts.get(i).map_or(&[][..], Vec::as_slice);
+    // Ids: each part, then its object, in file order.
+    let mut ids: Vec<(Vec<u32>, u32)> = Vec::with_capacity(model.objects.len());
+    let mut next = 1u32;
+    for i in 0..model.objects.len() {
+        let part_ids: Vec<u32> = (next..next + parts_of(i).len() as u32).collect();
+        next += part_ids.len() as u32;
+        ids.push((part_ids, next));
+        next += 1;
+    }
     for (i, o) in model.objects.iter().enumerate() {
-        check_mesh(&o.mesh, i as u32 + 1)?;
+        if parts_of(i).is_empty() {
+            check_mesh(&o.mesh, ids[i].1)?;
+        }
+        for (p, &id) in parts_of(i).iter().zip(&ids[i].0) {
+            check_mesh(&p.mesh, id)?;
+        }
     }
     let estimate = 4096
         + model
             .objects
             .iter()
-            .map(|o| o.mesh.positions.len() * 70 + o.mesh.triangles.len() * 45)
+            .enumerate()
+            .flat_map(|(i, o)| {
+                let own = parts_of(i).is_empty().then_some(&o.mesh);
+                own.into_iter().chain(parts_of(i).iter().map(|p| &p.mesh))
+            })
+            .map(|m| m.positions.len() * 70 + m.triangles.len() * 45)
             .sum::<usize>();
     let level = options.compression_level;
     let capacity = if level == 0 { estimate } else { estimate / 4 };
@@ -141,27 +182,48 @@ pub fn write_model(model: &Model, options: &WriteOptions) -> Result<Vec<u8>, Thr
     }
     s.push_str(" <resources>\n");
     for (i, o) in model.objects.iter().enumerate() {
-        let id = i as u32 + 1;
-        let _ = write!(s, "  <object id=\"{id}\" type=\"model\"");
-        if let Some(n) = &o.name {
-            let _ = write!(s, " name=\"{}\"", xml::escape(n));
+        let (part_ids, id) = &ids[i];
+        let meshes: Vec<(u32, Option<&String>, &Mesh)> = if part_ids.is_empty() {
+            vec![(*id, o.name.as_ref(), &o.mesh)]
+        } else {
+            parts_of(i)
+                .iter()
+                .zip(part_ids)
+                .map(|(p, &pid)| (pid, p.name.as_ref(), &p.mesh))
+                .collect()
+        };
+        for (mesh_id, name, m) in meshes {
+            let _ = write!(s, "  <object id=\"{mesh_id}\" type=\"model\"");
+            if let Some(n) = name {
+                let _ = write!(s, " name=\"{}\"", xml::escape(n));
+            }
+            s.push_str(">\n   ");
+            w.write_all(std::mem::take(&mut s).as_bytes())
+                .map_err(|e| zip_error(&e))?;
+            mesh::write_mesh(m, scale, "   ", &mut |piece: &[u8]| w.write_all(piece))
+                .map_err(|e| zip_error(&e))?;
+            s.push_str("\n  </object>\n");
         }
-        s.push_str(">\n   ");
-        w.write_all(std::mem::take(&mut s).as_bytes())
-            .map_err(|e| zip_error(&e))?;
-        mesh::write_mesh(&o.mesh, scale, "   ", &mut |piece: &[u8]| {
-            w.write_all(piece)
-        })
-        .map_err(|e| zip_error(&e))?;
-        s.push_str("\n  </object>\n");
+        if !part_ids.is_empty() {
+            let _ = write!(s, "  <object id=\"{id}\" type=\"model\"");
+            if let Some(n) = &o.name {
+                let _ = write!(s, " name=\"{}\"", xml::escape(n));
+            }
+            s.push_str(">\n   <components>\n");
+            for pid in part_ids {
+                let _ = writeln!(s, "    <component objectid=\"{pid}\"/>");
+            }
+            s.push_str("   </components>\n  </object>\n");
+        }
     }
     s.push_str(" </resources>\n <build>\n");
-    for i in 0..model.objects.len() {
-        let _ = writeln!(s, "  <item objectid=\"{}\"/>", i + 1);
+    for (_, id) in &ids {
+        let _ = writeln!(s, "  <item objectid=\"{id}\"/>");
     }
     s.push_str(" </build>\n</model>\n");
     w.write_all(s.as_bytes()).map_err(|e| zip_error(&e))?;
-    Ok(w.finish().map_err(|e| zip_error(&e))?.into_inner())
+    let bytes = w.finish().map_err(|e| zip_error(&e))?.into_inner();
+    Ok((bytes, ids.into_iter().map(|(p, _)| p).collect()))
 }
 
 fn zip_error(e: &dyn std::fmt::Display) -> ThreeMfError {
