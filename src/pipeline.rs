@@ -33,6 +33,7 @@
 mod error;
 pub mod measure;
 mod model;
+mod parts;
 pub mod report;
 mod stage;
 pub mod suggest;
@@ -48,6 +49,7 @@ use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::verify::{self, Failure};
 use model::{encode, load, pick_object};
+use parts::Separated;
 use report::{HintsSource, Report, TextureReport, Timings, Tool, Verification};
 use stage::{TextureJob, apply_texture};
 use std::path::Path;
@@ -67,6 +69,11 @@ pub struct RunOptions<'a> {
     /// The tolerance to which curved unit outlines are flattened, in millimetres.
     /// Default: 0.01.
     pub flatten_tolerance_mm: f64,
+    /// Write each textured object as two parts of one object, the base and the texture (the
+    /// bumps, each closed by its footprint on the base), so that a multi-material printer can
+    /// print the texture in another colour; see [`separate`](crate::texture::separate()).
+    /// Only bumps can be separated. Default: false.
+    pub separate_volume: bool,
 }
 
 impl RunOptions<'_> {
@@ -75,6 +82,7 @@ impl RunOptions<'_> {
         progress: &|_| {},
         max_offset_units: 3.0,
         flatten_tolerance_mm: 0.01,
+        separate_volume: false,
     };
 }
 
@@ -121,7 +129,11 @@ struct Loaded {
     before: Vec<Option<(f64, usize)>>,
 }
 
-fn load_all(model_path: &Path, hints_path: &Path) -> Result<Loaded, PipelineError> {
+fn load_all(
+    model_path: &Path,
+    hints_path: &Path,
+    separate_volume: bool,
+) -> Result<Loaded, PipelineError> {
     let text = std::fs::read_to_string(hints_path).map_err(|source| HintsError::Io {
         path: hints_path.to_owned(),
         source,
@@ -139,6 +151,9 @@ fn load_all(model_path: &Path, hints_path: &Path) -> Result<Loaded, PipelineErro
     let mut assignment = Vec::with_capacity(hints.textures.len());
     for (i, t) in hints.textures.iter().enumerate() {
         assignment.push(pick_object(&targets, t.object.as_ref(), &located, i)?);
+    }
+    if separate_volume {
+        check_separable(&hints, &source, &targets, &assignment, &located)?;
     }
     let mut current: Vec<Option<Mesh>> = vec![None; targets.len()];
     let mut before: Vec<Option<(f64, usize)>> = vec![None; targets.len()];
@@ -170,6 +185,47 @@ fn load_all(model_path: &Path, hints_path: &Path) -> Result<Loaded, PipelineErro
         current,
         before,
     })
+}
+
+/// Refuses, before any work, what `--separate-volume` cannot write: a texture that is not a
+/// bump, and a 3MF object whose package cannot hold its parts.
+fn check_separable(
+    hints: &hints::Hints,
+    source: &model::Source,
+    targets: &[model::Target],
+    assignment: &[usize],
+    located: &HintsText,
+) -> Result<(), PipelineError> {
+    for (i, t) in hints.textures.iter().enumerate() {
+        if t.element.kind != hints::Kind::Bump {
+            let kind = if t.element.kind == hints::Kind::Hole {
+                "a hole"
+            } else {
+                "an emboss"
+            };
+            return Err(PipelineError::SeparateVolume {
+                at: Some(located.at(format!("/textures/{i}/element/kind"))),
+                message: format!(
+                    "texture {i} is {kind}, which removes material from the object instead of \
+                     adding it, so there is no texture part to write; only bumps can be a part \
+                     of their own"
+                ),
+            });
+        }
+    }
+    if let model::Source::ThreeMf(package) = source {
+        for &k in assignment {
+            if let Some(id) = targets[k].id {
+                package
+                    .parts_layout(id)
+                    .map_err(|e| PipelineError::SeparateVolume {
+                        at: None,
+                        message: format!("object {}: {e}", targets[k].label),
+                    })?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The signature of one texture's work: the object's current mesh in, its next mesh out.
@@ -229,6 +285,58 @@ fn each_texture(
     Ok(reports)
 }
 
+/// One mesh's verdict: ours and Manifold's.
+struct MeshVerdict {
+    /// What is wrong; empty when it passes.
+    errors: Vec<String>,
+    /// The checkers that looked at it, with their versions.
+    checkers: Vec<String>,
+    triangles: usize,
+    volume: f64,
+    /// Intersecting face pairs.
+    crossings: usize,
+    components: usize,
+}
+
+/// Verifies `mesh`: closed, edge-manifold, oriented, of positive volume by our validator and
+/// by Manifold, with at most `crossings_allowed` intersecting face pairs (those of the input).
+fn verify_mesh(mesh: &Mesh, crossings_allowed: usize) -> MeshVerdict {
+    let check = validate(mesh, &ValidateOptions::DEFAULT);
+    let crossings = check.self_intersections.as_ref().map_or(0, |f| f.count);
+    let mut errors = check.errors();
+    if crossings > crossings_allowed {
+        errors.push(format!(
+            "{crossings} intersecting face pairs, the input had {crossings_allowed}"
+        ));
+    }
+    // Manifold's own verdict. Its self-intersection finding is left to the comparison
+    // above, so that a model's own intersections are not blamed on the texture.
+    let checkers = [
+        Some(verify::manifold_rust::check(mesh)),
+        #[cfg(feature = "manifold-cpp")]
+        Some(verify::manifold_cpp::check(mesh)),
+    ];
+    let checkers: Vec<_> = checkers.into_iter().flatten().collect();
+    for c in &checkers {
+        errors.extend(
+            c.failures
+                .iter()
+                .filter(|f| !matches!(f, Failure::SelfIntersecting { .. }))
+                .map(|f| format!("{}: {f}", c.name)),
+        );
+    }
+    MeshVerdict {
+        errors,
+        checkers: std::iter::once("tabby validate".to_owned())
+            .chain(checkers.iter().map(|c| format!("{} {}", c.name, c.version)))
+            .collect(),
+        triangles: mesh.triangles.len(),
+        volume: check.volume,
+        crossings,
+        components: check.component_count,
+    }
+}
+
 /// Runs the whole job on the model at `model_path` with the hints at `hints_path`.
 ///
 /// # Errors
@@ -241,17 +349,25 @@ pub fn run(
     let mut timings = Timings::default();
     let started = Instant::now();
     (options.progress)("reading the hints and the model");
-    let mut loaded = load_all(model_path, hints_path)?;
+    let mut loaded = load_all(model_path, hints_path, options.separate_volume)?;
     timings.load = started.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
+    let mut separated = Separated::new(loaded.targets.len());
     let reports = each_texture(
         &mut loaded,
         hints_path,
         options,
         &mut timings,
         &mut warnings,
-        &mut |mesh, job, timings, warnings| apply_texture(mesh, job, options, timings, warnings),
+        &mut |mesh, job, timings, warnings| {
+            let done = apply_texture(mesh, job, options, timings, warnings)?;
+            if let Some(part) = done.part {
+                separated.add(job, part, &done.mesh)?;
+            }
+            Ok((done.mesh, done.report))
+        },
     )?;
+    let Separated { textures, .. } = separated;
     let Loaded {
         hints_file,
         source,
@@ -269,54 +385,46 @@ pub fn run(
         let (Some(mesh), Some((volume_before, crossings_before))) = (mesh, before[k]) else {
             continue;
         };
-        let check = validate(mesh, &ValidateOptions::DEFAULT);
-        let crossings = check.self_intersections.as_ref().map_or(0, |f| f.count);
-        let mut errors = check.errors();
-        if crossings > crossings_before {
-            errors.push(format!(
-                "{crossings} intersecting face pairs, the input had {crossings_before}"
-            ));
-        }
-        // Manifold's own verdict. Its self-intersection finding is left to the comparison
-        // above, so that a model's own intersections are not blamed on the texture.
-        let checkers = [
-            Some(verify::manifold_rust::check(mesh)),
-            #[cfg(feature = "manifold-cpp")]
-            Some(verify::manifold_cpp::check(mesh)),
-        ];
-        let checkers: Vec<_> = checkers.into_iter().flatten().collect();
-        for c in &checkers {
-            errors.extend(
-                c.failures
-                    .iter()
-                    .filter(|f| !matches!(f, Failure::SelfIntersecting { .. }))
-                    .map(|f| format!("{}: {f}", c.name)),
-            );
+        let label = &targets[k].label;
+        let base = verify_mesh(mesh, crossings_before);
+        let texture = textures[k].as_ref().map(|m| verify_mesh(m, 0));
+        let mut errors = base.errors.clone();
+        if let Some(t) = &texture {
+            for e in &mut errors {
+                *e = format!("base part: {e}");
+            }
+            errors.extend(t.errors.iter().map(|e| format!("texture part: {e}")));
         }
         if !errors.is_empty() {
             return Err(PipelineError::Verification {
-                object: targets[k].label.clone(),
+                object: label.clone(),
                 errors,
             });
         }
         if crossings_before > 0 {
             warnings.push(format!(
-                "object {}: the input already had {crossings_before} intersecting face pairs",
-                targets[k].label
+                "object {label}: the input already had {crossings_before} intersecting face pairs"
             ));
         }
+        let both = std::iter::once(&base).chain(&texture);
         verification.push(Verification {
-            object: targets[k].label.clone(),
-            checkers: std::iter::once("tabby validate".to_owned())
-                .chain(checkers.iter().map(|c| format!("{} {}", c.name, c.version)))
-                .collect(),
+            object: label.clone(),
+            checkers: base.checkers.clone(),
             ok: true,
-            triangles: mesh.triangles.len(),
+            triangles: both.clone().map(|v| v.triangles).sum(),
             volume_before,
-            volume_after: check.volume,
+            volume_after: both.clone().map(|v| v.volume).sum(),
             self_intersections_before: crossings_before,
-            self_intersections_after: crossings,
+            self_intersections_after: both.clone().map(|v| v.crossings).sum(),
             errors,
+            layout: None,
+            parts: match &texture {
+                Some(t) => vec![
+                    parts::part_report("base", &base),
+                    parts::part_report("texture", t),
+                ],
+                None => Vec::new(),
+            },
         });
     }
     timings.verify = t.elapsed().as_secs_f64();
@@ -325,7 +433,16 @@ pub fn run(
     let t = Instant::now();
     // The writer adds `tabby:version` itself.
     let metadata = vec![("hints_sha256".to_owned(), hints_file.hash.clone())];
-    let model = encode(source, &targets, current, unit, metadata)?;
+    let names: Vec<[String; 2]> = targets.iter().map(parts::part_names).collect();
+    let (model, placements) = encode(source, &targets, current, textures, &names, unit, metadata)?;
+    for v in &mut verification {
+        let Some(k) = targets.iter().position(|t| t.label == v.object) else {
+            continue;
+        };
+        if let Some(placement) = &placements[k] {
+            parts::place(v, placement, &names[k]);
+        }
+    }
     timings.write = t.elapsed().as_secs_f64();
     Ok(Outcome {
         model,

@@ -1,4 +1,5 @@
-//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--json] [--quiet]`.
+//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume] [--json]
+//! [--quiet]`.
 //!
 //! Runs the pipeline, then writes the report and the 3MF, in that order, each atomically, so
 //! that a 3MF's presence means the job is done. On failure nothing is written (a report already
@@ -36,6 +37,11 @@ pub struct ApplyArgs {
     /// No progress or summary on stderr.
     #[arg(long)]
     quiet: bool,
+    /// Write the texture as its own part of the same object (the bumps, each closed by its
+    /// footprint on the base), so that a multi-material printer can print it in another
+    /// colour. Bumps only: an emboss or a hole is a usage error.
+    #[arg(long)]
+    separate_volume: bool,
 }
 
 /// How long a run goes before progress is shown.
@@ -106,6 +112,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
     };
     let options = RunOptions {
         progress: &progress,
+        separate_volume: args.separate_volume,
         ..RunOptions::DEFAULT
     };
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {

@@ -1,6 +1,7 @@
 //! `tabby check FILE...`: is each model a printable solid?
 //!
-//! Each object is welded, then validated. A file passes when every object is closed,
+//! Each object is welded, then validated; a 3MF object made of several parts (mesh objects
+//! placed by components, or PrusaSlicer volumes) is checked part by part. A file passes when every object is closed,
 //! edge-manifold, consistently oriented and of positive volume; non-manifold vertices,
 //! self-intersections, degenerate and duplicate faces are warnings, which fail it only with
 //! `--strict`.
@@ -9,7 +10,7 @@ use super::{CliError, Exit};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use tabby::io::{self, Unit};
+use tabby::io::{self, Format, Unit, threemf};
 use tabby::mesh::validate::{Findings, ValidateOptions, ValidationReport, validate};
 use tabby::mesh::weld::{WeldOptions, weld};
 
@@ -84,7 +85,7 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
     let mut worst = Exit::Ok;
     let mut files = Vec::new();
     for path in &args.files {
-        let report = match io::read_path(path) {
+        let report = match read_parts(path) {
             Ok(model) => check_model(path, model, &options, args.strict),
             Err(e) => {
                 let code = CliError::from(e);
@@ -116,6 +117,46 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
         println!("{text}");
     }
     Ok(worst)
+}
+
+/// The model at `path`, with each 3MF object that a slicer sees as several parts (mesh
+/// objects placed by components, or PrusaSlicer volumes) given as those parts, named
+/// `object / part`: a slicer prints the union of an object's parts, and each must be a solid.
+fn read_parts(path: &Path) -> Result<io::Model, io::ReadError> {
+    if Format::from_path(path) != Some(Format::ThreeMf) {
+        return io::read_path(path);
+    }
+    let bytes = std::fs::read(path).map_err(|source| io::ReadError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let package = threemf::read(&bytes).map_err(|source| io::ReadError::ThreeMf {
+        path: path.to_owned(),
+        source,
+    })?;
+    let mut model = package.to_model();
+    let objects = std::mem::take(&mut model.objects);
+    for o in objects {
+        let parts =
+            o.id.and_then(|id| package.object_parts(id))
+                .filter(|p| p.len() > 1);
+        let Some(parts) = parts else {
+            model.objects.push(o);
+            continue;
+        };
+        let object = o.name.clone().or(o.id.map(|id| format!("#{id}")));
+        for (k, p) in parts.into_iter().enumerate() {
+            let part = p.name.clone().unwrap_or_else(|| format!("part {}", k + 1));
+            model.objects.push(io::Object {
+                name: Some(match &object {
+                    Some(o) => format!("{o} / {part}"),
+                    None => part,
+                }),
+                ..p
+            });
+        }
+    }
+    Ok(model)
 }
 
 fn check_model(

@@ -135,6 +135,15 @@ pub enum PipelineError {
     /// The output cannot be encoded.
     #[error("cannot write the 3MF: {0}")]
     Encode(ThreeMfError),
+    /// The texture cannot be written as a part of its own (`--separate-volume`): it adds no
+    /// material, it overlaps another texture's footprints, or the package cannot hold parts.
+    #[error("{}--separate-volume: {message}", at.as_ref().map(|a| format!("{a}: ")).unwrap_or_default())]
+    SeparateVolume {
+        /// The hints value it is about, when it is in the hints.
+        at: Option<Location>,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl PipelineError {
@@ -174,6 +183,7 @@ impl PipelineError {
             PipelineError::Texture { .. } => "texture",
             PipelineError::Verification { .. } => "verification",
             PipelineError::Encode(_) => "encode",
+            PipelineError::SeparateVolume { .. } => "separate_volume",
         }
     }
 
@@ -189,6 +199,7 @@ impl PipelineError {
             | PipelineError::Pattern { at, .. }
             | PipelineError::Unit { at, .. }
             | PipelineError::Unsupported { at, .. } => Some(at),
+            PipelineError::SeparateVolume { at, .. } => at.as_ref(),
             _ => None,
         }
     }
@@ -211,6 +222,9 @@ impl PipelineError {
             PipelineError::Verification { .. } => {
                 Some("try a smaller depth, or units further apart or further from sharp edges")
             }
+            PipelineError::SeparateVolume { .. } => Some(
+                "--separate-volume writes bumps as a part of their own, on objects that hold their own mesh; without it the texture is part of one solid",
+            ),
             _ => None,
         }
     }

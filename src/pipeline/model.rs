@@ -2,7 +2,7 @@
 
 use super::{HintsText, PipelineError};
 use crate::hints::{Hints, ObjectRef};
-use crate::io::threemf::{self, Package, WriteOptions};
+use crate::io::threemf::{self, Package, PartsPlacement, WriteOptions};
 use crate::io::{self, Format, Model, Object, ReadError, Unit};
 use crate::mesh::Mesh;
 use crate::mesh::weld::{WeldOptions, weld};
@@ -120,51 +120,103 @@ pub fn pick_object(
     })
 }
 
-/// The output 3MF: the package written back with textured meshes, or a new package.
+/// The output 3MF: the package written back with textured meshes, or a new package. An object
+/// with a texture part (`textures[k]`) is written as two parts named `names[k]`, the base
+/// (`textured[k]`) and the texture; where they went is returned per object.
 pub fn encode(
     source: Source,
     targets: &[Target],
     textured: Vec<Option<Mesh>>,
+    textures: Vec<Option<Mesh>>,
+    names: &[[String; 2]],
     unit: Unit,
     metadata: Vec<(String, String)>,
-) -> Result<Vec<u8>, PipelineError> {
+) -> Result<(Vec<u8>, Vec<Option<PartsPlacement>>), PipelineError> {
+    let mut placements: Vec<Option<PartsPlacement>> = vec![None; targets.len()];
+    let parts = |k: usize, base: Mesh, texture: Mesh| -> Vec<Object> {
+        [base, texture]
+            .into_iter()
+            .zip(&names[k])
+            .map(|(mesh, name)| Object {
+                name: Some(name.clone()),
+                id: None,
+                mesh,
+            })
+            .collect()
+    };
     match source {
         Source::ThreeMf(mut package) => {
             package
                 .set_metadata(&metadata)
                 .map_err(PipelineError::Encode)?;
-            for (t, mesh) in targets.iter().zip(&textured) {
-                if let (Some(mesh), Some(id)) = (mesh, t.id) {
-                    package
-                        .replace_mesh(id, mesh)
-                        .map_err(PipelineError::Encode)?;
+            for (k, ((t, mesh), texture)) in targets.iter().zip(textured).zip(textures).enumerate()
+            {
+                let (Some(mesh), Some(id)) = (mesh, t.id) else {
+                    continue;
+                };
+                match texture {
+                    Some(texture) => {
+                        let placed = package
+                            .replace_with_parts(id, &parts(k, mesh, texture))
+                            .map_err(|e| PipelineError::SeparateVolume {
+                                at: None,
+                                message: format!("object {}: {e}", t.label),
+                            })?;
+                        placements[k] = Some(placed);
+                    }
+                    None => package
+                        .replace_mesh(id, &mesh)
+                        .map_err(PipelineError::Encode)?,
                 }
             }
-            package.write().map_err(PipelineError::Encode)
+            let bytes = package.write().map_err(PipelineError::Encode)?;
+            Ok((bytes, placements))
         }
         Source::Plain(model) => {
-            let objects = model
+            let mut split: Vec<Vec<Object>> = Vec::with_capacity(model.objects.len());
+            let mut objects = Vec::with_capacity(model.objects.len());
+            for (k, ((o, mesh), texture)) in model
                 .objects
                 .into_iter()
                 .zip(textured)
-                .map(|(o, mesh)| Object {
-                    mesh: mesh.unwrap_or_else(|| weld(&o.mesh, &WeldOptions::DEFAULT).mesh),
-                    ..o
-                })
-                .collect();
+                .zip(textures)
+                .enumerate()
+            {
+                let mesh = mesh.unwrap_or_else(|| weld(&o.mesh, &WeldOptions::DEFAULT).mesh);
+                match texture {
+                    Some(texture) => {
+                        split.push(parts(k, mesh, texture));
+                        objects.push(Object {
+                            mesh: Mesh::default(),
+                            ..o
+                        });
+                    }
+                    None => {
+                        split.push(Vec::new());
+                        objects.push(Object { mesh, ..o });
+                    }
+                }
+            }
             let out = Model {
                 unit,
                 objects,
                 warnings: Vec::new(),
             };
-            threemf::write_model(
+            let (bytes, ids) = threemf::write_model_parts(
                 &out,
+                &split,
                 &WriteOptions {
                     metadata,
                     ..WriteOptions::DEFAULT
                 },
             )
-            .map_err(PipelineError::Encode)
+            .map_err(PipelineError::Encode)?;
+            for (k, ids) in ids.into_iter().enumerate() {
+                if !ids.is_empty() {
+                    placements[k] = Some(PartsPlacement::Components { ids });
+                }
+            }
+            Ok((bytes, placements))
         }
     }
 }

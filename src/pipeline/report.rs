@@ -73,10 +73,52 @@ pub struct TextureReport {
     pub chart: DistortionReport,
     /// How far each demonstrated point was from the surface, in the model's unit.
     pub demonstration_offsets: Vec<f64>,
+    /// Every unit placed, in the pattern's order (the order `footprints` count units in).
+    pub units: Vec<UnitReport>,
     /// Each unit's footprint on the surface (overlapping units share one).
     pub footprints: Vec<Footprint>,
     /// For `hole`: each hole's wall thickness and depth.
     pub holes: Vec<Hole>,
+}
+
+/// One unit placed by the pattern.
+#[derive(Clone, Debug, Serialize)]
+pub struct UnitReport {
+    /// Its centre in the region's chart (UV, in the model's unit: the chart is near-isometric).
+    pub uv: [f64; 2],
+    /// Its rotation in degrees, counter-clockwise seen from outside, from the pattern's first
+    /// step (`pattern.steps[0]`, or `pattern.first_axis` when there are no steps): the
+    /// element's rotation plus the unit's own and the progression's.
+    pub rotation: f64,
+    /// Its scale (the element's size times this).
+    pub scale: f64,
+    /// The demonstrated unit it is (from 0), if it is one.
+    pub demonstrated: Option<usize>,
+}
+
+/// One part of an object written with `--separate-volume`.
+#[derive(Clone, Debug, Serialize)]
+pub struct PartReport {
+    /// `base` (the object, the units' footprints imprinted on it) or `texture` (the bumps,
+    /// each closed by its footprint on the base).
+    pub role: &'static str,
+    /// Its name in the 3MF.
+    pub name: String,
+    /// The id of its mesh object in the 3MF, when the object is written as components.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object_id: Option<u32>,
+    /// Its index among the PrusaSlicer volumes of the object, when written as volumes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prusa_volume: Option<usize>,
+    /// Its first and last triangle in the object's mesh, when written as volumes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub triangle_range: Option<[usize; 2]>,
+    /// Its triangles.
+    pub triangles: usize,
+    /// Its enclosed volume, in the model's unit cubed.
+    pub volume: f64,
+    /// Its connected components (the texture: one per bump, or per merged group of bumps).
+    pub components: usize,
 }
 
 /// The verdict on one output mesh.
@@ -100,6 +142,14 @@ pub struct Verification {
     pub self_intersections_after: usize,
     /// What is wrong, if anything.
     pub errors: Vec<String>,
+    /// With `--separate-volume`: how the parts are stored (`components` or
+    /// `prusa_volumes`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layout: Option<&'static str>,
+    /// With `--separate-volume`: the object's parts, each verified on its own; the figures
+    /// above are their sums.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<PartReport>,
 }
 
 /// Seconds per stage.

@@ -1,7 +1,7 @@
 //! One texture's stages: demonstration, region, chart, placement, imprint and extrusion.
 
 use super::measure::Footprint;
-use super::report::{TextureReport, Timings};
+use super::report::{TextureReport, Timings, UnitReport};
 use super::surface::{self, ChartIndex};
 use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
 use crate::hints::{self, Kind, Location, Profile, Region};
@@ -51,6 +51,27 @@ pub struct Plan {
     pub report: TextureReport,
 }
 
+/// The bumps of one texture as a solid of their own ([`RunOptions::separate_volume`]).
+pub struct TexturePart {
+    /// The bumps, each closed by its footprint.
+    pub mesh: Mesh,
+    /// Per face of the new base: the face of the mesh the texture was applied to that it is
+    /// part of.
+    pub base_origin: Vec<u32>,
+    /// Per face of the new base: whether a bump stands on it.
+    pub footprint: Vec<bool>,
+}
+
+/// What one texture made.
+pub struct Textured {
+    /// The textured mesh; with [`RunOptions::separate_volume`], the base the bumps stand on.
+    pub mesh: Mesh,
+    /// The texture's report.
+    pub report: TextureReport,
+    /// With [`RunOptions::separate_volume`], the bumps.
+    pub part: Option<TexturePart>,
+}
+
 /// Applies one texture to `mesh`, returning the new mesh and the texture's report.
 pub fn apply_texture(
     mesh: Mesh,
@@ -58,7 +79,7 @@ pub fn apply_texture(
     options: &RunOptions,
     timings: &mut Timings,
     warnings: &mut Vec<String>,
-) -> Result<(Mesh, TextureReport), PipelineError> {
+) -> Result<Textured, PipelineError> {
     let plan = plan_texture(&mesh, job, options, timings, warnings)?;
     let i = job.index;
     let element = &job.texture.element;
@@ -70,6 +91,7 @@ pub fn apply_texture(
         corner_uv: &plan.chart.corner_uv,
     };
     let mut report = plan.report;
+    let mut part = None;
     let out = match element.kind {
         Kind::Bump | Kind::Emboss => {
             let sign = if element.kind == Kind::Bump {
@@ -110,7 +132,21 @@ pub fn apply_texture(
                     area,
                 })
                 .collect();
-            relief.mesh
+            if options.separate_volume {
+                let parts =
+                    texture::separate(relief).map_err(|e| PipelineError::SeparateVolume {
+                        at: Some(at("/element/kind")),
+                        message: e.to_string(),
+                    })?;
+                part = Some(TexturePart {
+                    mesh: parts.texture,
+                    base_origin: parts.base_origin,
+                    footprint: parts.footprint,
+                });
+                parts.base
+            } else {
+                relief.mesh
+            }
         }
         Kind::Hole => {
             let holes = hole::cut_holes(&mesh, &region, &plan.placed, &HoleOptions::DEFAULT)
@@ -130,7 +166,11 @@ pub fn apply_texture(
     };
     timings.texture += t.elapsed().as_secs_f64();
     printability(&mesh, &report, job, warnings);
-    Ok((out, report))
+    Ok(Textured {
+        mesh: out,
+        report,
+        part,
+    })
 }
 
 /// Warnings about where units sit: on the face the part rests on (the lowest, downward face),
@@ -398,6 +438,22 @@ pub fn plan_texture(
         ));
     }
     let placed = pattern::placed(&layout, &shape, &chart);
+    let axis = layout
+        .report
+        .steps
+        .first()
+        .copied()
+        .unwrap_or(layout.report.first_axis);
+    let axis_angle = axis[1].atan2(axis[0]).to_degrees();
+    let unit_reports = placements
+        .iter()
+        .map(|p| UnitReport {
+            uv: p.center.to_array(),
+            rotation: p.rotation - axis_angle,
+            scale: p.scale,
+            demonstrated: p.demonstrated,
+        })
+        .collect();
 
     let report = TextureReport {
         index: i,
@@ -409,6 +465,7 @@ pub fn plan_texture(
         region: region_report,
         chart: chart.report.clone(),
         demonstration_offsets: points.iter().map(|p| p.distance).collect(),
+        units: unit_reports,
         footprints: Vec::new(),
         holes: Vec::new(),
     };

@@ -56,7 +56,7 @@ pub fn suggest(
 ) -> Result<Suggestion, PipelineError> {
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
-    let mut loaded = load_all(model_path, hints_path)?;
+    let mut loaded = load_all(model_path, hints_path, false)?;
     let mut colors: Vec<Option<Vec<[u8; 3]>>> = loaded
         .current
         .iter()

@@ -178,10 +178,51 @@ impl Package {
         taken.max(made) + 1
     }
 
-    /// Object `id` of the start part as its parts: each mesh object under it, in its frame and
-    /// the start part's unit, with its own name and id. `None` if there is no such object.
+    /// Object `id` of the start part as the parts a slicer sees: each mesh object under it,
+    /// or, for a mesh object that PrusaSlicer's config splits into several volumes, each
+    /// volume's triangles. Each is in the object's frame and the start part's unit, with its
+    /// own name and (for mesh objects) id. `None` if there is no such object.
     pub fn object_parts(&self, id: u32) -> Option<Vec<Object>> {
-        flatten::object_parts(self, id)
+        let parts = flatten::object_parts(self, id)?;
+        let volumes = match (&parts[..], self.entry(PRUSA_CONFIG)) {
+            ([one], Some(config)) if one.id == Some(id) => {
+                prusa_volume_ranges(config, id).unwrap_or_default()
+            }
+            _ => Vec::new(),
+        };
+        if volumes.len() < 2 {
+            return Some(parts);
+        }
+        let mesh = &parts[0].mesh;
+        let n = mesh.triangles.len();
+        if volumes.iter().any(|v| v.1 > v.2 || v.2 >= n) {
+            return Some(parts);
+        }
+        Some(
+            volumes
+                .into_iter()
+                .map(|(name, first, last)| {
+                    let mut index = vec![u32::MAX; mesh.positions.len()];
+                    let mut part = Mesh::default();
+                    for t in &mesh.triangles[first..=last] {
+                        let t = t.map(|v| {
+                            let slot = &mut index[v as usize];
+                            if *slot == u32::MAX {
+                                *slot = part.positions.len() as u32;
+                                part.positions.push(mesh.positions[v as usize]);
+                            }
+                            *slot
+                        });
+                        part.triangles.push(t);
+                    }
+                    Object {
+                        name,
+                        id: None,
+                        mesh: part,
+                    }
+                })
+                .collect(),
+        )
     }
 }
 
@@ -365,6 +406,62 @@ pub(crate) fn split_volumes(
     Ok(bytes)
 }
 
+/// The volumes PrusaSlicer's config gives object `id`: name, first and last triangle.
+fn prusa_volume_ranges(
+    config: &[u8],
+    id: u32,
+) -> Result<Vec<(Option<String>, usize, usize)>, ThreeMfError> {
+    let xt = xml::utf8(PRUSA_CONFIG, config)?;
+    let mut reader = xml::reader(xt.text);
+    let mut in_object = false;
+    let mut out: Vec<(Option<String>, usize, usize)> = Vec::new();
+    let mut in_volume = false;
+    loop {
+        let event = reader
+            .read_event()
+            .map_err(|e| xml::xml_error(PRUSA_CONFIG, xt.text, reader.error_position(), e))?;
+        let attribute = |e: &quick_xml::events::BytesStart, name: &str| {
+            e.attributes()
+                .flatten()
+                .find(|a| a.key.as_ref() == name)
+                .and_then(|a| xml::unescape(a.value.trim()))
+        };
+        match event {
+            Event::Start(ref e) | Event::Empty(ref e) => {
+                let empty = matches!(event, Event::Empty(_));
+                match e.local_name().as_ref() {
+                    "object" if !empty => {
+                        in_object = attribute(e, "id").and_then(|v| v.parse().ok()) == Some(id);
+                    }
+                    "volume" if in_object => {
+                        let at = |name| attribute(e, name).and_then(|v| v.parse::<usize>().ok());
+                        if let (Some(first), Some(last)) = (at("firstid"), at("lastid")) {
+                            out.push((None, first, last));
+                            in_volume = !empty;
+                        }
+                    }
+                    "metadata" if in_volume => {
+                        if attribute(e, "key").as_deref() == Some("name")
+                            && let Some(last) = out.last_mut()
+                        {
+                            last.0 = attribute(e, "value");
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            Event::End(ref e) => match e.local_name().as_ref() {
+                "volume" => in_volume = false,
+                "object" => in_object = false,
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
 /// The `<volume>` element at `range` of `text` repeated once per part.
 fn volumes_text(text: &str, range: Range<usize>, parts: &[(String, usize, usize)]) -> String {
     let element = &text[range.clone()];
@@ -462,7 +559,10 @@ mod tests {
                       <metadata type=\"volume\" key=\"name\" value=\"cube\"/>\n   \
                       <metadata type=\"volume\" key=\"source_file\" value=\"cube.stl\"/>\n  \
                       </volume>\n </object>\n</config>\n";
-        let parts = [("cube base".to_owned(), 0, 9), ("cube texture".to_owned(), 10, 19)];
+        let parts = [
+            ("cube base".to_owned(), 0, 9),
+            ("cube texture".to_owned(), 10, 19),
+        ];
         let out = split_volumes(config.as_bytes(), &[(1, &parts)]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert_eq!(
