@@ -8,7 +8,8 @@ mod common;
 use std::io::{Read, Write};
 use std::path::Path;
 use std::process::Command;
-use tabby::io::threemf::{self, ThreeMfError};
+use tabby::io::Object;
+use tabby::io::threemf::{self, PartsLayout, PartsPlacement, ThreeMfError};
 use tabby::mesh::{Mesh, primitives};
 
 /// A binary STL of `mesh`.
@@ -385,4 +386,234 @@ fn replacing_a_missing_object_is_refused() {
         matches!(e, ThreeMfError::CannotReplace { object: 9, .. }),
         "{e}"
     );
+}
+
+/// A core package: base materials, a cube (id 1) and a tube (id 5) coloured by the materials.
+fn plain_with_materials() -> Vec<u8> {
+    let mesh = |m: &Mesh| {
+        let mut s = String::from("<mesh>\n    <vertices>\n");
+        for p in &m.positions {
+            s += &format!("     <vertex x=\"{}\" y=\"{}\" z=\"{}\"/>\n", p.x, p.y, p.z);
+        }
+        s += "    </vertices>\n    <triangles>\n";
+        for [a, b, c] in &m.triangles {
+            s += &format!("     <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"/>\n");
+        }
+        s + "    </triangles>\n   </mesh>"
+    };
+    let model = format!(
+        r##"<?xml version="1.0" encoding="UTF-8"?>
+<model unit="millimeter" xml:lang="en-US" xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">
+ <!-- made by hand -->
+ <resources>
+  <basematerials id="2">
+   <base name="red" displaycolor="#FF0000"/>
+  </basematerials>
+  <object id="1" type="model" name="keep">
+   {}
+  </object>
+  <object id="5" name="tube" pid="2" pindex="0" type="model">
+   {}
+  </object>
+ </resources>
+ <build>
+  <item objectid="1"/>
+  <item objectid="5" transform="1 0 0 0 1 0 0 0 1 40 0 0"/>
+ </build>
+</model>
+"##,
+        mesh(&primitives::cube(10.0)),
+        mesh(&primitives::cylinder(5.0, 10.0, 24, 2))
+    );
+    let rels = r#"<?xml version="1.0" encoding="UTF-8"?>
+<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">
+ <Relationship Target="/3D/3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/>
+</Relationships>"#;
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for (name, data) in [
+        ("[Content_Types].xml", CT),
+        ("_rels/.rels", rels),
+        ("3D/3dmodel.model", model.as_str()),
+    ] {
+        w.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        w.write_all(data.as_bytes()).unwrap();
+    }
+    w.finish().unwrap().into_inner()
+}
+
+#[test]
+fn a_mesh_object_written_as_parts_becomes_components_of_new_objects() {
+    let bytes = plain_with_materials();
+    let mut package = threemf::read(&bytes).unwrap();
+    let tube = package.object_mesh(5).unwrap();
+    let bump =
+        primitives::cube(2.0).transformed(|p| p + tabby::mesh::Vec3::new(4.5, 0.0, 4.0), false);
+    assert_eq!(package.parts_layout(5).unwrap(), PartsLayout::Components);
+    let parts = [
+        Object {
+            name: Some("tube base".into()),
+            id: None,
+            mesh: tube.clone(),
+        },
+        Object {
+            name: Some("tube texture".into()),
+            id: None,
+            mesh: bump.clone(),
+        },
+    ];
+    let placed = package.replace_with_parts(5, &parts).unwrap();
+    assert_eq!(placed, PartsPlacement::Components { ids: vec![6, 7] });
+    let e = package.replace_mesh(5, &tube).unwrap_err();
+    assert!(
+        matches!(e, ThreeMfError::CannotReplace { object: 5, .. }),
+        "{e}"
+    );
+    let written = package.write().unwrap();
+    untouched_entries_are_raw_identical(&bytes, &written, &["3D/3dmodel.model"]);
+
+    let back = threemf::read(&written).unwrap();
+    assert!(back.warnings().is_empty(), "{:?}", back.warnings());
+    let ids: Vec<u32> = back.objects().iter().map(|o| o.0).collect();
+    assert_eq!(ids, vec![1, 6, 7, 5], "the parts just before their object");
+    let got = back.object_parts(5).unwrap();
+    assert_eq!(got.len(), 2);
+    assert_eq!((got[0].id, &got[0].mesh), (Some(6), &tube));
+    assert_eq!((got[1].id, &got[1].mesh), (Some(7), &bump));
+    assert_eq!(back.object_parts(1).unwrap().len(), 1);
+    // The build still places the object (now the two parts) where it was.
+    let built = back.to_model();
+    assert_eq!(built.objects.len(), 2);
+    let b = built.objects[1].mesh.bounds();
+    assert!((b.min.x - 35.0).abs() < 1e-12, "{b:?}");
+
+    // The XML around the object is as it was; the materials moved to the mesh objects.
+    let text = std::str::from_utf8(back.entry("3D/3dmodel.model").unwrap()).unwrap();
+    let old = std::str::from_utf8(&raw_model(&bytes)).unwrap().to_owned();
+    let head = &old[..old.find("<object id=\"5\"").unwrap()];
+    assert!(text.starts_with(head));
+    assert!(text.ends_with(&old[old.find("  </object>\n </resources>").unwrap()..]));
+    assert!(
+        text.contains("<object id=\"6\" type=\"model\" name=\"tube base\" pid=\"2\" pindex=\"0\">"),
+        "{text}"
+    );
+    assert!(text.contains("<object id=\"5\" name=\"tube\" type=\"model\">\n   <components>\n    <component objectid=\"6\"/>\n    <component objectid=\"7\"/>\n   </components>"), "{text}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("parts.3mf");
+    std::fs::write(&path, &written).unwrap();
+    if let Some(v) = common::lib3mf_strict(std::slice::from_ref(&path)) {
+        assert_eq!(v[0].error, None);
+        assert_eq!(v[0].meshes, 3);
+        assert!(v[0].manifold_and_oriented);
+    }
+}
+
+/// The start part's text of a package.
+fn raw_model(bytes: &[u8]) -> Vec<u8> {
+    let mut a = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut out = Vec::new();
+    a.by_name("3D/3dmodel.model")
+        .unwrap()
+        .read_to_end(&mut out)
+        .unwrap();
+    out
+}
+
+#[test]
+fn an_object_made_of_components_is_not_written_as_parts() {
+    let mut package = threemf::read(&bambu_like()).unwrap();
+    let e = package.parts_layout(2).unwrap_err();
+    assert!(
+        matches!(&e, ThreeMfError::CannotReplace { object: 2, reason } if reason.contains("components")),
+        "{e}"
+    );
+    let part = Object {
+        name: None,
+        id: None,
+        mesh: primitives::cube(1.0),
+    };
+    assert!(package.replace_with_parts(2, &[part]).is_err());
+    assert!(package.parts_layout(9).is_err());
+}
+
+#[test]
+fn a_prusa_object_written_as_parts_becomes_two_volumes() {
+    let Some(prusa) = common::program("prusa-slicer") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("cube.stl");
+    std::fs::write(&stl, binary_stl(&primitives::cube(20.0))).unwrap();
+    let project = dir.path().join("proj.3mf");
+    Command::new(&prusa)
+        .arg("--export-3mf")
+        .arg("-o")
+        .arg(&project)
+        .arg(&stl)
+        .output()
+        .unwrap();
+    let bytes = std::fs::read(&project).unwrap();
+    let mut package = threemf::read(&bytes).unwrap();
+    let (id, _, _) = package.objects()[0];
+    assert_eq!(package.parts_layout(id).unwrap(), PartsLayout::PrusaVolumes);
+    let base = package.object_mesh(id).unwrap();
+    let top = base.bounds().max;
+    let bump =
+        primitives::cube(4.0).transformed(|p| p + tabby::mesh::Vec3::new(-2.0, -2.0, top.z), false);
+    let parts = [
+        Object {
+            name: Some("cube base".into()),
+            id: None,
+            mesh: base.clone(),
+        },
+        Object {
+            name: Some("cube texture".into()),
+            id: None,
+            mesh: bump.clone(),
+        },
+    ];
+    let placed = package.replace_with_parts(id, &parts).unwrap();
+    assert_eq!(
+        placed,
+        PartsPlacement::PrusaVolumes {
+            triangles: vec![[0, 11], [12, 23]]
+        }
+    );
+    let written = package.write().unwrap();
+    untouched_entries_are_raw_identical(
+        &bytes,
+        &written,
+        &["3D/3dmodel.model", "Metadata/Slic3r_PE_model.config"],
+    );
+    let back = threemf::read(&written).unwrap();
+    let got = back.object_parts(id).unwrap();
+    assert_eq!(got.len(), 2, "split by the config's volumes");
+    // The same triangles, their vertices numbered in the order they are first used.
+    let corners = |m: &Mesh| -> Vec<[[f64; 3]; 3]> {
+        (0..m.triangles.len())
+            .map(|t| m.corners(t).map(|p| p.to_array()))
+            .collect()
+    };
+    assert_eq!(corners(&got[0].mesh), corners(&base));
+    assert_eq!(corners(&got[1].mesh), corners(&bump));
+    assert_eq!(got[1].name.as_deref(), Some("cube texture"));
+
+    // PrusaSlicer reads one object of two volumes: its own export says so.
+    let out = dir.path().join("out.3mf");
+    std::fs::write(&out, &written).unwrap();
+    let again = dir.path().join("again.3mf");
+    Command::new(&prusa)
+        .arg("--export-3mf")
+        .arg("-o")
+        .arg(&again)
+        .arg(&out)
+        .output()
+        .unwrap();
+    let reread = threemf::read(&std::fs::read(&again).unwrap()).unwrap();
+    let config =
+        std::str::from_utf8(reread.entry("Metadata/Slic3r_PE_model.config").unwrap()).unwrap();
+    assert_eq!(config.matches("<object ").count(), 1, "{config}");
+    assert_eq!(config.matches("<volume ").count(), 2, "{config}");
+    assert!(config.contains("value=\"cube texture\""), "{config}");
+    assert!(prusa_info(&prusa, &out).contains("manifold = yes"));
 }

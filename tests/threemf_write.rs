@@ -94,6 +94,84 @@ fn output_does_not_depend_on_the_thread_count() {
 }
 
 #[test]
+fn parts_become_mesh_objects_placed_by_components() {
+    let cube = primitives::cube(10.0);
+    let base = primitives::uv_sphere(5.0, 8, 16);
+    let bump = primitives::cube(2.0).transformed(|p| p + Vec3::new(0.0, 0.0, 5.0), false);
+    let model = Model {
+        unit: Unit::Millimeter,
+        objects: vec![
+            Object {
+                name: Some("plain".into()),
+                id: None,
+                mesh: cube.clone(),
+            },
+            Object {
+                name: Some("ball".into()),
+                id: None,
+                mesh: Mesh::default(),
+            },
+        ],
+        warnings: Vec::new(),
+    };
+    let part = |name: &str, mesh: &Mesh| Object {
+        name: Some(name.into()),
+        id: None,
+        mesh: mesh.clone(),
+    };
+    let parts = vec![
+        Vec::new(),
+        vec![part("ball base", &base), part("ball texture", &bump)],
+    ];
+    let (bytes, ids) = threemf::write_model_parts(&model, &parts, &options()).unwrap();
+    assert_eq!(ids, vec![vec![], vec![2, 3]]);
+    assert_eq!(
+        bytes,
+        threemf::write_model_parts(&model, &parts, &options())
+            .unwrap()
+            .0
+    );
+    let back = threemf::read(&bytes).unwrap();
+    let objects: Vec<(u32, Option<String>)> = back
+        .objects()
+        .into_iter()
+        .map(|(id, name, _)| (id, name.map(str::to_owned)))
+        .collect();
+    assert_eq!(
+        objects,
+        vec![
+            (1, Some("plain".into())),
+            (2, Some("ball base".into())),
+            (3, Some("ball texture".into())),
+            (4, Some("ball".into())),
+        ]
+    );
+    let built = back.to_model();
+    assert_eq!(built.objects.len(), 2, "one build item per object");
+    assert_eq!(built.objects[0].mesh, cube);
+    let ball = back.object_parts(4).unwrap();
+    assert_eq!(ball.len(), 2);
+    assert_eq!((ball[0].id, &ball[0].mesh), (Some(2), &base));
+    assert_eq!((ball[1].id, &ball[1].mesh), (Some(3), &bump));
+    assert_eq!(ball[1].name.as_deref(), Some("ball texture"));
+    // A part that cannot be written is named by the id it would have had.
+    let bad = vec![Vec::new(), vec![part("empty", &Mesh::default())]];
+    let e = threemf::write_model_parts(&model, &bad, &options()).unwrap_err();
+    assert!(
+        matches!(e, ThreeMfError::UnwritableMesh { object: 2, .. }),
+        "{e}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("parts.3mf");
+    std::fs::write(&path, &bytes).unwrap();
+    if let Some(v) = common::lib3mf_strict(std::slice::from_ref(&path)) {
+        assert_eq!(v[0].error, None);
+        assert_eq!(v[0].meshes, 3);
+        assert!(v[0].manifold_and_oriented);
+    }
+}
+
+#[test]
 fn other_units_are_written_in_millimetres() {
     let mut model = one(primitives::cube(1.0), "inch cube");
     model.unit = Unit::Inch;
