@@ -55,18 +55,41 @@ pub enum PartsPlacement {
     },
 }
 
+/// A part written as a mesh object of its own.
+#[derive(Clone, Debug)]
+pub(crate) struct NewObject {
+    /// Its new id in the start part.
+    pub id: u32,
+    /// Its name.
+    pub name: Option<String>,
+    /// Its mesh, in the frame of the object it is a part of.
+    pub mesh: Mesh,
+}
+
+/// A part written as a PrusaSlicer volume: its name, first and last triangle.
+#[derive(Clone, Debug)]
+pub(crate) struct Volume {
+    /// Its name.
+    pub name: String,
+    /// Its first triangle in the object's mesh.
+    pub first: usize,
+    /// Its last triangle.
+    pub last: usize,
+}
+
 /// A start-part object replaced by parts, for write-back.
 #[derive(Clone, Debug)]
 pub(crate) enum Separation {
-    /// New mesh objects: id, name and mesh (in the object's frame) of each part.
-    Components(Vec<(u32, Option<String>, Mesh)>),
-    /// Name, first and last triangle of each part; the joined mesh is in `replaced`.
-    PrusaVolumes(Vec<(String, usize, usize)>),
+    /// New mesh objects, placed by the object's components.
+    Components(Vec<NewObject>),
+    /// Volumes of the object's joined mesh (kept in `replaced`).
+    PrusaVolumes(Vec<Volume>),
 }
 
 impl Package {
-    /// How object `object_id` of the start part would be written as parts; see the
-    /// [module documentation](self).
+    /// How object `object_id` of the start part would be written as parts: as components
+    /// placing new mesh objects, or, in a PrusaSlicer project (which loads components as
+    /// separate objects), as volumes of its one mesh in `Metadata/Slic3r_PE_model.config`.
     ///
     /// # Errors
     /// [`ThreeMfError::CannotReplace`] when there is no such object, when its geometry lives in
@@ -129,13 +152,15 @@ impl Package {
         }
         match layout {
             PartsLayout::Components => {
-                let mut next = self.next_id();
-                let mut made = Vec::with_capacity(parts.len());
-                for p in parts {
-                    made.push((next, p.name.clone(), p.mesh.clone()));
-                    next += 1;
-                }
-                let ids = made.iter().map(|m| m.0).collect();
+                let made: Vec<NewObject> = (self.next_id()..)
+                    .zip(parts)
+                    .map(|(id, p)| NewObject {
+                        id,
+                        name: p.name.clone(),
+                        mesh: p.mesh.clone(),
+                    })
+                    .collect();
+                let ids = made.iter().map(|m| m.id).collect();
                 self.separated
                     .insert(object_id, Separation::Components(made));
                 Ok(PartsPlacement::Components { ids })
@@ -146,10 +171,13 @@ impl Package {
                 for (k, p) in parts.iter().enumerate() {
                     let first = joined.triangles.len();
                     joined.append(&p.mesh);
-                    let name = p.name.clone().unwrap_or_else(|| format!("part {}", k + 1));
-                    volumes.push((name, first, joined.triangles.len() - 1));
+                    volumes.push(Volume {
+                        name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
+                        first,
+                        last: joined.triangles.len() - 1,
+                    });
                 }
-                let triangles = volumes.iter().map(|v| [v.1, v.2]).collect();
+                let triangles = volumes.iter().map(|v| [v.first, v.last]).collect();
                 self.replaced.insert(key.clone(), joined);
                 self.replaced_roots.insert(object_id, key);
                 self.separated
@@ -170,7 +198,7 @@ impl Package {
             .separated
             .values()
             .filter_map(|s| match s {
-                Separation::Components(parts) => parts.iter().map(|p| p.0).max(),
+                Separation::Components(parts) => parts.iter().map(|p| p.id).max(),
                 Separation::PrusaVolumes(_) => None,
             })
             .max()
@@ -290,7 +318,7 @@ fn type_name(kind: ObjectType) -> &'static str {
 pub(crate) fn components_edits(
     text: &str,
     def: &ObjectDef,
-    parts: &[(u32, Option<String>, Mesh)],
+    parts: &[NewObject],
 ) -> Vec<(Range<usize>, Vec<u8>)> {
     let Content::Mesh(_, span) = &def.content else {
         return Vec::new();
@@ -302,7 +330,7 @@ pub(crate) fn components_edits(
     let indent = indent_at(text, def.tag.start);
     let inner = format!("{indent} ");
     let mut objects = Vec::new();
-    for (id, name, mesh) in parts {
+    for NewObject { id, name, mesh } in parts {
         let name = name
             .as_ref()
             .map(|n| format!(" name=\"{}\"", xml::escape(n)))
@@ -319,7 +347,7 @@ pub(crate) fn components_edits(
     }
     let mesh_indent = indent_at(text, span.start);
     let mut components = String::from("<components>\n");
-    for (id, _, _) in parts {
+    for NewObject { id, .. } in parts {
         components.push_str(&format!("{mesh_indent} <component objectid=\"{id}\"/>\n"));
     }
     components.push_str(&format!("{mesh_indent}</components>"));
@@ -334,7 +362,7 @@ pub(crate) fn components_edits(
 /// and its parts' names, first and last triangles) made into one volume per part.
 pub(crate) fn split_volumes(
     config: &[u8],
-    objects: &[(u32, &[(String, usize, usize)])],
+    objects: &[(u32, &[Volume])],
 ) -> Result<Vec<u8>, ThreeMfError> {
     let xt = xml::utf8(PRUSA_CONFIG, config)?;
     let text = xt.text;
@@ -463,12 +491,12 @@ fn prusa_volume_ranges(
 }
 
 /// The `<volume>` element at `range` of `text` repeated once per part.
-fn volumes_text(text: &str, range: Range<usize>, parts: &[(String, usize, usize)]) -> String {
+fn volumes_text(text: &str, range: Range<usize>, parts: &[Volume]) -> String {
     let element = &text[range.clone()];
     let indent = indent_at(text, range.start);
     let tag_end = element.find('>').map_or(element.len(), |i| i + 1);
     let mut out = Vec::with_capacity(parts.len());
-    for (k, (name, first, last)) in parts.iter().enumerate() {
+    for (k, Volume { name, first, last }) in parts.iter().enumerate() {
         let mut tag = element[..tag_end].to_owned();
         for (attribute, value) in [("firstid", first), ("lastid", last)] {
             if let Some(t) = set_attribute(&tag, attribute, &value.to_string()) {
@@ -544,6 +572,14 @@ fn attribute_value(tag: &str, name: &str) -> Option<String> {
 mod tests {
     use super::*;
 
+    fn volume(name: &str, first: usize, last: usize) -> Volume {
+        Volume {
+            name: name.to_owned(),
+            first,
+            last,
+        }
+    }
+
     #[test]
     fn take_attribute_removes_it_with_its_space() {
         let (t, a) = take_attribute(r#"<object id="3" pid = '7' pindex="0">"#, "pid");
@@ -559,10 +595,7 @@ mod tests {
                       <metadata type=\"volume\" key=\"name\" value=\"cube\"/>\n   \
                       <metadata type=\"volume\" key=\"source_file\" value=\"cube.stl\"/>\n  \
                       </volume>\n </object>\n</config>\n";
-        let parts = [
-            ("cube base".to_owned(), 0, 9),
-            ("cube texture".to_owned(), 10, 19),
-        ];
+        let parts = [volume("cube base", 0, 9), volume("cube texture", 10, 19)];
         let out = split_volumes(config.as_bytes(), &[(1, &parts)]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert_eq!(
@@ -580,7 +613,7 @@ mod tests {
     fn a_volume_without_a_name_gets_one() {
         let config = "<config><object id=\"2\"><volume firstid=\"0\" lastid=\"3\">\
                       <mesh edges_fixed=\"0\"/></volume></object></config>";
-        let parts = [("a".to_owned(), 0, 1), ("b".to_owned(), 2, 3)];
+        let parts = [volume("a", 0, 1), volume("b", 2, 3)];
         let out = split_volumes(config.as_bytes(), &[(2, &parts)]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert!(out.contains("<volume firstid=\"2\" lastid=\"3\">\n <metadata type=\"volume\" key=\"name\" value=\"b\"/><mesh"), "{out}");

@@ -21,7 +21,7 @@
 
 use super::flatten;
 use super::model::Content;
-use super::parts::{Separation, components_edits, split_volumes};
+use super::parts::{NewObject, Separation, Volume, components_edits, split_volumes};
 use super::stamp;
 use super::writer::{self, entry_options};
 use super::xml;
@@ -123,7 +123,7 @@ impl Package {
         for ((part, id), mesh) in &self.replaced {
             by_part.entry(part).or_default().push((*id, mesh));
         }
-        let components: Vec<(u32, &[(u32, Option<String>, Mesh)])> = self
+        let components: Vec<(u32, &[NewObject])> = self
             .separated
             .iter()
             .filter_map(|(&id, s)| match s {
@@ -214,7 +214,7 @@ impl Package {
                     None => Vec::new(),
                 }
             })?;
-            let volumes: Vec<(u32, &[(String, usize, usize)])> = self
+            let volumes: Vec<(u32, &[Volume])> = self
                 .separated
                 .iter()
                 .filter_map(|(&id, s)| match s {
