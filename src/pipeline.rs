@@ -381,6 +381,8 @@ pub fn run(
     (options.progress)("verifying the result");
     let t = Instant::now();
     let mut verification = Vec::new();
+    // The object of each verification entry.
+    let mut verified = Vec::new();
     for (k, mesh) in current.iter().enumerate() {
         let (Some(mesh), Some((volume_before, crossings_before))) = (mesh, before[k]) else {
             continue;
@@ -407,6 +409,7 @@ pub fn run(
             ));
         }
         let both = std::iter::once(&base).chain(&texture);
+        verified.push(k);
         verification.push(Verification {
             object: label.clone(),
             checkers: base.checkers.clone(),
@@ -435,10 +438,7 @@ pub fn run(
     let metadata = vec![("hints_sha256".to_owned(), hints_file.hash.clone())];
     let names: Vec<[String; 2]> = targets.iter().map(parts::part_names).collect();
     let (model, placements) = encode(source, &targets, current, textures, &names, unit, metadata)?;
-    for v in &mut verification {
-        let Some(k) = targets.iter().position(|t| t.label == v.object) else {
-            continue;
-        };
+    for (v, &k) in verification.iter_mut().zip(&verified) {
         if let Some(placement) = &placements[k] {
             parts::place(v, placement, &names[k]);
         }
