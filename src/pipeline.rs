@@ -24,6 +24,13 @@
 //! Several textures on one object are applied one after another; each later texture's region is
 //! found on the mesh the earlier ones left (a `faces` region is only valid for the first).
 //!
+//! With [`RunOptions::separate_volume`] every texture must be a bump, and a 3MF object must hold
+//! its own mesh; both are checked before any work. Each relief is then split
+//! ([`crate::texture::separate()`]): the object's mesh stays the base, with the footprints
+//! imprinted, and the bumps (each closed by its footprint) gather in the object's texture part,
+//! so a later texture stands on the base too and may not overlap an earlier one's footprints.
+//! The base and the texture are verified one by one, and written as two parts of one object.
+//!
 //! # Errors
 //!
 //! [`PipelineError`]: each variant says what was wrong and where (the hints file's line,
