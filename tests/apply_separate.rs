@@ -161,6 +161,23 @@ fn bumps_become_a_texture_part_beside_the_base() {
             let total: f64 = objects.iter().map(|o| o.1).sum();
             assert!((total - base - bumps).abs() < 1e-3 * total, "{objects:?}");
         }
+        // trimesh, part by part: the base one watertight body, the texture three.
+        if let Some(lines) = common::python_json_lines(
+            "trimesh_parts.py",
+            &["trimesh", "lxml", "networkx"],
+            std::slice::from_ref(&output),
+        ) {
+            let got = lines[0]["parts"].as_array().unwrap();
+            assert_eq!(got.len(), 2, "{got:?}");
+            for p in got {
+                assert_eq!(p["watertight"], true, "{p}");
+                assert_eq!(p["winding_consistent"], true, "{p}");
+            }
+            let bodies: Vec<u64> = got.iter().map(|p| p["bodies"].as_u64().unwrap()).collect();
+            assert_eq!(bodies, vec![1, 3], "{got:?}");
+            let volumes: f64 = got.iter().map(|p| p["volume"].as_f64().unwrap()).sum();
+            assert!((volumes - base - bumps).abs() < 1e-6 * volumes);
+        }
         // `tabby check` checks the parts one by one.
         let check = common::tabby().arg("check").arg(&output).output().unwrap();
         assert!(
