@@ -1,0 +1,377 @@
+//! Write-back of an object as several parts (a textured base and its texture, say), in the
+//! layout the package's own slicer reads as parts of one object.
+//!
+//! - **Components** (3MF core §4.2): the object keeps its id, name and build items, and its
+//!   `<mesh>` becomes `<components>` that place one new mesh object per part, inserted just
+//!   before it (a component may only refer to an object defined earlier). The new objects take
+//!   the object's `type` and its `pid`/`pindex` (which a components object may not carry), and
+//!   ids above every resource id of the start part. This is how Bambu Studio and OrcaSlicer
+//!   store the parts of one object, and what core readers such as lib3mf see as one object.
+//! - **PrusaSlicer volumes**: in a PrusaSlicer project (a start part with
+//!   `Metadata/Slic3r_PE_model.config`) the object stays one mesh holding every part's
+//!   triangles in turn, and its one `<volume>` in the config becomes one `<volume>` per part
+//!   with its `firstid`/`lastid` and its `name`. The first keeps every other setting of the old
+//!   volume; the others copy them too (its matrix, type and extruder) except the `source_*`
+//!   entries, which tie a volume to the file it was loaded from. PrusaSlicer (2.5) reads a
+//!   components object as separate objects, each dropped to the bed on its own, so in its
+//!   projects this layout is the one that keeps the parts together.
+//!
+//! An object whose geometry already lives in components (the layout of OrcaSlicer and Bambu
+//! Studio projects, whose model settings list the parts too) is refused: which settings a new
+//! part should get there is the slicer's to say.
+
+use super::flatten;
+use super::model::{Content, ObjectDef};
+use super::project::PRUSA_CONFIG;
+use super::writer;
+use super::xml;
+use super::{ObjectType, Package, ThreeMfError};
+use crate::io::Object;
+use crate::mesh::Mesh;
+use std::ops::Range;
+
+mod prusa;
+
+use prusa::prusa_volume_ranges;
+pub(crate) use prusa::split_volumes;
+
+/// How [`Package::replace_with_parts`] writes an object's parts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PartsLayout {
+    /// A components object placing one new mesh object per part.
+    Components,
+    /// One mesh with one PrusaSlicer volume per part.
+    PrusaVolumes,
+}
+
+/// Where [`Package::replace_with_parts`] put each part.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PartsPlacement {
+    /// The ids of the parts' new mesh objects, in the parts' order.
+    Components {
+        /// One id per part.
+        ids: Vec<u32>,
+    },
+    /// The first and last triangle of each part's volume in the object's mesh.
+    PrusaVolumes {
+        /// One range per part.
+        triangles: Vec<[usize; 2]>,
+    },
+}
+
+/// A part written as a mesh object of its own.
+#[derive(Clone, Debug)]
+pub(crate) struct NewObject {
+    /// Its new id in the start part.
+    pub id: u32,
+    /// Its name.
+    pub name: Option<String>,
+    /// Its mesh, in the frame of the object it is a part of.
+    pub mesh: Mesh,
+}
+
+/// A part written as a PrusaSlicer volume: its name, first and last triangle.
+#[derive(Clone, Debug)]
+pub(crate) struct Volume {
+    /// Its name.
+    pub name: String,
+    /// Its first triangle in the object's mesh.
+    pub first: usize,
+    /// Its last triangle.
+    pub last: usize,
+}
+
+/// A start-part object replaced by parts, for write-back.
+#[derive(Clone, Debug)]
+pub(crate) enum Separation {
+    /// New mesh objects, placed by the object's components.
+    Components(Vec<NewObject>),
+    /// Volumes of the object's joined mesh (kept in `replaced`).
+    PrusaVolumes(Vec<Volume>),
+}
+
+impl Package {
+    /// How object `object_id` of the start part would be written as parts: as components
+    /// placing new mesh objects, or, in a PrusaSlicer project (which loads components as
+    /// separate objects), as volumes of its one mesh in `Metadata/Slic3r_PE_model.config`.
+    ///
+    /// # Errors
+    /// [`ThreeMfError::CannotReplace`] when there is no such object, when its geometry lives in
+    /// components, or when it is a PrusaSlicer object without exactly one volume.
+    pub fn parts_layout(&self, object_id: u32) -> Result<PartsLayout, ThreeMfError> {
+        let cannot = |reason: String| ThreeMfError::CannotReplace {
+            object: object_id,
+            reason,
+        };
+        let start = &self.start;
+        let Some(def) = self.models.get(start).and_then(|m| m.object(object_id)) else {
+            return Err(cannot(format!("{start} has no such object")));
+        };
+        if let Content::Components(_) = def.content {
+            return Err(cannot(
+                "its geometry lives in components (as OrcaSlicer and Bambu Studio store objects); \
+                 it can be written as parts only when it holds its mesh itself"
+                    .into(),
+            ));
+        }
+        let Some(config) = self.entry(PRUSA_CONFIG) else {
+            return Ok(PartsLayout::Components);
+        };
+        match super::project::prusa_volumes(config, object_id)? {
+            1 => Ok(PartsLayout::PrusaVolumes),
+            0 => Err(cannot(format!("{PRUSA_CONFIG} lists no volume of it"))),
+            n => Err(cannot(format!(
+                "its PrusaSlicer object has {n} volumes; which new triangle is whose is unknown"
+            ))),
+        }
+    }
+
+    /// Replaces the geometry of object `object_id` of the start part by `parts` (each given
+    /// in that object's own frame and the start part's unit, named by its `name`), in the
+    /// layout [`Package::parts_layout`] gives.
+    ///
+    /// # Errors
+    /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
+    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, or an object
+    /// already replaced.
+    pub fn replace_with_parts(
+        &mut self,
+        object_id: u32,
+        parts: &[Object],
+    ) -> Result<PartsPlacement, ThreeMfError> {
+        let layout = self.parts_layout(object_id)?;
+        let cannot = |reason: &str| ThreeMfError::CannotReplace {
+            object: object_id,
+            reason: reason.to_owned(),
+        };
+        if parts.is_empty() {
+            return Err(cannot("no parts were given"));
+        }
+        let key = (self.start.clone(), object_id);
+        if self.separated.contains_key(&object_id) || self.replaced.contains_key(&key) {
+            return Err(cannot("it was replaced already"));
+        }
+        for p in parts {
+            writer::check_mesh(&p.mesh, object_id)?;
+        }
+        match layout {
+            PartsLayout::Components => {
+                let made: Vec<NewObject> = (self.next_id()..)
+                    .zip(parts)
+                    .map(|(id, p)| NewObject {
+                        id,
+                        name: p.name.clone(),
+                        mesh: p.mesh.clone(),
+                    })
+                    .collect();
+                let ids = made.iter().map(|m| m.id).collect();
+                self.separated
+                    .insert(object_id, Separation::Components(made));
+                Ok(PartsPlacement::Components { ids })
+            }
+            PartsLayout::PrusaVolumes => {
+                let mut joined = Mesh::default();
+                let mut volumes = Vec::with_capacity(parts.len());
+                for (k, p) in parts.iter().enumerate() {
+                    let first = joined.triangles.len();
+                    joined.append(&p.mesh);
+                    volumes.push(Volume {
+                        name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
+                        first,
+                        last: joined.triangles.len() - 1,
+                    });
+                }
+                let triangles = volumes.iter().map(|v| [v.first, v.last]).collect();
+                self.replaced.insert(key.clone(), joined);
+                self.replaced_roots.insert(object_id, key);
+                self.separated
+                    .insert(object_id, Separation::PrusaVolumes(volumes));
+                Ok(PartsPlacement::PrusaVolumes { triangles })
+            }
+        }
+    }
+
+    /// The lowest id above every resource of the start part and every part made so far.
+    fn next_id(&self) -> u32 {
+        let taken = self
+            .models
+            .get(&self.start)
+            .and_then(|m| m.resource_ids.iter().max().copied())
+            .unwrap_or(0);
+        let made = self
+            .separated
+            .values()
+            .filter_map(|s| match s {
+                Separation::Components(parts) => parts.iter().map(|p| p.id).max(),
+                Separation::PrusaVolumes(_) => None,
+            })
+            .max()
+            .unwrap_or(0);
+        taken.max(made) + 1
+    }
+
+    /// Object `id` of the start part as the parts a slicer sees: each mesh object under it,
+    /// or, for a mesh object that PrusaSlicer's config splits into several volumes, each
+    /// volume's triangles. Each is in the object's frame and the start part's unit, with its
+    /// own name and (for mesh objects) id. `None` if there is no such object.
+    pub fn object_parts(&self, id: u32) -> Option<Vec<Object>> {
+        let parts = flatten::object_parts(self, id)?;
+        let volumes = match (&parts[..], self.entry(PRUSA_CONFIG)) {
+            ([one], Some(config)) if one.id == Some(id) => {
+                prusa_volume_ranges(config, id).unwrap_or_default()
+            }
+            _ => Vec::new(),
+        };
+        if volumes.len() < 2 {
+            return Some(parts);
+        }
+        let mesh = &parts[0].mesh;
+        let n = mesh.triangles.len();
+        if volumes.iter().any(|v| v.1 > v.2 || v.2 >= n) {
+            return Some(parts);
+        }
+        Some(
+            volumes
+                .into_iter()
+                .map(|(name, first, last)| {
+                    let mut index = vec![u32::MAX; mesh.positions.len()];
+                    let mut part = Mesh::default();
+                    for t in &mesh.triangles[first..=last] {
+                        let t = t.map(|v| {
+                            let slot = &mut index[v as usize];
+                            if *slot == u32::MAX {
+                                *slot = part.positions.len() as u32;
+                                part.positions.push(mesh.positions[v as usize]);
+                            }
+                            *slot
+                        });
+                        part.triangles.push(t);
+                    }
+                    Object {
+                        name,
+                        id: None,
+                        mesh: part,
+                    }
+                })
+                .collect(),
+        )
+    }
+}
+
+/// The whitespace before byte `at` on its line, if only whitespace precedes it there.
+pub(crate) fn indent_at(text: &str, at: usize) -> &str {
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let before = &text[line_start..at];
+    if before.chars().all(char::is_whitespace) {
+        before
+    } else {
+        ""
+    }
+}
+
+/// `tag` without its unprefixed attribute `name`, and that attribute's text (` name="…"`).
+fn take_attribute(tag: &str, name: &str) -> (String, Option<String>) {
+    let b = tag.as_bytes();
+    let mut from = 0;
+    while let Some(i) = tag[from..].find(name).map(|i| i + from) {
+        from = i + name.len();
+        if i == 0 || !b[i - 1].is_ascii_whitespace() {
+            continue;
+        }
+        let mut j = i + name.len();
+        while j < b.len() && b[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        if b.get(j) != Some(&b'=') {
+            continue;
+        }
+        j += 1;
+        while j < b.len() && b[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        let Some(&quote) = b.get(j) else { break };
+        if quote != b'"' && quote != b'\'' {
+            break;
+        }
+        let Some(end) = tag[j + 1..].find(quote as char).map(|e| e + j + 2) else {
+            break;
+        };
+        let mut start = i;
+        while start > 0 && b[start - 1].is_ascii_whitespace() {
+            start -= 1;
+        }
+        let attribute = format!(" {}", &tag[i..end]);
+        return (format!("{}{}", &tag[..start], &tag[end..]), Some(attribute));
+    }
+    (tag.to_owned(), None)
+}
+
+fn type_name(kind: ObjectType) -> &'static str {
+    match kind {
+        ObjectType::Model => "model",
+        ObjectType::Support => "support",
+        ObjectType::SolidSupport => "solidsupport",
+        ObjectType::Surface => "surface",
+        ObjectType::Other => "other",
+    }
+}
+
+/// The edits to the start part's text that turn object `def` into components placing `parts`:
+/// the new mesh objects inserted before it, its start tag without `pid`/`pindex`, and its
+/// `<mesh>` replaced by `<components>`.
+pub(crate) fn components_edits(
+    text: &str,
+    def: &ObjectDef,
+    parts: &[NewObject],
+) -> Vec<(Range<usize>, Vec<u8>)> {
+    let Content::Mesh(_, span) = &def.content else {
+        return Vec::new();
+    };
+    let tag = &text[def.tag.clone()];
+    let (tag, pid) = take_attribute(tag, "pid");
+    let (tag, pindex) = take_attribute(&tag, "pindex");
+    let properties = format!("{}{}", pid.unwrap_or_default(), pindex.unwrap_or_default());
+    let indent = indent_at(text, def.tag.start);
+    let inner = format!("{indent} ");
+    let mut objects = Vec::new();
+    for NewObject { id, name, mesh } in parts {
+        let name = name
+            .as_ref()
+            .map(|n| format!(" name=\"{}\"", xml::escape(n)))
+            .unwrap_or_default();
+        objects.extend_from_slice(
+            format!(
+                "<object id=\"{id}\" type=\"{}\"{name}{properties}>\n{inner}",
+                type_name(def.kind)
+            )
+            .as_bytes(),
+        );
+        objects.extend_from_slice(&writer::mesh_xml(mesh, 1.0, &inner));
+        objects.extend_from_slice(format!("\n{indent}</object>\n{indent}").as_bytes());
+    }
+    let mesh_indent = indent_at(text, span.start);
+    let mut components = String::from("<components>\n");
+    for NewObject { id, .. } in parts {
+        components.push_str(&format!("{mesh_indent} <component objectid=\"{id}\"/>\n"));
+    }
+    components.push_str(&format!("{mesh_indent}</components>"));
+    vec![
+        (def.tag.start..def.tag.start, objects),
+        (def.tag.clone(), tag.into_bytes()),
+        (span.clone(), components.into_bytes()),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn take_attribute_removes_it_with_its_space() {
+        let (t, a) = take_attribute(r#"<object id="3" pid = '7' pindex="0">"#, "pid");
+        assert_eq!(t, r#"<object id="3" pindex="0">"#);
+        assert_eq!(a.as_deref(), Some(" pid = '7'"));
+        let (t, a) = take_attribute(r#"<object id="3">"#, "pid");
+        assert_eq!((t.as_str(), a), (r#"<object id="3">"#, None));
+    }
+}
