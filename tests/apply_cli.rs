@@ -153,7 +153,7 @@ fn a_point_far_from_the_surface_is_an_error_with_its_location() {
         err["error"]["message"]
             .as_str()
             .unwrap()
-            .contains("demonstrated unit 2"),
+            .contains("demonstrated unit 1 is"),
         "{err}"
     );
     assert!(!dir.path().join("tube.textured.3mf").exists());

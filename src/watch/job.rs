@@ -211,7 +211,14 @@ fn execute_in(
         None => {
             use std::os::unix::process::ExitStatusExt;
             let signal = status.signal().unwrap_or(0);
-            let error = match ctx.memory_limit.filter(|_| out_of_memory(&stderr)) {
+            // A child that faults before printing anything under a cap could not even map
+            // its own memory (the loader or the first stack page): that is the cap too.
+            let silent_fault = stderr.trim().is_empty()
+                && matches!(signal, libc::SIGSEGV | libc::SIGBUS | libc::SIGABRT);
+            let error = match ctx
+                .memory_limit
+                .filter(|_| out_of_memory(&stderr) || silent_fault)
+            {
                 Some(cap) => memory_error(cap, &format!("signal {signal}"), &stderr),
                 None => {
                     // A fault with no word about memory may still be the cap (a stack that
