@@ -104,6 +104,9 @@ pub struct ChartOptions {
     /// An annulus whose boundary loops turn by more than this (radians of total geodesic
     /// curvature) is tapered: its seam becomes an ordinary cut. Default: 0.05 (about 3°).
     pub taper_angle: f64,
+    /// A point a tapered annulus's cut keeps away from (the first demonstrated unit): the cut
+    /// runs from the first boundary loop's vertex farthest from it. Default: none.
+    pub avoid: Option<crate::mesh::Vec3>,
 }
 
 impl ChartOptions {
@@ -113,6 +116,7 @@ impl ChartOptions {
         tolerance: 1e-6,
         cone_deficit: std::f64::consts::FRAC_PI_3,
         taper_angle: 0.05,
+        avoid: None,
     };
 }
 

@@ -353,3 +353,38 @@ fn resizing_the_unit_keeps_the_pattern_and_scales_the_footprints() {
         assert!(gap < 0.1, "centres {c} and {d}");
     }
 }
+
+#[test]
+fn a_ring_on_a_frustum_keeps_its_demonstration_wherever_it_is_shown() {
+    // A frustum (r 10 at z 0 to r 5 at z 15, capped) is charted with a real cut, which no unit
+    // may cross: the cut keeps away from the demonstration, so two units shown at any angle
+    // make a ring whose only gap is at the far side.
+    let dir = tempfile::tempdir().unwrap();
+    let mut profile = vec![(0.0, 0.0)];
+    profile.extend((0..=8).map(|k| (10.0 - 5.0 * k as f64 / 8.0, 15.0 * k as f64 / 8.0)));
+    profile.push((0.0, 15.0));
+    let model = dir.path().join("frustum.stl");
+    let mesh = common::revolve(&profile, 96);
+    std::fs::write(&model, stl::write_binary(&mesh, "frustum")).unwrap();
+    let r = 7.5; // the radius at z = 7.5
+    for degrees in [0.0f64, 80.0, 200.0, 310.0] {
+        let (a, b) = (degrees.to_radians(), (degrees + 18.0).to_radians());
+        let t = apply(
+            &model,
+            json!({
+                "element": { "shape": circle(1.2), "kind": "bump", "depth": 0.3 },
+                "demonstration": [
+                    { "at": [r * a.cos(), r * a.sin(), 7.5] },
+                    { "at": [r * b.cos(), r * b.sin(), 7.5] }
+                ],
+                "region": { "smooth": { "max_angle": 30 } }
+            }),
+        );
+        let around = 20; // 360° / 18°
+        let n = t["units"].as_array().unwrap().len();
+        assert!(
+            n + 1 >= around && n <= around,
+            "at {degrees}°: {n} units of {around} around"
+        );
+    }
+}

@@ -237,33 +237,6 @@ fn the_flat_back_of_the_phone() {
     assert!(iou >= 0.95, "{iou}");
 }
 
-/// A closed surface of revolution about the z axis: `profile` runs from a point on the axis
-/// to another, as (radius, z) pairs; both ends are fanned to the axis point.
-fn revolve(profile: &[(f64, f64)], segments: u32) -> Mesh {
-    let ring = &profile[1..profile.len() - 1];
-    let mut positions = vec![Vec3::new(0.0, 0.0, profile[0].1)];
-    for &(r, z) in ring {
-        for s in 0..segments {
-            let phi = std::f64::consts::TAU * s as f64 / segments as f64;
-            positions.push(Vec3::new(r * phi.cos(), r * phi.sin(), z));
-        }
-    }
-    let top = positions.len() as u32;
-    positions.push(Vec3::new(0.0, 0.0, profile[profile.len() - 1].1));
-    let at = |k: usize, s: u32| 1 + k as u32 * segments + s % segments;
-    let mut triangles = Vec::new();
-    for s in 0..segments {
-        triangles.push([0, at(0, s + 1), at(0, s)]);
-        for k in 0..ring.len() - 1 {
-            let (a, b, c, d) = (at(k, s), at(k, s + 1), at(k + 1, s), at(k + 1, s + 1));
-            triangles.push([a, b, d]);
-            triangles.push([a, d, c]);
-        }
-        triangles.push([top, at(ring.len() - 1, s), at(ring.len() - 1, s + 1)]);
-    }
-    Mesh::new(positions, triangles)
-}
-
 /// The faces whose normal makes `angle` degrees with +z, within `tolerance` degrees.
 fn tilted(m: &Model, angle: f64, tolerance: f64) -> HashSet<u32> {
     (0..m.mesh.triangles.len() as u32)
@@ -283,7 +256,7 @@ fn a_stepped_vase_splits_at_its_shallow_crease() {
     profile.extend((0..=6).map(|k| (10.0, 20.0 * k as f64 / 6.0)));
     profile.extend((1..=8).map(|k| (10.0 - 5.0 * k as f64 / 8.0, 20.0 + 15.0 * k as f64 / 8.0)));
     profile.push((0.0, 35.0));
-    let m = Model::new(&revolve(&profile, 96));
+    let m = Model::new(&common::revolve(&profile, 96));
     let view = Vec3::new(-1.0, -0.5, -0.4);
     let (iou, _, _) = m.case(
         "vase-side",
@@ -315,7 +288,7 @@ fn a_filleted_puck_keeps_its_flat_top_and_its_side_apart() {
         (17.0 + 3.0 * a.cos(), 8.0 + 3.0 * a.sin())
     }));
     profile.extend([(8.0, 11.0), (0.0, 11.0)]);
-    let m = Model::new(&revolve(&profile, 128));
+    let m = Model::new(&common::revolve(&profile, 128));
     let view = Vec3::new(-0.6, -0.5, -1.0);
     let (iou, _, _) = m.case(
         "puck-top",
@@ -433,7 +406,7 @@ fn apply_and_suggest_use_the_automatic_region_end_to_end() {
     profile.extend((0..=6).map(|k| (10.0, 20.0 * k as f64 / 6.0)));
     profile.extend((1..=8).map(|k| (10.0 - 5.0 * k as f64 / 8.0, 20.0 + 15.0 * k as f64 / 8.0)));
     profile.push((0.0, 35.0));
-    let mesh = revolve(&profile, 96);
+    let mesh = common::revolve(&profile, 96);
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("vase.stl");
     std::fs::write(&stl, tabby::io::stl::write_binary(&mesh, "vase")).unwrap();

@@ -248,18 +248,34 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
     match region.kind {
         TopologyKind::Disk => {}
         TopologyKind::Annulus => {
-            let search = graph.search(&region.loops[0], |v| {
+            let (a, b) = (
+                turning(&sums, &region.loops[0]),
+                turning(&sums, &region.loops[1]),
+            );
+            let t = 0.5 * (a - b);
+            taper = Some(t);
+            // A tapered annulus's seam is a real cut that no unit may cross: start it from
+            // the first loop's vertex farthest from the point to avoid.
+            let far = options
+                .avoid
+                .filter(|_| t.abs() > options.taper_angle)
+                .and_then(|p| {
+                    region.loops[0].iter().copied().max_by(|&u, &v| {
+                        let d = |w: u32| region.mesh.positions[w as usize].distance_squared(p);
+                        d(u).total_cmp(&d(v)).then(v.cmp(&u))
+                    })
+                });
+            let sources = match far {
+                Some(v) => vec![v],
+                None => region.loops[0].clone(),
+            };
+            let search = graph.search(&sources, |v| {
                 region.on_boundary[v as usize] && !region.loops[0].contains(&v)
             });
             let end = search.reached.ok_or_else(|| unsupported(region))?;
             seam_path = search.path_to(end);
             let mut unused = vec![false; n];
             mark_path(region, &seam_path, &mut seam, &mut unused);
-            let (a, b) = (
-                turning(&sums, &region.loops[0]),
-                turning(&sums, &region.loops[1]),
-            );
-            taper = Some(0.5 * (a - b));
         }
         TopologyKind::Closed => {
             if cones.len() >= 2 {

@@ -387,12 +387,15 @@ pub fn plan_texture(
 
     (options.progress)(&format!("charting the region ({} faces)", faces.len()));
     let t = Instant::now();
-    let chart = param::chart(mesh, &faces, &ChartOptions::DEFAULT).map_err(|source| {
-        PipelineError::Chart {
+    let chart_options = ChartOptions {
+        avoid: Some(points[0].point),
+        ..ChartOptions::DEFAULT
+    };
+    let chart =
+        param::chart(mesh, &faces, &chart_options).map_err(|source| PipelineError::Chart {
             at: at("/region"),
             source,
-        }
-    })?;
+        })?;
     timings.chart += t.elapsed().as_secs_f64();
     let index = ChartIndex::new(&chart, mesh.triangles.len());
     let mut uv = Vec::with_capacity(points.len());

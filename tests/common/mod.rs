@@ -214,3 +214,34 @@ pub fn assert_valid_3mf(outputs: &[PathBuf]) {
         }
     }
 }
+
+/// A closed surface of revolution about the z axis: `profile` runs from a point on the axis
+/// to another, as (radius, z) pairs; both ends are fanned to the axis point.
+pub fn revolve(profile: &[(f64, f64)], segments: u32) -> tabby::mesh::Mesh {
+    let ring = &profile[1..profile.len() - 1];
+    let mut positions = vec![tabby::mesh::Vec3::new(0.0, 0.0, profile[0].1)];
+    for &(r, z) in ring {
+        for s in 0..segments {
+            let phi = std::f64::consts::TAU * s as f64 / segments as f64;
+            positions.push(tabby::mesh::Vec3::new(r * phi.cos(), r * phi.sin(), z));
+        }
+    }
+    let top = positions.len() as u32;
+    positions.push(tabby::mesh::Vec3::new(
+        0.0,
+        0.0,
+        profile[profile.len() - 1].1,
+    ));
+    let at = |k: usize, s: u32| 1 + k as u32 * segments + s % segments;
+    let mut triangles = Vec::new();
+    for s in 0..segments {
+        triangles.push([0, at(0, s + 1), at(0, s)]);
+        for k in 0..ring.len() - 1 {
+            let (a, b, c, d) = (at(k, s), at(k, s + 1), at(k + 1, s), at(k + 1, s + 1));
+            triangles.push([a, b, d]);
+            triangles.push([a, d, c]);
+        }
+        triangles.push([top, at(ring.len() - 1, s), at(ring.len() - 1, s + 1)]);
+    }
+    tabby::mesh::Mesh::new(positions, triangles)
+}
