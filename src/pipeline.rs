@@ -282,6 +282,7 @@ fn each_texture(
             per_mm: 1.0 / loaded.unit.in_mm(),
             file_faces: target.mesh.triangles.len(),
             original: &target.mesh,
+            placements: &target.placements,
             located: &located,
         };
         let (mesh, report) = step(mesh, &job, timings, warnings)?;

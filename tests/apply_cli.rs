@@ -337,3 +337,121 @@ fn a_unit_demonstrated_exactly_on_the_seam_is_kept() {
         assert_eq!(footprints.len(), 1, "one unit, whole across the seam");
     }
 }
+
+/// Replaces the first build item of a 3MF's model part with `items`.
+fn place_item(path: &Path, items: &str) {
+    use std::io::{Read, Write};
+    let bytes = std::fs::read(path).unwrap();
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut writer = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i).unwrap();
+        let name = entry.name().unwrap().into_owned();
+        let mut data = Vec::new();
+        entry.read_to_end(&mut data).unwrap();
+        if name.ends_with(".model") {
+            let text = String::from_utf8(data).unwrap();
+            let start = text.find("<item ").expect("a build item");
+            let end = start + text[start..].find("/>").unwrap() + 2;
+            data = format!("{}{items}{}", &text[..start], &text[end..]).into_bytes();
+        }
+        writer
+            .start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        writer.write_all(&data).unwrap();
+    }
+    std::fs::write(path, writer.finish().unwrap().into_inner()).unwrap();
+}
+
+#[test]
+fn build_space_points_are_mapped_through_the_placement() {
+    // The tube, turned 90° about z and moved to (100, 50, 0) on the plate: the same units
+    // demonstrated in plate coordinates give the same textured object as in its own frame.
+    let dir = tempfile::tempdir().unwrap();
+    let stl = write_cylinder(dir.path());
+    let model = dir.path().join("placed.3mf");
+    let out = common::tabby()
+        .args(["convert"])
+        .arg(&stl)
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    place_item(
+        &model,
+        r#"<item objectid="1" transform="0 1 0 -1 0 0 0 0 1 100 50 0"/>"#,
+    );
+    let object_points = [[15.0, 0.0, 12.0], [0.0, 15.0, 20.0], [-15.0, 0.0, 28.0]];
+    let plate = |p: [f64; 3]| [100.0 - p[1], 50.0 + p[0], p[2]];
+    let run = |space: &str, points: Vec<[f64; 3]>| -> Value {
+        let mut hints = three_bumps("bump");
+        hints["textures"][0]["space"] = json!(space);
+        hints["textures"][0]["demonstration"] = json!(
+            points
+                .iter()
+                .map(|p| json!({ "at": p }))
+                .collect::<Vec<_>>()
+        );
+        write_hints(&model, &hints);
+        let out = apply(&[&model]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(
+            &std::fs::read(dir.path().join("placed.textured.report.json")).unwrap(),
+        )
+        .unwrap()
+    };
+    let own = run("object", object_points.to_vec());
+    let placed = run("build", object_points.iter().map(|&p| plate(p)).collect());
+    let centres = |r: &Value| -> Vec<Vec<f64>> {
+        r["textures"][0]["footprints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| {
+                f["center"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
+            .collect()
+    };
+    let (a, b) = (centres(&own), centres(&placed));
+    assert_eq!(a.len(), 3);
+    for (p, q) in a.iter().zip(&b) {
+        for k in 0..3 {
+            assert!((p[k] - q[k]).abs() < 1e-6, "{p:?} vs {q:?}");
+        }
+    }
+    // Placed twice, the plate's points could mean either copy: an error at `space`.
+    place_item(
+        &model,
+        r#"<item objectid="1"/><item objectid="1" transform="1 0 0 0 1 0 0 0 1 60 0 0"/>"#,
+    );
+    let mut hints = three_bumps("bump");
+    hints["textures"][0]["space"] = json!("build");
+    write_hints(&model, &hints);
+    let out = common::tabby()
+        .args(["apply", "--json"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err: Value = serde_json::from_slice(&out.stderr).unwrap();
+    assert_eq!(err["error"]["pointer"], "/textures/0/space", "{err}");
+    assert!(
+        err["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("placed 2 times")
+    );
+}

@@ -663,6 +663,21 @@ impl Package {
     pub fn object_mesh(&self, id: u32) -> Option<Mesh> {
         flatten::object_mesh(self, id)
     }
+
+    /// The transforms of the start part's build items that place object `id` of the start
+    /// part on the build plate, in file order.
+    pub fn placements(&self, id: u32) -> Vec<glam::DAffine3> {
+        self.models.get(&self.start).map_or_else(Vec::new, |start| {
+            start
+                .build
+                .iter()
+                .filter(|item| {
+                    item.object == id && item.path.as_deref().is_none_or(|p| p == self.start)
+                })
+                .map(|item| item.transform)
+                .collect()
+        })
+    }
 }
 
 /// Reads a 3MF file's bytes with [`ReadOptions::DEFAULT`].

@@ -18,6 +18,9 @@ pub struct Target {
     pub id: Option<u32>,
     /// Its mesh as the file stores it, in its own frame.
     pub mesh: Mesh,
+    /// Where the build plate holds it: each build item's map from its frame to the plate's
+    /// (one identity for an STL or OBJ, whose frame is the plate's).
+    pub placements: Vec<glam::DAffine3>,
 }
 
 /// The model as read.
@@ -58,6 +61,7 @@ pub fn load(
                 label: o.name.clone().unwrap_or_else(|| format!("#{id}")),
                 name: o.name.clone(),
                 id: Some(id),
+                placements: package.placements(id),
                 mesh,
             });
         }
@@ -74,6 +78,7 @@ pub fn load(
                 name: o.name.clone(),
                 id: None,
                 mesh: o.mesh.clone(),
+                placements: vec![glam::DAffine3::IDENTITY],
             })
             .collect();
         Ok((Source::Plain(model), targets, unit))

@@ -36,6 +36,8 @@ pub struct TextureJob<'a> {
     pub file_faces: usize,
     /// The object as the file stores it, for mapping `faces` through the weld.
     pub original: &'a Mesh,
+    /// The build items that place the object, for `"space": "build"`.
+    pub placements: &'a [glam::DAffine3],
     pub located: &'a HintsText<'a>,
 }
 
@@ -282,13 +284,7 @@ pub fn plan_texture(
     let texture = job.texture;
     let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
     let element = &texture.element;
-    if texture.space == hints::Space::Build {
-        return Err(PipelineError::Unsupported {
-            at: at("/space"),
-            message: "\"space\": \"build\" is not supported yet; give points in the object's frame"
-                .into(),
-        });
-    }
+    let to_object = to_object_frame(texture.space, job.placements, &at)?;
     let shape = shape::polygons(&element.shape, job.base_dir, job.tolerance).map_err(|source| {
         PipelineError::Shape {
             at: at("/element/shape"),
@@ -306,7 +302,7 @@ pub fn plan_texture(
     let mut points = Vec::with_capacity(texture.demonstration.len());
     for (k, d) in texture.demonstration.iter().enumerate() {
         let scale = d.scale.max(1.0);
-        let Some(p) = surface::project(&bvh, mesh, d.at) else {
+        let Some(p) = surface::project(&bvh, mesh, to_object(d.at)) else {
             unreachable!("a validated solid has faces")
         };
         if p.distance > options.max_offset_units * unit_size * scale {
@@ -342,7 +338,7 @@ pub fn plan_texture(
             (faces, "faces".to_owned())
         }
         Region::Within { center, radius } => {
-            let Some(c) = surface::project(&bvh, mesh, *center) else {
+            let Some(c) = surface::project(&bvh, mesh, to_object(*center)) else {
                 unreachable!("a validated solid has faces")
             };
             if c.distance > *radius + options.max_offset_units * unit_size {
@@ -426,7 +422,10 @@ pub fn plan_texture(
         .collect();
     let stroke = match &texture.stroke {
         None => None,
-        Some(points) => Some(stroke_uv(mesh, &bvh, &chart, &index, points, &at)?),
+        Some(points) => {
+            let points: Vec<_> = points.iter().map(|&p| to_object(p)).collect();
+            Some(stroke_uv(mesh, &bvh, &chart, &index, &points, &at)?)
+        }
     };
     let layout = pattern::infer(&PatternInput {
         pattern: texture.pattern,
@@ -513,6 +512,47 @@ fn profile_name(p: Profile) -> &'static str {
 
 /// The seed of `scatter` patterns: fixed, so that a hints file always gives the same units.
 const SCATTER_SEED: u64 = 0x0074_6162_6279; // "tabby" in ASCII
+
+/// The map from the hints' points to the object's frame: the identity for `"space":
+/// "object"`; for `"build"`, the inverse of the one rigid build item that places the object.
+fn to_object_frame(
+    space: hints::Space,
+    placements: &[glam::DAffine3],
+    at: &dyn Fn(&str) -> Location,
+) -> Result<impl Fn(crate::mesh::Vec3) -> crate::mesh::Vec3, PipelineError> {
+    let unsupported = |message: String| PipelineError::Unsupported {
+        at: at("/space"),
+        message,
+    };
+    let inverse = match (space, placements) {
+        (hints::Space::Object, _) => glam::DAffine3::IDENTITY,
+        (hints::Space::Build, []) => {
+            return Err(unsupported(
+                "\"space\": \"build\" needs the object on the build plate, and no build item places it; give points in the object's frame".into(),
+            ));
+        }
+        (hints::Space::Build, [t]) => {
+            let m = t.matrix3;
+            let rigid = (m.transpose() * m - glam::DMat3::IDENTITY)
+                .to_cols_array()
+                .iter()
+                .all(|x| x.abs() < 1e-6);
+            if !rigid || m.determinant() <= 0.0 {
+                return Err(unsupported(
+                    "\"space\": \"build\" needs a placement that only turns and moves the object (this one scales, shears or mirrors it); give points in the object's frame".into(),
+                ));
+            }
+            t.inverse()
+        }
+        (hints::Space::Build, many) => {
+            return Err(unsupported(format!(
+                "\"space\": \"build\" is ambiguous: the object is placed {} times on the build plate; give points in the object's frame",
+                many.len()
+            )));
+        }
+    };
+    Ok(move |p| inverse.transform_point3(p))
+}
 
 /// A stroke's points projected to the surface and mapped into the chart.
 fn stroke_uv(
