@@ -40,6 +40,7 @@
 mod error;
 pub mod measure;
 mod model;
+mod overlap;
 mod parts;
 pub mod report;
 mod stage;
@@ -56,6 +57,7 @@ use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::verify::{self, Failure};
 use model::{encode, load, pick_object};
+use overlap::{FaceOrigin, Footprints};
 use parts::Separated;
 use report::{HintsSource, Report, TextureReport, Timings, Tool, Verification};
 use stage::{TextureJob, apply_texture};
@@ -241,7 +243,7 @@ type TextureStep<'s> = dyn FnMut(
         &TextureJob,
         &mut Timings,
         &mut Vec<String>,
-    ) -> Result<(Mesh, TextureReport), PipelineError>
+    ) -> Result<(Mesh, TextureReport, Option<FaceOrigin>), PipelineError>
     + 's;
 
 /// Runs `step` on every texture in order, each on the mesh its object has by then.
@@ -260,6 +262,7 @@ fn each_texture(
     let tolerance = options.flatten_tolerance_mm / loaded.unit.in_mm();
     let mut reports = Vec::new();
     let mut textured_before = vec![false; loaded.targets.len()];
+    let mut footprints = Footprints::new(loaded.targets.len());
     for (i, texture) in loaded.hints.textures.iter().enumerate() {
         let k = loaded.assignment[i];
         let mesh = loaded.current[k]
@@ -272,6 +275,7 @@ fn each_texture(
             });
         }
         let target = &loaded.targets[k];
+        let owner = footprints.owner(k).map(<[u32]>::to_vec);
         let job = TextureJob {
             index: i,
             object: k,
@@ -283,9 +287,11 @@ fn each_texture(
             file_faces: target.mesh.triangles.len(),
             original: &target.mesh,
             placements: &target.placements,
+            owner: owner.as_deref(),
             located: &located,
         };
-        let (mesh, report) = step(mesh, &job, timings, warnings)?;
+        let (mesh, report, faces) = step(mesh, &job, timings, warnings)?;
+        footprints.add(&job, faces.as_ref())?;
         textured_before[k] = true;
         loaded.current[k] = Some(mesh);
         reports.push(report);
@@ -370,9 +376,9 @@ pub fn run(
         &mut |mesh, job, timings, warnings| {
             let done = apply_texture(mesh, job, options, timings, warnings)?;
             if let Some(part) = done.part {
-                separated.add(job, part, &done.mesh)?;
+                separated.add(job, part);
             }
-            Ok((done.mesh, done.report))
+            Ok((done.mesh, done.report, done.faces))
         },
     )?;
     let Separated { textures, .. } = separated;

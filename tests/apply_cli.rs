@@ -455,3 +455,51 @@ fn build_space_points_are_mapped_through_the_placement() {
             .contains("placed 2 times")
     );
 }
+
+#[test]
+fn generated_units_over_an_earlier_texture_are_an_overlap_error() {
+    // Texture 0: one bump at 0°. Texture 1: a line shown at 20° and 30° in a region measured
+    // along the surface (so it takes the first bump in), whose generated units reach over the
+    // first bump although neither demonstrated point is on it.
+    let dir = tempfile::tempdir().unwrap();
+    let model = write_cylinder(dir.path());
+    let at = |deg: f64| {
+        let a = deg.to_radians();
+        json!([15.0 * a.cos(), 15.0 * a.sin(), 20.0])
+    };
+    let bump =
+        |d: f64| json!({ "shape": { "circle": { "diameter": d } }, "kind": "bump", "depth": 0.5 });
+    write_hints(
+        &model,
+        &json!({
+            "version": 1,
+            "textures": [
+                { "element": bump(4.0), "demonstration": [{ "at": at(0.0) }], "pattern": "single",
+                  "region": { "smooth": { "max_angle": 30 } } },
+                { "element": bump(2.0), "demonstration": [{ "at": at(20.0) }, { "at": at(30.0) }],
+                  "region": { "within": { "center": at(20.0), "radius": 12 } } }
+            ]
+        }),
+    );
+    let out = common::tabby()
+        .args(["apply", "--json"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err: Value = serde_json::from_slice(&out.stderr).unwrap();
+    assert_eq!(err["error"]["kind"], "overlap", "{err}");
+    assert_eq!(err["error"]["pointer"], "/textures/1/demonstration");
+    assert!(
+        err["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("the units of texture 1 overlap the footprints of texture 0")
+    );
+    assert!(!model.with_extension("textured.3mf").exists());
+}

@@ -213,7 +213,7 @@ fn an_emboss_or_a_hole_cannot_be_separated() {
 }
 
 #[test]
-fn textures_on_one_object_join_one_part_and_may_not_overlap() {
+fn textures_on_one_object_join_one_part_and_may_not_overlap_in_either_mode() {
     let dir = tempfile::tempdir().unwrap();
     let model = write_cylinder(dir.path());
     let output = dir.path().join("two.3mf");
@@ -238,13 +238,27 @@ fn textures_on_one_object_join_one_part_and_may_not_overlap() {
     let out = apply_separate(&model, &output);
     assert_eq!(out.status.code(), Some(2));
     let err: Value = serde_json::from_slice(&out.stderr).unwrap();
-    assert_eq!(err["error"]["kind"], "separate_volume");
-    assert_eq!(err["error"]["pointer"], "/textures/1/demonstration");
-    let message = err["error"]["message"].as_str().unwrap();
-    assert!(
-        message.contains("texture 1 overlap the footprints of texture 0"),
-        "{message}"
-    );
+    let expect_overlap = |err: &Value| {
+        assert_eq!(err["error"]["kind"], "overlap");
+        // The unit shown on the first texture's bump is named.
+        assert_eq!(err["error"]["pointer"], "/textures/1/demonstration/0/at");
+        let message = err["error"]["message"].as_str().unwrap();
+        assert!(
+            message.contains("unit 0 of texture 1 stands on the footprints of texture 0"),
+            "{message}"
+        );
+    };
+    expect_overlap(&err);
+    assert!(!output.exists());
+    // Without --separate-volume the second bump would stand on the first: the same error.
+    let out = common::tabby()
+        .args(["apply", "--json", "-o"])
+        .arg(&output)
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    expect_overlap(&serde_json::from_slice(&out.stderr).unwrap());
     assert!(!output.exists());
 }
 

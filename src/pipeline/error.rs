@@ -135,6 +135,14 @@ pub enum PipelineError {
     /// The output cannot be encoded.
     #[error("cannot write the 3MF: {0}")]
     Encode(ThreeMfError),
+    /// Units of a later texture stand on an earlier texture's footprints.
+    #[error("{at}: {message}; footprints of different textures must not overlap")]
+    Overlap {
+        /// The later texture's demonstration.
+        at: Location,
+        /// Which textures, on which object.
+        message: String,
+    },
     /// The texture cannot be written as a part of its own (`--separate-volume`): it adds no
     /// material, it overlaps another texture's footprints, or the package cannot hold parts.
     #[error("{}--separate-volume: {message}", at.as_ref().map(|a| format!("{a}: ")).unwrap_or_default())]
@@ -184,6 +192,7 @@ impl PipelineError {
             PipelineError::Verification { .. } => "verification",
             PipelineError::Encode(_) => "encode",
             PipelineError::SeparateVolume { .. } => "separate_volume",
+            PipelineError::Overlap { .. } => "overlap",
         }
     }
 
@@ -198,7 +207,8 @@ impl PipelineError {
             | PipelineError::Shape { at, .. }
             | PipelineError::Pattern { at, .. }
             | PipelineError::Unit { at, .. }
-            | PipelineError::Unsupported { at, .. } => Some(at),
+            | PipelineError::Unsupported { at, .. }
+            | PipelineError::Overlap { at, .. } => Some(at),
             PipelineError::SeparateVolume { at, .. } => at.as_ref(),
             _ => None,
         }

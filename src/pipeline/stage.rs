@@ -1,6 +1,7 @@
 //! One texture's stages: demonstration, region, chart, placement, imprint and extrusion.
 
 use super::measure::Footprint;
+use super::overlap::FaceOrigin;
 use super::report::{TextureReport, Timings, UnitReport};
 use super::surface::{self, ChartIndex};
 use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
@@ -38,6 +39,8 @@ pub struct TextureJob<'a> {
     pub original: &'a Mesh,
     /// The build items that place the object, for `"space": "build"`.
     pub placements: &'a [glam::DAffine3],
+    /// Per face of the mesh, the earlier texture it belongs to ([`super::overlap`]).
+    pub owner: Option<&'a [u32]>,
     pub located: &'a HintsText<'a>,
 }
 
@@ -57,11 +60,6 @@ pub struct Plan {
 pub struct TexturePart {
     /// The bumps, each closed by its footprint.
     pub mesh: Mesh,
-    /// Per face of the new base: the face of the mesh the texture was applied to that it is
-    /// part of.
-    pub base_origin: Vec<u32>,
-    /// Per face of the new base: whether a bump stands on it.
-    pub footprint: Vec<bool>,
 }
 
 /// What one texture made.
@@ -72,6 +70,8 @@ pub struct Textured {
     pub report: TextureReport,
     /// With [`RunOptions::separate_volume`], the bumps.
     pub part: Option<TexturePart>,
+    /// Where the faces of `mesh` come from (`None` for holes).
+    pub faces: Option<FaceOrigin>,
 }
 
 /// Applies one texture to `mesh`, returning the new mesh and the texture's report.
@@ -94,6 +94,7 @@ pub fn apply_texture(
     };
     let mut report = plan.report;
     let mut part = None;
+    let mut faces = None;
     let out = match element.kind {
         Kind::Bump | Kind::Emboss => {
             let sign = if element.kind == Kind::Bump {
@@ -142,11 +143,22 @@ pub fn apply_texture(
                     })?;
                 part = Some(TexturePart {
                     mesh: parts.texture,
-                    base_origin: parts.base_origin,
-                    footprint: parts.footprint,
+                });
+                faces = Some(FaceOrigin {
+                    origin: parts.base_origin,
+                    mine: parts.footprint,
                 });
                 parts.base
             } else {
+                let base = relief.base.triangles.len();
+                faces = Some(FaceOrigin {
+                    origin: (0..relief.mesh.triangles.len())
+                        .map(|f| relief.base_origin.get(f).copied().unwrap_or(u32::MAX))
+                        .collect(),
+                    mine: (0..relief.mesh.triangles.len())
+                        .map(|f| f >= base || relief.face_shape[f] != u32::MAX)
+                        .collect(),
+                });
                 relief.mesh
             }
         }
@@ -172,6 +184,7 @@ pub fn apply_texture(
         mesh: out,
         report,
         part,
+        faces,
     })
 }
 
@@ -317,6 +330,17 @@ pub fn plan_texture(
                     p.point.x,
                     p.point.y,
                     p.point.z
+                ),
+            });
+        }
+        if let Some(&earlier) = job.owner.and_then(|o| o.get(p.face as usize))
+            && earlier != super::overlap::NONE
+        {
+            return Err(PipelineError::Overlap {
+                at: at(&format!("/demonstration/{k}/at")),
+                message: format!(
+                    "on object {}, demonstrated unit {k} of texture {i} stands on the footprints of texture {earlier}",
+                    job.label
                 ),
             });
         }

@@ -2,6 +2,7 @@
 //! and chart, and a preview in the manner of the paper's suggestion view: the model shaded,
 //! the region tinted, and each unit's footprint drawn on the surface like a shadow.
 
+use super::overlap::FaceOrigin;
 use super::report::{HintsSource, TextureReport, Timings, Tool};
 use super::stage::{imprint, plan_texture};
 use super::{PipelineError, RunOptions, each_texture, load_all, measure};
@@ -95,7 +96,11 @@ pub fn suggest(
             }
             let mut report = plan.report;
             report.footprints = measure::footprints(&imprinted);
-            Ok((imprinted.mesh, report))
+            let faces = FaceOrigin {
+                origin: imprinted.face_origin,
+                mine: imprinted.inside,
+            };
+            Ok((imprinted.mesh, report, Some(faces)))
         },
     )?;
     let (object, _, normal) = look.expect("hints have at least one texture");

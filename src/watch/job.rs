@@ -211,13 +211,17 @@ fn execute_in(
         None => {
             use std::os::unix::process::ExitStatusExt;
             let signal = status.signal().unwrap_or(0);
-            // A child that faults before printing anything under a cap could not even map
-            // its own memory (the loader or the first stack page): that is the cap too.
-            let silent_fault = stderr.trim().is_empty()
-                && matches!(signal, libc::SIGSEGV | libc::SIGBUS | libc::SIGABRT);
+            // A child that faults before printing anything, under a cap smaller than twice
+            // its own program file, could not even map itself: that is the cap too.
+            let program_size = std::fs::metadata(&ctx.runner.program).map_or(0, |m| m.len());
+            let silent_fault = |cap: u64| {
+                stderr.trim().is_empty()
+                    && matches!(signal, libc::SIGSEGV | libc::SIGBUS | libc::SIGABRT)
+                    && cap < 2 * program_size
+            };
             let error = match ctx
                 .memory_limit
-                .filter(|_| out_of_memory(&stderr) || silent_fault)
+                .filter(|&cap| out_of_memory(&stderr) || silent_fault(cap))
             {
                 Some(cap) => memory_error(cap, &format!("signal {signal}"), &stderr),
                 None => {

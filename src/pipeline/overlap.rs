@@ -1,0 +1,95 @@
+//! The rule that footprints of different textures must not overlap: per object, which texture
+//! each face of its current mesh belongs to, carried from one texture to the next.
+//!
+//! After each texture, every face of the object's new mesh is either the texture's own (a
+//! moved face or a wall of a relief, or a footprint on the base with `--separate-volume`) or
+//! a piece of a face of the mesh before (its origin). A face of the new texture whose origin
+//! belonged to an earlier texture means a unit stands on, or cuts into, an earlier one: an
+//! error that names both. Holes do not say where their faces come from, so after a hole the
+//! object's faces are no longer attributed and later textures on it are not checked.
+
+use super::PipelineError;
+use super::stage::TextureJob;
+
+/// No texture.
+pub const NONE: u32 = u32::MAX;
+
+/// Per object: per face of its current mesh, the texture it belongs to.
+pub struct Footprints {
+    /// `None` before the first texture on the object, or after a hole.
+    owner: Vec<Option<Vec<u32>>>,
+    /// Whether a texture has been applied to each object.
+    textured: Vec<bool>,
+}
+
+/// Where the faces of a texture's output mesh come from.
+pub struct FaceOrigin {
+    /// Per face: the face of the mesh before it is part of, or `u32::MAX` for a new face.
+    pub origin: Vec<u32>,
+    /// Per face: whether it is the texture's own.
+    pub mine: Vec<bool>,
+}
+
+impl Footprints {
+    /// Nothing applied yet, for a model of `objects` objects.
+    pub fn new(objects: usize) -> Footprints {
+        Footprints {
+            owner: vec![None; objects],
+            textured: vec![false; objects],
+        }
+    }
+
+    /// Per face of object `k`'s current mesh, the texture it belongs to (`u32::MAX` for none),
+    /// or `None` when nothing is attributed.
+    pub fn owner(&self, k: usize) -> Option<&[u32]> {
+        self.owner[k].as_deref()
+    }
+
+    /// Records `job`'s texture, whose output faces come from `faces` (`None` for a hole).
+    ///
+    /// # Errors
+    /// [`PipelineError::Overlap`] when one of its faces comes from an earlier texture's.
+    pub fn add(
+        &mut self,
+        job: &TextureJob,
+        faces: Option<&FaceOrigin>,
+    ) -> Result<(), PipelineError> {
+        let k = job.object;
+        let first = !self.textured[k];
+        self.textured[k] = true;
+        let before = self.owner[k].take();
+        let Some(faces) = faces else {
+            return Ok(());
+        };
+        if !first && before.is_none() {
+            // After a hole nothing is attributed any more.
+            return Ok(());
+        }
+        let earlier = |o: u32| match (&before, o) {
+            (Some(list), o) if o != NONE => list[o as usize],
+            _ => NONE,
+        };
+        let mut owner = Vec::with_capacity(faces.origin.len());
+        for (&o, &mine) in faces.origin.iter().zip(&faces.mine) {
+            let old = earlier(o);
+            if mine {
+                if old != NONE {
+                    return Err(PipelineError::Overlap {
+                        at: job
+                            .located
+                            .at(format!("/textures/{}/demonstration", job.index)),
+                        message: format!(
+                            "on object {}, the units of texture {} overlap the footprints of texture {old}",
+                            job.label, job.index
+                        ),
+                    });
+                }
+                owner.push(job.index as u32);
+            } else {
+                owner.push(old);
+            }
+        }
+        self.owner[k] = Some(owner);
+        Ok(())
+    }
+}
