@@ -47,7 +47,7 @@ use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
 use crate::param::linear::{System, Term};
 use serde::Serialize;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::f64::consts::TAU;
 
 /// The distortion at which a disc stops being chartable without visible stretch.
@@ -104,9 +104,9 @@ pub struct AutoReport {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct FieldCut {
     /// The isoline level cut along.
-    pub level: f64,
+    level: f64,
     /// The length-weighted mean crease strength of the cut's edges, 0…1.
-    pub crease_support: f64,
+    crease_support: f64,
 }
 
 /// A region found by [`auto`].
@@ -173,7 +173,7 @@ pub fn auto(
     if !groups.is_empty() {
         let fields = solve_fields(mesh, adjacency, &features, &strength, seed, &groups)?;
         // The chance of reaching some terminal before the demonstration, cut along its best
-        // isoline; and a face goes with the group it most likely reaches first.
+        // isoline.
         let total: Vec<f64> = (0..faces)
             .map(|f| fields.iter().map(|field| field[f]).sum())
             .collect();
@@ -227,16 +227,8 @@ pub fn auto(
 
     // No crease bounds the demonstration: a geodesic disc, as large as its distortion allows.
     let r = disc_radius(mesh, &features, &vertex_dist, radius);
-    let disc: Vec<u32> = (0..faces as u32)
-        .filter(|&f| face_dist[f as usize] <= r)
-        .collect();
-    let disc = connected(adjacency, seed, &{
-        let mut m = vec![false; faces];
-        for &f in &disc {
-            m[f as usize] = true;
-        }
-        m
-    });
+    let within: Vec<bool> = face_dist.iter().map(|&d| d <= r).collect();
+    let disc = connected(adjacency, seed, &within);
     Ok(AutoRegion {
         faces: fill_pinches(mesh, adjacency, &disc),
         report: AutoReport {
@@ -317,7 +309,7 @@ fn distortion_candidates(
     let neighbours = VertexGraph::new(mesh, adjacency);
     let on_crease = crease_vertices(mesh, adjacency, strength);
     let cell = radius / 2.0;
-    let mut taken: HashMap<[i64; 3], ()> = HashMap::new();
+    let mut taken: HashSet<[i64; 3]> = HashSet::new();
     let mut out = Vec::new();
     let mut scratch = Scratch::new(mesh.positions.len());
     for (v, &d) in vertex_dist.iter().enumerate() {
@@ -326,7 +318,7 @@ fn distortion_candidates(
         }
         let p = mesh.positions[v] / cell;
         let key = [p.x.floor() as i64, p.y.floor() as i64, p.z.floor() as i64];
-        if taken.insert(key, ()).is_some() {
+        if !taken.insert(key) {
             continue;
         }
         let mut sum = 0.0f64;
@@ -595,8 +587,8 @@ fn best_cut(
     }
 }
 
-/// The faces with `member` reached from `seed` across manifold edges; sorted. Empty when the
-/// seed is not a member.
+/// The faces with `member` reached from `seed` across manifold edges, sorted; the seed alone
+/// when it is not a member.
 fn connected(adjacency: &Adjacency, seed: u32, member: &[bool]) -> Vec<u32> {
     if !member[seed as usize] {
         return vec![seed];
