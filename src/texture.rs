@@ -17,7 +17,7 @@
 //! UV triangle per region face, so that an annulus chart whose seam gives one vertex two UVs is
 //! handled like any other.
 
-mod cells;
+pub(crate) mod cells;
 pub mod extrude;
 pub mod hole;
 pub mod imprint;

@@ -52,35 +52,17 @@ impl Grid {
             inv_cell,
             nx,
             ny,
-            start: vec![0; nx * ny + 1],
+            start: Vec::new(),
             items: Vec::new(),
         };
-        for &(a, b) in boxes {
-            let (x0, x1, y0, y1) = grid.cell_range(a, b);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    grid.start[y * nx + x] += 1;
-                }
-            }
-        }
-        let mut acc = 0;
-        for s in grid.start.iter_mut() {
-            let n = *s;
-            *s = acc;
-            acc += n;
-        }
-        grid.items = vec![0; acc as usize];
-        let mut fill = grid.start.clone();
-        for (i, &(a, b)) in boxes.iter().enumerate() {
-            let (x0, x1, y0, y1) = grid.cell_range(a, b);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let c = y * grid.nx + x;
-                    grid.items[fill[c] as usize] = i as u32;
-                    fill[c] += 1;
-                }
-            }
-        }
+        let ranges: Vec<Option<[usize; 4]>> = boxes
+            .iter()
+            .map(|&(a, b)| {
+                let (x0, x1, y0, y1) = grid.cell_range(a, b);
+                Some([x0, x1, y0, y1])
+            })
+            .collect();
+        (grid.start, grid.items) = crate::texture::cells::bucket(nx, ny, &ranges);
         grid
     }
 

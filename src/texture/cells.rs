@@ -1,5 +1,6 @@
 //! Items bucketed into the cells of a uniform 2D grid, in compressed-row form: the point
-//! location behind the imprint's segment grid and the relief's nearest-boundary grid.
+//! location behind the imprint's segment grid, the relief's nearest-boundary grid and the
+//! pattern domain's triangle and border grids.
 
 /// Buckets item `i` into every cell of `ranges[i]` (`[x0, x1, y0, y1]`, inclusive; `None`: no
 /// cell) of an `nx × ny` grid. Returns `(start, items)`: the items of cell `c = y·nx + x` are
