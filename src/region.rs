@@ -28,7 +28,9 @@
 //! [`RegionError`]: an index out of range, a region with no face left.
 
 pub mod auto;
+pub mod distortion;
 pub mod features;
+pub mod field;
 
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
@@ -291,6 +293,31 @@ pub fn report(mesh: &Mesh, adjacency: &Adjacency, region: &[u32], method: String
         border_length,
         auto: None,
     }
+}
+
+/// The faces with `member` reached from `seed` across manifold edges, sorted; the seed alone
+/// when it is not a member.
+fn connected(adjacency: &Adjacency, seed: u32, member: &[bool]) -> Vec<u32> {
+    if !member[seed as usize] {
+        return vec![seed];
+    }
+    let mut taken = vec![false; member.len()];
+    taken[seed as usize] = true;
+    let mut stack = vec![seed];
+    while let Some(f) = stack.pop() {
+        for k in 0..3 {
+            if let Some(g) = adjacency.neighbour(f, k)
+                && member[g as usize]
+                && !taken[g as usize]
+            {
+                taken[g as usize] = true;
+                stack.push(g);
+            }
+        }
+    }
+    (0..member.len() as u32)
+        .filter(|&f| taken[f as usize])
+        .collect()
 }
 
 #[cfg(test)]
