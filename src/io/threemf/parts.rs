@@ -271,39 +271,14 @@ pub(crate) fn indent_at(text: &str, at: usize) -> &str {
 
 /// `tag` without its unprefixed attribute `name`, and that attribute's text (` name="…"`).
 fn take_attribute(tag: &str, name: &str) -> (String, Option<String>) {
-    let b = tag.as_bytes();
-    let mut from = 0;
-    while let Some(i) = tag[from..].find(name).map(|i| i + from) {
-        from = i + name.len();
-        if i == 0 || !b[i - 1].is_ascii_whitespace() {
-            continue;
-        }
-        let mut j = i + name.len();
-        while j < b.len() && b[j].is_ascii_whitespace() {
-            j += 1;
-        }
-        if b.get(j) != Some(&b'=') {
-            continue;
-        }
-        j += 1;
-        while j < b.len() && b[j].is_ascii_whitespace() {
-            j += 1;
-        }
-        let Some(&quote) = b.get(j) else { break };
-        if quote != b'"' && quote != b'\'' {
-            break;
-        }
-        let Some(end) = tag[j + 1..].find(quote as char).map(|e| e + j + 2) else {
-            break;
-        };
-        let mut start = i;
-        while start > 0 && b[start - 1].is_ascii_whitespace() {
-            start -= 1;
-        }
-        let attribute = format!(" {}", &tag[i..end]);
-        return (format!("{}{}", &tag[..start], &tag[end..]), Some(attribute));
-    }
-    (tag.to_owned(), None)
+    let Some((i, value)) = super::project::find_attribute(tag, name) else {
+        return (tag.to_owned(), None);
+    };
+    // Through the closing quote, and from the whitespace before the name.
+    let end = value.end + 1;
+    let start = tag[..i].trim_end().len();
+    let attribute = format!(" {}", &tag[i..end]);
+    (format!("{}{}", &tag[..start], &tag[end..]), Some(attribute))
 }
 
 fn type_name(kind: ObjectType) -> &'static str {

@@ -379,9 +379,9 @@ fn edit_config(
     Ok(bytes_out)
 }
 
-/// `tag` (a start tag's text) with attribute `name` set to `value` (already escaped), or
-/// `None` when the tag has no such attribute.
-pub(crate) fn set_attribute(tag: &str, name: &str, value: &str) -> Option<String> {
+/// Where unprefixed attribute `name` is in `tag` (a start tag's text): the start of its name
+/// and the range of its value between the quotes; `None` when the tag has no such attribute.
+pub(crate) fn find_attribute(tag: &str, name: &str) -> Option<(usize, std::ops::Range<usize>)> {
     let b = tag.as_bytes();
     let mut from = 0;
     while let Some(i) = tag[from..].find(name).map(|i| i + from) {
@@ -405,9 +405,16 @@ pub(crate) fn set_attribute(tag: &str, name: &str, value: &str) -> Option<String
             return None;
         }
         let end = tag[j + 1..].find(quote as char)? + j + 1;
-        return Some(format!("{}{}{}", &tag[..j + 1], value, &tag[end..]));
+        return Some((i, j + 1..end));
     }
     None
+}
+
+/// `tag` (a start tag's text) with attribute `name` set to `value` (already escaped), or
+/// `None` when the tag has no such attribute.
+pub(crate) fn set_attribute(tag: &str, name: &str, value: &str) -> Option<String> {
+    let (_, v) = find_attribute(tag, name)?;
+    Some(format!("{}{}{}", &tag[..v.start], value, &tag[v.end..]))
 }
 
 #[cfg(test)]
