@@ -28,8 +28,8 @@ pub struct Features {
     /// and non-manifold edges and next to zero-area faces.
     pub dihedral: Vec<f64>,
     /// Per edge: the lesser height of its two faces over it (zero where the dihedral angle is),
-    /// the width the bend can spread over; the dihedral angle over it bounds the curvature
-    /// across the edge from below.
+    /// the width the bend can spread over; the dihedral angle over it estimates the curvature
+    /// across the edge.
     pub width: Vec<f64>,
     /// Per vertex: the angle deficit; zero on a vertex of a boundary or non-manifold edge.
     pub deficit: Vec<f64>,
