@@ -165,16 +165,7 @@ impl Package {
                     }
                 }
             }
-            edits.sort_by_key(|(range, _)| (range.start, range.end));
-            let mut out = bytes[..xt.bom].to_vec();
-            let mut done = 0;
-            for (range, replacement) in edits {
-                out.extend_from_slice(&text.as_bytes()[done..range.start]);
-                out.extend_from_slice(&replacement);
-                done = range.end;
-            }
-            out.extend_from_slice(&text.as_bytes()[done..]);
-            changed.insert(entry.to_ascii_lowercase(), out);
+            changed.insert(entry.to_ascii_lowercase(), xml::splice(bytes, &xt, edits));
         }
         if !self.stamped.is_empty() {
             let entry = self.start.trim_start_matches('/').to_ascii_lowercase();
@@ -370,13 +361,7 @@ fn edit_config(
             _ => {}
         }
     }
-    let mut out = text.to_owned();
-    for (range, tag) in edits.into_iter().rev() {
-        out.replace_range(range, &tag);
-    }
-    let mut bytes_out = bytes[..xt.bom].to_vec();
-    bytes_out.extend_from_slice(out.as_bytes());
-    Ok(bytes_out)
+    Ok(xml::splice(bytes, &xt, edits))
 }
 
 /// Where unprefixed attribute `name` is in `tag` (a start tag's text): the start of its name

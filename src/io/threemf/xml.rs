@@ -36,6 +36,26 @@ pub fn utf8<'a>(part: &str, bytes: &'a [u8]) -> Result<XmlText<'a>, ThreeMfError
     }
 }
 
+/// The part whose text is `xt` (read from `bytes`) with each `(range, replacement)` of the text
+/// replaced, its byte order mark kept. The ranges must not overlap; their order does not matter.
+pub fn splice<R: AsRef<[u8]>>(
+    bytes: &[u8],
+    xt: &XmlText<'_>,
+    mut edits: Vec<(std::ops::Range<usize>, R)>,
+) -> Vec<u8> {
+    edits.sort_by_key(|(range, _)| (range.start, range.end));
+    let text = xt.text.as_bytes();
+    let mut out = bytes[..xt.bom].to_vec();
+    let mut done = 0;
+    for (range, replacement) in edits {
+        out.extend_from_slice(&text[done..range.start]);
+        out.extend_from_slice(replacement.as_ref());
+        done = range.end;
+    }
+    out.extend_from_slice(&text[done..]);
+    out
+}
+
 /// The line and column of byte `offset` in `text`.
 pub fn pos(text: &str, offset: u64) -> XmlPos {
     let offset = (offset as usize).min(text.len());

@@ -76,13 +76,7 @@ pub(crate) fn split_volumes(
             _ => {}
         }
     }
-    let mut out = text.to_owned();
-    for (range, replacement) in edits.into_iter().rev() {
-        out.replace_range(range, &replacement);
-    }
-    let mut bytes = config[..xt.bom].to_vec();
-    bytes.extend_from_slice(out.as_bytes());
-    Ok(bytes)
+    Ok(xml::splice(config, &xt, edits))
 }
 
 /// The volumes PrusaSlicer's config gives object `id`: name, first and last triangle.
@@ -197,26 +191,8 @@ fn volume_body(body: &str, name: &str, copy: bool, indent: &str) -> String {
 
 /// The value of attribute `name` in a start tag's text.
 fn attribute_value(tag: &str, name: &str) -> Option<String> {
-    let b = tag.as_bytes();
-    let mut from = 0;
-    while let Some(i) = tag[from..].find(name).map(|i| i + from) {
-        from = i + name.len();
-        if i == 0 || !b[i - 1].is_ascii_whitespace() {
-            continue;
-        }
-        let rest = tag[i + name.len()..].trim_start();
-        let Some(rest) = rest.strip_prefix('=') else {
-            continue;
-        };
-        let rest = rest.trim_start();
-        let quote = rest.chars().next()?;
-        if quote != '"' && quote != '\'' {
-            return None;
-        }
-        let end = rest[1..].find(quote)?;
-        return xml::unescape(&rest[1..1 + end]);
-    }
-    None
+    let (_, value) = super::super::project::find_attribute(tag, name)?;
+    xml::unescape(&tag[value])
 }
 
 #[cfg(test)]
