@@ -326,10 +326,16 @@ mod tests {
     use crate::mesh::primitives::{cube, cylinder};
     use crate::mesh::weld::{WeldOptions, weld};
 
-    fn welded(mesh: &Mesh) -> (Mesh, Adjacency) {
+    /// A mesh welded, with its adjacency (for the region modules' tests).
+    pub(super) fn welded(mesh: &Mesh) -> (Mesh, Adjacency) {
         let m = weld(mesh, &WeldOptions::DEFAULT).mesh;
         let a = Adjacency::new(&m);
         (m, a)
+    }
+
+    /// The centroid of face `f`.
+    pub(super) fn centre(m: &Mesh, f: u32) -> Vec3 {
+        m.corners(f as usize).iter().sum::<Vec3>() / 3.0
     }
 
     #[test]
@@ -362,14 +368,15 @@ mod tests {
         let p = Vec3::new(10.0, 0.0, 20.0);
         let seed = (0..m.triangles.len() as u32)
             .min_by(|&f, &g| {
-                let c = |t: u32| m.corners(t as usize).iter().sum::<Vec3>() / 3.0;
-                (c(f) - p).length().total_cmp(&(c(g) - p).length())
+                (centre(&m, f) - p)
+                    .length()
+                    .total_cmp(&(centre(&m, g) - p).length())
             })
             .unwrap();
         let region = within(&m, &a, seed, p, 25.0);
         assert!(!region.is_empty());
         for &f in &region {
-            let c = m.corners(f as usize).iter().sum::<Vec3>() / 3.0;
+            let c = centre(&m, f);
             assert!(c.x > -9.0, "face {f} at {c} is on the far side");
         }
         let report = report(&m, &a, &region, "within".into());

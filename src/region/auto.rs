@@ -359,17 +359,7 @@ impl AutoReport {
 mod tests {
     use super::*;
     use crate::mesh::primitives::{cylinder, grid_box};
-    use crate::mesh::weld::{WeldOptions, weld};
-
-    fn welded(mesh: &Mesh) -> (Mesh, Adjacency) {
-        let m = weld(mesh, &WeldOptions::DEFAULT).mesh;
-        let a = Adjacency::new(&m);
-        (m, a)
-    }
-
-    fn centre(m: &Mesh, f: u32) -> Vec3 {
-        m.corners(f as usize).iter().sum::<Vec3>() / 3.0
-    }
+    use crate::region::tests::{centre, welded};
 
     #[test]
     fn the_default_radius_follows_the_spacing_not_the_unit() {

@@ -180,20 +180,19 @@ pub fn vertex_distances(mesh: &Mesh, face_dist: &[f64], entry: &[Vec3]) -> Vec<f
 mod tests {
     use super::*;
     use crate::mesh::primitives::{cube, cylinder, uv_sphere};
-    use crate::mesh::weld::{WeldOptions, weld};
+    use crate::region::tests::{centre, welded};
     use std::f64::consts::{FRAC_PI_2, PI};
 
-    fn measured(mesh: &Mesh) -> (Mesh, Features) {
-        let m = weld(mesh, &WeldOptions::DEFAULT).mesh;
-        let a = Adjacency::new(&m);
+    fn measured(mesh: &Mesh) -> (Mesh, Adjacency, Features) {
+        let (m, a) = welded(mesh);
         let f = Features::new(&m, &a);
-        (m, f)
+        (m, a, f)
     }
 
     #[test]
     fn deficits_sum_to_four_pi_on_closed_genus_zero_meshes() {
         for mesh in [cube(3.0), uv_sphere(5.0, 12, 24), cylinder(4.0, 9.0, 32, 3)] {
-            let (_, f) = measured(&mesh);
+            let (_, _, f) = measured(&mesh);
             let sum: f64 = f.deficit.iter().sum();
             assert!((sum - 2.0 * TAU).abs() < 1e-9, "Gauss–Bonnet: {sum}");
         }
@@ -201,7 +200,7 @@ mod tests {
 
     #[test]
     fn a_cube_is_convex_at_right_angles_and_flat_across_its_diagonals() {
-        let (_, f) = measured(&cube(2.0));
+        let (_, _, f) = measured(&cube(2.0));
         let mut right = 0;
         for &d in &f.dihedral {
             if (d - FRAC_PI_2).abs() < 1e-12 {
@@ -219,15 +218,14 @@ mod tests {
         for t in &mut inside.triangles {
             t.swap(1, 2);
         }
-        let (_, f) = measured(&inside);
+        let (_, _, f) = measured(&inside);
         assert!(f.dihedral.iter().all(|&d| d <= 1e-12));
         assert!(f.dihedral.iter().any(|&d| (d + FRAC_PI_2).abs() < 1e-12));
     }
 
     #[test]
     fn a_cylinder_side_turns_by_its_facet_angle_across_vertical_edges() {
-        let (m, f) = measured(&cylinder(10.0, 5.0, 200, 1));
-        let a = Adjacency::new(&m);
+        let (m, a, f) = measured(&cylinder(10.0, 5.0, 200, 1));
         let mut seen = 0;
         for e in 0..a.edge_count() as u32 {
             let [p, q] = a.edge(e).map(|v| m.positions[v as usize]);
@@ -248,13 +246,13 @@ mod tests {
 
     #[test]
     fn distances_grow_along_the_surface() {
-        let (m, _) = measured(&cylinder(5.0, 20.0, 48, 20));
-        let a = Adjacency::new(&m);
+        let (m, a) = welded(&cylinder(5.0, 20.0, 48, 20));
         let p = Vec3::new(5.0, 0.0, 10.0);
         let seed = (0..m.triangles.len() as u32)
             .min_by(|&f, &g| {
-                let c = |t: u32| m.corners(t as usize).iter().sum::<Vec3>() / 3.0;
-                (c(f) - p).length().total_cmp(&(c(g) - p).length())
+                (centre(&m, f) - p)
+                    .length()
+                    .total_cmp(&(centre(&m, g) - p).length())
             })
             .unwrap();
         let (d, entry) = face_distances(&m, &a, seed, p, f64::INFINITY, |_| false);

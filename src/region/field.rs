@@ -213,18 +213,8 @@ mod tests {
     use super::*;
     use crate::mesh::Vec3;
     use crate::mesh::primitives::{cylinder, grid_box};
-    use crate::mesh::weld::{WeldOptions, weld};
     use crate::region::features::Features;
-
-    fn welded(mesh: &Mesh) -> (Mesh, Adjacency) {
-        let m = weld(mesh, &WeldOptions::DEFAULT).mesh;
-        let a = Adjacency::new(&m);
-        (m, a)
-    }
-
-    fn centre(m: &Mesh, f: u32) -> Vec3 {
-        m.corners(f as usize).iter().sum::<Vec3>() / 3.0
-    }
+    use crate::region::tests::{centre, welded};
 
     #[test]
     fn clusters_keep_to_one_kind_and_never_cross_a_crease() {
