@@ -23,8 +23,27 @@ fn assert_solid(mesh: &Mesh) {
 }
 
 /// A 20 × 20 × `t` plate; its top at z = t.
-fn plate(t: f64) -> Mesh {
-    primitives::cube(1.0).transformed(|p| Vec3::new(20.0 * p.x, 20.0 * p.y, t * p.z), false)
+/// A 20 × 20 plate `t` thick, charted by its top face.
+struct Plate {
+    mesh: Mesh,
+    faces: Vec<u32>,
+    uvs: Vec<[DVec2; 3]>,
+}
+
+impl Plate {
+    fn new(t: f64) -> Plate {
+        let mesh = primitives::cube(1.0)
+            .transformed(|p| Vec3::new(20.0 * p.x, 20.0 * p.y, t * p.z), false);
+        let (faces, uvs) = plane_region(&mesh, t);
+        Plate { mesh, faces, uvs }
+    }
+
+    fn region(&self) -> UvRegion<'_> {
+        UvRegion {
+            faces: &self.faces,
+            corner_uv: &self.uvs,
+        }
+    }
 }
 
 fn options(depth: f64, profile: Profile) -> ReliefOptions {
@@ -37,12 +56,8 @@ fn options(depth: f64, profile: Profile) -> ReliefOptions {
 
 #[test]
 fn every_profile_on_a_plate_stays_a_clean_solid_with_its_volume() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let (r, n) = (3.0, 96);
     let ring = circle(DVec2::new(10.0, 10.0), r, n);
     let area = area2(&ring) / 2.0;
@@ -88,12 +103,8 @@ fn every_profile_on_a_plate_stays_a_clean_solid_with_its_volume() {
 
 #[test]
 fn a_thin_unit_whose_insets_vanish_still_gets_its_profile() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     // 6 × 0.1: inradius 0.05, far below the ring spacing and the depth.
     let bar = vec![
         DVec2::new(7.0, 10.0),
@@ -123,12 +134,8 @@ fn a_thin_unit_whose_insets_vanish_still_gets_its_profile() {
 
 #[test]
 fn overlapping_units_merge_and_the_shape_names_both() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let units = [
         unit_id(3, circle(DVec2::new(9.0, 10.0), 2.0, 48)),
         unit_id(5, circle(DVec2::new(11.0, 10.0), 2.0, 48)),
@@ -146,12 +153,8 @@ fn overlapping_units_merge_and_the_shape_names_both() {
 /// and the solid intersected itself. It is now refused before output, naming the unit.
 #[test]
 fn an_emboss_pocket_at_a_cube_edge_is_refused_naming_the_unit() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let sq = vec![
         DVec2::new(18.0, 8.0),
         DVec2::new(22.0, 8.0),
@@ -175,12 +178,8 @@ fn an_emboss_pocket_at_a_cube_edge_is_refused_naming_the_unit() {
 
 #[test]
 fn an_emboss_deeper_than_the_plate_is_refused_naming_the_unit() {
-    let mesh = plate(0.8);
-    let (faces, uvs) = plane_region(&mesh, 0.8);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(0.8);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let units = [
         unit_id(2, circle(DVec2::new(5.0, 5.0), 1.5, 24)),
         unit_id(9, circle(DVec2::new(12.0, 12.0), 1.5, 24)),
@@ -199,12 +198,8 @@ fn an_emboss_deeper_than_the_plate_is_refused_naming_the_unit() {
 
 #[test]
 fn error_ring_spacing() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let o = ReliefOptions {
         ring_spacing: 0.0,
         ..options(0.5, Profile::Dome)
@@ -228,12 +223,8 @@ fn solid_parts(mesh: &Mesh) -> (f64, usize) {
 
 #[test]
 fn a_separated_relief_is_two_solids_whose_volumes_add_up() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let units = [
         unit_id(0, circle(DVec2::new(5.0, 5.0), 2.0, 48)),
         unit_id(1, circle(DVec2::new(12.0, 12.0), 3.0, 7)),
@@ -297,12 +288,8 @@ fn a_separated_relief_is_two_solids_whose_volumes_add_up() {
 /// was an edge of four faces. Such chords are now split, and the neck rises.
 #[test]
 fn a_neck_between_barely_overlapping_units_separates_into_one_solid() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let units = [
         unit_id(
             0,
@@ -333,12 +320,8 @@ fn a_neck_between_barely_overlapping_units_separates_into_one_solid() {
 
 #[test]
 fn an_emboss_cannot_be_separated() {
-    let mesh = plate(4.0);
-    let (faces, uvs) = plane_region(&mesh, 4.0);
-    let region = UvRegion {
-        faces: &faces,
-        corner_uv: &uvs,
-    };
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
     let out = relief(
         &mesh,
         &region,
@@ -372,9 +355,8 @@ proptest::proptest! {
         depth in proptest::prop_oneof![0.1f64..1.5, -1.5f64..-0.1],
         profile in 0u8..4,
     ) {
-        let mesh = plate(4.0);
-        let (faces, uvs) = plane_region(&mesh, 4.0);
-        let region = UvRegion { faces: &faces, corner_uv: &uvs };
+        let plate = Plate::new(4.0);
+        let (mesh, region) = (&plate.mesh, plate.region());
         let units: Vec<_> = spots
             .iter()
             .enumerate()
