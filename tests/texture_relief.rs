@@ -76,7 +76,7 @@ fn every_profile_on_a_plate_stays_a_clean_solid_with_its_volume() {
             (Profile::Dome, 2.0 * area * depth / 3.0),
         ] {
             let out = relief(
-                &mesh,
+                mesh,
                 &region,
                 &[unit(ring.clone())],
                 &options(depth, profile),
@@ -120,7 +120,7 @@ fn a_thin_unit_whose_insets_vanish_still_gets_its_profile() {
         (Profile::Cone, area * 0.5 / 2.0),
         (Profile::Dome, area * 0.5 * std::f64::consts::FRAC_PI_4),
     ] {
-        let out = relief(&mesh, &region, &[unit(bar.clone())], &options(0.5, profile)).unwrap();
+        let out = relief(mesh, &region, &[unit(bar.clone())], &options(0.5, profile)).unwrap();
         assert_solid(&out.mesh);
         let s = &out.shapes[0];
         assert!((s.inradius - 0.05).abs() < 1e-3, "{}", s.inradius);
@@ -141,7 +141,7 @@ fn overlapping_units_merge_and_the_shape_names_both() {
         unit_id(5, circle(DVec2::new(11.0, 10.0), 2.0, 48)),
     ];
     for profile in [Profile::Flat, Profile::Dome] {
-        let out = relief(&mesh, &region, &units, &options(0.6, profile)).unwrap();
+        let out = relief(mesh, &region, &units, &options(0.6, profile)).unwrap();
         assert_solid(&out.mesh);
         assert_eq!(out.shapes.len(), 1);
         assert_eq!(out.shapes[0].units, vec![3, 5]);
@@ -165,14 +165,14 @@ fn an_emboss_pocket_at_a_cube_edge_is_refused_naming_the_unit() {
         unit_id(1, circle(DVec2::new(5.0, 5.0), 1.0, 24)),
         unit_id(7, sq),
     ];
-    let e = relief(&mesh, &region, &units, &options(-1.0, Profile::Flat)).unwrap_err();
+    let e = relief(mesh, &region, &units, &options(-1.0, Profile::Flat)).unwrap_err();
     match e {
         ReliefError::BorderWall { unit, .. } => assert_eq!(unit, 7),
         other => panic!("{other}"),
     }
     // Without the border check the same pocket is caught as a self-intersection.
     // The bump at the same place is fine: its wall rises from the edge into the air.
-    let out = relief(&mesh, &region, &units, &options(1.0, Profile::Flat)).unwrap();
+    let out = relief(mesh, &region, &units, &options(1.0, Profile::Flat)).unwrap();
     assert_solid(&out.mesh);
 }
 
@@ -185,13 +185,13 @@ fn an_emboss_deeper_than_the_plate_is_refused_naming_the_unit() {
         unit_id(9, circle(DVec2::new(12.0, 12.0), 1.5, 24)),
     ];
     for profile in [Profile::Flat, Profile::Cone] {
-        let e = relief(&mesh, &region, &units, &options(-1.2, profile)).unwrap_err();
+        let e = relief(mesh, &region, &units, &options(-1.2, profile)).unwrap_err();
         match e {
             ReliefError::SelfIntersection { unit, .. } => assert!(unit == 2 || unit == 9),
             other => panic!("{other}"),
         }
         // Shallower than the plate: fine.
-        let out = relief(&mesh, &region, &units, &options(-0.5, profile)).unwrap();
+        let out = relief(mesh, &region, &units, &options(-0.5, profile)).unwrap();
         assert_solid(&out.mesh);
     }
 }
@@ -205,7 +205,7 @@ fn error_ring_spacing() {
         ..options(0.5, Profile::Dome)
     };
     let e = relief(
-        &mesh,
+        mesh,
         &region,
         &[unit(circle(DVec2::splat(10.0), 1.0, 12))],
         &o,
@@ -237,7 +237,7 @@ fn a_separated_relief_is_two_solids_whose_volumes_add_up() {
         Profile::Cone,
         Profile::Dome,
     ] {
-        let out = relief(&mesh, &region, &units, &options(0.8, profile)).unwrap();
+        let out = relief(mesh, &region, &units, &options(0.8, profile)).unwrap();
         let whole = out.mesh.signed_volume();
         let shapes = out.shapes.len();
         let footprint: f64 = out.shapes.iter().map(|s| s.footprint_area).sum();
@@ -309,7 +309,7 @@ fn a_neck_between_barely_overlapping_units_separates_into_one_solid() {
         ),
     ];
     for profile in [Profile::Cone, Profile::Dome, Profile::Chamfer] {
-        let out = relief(&mesh, &region, &units, &options(0.1, profile)).unwrap();
+        let out = relief(mesh, &region, &units, &options(0.1, profile)).unwrap();
         assert_solid(&out.mesh);
         assert_eq!(out.shapes.len(), 1, "the two units merge");
         let parts = separate(out).unwrap();
@@ -323,7 +323,7 @@ fn an_emboss_cannot_be_separated() {
     let plate = Plate::new(4.0);
     let (mesh, region) = (&plate.mesh, plate.region());
     let out = relief(
-        &mesh,
+        mesh,
         &region,
         &[unit(circle(DVec2::splat(10.0), 2.0, 24))],
         &options(-0.5, Profile::Flat),
@@ -362,7 +362,7 @@ proptest::proptest! {
             .enumerate()
             .map(|(i, &(x, y, r, n))| unit_id(i as u32, circle(DVec2::new(x, y), r, n)))
             .collect();
-        let out = relief(&mesh, &region, &units, &options(depth, profile_of(profile)))
+        let out = relief(mesh, &region, &units, &options(depth, profile_of(profile)))
             .map_err(|e| proptest::test_runner::TestCaseError::fail(e.to_string()))?;
         assert_solid(&out.mesh);
         let dv = out.mesh.signed_volume() - mesh.signed_volume();
