@@ -153,6 +153,8 @@ pub fn auto(
     }
     terminal[seed as usize] = false;
     let groups = terminal_groups(adjacency, &terminal);
+    // The faces the region can reach at all.
+    let piece = connected(adjacency, seed, &vec![true; faces]);
 
     let mut member: Vec<bool> = vec![true; faces];
     let mut cut = FieldCut {
@@ -160,7 +162,7 @@ pub fn auto(
         crease_support: 0.0,
     };
     if !groups.is_empty() {
-        let fields = solve_fields(mesh, adjacency, &features, &strength, seed, &groups)?;
+        let fields = solve_fields(mesh, adjacency, &features, &strength, seed, &piece, &groups)?;
         // The chance of reaching some terminal before the demonstration, cut along its best
         // isoline.
         let total: Vec<f64> = (0..faces)
@@ -194,8 +196,7 @@ pub fn auto(
         .iter()
         .map(|&f| mesh.face_cross(f as usize).length() / 2.0)
         .sum();
-    let sliver = area < std::f64::consts::PI * (radius / 2.0).powi(2)
-        && region.len() < connected(adjacency, seed, &vec![true; faces]).len();
+    let sliver = area < std::f64::consts::PI * (radius / 2.0).powi(2) && region.len() < piece.len();
     if supported && !sliver && region.len() < faces {
         let region = fill_pinches(mesh, adjacency, &region);
         return Ok(AutoRegion {

@@ -9,8 +9,8 @@
 //! One sparse factorisation over the faces (over clusters of them above [`CLUSTER_TARGET`]
 //! faces), one back-substitution per two fields, a pass over the edges per cut.
 
+use super::RegionError;
 use super::features::Features;
-use super::{RegionError, connected};
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::param::linear::{System, Term};
@@ -26,7 +26,8 @@ pub struct FieldCut {
 }
 
 /// The harmonic fields over the faces' dual graph: field `k` is 1 on group `k`, 0 on the other
-/// groups and on `seed`, harmonic elsewhere. Faces the fixed set does not reach get 1.
+/// groups and on `seed`, harmonic elsewhere, over `piece` (the faces connected to `seed`);
+/// the other faces get 1.
 ///
 /// On a large mesh the dual graph is first coarsened into clusters of about
 /// `faces / CLUSTER_TARGET` faces grown across non-crease edges (so creases stay exact), each
@@ -37,13 +38,14 @@ pub fn solve_fields(
     features: &Features,
     strength: &[f64],
     seed: u32,
+    piece: &[u32],
     groups: &[Vec<u32>],
 ) -> Result<Vec<Vec<f64>>, RegionError> {
     let faces = mesh.triangles.len();
     // Kinds: 0 free, 1 the seed, 2 + k group k, u32::MAX outside the seed's piece.
     const OUTSIDE: u32 = u32::MAX;
     let mut kind = vec![OUTSIDE; faces];
-    for f in connected(adjacency, seed, &vec![true; faces]) {
+    for &f in piece {
         kind[f as usize] = 0;
     }
     kind[seed as usize] = 1;
