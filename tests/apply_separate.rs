@@ -7,7 +7,7 @@ mod common;
 
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use tabby::io::{stl, threemf};
 use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::{Mesh, primitives};
@@ -349,14 +349,7 @@ fn a_prusa_project_gets_two_volumes_of_one_object() {
     let dir = tempfile::tempdir().unwrap();
     let model = write_cylinder(dir.path());
     let project = dir.path().join("project.3mf");
-    Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&project)
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(project.is_file(), "prusa-slicer wrote no project");
+    common::prusa_export_3mf(&prusa, &model, &project);
     // Demonstrations in the object's own frame, as the project stores it.
     let package = threemf::read(&std::fs::read(&project).unwrap()).unwrap();
     let (id, _, _) = package.objects()[0];
@@ -391,13 +384,7 @@ fn a_prusa_project_gets_two_volumes_of_one_object() {
 
     // PrusaSlicer loads one object of two volumes (its own export of it says so), manifold.
     let again = dir.path().join("again.3mf");
-    Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&again)
-        .arg(&output)
-        .output()
-        .unwrap();
+    common::prusa_export_3mf(&prusa, &output, &again);
     let reread = threemf::read(&std::fs::read(&again).unwrap()).unwrap();
     let config =
         std::str::from_utf8(reread.entry("Metadata/Slic3r_PE_model.config").unwrap()).unwrap();

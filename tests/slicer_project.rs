@@ -7,7 +7,6 @@ mod common;
 use serde_json::json;
 use std::io::Read;
 use std::path::Path;
-use std::process::Command;
 use tabby::io::{stl, threemf};
 use tabby::mesh::primitives;
 
@@ -37,14 +36,7 @@ fn a_prusa_project_comes_back_textured_with_its_settings() {
     let mesh = primitives::cylinder(15.0, 40.0, 96, 16);
     std::fs::write(&stl_path, stl::write_binary(&mesh, "tube")).unwrap();
     let project = dir.path().join("tube.3mf");
-    let made = Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&project)
-        .arg(&stl_path)
-        .output()
-        .unwrap();
-    assert!(project.is_file(), "prusa-slicer wrote no project: {made:?}");
+    common::prusa_export_3mf(&prusa, &stl_path, &project);
     let before = std::fs::read(&project).unwrap();
     let package = threemf::read(&before).unwrap();
     let (id, _, _) = package.objects()[0];

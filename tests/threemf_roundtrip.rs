@@ -100,17 +100,7 @@ fn prusa_project_with_a_replaced_mesh() {
     let stl = dir.path().join("cube.stl");
     std::fs::write(&stl, binary_stl(&primitives::cube(20.0))).unwrap();
     let project = dir.path().join("proj.3mf");
-    let status = Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&project)
-        .arg(&stl)
-        .output()
-        .unwrap();
-    assert!(
-        project.is_file(),
-        "prusa-slicer wrote no project: {status:?}"
-    );
+    common::prusa_export_3mf(&prusa, &stl, &project);
     let bytes = std::fs::read(&project).unwrap();
     let mut package = threemf::read(&bytes).unwrap();
     let (id, _, _) = package.objects()[0];
@@ -180,13 +170,7 @@ fn prusa_object_with_several_volumes_is_refused() {
     let stl = dir.path().join("cube.stl");
     std::fs::write(&stl, binary_stl(&primitives::cube(20.0))).unwrap();
     let project = dir.path().join("proj.3mf");
-    Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&project)
-        .arg(&stl)
-        .output()
-        .unwrap();
+    common::prusa_export_3mf(&prusa, &stl, &project);
     let original = threemf::read(&std::fs::read(&project).unwrap()).unwrap();
     // Split the one volume in two, as PrusaSlicer writes a part added to an object.
     let config = std::str::from_utf8(original.entry("Metadata/Slic3r_PE_model.config").unwrap())
@@ -545,13 +529,7 @@ fn a_prusa_object_written_as_parts_becomes_two_volumes() {
     let stl = dir.path().join("cube.stl");
     std::fs::write(&stl, binary_stl(&primitives::cube(20.0))).unwrap();
     let project = dir.path().join("proj.3mf");
-    Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&project)
-        .arg(&stl)
-        .output()
-        .unwrap();
+    common::prusa_export_3mf(&prusa, &stl, &project);
     let bytes = std::fs::read(&project).unwrap();
     let mut package = threemf::read(&bytes).unwrap();
     let (id, _, _) = package.objects()[0];
@@ -602,13 +580,7 @@ fn a_prusa_object_written_as_parts_becomes_two_volumes() {
     let out = dir.path().join("out.3mf");
     std::fs::write(&out, &written).unwrap();
     let again = dir.path().join("again.3mf");
-    Command::new(&prusa)
-        .arg("--export-3mf")
-        .arg("-o")
-        .arg(&again)
-        .arg(&out)
-        .output()
-        .unwrap();
+    common::prusa_export_3mf(&prusa, &out, &again);
     let reread = threemf::read(&std::fs::read(&again).unwrap()).unwrap();
     let config =
         std::str::from_utf8(reread.entry("Metadata/Slic3r_PE_model.config").unwrap()).unwrap();

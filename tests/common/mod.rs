@@ -185,6 +185,22 @@ pub fn prusa_info(file: &Path) -> Option<Vec<(String, String)>> {
     )
 }
 
+/// Runs `prusa-slicer --export-3mf` on `input`, writing the project `output`, which it must.
+pub fn prusa_export_3mf(prusa: &Path, input: &Path, output: &Path) {
+    let run = Command::new(prusa)
+        .arg("--export-3mf")
+        .arg("-o")
+        .arg(output)
+        .arg(input)
+        .output()
+        .expect("run prusa-slicer");
+    assert!(
+        output.is_file(),
+        "prusa-slicer wrote no project: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 /// The value of `key` in `prusa-slicer --info`'s report.
 pub fn info_value<'a>(info: &'a [(String, String)], key: &str) -> &'a str {
     info.iter()
