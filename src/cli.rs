@@ -3,6 +3,7 @@
 pub mod apply;
 pub mod check;
 pub mod convert;
+pub mod limits;
 pub mod scad;
 pub mod schema;
 pub mod suggest;

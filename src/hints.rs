@@ -354,16 +354,26 @@ pub fn parse(text: &str, path: &Path) -> Result<Hints, HintsError> {
     read::parse(text, path)
 }
 
-/// Reads and parses a hints file.
+/// Reads and parses a hints file (a regular file of at most
+/// [`FileLimits::DEFAULT`](crate::io::file::FileLimits)'s hints size).
 ///
 /// # Errors
-/// [`HintsError::Io`] if it cannot be read, else as [`parse`].
+/// [`HintsError::Io`] if it cannot be read, [`HintsError::File`] if it is not a regular file
+/// or is too large, else as [`parse`].
 pub fn read_path(path: &Path) -> Result<Hints, HintsError> {
-    let text = std::fs::read_to_string(path).map_err(|source| HintsError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    parse(&text, path)
+    parse(
+        &read_text(path, crate::io::file::FileLimits::DEFAULT.hints)?,
+        path,
+    )
+}
+
+/// The text of the hints file at `path`, a regular file of at most `limit` bytes.
+///
+/// # Errors
+/// [`HintsError::Io`] if it cannot be read or is not UTF-8, [`HintsError::File`] if it is not
+/// a regular file or is too large.
+pub fn read_text(path: &Path, limit: u64) -> Result<String, HintsError> {
+    crate::io::file::read_text(path, limit, "a hints file").map_err(HintsError::file)
 }
 
 /// Where the value at JSON `pointer` is in the hints `text` read from `path` (the closest

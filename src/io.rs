@@ -4,6 +4,7 @@
 //! says what is wrong and where. No reader panics on any input; each has a fuzz target.
 
 pub mod atomic;
+pub mod file;
 pub mod obj;
 pub mod stl;
 pub mod threemf;
@@ -141,6 +142,12 @@ pub enum ReadError {
         /// What the system said.
         source: std::io::Error,
     },
+    /// The file is not a regular file, or is larger than the limit.
+    #[error("{source}")]
+    File {
+        /// Why it was not read.
+        source: file::FileError,
+    },
     /// The file name has no extension that names a format tabby reads.
     #[error("{path}: unknown model format (expected .stl, .obj or .3mf)")]
     UnknownFormat {
@@ -173,18 +180,37 @@ pub enum ReadError {
     },
 }
 
-/// Reads the model at `path`, choosing the reader by the file's extension.
+/// The bytes of the model file at `path`: a regular file of at most `limit` bytes (see
+/// [`file::read_regular`]).
+///
+/// # Errors
+/// [`ReadError::Io`] when it cannot be read, [`ReadError::File`] when it is not a regular file
+/// or is too large.
+pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+    file::read_regular(path, limit, "a model").map_err(|e| match e {
+        file::FileError::Io { path, source } => ReadError::Io { path, source },
+        source => ReadError::File { source },
+    })
+}
+
+/// Reads the model at `path`, choosing the reader by the file's extension; the file may be at
+/// most [`file::FileLimits::DEFAULT`]'s model size.
 ///
 /// # Errors
 /// [`ReadError`] when the file cannot be read or is malformed.
 pub fn read_path(path: &Path) -> Result<Model, ReadError> {
+    read_path_limited(path, file::FileLimits::DEFAULT.model)
+}
+
+/// As [`read_path`], for a file of at most `limit` bytes.
+///
+/// # Errors
+/// [`ReadError`] when the file cannot be read, is too large, or is malformed.
+pub fn read_path_limited(path: &Path, limit: u64) -> Result<Model, ReadError> {
     let format = Format::from_path(path).ok_or_else(|| ReadError::UnknownFormat {
         path: path.to_owned(),
     })?;
-    let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let bytes = read_bytes(path, limit)?;
     let path = path.to_owned();
     match format {
         Format::Stl => stl::read(&bytes).map_err(|source| ReadError::Stl { path, source }),

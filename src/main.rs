@@ -9,6 +9,9 @@ mod cli;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+#[global_allocator]
+static ALLOCATOR: cli::limits::Allocator = cli::limits::Allocator;
+
 const EXIT_CODES: &str = "\
 Exit codes:
   0  done

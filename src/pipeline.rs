@@ -50,7 +50,8 @@ pub mod surface;
 pub use error::{ErrorClass, PipelineError};
 pub use suggest::{Suggestion, suggest};
 
-use crate::hints::{self, HintsError, Location, Region};
+use crate::hints::{self, Location, Region};
+use crate::io::file::{FileLimits, SideFiles};
 use crate::io::{Format, ReadError};
 use crate::mesh::Mesh;
 use crate::mesh::validate::{ValidateOptions, validate};
@@ -83,6 +84,12 @@ pub struct RunOptions<'a> {
     /// print the texture in another colour; see [`separate`](crate::texture::separate()).
     /// Only bumps can be separated. Default: false.
     pub separate_volume: bool,
+    /// Let the hints name side files (SVG units) outside the hints file's folder: absolute
+    /// paths, `..` and links that leave it (see [`crate::io::file`]). For a user's own files
+    /// on the command line; never for a watch folder. Default: false.
+    pub allow_outside: bool,
+    /// The largest model, hints and side files read. Default: [`FileLimits::DEFAULT`].
+    pub limits: FileLimits,
 }
 
 impl RunOptions<'_> {
@@ -92,6 +99,8 @@ impl RunOptions<'_> {
         max_offset_units: 3.0,
         flatten_tolerance_mm: 0.01,
         separate_volume: false,
+        allow_outside: false,
+        limits: FileLimits::DEFAULT,
     };
 }
 
@@ -141,17 +150,15 @@ struct Loaded {
 fn load_all(
     model_path: &Path,
     hints_path: &Path,
-    separate_volume: bool,
+    options: &RunOptions,
 ) -> Result<Loaded, PipelineError> {
-    let text = std::fs::read_to_string(hints_path).map_err(|source| HintsError::Io {
-        path: hints_path.to_owned(),
-        source,
-    })?;
+    let separate_volume = options.separate_volume;
+    let text = hints::read_text(hints_path, options.limits.hints)?;
     let hints_file = hints::parse(&text, hints_path)?;
     let format = Format::from_path(model_path).ok_or_else(|| ReadError::UnknownFormat {
         path: model_path.to_owned(),
     })?;
-    let (source, targets, unit) = load(model_path, format, &hints_file)?;
+    let (source, targets, unit) = load(model_path, format, &hints_file, options.limits.model)?;
     let hints = hints_file.in_unit(unit);
     let located = HintsText {
         text: &text,
@@ -281,7 +288,11 @@ fn each_texture(
             object: k,
             texture,
             label: &target.label,
-            base_dir: hints_path.parent().unwrap_or(Path::new(".")),
+            side_files: SideFiles {
+                folder: hints_path.parent().unwrap_or(Path::new(".")),
+                confined: !options.allow_outside,
+                limit: options.limits.side,
+            },
             tolerance,
             per_mm: 1.0 / loaded.unit.in_mm(),
             file_faces: target.mesh.triangles.len(),
@@ -363,7 +374,7 @@ pub fn run(
     let mut timings = Timings::default();
     let started = Instant::now();
     (options.progress)("reading the hints and the model");
-    let mut loaded = load_all(model_path, hints_path, options.separate_volume)?;
+    let mut loaded = load_all(model_path, hints_path, options)?;
     timings.load = started.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
     let mut separated = Separated::new(loaded.targets.len());

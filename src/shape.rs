@@ -25,6 +25,7 @@ pub mod ring;
 pub mod svg;
 
 use crate::hints::Shape;
+use crate::io::file::{FileError, SideFiles};
 use glam::DVec2;
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
@@ -142,19 +143,58 @@ pub enum ShapeError {
         /// The file.
         path: PathBuf,
     },
-    /// Flattening the SVG would make more vertices than allowed.
-    #[error("{}: the drawing flattens to more than {limit} vertices; simplify it", path.display())]
+    /// The SVG file is not a regular file, is too large, or lies outside the hints file's
+    /// folder.
+    #[error("{source}")]
+    SvgFile {
+        /// Why it was not read.
+        source: FileError,
+    },
+    /// The drawing has more shapes, vertices or rings than a unit may have.
+    #[error("{}: the drawing has more than {limit} {what} (at {element}); simplify it", path.display())]
     SvgTooComplex {
         /// The file.
         path: PathBuf,
+        /// What is counted.
+        what: &'static str,
         /// The limit.
         limit: usize,
+        /// Where the count went over the limit.
+        element: String,
+    },
+    /// A filled shape of the drawing is smaller than the flattening tolerance at the unit's
+    /// size: it would vanish from the print and cannot be imprinted.
+    #[error(
+        "{}: {element} collapses at this width (no contour with three distinct points and an area of at least {tolerance}²); remove it or make the unit wider",
+        path.display()
+    )]
+    SvgCollapsed {
+        /// The file.
+        path: PathBuf,
+        /// Which element.
+        element: String,
+        /// The flattening tolerance, in the unit's lengths.
+        tolerance: f64,
     },
 }
 
+impl ShapeError {
+    /// The error of an SVG file that [`crate::io::file`] did not read.
+    pub fn svg_file(path: &Path, e: FileError) -> ShapeError {
+        match e {
+            FileError::Io { source, .. } => ShapeError::SvgIo {
+                path: path.to_owned(),
+                source,
+            },
+            source => ShapeError::SvgFile { source },
+        }
+    }
+}
+
 /// The polygons of a unit shape, in the shape's length units, centred on the unit's origin.
-/// `base_dir` is where a relative SVG file is looked up (the hints file's folder);
-/// `tolerance` bounds the distance between a curve and its flattening.
+/// `base_dir` is where a relative SVG file is looked up (the hints file's folder, which the
+/// file must not leave, see [`SideFiles`]); `tolerance` bounds the distance between a curve and
+/// its flattening.
 ///
 /// # Errors
 /// [`ShapeError`], see the module docs.
@@ -162,6 +202,25 @@ pub fn polygons(
     shape: &Shape,
     base_dir: &Path,
     tolerance: f64,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    polygons_in(
+        shape,
+        &SideFiles::confined(base_dir),
+        tolerance,
+        &mut Vec::new(),
+    )
+}
+
+/// As [`polygons`], with side files (an SVG) looked up as `side` says; what was left out of
+/// the unit (an SVG's `<image>` elements) is said in `notes`.
+///
+/// # Errors
+/// [`ShapeError`], see the module docs.
+pub fn polygons_in(
+    shape: &Shape,
+    side: &SideFiles,
+    tolerance: f64,
+    notes: &mut Vec<String>,
 ) -> Result<Vec<PolygonWithHoles>, ShapeError> {
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(ShapeError::Tolerance(tolerance));
@@ -221,7 +280,21 @@ pub fn polygons(
         Shape::Points { outer, holes } => vec![points(outer, holes)?],
         Shape::Svg { file, width } => {
             let w = positive("width", *width)?;
-            svg::polygons(&base_dir.join(file), w, tolerance)?
+            let path = side.folder.join(file);
+            let data = side
+                .read(file, "an SVG unit")
+                .map_err(|e| ShapeError::svg_file(&path, e))?;
+            let drawing = svg::drawing(&data, &path, w, tolerance)?;
+            if !drawing.ignored.is_empty() {
+                notes.push(format!(
+                    "{}: {} <image> element{} not loaded (a unit is the drawing's filled shapes): {}",
+                    path.display(),
+                    drawing.ignored.len(),
+                    if drawing.ignored.len() == 1 { "" } else { "s" },
+                    drawing.ignored.join(", ")
+                ));
+            }
+            drawing.polygons
         }
     })
 }

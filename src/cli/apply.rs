@@ -7,6 +7,7 @@
 //! with `--json` one JSON object `{"error": {"kind", "message", "file", "line", "column",
 //! "pointer", "hint"}}`.
 
+use super::limits::LimitArgs;
 use super::{CliError, Exit, io_exit};
 use clap::Args;
 use serde_json::{Value, json};
@@ -42,6 +43,8 @@ pub struct ApplyArgs {
     /// colour. Bumps only: an emboss or a hole is a usage error.
     #[arg(long)]
     separate_volume: bool,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 /// How long a run goes before progress is shown.
@@ -72,6 +75,15 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
         .clone()
         .unwrap_or_else(|| default_report(&output));
     let fail = |e: CliError| Err(failure(args.json, e, None));
+    if let Err(e) = args.limits.limit_memory(args.json) {
+        return fail(e);
+    }
+    if !args.model.exists() {
+        return fail(CliError::bad_input(format!(
+            "{}: no such model file",
+            args.model.display()
+        )));
+    }
     if output
         .extension()
         .and_then(|e| e.to_str())
@@ -110,11 +122,11 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
             eprintln!("tabby: {stage}… ({:.1} s)", started.elapsed().as_secs_f64());
         }
     };
-    let options = RunOptions {
+    let options = args.limits.options(RunOptions {
         progress: &progress,
         separate_volume: args.separate_volume,
         ..RunOptions::DEFAULT
-    };
+    });
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {
         Ok(o) => o,
         Err(e) => return Err(pipeline_failure(args.json, &e)),

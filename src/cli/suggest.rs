@@ -2,6 +2,7 @@
 //! preview, without writing geometry.
 
 use super::apply::pipeline_failure;
+use super::limits::LimitArgs;
 use super::{CliError, Exit, io_exit};
 use clap::Args;
 use std::path::PathBuf;
@@ -26,6 +27,8 @@ pub struct SuggestArgs {
     /// Print the report as JSON on stdout instead of a summary.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -46,7 +49,9 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         .clone()
         .unwrap_or_else(|| hints::sidecar_path(&args.model));
     let (w, h) = args.size;
-    let s = pipeline::suggest(&args.model, &hints_path, &RunOptions::DEFAULT, w, h)
+    args.limits.limit_memory(args.json)?;
+    let options = args.limits.options(RunOptions::DEFAULT);
+    let s = pipeline::suggest(&args.model, &hints_path, &options, w, h)
         .map_err(|e| pipeline_failure(args.json, &e))?;
     if let Some(png) = &args.png {
         atomic::write(png, &s.preview.to_png()).map_err(|e| CliError {

@@ -37,6 +37,12 @@ pub enum HintsError {
         /// Why.
         source: std::io::Error,
     },
+    /// The file is not a regular file, or is larger than the limit.
+    #[error("{source}")]
+    File {
+        /// Why it was not read.
+        source: crate::io::file::FileError,
+    },
     /// The text is not JSON.
     #[error("{at}: not valid JSON: {message}")]
     Syntax {
@@ -161,10 +167,18 @@ pub enum HintsError {
 }
 
 impl HintsError {
+    /// The error of a hints file that [`crate::io::file`] did not read.
+    pub fn file(e: crate::io::file::FileError) -> HintsError {
+        match e {
+            crate::io::file::FileError::Io { path, source } => HintsError::Io { path, source },
+            source => HintsError::File { source },
+        }
+    }
+
     /// Where in the file the error is, when it is about the file's content.
     pub fn location(&self) -> Option<&Location> {
         match self {
-            HintsError::Io { .. } => None,
+            HintsError::Io { .. } | HintsError::File { .. } => None,
             HintsError::Syntax { at, .. }
             | HintsError::DuplicateKey { at, .. }
             | HintsError::UnknownKey { at, .. }

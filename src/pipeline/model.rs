@@ -31,17 +31,16 @@ pub enum Source {
     Plain(Model),
 }
 
-/// Reads the model: its objects (each in its own frame) and its unit.
+/// Reads the model (a regular file of at most `limit` bytes): its objects (each in its own
+/// frame) and its unit.
 pub fn load(
     path: &Path,
     format: Format,
     hints: &Hints,
+    limit: u64,
 ) -> Result<(Source, Vec<Target>, Unit), PipelineError> {
     if format == Format::ThreeMf {
-        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let bytes = io::read_bytes(path, limit)?;
         let package = threemf::read(&bytes).map_err(|source| ReadError::ThreeMf {
             path: path.to_owned(),
             source,
@@ -67,7 +66,7 @@ pub fn load(
         }
         Ok((Source::ThreeMf(Box::new(package)), targets, unit))
     } else {
-        let model = io::read_path(path)?;
+        let model = io::read_path_limited(path, limit)?;
         let unit = hints.model_unit(format, model.unit)?;
         let targets = model
             .objects

@@ -6,6 +6,7 @@ use super::report::{TextureReport, Timings, UnitReport};
 use super::surface::{self, ChartIndex};
 use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
 use crate::hints::{self, Kind, Location, Profile, Region};
+use crate::io::file::SideFiles;
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
@@ -19,7 +20,6 @@ use crate::shape;
 use crate::texture::hole::{self, HoleError, HoleOptions};
 use crate::texture::relief::{ReliefError, ReliefOptions};
 use crate::texture::{self, Imprint, ImprintOptions, Placed, UvRegion};
-use std::path::Path;
 use std::time::Instant;
 
 /// One texture's inputs.
@@ -29,7 +29,8 @@ pub struct TextureJob<'a> {
     pub object: usize,
     pub texture: &'a hints::Texture,
     pub label: &'a str,
-    pub base_dir: &'a Path,
+    /// Where the side files the hints name (an SVG) are read, and whether they are confined.
+    pub side_files: SideFiles<'a>,
     pub tolerance: f64,
     /// Model units per millimetre.
     pub per_mm: f64,
@@ -298,12 +299,11 @@ pub fn plan_texture(
     let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
     let element = &texture.element;
     let to_object = to_object_frame(texture.space, job.placements, &at)?;
-    let shape = shape::polygons(&element.shape, job.base_dir, job.tolerance).map_err(|source| {
-        PipelineError::Shape {
+    let shape = shape::polygons_in(&element.shape, &job.side_files, job.tolerance, warnings)
+        .map_err(|source| PipelineError::Shape {
             at: at("/element/shape"),
             source,
-        }
-    })?;
+        })?;
     let (lo, hi) = shape::bounds(&shape).unwrap_or_default();
     let unit_size = (hi - lo).max_element();
 

@@ -57,7 +57,11 @@ pub fn suggest(
 ) -> Result<Suggestion, PipelineError> {
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
-    let mut loaded = load_all(model_path, hints_path, false)?;
+    let options = &RunOptions {
+        separate_volume: false,
+        ..*options
+    };
+    let mut loaded = load_all(model_path, hints_path, options)?;
     let mut colors: Vec<Option<Vec<[u8; 3]>>> = loaded
         .current
         .iter()

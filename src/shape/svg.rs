@@ -20,23 +20,45 @@
 //! The final scale is known only once the filled area is, so the drawing is flattened twice:
 //! once coarsely to measure it, then at the tolerance mapped back into drawing units.
 //!
+//! # What is never read
+//! An outline needs no raster and no other file: `<image>` elements are never resolved, whether
+//! their `href` names a file, a URL or inline data (usvg's resolvers are replaced by ones that
+//! refuse everything), and their hrefs are returned in [`Svg::ignored`] so the report can say
+//! so. usvg expands no external entities, loads no fonts (text is left out of this build) and
+//! follows `href`s only to elements of the same file.
+//!
+//! # Limits
+//! A unit's outline is bounded, so a drawing of a million specks fails at once with a message
+//! that names the element, not late in the imprint: at most [`MAX_SHAPES`] filled shapes, at
+//! most [`MAX_VERTICES`] vertices after flattening, at most [`MAX_RINGS`] rings (outers and
+//! holes) after the union, and no shape whose contours collapse (fewer than three distinct
+//! points, or an area under the square of the tolerance) once scaled to the unit's width.
+//!
 //! # References
 //! The flattening bound: e.g. J. Lane, R. Riesenfeld, "A Theoretical Development for the
 //! Computer Generation and Display of Piecewise Polynomial Surfaces", IEEE TPAMI 2 (1980).
 //!
 //! # Errors
-//! [`ShapeError::SvgIo`], [`ShapeError::SvgParse`], [`ShapeError::SvgEmpty`],
-//! [`ShapeError::SvgTooComplex`].
+//! [`ShapeError::SvgIo`], [`ShapeError::SvgFile`], [`ShapeError::SvgParse`],
+//! [`ShapeError::SvgEmpty`], [`ShapeError::SvgTooComplex`], [`ShapeError::SvgCollapsed`].
 
 use super::{PolygonWithHoles, ShapeError, bounds};
+use crate::io::file::{FileLimits, read_regular};
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::float::simplify::SimplifyShape;
 use std::path::Path;
+use std::sync::Mutex;
 use usvg::tiny_skia_path::{PathSegment, Point};
 
+/// The most filled shapes (paths, circles, rects, … with a visible fill) a drawing may have.
+pub const MAX_SHAPES: usize = 10_000;
+
 /// The most vertices a flattened drawing may have.
-pub const MAX_VERTICES: usize = 2_000_000;
+pub const MAX_VERTICES: usize = 100_000;
+
+/// The most rings (outers and holes) a drawing's filled area may have.
+pub const MAX_RINGS: usize = 2_000;
 
 /// The most pieces one curve segment is cut into.
 const MAX_PIECES: usize = 4096;
@@ -47,8 +69,45 @@ struct FilledPath {
     rule: FillRule,
 }
 
-/// Reads `path` and returns its filled area, `width` wide, centred on the origin, flattened
-/// to `tolerance` (in the same length units as `width`).
+/// One filled shape of the drawing: its outline with the absolute transform applied, its
+/// fill rule, and how errors name it.
+struct Filled {
+    data: usvg::tiny_skia_path::Path,
+    rule: FillRule,
+    element: Element,
+}
+
+/// How an SVG element is named in errors: by its `id`, or by its place among the drawing's
+/// filled shapes in document order, counted from 0.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Element {
+    /// The element's `id` attribute.
+    Id(String),
+    /// The element's index among the filled shapes.
+    Index(usize),
+}
+
+impl std::fmt::Display for Element {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Element::Id(id) => write!(f, "the element with id \"{id}\""),
+            Element::Index(i) => write!(f, "filled shape {i} (from 0, in document order)"),
+        }
+    }
+}
+
+/// A drawing's filled area, and what was left out of it.
+#[derive(Clone, Debug, Default)]
+pub struct Svg {
+    /// The filled area, `width` wide, centred on the origin.
+    pub polygons: Vec<PolygonWithHoles>,
+    /// The `href` of every `<image>` that was not loaded (data URLs shortened to their type).
+    pub ignored: Vec<String>,
+}
+
+/// Reads `path` (a regular file of at most [`FileLimits::DEFAULT`]'s side-file size) and
+/// returns its filled area, `width` wide, centred on the origin, flattened to `tolerance` (in
+/// the same length units as `width`).
 ///
 /// # Errors
 /// See the module docs.
@@ -57,10 +116,8 @@ pub fn polygons(
     width: f64,
     tolerance: f64,
 ) -> Result<Vec<PolygonWithHoles>, ShapeError> {
-    let data = std::fs::read(path).map_err(|source| ShapeError::SvgIo {
-        path: path.to_owned(),
-        source,
-    })?;
+    let data = read_regular(path, FileLimits::DEFAULT.side, "an SVG unit")
+        .map_err(|e| ShapeError::svg_file(path, e))?;
     from_data(&data, path, width, tolerance)
 }
 
@@ -74,20 +131,72 @@ pub fn from_data(
     width: f64,
     tolerance: f64,
 ) -> Result<Vec<PolygonWithHoles>, ShapeError> {
-    let tree = usvg::Tree::from_data(data, &usvg::Options::default()).map_err(|e| {
-        ShapeError::SvgParse {
-            path: path.to_owned(),
-            message: e.to_string(),
-        }
+    Ok(drawing(data, path, width, tolerance)?.polygons)
+}
+
+/// As [`from_data`], with the `<image>` elements that were not loaded.
+///
+/// # Errors
+/// See the module docs.
+pub fn drawing(data: &[u8], path: &Path, width: f64, tolerance: f64) -> Result<Svg, ShapeError> {
+    let ignored = Mutex::new(Vec::new());
+    let tree = parse(data, &ignored).map_err(|e| ShapeError::SvgParse {
+        path: path.to_owned(),
+        message: e.to_string(),
     })?;
     let mut paths = Vec::new();
     collect(tree.root(), &mut paths);
+    if paths.len() > MAX_SHAPES {
+        return Err(ShapeError::SvgTooComplex {
+            path: path.to_owned(),
+            what: "filled shapes",
+            limit: MAX_SHAPES,
+            element: paths[MAX_SHAPES].element.to_string(),
+        });
+    }
+    let polygons = outline(&paths, path, width, tolerance)?;
+    let ignored = ignored.into_inner().unwrap_or_else(|p| p.into_inner());
+    Ok(Svg { polygons, ignored })
+}
+
+/// Parses `data` with every image href refused and noted in `ignored`.
+fn parse(data: &[u8], ignored: &Mutex<Vec<String>>) -> Result<usvg::Tree, usvg::Error> {
+    let note = |href: String| {
+        if let Ok(mut list) = ignored.lock() {
+            list.push(href);
+        }
+    };
+    let options = usvg::Options {
+        image_href_resolver: usvg::ImageHrefResolver {
+            resolve_data: Box::new(move |mime: &str, _, _: &usvg::Options| {
+                note(format!("data:{mime}"));
+                None
+            }),
+            resolve_string: Box::new(|href: &str, _: &usvg::Options| {
+                if let Ok(mut list) = ignored.lock() {
+                    list.push(href.chars().take(200).collect());
+                }
+                None
+            }),
+        },
+        ..usvg::Options::default()
+    };
+    usvg::Tree::from_data(data, &options)
+}
+
+/// The filled area of `paths`, `width` wide, centred on the origin.
+fn outline(
+    paths: &[Filled],
+    path: &Path,
+    width: f64,
+    tolerance: f64,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
     let empty = || ShapeError::SvgEmpty {
         path: path.to_owned(),
     };
     // Pass 1: measure the filled area coarsely, relative to the outlines' extent.
     let extent = outline_extent(&paths).ok_or_else(empty)?;
-    let coarse = fill(&paths, extent * 1e-4, path)?;
+    let coarse = fill(paths, extent * 1e-4, path)?;
     let (lo, hi) = bounds(&coarse).ok_or_else(empty)?;
     let measured = hi.x - lo.x;
     if !(measured > 0.0 && measured.is_finite()) {
@@ -96,7 +205,17 @@ pub fn from_data(
     // Pass 2: flatten at the tolerance in drawing units. The coarse width is within the
     // coarse tolerance of the true one; half the tolerance leaves room for that.
     let drawing_tolerance = 0.5 * tolerance * measured / width;
-    let mut polys = fill(&paths, drawing_tolerance.min(extent * 1e-4), path)?;
+    let mut polys = fill(paths, drawing_tolerance.min(extent * 1e-4), path)?;
+    check_collapsed(paths, drawing_tolerance, width / measured, tolerance, path)?;
+    let rings: usize = polys.iter().map(|p| 1 + p.holes.len()).sum();
+    if rings > MAX_RINGS {
+        return Err(ShapeError::SvgTooComplex {
+            path: path.to_owned(),
+            what: "rings (outers and holes) in its filled area",
+            limit: MAX_RINGS,
+            element: format!("{rings} rings in all"),
+        });
+    }
     let (lo, hi) = bounds(&polys).ok_or_else(empty)?;
     let scale = width / (hi.x - lo.x);
     let centre = (lo + hi) / 2.0;
@@ -110,11 +229,14 @@ pub fn from_data(
 }
 
 /// Every visible, filled path below `group`, with its absolute transform applied.
-fn collect(group: &usvg::Group, out: &mut Vec<(usvg::tiny_skia_path::Path, FillRule)>) {
+fn collect(group: &usvg::Group, out: &mut Vec<Filled>) {
     for node in group.children() {
         match node {
             usvg::Node::Group(g) => collect(g, out),
             usvg::Node::Path(p) => {
+                if out.len() > MAX_SHAPES {
+                    return;
+                }
                 let Some(fill) = p.fill() else { continue };
                 if !p.is_visible() || fill.opacity().get() <= 0.0 {
                     continue;
@@ -124,8 +246,17 @@ fn collect(group: &usvg::Group, out: &mut Vec<(usvg::tiny_skia_path::Path, FillR
                     usvg::FillRule::EvenOdd => FillRule::EvenOdd,
                 };
                 let data = p.data().clone();
-                if let Some(t) = data.transform(p.abs_transform()) {
-                    out.push((t, rule));
+                if let Some(data) = data.transform(p.abs_transform()) {
+                    let element = if p.id().is_empty() {
+                        Element::Index(out.len())
+                    } else {
+                        Element::Id(p.id().to_owned())
+                    };
+                    out.push(Filled {
+                        data,
+                        rule,
+                        element,
+                    });
                 }
             }
             // Images have no outline; text needs fonts, which this build leaves out.
@@ -135,8 +266,8 @@ fn collect(group: &usvg::Group, out: &mut Vec<(usvg::tiny_skia_path::Path, FillR
 }
 
 /// The larger side of the box around all path points (control points included).
-fn outline_extent(paths: &[(usvg::tiny_skia_path::Path, FillRule)]) -> Option<f64> {
-    let mut it = paths.iter().flat_map(|(p, _)| p.points().iter().copied());
+fn outline_extent(paths: &[Filled]) -> Option<f64> {
+    let mut it = paths.iter().flat_map(|p| p.data.points().iter().copied());
     let first = it.next()?;
     let (lo, hi) = it.fold((first, first), |(lo, hi), q| {
         (
@@ -151,17 +282,19 @@ fn outline_extent(paths: &[(usvg::tiny_skia_path::Path, FillRule)]) -> Option<f6
 /// Flattens every path at `tolerance` (drawing units), resolves each one's fill rule, and
 /// unions the results.
 fn fill(
-    paths: &[(usvg::tiny_skia_path::Path, FillRule)],
+    paths: &[Filled],
     tolerance: f64,
     file: &Path,
 ) -> Result<Vec<PolygonWithHoles>, ShapeError> {
     let mut budget = MAX_VERTICES;
     let mut resolved: Vec<Vec<[f64; 2]>> = Vec::new();
-    for (data, rule) in paths {
-        let filled = flatten(data, *rule, tolerance, &mut budget).ok_or_else(|| {
+    for path in paths {
+        let filled = flatten(&path.data, path.rule, tolerance, &mut budget).ok_or_else(|| {
             ShapeError::SvgTooComplex {
                 path: file.to_owned(),
+                what: "vertices after flattening",
                 limit: MAX_VERTICES,
+                element: path.element.to_string(),
             }
         })?;
         for shape in filled.contours.simplify_shape(filled.rule) {
@@ -182,6 +315,52 @@ fn fill(
             })
         })
         .collect())
+}
+
+/// Refuses a shape whose every contour collapses once the drawing is `scale` times its size:
+/// fewer than three distinct points, or an area under `tolerance²` (unit lengths). Each shape
+/// is flattened at `drawing_tolerance` (drawing units), as [`fill`] does.
+fn check_collapsed(
+    paths: &[Filled],
+    drawing_tolerance: f64,
+    scale: f64,
+    tolerance: f64,
+    file: &Path,
+) -> Result<(), ShapeError> {
+    for path in paths {
+        let mut budget = MAX_VERTICES;
+        let Some(flat) = flatten(&path.data, path.rule, drawing_tolerance, &mut budget) else {
+            continue; // fill() has refused it already
+        };
+        let area = |c: &Vec<[f64; 2]>| {
+            let n = c.len();
+            let twice: f64 = (0..n)
+                .map(|i| {
+                    let (a, b) = (c[i], c[(i + 1) % n]);
+                    a[0] * b[1] - a[1] * b[0]
+                })
+                .sum();
+            (twice / 2.0).abs() * scale * scale
+        };
+        let distinct = |c: &Vec<[f64; 2]>| {
+            let mut q: Vec<[u64; 2]> = c.iter().map(|p| p.map(f64::to_bits)).collect();
+            q.sort_unstable();
+            q.dedup();
+            q.len()
+        };
+        if !flat
+            .contours
+            .iter()
+            .any(|c| distinct(c) >= 3 && area(c) >= tolerance * tolerance)
+        {
+            return Err(ShapeError::SvgCollapsed {
+                path: file.to_owned(),
+                element: path.element.to_string(),
+                tolerance,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// One path's contours, flattened; `None` if it would exceed the vertex budget.

@@ -45,12 +45,20 @@ impl Claim {
         let (dir, lock) = new_claim_dir(claims)?;
         let inside = dir.join(name);
         match fs::rename(model, &inside) {
-            Ok(()) => Ok(Some(Claim {
-                dir,
-                model: inside,
-                original: model.to_owned(),
-                _lock: lock,
-            })),
+            Ok(()) => {
+                let claim = Claim {
+                    dir,
+                    model: inside,
+                    original: model.to_owned(),
+                    _lock: lock,
+                };
+                // Replaced by a link or a special file since it was listed: not ours to take.
+                if !fs::symlink_metadata(&claim.model).is_ok_and(|m| m.file_type().is_file()) {
+                    claim.restore()?;
+                    return Ok(None);
+                }
+                Ok(Some(claim))
+            }
             Err(e) => {
                 let _ = fs::remove_file(dir.join(LOCK));
                 remove_dir(&dir);

@@ -8,7 +8,7 @@ use super::claim::{Claim, claim_dirs};
 use super::files::{Kind, Settler, Signature, classify, job_name};
 use super::job::{HintsSource, Job, JobContext, Outcome, execute};
 use super::ledger::Ledger;
-use super::status::{DaemonStatus, Recent, Running, StatusFile};
+use super::status::{DaemonStatus, Recent, Refused, Running, StatusFile};
 use super::{
     Control, DoneAction, FOLDER_HINTS, Folders, Runner, STAGING_DIR, Summary, WatchError,
     WatchOptions, folder_error,
@@ -125,6 +125,7 @@ pub fn run(
         summary: Summary::default(),
         recent: VecDeque::new(),
         started: unix_now(),
+        refused: HashMap::new(),
     };
     let summary = daemon.run_loop(control, &status_file);
     status_file.remove();
@@ -164,6 +165,9 @@ struct Daemon<'a> {
     summary: Summary,
     recent: VecDeque<Recent>,
     started: u64,
+    /// Links and special files in the folder under a model's or a sidecar's name, reported
+    /// once each and never touched, with what they are.
+    refused: HashMap<PathBuf, &'static str>,
 }
 
 impl Daemon<'_> {
@@ -316,6 +320,7 @@ impl Daemon<'_> {
         let settle = self.options.settle;
         let mut models = Vec::new();
         let mut sidecars = HashSet::new();
+        let mut refused = Vec::new();
         for entry in entries.flatten() {
             let name = entry.file_name().to_string_lossy().into_owned();
             let kind = classify(&name);
@@ -323,10 +328,15 @@ impl Daemon<'_> {
                 continue;
             }
             let path = entry.path();
-            let Ok(meta) = fs::metadata(&path) else {
+            let Ok(meta) = fs::symlink_metadata(&path) else {
                 continue;
             };
-            if !meta.is_file() {
+            if let Some(what) = refused_file(&meta) {
+                refused.push(path.clone());
+                if !self.refused.contains_key(&path) {
+                    tracing::warn!(file = %path.display(), "{what}: not read and left where it is");
+                    self.refused.insert(path, what);
+                }
                 continue;
             }
             let signature = Signature::of(&meta);
@@ -351,6 +361,7 @@ impl Daemon<'_> {
                 sidecars.insert(path);
             }
         }
+        self.refused.retain(|p, _| refused.contains(p));
         self.settler.forget_older(now);
         self.settled_at
             .retain(|p, _| models.iter().any(|(m, _)| m == p));
@@ -371,7 +382,7 @@ impl Daemon<'_> {
                     .contains(&sidecar)
                     .then_some(HintsSource::Sidecar(sidecar))
             } else if now.duration_since(first_settled) >= self.options.pair_grace {
-                Some(if folder_hints.is_file() {
+                Some(if is_regular(&folder_hints) {
                     HintsSource::Folder(folder_hints.clone())
                 } else {
                     HintsSource::Missing
@@ -414,9 +425,9 @@ impl Daemon<'_> {
     fn hints_now(&self, model: &Path) -> HintsSource {
         let sidecar = sidecar_path(model);
         let folder = self.folders.input.join(FOLDER_HINTS);
-        if sidecar.is_file() {
+        if is_regular(&sidecar) {
             HintsSource::Sidecar(sidecar)
-        } else if folder.is_file() {
+        } else if is_regular(&folder) {
             HintsSource::Folder(folder)
         } else {
             HintsSource::Missing
@@ -504,6 +515,17 @@ impl Daemon<'_> {
             .map(|(p, _)| job_name(p))
             .collect();
         retrying.sort();
+        let mut refused: Vec<Refused> = self
+            .refused
+            .iter()
+            .map(|(p, what)| Refused {
+                name: p
+                    .file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+                reason: (*what).to_owned(),
+            })
+            .collect();
+        refused.sort_by(|a, b| a.name.cmp(&b.name));
         DaemonStatus {
             pid: std::process::id(),
             started: self.started,
@@ -516,7 +538,33 @@ impl Daemon<'_> {
             failed: self.summary.failed,
             skipped: self.summary.skipped,
             recent: self.recent.iter().cloned().collect(),
+            refused,
         }
+    }
+}
+
+/// Whether `path` is a regular file itself (not a link to one).
+fn is_regular(path: &Path) -> bool {
+    fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_file())
+}
+
+/// Why a directory entry with a model's or a sidecar's name is not read, if it is not: the
+/// daemon reads regular files only, and never follows a link out of its folder.
+fn refused_file(meta: &fs::Metadata) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    if t.is_file() {
+        None
+    } else if t.is_symlink() {
+        Some("a symbolic link")
+    } else if t.is_dir() {
+        Some("a directory")
+    } else if t.is_fifo() {
+        Some("a FIFO")
+    } else if t.is_socket() {
+        Some("a socket")
+    } else {
+        Some("a device or other special file")
     }
 }
 

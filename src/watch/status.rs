@@ -60,6 +60,19 @@ pub struct DaemonStatus {
     pub skipped: usize,
     /// The last jobs it finished, newest last.
     pub recent: Vec<Recent>,
+    /// Links and special files in the folder under a model's or a sidecar's name: never read,
+    /// never moved.
+    #[serde(default)]
+    pub refused: Vec<Refused>,
+}
+
+/// A file the daemon leaves alone.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Refused {
+    /// Its name in the folder.
+    pub name: String,
+    /// What it is ("a symbolic link", "a FIFO", …).
+    pub reason: String,
 }
 
 /// The status of every live daemon on a folder.
@@ -222,6 +235,13 @@ impl std::fmt::Display for FolderStatus {
             for r in d.recent.iter().rev().take(10) {
                 writeln!(f, "  {:<8}{}", r.outcome, r.name)?;
             }
+            for r in &d.refused {
+                writeln!(
+                    f,
+                    "  refused {} ({}: not read, left where it is)",
+                    r.name, r.reason
+                )?;
+            }
         }
         Ok(())
     }
@@ -243,6 +263,7 @@ mod tests {
                 seconds: 1.5,
             }],
             retrying: vec![],
+            refused: vec![],
             done: 3,
             failed: 1,
             skipped: 0,
