@@ -1,4 +1,5 @@
-//! The subcommands, and the mapping from library errors to exit codes.
+//! The subcommands, and the mapping from library errors to the exit codes of
+//! [`tabby::failure::Exit`].
 
 pub mod apply;
 pub mod check;
@@ -8,28 +9,8 @@ pub mod schema;
 pub mod suggest;
 pub mod watch;
 
-use std::process::ExitCode;
+pub use tabby::failure::Exit;
 use tabby::io::ReadError;
-
-/// The documented exit codes.
-/// Ordered by severity, so that the worst of several outcomes is their maximum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Exit {
-    /// Done.
-    Ok = 0,
-    /// The result failed verification, or `check` found a model unprintable.
-    Failed = 1,
-    /// Bad input or usage.
-    BadInput = 2,
-    /// A missing program, a full disk, no permission.
-    Environment = 3,
-}
-
-impl From<Exit> for ExitCode {
-    fn from(e: Exit) -> ExitCode {
-        ExitCode::from(e as u8)
-    }
-}
 
 /// A failure to report: one message, one exit code.
 #[derive(Debug)]

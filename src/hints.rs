@@ -41,14 +41,19 @@
 
 mod error;
 mod locate;
+mod pointer;
 mod read;
 mod schema;
 
+pub use crate::shape::Shape;
+pub use crate::vocab::{Edge, Kind, Pattern, Profile};
 pub use error::{HintsError, Location};
 pub use locate::Position;
+pub use pointer::TexturePointer;
 pub use schema::json_schema;
 
 use crate::io::{Format, Unit};
+use crate::vocab::Vocabulary;
 use glam::{DVec2, DVec3};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -105,24 +110,17 @@ pub enum LengthUnit {
     Inch,
 }
 
-impl LengthUnit {
-    /// Every unit, with its spelling in a hints file.
-    pub const ALL: [(LengthUnit, &'static str); 5] = [
-        (LengthUnit::Micron, "micron"),
+impl Vocabulary for LengthUnit {
+    const ALL: &'static [(LengthUnit, &'static str)] = &[
         (LengthUnit::Millimeter, "mm"),
         (LengthUnit::Centimeter, "cm"),
         (LengthUnit::Meter, "m"),
         (LengthUnit::Inch, "inch"),
+        (LengthUnit::Micron, "micron"),
     ];
+}
 
-    /// The spelling in a hints file.
-    pub fn name(self) -> &'static str {
-        Self::ALL
-            .iter()
-            .find(|(u, _)| *u == self)
-            .map_or("mm", |(_, n)| n)
-    }
-
+impl LengthUnit {
     /// The model unit it is.
     pub fn unit(self) -> Unit {
         match self {
@@ -185,81 +183,6 @@ pub struct Element {
     pub rotation: f64,
 }
 
-/// A unit's outline, in length units around the unit's origin.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Shape {
-    /// A disc.
-    Circle {
-        /// > 0.
-        diameter: f64,
-    },
-    /// A rectangle, its sides along the axes, corners optionally rounded.
-    Rect {
-        /// Along the first axis, > 0.
-        width: f64,
-        /// Along the second axis, > 0.
-        height: f64,
-        /// In `[0, min(width, height) / 2]`. Default: 0.
-        corner_radius: f64,
-    },
-    /// A regular polygon, with a vertex on the first axis.
-    Polygon {
-        /// At least 3.
-        sides: u32,
-        /// Circumscribed diameter, > 0.
-        diameter: f64,
-    },
-    /// A star, with an outer vertex on the first axis.
-    Star {
-        /// Number of outer vertices, at least 3.
-        points: u32,
-        /// Circumscribed diameter of the outer vertices, > 0.
-        outer: f64,
-        /// Circumscribed diameter of the inner vertices, in (0, outer).
-        inner: f64,
-    },
-    /// A simple polygon given by its vertices, with optional holes.
-    Points {
-        /// The outer ring, at least 3 vertices, without self-intersections.
-        outer: Vec<DVec2>,
-        /// Holes, each a ring inside `outer`. Default: none.
-        holes: Vec<Vec<DVec2>>,
-    },
-    /// The filled area of an SVG drawing.
-    Svg {
-        /// The file, relative to the hints file (as written).
-        file: PathBuf,
-        /// The drawing's width once placed, > 0; its height follows the aspect ratio.
-        width: f64,
-    },
-}
-
-/// How a unit meets the surface.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Kind {
-    /// Raised by `depth`.
-    #[default]
-    Bump,
-    /// Sunk by `depth`.
-    Emboss,
-    /// Cut through the wall.
-    Hole,
-}
-
-/// The walls of a raised or sunk unit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Profile {
-    /// Straight walls.
-    #[default]
-    Flat,
-    /// A rounded top.
-    Dome,
-    /// Walls meeting at a point or ridge.
-    Cone,
-    /// Walls sloped at 45°.
-    Chamfer,
-}
-
 /// One unit the user placed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DemonstratedUnit {
@@ -281,22 +204,9 @@ pub enum Space {
     Build,
 }
 
-/// How the demonstration is continued.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Pattern {
-    /// Chosen from the demonstration.
-    #[default]
-    Auto,
-    /// Only the demonstrated units.
-    Single,
-    /// Along the line through the first two.
-    Line,
-    /// The lattice of the first three.
-    Grid,
-    /// Along the stroke.
-    Stroke,
-    /// A blue-noise fill at the demonstrated spacing.
-    Scatter,
+impl Vocabulary for Space {
+    const ALL: &'static [(Space, &'static str)] =
+        &[(Space::Object, "object"), (Space::Build, "build")];
 }
 
 /// A limit on repetitions.
@@ -334,16 +244,6 @@ pub enum Region {
     },
 }
 
-/// What happens to units at the region's border.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Edge {
-    /// Only units wholly inside are kept.
-    #[default]
-    Whole,
-    /// Units are cut at the border.
-    Clip,
-}
-
 /// Parses and validates the text of a hints file; `path` is where it came from (for errors
 /// and for finding `svg` files).
 ///
@@ -367,7 +267,8 @@ pub fn read_path(path: &Path) -> Result<Hints, HintsError> {
 }
 
 /// Where the value at JSON `pointer` is in the hints `text` read from `path` (the closest
-/// enclosing value when the pointer is not in the text), for errors found after parsing.
+/// enclosing value when the pointer is not in the text), for errors found after parsing; a
+/// texture's values are named by [`TexturePointer::pointer`].
 pub fn locate(text: &str, path: &Path, pointer: &str) -> Location {
     let position = locate::Locations::scan(text).value(pointer);
     Location {
@@ -435,49 +336,5 @@ impl Hints {
             }
         }
         out
-    }
-}
-
-impl Shape {
-    /// The shape with every length multiplied by `k`.
-    pub fn scaled(&self, k: f64) -> Shape {
-        match self {
-            Shape::Circle { diameter } => Shape::Circle {
-                diameter: diameter * k,
-            },
-            Shape::Rect {
-                width,
-                height,
-                corner_radius,
-            } => Shape::Rect {
-                width: width * k,
-                height: height * k,
-                corner_radius: corner_radius * k,
-            },
-            Shape::Polygon { sides, diameter } => Shape::Polygon {
-                sides: *sides,
-                diameter: diameter * k,
-            },
-            Shape::Star {
-                points,
-                outer,
-                inner,
-            } => Shape::Star {
-                points: *points,
-                outer: outer * k,
-                inner: inner * k,
-            },
-            Shape::Points { outer, holes } => Shape::Points {
-                outer: outer.iter().map(|p| *p * k).collect(),
-                holes: holes
-                    .iter()
-                    .map(|h| h.iter().map(|p| *p * k).collect())
-                    .collect(),
-            },
-            Shape::Svg { file, width } => Shape::Svg {
-                file: file.clone(),
-                width: width * k,
-            },
-        }
     }
 }

@@ -5,6 +5,8 @@
 //!
 //! - [`mesh`]: the indexed triangle mesh, welding, adjacency, normals, the BVH and validation;
 //! - [`io`]: readers for STL, OBJ and 3MF and writers for 3MF and STL, with errors that say where;
+//! - [`vocab`]: the texture vocabulary (kind, profile, pattern, edge, region method), one
+//!   spelling table each;
 //! - [`hints`]: the hints file (the user's demonstration), read strictly, and its JSON Schema;
 //! - [`shape`]: texture-unit shapes (primitives and SVG) as 2D polygons with holes;
 //! - [`param`]: charts, near-isometric UV coordinates of a surface region (ARAP);
@@ -13,7 +15,8 @@
 //! - [`region`]: which faces a texture covers;
 //! - [`pipeline`]: the whole job of `tabby apply` and `tabby suggest`, and its report;
 //! - [`render`]: the preview rasterizer;
-//! - [`watch`]: the watch-folder daemon.
+//! - [`watch`]: the watch-folder daemon;
+//! - [`failure`]: the exit codes and error records the command and the daemon share.
 //!
 //! # Example
 //! Read a model, weld it and check that it is a printable solid:
@@ -33,6 +36,8 @@
 //!
 //! See `ARCHITECTURE.md` for the module graph and the invariants each stage relies on.
 
+pub(crate) mod cells;
+pub mod failure;
 pub mod hints;
 pub mod io;
 pub mod mesh;
@@ -45,4 +50,5 @@ pub mod scad;
 pub mod shape;
 pub mod texture;
 pub mod verify;
+pub mod vocab;
 pub mod watch;

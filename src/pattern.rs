@@ -86,12 +86,13 @@ pub mod taper;
 
 pub use error::PatternError;
 pub use placed::placed;
-pub use report::{Layout, PatternKind, PatternReport, Ring};
+pub use report::{Layout, PatternReport, Ring};
 
-use crate::hints::{Count, Edge, Pattern};
+use crate::hints::Count;
 use crate::mesh::Mesh;
 use crate::param::Chart;
 use crate::shape::PolygonWithHoles;
+use crate::vocab::{Edge, Pattern, Vocabulary};
 use domain::Domain;
 use glam::DVec2;
 use lattice::{Candidate, Snap, Spec};
@@ -172,17 +173,6 @@ pub struct Placement {
     pub demonstrated: Option<usize>,
 }
 
-fn name(p: Pattern) -> &'static str {
-    match p {
-        Pattern::Auto => "auto",
-        Pattern::Single => "single",
-        Pattern::Line => "line",
-        Pattern::Grid => "grid",
-        Pattern::Stroke => "stroke",
-        Pattern::Scatter => "scatter",
-    }
-}
-
 /// The outer rings of `shape` for a unit at `center`, turned by `rotation` degrees and scaled.
 pub fn footprint(
     shape: &[PolygonWithHoles],
@@ -251,34 +241,30 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
     let chosen = match input.pattern {
         Pattern::Auto => {
             let (kind, why) = match (&stroke, demo.len()) {
-                (Some(_), _) => (PatternKind::Stroke, "a stroke was drawn"),
-                (None, 1) => (PatternKind::Single, "one demonstrated unit"),
-                (None, 2) => (PatternKind::Line, "two demonstrated units"),
-                (None, 3) => (PatternKind::Grid, "three demonstrated units"),
-                (None, _) => (PatternKind::Single, "four or more demonstrated units"),
+                (Some(_), _) => (Pattern::Stroke, "a stroke was drawn"),
+                (None, 1) => (Pattern::Single, "one demonstrated unit"),
+                (None, 2) => (Pattern::Line, "two demonstrated units"),
+                (None, 3) => (Pattern::Grid, "three demonstrated units"),
+                (None, _) => (Pattern::Single, "four or more demonstrated units"),
             };
-            reason = Some(format!("auto: {why}"));
+            reason = Some(format!("{}: {why}", Pattern::Auto));
             kind
         }
-        Pattern::Single => PatternKind::Single,
-        Pattern::Line => PatternKind::Line,
-        Pattern::Grid => PatternKind::Grid,
-        Pattern::Stroke => PatternKind::Stroke,
-        Pattern::Scatter => PatternKind::Scatter,
+        asked => asked,
     };
     let needed = match chosen {
-        PatternKind::Single => 1,
-        PatternKind::Grid => 3,
+        Pattern::Single => 1,
+        Pattern::Grid => 3,
         _ => 2,
     };
     if demo.len() < needed {
         return Err(PatternError::TooFewUnits {
-            pattern: name(input.pattern),
+            pattern: input.pattern.name(),
             needed,
             got: demo.len(),
         });
     }
-    if chosen == PatternKind::Stroke && stroke.is_none() {
+    if chosen == Pattern::Stroke && stroke.is_none() {
         return Err(PatternError::NoStroke);
     }
     let period = domain.period;
@@ -304,13 +290,13 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         a.normalize()
     };
     let mut chosen = chosen;
-    if chosen == PatternKind::Grid {
+    if chosen == Pattern::Grid {
         let (a, b) = (step(1)?, step(2)?);
         let angle = (a.perp_dot(b).abs() / (a.length() * b.length()))
             .asin()
             .to_degrees();
         if angle < input.options.collinear_degrees {
-            chosen = PatternKind::Line;
+            chosen = Pattern::Line;
             reason = Some(format!(
                 "the third unit lies {angle:.2}° off the line through the first two (under {}°): \
                  the units are nearly collinear, so the pattern is a line",
@@ -320,12 +306,12 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
     }
     let count = match (input.count, chosen) {
         (None, _) => [None, None],
-        (Some(Count::Along(n)), PatternKind::Grid) => [Some(n), None],
-        (Some(Count::Grid(n, m)), PatternKind::Grid) => [Some(n), Some(m)],
-        (Some(Count::Along(n)), PatternKind::Line | PatternKind::Stroke | PatternKind::Scatter) => {
+        (Some(Count::Along(n)), Pattern::Grid) => [Some(n), None],
+        (Some(Count::Grid(n, m)), Pattern::Grid) => [Some(n), Some(m)],
+        (Some(Count::Along(n)), Pattern::Line | Pattern::Stroke | Pattern::Scatter) => {
             [Some(n), None]
         }
-        (Some(Count::Grid(n, _)), PatternKind::Line) if input.pattern == Pattern::Grid => {
+        (Some(Count::Grid(n, _)), Pattern::Line) if input.pattern == Pattern::Grid => {
             [Some(n), None]
         }
         (Some(c), _) => {
@@ -334,14 +320,14 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 Count::Grid(n, m) => format!("[{n}, {m}]"),
             };
             return Err(PatternError::CountNotApplicable {
-                pattern: name(input.pattern),
+                pattern: input.pattern.name(),
                 given,
             });
         }
     };
     let along_needed: [u32; 2] = match chosen {
-        PatternKind::Grid => [2, 2],
-        PatternKind::Scatter => [demo.len() as u32, 0],
+        Pattern::Grid => [2, 2],
+        Pattern::Scatter => [demo.len() as u32, 0],
         _ => [2, 0],
     };
     for axis in 0..2 {
@@ -399,7 +385,8 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
     let margin = radius * scale_bound;
 
     let candidates: Vec<Candidate> = match chosen {
-        PatternKind::Single => demo
+        // `chosen` is never `Auto`: it was resolved above.
+        Pattern::Single | Pattern::Auto => demo
             .iter()
             .enumerate()
             .map(|(k, d)| Candidate {
@@ -409,9 +396,9 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 index: [k as i64, 0],
             })
             .collect(),
-        PatternKind::Line | PatternKind::Grid => {
+        Pattern::Line | Pattern::Grid => {
             let a = step(1)?;
-            let b = if chosen == PatternKind::Grid {
+            let b = if chosen == Pattern::Grid {
                 Some(step(2)?)
             } else {
                 None
@@ -527,7 +514,7 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 g.candidates
             }
         }
-        PatternKind::Stroke => {
+        Pattern::Stroke => {
             let line = stroke.as_deref().unwrap_or_default();
             let s = step(1)?.length();
             report.spacing = vec![s];
@@ -549,7 +536,7 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
                 count[0],
             )
         }
-        PatternKind::Scatter => {
+        Pattern::Scatter => {
             let s = step(1)?.length();
             report.spacing = vec![s];
             let area: f64 = chart

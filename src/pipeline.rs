@@ -47,10 +47,10 @@ mod stage;
 pub mod suggest;
 pub mod surface;
 
-pub use error::{ErrorClass, PipelineError};
+pub use error::PipelineError;
 pub use suggest::{Suggestion, suggest};
 
-use crate::hints::{self, HintsError, Location, Region};
+use crate::hints::{self, HintsError, Location, Region, TexturePointer};
 use crate::io::{Format, ReadError};
 use crate::mesh::Mesh;
 use crate::mesh::validate::{ValidateOptions, validate};
@@ -116,8 +116,8 @@ struct HintsText<'a> {
 }
 
 impl HintsText<'_> {
-    fn at(&self, pointer: String) -> Location {
-        hints::locate(self.text, self.path, &pointer)
+    fn at(&self, texture: usize, value: TexturePointer) -> Location {
+        hints::locate(self.text, self.path, &value.pointer(texture))
     }
 }
 
@@ -213,7 +213,7 @@ fn check_separable(
                 "an emboss"
             };
             return Err(PipelineError::SeparateVolume {
-                at: Some(located.at(format!("/textures/{i}/element/kind"))),
+                at: Some(located.at(i, TexturePointer::Kind)),
                 message: format!(
                     "texture {i} is {kind}, which removes material from the object instead of \
                      adding it, so there is no texture part to write; only bumps can be a part \
@@ -270,7 +270,7 @@ fn each_texture(
             .expect("every assigned object was loaded");
         if textured_before[k] && matches!(texture.region, Region::Faces(_)) {
             return Err(PipelineError::Unsupported {
-                at: located.at(format!("/textures/{i}/region")),
+                at: located.at(i, TexturePointer::Region),
                 message: "a `faces` region is only valid for the first texture on an object".into(),
             });
         }

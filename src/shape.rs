@@ -1,8 +1,9 @@
 //! Texture-unit shapes as 2D polygons with holes.
 //!
-//! [`polygons`] turns a hints [`Shape`] into polygons in length units, centred on the unit's
-//! origin, with outer rings counter-clockwise and holes clockwise (positive signed area for
-//! outers, negative for holes). The pattern's first axis is +X, its second +Y.
+//! [`Shape`] describes a unit's outline as the hints format gives it (the hints reader builds
+//! it); [`polygons`] turns it into polygons in length units, centred on the unit's origin,
+//! with outer rings counter-clockwise and holes clockwise (positive signed area for outers,
+//! negative for holes). The pattern's first axis is +X, its second +Y.
 //!
 //! Sizes are exactly those of the hints format:
 //! - a circle of diameter d is a regular polygon inscribed in it (vertices on the circle, one
@@ -24,7 +25,6 @@
 pub mod ring;
 pub mod svg;
 
-use crate::hints::Shape;
 use glam::DVec2;
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
@@ -35,6 +35,99 @@ pub const DEFAULT_TOLERANCE: f64 = 0.01;
 /// The most segments a full circle is flattened into, whatever the tolerance.
 pub const MAX_ARC_SEGMENTS: usize = 65_536;
 
+/// A unit's outline, in length units around the unit's origin.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A disc.
+    Circle {
+        /// > 0.
+        diameter: f64,
+    },
+    /// A rectangle, its sides along the axes, corners optionally rounded.
+    Rect {
+        /// Along the first axis, > 0.
+        width: f64,
+        /// Along the second axis, > 0.
+        height: f64,
+        /// In `[0, min(width, height) / 2]`. Default: 0.
+        corner_radius: f64,
+    },
+    /// A regular polygon, with a vertex on the first axis.
+    Polygon {
+        /// At least 3.
+        sides: u32,
+        /// Circumscribed diameter, > 0.
+        diameter: f64,
+    },
+    /// A star, with an outer vertex on the first axis.
+    Star {
+        /// Number of outer vertices, at least 3.
+        points: u32,
+        /// Circumscribed diameter of the outer vertices, > 0.
+        outer: f64,
+        /// Circumscribed diameter of the inner vertices, in (0, outer).
+        inner: f64,
+    },
+    /// A simple polygon given by its vertices, with optional holes.
+    Points {
+        /// The outer ring, at least 3 vertices, without self-intersections.
+        outer: Vec<DVec2>,
+        /// Holes, each a ring inside `outer`. Default: none.
+        holes: Vec<Vec<DVec2>>,
+    },
+    /// The filled area of an SVG drawing.
+    Svg {
+        /// The file, relative to the hints file (as written).
+        file: PathBuf,
+        /// The drawing's width once placed, > 0; its height follows the aspect ratio.
+        width: f64,
+    },
+}
+
+impl Shape {
+    /// The shape with every length multiplied by `k`.
+    pub fn scaled(&self, k: f64) -> Shape {
+        match self {
+            Shape::Circle { diameter } => Shape::Circle {
+                diameter: diameter * k,
+            },
+            Shape::Rect {
+                width,
+                height,
+                corner_radius,
+            } => Shape::Rect {
+                width: width * k,
+                height: height * k,
+                corner_radius: corner_radius * k,
+            },
+            Shape::Polygon { sides, diameter } => Shape::Polygon {
+                sides: *sides,
+                diameter: diameter * k,
+            },
+            Shape::Star {
+                points,
+                outer,
+                inner,
+            } => Shape::Star {
+                points: *points,
+                outer: outer * k,
+                inner: inner * k,
+            },
+            Shape::Points { outer, holes } => Shape::Points {
+                outer: outer.iter().map(|p| *p * k).collect(),
+                holes: holes
+                    .iter()
+                    .map(|h| h.iter().map(|p| *p * k).collect())
+                    .collect(),
+            },
+            Shape::Svg { file, width } => Shape::Svg {
+                file: file.clone(),
+                width: width * k,
+            },
+        }
+    }
+}
+
 /// A polygon with holes: an outer ring counter-clockwise, holes clockwise, each ring listed
 /// without repeating its first vertex.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,6 +135,17 @@ pub struct PolygonWithHoles {
     /// The outer boundary, counter-clockwise.
     pub outer: Vec<DVec2>,
     /// The holes, each clockwise and inside `outer`.
+    pub holes: Vec<Vec<DVec2>>,
+}
+
+/// One unit polygon placed in UV, as the pattern places it and the imprint takes it: an outer ring and holes, in either orientation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placed {
+    /// The unit (element) it is a copy of; shifted copies across a seam share it.
+    pub unit: u32,
+    /// The outer ring, not closed (the last point is not a repeat of the first).
+    pub outer: Vec<DVec2>,
+    /// Holes, each a ring inside `outer`.
     pub holes: Vec<Vec<DVec2>>,
 }
 

@@ -17,7 +17,6 @@
 //! UV triangle per region face, so that an annulus chart whose seam gives one vertex two UVs is
 //! handled like any other.
 
-pub(crate) mod cells;
 pub mod extrude;
 pub mod hole;
 pub mod imprint;
@@ -25,9 +24,10 @@ pub mod relief;
 pub mod separate;
 pub mod union;
 
+pub use crate::shape::Placed;
 pub use extrude::{ExtrudeError, ExtrudeOptions, extrude};
 pub use imprint::{
-    Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint, imprint_nested,
+    Imprint, ImprintError, ImprintOptions, UvRegion, VertexOrigin, imprint, imprint_nested,
 };
 pub use relief::{Relief, ReliefError, ReliefOptions, ReliefShape, relief};
 pub use separate::{SeparateError, Separated, separate};

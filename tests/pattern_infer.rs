@@ -5,7 +5,7 @@ use glam::DVec2;
 use tabby::hints::{Count, Edge, Pattern};
 use tabby::mesh::{Mesh, Vec3, primitives};
 use tabby::param::{Chart, ChartOptions, chart};
-use tabby::pattern::{self, Demonstrated, Layout, PatternInput, PatternKind, PatternOptions};
+use tabby::pattern::{self, Demonstrated, Layout, PatternInput, PatternOptions};
 use tabby::shape::{PolygonWithHoles, ring};
 use tabby::texture::{ImprintOptions, UvRegion, imprint};
 
@@ -225,7 +225,7 @@ fn two_units_on_a_cylinder_give_one_seamless_ring() {
     let shape = disc(3.0);
     let layout = pattern::infer(&c.input(Pattern::Auto, &demo, &shape)).expect("infers");
     let r = &layout.report;
-    assert_eq!(r.pattern, PatternKind::Line);
+    assert_eq!(r.pattern, Pattern::Line);
     let a = shortest(demo[1].uv - demo[0].uv, t);
     let s = a.length();
     let n = (t.length() / s).round() as usize;
@@ -320,7 +320,7 @@ fn three_units_on_a_cylinder_give_a_lattice_over_the_whole_side() {
     let shape = disc(3.0);
     let layout = pattern::infer(&c.input(Pattern::Auto, &demo, &shape)).expect("infers");
     let r = &layout.report;
-    assert_eq!(r.pattern, PatternKind::Grid, "{r:#?}");
+    assert_eq!(r.pattern, Pattern::Grid, "{r:#?}");
     let around = (t.length() / 7.0).round() as usize;
     let [p, q] = r.snap.as_ref().expect("snapped").period_in_steps;
     assert_eq!((p.unsigned_abs() as usize, q), (around, 0));
@@ -354,7 +354,7 @@ fn a_nearly_collinear_third_unit_makes_a_line_and_says_why() {
     let shape = disc(2.0);
     let layout = pattern::infer(&c.input(Pattern::Grid, &demo, &shape)).expect("infers");
     let r = &layout.report;
-    assert_eq!(r.pattern, PatternKind::Line);
+    assert_eq!(r.pattern, Pattern::Line);
     assert!(
         r.reason.as_deref().is_some_and(|s| s.contains("collinear")),
         "{r:#?}"
@@ -580,7 +580,7 @@ fn a_stroke_places_units_by_arc_length_turning_with_it() {
     let mut input = c.input(Pattern::Auto, &demo, &shape);
     input.stroke = Some(&stroke);
     let layout = pattern::infer(&input).expect("infers");
-    assert_eq!(layout.report.pattern, PatternKind::Stroke);
+    assert_eq!(layout.report.pattern, Pattern::Stroke);
     // 70 mm of stroke at 4 mm: 18 units, the corner at 40 mm is unit 10.
     assert_eq!(layout.placements.len(), 18, "{:#?}", layout.report);
     assert!((layout.placements[10].center - stroke[1]).length() < 1e-6);

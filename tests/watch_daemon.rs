@@ -203,7 +203,7 @@ fn check_outcomes(out: &Path, names: &[(String, Case)]) {
                 }
                 Case::TruncatedModel => assert!(message.contains(&format!("{name}.stl")), "{text}"),
                 Case::NoHints => {
-                    assert_eq!(error["kind"], "no-hints", "{text}");
+                    assert_eq!(error["kind"], "no_hints", "{text}");
                     assert!(message.contains(&format!("{name}.tabby.json")), "{text}");
                 }
                 Case::Good => unreachable!(),
@@ -462,7 +462,7 @@ fn a_job_over_its_memory_cap_fails_and_says_so() {
     assert_eq!(status.code(), Some(1));
     let text = fs::read_to_string(input.join("out/big.error.json")).unwrap();
     let e: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(e["error"]["kind"], "memory-limit", "{text}");
+    assert_eq!(e["error"]["kind"], "memory_limit", "{text}");
     assert!(input.join("failed/big.stl").is_file());
 }
 

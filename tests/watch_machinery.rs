@@ -129,7 +129,7 @@ fn a_job_over_its_time_limit_fails_and_the_others_go_on() {
     });
     assert!(started.elapsed() < Duration::from_secs(10));
     assert_eq!((summary.done, summary.failed), (1, 1));
-    assert_eq!(s.error("hangs")["error"]["kind"], "time-limit");
+    assert_eq!(s.error("hangs")["error"]["kind"], "time_limit");
     assert!(s.input.join("failed/hangs.stl").is_file());
     no_staging(&s.out);
 }
@@ -213,7 +213,7 @@ fn a_model_without_a_sidecar_takes_the_folder_default_or_fails() {
     let summary = s.run(&options());
     assert_eq!(summary.failed, 1);
     let e = s.error("lonely");
-    assert_eq!(e["error"]["kind"], "no-hints");
+    assert_eq!(e["error"]["kind"], "no_hints");
     assert!(
         e["error"]["message"]
             .as_str()

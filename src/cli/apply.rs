@@ -9,13 +9,13 @@
 
 use super::{CliError, Exit, io_exit};
 use clap::Args;
-use serde_json::{Value, json};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use tabby::failure::{ErrorKind, ErrorRecord};
 use tabby::hints;
 use tabby::io::atomic;
-use tabby::pipeline::{self, ErrorClass, PipelineError, RunOptions};
+use tabby::pipeline::{self, PipelineError, RunOptions};
 
 /// Arguments of `tabby apply`.
 #[derive(Args)]
@@ -157,45 +157,29 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
 
 /// The CLI error for a pipeline error, printed as JSON when asked.
 pub fn pipeline_failure(json: bool, e: &PipelineError) -> CliError {
-    let code = match e.class() {
-        ErrorClass::Failed => Exit::Failed,
-        ErrorClass::BadInput => Exit::BadInput,
-        ErrorClass::Environment => Exit::Environment,
-    };
     let mut message = e.to_string();
     if let Some(hint) = e.hint()
         && !json
     {
         message.push_str(&format!("\n  hint: {hint}"));
     }
-    let mut detail = json!({ "kind": e.kind(), "message": e.to_string() });
-    if let Some(at) = e.location() {
-        detail["file"] = json!(at.path.display().to_string());
-        detail["line"] = json!(at.line);
-        detail["column"] = json!(at.column);
-        detail["pointer"] = json!(at.pointer);
-    }
-    if let Some(hint) = e.hint() {
-        detail["hint"] = json!(hint);
-    }
-    failure(json, CliError { code, message }, Some(detail))
+    let code = e.exit();
+    failure(json, CliError { code, message }, Some(e.record()))
 }
 
 /// Prints the error as JSON when asked (then the caller prints nothing more).
-fn failure(json: bool, e: CliError, detail: Option<Value>) -> CliError {
+fn failure(json: bool, e: CliError, record: Option<ErrorRecord>) -> CliError {
     if !json {
         return e;
     }
-    let detail = detail.unwrap_or_else(|| {
-        json!({
-            "kind": match e.code {
-                Exit::Environment => "environment",
-                _ => "usage",
-            },
-            "message": e.message,
-        })
+    let record = record.unwrap_or_else(|| {
+        let kind = match e.code {
+            Exit::Environment => ErrorKind::Environment,
+            _ => ErrorKind::Usage,
+        };
+        ErrorRecord::new(kind, e.message)
     });
-    eprintln!("{}", json!({ "error": detail }));
+    eprintln!("{}", record.to_line());
     CliError {
         code: e.code,
         message: String::new(),

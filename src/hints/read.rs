@@ -3,6 +3,7 @@
 
 use super::locate::{Locations, escape_token};
 use super::*;
+use crate::vocab::RegionMethod;
 use serde_json::Map;
 
 mod shape;
@@ -194,14 +195,19 @@ impl Reader<'_> {
         v.as_str().ok_or_else(|| self.wrong_type(v, pointer, what))
     }
 
-    /// One of a fixed set of names.
-    fn name<T: Copy>(&self, v: &Value, pointer: &str, choices: &[(&str, T)]) -> Result<T> {
-        let names: Vec<&str> = choices.iter().map(|(n, _)| *n).collect();
+    /// The value of a [`Vocabulary`] that `v` spells, by its spelling table.
+    fn name<T: Vocabulary>(&self, v: &Value, pointer: &str) -> Result<T> {
+        self.spelled(v, pointer, T::ALL)
+    }
+
+    /// The value of `choices` (value, spelling) that `v` spells.
+    fn spelled<T: Copy>(&self, v: &Value, pointer: &str, choices: &[(T, &str)]) -> Result<T> {
+        let names: Vec<&str> = choices.iter().map(|(_, n)| *n).collect();
         let s = self.string(v, pointer, &format!("one of {}", quoted(&names)))?;
         choices
             .iter()
-            .find(|(n, _)| *n == s)
-            .map(|(_, t)| *t)
+            .find(|(_, n)| *n == s)
+            .map(|(t, _)| *t)
             .ok_or_else(|| HintsError::UnknownName {
                 at: self.at(pointer),
                 found: s.to_owned(),
@@ -287,12 +293,12 @@ impl Reader<'_> {
             });
         }
         let units = match present(map, "units") {
-            Some(u) => self.name(u, "/units", &LengthUnit::ALL.map(|(u, n)| (n, u)))?,
+            Some(u) => self.name(u, "/units")?,
             None => LengthUnit::default(),
         };
         let (model_units, model_units_at) = match present(map, "model_units") {
             Some(u) => (
-                Some(self.name(u, "/model_units", &LengthUnit::ALL.map(|(u, n)| (n, u)))?),
+                Some(self.name(u, "/model_units")?),
                 Some(self.at_key("/model_units")),
             ),
             None => (None, None),
@@ -359,11 +365,7 @@ impl Reader<'_> {
             .map(|(i, u)| self.unit(u, &child(&demo_p, i)))
             .collect::<Result<Vec<_>>>()?;
         let space = match present(map, "space") {
-            Some(s) => self.name(
-                s,
-                &child(p, "space"),
-                &[("object", Space::Object), ("build", Space::Build)],
-            )?,
+            Some(s) => self.name(s, &child(p, "space"))?,
             None => Space::default(),
         };
         let stroke = match present(map, "stroke") {
@@ -381,18 +383,7 @@ impl Reader<'_> {
             None => None,
         };
         let pattern = match present(map, "pattern") {
-            Some(s) => self.name(
-                s,
-                &child(p, "pattern"),
-                &[
-                    ("auto", Pattern::Auto),
-                    ("single", Pattern::Single),
-                    ("line", Pattern::Line),
-                    ("grid", Pattern::Grid),
-                    ("stroke", Pattern::Stroke),
-                    ("scatter", Pattern::Scatter),
-                ],
-            )?,
+            Some(s) => self.name(s, &child(p, "pattern"))?,
             None => Pattern::default(),
         };
         let count = match present(map, "count") {
@@ -404,11 +395,7 @@ impl Reader<'_> {
             None => Region::Auto { radius: None },
         };
         let edge = match present(map, "edge") {
-            Some(s) => self.name(
-                s,
-                &child(p, "edge"),
-                &[("whole", Edge::Whole), ("clip", Edge::Clip)],
-            )?,
+            Some(s) => self.name(s, &child(p, "edge"))?,
             None => Edge::default(),
         };
         let texture = Texture {
@@ -437,7 +424,10 @@ impl Reader<'_> {
             Pattern::Stroke if t.stroke.is_none() => {
                 return Err(conflict(
                     "pattern",
-                    "pattern \"stroke\" needs a \"stroke\": give the polyline the units follow",
+                    &format!(
+                        "pattern \"{}\" needs a \"stroke\": give the polyline the units follow",
+                        Pattern::Stroke
+                    ),
                 ));
             }
             Pattern::Line | Pattern::Stroke if n < 2 => {
@@ -449,7 +439,10 @@ impl Reader<'_> {
             Pattern::Grid if n < 3 => {
                 return Err(conflict(
                     "pattern",
-                    "pattern \"grid\" needs at least three demonstrated units: they span the lattice",
+                    &format!(
+                        "pattern \"{}\" needs at least three demonstrated units: they span the lattice",
+                        Pattern::Grid
+                    ),
                 ));
             }
             _ => {}
@@ -457,7 +450,10 @@ impl Reader<'_> {
         match (t.count, t.pattern) {
             (Some(_), Pattern::Single) => Err(conflict(
                 "count",
-                "pattern \"single\" places only the demonstrated units; remove \"count\"",
+                &format!(
+                    "pattern \"{}\" places only the demonstrated units; remove \"count\"",
+                    Pattern::Single
+                ),
             )),
             (Some(Count::Grid(..)), Pattern::Line | Pattern::Stroke | Pattern::Scatter) => {
                 Err(conflict(
@@ -475,15 +471,7 @@ impl Reader<'_> {
         let shape_v = self.required(map, p, "shape", "the unit's outline")?;
         let shape = self.shape(shape_v, &child(p, "shape"))?;
         let kind = match present(map, "kind") {
-            Some(k) => self.name(
-                k,
-                &child(p, "kind"),
-                &[
-                    ("bump", Kind::Bump),
-                    ("emboss", Kind::Emboss),
-                    ("hole", Kind::Hole),
-                ],
-            )?,
+            Some(k) => self.name(k, &child(p, "kind"))?,
             None => Kind::default(),
         };
         let depth = match (present(map, "depth"), kind) {
@@ -498,16 +486,7 @@ impl Reader<'_> {
             }
         };
         let profile = match present(map, "profile") {
-            Some(k) => self.name(
-                k,
-                &child(p, "profile"),
-                &[
-                    ("flat", Profile::Flat),
-                    ("dome", Profile::Dome),
-                    ("cone", Profile::Cone),
-                    ("chamfer", Profile::Chamfer),
-                ],
-            )?,
+            Some(k) => self.name(k, &child(p, "profile"))?,
             None => Profile::default(),
         };
         let rotation = match present(map, "rotation") {
@@ -566,22 +545,25 @@ impl Reader<'_> {
     }
 
     fn region(&self, v: &Value, p: &str) -> Result<Region> {
-        let choices = ["auto", "faces", "within", "smooth"];
+        use RegionMethod as M;
         if v.is_string() {
-            return Ok(match self.name(v, p, &[("auto", 0), ("all", 1)])? {
-                0 => Region::Auto { radius: None },
-                _ => Region::All,
+            let named = [M::Auto, M::All].map(|m| (m, m.name()));
+            return Ok(match self.spelled(v, p, &named)? {
+                M::All => Region::All,
+                _ => Region::Auto { radius: None },
             });
         }
-        let map = self.object(
-            v,
-            p,
-            "\"auto\", \"all\", or an object such as {\"smooth\": {...}}",
-            &choices,
-        )?;
+        let choices = [M::Auto, M::Faces, M::Within, M::Smooth].map(M::name);
+        let what = format!(
+            "\"{}\", \"{}\", or an object such as {{\"{}\": {{...}}}}",
+            M::Auto,
+            M::All,
+            M::Smooth
+        );
+        let map = self.object(v, p, &what, &choices)?;
         let (name, body, bp) = self.choice(map, p, &choices)?;
-        match name {
-            "auto" => {
+        match M::from_name(name) {
+            Some(M::Auto) => {
                 let m = self.object(body, &bp, "an auto-region object", &["radius"])?;
                 let radius = match present(m, "radius") {
                     Some(r) => Some(self.positive(r, &child(&bp, "radius"))?),
@@ -589,7 +571,7 @@ impl Reader<'_> {
                 };
                 Ok(Region::Auto { radius })
             }
-            "faces" => {
+            Some(M::Faces) => {
                 let items = self.array(body, &bp, "triangle indices", 1, usize::MAX)?;
                 let max = u64::from(u32::MAX);
                 items
@@ -599,7 +581,7 @@ impl Reader<'_> {
                     .collect::<Result<Vec<_>>>()
                     .map(Region::Faces)
             }
-            "within" => {
+            Some(M::Within) => {
                 let m = self.object(body, &bp, "a within object", &["center", "radius"])?;
                 let c = self.required(m, &bp, "center", "a point [x, y, z]")?;
                 let r = self.required(m, &bp, "radius", "a distance along the surface")?;

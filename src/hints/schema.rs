@@ -1,8 +1,9 @@
 //! The JSON Schema of hints v1, as `tabby schema` prints it.
 //!
-//! The schema is derived (schemars) from the types below, which mirror the *file's* spelling
+//! The schema is derived (schemars) from the types below, which mirror the *file's* structure
 //! one to one; they are used for nothing else, so the library's own types stay free to be
-//! convenient. Every object schema is closed (`additionalProperties: false`) and then opened
+//! convenient. The names of the vocabulary (units, kinds, profiles, spaces, patterns, edges)
+//! come from their spelling tables ([`Vocabulary::ALL`]), the same the reader parses with. Every object schema is closed (`additionalProperties: false`) and then opened
 //! to `$schema` and keys matching `^x-` by [`json_schema`], exactly as the reader is.
 //! The tests check the two agree: every example file the tests read is valid under the
 //! schema, and files the reader refuses for an unknown key are refused by the schema too.
@@ -14,8 +15,48 @@
 
 #![allow(dead_code)] // The mirror types are only ever described, never built.
 
-use schemars::JsonSchema;
+use super::{Edge, Kind, LengthUnit, Pattern, Profile, Space};
+use crate::vocab::Vocabulary;
+use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde_json::{Value, json};
+use std::borrow::Cow;
+
+/// Declares `$mirror`, whose schema is a string spelled as one of `$vocab`'s table, named
+/// `$mirror` in the schema's `$defs`, with an optional description.
+macro_rules! spelled_by {
+    ($mirror:ident, $vocab:ty $(, $doc:literal)?) => {
+        struct $mirror;
+
+        impl JsonSchema for $mirror {
+            fn schema_name() -> Cow<'static, str> {
+                stringify!($mirror).into()
+            }
+
+            fn json_schema(_: &mut SchemaGenerator) -> Schema {
+                names_schema(<$vocab>::ALL, None $(.or(Some($doc)))?)
+            }
+        }
+    };
+}
+
+/// A string schema whose values are the spellings of `table`.
+fn names_schema<T>(table: &[(T, &str)], description: Option<&str>) -> Schema {
+    let names: Vec<&str> = table.iter().map(|(_, n)| *n).collect();
+    let mut schema = serde_json::Map::new();
+    schema.insert("type".into(), json!("string"));
+    schema.insert("enum".into(), json!(names));
+    if let Some(d) = description {
+        schema.insert("description".into(), json!(d));
+    }
+    Schema::from(schema)
+}
+
+spelled_by!(UnitName, LengthUnit, "A length unit.");
+spelled_by!(KindName, Kind);
+spelled_by!(ProfileName, Profile);
+spelled_by!(SpaceName, Space);
+spelled_by!(PatternName, Pattern);
+spelled_by!(EdgeName, Edge);
 
 /// Hints for tabby: how a texture unit looks and where the user demonstrated it.
 #[derive(JsonSchema)]
@@ -33,21 +74,6 @@ struct HintsFile {
     /// The textures, applied in order.
     #[schemars(length(min = 1))]
     textures: Vec<TextureFile>,
-}
-
-/// A length unit.
-#[derive(JsonSchema)]
-enum UnitName {
-    #[serde(rename = "mm")]
-    Mm,
-    #[serde(rename = "cm")]
-    Cm,
-    #[serde(rename = "m")]
-    M,
-    #[serde(rename = "inch")]
-    Inch,
-    #[serde(rename = "micron")]
-    Micron,
 }
 
 /// One texture.
@@ -176,48 +202,6 @@ struct UnitFile {
     /// Its own scale, > 0. Default: 1.
     #[schemars(extend("exclusiveMinimum" = 0))]
     scale: Option<f64>,
-}
-
-#[derive(JsonSchema)]
-#[serde(rename_all = "snake_case")]
-enum KindName {
-    Bump,
-    Emboss,
-    Hole,
-}
-
-#[derive(JsonSchema)]
-#[serde(rename_all = "snake_case")]
-enum ProfileName {
-    Flat,
-    Dome,
-    Cone,
-    Chamfer,
-}
-
-#[derive(JsonSchema)]
-#[serde(rename_all = "snake_case")]
-enum SpaceName {
-    Object,
-    Build,
-}
-
-#[derive(JsonSchema)]
-#[serde(rename_all = "snake_case")]
-enum PatternName {
-    Auto,
-    Single,
-    Line,
-    Grid,
-    Stroke,
-    Scatter,
-}
-
-#[derive(JsonSchema)]
-#[serde(rename_all = "snake_case")]
-enum EdgeName {
-    Whole,
-    Clip,
 }
 
 /// A region: "auto", "all", or one of the objects.

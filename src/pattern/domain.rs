@@ -62,7 +62,7 @@ impl Grid {
                 Some([x0, x1, y0, y1])
             })
             .collect();
-        (grid.start, grid.items) = crate::texture::cells::bucket(nx, ny, &ranges);
+        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
         grid
     }
 

@@ -3,10 +3,8 @@
 
 use super::domain::Domain;
 use super::lattice::Candidate;
-use super::{
-    Layout, PatternError, PatternInput, PatternKind, PatternReport, Placement, footprint, shortest,
-};
-use crate::hints::Edge;
+use super::{Layout, PatternError, PatternInput, PatternReport, Placement, footprint, shortest};
+use crate::vocab::{Edge, Pattern};
 use rayon::prelude::*;
 
 /// Marks the demonstrated units, tests every footprint and assembles the layout.
@@ -29,7 +27,7 @@ pub(super) fn finish(
         0.0
     };
     let mut marks: Vec<Option<usize>> = vec![None; candidates.len()];
-    if report.pattern == PatternKind::Single {
+    if report.pattern == Pattern::Single {
         marks = (0..candidates.len()).map(Some).collect();
     } else {
         for (k, d) in demo.iter().enumerate() {

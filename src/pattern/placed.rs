@@ -2,8 +2,7 @@
 
 use super::Layout;
 use crate::param::Chart;
-use crate::shape::PolygonWithHoles;
-use crate::texture::Placed;
+use crate::shape::{Placed, PolygonWithHoles};
 use glam::DVec2;
 
 /// The placed polygons the imprint takes; see the [pattern module](super). `unit` is the

@@ -2,29 +2,14 @@
 
 use super::Placement;
 use super::lattice::Snap;
+use crate::vocab::Pattern;
 use serde::Serialize;
-
-/// The pattern that was made.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PatternKind {
-    /// The demonstrated units only.
-    Single,
-    /// A line.
-    Line,
-    /// A lattice.
-    Grid,
-    /// Along a stroke.
-    Stroke,
-    /// Blue noise.
-    Scatter,
-}
 
 /// What [`super::infer`] did, for the tool's report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PatternReport {
-    /// The pattern made.
-    pub pattern: PatternKind,
+    /// The pattern made: never [`Pattern::Auto`].
+    pub pattern: Pattern,
     /// Why, when it is not what was asked for (or `auto` chose it).
     pub reason: Option<String>,
     /// The first axis in UV, unit length.

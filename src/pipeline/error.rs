@@ -1,5 +1,6 @@
-//! Why a run fails, and which exit class each failure is.
+//! Why a run fails, which exit code each failure gets, and its [`ErrorRecord`].
 
+use crate::failure::{ErrorKind, ErrorRecord, Exit};
 use crate::hints::{HintsError, Location};
 use crate::io::ReadError;
 use crate::io::threemf::ThreeMfError;
@@ -9,17 +10,6 @@ use crate::region::RegionError;
 use crate::shape::ShapeError;
 use crate::texture::ImprintError;
 use std::path::PathBuf;
-
-/// Which kind of failure, for the exit code.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ErrorClass {
-    /// The result failed verification.
-    Failed,
-    /// The model or the hints are wrong.
-    BadInput,
-    /// The environment: a file that cannot be read for lack of permission, say.
-    Environment,
-}
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -107,13 +97,14 @@ pub enum PipelineError {
     },
     /// A unit would break the solid (too deep for the wall under it, colliding with another
     /// part of the surface, a pocket at the region's border along a sharp edge).
-    #[error("{at}: unit {unit}: {message}")]
+    #[error("{at}: {message}")]
     Unit {
         /// The option to change (the depth, or the kind).
         at: Location,
-        /// The unit, counted from 1 in the pattern's order (demonstrated units first).
+        /// The unit, counted from 0 in the pattern's order (demonstrated units first), as
+        /// the message names it.
         unit: usize,
-        /// What is wrong.
+        /// What is wrong, naming the unit.
         message: String,
     },
     /// Making the texture's geometry failed.
@@ -155,45 +146,58 @@ pub enum PipelineError {
 }
 
 impl PipelineError {
-    /// The exit class of the error.
-    pub fn class(&self) -> ErrorClass {
+    /// The exit code the error deserves.
+    pub fn exit(&self) -> Exit {
         match self {
             PipelineError::Model(ReadError::Io { source, .. })
             | PipelineError::Hints(HintsError::Io { source, .. })
                 if source.kind() != std::io::ErrorKind::NotFound =>
             {
-                ErrorClass::Environment
+                Exit::Environment
             }
             PipelineError::Imprint { .. }
             | PipelineError::Unit { .. }
             | PipelineError::Texture { .. }
             | PipelineError::Verification { .. }
-            | PipelineError::Encode(_) => ErrorClass::Failed,
-            _ => ErrorClass::BadInput,
+            | PipelineError::Encode(_) => Exit::Failed,
+            _ => Exit::BadInput,
         }
     }
 
-    /// A short machine-readable name of the variant.
-    pub fn kind(&self) -> &'static str {
+    /// The kind of the error, as `--json` and error files name it.
+    pub fn kind(&self) -> ErrorKind {
         match self {
-            PipelineError::Model(_) => "model",
-            PipelineError::Hints(_) => "hints",
-            PipelineError::Object { .. } => "object",
-            PipelineError::NotSolid { .. } => "not_solid",
-            PipelineError::Point { .. } => "point",
-            PipelineError::Region { .. } => "region",
-            PipelineError::Chart { .. } => "chart",
-            PipelineError::Shape { .. } => "shape",
-            PipelineError::Unsupported { .. } => "unsupported",
-            PipelineError::Imprint { .. } => "imprint",
-            PipelineError::Pattern { .. } => "pattern",
-            PipelineError::Unit { .. } => "unit",
-            PipelineError::Texture { .. } => "texture",
-            PipelineError::Verification { .. } => "verification",
-            PipelineError::Encode(_) => "encode",
-            PipelineError::SeparateVolume { .. } => "separate_volume",
-            PipelineError::Overlap { .. } => "overlap",
+            PipelineError::Model(_) => ErrorKind::Model,
+            PipelineError::Hints(_) => ErrorKind::Hints,
+            PipelineError::Object { .. } => ErrorKind::Object,
+            PipelineError::NotSolid { .. } => ErrorKind::NotSolid,
+            PipelineError::Point { .. } => ErrorKind::Point,
+            PipelineError::Region { .. } => ErrorKind::Region,
+            PipelineError::Chart { .. } => ErrorKind::Chart,
+            PipelineError::Shape { .. } => ErrorKind::Shape,
+            PipelineError::Unsupported { .. } => ErrorKind::Unsupported,
+            PipelineError::Imprint { .. } => ErrorKind::Imprint,
+            PipelineError::Pattern { .. } => ErrorKind::Pattern,
+            PipelineError::Unit { .. } => ErrorKind::Unit,
+            PipelineError::Texture { .. } => ErrorKind::Texture,
+            PipelineError::Verification { .. } => ErrorKind::Verification,
+            PipelineError::Encode(_) => ErrorKind::Encode,
+            PipelineError::SeparateVolume { .. } => ErrorKind::SeparateVolume,
+            PipelineError::Overlap { .. } => ErrorKind::Overlap,
         }
+    }
+
+    /// The error as `--json` prints it: its kind, message, location and hint.
+    pub fn record(&self) -> ErrorRecord {
+        let mut record = ErrorRecord::new(self.kind(), self.to_string());
+        if let Some(at) = self.location() {
+            record.file = Some(at.path.display().to_string());
+            record.line = Some(at.line);
+            record.column = Some(at.column);
+            record.pointer = Some(at.pointer.clone());
+        }
+        record.hint = self.hint().map(str::to_owned);
+        record
     }
 
     /// Where in the hints file the problem is, when it is there.

@@ -1,7 +1,7 @@
 //! The model side of a run: reading the objects to texture, and writing the result back.
 
 use super::{HintsText, PipelineError};
-use crate::hints::{Hints, ObjectRef};
+use crate::hints::{Hints, ObjectRef, TexturePointer};
 use crate::io::threemf::{self, Package, PartsPlacement, WriteOptions};
 use crate::io::{self, Format, Model, Object, ReadError, Unit};
 use crate::mesh::Mesh;
@@ -108,7 +108,7 @@ pub fn pick_object(
         None if targets.len() == 1 => return Ok(0),
         None => {
             return Err(PipelineError::Object {
-                at: located.at(format!("/textures/{texture}")),
+                at: located.at(texture, TexturePointer::Texture),
                 message: format!(
                     "the model has {} objects; say which with \"object\": {}",
                     targets.len(),
@@ -120,7 +120,7 @@ pub fn pick_object(
         Some(ObjectRef::Id(id)) => targets.iter().position(|t| t.id == Some(*id)),
     };
     found.ok_or_else(|| PipelineError::Object {
-        at: located.at(format!("/textures/{texture}/object")),
+        at: located.at(texture, TexturePointer::Object),
         message: format!("the model has no such object; it has {}", list()),
     })
 }

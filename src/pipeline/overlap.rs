@@ -10,6 +10,7 @@
 
 use super::PipelineError;
 use super::stage::TextureJob;
+use crate::hints::TexturePointer;
 
 /// No texture.
 pub const NONE: u32 = u32::MAX;
@@ -75,9 +76,7 @@ impl Footprints {
             if mine {
                 if old != NONE {
                     return Err(PipelineError::Overlap {
-                        at: job
-                            .located
-                            .at(format!("/textures/{}/demonstration", job.index)),
+                        at: job.located.at(job.index, TexturePointer::Demonstration),
                         message: format!(
                             "on object {}, the units of texture {} overlap the footprints of texture {old}",
                             job.label, job.index

@@ -5,6 +5,7 @@ use crate::param::DistortionReport;
 use crate::pattern::PatternReport;
 use crate::region::RegionReport;
 use crate::texture::hole::Hole;
+use crate::vocab::{Kind, Profile};
 use serde::Serialize;
 
 /// Everything a run tells its user.
@@ -60,9 +61,9 @@ pub struct TextureReport {
     /// The object it went on: its name, or its id.
     pub object: String,
     /// `bump`, `emboss` or `hole`.
-    pub kind: &'static str,
+    pub kind: Kind,
     /// `flat`, `dome`, `cone` or `chamfer`.
-    pub profile: &'static str,
+    pub profile: Profile,
     /// The depth used, in the model's unit.
     pub depth: f64,
     /// The inferred pattern: its kind and why, axes, spacing, snap, units placed and dropped.

@@ -5,7 +5,7 @@ use super::overlap::FaceOrigin;
 use super::report::{TextureReport, Timings, UnitReport};
 use super::surface::{self, ChartIndex};
 use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
-use crate::hints::{self, Kind, Location, Profile, Region};
+use crate::hints::{self, Location, Region, TexturePointer};
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
@@ -19,6 +19,7 @@ use crate::shape;
 use crate::texture::hole::{self, HoleError, HoleOptions};
 use crate::texture::relief::{ReliefError, ReliefOptions};
 use crate::texture::{self, Imprint, ImprintOptions, Placed, UvRegion};
+use crate::vocab::{Kind, RegionMethod, Vocabulary};
 use std::path::Path;
 use std::time::Instant;
 
@@ -85,7 +86,7 @@ pub fn apply_texture(
     let plan = plan_texture(&mesh, job, options, timings, warnings)?;
     let i = job.index;
     let element = &job.texture.element;
-    let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
+    let at = |p: TexturePointer| job.located.at(i, p);
     (options.progress)(&format!("imprinting {} units", plan.report.pattern.units));
     let t = Instant::now();
     let region = UvRegion {
@@ -138,7 +139,7 @@ pub fn apply_texture(
             if options.separate_volume {
                 let parts =
                     texture::separate(relief).map_err(|e| PipelineError::SeparateVolume {
-                        at: Some(at("/element/kind")),
+                        at: Some(at(TexturePointer::Kind)),
                         message: e.to_string(),
                     })?;
                 part = Some(TexturePart {
@@ -232,7 +233,7 @@ fn units(units: &[u32]) -> Vec<usize> {
 fn relief_error(
     source: ReliefError,
     texture: usize,
-    at: &dyn Fn(&str) -> Location,
+    at: &dyn Fn(TexturePointer) -> Location,
 ) -> PipelineError {
     let unit = match &source {
         ReliefError::BorderWall { unit, .. } | ReliefError::SelfIntersection { unit, .. } => {
@@ -242,8 +243,8 @@ fn relief_error(
     };
     match unit {
         Some(unit) => PipelineError::Unit {
-            at: at("/element/depth"),
-            unit: unit + 1,
+            at: at(TexturePointer::Depth),
+            unit,
             message: source.to_string(),
         },
         None => PipelineError::Texture {
@@ -254,7 +255,11 @@ fn relief_error(
 }
 
 /// A hole error, naming the first unit at fault when there is one.
-fn hole_error(source: HoleError, texture: usize, at: &dyn Fn(&str) -> Location) -> PipelineError {
+fn hole_error(
+    source: HoleError,
+    texture: usize,
+    at: &dyn Fn(TexturePointer) -> Location,
+) -> PipelineError {
     let units = match &source {
         HoleError::NoNormal { units: u, .. }
         | HoleError::NoInnerWall { units: u, .. }
@@ -264,8 +269,8 @@ fn hole_error(source: HoleError, texture: usize, at: &dyn Fn(&str) -> Location) 
     };
     match units.first() {
         Some(&unit) => PipelineError::Unit {
-            at: at("/element/kind"),
-            unit: unit + 1,
+            at: at(TexturePointer::Kind),
+            unit,
             message: source.to_string(),
         },
         None => PipelineError::Texture {
@@ -295,12 +300,12 @@ pub fn plan_texture(
 ) -> Result<Plan, PipelineError> {
     let i = job.index;
     let texture = job.texture;
-    let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
+    let at = |p: TexturePointer| job.located.at(i, p);
     let element = &texture.element;
     let to_object = to_object_frame(texture.space, job.placements, &at)?;
     let shape = shape::polygons(&element.shape, job.base_dir, job.tolerance).map_err(|source| {
         PipelineError::Shape {
-            at: at("/element/shape"),
+            at: at(TexturePointer::Shape),
             source,
         }
     })?;
@@ -320,7 +325,7 @@ pub fn plan_texture(
         };
         if p.distance > options.max_offset_units * unit_size * scale {
             return Err(PipelineError::Point {
-                at: at(&format!("/demonstration/{k}/at")),
+                at: at(TexturePointer::UnitAt(k)),
                 message: format!(
                     "demonstrated unit {} is {:.3} from the surface, more than {} unit sizes ({:.3}); the nearest surface point is [{:.3}, {:.3}, {:.3}]",
                     k,
@@ -337,7 +342,7 @@ pub fn plan_texture(
             && earlier != super::overlap::NONE
         {
             return Err(PipelineError::Overlap {
-                at: at(&format!("/demonstration/{k}/at")),
+                at: at(TexturePointer::UnitAt(k)),
                 message: format!(
                     "on object {}, demonstrated unit {k} of texture {i} stands on the footprints of texture {earlier}",
                     job.label
@@ -349,17 +354,17 @@ pub fn plan_texture(
     let seed = points[0].face;
     let mut auto_report = None;
     let (faces, method) = match &texture.region {
-        Region::All => (region::all(mesh), "all".to_owned()),
+        Region::All => (region::all(mesh), RegionMethod::All.name().to_owned()),
         Region::Faces(list) => {
             let welded = weld(job.original, &WeldOptions::DEFAULT);
             let faces =
                 region::faces(list, &welded.face_origin, job.file_faces).map_err(|source| {
                     PipelineError::Region {
-                        at: at("/region"),
+                        at: at(TexturePointer::Region),
                         source,
                     }
                 })?;
-            (faces, "faces".to_owned())
+            (faces, RegionMethod::Faces.name().to_owned())
         }
         Region::Within { center, radius } => {
             let Some(c) = surface::project(&bvh, mesh, to_object(*center)) else {
@@ -367,7 +372,7 @@ pub fn plan_texture(
             };
             if c.distance > *radius + options.max_offset_units * unit_size {
                 return Err(PipelineError::Point {
-                    at: at("/region/within/center"),
+                    at: at(TexturePointer::WithinCenter),
                     message: format!(
                         "the region's centre is {:.3} from the surface, farther than its radius",
                         c.distance
@@ -377,12 +382,12 @@ pub fn plan_texture(
             let faces = region::within(mesh, &adjacency, c.face, c.point, *radius);
             (
                 region::fill_pinches(mesh, &adjacency, &faces),
-                "within".to_owned(),
+                RegionMethod::Within.name().to_owned(),
             )
         }
         Region::Smooth { max_angle } => (
             region::smooth(mesh, &adjacency, seed, *max_angle),
-            "smooth".to_owned(),
+            RegionMethod::Smooth.name().to_owned(),
         ),
         Region::Auto { radius } => {
             let radius = radius.unwrap_or_else(|| {
@@ -393,7 +398,7 @@ pub fn plan_texture(
             });
             let found = region::auto::auto(mesh, &adjacency, seed, points[0].point, radius)
                 .map_err(|source| PipelineError::Region {
-                    at: at("/region"),
+                    at: at(TexturePointer::Region),
                     source,
                 })?;
             let method = found.report.describe();
@@ -413,7 +418,7 @@ pub fn plan_texture(
     };
     let chart =
         param::chart(mesh, &faces, &chart_options).map_err(|source| PipelineError::Chart {
-            at: at("/region"),
+            at: at(TexturePointer::Region),
             source,
         })?;
     timings.chart += t.elapsed().as_secs_f64();
@@ -422,11 +427,10 @@ pub fn plan_texture(
     for (k, p) in points.iter().enumerate() {
         let Some(entry) = index.entry(p.face) else {
             return Err(PipelineError::Point {
-                at: at(&format!("/demonstration/{k}/at")),
+                at: at(TexturePointer::UnitAt(k)),
                 message: format!(
                     "demonstrated unit {} lies on face {}, outside the region",
-                    k + 1,
-                    p.face
+                    k, p.face
                 ),
             });
         };
@@ -498,8 +502,8 @@ pub fn plan_texture(
     let report = TextureReport {
         index: i,
         object: job.label.to_owned(),
-        kind: kind_name(element.kind),
-        profile: profile_name(element.profile),
+        kind: element.kind,
+        profile: element.profile,
         depth: element.depth,
         pattern: layout.report,
         region: region_report,
@@ -517,23 +521,6 @@ pub fn plan_texture(
     })
 }
 
-fn kind_name(k: Kind) -> &'static str {
-    match k {
-        Kind::Bump => "bump",
-        Kind::Emboss => "emboss",
-        Kind::Hole => "hole",
-    }
-}
-
-fn profile_name(p: Profile) -> &'static str {
-    match p {
-        Profile::Flat => "flat",
-        Profile::Dome => "dome",
-        Profile::Cone => "cone",
-        Profile::Chamfer => "chamfer",
-    }
-}
-
 /// The seed of `scatter` patterns: fixed, so that a hints file always gives the same units.
 const SCATTER_SEED: u64 = 0x0074_6162_6279; // "tabby" in ASCII
 
@@ -542,10 +529,10 @@ const SCATTER_SEED: u64 = 0x0074_6162_6279; // "tabby" in ASCII
 fn to_object_frame(
     space: hints::Space,
     placements: &[glam::DAffine3],
-    at: &dyn Fn(&str) -> Location,
+    at: &dyn Fn(TexturePointer) -> Location,
 ) -> Result<impl Fn(crate::mesh::Vec3) -> crate::mesh::Vec3, PipelineError> {
     let unsupported = |message: String| PipelineError::Unsupported {
-        at: at("/space"),
+        at: at(TexturePointer::Space),
         message,
     };
     let inverse = match (space, placements) {
@@ -585,7 +572,7 @@ fn stroke_uv(
     chart: &Chart,
     index: &ChartIndex,
     points: &[crate::mesh::Vec3],
-    at: &dyn Fn(&str) -> Location,
+    at: &dyn Fn(TexturePointer) -> Location,
 ) -> Result<Vec<glam::DVec2>, PipelineError> {
     let mut out = Vec::with_capacity(points.len());
     for (k, p) in points.iter().enumerate() {
@@ -594,11 +581,10 @@ fn stroke_uv(
         };
         let Some(entry) = index.entry(c.face) else {
             return Err(PipelineError::Point {
-                at: at(&format!("/stroke/{k}")),
+                at: at(TexturePointer::StrokePoint(k)),
                 message: format!(
                     "stroke point {} lies on face {}, outside the region",
-                    k + 1,
-                    c.face
+                    k, c.face
                 ),
             });
         };
@@ -608,18 +594,18 @@ fn stroke_uv(
 }
 
 /// A pattern error at the hints value it is about.
-fn pattern_error(source: PatternError, at: &dyn Fn(&str) -> Location) -> PipelineError {
+fn pattern_error(source: PatternError, at: &dyn Fn(TexturePointer) -> Location) -> PipelineError {
     let pointer = match &source {
-        PatternError::DemonstratedOutside { unit, .. } => format!("/demonstration/{unit}/at"),
-        PatternError::NoStroke | PatternError::NonFiniteStroke { .. } => "/stroke".to_owned(),
+        PatternError::DemonstratedOutside { unit, .. } => TexturePointer::UnitAt(*unit),
+        PatternError::NoStroke | PatternError::NonFiniteStroke { .. } => TexturePointer::Stroke,
         PatternError::CountBelowDemonstrated { .. } | PatternError::CountNotApplicable { .. } => {
-            "/count".to_owned()
+            TexturePointer::Count
         }
-        PatternError::EmptyShape => "/element/shape".to_owned(),
-        _ => "/pattern".to_owned(),
+        PatternError::EmptyShape => TexturePointer::Shape,
+        _ => TexturePointer::Pattern,
     };
     PipelineError::Pattern {
-        at: at(&pointer),
+        at: at(pointer),
         source,
     }
 }

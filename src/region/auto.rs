@@ -47,6 +47,7 @@ use super::field::{FieldCut, best_cut, solve_fields};
 use super::{RegionError, connected, fill_pinches};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
+use crate::vocab::RegionMethod;
 use serde::Serialize;
 
 pub use super::distortion::DISTORTION_LIMIT;
@@ -341,11 +342,13 @@ impl AutoReport {
     pub fn describe(&self) -> String {
         match self.disc_radius {
             Some(r) => format!(
-                "auto: geodesic disc of radius {r:.3} (no crease bounds the demonstration; segmentation radius {:.3})",
+                "{}: geodesic disc of radius {r:.3} (no crease bounds the demonstration; segmentation radius {:.3})",
+                RegionMethod::Auto,
                 self.radius
             ),
             None => format!(
-                "auto: harmonic field, {} field{} cut along {} crease edge{} (segmentation radius {:.3})",
+                "{}: harmonic field, {} field{} cut along {} crease edge{} (segmentation radius {:.3})",
+                RegionMethod::Auto,
                 self.fields,
                 if self.fields == 1 { "" } else { "s" },
                 self.creases,

@@ -51,12 +51,13 @@
 mod cutter;
 
 use super::extrude::region_normals;
-use super::imprint::{ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};
+use super::imprint::{ImprintError, ImprintOptions, UvRegion, VertexOrigin, imprint};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
+use crate::shape::Placed;
 use crate::verify::{self, ManifoldReport, VerifyOptions, manifold_rust};
 use ::manifold_rust::manifold::Manifold;
 use ::manifold_rust::types::{Error as Status, OpType};

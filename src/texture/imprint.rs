@@ -61,6 +61,7 @@ pub(crate) use label::winding;
 use super::union;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
+use crate::shape::Placed;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -79,17 +80,6 @@ pub struct UvRegion<'a> {
     pub faces: &'a [u32],
     /// `corner_uv[i]` is the UV of the corners of `faces[i]`.
     pub corner_uv: &'a [[DVec2; 3]],
-}
-
-/// One unit polygon placed in UV: an outer ring and holes, in either orientation.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Placed {
-    /// The unit (element) it is a copy of; shifted copies across a seam share it.
-    pub unit: u32,
-    /// The outer ring, not closed (the last point is not a repeat of the first).
-    pub outer: Vec<DVec2>,
-    /// Holes, each a ring inside `outer`.
-    pub holes: Vec<Vec<DVec2>>,
 }
 
 /// How [`imprint`] snaps.
@@ -324,7 +314,7 @@ impl Grid {
                 grid.range(p.min(q), p.max(q))
             })
             .collect();
-        (grid.start, grid.items) = super::cells::bucket(nx, ny, &boxes);
+        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &boxes);
         grid
     }
 

@@ -65,13 +65,14 @@ pub mod inset;
 mod nearest;
 
 use super::extrude::{ExtrudeError, ExtrudeOptions, blended, extrude, region_normals};
-use super::imprint::{Imprint, ImprintError, ImprintOptions, Placed, UvRegion, imprint_rings};
+use super::imprint::{Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings};
 use super::union::{UnionShape, union_shapes};
-use crate::hints::Profile;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
 use crate::mesh::{Aabb, Mesh, Vec3};
+use crate::shape::Placed;
+use crate::vocab::Profile;
 use glam::DVec2;
 use inset::InsetCache;
 use nearest::Nearest;

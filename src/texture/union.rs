@@ -16,7 +16,8 @@
 //! [`ImprintError::DegeneratePolygon`] for a ring with fewer than three distinct points or zero
 //! area.
 
-use super::imprint::{ImprintError, Placed};
+use super::imprint::ImprintError;
+use crate::shape::Placed;
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::float::simplify::SimplifyShape;

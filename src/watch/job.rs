@@ -15,6 +15,7 @@
 use super::claim::Claim;
 use super::ledger::{Inputs, Ledger};
 use super::{DoneAction, Folders, Runner, STAGING_DIR};
+use crate::failure::{ErrorKind, ErrorRecord, Exit};
 use crate::io::atomic;
 use serde_json::{Value, json};
 use std::fs::{self, File};
@@ -55,7 +56,7 @@ pub enum Outcome {
     /// The output existed for the same inputs.
     Skipped,
     /// An error file was written; the kind of error.
-    Failed(String),
+    Failed(ErrorKind),
     /// An environment failure; the model is back in `IN` for a later try.
     Retry(String),
     /// Stopped by an abort; the model is back in `IN`.
@@ -114,27 +115,25 @@ fn execute_in(
         HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
         HintsSource::Missing => {
             let model = file_name(&claim.original);
-            let error = json!({
-                "kind": "no-hints",
-                "message": format!(
-                    "{}: no hints: put {name}.tabby.json beside it, or a folder default {}",
-                    claim.original.display(),
-                    input.join(super::FOLDER_HINTS).display()
-                ),
-                "file": claim.original.display().to_string(),
-                "hint": format!("write {name}.tabby.json (see `tabby schema`) and drop {model} again"),
-            });
+            let message = format!(
+                "{}: no hints: put {name}.tabby.json beside it, or a folder default {}",
+                claim.original.display(),
+                input.join(super::FOLDER_HINTS).display()
+            );
+            let error = ErrorRecord::new(ErrorKind::NoHints, message)
+                .with_file(claim.original.display().to_string())
+                .with_hint(format!(
+                    "write {name}.tabby.json (see `tabby schema`) and drop {model} again"
+                ));
             return fail(name, claim, hints, error, None, ctx);
         }
     };
     let inputs = match Inputs::of(&claim.model, &hints_path) {
         Ok(i) => i,
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            let error = json!({
-                "kind": "no-hints",
-                "message": format!("{}: the hints file disappeared: {e}", hints_path.display()),
-                "file": hints_path.display().to_string(),
-            });
+            let message = format!("{}: the hints file disappeared: {e}", hints_path.display());
+            let error = ErrorRecord::new(ErrorKind::NoHints, message)
+                .with_file(hints_path.display().to_string());
             return fail(name, claim, hints, error, None, ctx);
         }
         Err(e) => return retry(name, claim, format!("reading the inputs: {e}"), ctx),
@@ -163,18 +162,19 @@ fn execute_in(
             return Outcome::Aborted;
         }
         ChildEnd::TimedOut(limit) => {
-            let error = json!({
-                "kind": "time-limit",
-                "message": format!("the job ran over its time limit of {} s and was stopped", limit.as_secs_f64()),
-                "hint": "raise --time-limit, or use a smaller model or fewer units",
-            });
+            let message = format!(
+                "the job ran over its time limit of {} s and was stopped",
+                limit.as_secs_f64()
+            );
+            let error = ErrorRecord::new(ErrorKind::TimeLimit, message)
+                .with_hint("raise --time-limit, or use a smaller model or fewer units");
             return fail(name, claim, hints, error, None, ctx);
         }
         ChildEnd::Exited(status) => status,
     };
     let seconds = started.elapsed().as_secs_f64();
-    match status.code() {
-        Some(0) if staged.model.is_file() && staged.report.is_file() => {
+    match status.code().map(|c| (c, Exit::from_code(c))) {
+        Some((_, Some(Exit::Ok))) if staged.model.is_file() && staged.report.is_file() => {
             match promote(&staged, &outputs) {
                 Ok(()) => {}
                 Err(e) => return retry(name, claim, format!("writing the outputs: {e}"), ctx),
@@ -186,22 +186,20 @@ fn execute_in(
             finish_done(claim, hints, ctx);
             Outcome::Done
         }
-        Some(0) => {
-            let error = json!({
-                "kind": "no-output",
-                "message": "apply exited 0 but wrote no 3MF or no report",
-            });
-            fail(name, claim, hints, error, Some(0), ctx)
+        Some((code, Some(Exit::Ok))) => {
+            let error = ErrorRecord::new(
+                ErrorKind::NoOutput,
+                "apply exited 0 but wrote no 3MF or no report",
+            );
+            fail(name, claim, hints, error, Some(code), ctx)
         }
-        Some(3) => {
+        Some((_, Some(Exit::Environment))) => {
             let error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
-            let message = error["message"].as_str().unwrap_or("environment problem");
-            let message = message.to_owned();
-            retry(name, claim, message, ctx)
+            retry(name, claim, error.message, ctx)
         }
-        Some(code) => {
+        Some((code, _)) => {
             let mut error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
-            if error["kind"] == "crashed"
+            if error.kind == ErrorKind::Crashed
                 && let Some(cap) = ctx.memory_limit.filter(|_| out_of_memory(&stderr))
             {
                 error = memory_error(cap, &format!("exit code {code}"), &stderr);
@@ -230,10 +228,11 @@ fn execute_in(
                     let cap = ctx.memory_limit.map_or_else(String::new, |cap| {
                         format!(" (it ran under a memory cap of {} MiB; a larger --memory-limit may help)", cap >> 20)
                     });
-                    json!({
-                        "kind": "crashed",
-                        "message": format!("the job was killed by signal {signal}{cap}: {}", last_lines(&stderr)),
-                    })
+                    let message = format!(
+                        "the job was killed by signal {signal}{cap}: {}",
+                        last_lines(&stderr)
+                    );
+                    ErrorRecord::new(ErrorKind::Crashed, message)
                 }
             };
             fail(name, claim, hints, error, None, ctx)
@@ -397,7 +396,7 @@ mod limits {
                     }
                     // The daemon may have died between fork and prctl.
                     if libc::getppid() != parent {
-                        libc::_exit(3);
+                        libc::_exit(i32::from(crate::failure::Exit::Environment.code()));
                     }
                 }
                 #[cfg(not(target_os = "linux"))]
@@ -422,16 +421,14 @@ fn out_of_memory(stderr: &str) -> bool {
     .any(|s| stderr.contains(s))
 }
 
-fn memory_error(cap: u64, how: &str, stderr: &str) -> Value {
-    json!({
-        "kind": "memory-limit",
-        "message": format!(
-            "the job stopped ({how}) under its memory cap of {} MiB, which it most likely needed more than: {}",
-            cap >> 20,
-            last_lines(stderr)
-        ),
-        "hint": "raise --memory-limit, or use a smaller model or fewer units",
-    })
+fn memory_error(cap: u64, how: &str, stderr: &str) -> ErrorRecord {
+    let message = format!(
+        "the job stopped ({how}) under its memory cap of {} MiB, which it most likely needed more than: {}",
+        cap >> 20,
+        last_lines(stderr)
+    );
+    ErrorRecord::new(ErrorKind::MemoryLimit, message)
+        .with_hint("raise --memory-limit, or use a smaller model or fewer units")
 }
 
 fn last_lines(text: &str) -> String {
@@ -443,33 +440,20 @@ fn last_lines(text: &str) -> String {
 /// The `error` object the child printed (`{"error": {...}}` on one line of stderr), with each
 /// `(from, to)` folder in its paths replaced (the claim folder by the watched folder, the
 /// staging folder by the output folder); or one made from stderr.
-fn child_error(stderr: &str, folders: &[(&Path, &Path)]) -> Value {
-    let found = stderr.lines().rev().find_map(|line| {
-        let v: Value = serde_json::from_str(line.trim()).ok()?;
-        let e = v.get("error")?;
-        (e.get("kind").is_some() && e.get("message").is_some()).then(|| e.clone())
-    });
+fn child_error(stderr: &str, folders: &[(&Path, &Path)]) -> ErrorRecord {
+    let found = stderr.lines().rev().find_map(ErrorRecord::from_line);
     let mut error = found.unwrap_or_else(|| {
-        json!({
-            "kind": "crashed",
-            "message": format!("apply failed without saying why: {}", last_lines(stderr)),
-        })
+        let message = format!("apply failed without saying why: {}", last_lines(stderr));
+        ErrorRecord::new(ErrorKind::Crashed, message)
     });
     for (from, to) in folders {
         let from = from.display().to_string();
         let to = to.display().to_string();
-        rewrite_strings(&mut error, &from, &to);
+        for s in error.texts_mut().filter(|s| s.contains(&from)) {
+            *s = s.replace(&from, &to);
+        }
     }
     error
-}
-
-fn rewrite_strings(v: &mut Value, from: &str, to: &str) {
-    match v {
-        Value::String(s) if s.contains(from) => *s = s.replace(from, to),
-        Value::Array(a) => a.iter_mut().for_each(|x| rewrite_strings(x, from, to)),
-        Value::Object(o) => o.values_mut().for_each(|x| rewrite_strings(x, from, to)),
-        _ => {}
-    }
 }
 
 fn file_name(p: &Path) -> String {
@@ -506,13 +490,13 @@ fn fail(
     name: &str,
     claim: Claim,
     hints: &HintsSource,
-    error: Value,
+    error: ErrorRecord,
     exit_code: Option<i32>,
     ctx: &JobContext,
 ) -> Outcome {
     let input = &ctx.folders.input;
     let failed = input.join("failed");
-    let kind = error["kind"].as_str().unwrap_or("error").to_owned();
+    let kind = error.kind;
     let hints_name = match hints {
         HintsSource::Sidecar(p) | HintsSource::Folder(p) => Value::String(file_name(p)),
         HintsSource::Missing => Value::Null,
@@ -534,7 +518,7 @@ fn fail(
     let _ = fs::remove_file(&outputs.model);
     let _ = fs::remove_file(&outputs.report);
     ctx.ledger.remove(name);
-    tracing::warn!(job = name, kind, message = %record["error"]["message"].as_str().unwrap_or(""), "failed");
+    tracing::warn!(job = name, %kind, message = %error.message, "failed");
     let model_name = file_name(&claim.original);
     if let Err(e) = claim.finish_move(&failed.join(&model_name)) {
         tracing::warn!(model = model_name, "moving to failed/: {e}");
@@ -551,7 +535,8 @@ fn fail(
 fn retry(name: &str, claim: Claim, message: String, ctx: &JobContext) -> Outcome {
     tracing::warn!(job = name, "environment problem, will retry: {message}");
     let record = json!({
-        "error": {"kind": "environment", "message": message, "hint": "the job is retried later"},
+        "error": ErrorRecord::new(ErrorKind::Environment, message.clone())
+            .with_hint("the job is retried later"),
         "model": file_name(&claim.original),
         "retry": true,
         "tabby": env!("CARGO_PKG_VERSION"),
@@ -570,20 +555,20 @@ mod tests {
 
     #[test]
     fn the_child_error_is_found_and_its_paths_rewritten() {
-        let stderr = "note: something\n{\"error\": {\"kind\": \"read\", \"message\": \"/in/.tabby-watch/claims/c-1/part.stl: line 3: bad\", \"file\": \"/in/.tabby-watch/claims/c-1/part.stl\", \"line\": 3}}\n";
+        let stderr = "note: something\n{\"error\": {\"kind\": \"model\", \"message\": \"/in/.tabby-watch/claims/c-1/part.stl: line 3: bad\", \"file\": \"/in/.tabby-watch/claims/c-1/part.stl\", \"line\": 3}}\n";
         let folders = [
             (Path::new("/in/.tabby-watch/claims/c-1"), Path::new("/in")),
             (Path::new("/out/.tabby-staging/c-1"), Path::new("/out")),
         ];
         let e = child_error(stderr, &folders);
-        assert_eq!(e["kind"], "read");
-        assert_eq!(e["file"], "/in/part.stl");
-        assert_eq!(e["message"], "/in/part.stl: line 3: bad");
-        assert_eq!(e["line"], 3);
+        assert_eq!(e.kind, ErrorKind::Model);
+        assert_eq!(e.file.as_deref(), Some("/in/part.stl"));
+        assert_eq!(e.message, "/in/part.stl: line 3: bad");
+        assert_eq!(e.line, Some(3));
         let full = "{\"error\": {\"kind\": \"environment\", \"message\": \"/out/.tabby-staging/c-1/part.report.json: No space left on device (os error 28)\"}}";
         let e = child_error(full, &folders);
         assert_eq!(
-            e["message"],
+            e.message,
             "/out/part.report.json: No space left on device (os error 28)"
         );
     }
@@ -592,7 +577,7 @@ mod tests {
     fn a_child_that_says_nothing_useful_is_a_crash() {
         let folders = [(Path::new("/c"), Path::new("/in"))];
         let e = child_error("thread 'main' panicked at x\nboom\n", &folders);
-        assert_eq!(e["kind"], "crashed");
-        assert!(e["message"].as_str().unwrap().contains("boom"));
+        assert_eq!(e.kind, ErrorKind::Crashed);
+        assert!(e.message.contains("boom"));
     }
 }

@@ -2,8 +2,8 @@
 //! inside), and `svg` references.
 
 use super::{Reader, Result, child, present};
-use crate::hints::{HintsError, MAX_RING_VERTICES, MAX_VERTICES, Shape};
-use crate::shape::ring;
+use crate::hints::{HintsError, MAX_RING_VERTICES, MAX_VERTICES};
+use crate::shape::{Shape, ring};
 use glam::DVec2;
 use serde_json::Value;
 use std::path::PathBuf;

@@ -83,7 +83,7 @@ impl Nearest {
                 Some([a.0, b.0, a.1, b.1])
             })
             .collect();
-        (grid.start, grid.items) = crate::texture::cells::bucket(nx, ny, &ranges);
+        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
         grid
     }
 
