@@ -53,7 +53,8 @@ pub use suggest::{Suggestion, suggest};
 use crate::hints::{self, HintsError, Location, Region};
 use crate::io::{Format, ReadError};
 use crate::mesh::Mesh;
-use crate::mesh::validate::{ValidateOptions, validate};
+use crate::mesh::validate::changed::changed_faces;
+use crate::mesh::validate::{ValidateOptions, validate, validate_changed};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::verify::{self, Failure};
 use model::{encode, load, pick_object};
@@ -314,8 +315,15 @@ struct MeshVerdict {
 
 /// Verifies `mesh`: closed, edge-manifold, oriented, of positive volume by our validator and
 /// by Manifold, with at most `crossings_allowed` intersecting face pairs (those of the input).
-fn verify_mesh(mesh: &Mesh, crossings_allowed: usize) -> MeshVerdict {
-    let check = validate(mesh, &ValidateOptions::DEFAULT);
+/// When the `input` it was made from had none, only the faces not byte-identical to the
+/// input's are searched for intersections (against every face near them).
+fn verify_mesh(mesh: &Mesh, crossings_allowed: usize, input: Option<&Mesh>) -> MeshVerdict {
+    let check = match input.filter(|_| crossings_allowed == 0) {
+        Some(input) => {
+            validate_changed(mesh, &changed_faces(input, mesh), &ValidateOptions::DEFAULT)
+        }
+        None => validate(mesh, &ValidateOptions::DEFAULT),
+    };
     let crossings = check.self_intersections.as_ref().map_or(0, |f| f.count);
     let mut errors = check.errors();
     if crossings > crossings_allowed {
@@ -341,9 +349,12 @@ fn verify_mesh(mesh: &Mesh, crossings_allowed: usize) -> MeshVerdict {
     }
     MeshVerdict {
         errors,
-        checkers: std::iter::once("tabby validate".to_owned())
-            .chain(checkers.iter().map(|c| format!("{} {}", c.name, c.version)))
-            .collect(),
+        checkers: std::iter::once(format!(
+            "tabby validate (self-intersections of {} of {} faces)",
+            check.faces_checked, check.triangles
+        ))
+        .chain(checkers.iter().map(|c| format!("{} {}", c.name, c.version)))
+        .collect(),
         triangles: mesh.triangles.len(),
         volume: check.volume,
         crossings,
@@ -402,8 +413,8 @@ pub fn run(
             continue;
         };
         let label = &targets[k].label;
-        let base = verify_mesh(mesh, crossings_before);
-        let texture = textures[k].as_ref().map(|m| verify_mesh(m, 0));
+        let base = verify_mesh(mesh, crossings_before, Some(&targets[k].mesh));
+        let texture = textures[k].as_ref().map(|m| verify_mesh(m, 0, None));
         let mut errors = base.errors.clone();
         if let Some(t) = &texture {
             for e in &mut errors {

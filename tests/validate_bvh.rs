@@ -2,8 +2,9 @@
 //! symmetries, on random triangle soups.
 
 use proptest::prelude::*;
+use tabby::mesh::bvh::split::{SplitBvh, SplitOptions, triangle_may_meet_box};
 use tabby::mesh::bvh::{Bvh, closest_point_on_triangle};
-use tabby::mesh::validate::intersect::{is_degenerate, triangles_meet};
+use tabby::mesh::validate::intersect::{faces_intersect, is_degenerate, triangles_meet};
 use tabby::mesh::{Aabb, Mesh, Vec3};
 
 fn point(range: f64) -> impl Strategy<Value = Vec3> {
@@ -19,6 +20,46 @@ fn soup() -> impl Strategy<Value = Mesh> {
             let base = 3 * i as u32;
             positions.extend([a, a + d, a + e]);
             triangles.push([base, base + 1, base + 2]);
+        }
+        Mesh::new(positions, triangles)
+    })
+}
+
+/// Long slivers in every direction, some through each other, some sharing corners with
+/// earlier ones, with large triangles among them.
+fn slivers() -> impl Strategy<Value = Mesh> {
+    let sliver = (
+        point(6.0),
+        point(8.0),
+        point(0.05),
+        any::<bool>(),
+        0usize..4,
+    );
+    prop::collection::vec(sliver, 1..60).prop_map(|tris| {
+        let mut positions: Vec<Vec3> = Vec::new();
+        let mut triangles = Vec::new();
+        for (a, d, e, share, which) in tris {
+            let base = positions.len() as u32;
+            // Either a new corner or one of an earlier triangle.
+            let first = if share && base > 0 {
+                (which as u32 * 7) % base
+            } else {
+                base
+            };
+            let a = if first < base {
+                positions[first as usize]
+            } else {
+                a
+            };
+            let fat = which == 0;
+            let e = if fat {
+                d.cross(Vec3::Z).normalize_or_zero() * 4.0 + e
+            } else {
+                e
+            };
+            positions.extend([a, a + d, a + d + e]);
+            let first = if first < base { first } else { base };
+            triangles.push([first, base + 1, base + 2]);
         }
         Mesh::new(positions, triangles)
     })
@@ -75,6 +116,47 @@ proptest! {
             }
         }
         prop_assert_eq!(bvh.overlapping_pairs(), brute);
+    }
+
+    #[test]
+    fn split_search_finds_every_intersecting_pair(mesh in slivers(), flat in any::<bool>()) {
+        // Half the cases in one plane, where every pair is coplanar.
+        let mesh = if flat { mesh.transformed(|p| Vec3::new(p.x, p.y, 0.0), false) } else { mesh };
+        let n = mesh.triangles.len();
+        let skip: Vec<bool> = (0..n)
+            .map(|t| {
+                let [a, b, c] = mesh.corners(t);
+                is_degenerate(a, b, c)
+            })
+            .collect();
+        let tree = SplitBvh::new(&mesh, &skip, None, &SplitOptions::DEFAULT);
+        tree.sanity_check(&mesh, &skip);
+        let found = tree.candidate_pairs(&mesh, |f, g| faces_intersect(&mesh, f, g));
+        let mut brute = Vec::new();
+        for f in 0..n as u32 {
+            for g in f + 1..n as u32 {
+                if !skip[f as usize] && !skip[g as usize] && faces_intersect(&mesh, f, g) {
+                    brute.push([f, g]);
+                }
+            }
+        }
+        prop_assert_eq!(found, brute);
+    }
+
+    #[test]
+    fn a_triangle_meeting_a_box_is_never_parted_from_it(
+        t in (point(5.0), point(5.0), point(5.0)),
+        lo in point(5.0),
+        size in point(2.0),
+        along in (0.0..1.0, 0.0..1.0),
+    ) {
+        // A point of the triangle, and a box around it.
+        let t = [t.0, t.1, t.2];
+        let (s, r) = along;
+        let (s, r) = if s + r > 1.0 { (1.0 - s, 1.0 - r) } else { (s, r) };
+        let p = t[0] + s * (t[1] - t[0]) + r * (t[2] - t[0]);
+        let b = Aabb { min: p - size.abs(), max: p + lo.abs() * 0.1 };
+        prop_assert!(triangle_may_meet_box(t, &b));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Validation of clean primitives and of meshes broken on purpose, one defect each.
 
 use std::collections::HashMap;
-use tabby::mesh::validate::{ValidateOptions, ValidationReport, validate};
+use tabby::mesh::validate::changed::changed_faces;
+use tabby::mesh::validate::{ValidateOptions, ValidationReport, validate, validate_changed};
 use tabby::mesh::{Mesh, Vec3, primitives};
 
 fn check(mesh: &Mesh) -> ValidationReport {
@@ -297,4 +298,85 @@ fn an_empty_mesh_is_not_printable() {
     let report = check(&Mesh::default());
     assert!(!report.is_printable());
     assert_eq!(report.component_count, 0);
+}
+
+/// The faces of `output` that are not byte-identical to a face of `input`, and both verdicts
+/// on it: the search restricted to those faces and the full one.
+fn both_verdicts(input: &Mesh, output: &Mesh) -> (Vec<bool>, ValidationReport, ValidationReport) {
+    output.sanity_check();
+    let changed = changed_faces(input, output);
+    let cheap = validate_changed(output, &changed, &ValidateOptions::DEFAULT);
+    let full = validate(output, &ValidateOptions::DEFAULT);
+    (changed, cheap, full)
+}
+
+/// A slab 20 × 20 × 2 mm with a fine top, as a textured plate would be.
+fn slab() -> Mesh {
+    primitives::grid_box(20, Vec3::new(20.0, 20.0, 2.0))
+}
+
+#[test]
+fn the_changed_faces_search_sees_a_spike_through_the_far_side() {
+    let input = slab();
+    let mut output = input.clone();
+    // A top vertex in the middle pushed down through the bottom: its faces (changed) cross the
+    // bottom's (untouched, far from the change in the mesh).
+    let top = (0..output.positions.len())
+        .find(|&v| (output.positions[v] - Vec3::new(10.0, 10.0, 2.0)).length() < 1e-9)
+        .expect("a top vertex at the centre");
+    output.positions[top].z = -1.0;
+    let (changed, cheap, full) = both_verdicts(&input, &output);
+    let moved = changed.iter().filter(|&&c| c).count();
+    assert_eq!(moved, 6);
+    assert_eq!(cheap.faces_checked, moved);
+    assert_eq!(full.faces_checked, output.triangles.len());
+    let pairs = full.self_intersections.as_ref().expect("searched");
+    assert!(pairs.count > 0);
+    assert_eq!(cheap.self_intersections, full.self_intersections);
+}
+
+#[test]
+fn the_changed_faces_search_sees_a_new_part_crossing_another_and_the_wall() {
+    let input = slab();
+    let mut output = input.clone();
+    // Two new closed bumps: one crossing the other, and both crossing the slab's top.
+    for at in [Vec3::new(5.0, 5.0, 1.5), Vec3::new(5.5, 5.5, 1.8)] {
+        let bump = primitives::cube(1.0).transformed(|p| p + at, false);
+        output.append(&bump);
+    }
+    let (changed, cheap, full) = both_verdicts(&input, &output);
+    assert_eq!(changed.iter().filter(|&&c| c).count(), 24);
+    assert!(full.self_intersections.as_ref().expect("searched").count > 0);
+    assert_eq!(cheap.self_intersections, full.self_intersections);
+    // Between the two bumps alone (both changed), too.
+    let [a, b] = cheap.self_intersections.as_ref().expect("searched").first[0];
+    assert!(changed[a as usize] || changed[b as usize]);
+}
+
+#[test]
+fn the_changed_faces_verdict_refuses_an_inside_out_patch() {
+    let input = slab();
+    let mut output = input.clone();
+    // The top's faces near one corner wound the other way round.
+    for t in &mut output.triangles {
+        let c = t.map(|v| input.positions[v as usize]);
+        if c.iter().all(|p| p.z == 2.0 && p.x <= 4.0 && p.y <= 4.0) {
+            *t = [t[0], t[2], t[1]];
+        }
+    }
+    let (changed, cheap, full) = both_verdicts(&input, &output);
+    assert_eq!(changed.iter().filter(|&&c| c).count(), 2 * 4 * 4);
+    assert!(!full.is_printable());
+    assert!(!cheap.is_printable());
+    assert_eq!(cheap.errors(), full.errors());
+}
+
+#[test]
+fn an_untouched_mesh_has_no_changed_face_and_keeps_its_own_crossings_out() {
+    let input = two_cubes(Vec3::splat(0.5));
+    let (changed, cheap, full) = both_verdicts(&input, &input);
+    assert!(changed.iter().all(|&c| !c));
+    assert_eq!(cheap.faces_checked, 0);
+    assert_eq!(cheap.self_intersections.as_ref().map(|f| f.count), Some(0));
+    assert!(full.self_intersections.as_ref().expect("searched").count > 0);
 }

@@ -37,6 +37,8 @@
 //! box pairs may include triangles whose exact boxes miss by a relative 1e-7 or so, never the
 //! reverse, and closest-point answers are exact.
 
+pub mod split;
+
 use super::{Aabb, Mesh, Vec3};
 use rayon::prelude::*;
 
@@ -300,37 +302,47 @@ fn split_at(keys: &[u64], index_bits: u32) -> usize {
 impl Bvh {
     /// Builds the hierarchy over the triangles of `mesh`.
     pub fn new(mesh: &Mesh) -> Bvh {
-        let faces = mesh.triangles.len();
-        if faces == 0 {
-            return Bvh::default();
-        }
-        let centre = |t: usize| {
-            let b = triangle_box(mesh, t);
-            0.5 * (b.min + b.max)
-        };
-        let frame = (0..faces)
-            .into_par_iter()
-            .map(|t| Aabb::EMPTY.grow(centre(t)))
-            .reduce(|| Aabb::EMPTY, Aabb::union);
-        // One u64 per triangle: the Morton code's top bits, then the triangle's index.
-        let index_bits = (usize::BITS - (faces - 1).leading_zeros()).max(1);
-        let mut keys: Vec<u64> = (0..faces)
-            .into_par_iter()
-            .map(|t| morton(centre(t), &frame) >> (index_bits - 1) << index_bits | t as u64)
-            .collect();
-        keys.par_sort_unstable();
-        let mask = (1u64 << index_bits) - 1;
-        let order: Vec<u32> = keys.par_iter().map(|&k| (k & mask) as u32).collect();
-        // Boxes in the mesh's order (reading it in sequence), then gathered into leaf order.
-        let by_face: Vec<Box32> = (0..faces)
+        let boxes: Vec<Box32> = (0..mesh.triangles.len())
             .into_par_iter()
             .map(|t| Box32::around(&triangle_box(mesh, t)))
             .collect();
-        let boxes: Vec<Box32> = order.par_iter().map(|&t| by_face[t as usize]).collect();
-        drop(by_face);
+        Bvh::over_items(None, boxes)
+    }
+
+    /// Builds the hierarchy over items with the boxes `boxes`: item `i` stands for the
+    /// triangle `ids[i]`, or for triangle `i` when `ids` is `None`.
+    fn over_items(ids: Option<Vec<u32>>, boxes: Vec<Box32>) -> Bvh {
+        let items = boxes.len();
+        if items == 0 {
+            return Bvh::default();
+        }
+        let centre = |b: &Box32| {
+            let b = b.to_aabb();
+            0.5 * (b.min + b.max)
+        };
+        let frame = boxes
+            .par_iter()
+            .map(|b| Aabb::EMPTY.grow(centre(b)))
+            .reduce(|| Aabb::EMPTY, Aabb::union);
+        // One u64 per item: the Morton code's top bits, then the item's index.
+        let index_bits = (usize::BITS - (items - 1).leading_zeros()).max(1);
+        let mut keys: Vec<u64> = boxes
+            .par_iter()
+            .enumerate()
+            .map(|(i, b)| morton(centre(b), &frame) >> (index_bits - 1) << index_bits | i as u64)
+            .collect();
+        keys.par_sort_unstable();
+        let mask = (1u64 << index_bits) - 1;
+        let slot_item = |k: &u64| (k & mask) as usize;
+        let order: Vec<u32> = match &ids {
+            Some(ids) => keys.par_iter().map(|k| ids[slot_item(k)]).collect(),
+            None => keys.par_iter().map(|k| slot_item(k) as u32).collect(),
+        };
+        drop(ids);
+        let boxes: Vec<Box32> = keys.par_iter().map(|k| boxes[slot_item(k)]).collect();
         // One allocation for all nodes (there are fewer than 2 F / LEAF_SIZE · 2 in practice;
         // untouched capacity costs nothing).
-        let mut nodes = Vec::with_capacity(faces);
+        let mut nodes = Vec::with_capacity(items);
         build_serial(&keys, index_bits, 0, &boxes, &mut nodes);
         Bvh {
             nodes,
@@ -509,30 +521,58 @@ impl Bvh {
     /// The pairs of distinct triangles whose boxes overlap and for which `keep(lower, higher)`
     /// holds, sorted. `keep` runs in parallel, once per overlapping pair.
     pub fn overlapping_pairs_where(&self, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<[u32; 2]> {
-        if self.nodes.is_empty() {
+        let mut pairs = self.leaf_pair_search(
+            |_, _| true,
+            |a, b, found| self.leaf_pairs(a, b, &keep, found),
+        );
+        pairs.par_sort_unstable();
+        pairs
+    }
+
+    /// A simultaneous descent of the tree against itself, in parallel: every pair of nodes
+    /// `(a, b)` with overlapping boxes (or `a == b`) for which `enter(a, b)` holds is entered,
+    /// and `leaves(a, b, found)` is called on each such pair of leaves. What the calls find is
+    /// gathered, in no particular order.
+    fn leaf_pair_search<T: Send>(
+        &self,
+        enter: impl Fn(u32, u32) -> bool + Sync,
+        leaves: impl Fn(u32, u32, &mut Vec<T>) + Sync,
+    ) -> Vec<T> {
+        if self.nodes.is_empty() || !enter(0, 0) {
             return Vec::new();
         }
         // Descend breadth-first until there are enough independent tasks for the threads.
         let target = 64 * rayon::current_num_threads();
         let mut tasks = vec![(0u32, 0u32)];
-        let mut leaves = Vec::new();
+        let mut at_leaves = Vec::new();
         while !tasks.is_empty() && tasks.len() < target {
             let mut next = Vec::with_capacity(3 * tasks.len());
             for (a, b) in tasks {
                 if !self.expand(a, b, &mut next) {
-                    leaves.push((a, b));
+                    at_leaves.push((a, b));
                 }
             }
+            next.retain(|&(a, b)| enter(a, b));
             tasks = next;
         }
-        tasks.extend(leaves);
-        let mut pairs: Vec<[u32; 2]> = tasks
+        tasks.extend(at_leaves);
+        tasks
             .into_par_iter()
             .fold(Vec::new, |mut found, task| {
                 let mut stack = vec![task];
                 while let Some((a, b)) = stack.pop() {
+                    let before = stack.len();
                     if !self.expand(a, b, &mut stack) {
-                        self.leaf_pairs(a, b, &keep, &mut found);
+                        leaves(a, b, &mut found);
+                        continue;
+                    }
+                    let mut i = before;
+                    while i < stack.len() {
+                        if enter(stack[i].0, stack[i].1) {
+                            i += 1;
+                        } else {
+                            stack.swap_remove(i);
+                        }
                     }
                 }
                 found
@@ -540,9 +580,7 @@ impl Bvh {
             .reduce(Vec::new, |mut x, mut y| {
                 x.append(&mut y);
                 x
-            });
-        pairs.par_sort_unstable();
-        pairs
+            })
     }
 
     /// Pushes the node pairs below `(a, b)` that may hold overlapping triangles, where `a == b`

@@ -132,6 +132,79 @@ pub fn cylinder(radius: f64, height: f64, segments: u32, stacks: u32) -> Mesh {
     Mesh::new(positions, triangles)
 }
 
+/// Splits every triangle of `mesh` into four at the midpoints of its sides (each side's
+/// midpoint made once and shared by both faces of the side), `times` times: 4^`times` as
+/// many triangles, the same surface, every new triangle similar to its parent. A closed,
+/// welded mesh stays closed and welded.
+pub fn subdivide(mesh: &Mesh, times: u32) -> Mesh {
+    let mut mesh = mesh.clone();
+    for _ in 0..times {
+        let mut positions = mesh.positions.clone();
+        let mut midpoint: std::collections::HashMap<[u32; 2], u32> =
+            std::collections::HashMap::with_capacity(mesh.triangles.len() * 3 / 2);
+        let mut mid = |a: u32, b: u32| {
+            *midpoint.entry([a.min(b), a.max(b)]).or_insert_with(|| {
+                positions.push(0.5 * (mesh.positions[a as usize] + mesh.positions[b as usize]));
+                positions.len() as u32 - 1
+            })
+        };
+        let mut triangles = Vec::with_capacity(4 * mesh.triangles.len());
+        for &[a, b, c] in &mesh.triangles {
+            let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+            triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+        }
+        mesh = Mesh::new(positions, triangles);
+    }
+    mesh
+}
+
+/// A sphere about the origin made from an icosahedron whose faces are split `subdivisions`
+/// times (see [`subdivide`]) and whose vertices are pushed out to the sphere: `20 · 4^n`
+/// nearly equilateral triangles.
+pub fn icosphere(radius: f64, subdivisions: u32) -> Mesh {
+    let g = (1.0 + 5f64.sqrt()) / 2.0;
+    let positions = [
+        [-1.0, g, 0.0],
+        [1.0, g, 0.0],
+        [-1.0, -g, 0.0],
+        [1.0, -g, 0.0],
+        [0.0, -1.0, g],
+        [0.0, 1.0, g],
+        [0.0, -1.0, -g],
+        [0.0, 1.0, -g],
+        [g, 0.0, -1.0],
+        [g, 0.0, 1.0],
+        [-g, 0.0, -1.0],
+        [-g, 0.0, 1.0],
+    ]
+    .map(Vec3::from_array)
+    .to_vec();
+    let triangles = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    let fine = subdivide(&Mesh::new(positions, triangles), subdivisions);
+    fine.transformed(|p| radius * p.normalize(), false)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,5 +217,22 @@ mod tests {
         let c = cylinder(1.0, 2.0, 256, 3);
         let v = std::f64::consts::PI * 2.0;
         assert!((c.signed_volume() - v).abs() / v < 0.01);
+        let i = icosphere(1.0, 4);
+        assert_eq!(i.triangles.len(), 20 * 256);
+        let v = 4.0 / 3.0 * std::f64::consts::PI;
+        assert!((i.signed_volume() - v).abs() / v < 0.01);
+    }
+
+    #[test]
+    fn subdividing_keeps_the_surface_and_quadruples_the_faces() {
+        let c = cylinder(1.0, 2.0, 16, 1);
+        let s = subdivide(&c, 2);
+        s.sanity_check();
+        assert_eq!(s.triangles.len(), 16 * c.triangles.len());
+        assert!((s.signed_volume() - c.signed_volume()).abs() < 1e-12);
+        assert!((s.area() - c.area()).abs() < 1e-12);
+        // Welded: V − E + F = 2 for a sphere-like surface, E = 3F/2.
+        let f = s.triangles.len() as i64;
+        assert_eq!(s.positions.len() as i64 - 3 * f / 2 + f, 2);
     }
 }

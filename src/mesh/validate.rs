@@ -32,14 +32,18 @@
 //!
 //! Linear in practice: the adjacency is built by sorting small buckets, the component and fan
 //! searches are union–find, and the self-intersection search tests only pairs of faces whose
-//! boxes overlap (a BVH descent), most of which share a vertex and are decided by one or two
-//! orientation signs. See `examples/validate_bench.rs` for measurements.
+//! pieces' boxes overlap and that a triangle–box test cannot part ([`SplitBvh`], which cuts
+//! slivers lying diagonally in their boxes so that their candidates stay few), most of which
+//! share a vertex and are decided by one or two orientation signs. [`validate_changed`] pays
+//! the search only for the changed faces and the faces near them. See
+//! `examples/validate_bench.rs` and `examples/scale.rs` for measurements.
 //!
 //! # References
 //!
 //! - J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust Geometric
 //!   Predicates", Discrete & Computational Geometry 18(3), 1997.
 
+pub mod changed;
 pub mod intersect;
 pub mod topology;
 
@@ -47,7 +51,7 @@ pub use topology::Component;
 
 use super::Mesh;
 use super::adjacency::Adjacency;
-use super::bvh::Bvh;
+use super::bvh::split::{SplitBvh, SplitOptions};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::{Duration, Instant};
@@ -118,7 +122,7 @@ pub struct PhaseTimes {
     pub components: Duration,
     /// Degenerate and duplicate triangles.
     pub faces: Duration,
-    /// Building the [`Bvh`].
+    /// Building the [`SplitBvh`] over the faces' pieces.
     pub bvh: Duration,
     /// The self-intersection search on the built tree.
     pub self_intersections: Duration,
@@ -163,6 +167,10 @@ pub struct ValidationReport {
     pub components: Vec<Component>,
     /// Components with a negative volume (cavities, or shells wound inward), by index.
     pub inverted_components: Findings<u32>,
+    /// How many faces the self-intersection search took as members of the pairs it tests:
+    /// every face for [`validate`], the changed ones for [`validate_changed`] (each tested
+    /// against every face near it); 0 when the search was skipped.
+    pub faces_checked: usize,
     /// The time each phase took.
     #[serde(skip)]
     pub times: PhaseTimes,
@@ -262,6 +270,31 @@ fn edge_list(pairs: &[[u32; 2]]) -> String {
 
 /// Checks `mesh`; see the [module documentation](self) for what and how.
 pub fn validate(mesh: &Mesh, options: &ValidateOptions) -> ValidationReport {
+    validate_marked(mesh, None, options)
+}
+
+/// Checks `mesh` as [`validate`] does, but counts only the self-intersections that involve a
+/// face with `changed[f]` set, one flag per face: for a mesh whose other faces are those of a
+/// mesh already checked (see [`changed::changed_faces`]), this is every intersection the
+/// change can have made, found at the cost of the changed faces and their neighbours. All
+/// other checks cover the whole mesh.
+///
+/// # Panics
+/// When `changed` has not one flag per face.
+pub fn validate_changed(
+    mesh: &Mesh,
+    changed: &[bool],
+    options: &ValidateOptions,
+) -> ValidationReport {
+    assert_eq!(changed.len(), mesh.triangles.len(), "one flag per face");
+    validate_marked(mesh, Some(changed), options)
+}
+
+fn validate_marked(
+    mesh: &Mesh,
+    changed: Option<&[bool]>,
+    options: &ValidateOptions,
+) -> ValidationReport {
     let limit = options.max_listed;
     let mut times = PhaseTimes::default();
 
@@ -322,14 +355,19 @@ pub fn validate(mesh: &Mesh, options: &ValidateOptions) -> ValidationReport {
 
     let self_intersections = options.self_intersections.then(|| {
         let clock = Instant::now();
-        let bvh = Bvh::new(mesh);
+        let tree = SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT);
         times.bvh = clock.elapsed();
         let clock = Instant::now();
-        let pairs = intersect::self_intersections(mesh, &bvh, &degenerate);
+        let pairs = intersect::self_intersections(mesh, &tree);
         times.self_intersections = clock.elapsed();
         Findings::collect(pairs, limit)
     });
 
+    let faces_checked = match (options.self_intersections, changed) {
+        (false, _) => 0,
+        (true, Some(c)) => c.iter().filter(|&&x| x).count(),
+        (true, None) => mesh.triangles.len(),
+    };
     let component_count = comps.len();
     let mut components = comps;
     components.truncate(options.max_components);
@@ -348,6 +386,7 @@ pub fn validate(mesh: &Mesh, options: &ValidateOptions) -> ValidationReport {
         component_count,
         components,
         inverted_components,
+        faces_checked,
         times,
     }
 }

@@ -38,7 +38,7 @@
 //! - O. Devillers, P. Guigue, "Faster Triangle-Triangle Intersection Tests", INRIA RR-4488,
 //!   2002 (the reduction of triangle–triangle tests to orientation signs).
 
-use crate::mesh::bvh::Bvh;
+use crate::mesh::bvh::split::SplitBvh;
 use crate::mesh::{Mesh, Vec3};
 use robust::{Coord, Coord3D};
 
@@ -62,6 +62,11 @@ const FILTER_BOUND: f64 = 1e-15;
 #[inline]
 fn o3(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> i8 {
     let (u, v, w) = (b - a, c - a, d - a);
+    // Four points in one coordinate plane (a difference of floats is zero exactly when they
+    // are equal): coplanar, exactly, at no cost.
+    if (0..3).any(|i| u[i] == 0.0 && v[i] == 0.0 && w[i] == 0.0) {
+        return 0;
+    }
     let det = w.dot(u.cross(v));
     let permanent = w.abs().dot(Vec3::new(
         (u.y * v.z).abs() + (u.z * v.y).abs(),
@@ -290,12 +295,11 @@ pub fn faces_intersect(mesh: &Mesh, f: u32, g: u32) -> bool {
     }
 }
 
-/// The pairs `[f, g]` (`f < g`) of non-degenerate faces of `mesh` that intersect beyond what
-/// they share, sorted. `degenerate[f]` marks the faces to leave out; `bvh` is built on `mesh`.
-pub fn self_intersections(mesh: &Mesh, bvh: &Bvh, degenerate: &[bool]) -> Vec<[u32; 2]> {
-    bvh.overlapping_pairs_where(|f, g| {
-        !degenerate[f as usize] && !degenerate[g as usize] && faces_intersect(mesh, f, g)
-    })
+/// The pairs `[f, g]` (`f < g`) of faces of `mesh` that intersect beyond what they share,
+/// sorted, among the faces that `tree` holds (built on `mesh`, without degenerate faces),
+/// restricted to pairs with a marked face when the tree has marks.
+pub fn self_intersections(mesh: &Mesh, tree: &SplitBvh) -> Vec<[u32; 2]> {
+    tree.candidate_pairs(mesh, |f, g| faces_intersect(mesh, f, g))
 }
 
 #[cfg(test)]

@@ -1,0 +1,463 @@
+//! A BVH over pieces of triangles, for pair searches that stay near-linear whatever the
+//! triangles' shape.
+//!
+//! A triangle's box is a poor stand-in for a long sliver that runs diagonally to the axes (a
+//! fan of a cylinder's cap, 20 mm long and 0.02 mm wide, has a 14 mm square box) or for a large
+//! triangle tilted against them: such boxes overlap the boxes of hundreds of faces the
+//! triangle is nowhere near, and a box-pair search then tests hundreds of pairs per face. This
+//! module cuts those triangles into pieces with tight boxes (an early spatial split, as in
+//! Ernst and Greiner), builds the usual [`Bvh`] over the pieces, and filters every pair of
+//! overlapping piece boxes with a triangle–box separating-axis test before anyone runs an
+//! exact triangle–triangle test.
+//!
+//! # Method
+//!
+//! 1. For each triangle, its *width* `w` is its height over its longest side. A box is *loose*
+//!    when its middle extent (of the three) is more than [`SplitOptions::slack`] times `w`:
+//!    then the triangle runs diagonally in the box and most of the box is empty. (A sliver
+//!    along an axis keeps a tight box and is not cut.)
+//! 2. A loose triangle is clipped, as a convex polygon, by the plane through the middle of its
+//!    box's longest side, and both halves are treated the same way, until every piece is tight
+//!    or [`SplitOptions::max_depth`] halvings are done (at most `2^max_depth` pieces). A piece's
+//!    box is the box of its clipped polygon, widened by a bound on the rounding of the clipped
+//!    corners, so the pieces' boxes cover the triangle.
+//! 3. The tree holds one item per piece, tagged with its triangle; a triangle may appear many
+//!    times. A pair search over it ([`SplitBvh::candidate_pairs`]) skips pairs of pieces of one
+//!    triangle, tests each remaining pair of overlapping piece boxes with the separating-axis
+//!    test of each triangle against the other's piece box (Akenine-Möller), and hands the
+//!    survivors to the caller, which may see one pair of triangles more than once.
+//!
+//! # References
+//!
+//! - M. Ernst, G. Greiner, "Early Split Clipping for Bounding Volume Hierarchies", IEEE
+//!   Symposium on Interactive Ray Tracing 2007 (splitting the boxes of large triangles).
+//! - T. Akenine-Möller, "Fast 3D Triangle-Box Overlap Testing", Journal of Graphics Tools 6(1),
+//!   2001 (the thirteen separating axes).
+//!
+//! # Complexity
+//!
+//! Cutting is `O(P)` for `P` pieces, `P ≤ 2^max_depth · F`, and about `F` plus the total
+//! length of the loose slivers over their widths, divided by the slack. The tree and the
+//! search cost what [`Bvh`] costs for `P` items. The separating-axis test is conservative: it
+//! rejects a pair only when it is separated by a margin far above the rounding of the test,
+//! so every pair of triangles that meet is handed on.
+
+use super::{Box32, Bvh, Node, triangle_box};
+use crate::mesh::{Aabb, Mesh, Vec3};
+use rayon::prelude::*;
+
+/// How [`SplitBvh::new`] cuts triangles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SplitOptions {
+    /// How many times its own width a triangle's box may be across its middle extent before
+    /// the triangle is cut. Default: 8.
+    pub slack: f64,
+    /// The most halvings of one triangle (at most `2^max_depth` pieces). Default: 6.
+    pub max_depth: u32,
+}
+
+impl SplitOptions {
+    /// The documented defaults.
+    pub const DEFAULT: SplitOptions = SplitOptions {
+        slack: 8.0,
+        max_depth: 6,
+    };
+}
+
+impl Default for SplitOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// A [`Bvh`] over the pieces of a mesh's triangles, with an optional mark per triangle that
+/// restricts the pair search to pairs with a marked member.
+#[derive(Clone, Debug, Default)]
+pub struct SplitBvh {
+    tree: Bvh,
+    /// Per node, whether a marked triangle lies below it (all true without marks).
+    marked_below: Vec<bool>,
+    /// Per triangle, whether it is marked; empty when every triangle is.
+    marked: Vec<bool>,
+}
+
+/// A convex polygon of at most [`MAX_CORNERS`] corners: a triangle clipped by planes.
+#[derive(Clone, Copy)]
+struct Polygon {
+    corners: [Vec3; MAX_CORNERS],
+    len: usize,
+}
+
+/// Each clip by a plane adds at most one corner.
+const MAX_CORNERS: usize = 3 + 16;
+
+impl Polygon {
+    fn corners(&self) -> &[Vec3] {
+        &self.corners[..self.len]
+    }
+
+    fn bounds(&self) -> Aabb {
+        Aabb::of_points(self.corners())
+    }
+
+    /// The parts of the polygon with `p[axis] ≤ at` and `p[axis] ≥ at` (Sutherland–Hodgman);
+    /// the new corners lie exactly on the plane along `axis`.
+    fn halves(&self, axis: usize, at: f64) -> [Polygon; 2] {
+        let empty = Polygon {
+            corners: [Vec3::ZERO; MAX_CORNERS],
+            len: 0,
+        };
+        let mut out = [empty, empty];
+        let mut push = |side: usize, p: Vec3| {
+            let o = &mut out[side];
+            if o.len < MAX_CORNERS {
+                o.corners[o.len] = p;
+                o.len += 1;
+            }
+        };
+        let c = self.corners();
+        for (i, &p) in c.iter().enumerate() {
+            let q = c[(i + 1) % c.len()];
+            let (sp, sq) = (p[axis] - at, q[axis] - at);
+            if sp <= 0.0 {
+                push(0, p);
+            }
+            if sp >= 0.0 {
+                push(1, p);
+            }
+            if (sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0) {
+                let mut x = p + (q - p) * (sp / (sp - sq));
+                x[axis] = at;
+                push(0, x);
+                push(1, x);
+            }
+        }
+        out
+    }
+}
+
+/// The triangle's height over its longest side.
+fn width(a: Vec3, b: Vec3, c: Vec3) -> f64 {
+    let longest = [(b - a), (c - b), (a - c)]
+        .map(|e| e.length_squared())
+        .into_iter()
+        .fold(0.0, f64::max)
+        .sqrt();
+    if longest > 0.0 {
+        (b - a).cross(c - a).length() / longest
+    } else {
+        0.0
+    }
+}
+
+/// The middle of the three extents of a box.
+fn middle_extent(b: &Aabb) -> f64 {
+    let e = b.max - b.min;
+    e.x + e.y + e.z - e.max_element() - e.min_element()
+}
+
+/// The boxes of the pieces of triangle `abc`, pushed onto `out`.
+fn pieces(corners: [Vec3; 3], options: &SplitOptions, out: &mut Vec<Box32>) {
+    let [a, b, c] = corners;
+    let whole = Aabb::of_points(&corners);
+    let limit = options.slack * width(a, b, c);
+    if middle_extent(&whole) <= limit {
+        out.push(Box32::around(&whole));
+        return;
+    }
+    // Each clipped corner is within a few units of rounding of the exact one, relative to the
+    // largest coordinate; a margin of 64 ε per halving covers that with room to spare.
+    let scale = corners
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max);
+    let depth = options.max_depth.min((MAX_CORNERS - 3) as u32);
+    let margin = 64.0 * f64::EPSILON * scale * (depth + 1) as f64;
+    let mut corners_array = [Vec3::ZERO; MAX_CORNERS];
+    corners_array[..3].copy_from_slice(&corners);
+    let mut stack = vec![(
+        Polygon {
+            corners: corners_array,
+            len: 3,
+        },
+        0u32,
+    )];
+    while let Some((poly, level)) = stack.pop() {
+        if poly.len == 0 {
+            continue;
+        }
+        let bounds = poly.bounds();
+        if level >= depth || middle_extent(&bounds) <= limit {
+            out.push(Box32::around(&Aabb {
+                min: bounds.min - Vec3::splat(margin),
+                max: bounds.max + Vec3::splat(margin),
+            }));
+            continue;
+        }
+        let e = bounds.max - bounds.min;
+        let axis = if e.x >= e.y && e.x >= e.z {
+            0
+        } else if e.y >= e.z {
+            1
+        } else {
+            2
+        };
+        let at = 0.5 * (bounds.min[axis] + bounds.max[axis]);
+        for half in poly.halves(axis, at) {
+            stack.push((half, level + 1));
+        }
+    }
+}
+
+/// Whether the closed triangle `t` may meet the box `b`: false only when one of the
+/// separating axes of Akenine-Möller separates them by a clear margin.
+pub fn triangle_may_meet_box(t: [Vec3; 3], b: &Aabb) -> bool {
+    let centre = 0.5 * (b.min + b.max);
+    let half = 0.5 * (b.max - b.min);
+    let v = t.map(|p| p - centre);
+    // Every coordinate and difference below is at most `scale`; the rounding of the shifted
+    // corners and of the products is a few ε · scale · |axis|, far below the margin.
+    let scale = t
+        .iter()
+        .chain([&b.min, &b.max])
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max);
+    let separated = |axis: Vec3| {
+        let p = v.map(|q| axis.dot(q));
+        let r = half.dot(axis.abs());
+        let margin = 1e-9 * scale * axis.abs().max_element();
+        p.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > r + margin
+            || p.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x)) < -r - margin
+    };
+    let edges = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    if separated(edges[0].cross(edges[1])) {
+        return false;
+    }
+    for e in edges {
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            if separated(e.cross(axis)) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+impl SplitBvh {
+    /// Cuts the triangles of `mesh` (but those with `skip[t]`) into pieces and builds the tree
+    /// over them. With `marked`, one flag per triangle, [`SplitBvh::candidate_pairs`] finds only
+    /// pairs with at least one marked triangle.
+    pub fn new(
+        mesh: &Mesh,
+        skip: &[bool],
+        marked: Option<&[bool]>,
+        options: &SplitOptions,
+    ) -> SplitBvh {
+        let per_face: Vec<(u32, Vec<Box32>)> = (0..mesh.triangles.len())
+            .into_par_iter()
+            .filter(|&t| !skip[t])
+            .map(|t| {
+                let mut out = Vec::new();
+                pieces(mesh.corners(t), options, &mut out);
+                (t as u32, out)
+            })
+            .collect();
+        let count = per_face.iter().map(|(_, b)| b.len()).sum();
+        let mut ids = Vec::with_capacity(count);
+        let mut boxes = Vec::with_capacity(count);
+        for (t, b) in per_face {
+            ids.extend(std::iter::repeat_n(t, b.len()));
+            boxes.extend(b);
+        }
+        let tree = Bvh::over_items(Some(ids), boxes);
+        let marked: Vec<bool> = marked.map_or_else(Vec::new, <[bool]>::to_vec);
+        let marked_below = marks_below(&tree, &marked);
+        SplitBvh {
+            tree,
+            marked_below,
+            marked,
+        }
+    }
+
+    /// How many pieces the tree holds.
+    pub fn pieces(&self) -> usize {
+        self.tree.len()
+    }
+
+    /// The triangle pairs `[lower, higher]` with overlapping piece boxes, a member marked (when
+    /// there are marks), that the separating-axis test cannot part, and for which `keep` holds:
+    /// `keep` runs in parallel, once per pair of pieces, so maybe several times per pair of
+    /// triangles. Sorted, without repeats.
+    pub fn candidate_pairs(
+        &self,
+        mesh: &Mesh,
+        keep: impl Fn(u32, u32) -> bool + Sync,
+    ) -> Vec<[u32; 2]> {
+        let tree = &self.tree;
+        let is_marked = |f: u32| self.marked.is_empty() || self.marked[f as usize];
+        let enter = |a: u32, b: u32| self.marked_below[a as usize] || self.marked_below[b as usize];
+        let mut pairs = tree.leaf_pair_search(enter, |a, b, found| {
+            let (na, nb) = (&tree.nodes[a as usize], &tree.nodes[b as usize]);
+            for i in tree.leaf(na) {
+                let others = if a == b {
+                    i + 1..tree.leaf(nb).end
+                } else {
+                    tree.leaf(nb)
+                };
+                for j in others {
+                    let (s, t) = (tree.order[i], tree.order[j]);
+                    if s == t
+                        || !(is_marked(s) || is_marked(t))
+                        || !tree.boxes[i].overlaps(&tree.boxes[j])
+                        || !triangle_may_meet_box(
+                            mesh.corners(t as usize),
+                            &tree.boxes[i].to_aabb(),
+                        )
+                        || !triangle_may_meet_box(
+                            mesh.corners(s as usize),
+                            &tree.boxes[j].to_aabb(),
+                        )
+                    {
+                        continue;
+                    }
+                    let (lo, hi) = (s.min(t), s.max(t));
+                    if keep(lo, hi) {
+                        found.push([lo, hi]);
+                    }
+                }
+            }
+        });
+        pairs.par_sort_unstable();
+        pairs.dedup();
+        pairs
+    }
+
+    /// Panics when the tree is inconsistent with `mesh`: for tests. Every piece box lies in
+    /// its triangle's box (widened by the clipping margin), and every triangle not skipped has
+    /// a piece.
+    pub fn sanity_check(&self, mesh: &Mesh, skip: &[bool]) {
+        let mut seen = vec![false; mesh.triangles.len()];
+        for (slot, &t) in self.tree.order.iter().enumerate() {
+            assert!(!skip[t as usize], "skipped triangle {t} has a piece");
+            seen[t as usize] = true;
+            let whole = triangle_box(mesh, t as usize);
+            let pad = 1e-6 * (1.0 + whole.max.abs().max(whole.min.abs()).max_element());
+            let piece = self.tree.boxes[slot].to_aabb();
+            assert!((piece.min - whole.min).min_element() >= -pad);
+            assert!((whole.max - piece.max).min_element() >= -pad);
+        }
+        for (t, s) in seen.iter().enumerate() {
+            assert!(*s || skip[t], "triangle {t} has no piece");
+        }
+    }
+}
+
+/// Per node of `tree`, whether a triangle with `marked` set lies below it (all true when
+/// `marked` is empty). Children follow their parents in the node array, so one backward pass
+/// suffices.
+fn marks_below(tree: &Bvh, marked: &[bool]) -> Vec<bool> {
+    let mut below = vec![marked.is_empty(); tree.nodes.len()];
+    if marked.is_empty() {
+        return below;
+    }
+    for n in (0..tree.nodes.len()).rev() {
+        let node: &Node = &tree.nodes[n];
+        below[n] = if node.is_leaf() {
+            tree.leaf(node)
+                .any(|slot| marked[tree.order[slot] as usize])
+        } else {
+            below[n + 1] || below[node.first as usize]
+        };
+    }
+    below
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives;
+
+    #[test]
+    fn a_diagonal_sliver_is_cut_into_tight_pieces_that_cover_it() {
+        let t = [
+            Vec3::ZERO,
+            Vec3::new(20.0, 20.0, 0.0),
+            Vec3::new(20.0, 20.02, 0.0),
+        ];
+        let mut out = Vec::new();
+        pieces(t, &SplitOptions::DEFAULT, &mut out);
+        assert_eq!(out.len(), 64);
+        let area: f64 = out
+            .iter()
+            .map(|b| (b.max[0] - b.min[0]) as f64 * (b.max[1] - b.min[1]) as f64)
+            .sum();
+        // The whole box is 400 mm²; the pieces cover the sliver with about 400 / 64 · 2.
+        assert!(area < 20.0, "{area}");
+        // Points along the sliver are in some piece.
+        for k in 0..=100 {
+            let p = t[0] + (t[1] - t[0]) * (k as f64 / 100.0);
+            let inside = out
+                .iter()
+                .any(|b| b.to_aabb().overlaps(&Aabb { min: p, max: p }));
+            assert!(inside, "{p}");
+        }
+        // An axis-aligned sliver keeps its box.
+        out.clear();
+        pieces(
+            [
+                Vec3::ZERO,
+                Vec3::new(0.0, 0.0, 20.0),
+                Vec3::new(0.01, 0.0, 20.0),
+            ],
+            &SplitOptions::DEFAULT,
+            &mut out,
+        );
+        assert_eq!(out.len(), 1);
+    }
+
+    #[test]
+    fn the_separating_axis_test_parts_only_what_is_apart() {
+        let t = [
+            Vec3::ZERO,
+            Vec3::new(10.0, 0.0, 10.0),
+            Vec3::new(0.0, 10.0, 10.0),
+        ];
+        // The triangle's plane passes far from the box's corner (0, 10, 0) region.
+        let far = Aabb {
+            min: Vec3::new(8.0, 8.0, 0.0),
+            max: Vec3::new(9.0, 9.0, 1.0),
+        };
+        assert!(!triangle_may_meet_box(t, &far));
+        let on = Aabb {
+            min: Vec3::new(1.0, 1.0, 1.5),
+            max: Vec3::new(2.0, 2.0, 2.5),
+        };
+        assert!(triangle_may_meet_box(t, &on));
+        // Touching a corner of the box counts.
+        let corner = Aabb {
+            min: Vec3::new(-1.0, -1.0, -1.0),
+            max: Vec3::ZERO,
+        };
+        assert!(triangle_may_meet_box(t, &corner));
+    }
+
+    #[test]
+    fn marks_limit_the_search_to_pairs_with_a_marked_member() {
+        let mesh = primitives::subdivide(&primitives::cylinder(2.0, 6.0, 64, 1), 1);
+        let skip = vec![false; mesh.triangles.len()];
+        let all = SplitBvh::new(&mesh, &skip, None, &SplitOptions::DEFAULT);
+        all.sanity_check(&mesh, &skip);
+        let every = all.candidate_pairs(&mesh, |_, _| true);
+        let mut marked = vec![false; mesh.triangles.len()];
+        marked[5] = true;
+        marked[300] = true;
+        let some = SplitBvh::new(&mesh, &skip, Some(&marked), &SplitOptions::DEFAULT);
+        let want: Vec<[u32; 2]> = every
+            .iter()
+            .copied()
+            .filter(|&[a, b]| marked[a as usize] || marked[b as usize])
+            .collect();
+        assert!(!want.is_empty());
+        assert_eq!(some.candidate_pairs(&mesh, |_, _| true), want);
+    }
+}
