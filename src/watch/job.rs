@@ -7,7 +7,7 @@
 //! removed, and the inputs move to `IN/failed/`. An environment failure (exit code 3, or our
 //! own I/O error, such as an error file that a full disk refuses) puts the model back for a
 //! later retry instead. The child's stderr comes back through a pipe, so a full `OUT` cannot
-//! swallow what it says (`tests/watch_full_disk.rs` runs all this on a full tmpfs).
+//! swallow what it says (`tests/suite/watch_full_disk.rs` runs all this on a full tmpfs).
 //!
 //! # Errors
 //! None escape: every failure becomes an [`Outcome`] and, where it is the job's, an error file.

@@ -1,36 +1,31 @@
-//! Helpers shared by the integration tests: where the shared data lives, and how to find the
-//! external programs that check our output (skipped locally when missing, required in CI).
+//! Helpers shared by the integration tests: where the shared data lives, how to find the
+//! external programs that check our output (skipped locally when missing, required in CI),
+//! and the fixtures more than one area builds.
 
 #![allow(dead_code)]
 
+mod requirements;
 pub mod texture;
+pub mod tube;
+
+pub use requirements::{in_ci, missing};
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// The repository's root folder.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
 /// The shared test data folder (`../shared/data` beside the repository).
 pub fn shared_data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data")
+    root().join("../shared/data")
 }
 
 /// A file of the paper's demo models and units.
 pub fn paper(name: &str) -> PathBuf {
     shared_data().join("paper").join(name)
-}
-
-/// Whether this run is CI's, where every external program must be present.
-pub fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
-}
-
-/// Says that a test skips because `what` is missing, or panics in CI, where it must be there.
-/// Returns `None` so a test can write `let Some(x) = ... else { return };`.
-pub fn missing<T>(what: &str) -> Option<T> {
-    if in_ci() {
-        panic!("{what} is required in CI but missing");
-    }
-    eprintln!("SKIPPED: {what} is missing");
-    None
 }
 
 /// The path of `program` if it is on PATH.
@@ -45,7 +40,7 @@ pub fn program(program: &str) -> Option<PathBuf> {
 /// A Python interpreter that can import every module in `modules`: `TABBY_PYTHON`, else the
 /// repository's `.venv` (which `.ci/run` makes), else `python3`.
 pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    let venv = root().join(".venv/bin/python");
     let candidates = std::env::var_os("TABBY_PYTHON")
         .map(PathBuf::from)
         .into_iter()
@@ -65,6 +60,20 @@ pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
         }
     }
     missing(&format!("a Python with [{}]", modules.join(", ")))
+}
+
+/// The radius of the cylinder that [`write_cylinder`] writes.
+pub const CYLINDER_RADIUS: f64 = 15.0;
+/// The height of the cylinder that [`write_cylinder`] writes.
+pub const CYLINDER_HEIGHT: f64 = 40.0;
+
+/// A closed cylinder about the z axis ([`CYLINDER_RADIUS`] × [`CYLINDER_HEIGHT`], base at
+/// z = 0) of 96 slices and `stacks` bands, written as binary STL to `dir/NAME.stl`.
+pub fn write_cylinder(dir: &Path, name: &str, stacks: u32) -> PathBuf {
+    let path = dir.join(format!("{name}.stl"));
+    let mesh = tabby::mesh::primitives::cylinder(CYLINDER_RADIUS, CYLINDER_HEIGHT, 96, stacks);
+    std::fs::write(&path, tabby::io::stl::write_binary(&mesh, name)).expect("write the STL");
+    path
 }
 
 /// The `tabby` binary that cargo built for these tests.
@@ -94,9 +103,7 @@ pub fn python_json_lines(
     files: &[PathBuf],
 ) -> Option<Vec<serde_json::Value>> {
     let python = python_with(modules)?;
-    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/scripts")
-        .join(script);
+    let script = root().join("tests/scripts").join(script);
     let out = Command::new(python)
         .arg(&script)
         .args(files)
@@ -229,6 +236,25 @@ pub fn assert_valid_3mf(outputs: &[PathBuf]) {
             assert_eq!(info_value(&info, "manifold"), "yes", "{o:?}: PrusaSlicer");
         }
     }
+}
+
+/// A flat grid of `nx` × `ny` squares of side `h` in the z = 0 plane from the origin, two
+/// triangles each, counter-clockwise seen from +z.
+pub fn flat_grid(nx: u32, ny: u32, h: f64) -> tabby::mesh::Mesh {
+    let positions = (0..=ny)
+        .flat_map(|j| {
+            (0..=nx).map(move |i| tabby::mesh::Vec3::new(h * i as f64, h * j as f64, 0.0))
+        })
+        .collect();
+    let at = |i: u32, j: u32| j * (nx + 1) + i;
+    let mut triangles = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    tabby::mesh::Mesh::new(positions, triangles)
 }
 
 /// A closed surface of revolution about the z axis: `profile` runs from a point on the axis

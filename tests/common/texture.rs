@@ -1,7 +1,9 @@
-//! Fixtures shared by the texture tests: unit polygons and a hand-made cylinder chart.
+//! Fixtures shared by the texture tests: unit polygons, a hand-made cylinder chart, and the
+//! check that a result is a clean solid.
 
 use glam::DVec2;
 use std::f64::consts::TAU;
+use tabby::mesh::validate::{ValidateOptions, ValidationReport, validate};
 use tabby::mesh::{Mesh, primitives};
 use tabby::texture::Placed;
 
@@ -73,4 +75,28 @@ pub fn unit_id(id: u32, outer: Vec<DVec2>) -> Placed {
         outer,
         holes: vec![],
     }
+}
+
+/// Asserts that `mesh` is a clean solid by our validator: printable (closed, oriented, of
+/// positive volume) and free of self-intersections; returns the report for further checks.
+pub fn assert_solid(mesh: &Mesh) -> ValidationReport {
+    let report = validate(mesh, &ValidateOptions::DEFAULT);
+    assert!(report.is_printable(), "{:?}", report.errors());
+    assert_eq!(
+        report.self_intersections.as_ref().map(|f| f.count),
+        Some(0),
+        "{:?}",
+        report.warnings()
+    );
+    report
+}
+
+/// [`assert_solid`], and no vertex where the surface pinches (non-manifold vertices).
+pub fn assert_vertex_manifold_solid(mesh: &Mesh) {
+    let report = assert_solid(mesh);
+    assert!(
+        report.non_manifold_vertices.is_empty(),
+        "{:?}",
+        report.warnings()
+    );
 }

@@ -1,0 +1,150 @@
+//! The `tabby` binary's documented behaviour: exit codes, JSON output, and that `convert`
+//! never overwrites its input or leaves a partial file.
+
+use crate::common;
+
+use serde_json::Value;
+use std::path::Path;
+use tabby::io::stl;
+use tabby::mesh::primitives;
+
+fn write_cube(path: &Path, drop_last_triangle: bool) {
+    let mut m = primitives::cube(10.0);
+    if drop_last_triangle {
+        m.triangles.pop();
+    }
+    std::fs::write(path, stl::write_binary(&m, "cube")).unwrap();
+}
+
+#[test]
+fn check_exit_codes_follow_the_documentation() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.stl");
+    let open = dir.path().join("open.stl");
+    let broken = dir.path().join("broken.stl");
+    write_cube(&good, false);
+    write_cube(&open, true);
+    std::fs::write(&broken, b"solid x\nfacet normal 0 0 1\n").unwrap();
+
+    let code = |args: &[&Path]| {
+        common::tabby()
+            .arg("check")
+            .args(args)
+            .status()
+            .unwrap()
+            .code()
+    };
+    assert_eq!(code(&[&good]), Some(0));
+    assert_eq!(code(&[&open]), Some(1));
+    assert_eq!(code(&[&broken]), Some(2));
+    assert_eq!(code(&[&dir.path().join("missing.stl")]), Some(2));
+    // The worst outcome wins, and every file is still reported.
+    let out = common::tabby()
+        .args(["check", "--json"])
+        .args([&good, &open, &broken])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let files = report["files"].as_array().unwrap();
+    assert_eq!(files.len(), 3);
+    assert_eq!(files[0]["printable"], true);
+    assert_eq!(files[1]["closed"], false);
+    assert!(
+        files[1]["errors"][0]
+            .as_str()
+            .unwrap()
+            .contains("boundary edges")
+    );
+    assert!(files[2]["error"].as_str().unwrap().contains("broken.stl"));
+    assert_eq!(report["passed"], false);
+    // Usage errors are exit 2 too.
+    let usage = common::tabby().args(["check"]).status().unwrap();
+    assert_eq!(usage.code(), Some(2));
+}
+
+#[test]
+fn help_documents_the_exit_codes() {
+    let out = common::tabby().args(["check", "--help"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    for line in [
+        "0  done",
+        "1  the result failed verification",
+        "2  bad input",
+        "3  an environment",
+    ] {
+        assert!(text.contains(line), "{line:?} missing from:\n{text}");
+    }
+}
+
+#[test]
+fn convert_round_trips_through_3mf_and_stl() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cube.stl");
+    write_cube(&input, false);
+    let threemf = dir.path().join("cube.3mf");
+    let back = dir.path().join("back.stl");
+    for (from, to) in [(&input, &threemf), (&threemf, &back)] {
+        let status = common::tabby()
+            .arg("convert")
+            .arg(from)
+            .arg(to)
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
+    let model = tabby::io::read_path(&back).unwrap();
+    assert_eq!(model.objects[0].mesh.triangles.len(), 12);
+    assert!((model.merged().signed_volume() - 1000.0).abs() < 1e-9);
+    let check = common::tabby().arg("check").arg(&threemf).status().unwrap();
+    assert_eq!(check.code(), Some(0));
+}
+
+#[test]
+fn convert_never_overwrites_its_input_nor_leaves_partial_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cube.stl");
+    write_cube(&input, false);
+    let before = std::fs::read(&input).unwrap();
+
+    let same = common::tabby()
+        .arg("convert")
+        .arg(&input)
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert_eq!(same.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&same.stderr).contains("overwrite the input"));
+    // The same file by another spelling of its path.
+    let other = dir.path().join(".").join("cube.stl");
+    let same = common::tabby()
+        .arg("convert")
+        .arg(&input)
+        .arg(&other)
+        .status()
+        .unwrap();
+    assert_eq!(same.code(), Some(2));
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+
+    let wrong = common::tabby()
+        .arg("convert")
+        .arg(&input)
+        .arg(dir.path().join("cube.obj"))
+        .status()
+        .unwrap();
+    assert_eq!(wrong.code(), Some(2));
+
+    let nowhere = dir.path().join("no-such-folder").join("cube.3mf");
+    let out = common::tabby()
+        .arg("convert")
+        .arg(&input)
+        .arg(&nowhere)
+        .status()
+        .unwrap();
+    assert_eq!(out.code(), Some(2));
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("cube.stl")]);
+}
