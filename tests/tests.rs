@@ -16,6 +16,7 @@ mod suite {
     mod apply_separate;
     mod check_vs_trimesh;
     mod cli;
+    mod confinement;
     mod convert_external;
     mod examples;
     mod freecad_macro;

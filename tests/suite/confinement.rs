@@ -3,7 +3,7 @@
 //! a memory cap for one-off runs. Every refusal exits 2 with one line, writes nothing and
 //! leaves the inputs as they were.
 
-mod common;
+use crate::common;
 
 use serde_json::{Value, json};
 use std::fs;
