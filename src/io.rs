@@ -146,7 +146,7 @@ pub enum ReadError {
     #[error("{source}")]
     File {
         /// Why it was not read.
-        source: file::FileError,
+        source: Box<file::FileError>,
     },
     /// The file name has no extension that names a format tabby reads.
     #[error("{path}: unknown model format (expected .stl, .obj or .3mf)")]
@@ -189,7 +189,9 @@ pub enum ReadError {
 pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
     file::read_regular(path, limit, "a model").map_err(|e| match e {
         file::FileError::Io { path, source } => ReadError::Io { path, source },
-        source => ReadError::File { source },
+        source => ReadError::File {
+            source: Box::new(source),
+        },
     })
 }
 

@@ -34,8 +34,8 @@
 //! # Errors
 //!
 //! [`PipelineError`]: each variant says what was wrong and where (the hints file's line,
-//! column and JSON pointer where the problem is in the hints), and which exit class it is
-//! ([`PipelineError::class`]).
+//! column and JSON pointer where the problem is in the hints), and which exit code it means
+//! ([`PipelineError::exit`]).
 
 mod error;
 pub mod measure;

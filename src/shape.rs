@@ -252,7 +252,7 @@ pub enum ShapeError {
     #[error("{source}")]
     SvgFile {
         /// Why it was not read.
-        source: FileError,
+        source: Box<FileError>,
     },
     /// The drawing has more shapes, vertices or rings than a unit may have.
     #[error("{}: the drawing has more than {limit} {what} (at {element}); simplify it", path.display())]
@@ -290,7 +290,9 @@ impl ShapeError {
                 path: path.to_owned(),
                 source,
             },
-            source => ShapeError::SvgFile { source },
+            source => ShapeError::SvgFile {
+                source: Box::new(source),
+            },
         }
     }
 }

@@ -41,7 +41,7 @@ pub enum HintsError {
     #[error("{source}")]
     File {
         /// Why it was not read.
-        source: crate::io::file::FileError,
+        source: Box<crate::io::file::FileError>,
     },
     /// The text is not JSON.
     #[error("{at}: not valid JSON: {message}")]
@@ -171,7 +171,9 @@ impl HintsError {
     pub fn file(e: crate::io::file::FileError) -> HintsError {
         match e {
             crate::io::file::FileError::Io { path, source } => HintsError::Io { path, source },
-            source => HintsError::File { source },
+            source => HintsError::File {
+                source: Box::new(source),
+            },
         }
     }
 

@@ -86,8 +86,8 @@ pub enum FileError {
         path: PathBuf,
         /// The folder it must stay in.
         folder: PathBuf,
-        /// How it leaves: "an absolute path", "`..` leaves the folder", "a link out of it".
-        how: &'static str,
+        /// How it leaves: "an absolute path", "`..` leaves the folder", "a link to …".
+        how: String,
     },
     /// The file could not be read.
     #[error("{}: {source}", path.display())]
@@ -115,7 +115,7 @@ fn human_bytes(bytes: u64) -> String {
     const UNITS: [&str; 4] = ["bytes", "KiB", "MiB", "GiB"];
     let mut value = bytes;
     let mut unit = 0;
-    while unit + 1 < UNITS.len() && value >= 1024 && value % 1024 == 0 {
+    while unit + 1 < UNITS.len() && value >= 1024 && value.is_multiple_of(1024) {
         value /= 1024;
         unit += 1;
     }
@@ -244,10 +244,10 @@ impl<'a> SideFiles<'a> {
         if !self.confined {
             return Ok(joined);
         }
-        let outside = |how| FileError::Outside {
+        let outside = |how: &str| FileError::Outside {
             path: joined.clone(),
             folder: self.folder.to_owned(),
-            how,
+            how: how.to_owned(),
         };
         if name.has_root() || name.components().any(|c| matches!(c, Component::Prefix(_))) {
             return Err(outside("an absolute path"));
@@ -270,7 +270,7 @@ impl<'a> SideFiles<'a> {
         let folder = self.folder.canonicalize().map_err(io(self.folder))?;
         let real = joined.canonicalize().map_err(io(&joined))?;
         if !real.starts_with(&folder) {
-            return Err(outside("a link that points out of it"));
+            return Err(outside(&format!("a link to {}", real.display())));
         }
         Ok(real)
     }
@@ -335,10 +335,12 @@ mod tests {
             (secret.as_path(), "an absolute path"),
             (Path::new("../secret.txt"), "`..` leaves the folder"),
             (Path::new("a/../../secret.txt"), "`..` leaves the folder"),
-            (Path::new("link.svg"), "a link that points out of it"),
+            (Path::new("link.svg"), "a link to "),
         ] {
             match side.read(name, "an SVG unit") {
-                Err(FileError::Outside { how: h, .. }) => assert_eq!(h, how, "{}", name.display()),
+                Err(FileError::Outside { how: h, .. }) => {
+                    assert!(h.starts_with(how), "{}: {h}", name.display())
+                }
                 other => panic!("{}: {other:?}", name.display()),
             }
         }

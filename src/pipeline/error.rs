@@ -69,7 +69,7 @@ pub enum PipelineError {
         /// The texture's `element.shape`.
         at: Location,
         /// Why.
-        source: ShapeError,
+        source: Box<ShapeError>,
     },
     /// What the hints ask for is not supported.
     #[error("{at}: {message}")]

@@ -307,7 +307,7 @@ pub fn plan_texture(
     let shape = shape::polygons_in(&element.shape, &job.side_files, job.tolerance, warnings)
         .map_err(|source| PipelineError::Shape {
             at: at(TexturePointer::Shape),
-            source,
+            source: Box::new(source),
         })?;
     let (lo, hi) = shape::bounds(&shape).unwrap_or_default();
     let unit_size = (hi - lo).max_element();

@@ -195,7 +195,7 @@ fn outline(
         path: path.to_owned(),
     };
     // Pass 1: measure the filled area coarsely, relative to the outlines' extent.
-    let extent = outline_extent(&paths).ok_or_else(empty)?;
+    let extent = outline_extent(paths).ok_or_else(empty)?;
     let coarse = fill(paths, extent * 1e-4, path)?;
     let (lo, hi) = bounds(&coarse).ok_or_else(empty)?;
     let measured = hi.x - lo.x;

@@ -333,10 +333,10 @@ impl Daemon<'_> {
             };
             if let Some(what) = refused_file(&meta) {
                 refused.push(path.clone());
-                if !self.refused.contains_key(&path) {
+                self.refused.entry(path).or_insert_with_key(|path| {
                     tracing::warn!(file = %path.display(), "{what}: not read and left where it is");
-                    self.refused.insert(path, what);
-                }
+                    what
+                });
                 continue;
             }
             let signature = Signature::of(&meta);

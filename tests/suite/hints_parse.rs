@@ -10,6 +10,7 @@ use tabby::hints::{
     self, Count, Edge, Hints, Kind, LengthUnit, ObjectRef, Pattern, Profile, Region, Shape, Space,
 };
 use tabby::io::{Format, Unit};
+use tabby::vocab::Vocabulary;
 
 /// The example of the format's documentation, verbatim.
 const DOC_EXAMPLE: &str = r#"{
@@ -283,7 +284,7 @@ fn conversion_to_the_model_unit() {
 
 #[test]
 fn every_unit_name() {
-    for (unit, name) in LengthUnit::ALL {
+    for &(unit, name) in LengthUnit::ALL {
         let text = MINIMAL.replacen(
             "\"version\": 1",
             &format!("\"version\": 1, \"units\": \"{name}\""),
