@@ -122,11 +122,14 @@ fn human_bytes(bytes: u64) -> String {
     format!("{value} {}", UNITS[unit])
 }
 
-/// What a file's metadata says it is, when it is not a regular file.
-fn not_regular(meta: &Metadata) -> Option<&'static str> {
+/// What a file's metadata says it is, when it is not a regular file ("a FIFO", …; metadata
+/// read without following links names a link "a symbolic link").
+pub fn not_regular(meta: &Metadata) -> Option<&'static str> {
     let t = meta.file_type();
     if t.is_file() {
         None
+    } else if t.is_symlink() {
+        Some("a symbolic link")
     } else if t.is_dir() {
         Some("a directory")
     } else if t.is_fifo() {

@@ -14,6 +14,7 @@ use super::{
     WatchOptions, folder_error,
 };
 use crate::hints::sidecar_path;
+use crate::io::file::not_regular;
 use std::collections::{HashMap, HashSet, VecDeque};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -331,7 +332,8 @@ impl Daemon<'_> {
             let Ok(meta) = fs::symlink_metadata(&path) else {
                 continue;
             };
-            if let Some(what) = refused_file(&meta) {
+            // Regular files only: a link or a special file is never read, whatever it points at.
+            if let Some(what) = not_regular(&meta) {
                 refused.push(path.clone());
                 self.refused.entry(path).or_insert_with_key(|path| {
                     tracing::warn!(file = %path.display(), "{what}: not read and left where it is");
@@ -548,25 +550,6 @@ fn is_regular(path: &Path) -> bool {
     fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_file())
 }
 
-/// Why a directory entry with a model's or a sidecar's name is not read, if it is not: the
-/// daemon reads regular files only, and never follows a link out of its folder.
-fn refused_file(meta: &fs::Metadata) -> Option<&'static str> {
-    use std::os::unix::fs::FileTypeExt;
-    let t = meta.file_type();
-    if t.is_file() {
-        None
-    } else if t.is_symlink() {
-        Some("a symbolic link")
-    } else if t.is_dir() {
-        Some("a directory")
-    } else if t.is_fifo() {
-        Some("a FIFO")
-    } else if t.is_socket() {
-        Some("a socket")
-    } else {
-        Some("a device or other special file")
-    }
-}
 
 fn unix_now() -> u64 {
     SystemTime::now()

@@ -3,6 +3,7 @@
 //! a memory cap for one-off runs. Every refusal exits 2 with one line, writes nothing and
 //! leaves the inputs as they were.
 
+use super::watch_daemon::watch;
 use crate::common;
 
 use serde_json::{Value, json};
@@ -82,6 +83,13 @@ fn svg_hints(file: &str) -> Value {
             "region": { "smooth": { "max_angle": 30 } }
         }]
     })
+}
+
+/// Makes a FIFO at `path`.
+fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("path");
+    // SAFETY: a valid NUL-terminated path; mkfifo only creates a file.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
 }
 
 /// Runs the binary, killing it if it has not ended within a minute (a refusal must never
@@ -211,11 +219,6 @@ fn side_files_outside_the_hints_folder_are_refused_unless_allowed() {
 #[test]
 fn fifos_devices_and_folders_are_refused_at_once() {
     let folder = Folder::new();
-    let mkfifo = |path: &Path| {
-        let c = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("path");
-        // SAFETY: a valid NUL-terminated path.
-        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
-    };
     // A FIFO model.
     let hints = folder.hints("unit.svg");
     let fifo = folder.input().join("pipe.stl");
@@ -339,23 +342,6 @@ fn a_one_off_run_over_its_memory_limit_ends_with_exit_3_and_says_so() {
     assert_eq!(folder.snapshot(), before, "nothing written");
 }
 
-/// Starts `tabby watch IN` with short settle times.
-fn watch(input: &Path, extra: &[&str]) -> Command {
-    let mut c = common::tabby();
-    c.arg("watch")
-        .arg(input)
-        .args([
-            "--settle",
-            "0.3",
-            "--pair-grace",
-            "0.5",
-            "--log-format",
-            "json",
-        ])
-        .args(extra);
-    c
-}
-
 #[test]
 fn the_daemon_refuses_side_files_outside_and_never_touches_links_or_fifos() {
     let folder = Folder::new();
@@ -377,16 +363,9 @@ fn the_daemon_refuses_side_files_outside_and_never_touches_links_or_fifos() {
         input.join("linked.tabby.json"),
     )
     .expect("hints");
-    let c = std::ffi::CString::new(input.join("pipe.stl").as_os_str().as_encoded_bytes())
-        .expect("path");
-    // SAFETY: a valid NUL-terminated path.
-    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    mkfifo(&input.join("pipe.stl"));
 
-    let out = run({
-        let mut c = watch(&input, &["--once"]);
-        c.stdin(Stdio::null());
-        c
-    });
+    let out = run(watch(&input, &["--once"]));
     let log = stderr(&out);
     // The model whose SVG leaves the folder fails with an error that says so.
     let error: Value = serde_json::from_str(
@@ -437,7 +416,6 @@ fn the_daemon_status_lists_what_it_refuses() {
     fs::remove_file(folder.model()).expect("no model");
     symlink("/etc/hostname", input.join("host.stl")).expect("link");
     let mut daemon = watch(&input, &["--poll", "0.2"])
-        .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()

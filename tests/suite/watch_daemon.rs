@@ -78,7 +78,8 @@ fn drop_pair(dir: &Path, name: &str, case: Case) {
     fs::write(dir.join(format!("{name}.stl")), model).unwrap();
 }
 
-fn watch(input: &Path, extra: &[&str]) -> Command {
+/// `tabby watch IN` with short settle and pairing times, JSON logs, and no standard input.
+pub(crate) fn watch(input: &Path, extra: &[&str]) -> Command {
     let mut c = common::tabby();
     c.arg("watch")
         .arg(input)
