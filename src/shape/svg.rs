@@ -163,7 +163,7 @@ pub fn drawing(data: &[u8], path: &Path, width: f64, tolerance: f64) -> Result<S
 fn parse(data: &[u8], ignored: &Mutex<Vec<String>>) -> Result<usvg::Tree, usvg::Error> {
     let note = |href: String| {
         if let Ok(mut list) = ignored.lock() {
-            list.push(href);
+            list.push(href.chars().take(200).collect());
         }
     };
     let options = usvg::Options {
@@ -172,10 +172,8 @@ fn parse(data: &[u8], ignored: &Mutex<Vec<String>>) -> Result<usvg::Tree, usvg::
                 note(format!("data:{mime}"));
                 None
             }),
-            resolve_string: Box::new(|href: &str, _: &usvg::Options| {
-                if let Ok(mut list) = ignored.lock() {
-                    list.push(href.chars().take(200).collect());
-                }
+            resolve_string: Box::new(move |href: &str, _: &usvg::Options| {
+                note(href.to_owned());
                 None
             }),
         },
@@ -196,7 +194,7 @@ fn outline(
     };
     // Pass 1: measure the filled area coarsely, relative to the outlines' extent.
     let extent = outline_extent(paths).ok_or_else(empty)?;
-    let coarse = fill(paths, extent * 1e-4, path)?;
+    let coarse = fill(paths, extent * 1e-4, path, None)?;
     let (lo, hi) = bounds(&coarse).ok_or_else(empty)?;
     let measured = hi.x - lo.x;
     if !(measured > 0.0 && measured.is_finite()) {
@@ -205,8 +203,16 @@ fn outline(
     // Pass 2: flatten at the tolerance in drawing units. The coarse width is within the
     // coarse tolerance of the true one; half the tolerance leaves room for that.
     let drawing_tolerance = 0.5 * tolerance * measured / width;
-    let mut polys = fill(paths, drawing_tolerance.min(extent * 1e-4), path)?;
-    check_collapsed(paths, drawing_tolerance, width / measured, tolerance, path)?;
+    let at_width = Collapse {
+        scale: width / measured,
+        tolerance,
+    };
+    let mut polys = fill(
+        paths,
+        drawing_tolerance.min(extent * 1e-4),
+        path,
+        Some(at_width),
+    )?;
     let rings: usize = polys.iter().map(|p| 1 + p.holes.len()).sum();
     if rings > MAX_RINGS {
         return Err(ShapeError::SvgTooComplex {
@@ -285,6 +291,7 @@ fn fill(
     paths: &[Filled],
     tolerance: f64,
     file: &Path,
+    collapse: Option<Collapse>,
 ) -> Result<Vec<PolygonWithHoles>, ShapeError> {
     let mut budget = MAX_VERTICES;
     let mut resolved: Vec<Vec<[f64; 2]>> = Vec::new();
@@ -297,6 +304,15 @@ fn fill(
                 element: path.element.to_string(),
             }
         })?;
+        if let Some(c) = collapse
+            && c.collapses(&filled.contours)
+        {
+            return Err(ShapeError::SvgCollapsed {
+                path: file.to_owned(),
+                element: path.element.to_string(),
+                tolerance: c.tolerance,
+            });
+        }
         for shape in filled.contours.simplify_shape(filled.rule) {
             resolved.extend(shape);
         }
@@ -317,21 +333,16 @@ fn fill(
         .collect())
 }
 
-/// Refuses a shape whose every contour collapses once the drawing is `scale` times its size:
-/// fewer than three distinct points, or an area under `tolerance²` (unit lengths). Each shape
-/// is flattened at `drawing_tolerance` (drawing units), as [`fill`] does.
-fn check_collapsed(
-    paths: &[Filled],
-    drawing_tolerance: f64,
+/// When a shape counts as collapsed: once the drawing is `scale` times its size, none of its
+/// contours has three distinct points and an area of at least `tolerance²` (unit lengths).
+#[derive(Clone, Copy)]
+struct Collapse {
     scale: f64,
     tolerance: f64,
-    file: &Path,
-) -> Result<(), ShapeError> {
-    for path in paths {
-        let mut budget = MAX_VERTICES;
-        let Some(flat) = flatten(&path.data, path.rule, drawing_tolerance, &mut budget) else {
-            continue; // fill() has refused it already
-        };
+}
+
+impl Collapse {
+    fn collapses(self, contours: &[Vec<[f64; 2]>]) -> bool {
         let area = |c: &Vec<[f64; 2]>| {
             let n = c.len();
             let twice: f64 = (0..n)
@@ -340,7 +351,7 @@ fn check_collapsed(
                     a[0] * b[1] - a[1] * b[0]
                 })
                 .sum();
-            (twice / 2.0).abs() * scale * scale
+            (twice / 2.0).abs() * self.scale * self.scale
         };
         let distinct = |c: &Vec<[f64; 2]>| {
             let mut q: Vec<[u64; 2]> = c.iter().map(|p| p.map(f64::to_bits)).collect();
@@ -348,19 +359,10 @@ fn check_collapsed(
             q.dedup();
             q.len()
         };
-        if !flat
-            .contours
+        !contours
             .iter()
-            .any(|c| distinct(c) >= 3 && area(c) >= tolerance * tolerance)
-        {
-            return Err(ShapeError::SvgCollapsed {
-                path: file.to_owned(),
-                element: path.element.to_string(),
-                tolerance,
-            });
-        }
+            .any(|c| distinct(c) >= 3 && area(c) >= self.tolerance * self.tolerance)
     }
-    Ok(())
 }
 
 /// One path's contours, flattened; `None` if it would exceed the vertex budget.

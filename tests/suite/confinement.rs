@@ -143,6 +143,14 @@ fn assert_refused(
     );
 }
 
+/// Applies `model` with `extra` arguments and asserts a refusal that names every one of `words`
+/// (see [`assert_refused`]).
+fn assert_apply_refused(folder: &Folder, model: &Path, extra: &[&str], words: &[&str]) {
+    let before = folder.snapshot();
+    let out = apply(model, extra);
+    assert_refused(folder, &before, &out, words);
+}
+
 /// The largest resident size of any child this test process has waited for, in bytes.
 fn children_peak_rss() -> u64 {
     // SAFETY: getrusage fills the struct it is given.
@@ -187,12 +195,10 @@ fn side_files_outside_the_hints_folder_are_refused_unless_allowed() {
     symlink(&secret, folder.input().join("link.svg")).expect("link");
     for name in [secret.to_str().expect("utf-8"), "../secret.svg", "link.svg"] {
         folder.hints(name);
-        let before = folder.snapshot();
-        let out = apply(&folder.model(), &[]);
-        assert_refused(
+        assert_apply_refused(
             &folder,
-            &before,
-            &out,
+            &folder.model(),
+            &[],
             &["outside the hints file's folder", "secret.svg"],
         );
         let allowed = apply(&folder.model(), &["--allow-outside"]);
@@ -223,29 +229,29 @@ fn fifos_devices_and_folders_are_refused_at_once() {
     let hints = folder.hints("unit.svg");
     let fifo = folder.input().join("pipe.stl");
     mkfifo(&fifo);
-    let before = folder.snapshot();
-    let out = apply(&fifo, &["--hints", hints.to_str().expect("utf-8")]);
-    assert_refused(
+    assert_apply_refused(
         &folder,
-        &before,
-        &out,
+        &fifo,
+        &["--hints", hints.to_str().expect("utf-8")],
         &["pipe.stl", "not a regular file but a FIFO"],
     );
     // A FIFO SVG, a device SVG, a folder as hints.
     mkfifo(&folder.input().join("pipe.svg"));
     folder.hints("pipe.svg");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &[]);
-    assert_refused(&folder, &before, &out, &["pipe.svg", "a FIFO"]);
+    assert_apply_refused(&folder, &folder.model(), &[], &["pipe.svg", "a FIFO"]);
     folder.hints("/dev/zero");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &["--allow-outside"]);
-    assert_refused(&folder, &before, &out, &["/dev/zero", "a device"]);
-    let out = apply(
+    assert_apply_refused(
+        &folder,
+        &folder.model(),
+        &["--allow-outside"],
+        &["/dev/zero", "a device"],
+    );
+    assert_apply_refused(
+        &folder,
         &folder.model(),
         &["--hints", folder.input().to_str().expect("utf-8")],
+        &["a directory"],
     );
-    assert_refused(&folder, &before, &out, &["a directory"]);
 }
 
 #[test]
@@ -254,12 +260,10 @@ fn oversize_svg_and_hints_files_are_refused() {
     let big = fs::File::create(folder.input().join("big.svg")).expect("big");
     big.set_len(17 << 20).expect("sparse");
     folder.hints("big.svg");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &[]);
-    assert_refused(
+    assert_apply_refused(
         &folder,
-        &before,
-        &out,
+        &folder.model(),
+        &[],
         &["big.svg", "larger than the limit of 16 MiB"],
     );
 
@@ -267,22 +271,18 @@ fn oversize_svg_and_hints_files_are_refused() {
     hints["x-padding"] = json!("x".repeat(1 << 20));
     let path = folder.input().join("tube.tabby.json");
     fs::write(&path, hints.to_string()).expect("hints");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &[]);
-    assert_refused(
+    assert_apply_refused(
         &folder,
-        &before,
-        &out,
+        &folder.model(),
+        &[],
         &["tube.tabby.json", "larger than the limit of 1 MiB"],
     );
 
     folder.hints("unit.svg");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &["--max-model-size", "0"]);
-    assert_refused(
+    assert_apply_refused(
         &folder,
-        &before,
-        &out,
+        &folder.model(),
+        &["--max-model-size", "0"],
         &["tube.stl", "larger than the limit of 0 bytes for a model"],
     );
 }
@@ -302,12 +302,10 @@ fn an_svg_of_two_hundred_thousand_specks_is_refused_by_name() {
     svg.push_str("</svg>");
     fs::write(folder.input().join("specks.svg"), svg).expect("svg");
     folder.hints("specks.svg");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &[]);
-    assert_refused(
+    assert_apply_refused(
         &folder,
-        &before,
-        &out,
+        &folder.model(),
+        &[],
         &[
             "specks.svg",
             "more than 10000 filled shapes",
@@ -320,12 +318,10 @@ fn an_svg_of_two_hundred_thousand_specks_is_refused_by_name() {
         r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1000 10"><rect x="0" y="0" width="1000" height="10"/><circle id="speck" cx="500" cy="20" r="0.001"/></svg>"#,
     )
     .expect("svg");
-    let before = folder.snapshot();
-    let out = apply(&folder.model(), &[]);
-    assert_refused(
+    assert_apply_refused(
         &folder,
-        &before,
-        &out,
+        &folder.model(),
+        &[],
         &["specks.svg", "id \"speck\"", "collapses"],
     );
 }
