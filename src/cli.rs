@@ -1,10 +1,19 @@
 //! The subcommands, and the mapping from library errors to the exit codes of
 //! [`tabby::failure::Exit`].
 
+/// Prints a line on standard output through [`out::line`]: a closed pipe ends the command
+/// quietly with exit 0.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::out::line(format_args!($($arg)*))
+    };
+}
+
 pub mod apply;
 pub mod check;
 pub mod convert;
 pub mod limits;
+pub mod out;
 pub mod scad;
 pub mod schema;
 pub mod suggest;

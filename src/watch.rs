@@ -12,7 +12,9 @@
 //!    `x.tmp`, `x.part`, …) and anything that is not `.stl`, `.obj` or `.3mf` are ignored.
 //! 2. **Settling.** A file counts only once its size, mtime and inode have held still for
 //!    [`WatchOptions::settle`], judged by this process's own clock (so a network share's
-//!    skewed mtimes do not matter).
+//!    skewed mtimes do not matter). A model whose writer paused for longer, so that it cannot
+//!    be read, is put back while it is younger than [`WatchOptions::unfinished_wait`]; it is
+//!    taken again when it changes, or when it has not changed for that long, and fails only then.
 //! 3. **Pairing.** A settled model takes its settled sidecar (`hints::sidecar_path`). Without
 //!    one it waits [`WatchOptions::pair_grace`], then takes the folder default `IN/.tabby.json`,
 //!    or fails with an error file that says what is missing.
@@ -90,7 +92,8 @@ pub enum DoneAction {
 #[derive(Clone, Debug, PartialEq)]
 pub struct WatchOptions {
     /// How long a file's size, mtime and inode must hold still before it is taken.
-    /// Default: 1 s.
+    /// Default: 3 s, which covers the pauses of a copy over a network share; a writer that
+    /// pauses longer is caught by [`WatchOptions::unfinished_wait`].
     pub settle: Duration,
     /// The trailing-edge debounce of file-system events. Default: 100 ms.
     pub debounce: Duration,
@@ -113,12 +116,16 @@ pub struct WatchOptions {
     /// How long a job that failed for an environment reason (full disk, permissions) waits
     /// before it is tried again. Default: 60 s.
     pub retry_after: Duration,
+    /// A model that cannot be read and was modified less than this ago is put back to wait
+    /// for the rest of its copy; it is tried again when it changes, or once more when it has
+    /// not changed for this long, and only then fails. Default: 60 s.
+    pub unfinished_wait: Duration,
 }
 
 impl WatchOptions {
     /// The documented defaults.
     pub const DEFAULT: WatchOptions = WatchOptions {
-        settle: Duration::from_secs(1),
+        settle: Duration::from_secs(3),
         debounce: Duration::from_millis(100),
         pair_grace: Duration::from_secs(3),
         workers: 0,
@@ -128,6 +135,7 @@ impl WatchOptions {
         poll: None,
         once: false,
         retry_after: Duration::from_secs(60),
+        unfinished_wait: Duration::from_secs(60),
     };
 }
 

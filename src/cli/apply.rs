@@ -144,7 +144,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
         return Err(failure(args.json, e, None));
     }
     if args.json {
-        println!("{}", String::from_utf8_lossy(&report));
+        outln!("{}", String::from_utf8_lossy(&report));
     }
     if !quiet {
         for w in &outcome.report.warnings {

@@ -60,6 +60,8 @@ struct FileReport {
     passed: bool,
     errors: Vec<String>,
     warnings: Vec<String>,
+    /// How many objects the file holds; `objects` lists each part of an object made of parts.
+    object_count: usize,
     objects: Vec<ObjectReport>,
 }
 
@@ -86,7 +88,10 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
     let mut files = Vec::new();
     for path in &args.files {
         let report = match read_parts(path) {
-            Ok(model) => check_model(path, model, &options, args.strict),
+            Ok((model, object_count)) => FileReport {
+                object_count,
+                ..check_model(path, model, &options, args.strict)
+            },
             Err(e) => {
                 let code = CliError::from(e);
                 worst = worst.max(code.code);
@@ -114,7 +119,7 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
             code: Exit::Environment,
             message: e.to_string(),
         })?;
-        println!("{text}");
+        outln!("{text}");
     }
     Ok(worst)
 }
@@ -122,20 +127,22 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
 /// The model at `path`, with each 3MF object that a slicer sees as several parts (mesh
 /// objects placed by components, or PrusaSlicer volumes) given as those parts, named
 /// `object / part`: a slicer prints the union of an object's parts, and each must be a solid.
-fn read_parts(path: &Path) -> Result<io::Model, io::ReadError> {
+/// Also returns how many objects there are.
+fn read_parts(path: &Path) -> Result<(io::Model, usize), io::ReadError> {
     if Format::from_path(path) != Some(Format::ThreeMf) {
-        return io::read_path(path);
+        return io::read_path(path).map(|m| {
+            let n = m.objects.len();
+            (m, n)
+        });
     }
-    let bytes = std::fs::read(path).map_err(|source| io::ReadError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let bytes = io::read_bytes(path, io::file::FileLimits::DEFAULT.model)?;
     let package = threemf::read(&bytes).map_err(|source| io::ReadError::ThreeMf {
         path: path.to_owned(),
         source,
     })?;
     let mut model = package.to_model();
     let objects = std::mem::take(&mut model.objects);
+    let object_count = objects.len();
     for o in objects {
         let parts =
             o.id.and_then(|id| package.object_parts(id))
@@ -156,7 +163,7 @@ fn read_parts(path: &Path) -> Result<io::Model, io::ReadError> {
             });
         }
     }
-    Ok(model)
+    Ok((model, object_count))
 }
 
 fn check_model(
@@ -227,7 +234,7 @@ fn check_model(
 fn print_summary(r: &FileReport) {
     let path = r.path.display();
     if let Some(e) = &r.error {
-        println!("{path}: unreadable\n  error: {e}");
+        outln!("{path}: unreadable\n  error: {e}");
         return;
     }
     let verdict = match (r.printable, r.clean) {
@@ -242,13 +249,15 @@ fn print_summary(r: &FileReport) {
         u => format!("cubic {}s", u.name()),
     };
     let n = r.objects.len();
-    println!(
-        "{path}: {verdict}: {n} object{}, {triangles} triangles, volume {volume:.6} {unit}",
-        if n == 1 { "" } else { "s" }
-    );
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    let objects = match r.object_count {
+        objects if objects == n => format!("{n} object{}", plural(n)),
+        objects => format!("{objects} object{}, {n} parts", plural(objects)),
+    };
+    outln!("{path}: {verdict}: {objects}, {triangles} triangles, volume {volume:.6} {unit}");
     for o in &r.objects {
         if o.validation.component_count > 1 || n > 1 {
-            println!(
+            outln!(
                 "  {}: {} triangles, {}",
                 o.name.as_deref().unwrap_or("object"),
                 o.validation.triangles,
@@ -257,10 +266,10 @@ fn print_summary(r: &FileReport) {
         }
     }
     for e in &r.errors {
-        println!("  error: {e}");
+        outln!("  error: {e}");
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
 }
 

@@ -13,6 +13,6 @@ pub fn run() -> Result<Exit, CliError> {
             code: Exit::Environment,
             message: format!("cannot format the schema: {e}"),
         })?;
-    println!("{text}");
+    outln!("{text}");
     Ok(Exit::Ok)
 }

@@ -60,7 +60,7 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         })?;
     }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&s.report).expect("reports serialize")
         );
@@ -68,7 +68,7 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
     }
     for t in &s.report.textures {
         let p = &t.pattern;
-        println!(
+        outln!(
             "texture {}: {} {} unit{} ({:?} pattern) on object {}",
             t.index,
             p.units,
@@ -78,7 +78,7 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
             t.object
         );
         if let Some(reason) = &p.reason {
-            println!("  why: {reason}");
+            outln!("  why: {reason}");
         }
         if !p.spacing.is_empty() {
             let axes: Vec<String> = p
@@ -86,7 +86,7 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
                 .iter()
                 .map(|s| format!("[{:.3}, {:.3}]", s[0], s[1]))
                 .collect();
-            println!(
+            outln!(
                 "  axes {} (UV, mm), spacing {:?} mm, {} dropped at the border",
                 axes.join(" and "),
                 p.spacing
@@ -97,17 +97,20 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
             );
         }
         if let Some(snap) = &p.snap {
-            println!(
+            outln!(
                 "  snapped by {:.2}% so that a whole number of units goes around",
                 snap.relative_change * 100.0
             );
         }
-        println!(
+        outln!(
             "  region: {} — {} faces, {:.1} area, border {:.1}",
-            t.region.method, t.region.faces, t.region.area, t.region.border_length
+            t.region.method,
+            t.region.faces,
+            t.region.area,
+            t.region.border_length
         );
         let c = &t.chart;
-        println!(
+        outln!(
             "  chart: {:?}, scale {:.4}, angle error median {:.2}° p95 {:.2}°, area error p95 {:.2}%",
             c.topology,
             c.scale,
@@ -117,10 +120,10 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         );
     }
     for w in &s.report.warnings {
-        println!("warning: {w}");
+        outln!("warning: {w}");
     }
     if let Some(png) = &args.png {
-        println!("preview: {}", png.display());
+        outln!("preview: {}", png.display());
     }
     Ok(Exit::Ok)
 }

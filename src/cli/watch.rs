@@ -23,8 +23,12 @@ pub struct WatchArgs {
     #[arg(long, short = 'o', value_name = "OUT")]
     out: Option<PathBuf>,
     /// Seconds a file's size and mtime must hold still before it is taken.
-    #[arg(long, value_name = "SECONDS", default_value = "1", value_parser = seconds)]
+    #[arg(long, value_name = "SECONDS", default_value = "3", value_parser = seconds)]
     settle: Duration,
+    /// Seconds an unreadable model that changed more recently waits for the rest of its copy
+    /// before it fails (it is tried again whenever it changes).
+    #[arg(long, value_name = "SECONDS", default_value = "60", value_parser = seconds)]
+    unfinished_wait: Duration,
     /// Seconds a model without a sidecar waits for one before IN/.tabby.json (or an error)
     /// is used.
     #[arg(long, value_name = "SECONDS", default_value = "3", value_parser = seconds)]
@@ -115,6 +119,7 @@ pub fn run(args: &WatchArgs) -> Result<Exit, CliError> {
         poll: args.poll.map(|p| p.max(Duration::from_millis(50))),
         once: args.once,
         retry_after: args.retry_after,
+        unfinished_wait: args.unfinished_wait,
         ..WatchOptions::DEFAULT
     };
     listen_for_signals()?;
@@ -146,12 +151,12 @@ fn watch_failure(e: watch::WatchError) -> CliError {
 fn status(args: &WatchArgs) -> Result<Exit, CliError> {
     let status = watch::read_status(&args.input).map_err(watch_failure)?;
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&status).unwrap_or_default()
         );
     } else {
-        print!("{status}");
+        super::out::text(&status.to_string());
     }
     Ok(Exit::Ok)
 }

@@ -96,6 +96,7 @@ pub fn run(
         time_limit: options.time_limit,
         memory_limit: options.memory_limit,
         done: options.done,
+        unfinished_wait: options.unfinished_wait,
         ledger: Ledger::new(state.join("ledger")),
         abort: Arc::new(AtomicBool::new(false)),
     });
@@ -122,6 +123,7 @@ pub fn run(
         in_flight: HashSet::new(),
         running: HashMap::new(),
         retry_at: HashMap::new(),
+        unfinished: HashMap::new(),
         known_done: HashMap::new(),
         summary: Summary::default(),
         recent: VecDeque::new(),
@@ -161,6 +163,9 @@ struct Daemon<'a> {
     in_flight: HashSet<PathBuf>,
     running: HashMap<String, (PathBuf, Instant)>,
     retry_at: HashMap<PathBuf, Instant>,
+    /// Models that could not be read while they were still changing: their signature when
+    /// they were put back, and when. They wait until they change or the wait is over.
+    unfinished: HashMap<PathBuf, (Signature, Instant)>,
     /// Kept inputs already done (their signature), so they are not claimed again.
     known_done: HashMap<PathBuf, Signature>,
     summary: Summary,
@@ -288,7 +293,17 @@ impl Daemon<'_> {
                         "retry".to_owned()
                     }
                     Outcome::Aborted => "aborted".to_owned(),
+                    Outcome::Unfinished => {
+                        if let Ok(meta) = fs::metadata(&original) {
+                            self.unfinished
+                                .insert(original.clone(), (Signature::of(&meta), Instant::now()));
+                        }
+                        "waiting for the rest of the file".to_owned()
+                    }
                 };
+                if outcome != Outcome::Unfinished {
+                    self.unfinished.remove(&original);
+                }
                 if self.options.done == DoneAction::Keep
                     && matches!(outcome, Outcome::Done | Outcome::Skipped)
                     && let Ok(meta) = fs::metadata(&original)
@@ -322,6 +337,7 @@ impl Daemon<'_> {
         let mut models = Vec::new();
         let mut sidecars = HashSet::new();
         let mut refused = Vec::new();
+        let mut waiting = Vec::new();
         for entry in entries.flatten() {
             let name = entry.file_name().to_string_lossy().into_owned();
             let kind = classify(&name);
@@ -351,6 +367,19 @@ impl Daemon<'_> {
                 }
                 self.known_done.remove(&path);
                 self.retry_at.remove(&path);
+                match self.unfinished.get(&path) {
+                    Some((held, since)) if *held == signature => {
+                        if now.duration_since(*since) < self.options.unfinished_wait {
+                            waiting.push(job_name(&path));
+                            continue;
+                        }
+                    }
+                    // It changed: more of it arrived, so it may wait again.
+                    Some(_) => {
+                        self.unfinished.remove(&path);
+                    }
+                    None => {}
+                }
                 models.push((
                     path.clone(),
                     self.settler.observe(&path, signature, now, settle),
@@ -368,7 +397,7 @@ impl Daemon<'_> {
         self.settled_at
             .retain(|p, _| models.iter().any(|(m, _)| m == p));
         models.sort();
-        self.pending.clear();
+        self.pending = waiting;
         self.ready.clear();
         let folder_hints = input.join(FOLDER_HINTS);
         for (model, settled) in models {
@@ -415,7 +444,12 @@ impl Daemon<'_> {
                     tracing::info!(job = name, claim = %dir.display(), "taking over the claim of a daemon that died");
                     let hints = self.hints_now(&claim.original);
                     self.in_flight.insert(claim.original.clone());
-                    self.taken.push_back(Job { name, claim, hints });
+                    self.taken.push_back(Job {
+                        name,
+                        claim,
+                        hints,
+                        may_wait: true,
+                    });
                 }
                 Ok(None) => {}
                 Err(e) => tracing::warn!(claim = %dir.display(), "cannot take over: {e}"),
@@ -447,8 +481,14 @@ impl Daemon<'_> {
                 if self.running.contains_key(&name) {
                     continue; // one job per name at a time (part.stl and part.obj)
                 }
+                let may_wait = !self.unfinished.contains_key(&model);
                 match Claim::take(&self.claims, &model) {
-                    Ok(Some(claim)) => Job { name, claim, hints },
+                    Ok(Some(claim)) => Job {
+                        name,
+                        claim,
+                        hints,
+                        may_wait,
+                    },
                     Ok(None) => {
                         tracing::debug!(job = name, "taken by another daemon");
                         continue;

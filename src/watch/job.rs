@@ -46,6 +46,9 @@ pub struct Job {
     pub claim: Claim,
     /// Its hints.
     pub hints: HintsSource,
+    /// Whether a model that cannot be read while it is still young is put back to wait for the
+    /// rest of its copy ([`JobContext::unfinished_wait`]); false once it has waited.
+    pub may_wait: bool,
 }
 
 /// How a job ended.
@@ -61,6 +64,9 @@ pub enum Outcome {
     Retry(String),
     /// Stopped by an abort; the model is back in `IN`.
     Aborted,
+    /// The model could not be read and changed less than [`JobContext::unfinished_wait`] ago:
+    /// it is back in `IN`, waiting for the rest of its copy.
+    Unfinished,
 }
 
 /// What every job shares.
@@ -76,6 +82,8 @@ pub struct JobContext {
     pub memory_limit: Option<u64>,
     /// What becomes of done inputs.
     pub done: DoneAction,
+    /// How young an unreadable model must be to be waited on ([`Outcome::Unfinished`]).
+    pub unfinished_wait: Duration,
     /// The ledger of done jobs.
     pub ledger: Ledger,
     /// Set to kill running children at once.
@@ -91,10 +99,15 @@ enum ChildEnd {
 
 /// Runs a job to its end.
 pub fn execute(job: Job, ctx: &JobContext) -> Outcome {
-    let Job { name, claim, hints } = job;
+    let Job {
+        name,
+        claim,
+        hints,
+        may_wait,
+    } = job;
     let out = &ctx.folders.output;
     let staging = out.join(STAGING_DIR).join(claim.id());
-    let outcome = execute_in(&name, claim, &hints, ctx, &staging);
+    let outcome = execute_in(&name, claim, &hints, may_wait, ctx, &staging);
     let _ = fs::remove_dir_all(&staging);
     if let Some(parent) = staging.parent() {
         let _ = fs::remove_dir(parent); // only if empty
@@ -106,6 +119,7 @@ fn execute_in(
     name: &str,
     claim: Claim,
     hints: &HintsSource,
+    may_wait: bool,
     ctx: &JobContext,
     staging: &Path,
 ) -> Outcome {
@@ -199,6 +213,18 @@ fn execute_in(
         }
         Some((code, _)) => {
             let mut error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
+            if error.kind == ErrorKind::Model {
+                if may_wait && changed_within(&claim.model, ctx.unfinished_wait) {
+                    return wait_for_rest(name, claim, &error.message);
+                }
+                if !may_wait {
+                    error = error.with_hint(format!(
+                        "the file had not changed for {} s: if it was being copied, the copy \
+                         stopped part-way; copy it again",
+                        ctx.unfinished_wait.as_secs_f64()
+                    ));
+                }
+            }
             if error.kind == ErrorKind::Crashed
                 && let Some(cap) = ctx.memory_limit.filter(|_| out_of_memory(&stderr))
             {
@@ -547,6 +573,25 @@ fn retry(name: &str, claim: Claim, message: String, ctx: &JobContext) -> Outcome
         tracing::warn!(job = name, "putting the model back: {e}");
     }
     Outcome::Retry(message)
+}
+
+/// Whether `path` was modified less than `window` ago (or its time is in the future).
+fn changed_within(path: &Path, window: Duration) -> bool {
+    fs::metadata(path)
+        .and_then(|m| m.modified())
+        .is_ok_and(|t| t.elapsed().map_or(true, |age| age < window))
+}
+
+/// Puts back a model that could not be read while it may still be arriving.
+fn wait_for_rest(name: &str, claim: Claim, message: &str) -> Outcome {
+    tracing::info!(
+        job = name,
+        "cannot be read yet and changed recently, waiting for the rest of it: {message}"
+    );
+    if let Err(e) = claim.restore() {
+        tracing::warn!(job = name, "putting the model back: {e}");
+    }
+    Outcome::Unfinished
 }
 
 #[cfg(test)]

@@ -172,11 +172,9 @@ fn bumps_become_a_texture_part_beside_the_base() {
         }
         // `tabby check` checks the parts one by one.
         let check = common::tabby().arg("check").arg(&output).output().unwrap();
-        assert!(
-            check.status.success(),
-            "{}",
-            String::from_utf8_lossy(&check.stdout)
-        );
+        let text = String::from_utf8_lossy(&check.stdout);
+        assert!(check.status.success(), "{text}");
+        assert!(text.contains(": 1 object, 2 parts, "), "{text}");
     }
 }
 
@@ -394,4 +392,5 @@ fn a_prusa_project_gets_two_volumes_of_one_object() {
     let text = String::from_utf8_lossy(&check.stdout);
     assert!(check.status.success(), "{text}");
     assert!(text.contains("/ texture"), "{text}");
+    assert!(text.contains(": 1 object, 2 parts, "), "{text}");
 }

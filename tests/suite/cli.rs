@@ -65,7 +65,7 @@ fn check_exit_codes_follow_the_documentation() {
 
 #[test]
 fn help_documents_the_exit_codes() {
-    let out = common::tabby().args(["check", "--help"]).output().unwrap();
+    let out = common::tabby().args(["apply", "--help"]).output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
     for line in [
         "0  done",
@@ -147,4 +147,72 @@ fn convert_never_overwrites_its_input_nor_leaves_partial_files() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("cube.stl")]);
+}
+
+/// Output into a pipe that nobody reads any more (`tabby check *.stl | head -0`): every command
+/// that prints ends quietly with exit code 0, after writing its files.
+#[test]
+fn a_closed_stdout_is_a_quiet_exit_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = dir.path().join("cube.stl");
+    write_cube(&cube, false);
+    let watched = dir.path().join("in");
+    std::fs::create_dir(&watched).unwrap();
+    let grip = common::root().join("examples/grip/grip.stl");
+    let output = dir.path().join("grip.3mf");
+    let runs: [(&str, Vec<std::ffi::OsString>); 5] = [
+        ("schema", vec!["schema".into()]),
+        ("check", vec!["check".into(), cube.clone().into()]),
+        (
+            "check --json",
+            vec!["check".into(), "--json".into(), cube.into()],
+        ),
+        (
+            "watch --status",
+            vec!["watch".into(), watched.into(), "--status".into()],
+        ),
+        (
+            "apply --json",
+            vec![
+                "apply".into(),
+                grip.into(),
+                "-o".into(),
+                output.clone().into(),
+                "--json".into(),
+                "--quiet".into(),
+            ],
+        ),
+    ];
+    for (what, args) in runs {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let run = common::tabby().args(&args).stdout(writer).output().unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(0), "{what}: {stderr}");
+        assert!(stderr.is_empty(), "{what} said: {stderr}");
+    }
+    assert!(output.is_file(), "apply wrote its model before printing");
+}
+
+/// Each subcommand's `--help` lists the exit codes it can end with, and only those.
+#[test]
+fn each_help_lists_its_own_exit_codes() {
+    let help = |command: &str| {
+        let run = common::tabby().args([command, "--help"]).output().unwrap();
+        assert!(run.status.success());
+        let text = String::from_utf8(run.stdout).unwrap();
+        let section = text
+            .split("Exit codes:")
+            .nth(1)
+            .unwrap_or_default()
+            .to_owned();
+        section
+            .lines()
+            .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(help("schema"), ["0", "3"]);
+    assert_eq!(help("check"), ["0", "1", "2", "3"]);
+    assert_eq!(help("apply"), ["0", "1", "2", "3"]);
+    assert_eq!(help("watch"), ["0", "1", "2", "3"]);
 }

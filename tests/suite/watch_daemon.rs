@@ -78,7 +78,8 @@ fn drop_pair(dir: &Path, name: &str, case: Case) {
     fs::write(dir.join(format!("{name}.stl")), model).unwrap();
 }
 
-/// `tabby watch IN` with short settle and pairing times, JSON logs, and no standard input.
+/// `tabby watch IN` with short settle, pairing and unfinished-copy times, JSON logs, and no
+/// standard input.
 pub(crate) fn watch(input: &Path, extra: &[&str]) -> Command {
     let mut c = common::tabby();
     c.arg("watch")
@@ -88,6 +89,8 @@ pub(crate) fn watch(input: &Path, extra: &[&str]) -> Command {
             "0.3",
             "--pair-grace",
             "0.5",
+            "--unfinished-wait",
+            "1",
             "--log-format",
             "json",
         ])
@@ -390,6 +393,78 @@ fn a_model_written_slowly_is_not_taken_early() {
     );
 }
 
+/// A copy that pauses for longer than the settle (1.5 s against 0.3 s, as a network share
+/// may): the model is taken while incomplete, cannot be read, and is put back to wait for the
+/// rest, so the one outcome is the whole model textured.
+#[test]
+fn a_model_copied_with_long_pauses_is_waited_for() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    fs::create_dir(&input).unwrap();
+    fs::write(input.join("paused.tabby.json"), good_hints()).unwrap();
+    let mut daemon = common::tabby()
+        .arg("watch")
+        .arg(&input)
+        .args(["--settle", "0.3", "--unfinished-wait", "30"])
+        .stdin(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let model = sphere_stl();
+    let mut file = fs::File::create(input.join("paused.stl")).unwrap();
+    for chunk in model.chunks(model.len().div_ceil(3)) {
+        file.write_all(chunk).unwrap();
+        file.flush().unwrap();
+        std::thread::sleep(Duration::from_millis(1500));
+    }
+    drop(file);
+    let out = input.join("out");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while !out.join("paused.3mf").is_file() && !out.join("paused.error.json").is_file() {
+        assert!(Instant::now() < deadline, "no outcome");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    daemon.kill().unwrap();
+    daemon.wait().unwrap();
+    assert!(
+        out.join("paused.3mf").is_file(),
+        "the whole model was textured: {:?}",
+        fs::read_to_string(out.join("paused.error.json"))
+    );
+    assert!(!input.join("failed").exists(), "nothing failed on the way");
+}
+
+/// A copy that stops half-way and never goes on fails, but only after the wait, with an error
+/// file that says the copy seems to have stopped.
+#[test]
+fn a_copy_that_stops_half_way_fails_after_the_wait() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    fs::create_dir(&input).unwrap();
+    fs::write(input.join("half.tabby.json"), good_hints()).unwrap();
+    let model = sphere_stl();
+    fs::write(input.join("half.stl"), &model[..model.len() / 2]).unwrap();
+    let written = Instant::now();
+    let mut daemon = watch(&input, &["--once"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let status = wait_for(&mut daemon, Duration::from_secs(120));
+    assert_eq!(status.code(), Some(1), "one job failed");
+    assert!(
+        written.elapsed() >= Duration::from_secs(1),
+        "failed before the wait was over"
+    );
+    let error: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(input.join("out/half.error.json")).unwrap())
+            .unwrap();
+    assert_eq!(error["error"]["kind"], "model", "{error}");
+    let hint = error["error"]["hint"].as_str().unwrap_or_default();
+    assert!(hint.contains("stopped part-way"), "{error}");
+    assert!(input.join("failed/half.stl").is_file());
+}
+
 #[test]
 fn two_daemons_on_one_folder_do_no_job_twice() {
     let dir = tempfile::tempdir().unwrap();
@@ -413,7 +488,9 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
     let (mut b, log_b) = spawn(&["--poll", "0.2"]);
     wait_for(&mut a, Duration::from_secs(300));
     wait_for(&mut b, Duration::from_secs(300));
-    let mut started: BTreeMap<String, usize> = BTreeMap::new();
+    // Runs that ended the job: a truncated model's first runs end by putting it back to wait
+    // for the rest of its copy, which does not count.
+    let mut started: BTreeMap<String, i64> = BTreeMap::new();
     let mut per_daemon = [0, 0];
     for (i, log) in [log_a.join().unwrap(), log_b.join().unwrap()]
         .iter()
@@ -423,10 +500,14 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
             let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
                 continue;
             };
-            if v["fields"]["message"] == "started" {
+            let message = v["fields"]["message"].as_str().unwrap_or_default();
+            if message == "started" {
                 let job = v["fields"]["job"].as_str().unwrap().to_owned();
                 *started.entry(job).or_default() += 1;
                 per_daemon[i] += 1;
+            } else if message.starts_with("cannot be read yet") {
+                let job = v["fields"]["job"].as_str().unwrap().to_owned();
+                *started.entry(job).or_default() -= 1;
             }
         }
     }
