@@ -368,17 +368,17 @@ impl Daemon<'_> {
                 self.known_done.remove(&path);
                 self.retry_at.remove(&path);
                 match self.unfinished.get(&path) {
-                    Some((held, since)) if *held == signature => {
-                        if now.duration_since(*since) < self.options.unfinished_wait {
-                            waiting.push(job_name(&path));
-                            continue;
-                        }
-                    }
                     // It changed: more of it arrived, so it may wait again.
-                    Some(_) => {
+                    Some((held, _)) if *held != signature => {
                         self.unfinished.remove(&path);
                     }
-                    None => {}
+                    Some((_, since))
+                        if now.duration_since(*since) < self.options.unfinished_wait =>
+                    {
+                        waiting.push(job_name(&path));
+                        continue;
+                    }
+                    _ => {}
                 }
                 models.push((
                     path.clone(),
