@@ -74,8 +74,10 @@
 //! apply, an empty shape or chart, a chart that does not belong to the mesh, a demonstrated unit
 //! outside the region, and more units than the limit.
 
+mod choose;
 pub mod domain;
 mod error;
+mod generator;
 mod keep;
 pub mod lattice;
 mod placed;
@@ -93,8 +95,8 @@ use crate::mesh::Mesh;
 use crate::param::Chart;
 use crate::shape::PolygonWithHoles;
 use domain::Domain;
+use generator::{Context, Steps};
 use glam::DVec2;
-use lattice::{Candidate, Snap, Spec};
 
 /// One demonstrated unit, already projected to the surface and mapped into the chart.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,17 +174,6 @@ pub struct Placement {
     pub demonstrated: Option<usize>,
 }
 
-fn name(p: Pattern) -> &'static str {
-    match p {
-        Pattern::Auto => "auto",
-        Pattern::Single => "single",
-        Pattern::Line => "line",
-        Pattern::Grid => "grid",
-        Pattern::Stroke => "stroke",
-        Pattern::Scatter => "scatter",
-    }
-}
-
 /// The outer rings of `shape` for a unit at `center`, turned by `rotation` degrees and scaled.
 pub fn footprint(
     shape: &[PolygonWithHoles],
@@ -210,377 +201,49 @@ fn shortest(d: DVec2, period: Option<DVec2>) -> DVec2 {
 /// # Errors
 /// See [`PatternError`].
 pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
-    let demo = input.demonstrated;
-    if demo.is_empty() {
-        return Err(PatternError::NoDemonstration);
-    }
-    for (unit, d) in demo.iter().enumerate() {
-        let bad = |what, value| Err(PatternError::InvalidDemonstration { unit, what, value });
-        if !d.uv.is_finite() {
-            return bad("uv", if d.uv.x.is_finite() { d.uv.y } else { d.uv.x });
-        }
-        if !d.rotation.is_finite() {
-            return bad("rotation", d.rotation);
-        }
-        if !(d.scale.is_finite() && d.scale > 0.0) {
-            return bad("scale", d.scale);
-        }
-    }
-    if !input.shape.iter().any(|p| p.outer.len() >= 3) {
-        return Err(PatternError::EmptyShape);
-    }
-    let chart = input.chart;
-    if chart.faces.is_empty() || chart.faces.len() != chart.corner_uv.len() {
-        return Err(PatternError::EmptyChart {
-            faces: chart.faces.len(),
-            uvs: chart.corner_uv.len(),
-        });
-    }
-    let domain =
-        Domain::new(input.mesh, chart).map_err(|face| PatternError::ChartMismatch { face })?;
-    let stroke = match input.stroke {
-        Some(s) => {
-            if let Some(point) = s.iter().position(|p| !p.is_finite()) {
-                return Err(PatternError::NonFiniteStroke { point });
-            }
-            Some(stroke::unwrap(s, domain.period)).filter(|l| l.len() >= 2)
-        }
-        None => None,
+    choose::validate(input)?;
+    let domain = Domain::new(input.mesh, input.chart)
+        .map_err(|face| PatternError::ChartMismatch { face })?;
+    let stroke = choose::stroke_in_domain(input.stroke, domain.period)?;
+    let choice = choose::choose(input, stroke.is_some())?;
+    let steps = Steps::new(input.demonstrated, &domain);
+    let first_axis = choose::first_axis(input, &steps)?;
+    let choice = choose::collinear_fallback(choice, &steps, input.options.collinear_degrees)?;
+    let count = choose::count_rule(input, choice.kind)?;
+    let kind = choice.kind;
+    let mut report = choose::report(input, choice, first_axis, domain.period);
+    let cx = Context {
+        input,
+        domain: &domain,
+        steps,
+        count,
+        axis_angle: first_axis.y.atan2(first_axis.x).to_degrees(),
+        margin: margin(input),
     };
-    let mut reason = None;
-    let chosen = match input.pattern {
-        Pattern::Auto => {
-            let (kind, why) = match (&stroke, demo.len()) {
-                (Some(_), _) => (PatternKind::Stroke, "a stroke was drawn"),
-                (None, 1) => (PatternKind::Single, "one demonstrated unit"),
-                (None, 2) => (PatternKind::Line, "two demonstrated units"),
-                (None, 3) => (PatternKind::Grid, "three demonstrated units"),
-                (None, _) => (PatternKind::Single, "four or more demonstrated units"),
-            };
-            reason = Some(format!("auto: {why}"));
-            kind
-        }
-        Pattern::Single => PatternKind::Single,
-        Pattern::Line => PatternKind::Line,
-        Pattern::Grid => PatternKind::Grid,
-        Pattern::Stroke => PatternKind::Stroke,
-        Pattern::Scatter => PatternKind::Scatter,
+    let made = match kind {
+        PatternKind::Single => generator::single(&cx),
+        PatternKind::Line => lattice::line_or_grid(&cx, false)?,
+        PatternKind::Grid => lattice::line_or_grid(&cx, true)?,
+        PatternKind::Stroke => stroke::along(&cx, stroke.as_deref().unwrap_or_default())?,
+        PatternKind::Scatter => scatter::scatter(&cx)?,
     };
-    let needed = match chosen {
-        PatternKind::Single => 1,
-        PatternKind::Grid => 3,
-        _ => 2,
-    };
-    if demo.len() < needed {
-        return Err(PatternError::TooFewUnits {
-            pattern: name(input.pattern),
-            needed,
-            got: demo.len(),
-        });
-    }
-    if chosen == PatternKind::Stroke && stroke.is_none() {
-        return Err(PatternError::NoStroke);
-    }
-    let period = domain.period;
-    let step = |k: usize| -> Result<DVec2, PatternError> {
-        let d = shortest(demo[k].uv - demo[0].uv, period);
-        let distance = d.length();
-        if distance <= 1e-9 * domain.diagonal().max(f64::MIN_POSITIVE) {
-            return Err(PatternError::CoincidentUnits {
-                first: 0,
-                second: k,
-                distance,
-            });
-        }
-        Ok(d)
-    };
-    let first_axis = if demo.len() >= 2 {
-        step(1)?.normalize()
-    } else {
-        let a = input.first_axis;
-        if !(a.is_finite() && a.length() > 0.0) {
-            return Err(PatternError::InvalidFirstAxis { x: a.x, y: a.y });
-        }
-        a.normalize()
-    };
-    let mut chosen = chosen;
-    if chosen == PatternKind::Grid {
-        let (a, b) = (step(1)?, step(2)?);
-        let angle = (a.perp_dot(b).abs() / (a.length() * b.length()))
-            .asin()
-            .to_degrees();
-        if angle < input.options.collinear_degrees {
-            chosen = PatternKind::Line;
-            reason = Some(format!(
-                "the third unit lies {angle:.2}° off the line through the first two (under {}°): \
-                 the units are nearly collinear, so the pattern is a line",
-                input.options.collinear_degrees
-            ));
-        }
-    }
-    let count = match (input.count, chosen) {
-        (None, _) => [None, None],
-        (Some(Count::Along(n)), PatternKind::Grid) => [Some(n), None],
-        (Some(Count::Grid(n, m)), PatternKind::Grid) => [Some(n), Some(m)],
-        (Some(Count::Along(n)), PatternKind::Line | PatternKind::Stroke | PatternKind::Scatter) => {
-            [Some(n), None]
-        }
-        (Some(Count::Grid(n, _)), PatternKind::Line) if input.pattern == Pattern::Grid => {
-            [Some(n), None]
-        }
-        (Some(c), _) => {
-            let given = match c {
-                Count::Along(n) => format!("[{n}]"),
-                Count::Grid(n, m) => format!("[{n}, {m}]"),
-            };
-            return Err(PatternError::CountNotApplicable {
-                pattern: name(input.pattern),
-                given,
-            });
-        }
-    };
-    let along_needed: [u32; 2] = match chosen {
-        PatternKind::Grid => [2, 2],
-        PatternKind::Scatter => [demo.len() as u32, 0],
-        _ => [2, 0],
-    };
-    for axis in 0..2 {
-        if let Some(n) = count[axis]
-            && n < along_needed[axis]
-        {
-            return Err(PatternError::CountBelowDemonstrated {
-                axis,
-                count: n,
-                needed: along_needed[axis],
-            });
-        }
-    }
+    made.report.apply(&mut report);
+    keep::finish(input, &domain, made.candidates, report)
+}
 
+/// The largest footprint radius of a demonstrated unit: the shape's radius times the largest
+/// scale.
+fn margin(input: &PatternInput) -> f64 {
     let radius = input
         .shape
         .iter()
         .flat_map(|p| p.outer.iter())
         .map(|q| q.length())
         .fold(0.0, f64::max);
-    let axis_angle = first_axis.y.atan2(first_axis.x).to_degrees();
-    let mut report = PatternReport {
-        pattern: chosen,
-        reason,
-        first_axis: [first_axis.x, first_axis.y],
-        steps: Vec::new(),
-        spacing: Vec::new(),
-        snap: None,
-        period: period.map(|t| [t.x, t.y]),
-        units_around: None,
-        rotation_step_degrees: [0.0; 2],
-        scale_ratio: [1.0; 2],
-        units: 0,
-        demonstrated: 0,
-        dropped_outside: 0,
-        count: match input.count {
-            Some(Count::Along(n)) => Some([n, 0]),
-            Some(Count::Grid(n, m)) => Some([n, m]),
-            None => None,
-        },
-        sector_apex: None,
-        rings: Vec::new(),
-        notes: Vec::new(),
-    };
-    if period.is_none() && chart.report.seam_rotation_degrees.is_some() {
-        report.notes.push(format!(
-            "the region is a tapered annulus (seam rotation {:.2}°), charted with a cut: no unit \
-             is imprinted across the cut, and whole units stay off it",
-            chart.report.seam_rotation_degrees.unwrap_or(0.0)
-        ));
-    }
-    let rot_step = |k: usize| demo.get(k).map_or(0.0, |d| d.rotation - demo[0].rotation);
-    let scale_ratio = |k: usize| demo.get(k).map_or(1.0, |d| d.scale / demo[0].scale);
-    let scale_bound = demo.iter().map(|d| d.scale).fold(0.0, f64::max);
-    let margin = radius * scale_bound;
-
-    let candidates: Vec<Candidate> = match chosen {
-        PatternKind::Single => demo
-            .iter()
-            .enumerate()
-            .map(|(k, d)| Candidate {
-                centre: d.uv,
-                rotation: axis_angle + d.rotation,
-                scale: d.scale,
-                index: [k as i64, 0],
-            })
-            .collect(),
-        PatternKind::Line | PatternKind::Grid => {
-            let a = step(1)?;
-            let b = if chosen == PatternKind::Grid {
-                Some(step(2)?)
-            } else {
-                None
-            };
-            let spec = Spec {
-                origin: demo[0].uv,
-                a,
-                b,
-                rotation: [
-                    demo[0].rotation,
-                    rot_step(1),
-                    if b.is_some() { rot_step(2) } else { 0.0 },
-                ],
-                scale: [
-                    demo[0].scale,
-                    scale_ratio(1),
-                    if b.is_some() { scale_ratio(2) } else { 1.0 },
-                ],
-                count,
-            };
-            report.rotation_step_degrees = [spec.rotation[1], spec.rotation[2]];
-            report.scale_ratio = [spec.scale[1], spec.scale[2]];
-            let sector = if period.is_none() {
-                taper::sector(input.mesh, chart)
-            } else {
-                None
-            };
-            if let Some(sec) = sector
-                && let Some(r) = taper::rings(&sec, &spec, &chart.corner_uv, margin)
-            {
-                report.steps = std::iter::once(r.step)
-                    .chain(b)
-                    .map(|v| [v.x, v.y])
-                    .collect();
-                report.spacing = std::iter::once(r.step)
-                    .chain(b)
-                    .map(|v| v.length())
-                    .collect();
-                report.units_around = Some(r.around);
-                report.rings = r.rings;
-                report.sector_apex = Some([sec.apex.x, sec.apex.y]);
-                report.snap = Some(Snap {
-                    from: vec![[a.x, a.y]],
-                    to: vec![[r.step.x, r.step.y]],
-                    period_in_steps: [r.around, 0],
-                    relative_change: (r.step - a).length() / a.length(),
-                });
-                report.notes.push(format!(
-                    "rings about the sector's apex ({:.3}, {:.3}), sector angle {:.3}°: each ring \
-                     has its own whole count at the first ring's spacing; units that would cross \
-                     the cut are dropped",
-                    sec.apex.x,
-                    sec.apex.y,
-                    sec.angle.to_degrees()
-                ));
-                r.candidates
-            } else {
-                // A snap must not make neighbours overlap that the demonstration keeps apart.
-                let shape = input.shape;
-                let touch = |a: DVec2, b: Option<DVec2>, i: f64, j: f64| {
-                    let offset = i * a + j * b.unwrap_or(DVec2::ZERO);
-                    let base = footprint(shape, DVec2::ZERO, spec.rotation[0], spec.scale[0]);
-                    let other = footprint(
-                        shape,
-                        offset,
-                        spec.rotation[0] + i * spec.rotation[1] + j * spec.rotation[2],
-                        spec.scale[0] * spec.scale[1].powf(i) * spec.scale[2].powf(j),
-                    );
-                    base.iter()
-                        .any(|p| other.iter().any(|q| crate::shape::ring::rings_touch(p, q)))
-                };
-                let neighbours: &[(f64, f64)] = if b.is_some() {
-                    &[(1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, -1.0)]
-                } else {
-                    &[(1.0, 0.0)]
-                };
-                let acceptable = |a2: DVec2, b2: Option<DVec2>| {
-                    neighbours
-                        .iter()
-                        .all(|&(i, j)| !touch(a2, b2, i, j) || touch(a, b, i, j))
-                };
-                let g =
-                    lattice::generate(&spec, &domain, margin, input.options.max_units, acceptable)?;
-                report.steps = std::iter::once(g.steps.0)
-                    .chain(g.steps.1)
-                    .map(|v| [v.x, v.y])
-                    .collect();
-                report.spacing = std::iter::once(g.steps.0)
-                    .chain(g.steps.1)
-                    .map(|v| v.length())
-                    .collect();
-                if let Some(s) = &g.snap {
-                    report.units_around =
-                        (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
-                    let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
-                        + s.period_in_steps[1] as f64 * spec.rotation[2];
-                    if (turn / 360.0 - (turn / 360.0).round()).abs() > 1e-9
-                        || (spec.scale[1] != 1.0 || spec.scale[2] != 1.0)
-                    {
-                        report.notes.push(
-                        "the rotation or scale progression does not come back to its start after \
-                         a whole turn: it breaks just before the first unit"
-                            .into(),
-                    );
-                    }
-                } else if period.is_some() {
-                    report.notes.push(
-                        "the line runs across the chart more than around it: a helix, not snapped"
-                            .into(),
-                    );
-                }
-                report.snap = g.snap;
-                g.candidates
-            }
-        }
-        PatternKind::Stroke => {
-            let line = stroke.as_deref().unwrap_or_default();
-            let s = step(1)?.length();
-            report.spacing = vec![s];
-            report.rotation_step_degrees = [rot_step(1), 0.0];
-            report.scale_ratio = [scale_ratio(1), 1.0];
-            let total: f64 = line.windows(2).map(|w| w[0].distance(w[1])).sum();
-            if total / s > input.options.max_units as f64 {
-                return Err(PatternError::TooManyUnits {
-                    estimated: (total / s) as u64,
-                    limit: input.options.max_units,
-                });
-            }
-            stroke::generate(
-                line,
-                demo[0].uv,
-                s,
-                [demo[0].rotation, rot_step(1)],
-                [demo[0].scale, scale_ratio(1)],
-                count[0],
-            )
-        }
-        PatternKind::Scatter => {
-            let s = step(1)?.length();
-            report.spacing = vec![s];
-            let area: f64 = chart
-                .corner_uv
-                .iter()
-                .map(|q| (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / 2.0)
-                .sum();
-            let estimate = area / (s * s * 0.5);
-            if estimate > input.options.max_units as f64 {
-                return Err(PatternError::TooManyUnits {
-                    estimated: estimate as u64,
-                    limit: input.options.max_units,
-                });
-            }
-            let seeds: Vec<DVec2> = demo.iter().map(|d| d.uv).collect();
-            let limit = count[0].map_or(usize::MAX, |n| n as usize);
-            let points = scatter::sample(&domain, &seeds, s, input.seed, limit);
-            points
-                .into_iter()
-                .enumerate()
-                .map(|(k, c)| {
-                    let d = demo.get(k).unwrap_or(&demo[0]);
-                    Candidate {
-                        centre: if k < demo.len() { d.uv } else { c },
-                        rotation: axis_angle + d.rotation,
-                        scale: d.scale,
-                        index: [k as i64, 0],
-                    }
-                })
-                .collect()
-        }
-    };
-    keep::finish(input, &domain, candidates, report)
+    let scale_bound = input
+        .demonstrated
+        .iter()
+        .map(|d| d.scale)
+        .fold(0.0, f64::max);
+    radius * scale_bound
 }

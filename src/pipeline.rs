@@ -42,6 +42,7 @@ pub mod measure;
 mod model;
 mod overlap;
 mod parts;
+mod plan;
 pub mod report;
 mod stage;
 pub mod suggest;
@@ -51,16 +52,16 @@ pub use error::{ErrorClass, PipelineError};
 pub use suggest::{Suggestion, suggest};
 
 use crate::hints::{self, HintsError, Location, Region};
+use crate::io::threemf::PartsPlacement;
 use crate::io::{Format, ReadError};
 use crate::mesh::Mesh;
 use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::verify::{self, Failure};
 use model::{encode, load, pick_object};
-use overlap::{FaceOrigin, Footprints};
-use parts::Separated;
+use overlap::Footprints;
 use report::{HintsSource, Report, TextureReport, Timings, Tool, Verification};
-use stage::{TextureJob, apply_texture};
+use stage::{TextureJob, TexturePart, Textured, apply_texture};
 use std::path::Path;
 use std::time::Instant;
 
@@ -128,14 +129,84 @@ struct Loaded {
     /// The hints in the model's unit.
     hints: hints::Hints,
     source: model::Source,
-    targets: Vec<model::Target>,
+    /// The model's objects, in the file's order.
+    objects: Vec<ObjectJob>,
     unit: crate::io::Unit,
     /// The object of each texture.
     assignment: Vec<usize>,
-    /// Per object, its welded mesh if a texture goes on it.
-    current: Vec<Option<Mesh>>,
-    /// Per textured object, its volume and intersecting face pairs before texturing.
-    before: Vec<Option<(f64, usize)>>,
+}
+
+/// One object of the model through a run: as the file holds it, and what the run has made of
+/// it so far.
+struct ObjectJob {
+    /// The object as read.
+    target: model::Target,
+    /// Its welded mesh if a texture goes on it: the textured mesh once its textures are applied
+    /// (taken while one works on it).
+    mesh: Option<Mesh>,
+    /// Before texturing, for an object a texture goes on.
+    before: Option<Before>,
+    /// Which texture each face of its mesh belongs to.
+    footprints: Footprints,
+    /// With [`RunOptions::separate_volume`], its bumps so far, every texture's together.
+    texture_part: Option<Mesh>,
+    /// Its verdict, once verified.
+    verification: Option<Verification>,
+    /// Where its parts went in the 3MF, once written as a base and a texture part.
+    placement: Option<PartsPlacement>,
+}
+
+/// A textured object's input, to compare the result with.
+#[derive(Clone, Copy, Debug)]
+struct Before {
+    volume: f64,
+    /// Intersecting face pairs.
+    crossings: usize,
+}
+
+impl ObjectJob {
+    /// `target`, before any work.
+    fn new(target: model::Target) -> ObjectJob {
+        ObjectJob {
+            target,
+            mesh: None,
+            before: None,
+            footprints: Footprints::default(),
+            texture_part: None,
+            verification: None,
+            placement: None,
+        }
+    }
+
+    /// Welds the object's mesh for texturing and records its volume and crossings.
+    ///
+    /// # Errors
+    /// [`PipelineError::NotSolid`] when the welded mesh is not a closed, oriented solid.
+    fn weld(&mut self, model_path: &Path) -> Result<(), PipelineError> {
+        let welded = weld(&self.target.mesh, &WeldOptions::DEFAULT).mesh;
+        let check = validate(&welded, &ValidateOptions::DEFAULT);
+        if !check.is_printable() {
+            return Err(PipelineError::NotSolid {
+                path: model_path.to_owned(),
+                object: self.target.label.clone(),
+                reason: check.errors().join("; "),
+            });
+        }
+        self.before = Some(Before {
+            volume: check.volume,
+            crossings: check.self_intersections.as_ref().map_or(0, |f| f.count),
+        });
+        self.mesh = Some(welded);
+        Ok(())
+    }
+
+    /// Adds the bumps of one texture to the object's texture part.
+    fn add_part(&mut self, part: TexturePart) {
+        match &mut self.texture_part {
+            Some(m) => m.append(&part.mesh),
+            none => *none = Some(part.mesh),
+        }
+    }
 }
 
 fn load_all(
@@ -164,35 +235,20 @@ fn load_all(
     if separate_volume {
         check_separable(&hints, &source, &targets, &assignment, &located)?;
     }
-    let mut current: Vec<Option<Mesh>> = vec![None; targets.len()];
-    let mut before: Vec<Option<(f64, usize)>> = vec![None; targets.len()];
+    let mut objects: Vec<ObjectJob> = targets.into_iter().map(ObjectJob::new).collect();
     for &k in &assignment {
-        if current[k].is_some() {
-            continue;
+        if objects[k].mesh.is_none() {
+            objects[k].weld(model_path)?;
         }
-        let welded = weld(&targets[k].mesh, &WeldOptions::DEFAULT).mesh;
-        let check = validate(&welded, &ValidateOptions::DEFAULT);
-        if !check.is_printable() {
-            return Err(PipelineError::NotSolid {
-                path: model_path.to_owned(),
-                object: targets[k].label.clone(),
-                reason: check.errors().join("; "),
-            });
-        }
-        let crossings = check.self_intersections.as_ref().map_or(0, |f| f.count);
-        before[k] = Some((check.volume, crossings));
-        current[k] = Some(welded);
     }
     Ok(Loaded {
         text,
         hints_file,
         hints,
         source,
-        targets,
+        objects,
         unit,
         assignment,
-        current,
-        before,
     })
 }
 
@@ -238,12 +294,7 @@ fn check_separable(
 }
 
 /// The signature of one texture's work: the object's current mesh in, its next mesh out.
-type TextureStep<'s> = dyn FnMut(
-        Mesh,
-        &TextureJob,
-        &mut Timings,
-        &mut Vec<String>,
-    ) -> Result<(Mesh, TextureReport, Option<FaceOrigin>), PipelineError>
+type TextureStep<'s> = dyn FnMut(Mesh, &TextureJob, &mut Timings, &mut Vec<String>) -> Result<Textured, PipelineError>
     + 's;
 
 /// Runs `step` on every texture in order, each on the mesh its object has by then.
@@ -261,24 +312,23 @@ fn each_texture(
     };
     let tolerance = options.flatten_tolerance_mm / loaded.unit.in_mm();
     let mut reports = Vec::new();
-    let mut textured_before = vec![false; loaded.targets.len()];
-    let mut footprints = Footprints::new(loaded.targets.len());
     for (i, texture) in loaded.hints.textures.iter().enumerate() {
-        let k = loaded.assignment[i];
-        let mesh = loaded.current[k]
+        let object = &mut loaded.objects[loaded.assignment[i]];
+        let mesh = object
+            .mesh
             .take()
             .expect("every assigned object was loaded");
-        if textured_before[k] && matches!(texture.region, Region::Faces(_)) {
+        if object.footprints.textured() && matches!(texture.region, Region::Faces(_)) {
             return Err(PipelineError::Unsupported {
                 at: located.at(format!("/textures/{i}/region")),
                 message: "a `faces` region is only valid for the first texture on an object".into(),
             });
         }
-        let target = &loaded.targets[k];
-        let owner = footprints.owner(k).map(<[u32]>::to_vec);
+        let target = &object.target;
+        let owner = object.footprints.owner().map(<[u32]>::to_vec);
         let job = TextureJob {
             index: i,
-            object: k,
+            object: loaded.assignment[i],
             texture,
             label: &target.label,
             base_dir: hints_path.parent().unwrap_or(Path::new(".")),
@@ -290,11 +340,13 @@ fn each_texture(
             owner: owner.as_deref(),
             located: &located,
         };
-        let (mesh, report, faces) = step(mesh, &job, timings, warnings)?;
-        footprints.add(&job, faces.as_ref())?;
-        textured_before[k] = true;
-        loaded.current[k] = Some(mesh);
-        reports.push(report);
+        let done = step(mesh, &job, timings, warnings)?;
+        object.footprints.add(&job, done.faces.as_ref())?;
+        if let Some(part) = done.part {
+            object.add_part(part);
+        }
+        object.mesh = Some(done.mesh);
+        reports.push(done.report);
     }
     Ok(reports)
 }
@@ -351,6 +403,65 @@ fn verify_mesh(mesh: &Mesh, crossings_allowed: usize) -> MeshVerdict {
     }
 }
 
+/// Verifies every textured object, its base and its texture part one by one, and records the
+/// verdict in it.
+///
+/// # Errors
+/// [`PipelineError::Verification`] for the first object that fails.
+fn verify_objects(
+    objects: &mut [ObjectJob],
+    warnings: &mut Vec<String>,
+) -> Result<(), PipelineError> {
+    for object in objects {
+        let (Some(mesh), Some(before)) = (&object.mesh, object.before) else {
+            continue;
+        };
+        let label = &object.target.label;
+        let base = verify_mesh(mesh, before.crossings);
+        let texture = object.texture_part.as_ref().map(|m| verify_mesh(m, 0));
+        let mut errors = base.errors.clone();
+        if let Some(t) = &texture {
+            for e in &mut errors {
+                *e = format!("base part: {e}");
+            }
+            errors.extend(t.errors.iter().map(|e| format!("texture part: {e}")));
+        }
+        if !errors.is_empty() {
+            return Err(PipelineError::Verification {
+                object: label.clone(),
+                errors,
+            });
+        }
+        if before.crossings > 0 {
+            warnings.push(format!(
+                "object {label}: the input already had {} intersecting face pairs",
+                before.crossings
+            ));
+        }
+        let both = std::iter::once(&base).chain(&texture);
+        object.verification = Some(Verification {
+            object: label.clone(),
+            checkers: base.checkers.clone(),
+            ok: true,
+            triangles: both.clone().map(|v| v.triangles).sum(),
+            volume_before: before.volume,
+            volume_after: both.clone().map(|v| v.volume).sum(),
+            self_intersections_before: before.crossings,
+            self_intersections_after: both.clone().map(|v| v.crossings).sum(),
+            errors,
+            layout: None,
+            parts: match &texture {
+                Some(t) => vec![
+                    parts::part_report("base", &base),
+                    parts::part_report("texture", t),
+                ],
+                None => Vec::new(),
+            },
+        });
+    }
+    Ok(())
+}
+
 /// Runs the whole job on the model at `model_path` with the hints at `hints_path`.
 ///
 /// # Errors
@@ -366,96 +477,41 @@ pub fn run(
     let mut loaded = load_all(model_path, hints_path, options.separate_volume)?;
     timings.load = started.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
-    let mut separated = Separated::new(loaded.targets.len());
     let reports = each_texture(
         &mut loaded,
         hints_path,
         options,
         &mut timings,
         &mut warnings,
-        &mut |mesh, job, timings, warnings| {
-            let done = apply_texture(mesh, job, options, timings, warnings)?;
-            if let Some(part) = done.part {
-                separated.add(job, part);
-            }
-            Ok((done.mesh, done.report, done.faces))
-        },
+        &mut |mesh, job, timings, warnings| apply_texture(mesh, job, options, timings, warnings),
     )?;
-    let Separated { textures, .. } = separated;
     let Loaded {
         hints_file,
         source,
-        targets,
+        mut objects,
         unit,
-        current,
-        before,
         ..
     } = loaded;
 
     (options.progress)("verifying the result");
     let t = Instant::now();
-    let mut verification = Vec::new();
-    // The object of each verification entry.
-    let mut verified = Vec::new();
-    for (k, mesh) in current.iter().enumerate() {
-        let (Some(mesh), Some((volume_before, crossings_before))) = (mesh, before[k]) else {
-            continue;
-        };
-        let label = &targets[k].label;
-        let base = verify_mesh(mesh, crossings_before);
-        let texture = textures[k].as_ref().map(|m| verify_mesh(m, 0));
-        let mut errors = base.errors.clone();
-        if let Some(t) = &texture {
-            for e in &mut errors {
-                *e = format!("base part: {e}");
-            }
-            errors.extend(t.errors.iter().map(|e| format!("texture part: {e}")));
-        }
-        if !errors.is_empty() {
-            return Err(PipelineError::Verification {
-                object: label.clone(),
-                errors,
-            });
-        }
-        if crossings_before > 0 {
-            warnings.push(format!(
-                "object {label}: the input already had {crossings_before} intersecting face pairs"
-            ));
-        }
-        let both = std::iter::once(&base).chain(&texture);
-        verified.push(k);
-        verification.push(Verification {
-            object: label.clone(),
-            checkers: base.checkers.clone(),
-            ok: true,
-            triangles: both.clone().map(|v| v.triangles).sum(),
-            volume_before,
-            volume_after: both.clone().map(|v| v.volume).sum(),
-            self_intersections_before: crossings_before,
-            self_intersections_after: both.clone().map(|v| v.crossings).sum(),
-            errors,
-            layout: None,
-            parts: match &texture {
-                Some(t) => vec![
-                    parts::part_report("base", &base),
-                    parts::part_report("texture", t),
-                ],
-                None => Vec::new(),
-            },
-        });
-    }
+    verify_objects(&mut objects, &mut warnings)?;
     timings.verify = t.elapsed().as_secs_f64();
 
     (options.progress)("writing the 3MF");
     let t = Instant::now();
     // The writer adds `tabby:version` itself.
     let metadata = vec![("hints_sha256".to_owned(), hints_file.hash.clone())];
-    let names: Vec<[String; 2]> = targets.iter().map(parts::part_names).collect();
-    let (model, placements) = encode(source, &targets, current, textures, &names, unit, metadata)?;
-    for (v, &k) in verification.iter_mut().zip(&verified) {
-        if let Some(placement) = &placements[k] {
-            parts::place(v, placement, &names[k]);
+    let model = encode(source, &mut objects, unit, metadata)?;
+    let mut verification = Vec::new();
+    for object in objects {
+        let Some(mut v) = object.verification else {
+            continue;
+        };
+        if let Some(placement) = &object.placement {
+            parts::place(&mut v, placement, &parts::part_names(&object.target));
         }
+        verification.push(v);
     }
     timings.write = t.elapsed().as_secs_f64();
     Ok(Outcome {

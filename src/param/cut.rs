@@ -224,142 +224,222 @@ fn turning(sums: &[f64], ring: &[u32]) -> f64 {
 
 /// Chooses the cuts of `region` and the unknowns of its chart.
 pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError> {
-    let n = region.vertex_count();
     let graph = Graph::new(region);
     let sums = angle_sums(region);
-    let mut cut = vec![false; region.adjacency.edge_count()];
-    let mut border = region.on_boundary.clone();
-    let mut cut_edges = Vec::new();
-
-    let mut cones: Vec<u32> = (0..n as u32)
-        .filter(|&v| {
-            !region.on_boundary[v as usize]
-                && (std::f64::consts::TAU - sums[v as usize]).abs() > options.cone_deficit
-        })
-        .collect();
-    cones.sort_by(|&a, &b| {
-        let d = |v: u32| (std::f64::consts::TAU - sums[v as usize]).abs();
-        d(b).total_cmp(&d(a)).then(a.cmp(&b))
-    });
-
-    let mut seam = vec![false; cut.len()];
-    let mut seam_path = Vec::new();
-    let mut taper = None;
+    let cones = cones(region, &sums, options);
+    let mut cuts = Cuts {
+        cut: vec![false; region.adjacency.edge_count()],
+        border: region.on_boundary.clone(),
+        cut_edges: Vec::new(),
+        seam: vec![false; region.adjacency.edge_count()],
+        seam_path: Vec::new(),
+        taper: None,
+    };
     match region.kind {
         TopologyKind::Disk => {}
-        TopologyKind::Annulus => {
-            let (a, b) = (
-                turning(&sums, &region.loops[0]),
-                turning(&sums, &region.loops[1]),
-            );
-            let t = 0.5 * (a - b);
-            taper = Some(t);
-            // A tapered annulus's seam is a real cut that no unit may cross: start it from
-            // the first loop's vertex farthest from the point to avoid.
-            let far = options
-                .avoid
-                .filter(|_| t.abs() > options.taper_angle)
-                .and_then(|p| {
-                    region.loops[0].iter().copied().max_by(|&u, &v| {
-                        let d = |w: u32| region.mesh.positions[w as usize].distance_squared(p);
-                        d(u).total_cmp(&d(v)).then(v.cmp(&u))
-                    })
-                });
-            let sources = match far {
-                Some(v) => vec![v],
-                None => region.loops[0].clone(),
-            };
-            let search = graph.search(&sources, |v| {
-                region.on_boundary[v as usize] && !region.loops[0].contains(&v)
+        TopologyKind::Annulus => cuts.annulus_seam(region, &graph, &sums, options)?,
+        TopologyKind::Closed => cuts.open_closed(region, &graph, &cones)?,
+        TopologyKind::MultiplyConnected { .. } => cuts.join_loops(region, &graph)?,
+    }
+    let cut_cones = cuts.cut_cones(region, &graph, &cones)?;
+    if region.kind == TopologyKind::Annulus {
+        Ok(annulus_plan(region, cuts, cut_cones, options))
+    } else {
+        disk_plan(region, cuts, cut_cones)
+    }
+}
+
+/// The interior vertices whose angle deficit exceeds [`ChartOptions::cone_deficit`], the
+/// largest deficit first.
+fn cones(region: &Region, sums: &[f64], options: &ChartOptions) -> Vec<u32> {
+    let deficit = |v: u32| (std::f64::consts::TAU - sums[v as usize]).abs();
+    let mut cones: Vec<u32> = (0..region.vertex_count() as u32)
+        .filter(|&v| !region.on_boundary[v as usize] && deficit(v) > options.cone_deficit)
+        .collect();
+    cones.sort_by(|&a, &b| deficit(b).total_cmp(&deficit(a)).then(a.cmp(&b)));
+    cones
+}
+
+/// The cuts chosen so far.
+struct Cuts {
+    /// Per edge, whether it is cut.
+    cut: Vec<bool>,
+    /// Per vertex, whether it is on the border (the boundary or a cut).
+    border: Vec<bool>,
+    /// The cut edges, in the order they were cut.
+    cut_edges: Vec<u32>,
+    /// An annulus: per edge, whether it is on the seam.
+    seam: Vec<bool>,
+    /// An annulus: the seam's vertices from one loop to the other.
+    seam_path: Vec<u32>,
+    /// An annulus: half the difference of its loops' turning.
+    taper: Option<f64>,
+}
+
+impl Cuts {
+    /// An annulus's seam, from the first loop to the second. A tapered annulus's seam is a
+    /// real cut that no unit may cross: it starts from the first loop's vertex farthest from
+    /// the point to avoid.
+    fn annulus_seam(
+        &mut self,
+        region: &Region,
+        graph: &Graph,
+        sums: &[f64],
+        options: &ChartOptions,
+    ) -> Result<(), ChartError> {
+        let (a, b) = (
+            turning(sums, &region.loops[0]),
+            turning(sums, &region.loops[1]),
+        );
+        let t = 0.5 * (a - b);
+        self.taper = Some(t);
+        let far = options
+            .avoid
+            .filter(|_| t.abs() > options.taper_angle)
+            .and_then(|p| {
+                region.loops[0].iter().copied().max_by(|&u, &v| {
+                    let d = |w: u32| region.mesh.positions[w as usize].distance_squared(p);
+                    d(u).total_cmp(&d(v)).then(v.cmp(&u))
+                })
             });
-            let end = search.reached.ok_or_else(|| unsupported(region))?;
-            seam_path = search.path_to(end);
-            let mut unused = vec![false; n];
-            mark_path(region, &seam_path, &mut seam, &mut unused);
-        }
-        TopologyKind::Closed => {
-            if cones.len() >= 2 {
-                border[cones[0] as usize] = true;
-            } else {
-                let far = |s: &Search| {
-                    (0..n as u32)
-                        .filter(|&v| s.dist[v as usize].is_finite())
-                        .max_by(|&a, &b| s.dist[a as usize].total_cmp(&s.dist[b as usize]))
-                        .unwrap_or(0)
-                };
-                let a = far(&graph.search(&[0], |_| false));
-                let from_a = graph.search(&[a], |_| false);
-                let b = far(&from_a);
-                if a == b {
-                    return Err(unsupported(region));
-                }
-                let path = from_a.path_to(b);
-                cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
-            }
-        }
-        TopologyKind::MultiplyConnected { .. } => {
-            border.fill(false);
-            for &v in &region.loops[0] {
-                border[v as usize] = true;
-            }
-            for ring in &region.loops[1..] {
-                let search = graph.search(ring, |v| border[v as usize]);
-                let end = search.reached.ok_or_else(|| unsupported(region))?;
-                let path = search.path_to(end);
-                cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
-                for &v in ring {
-                    border[v as usize] = true;
-                }
-            }
-        }
-    }
-
-    let mut cut_cones = Vec::new();
-    for &cone in &cones {
-        if border[cone as usize] {
-            if region.kind == TopologyKind::Closed && cut_cones.is_empty() {
-                cut_cones.push(cone);
-            }
-            continue;
-        }
-        let search = graph.search(&[cone], |v| border[v as usize]);
-        let end = search.reached.ok_or_else(|| unsupported(region))?;
-        let path = search.path_to(end);
-        cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
-        cut_cones.push(cone);
-    }
-
-    let mesh = &region.mesh;
-    let adjacency = &region.adjacency;
-    let (base, base_count) = corner_classes(mesh, adjacency, |e| cut[e as usize]);
-    let vertex_of = |class: &[u32], count: usize| {
-        let mut out = vec![0u32; count];
-        for (c, &k) in class.iter().enumerate() {
-            out[k as usize] = mesh.triangles[c / 3][c % 3];
-        }
-        out
-    };
-
-    if region.kind != TopologyKind::Annulus {
-        let loops = boundary_loops(adjacency, &base, base_count, |e| cut[e as usize])
-            .ok_or_else(|| unsupported(region))?;
-        let [boundary]: [Vec<u32>; 1] = loops.try_into().map_err(|_| unsupported(region))?;
-        return Ok(Plan {
-            layout: Layout {
-                corner_sheet: vec![0; base.len()],
-                unknown_vertex: vertex_of(&base, base_count),
-                corner_unknown: base,
-                periodic: false,
-            },
-            init: InitPlan::Disk { boundary },
-            cut_edges,
-            seam_edges: Vec::new(),
-            cones: cut_cones,
-            taper: None,
+        let sources = match far {
+            Some(v) => vec![v],
+            None => region.loops[0].clone(),
+        };
+        let search = graph.search(&sources, |v| {
+            region.on_boundary[v as usize] && !region.loops[0].contains(&v)
         });
+        let end = search.reached.ok_or_else(|| unsupported(region))?;
+        self.seam_path = search.path_to(end);
+        let mut unused = vec![false; region.vertex_count()];
+        mark_path(region, &self.seam_path, &mut self.seam, &mut unused);
+        Ok(())
     }
 
-    // The annulus: corners on the far side of the seam are on sheet 1.
+    /// A closed surface: opened at the largest cone when there are two or more, else cut
+    /// along a path between two far vertices.
+    fn open_closed(
+        &mut self,
+        region: &Region,
+        graph: &Graph,
+        cones: &[u32],
+    ) -> Result<(), ChartError> {
+        if cones.len() >= 2 {
+            self.border[cones[0] as usize] = true;
+            return Ok(());
+        }
+        let far = |s: &Search| {
+            (0..region.vertex_count() as u32)
+                .filter(|&v| s.dist[v as usize].is_finite())
+                .max_by(|&a, &b| s.dist[a as usize].total_cmp(&s.dist[b as usize]))
+                .unwrap_or(0)
+        };
+        let a = far(&graph.search(&[0], |_| false));
+        let from_a = graph.search(&[a], |_| false);
+        let b = far(&from_a);
+        if a == b {
+            return Err(unsupported(region));
+        }
+        let path = from_a.path_to(b);
+        self.mark(region, &path);
+        Ok(())
+    }
+
+    /// A multiply connected region: every inner loop joined to the border by a cut.
+    fn join_loops(&mut self, region: &Region, graph: &Graph) -> Result<(), ChartError> {
+        self.border.fill(false);
+        for &v in &region.loops[0] {
+            self.border[v as usize] = true;
+        }
+        for ring in &region.loops[1..] {
+            let search = graph.search(ring, |v| self.border[v as usize]);
+            let end = search.reached.ok_or_else(|| unsupported(region))?;
+            let path = search.path_to(end);
+            self.mark(region, &path);
+            for &v in ring {
+                self.border[v as usize] = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// Every cone not on the border cut to it; the cones cut (on a closed surface, the one it
+    /// was opened at first).
+    fn cut_cones(
+        &mut self,
+        region: &Region,
+        graph: &Graph,
+        cones: &[u32],
+    ) -> Result<Vec<u32>, ChartError> {
+        let mut cut_cones = Vec::new();
+        for &cone in cones {
+            if self.border[cone as usize] {
+                if region.kind == TopologyKind::Closed && cut_cones.is_empty() {
+                    cut_cones.push(cone);
+                }
+                continue;
+            }
+            let search = graph.search(&[cone], |v| self.border[v as usize]);
+            let end = search.reached.ok_or_else(|| unsupported(region))?;
+            let path = search.path_to(end);
+            self.mark(region, &path);
+            cut_cones.push(cone);
+        }
+        Ok(cut_cones)
+    }
+
+    /// Cuts along `path`.
+    fn mark(&mut self, region: &Region, path: &[u32]) {
+        let edges = mark_path(region, path, &mut self.cut, &mut self.border);
+        self.cut_edges.extend(edges);
+    }
+}
+
+/// Per class of `class` (a corner's class), the vertex its corners belong to.
+fn vertex_of(region: &Region, class: &[u32], count: usize) -> Vec<u32> {
+    let mut out = vec![0u32; count];
+    for (c, &k) in class.iter().enumerate() {
+        out[k as usize] = region.mesh.triangles[c / 3][c % 3];
+    }
+    out
+}
+
+/// The plan of a region cut to a disk: one boundary loop.
+fn disk_plan(region: &Region, cuts: Cuts, cut_cones: Vec<u32>) -> Result<Plan, ChartError> {
+    let (mesh, adjacency) = (&region.mesh, &region.adjacency);
+    let cut = &cuts.cut;
+    let (base, base_count) = corner_classes(mesh, adjacency, |e| cut[e as usize]);
+    let loops = boundary_loops(adjacency, &base, base_count, |e| cut[e as usize])
+        .ok_or_else(|| unsupported(region))?;
+    let [boundary]: [Vec<u32>; 1] = loops.try_into().map_err(|_| unsupported(region))?;
+    Ok(Plan {
+        layout: Layout {
+            corner_sheet: vec![0; base.len()],
+            unknown_vertex: vertex_of(region, &base, base_count),
+            corner_unknown: base,
+            periodic: false,
+        },
+        init: InitPlan::Disk { boundary },
+        cut_edges: cuts.cut_edges,
+        seam_edges: Vec::new(),
+        cones: cut_cones,
+        taper: None,
+    })
+}
+
+/// The plan of an annulus: periodic across its seam, corners on the far side of the seam on
+/// sheet 1; a tapered one is also laid out cut along the seam.
+fn annulus_plan(region: &Region, cuts: Cuts, cut_cones: Vec<u32>, options: &ChartOptions) -> Plan {
+    let (mesh, adjacency) = (&region.mesh, &region.adjacency);
+    let Cuts {
+        cut,
+        mut cut_edges,
+        seam,
+        seam_path,
+        taper,
+        ..
+    } = cuts;
+    let (base, base_count) = corner_classes(mesh, adjacency, |e| cut[e as usize]);
     let (full, full_count) =
         corner_classes(mesh, adjacency, |e| cut[e as usize] || seam[e as usize]);
     let mut far = vec![false; full_count];
@@ -381,7 +461,7 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
     }
     let corner_sheet: Vec<u8> = full.iter().map(|&c| far[c as usize] as u8).collect();
     let periodic = Layout {
-        unknown_vertex: vertex_of(&base, base_count),
+        unknown_vertex: vertex_of(region, &base, base_count),
         corner_unknown: base,
         corner_sheet,
         periodic: true,
@@ -394,7 +474,7 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
             from[k as usize] = (periodic.corner_unknown[c], periodic.corner_sheet[c]);
         }
         let layout = Layout {
-            unknown_vertex: vertex_of(&full, full_count),
+            unknown_vertex: vertex_of(region, &full, full_count),
             corner_sheet: vec![0; full.len()],
             corner_unknown: full,
             periodic: false,
@@ -403,7 +483,7 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
     } else {
         (periodic.clone(), None)
     };
-    Ok(Plan {
+    Plan {
         layout,
         init: InitPlan::Annulus {
             periodic,
@@ -413,5 +493,5 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
         seam_edges,
         cones: cut_cones,
         taper,
-    })
+    }
 }

@@ -79,111 +79,125 @@ pub fn signed_area(region: &Region, layout: &Layout, uv: &[DVec2], period: DVec2
 pub fn initial_map(region: &Region, plan: &Plan) -> Result<InitialMap, ChartError> {
     let area = region.mesh.area();
     match &plan.init {
-        InitPlan::Disk { boundary } => {
-            let layout = &plan.layout;
-            let n = layout.unknowns();
-            let at = |u: u32| region.mesh.positions[layout.unknown_vertex[u as usize] as usize];
-            let lengths: Vec<f64> = (0..boundary.len())
-                .map(|i| at(boundary[i]).distance(at(boundary[(i + 1) % boundary.len()])))
-                .collect();
-            let total: f64 = lengths.iter().sum();
-            let radius = total / std::f64::consts::TAU;
-            let mut fixed = vec![false; n];
-            let mut values = vec![[0.0; 2]; n];
-            let mut s = 0.0;
-            for (i, &u) in boundary.iter().enumerate() {
-                let t = if total > 0.0 {
-                    s / total
-                } else {
-                    i as f64 / boundary.len() as f64
-                };
-                let angle = std::f64::consts::TAU * t;
-                fixed[u as usize] = true;
-                values[u as usize] = [radius * angle.cos(), radius * angle.sin()];
-                s += lengths[i];
-            }
-            let terms = mean_value_terms(region, layout, 0, false);
-            let targets = vec![[0.0; 2]; terms.len()];
-            let system = System::new(n, &fixed, &terms, "Tutte")?;
-            let z = system.solve(&terms, &targets, &values);
-            let mut uv: Vec<DVec2> = z.iter().map(|&[x, y]| DVec2::new(x, y)).collect();
-            let uv_area = signed_area(region, layout, &uv, DVec2::ZERO);
-            if uv_area > 0.0 && area > 0.0 {
-                let scale = (area / uv_area).sqrt();
-                uv.iter_mut().for_each(|p| *p *= scale);
-            }
-            Ok(InitialMap { uv, period: None })
-        }
+        InitPlan::Disk { boundary } => disk_map(region, &plan.layout, boundary, area),
         InitPlan::Annulus {
             periodic,
             split_from,
-        } => {
-            let m = periodic.unknowns();
-            let period_var = m as u32;
-            let loop_length = |ring: &[u32]| -> f64 {
-                (0..ring.len())
-                    .map(|i| {
-                        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-                        region.mesh.positions[a as usize]
-                            .distance(region.mesh.positions[b as usize])
-                    })
-                    .sum()
-            };
-            let l = 0.5 * (loop_length(&region.loops[0]) + loop_length(&region.loops[1]));
-            let h_scale = if l > 0.0 { area / l } else { 1.0 };
+        } => annulus_map(region, periodic, split_from.as_deref(), area),
+    }
+}
 
-            // h: 0 on the first loop, 1 on the second.
-            let mut side = vec![None; region.vertex_count()];
-            for (s, ring) in region.loops.iter().enumerate() {
-                for &v in ring {
-                    side[v as usize] = Some(s as f64);
-                }
-            }
-            let mut fixed = vec![false; m];
-            let mut values = vec![[0.0; 2]; m];
-            for u in 0..m {
-                if let Some(s) = side[periodic.unknown_vertex[u] as usize] {
-                    fixed[u] = true;
-                    values[u] = [s, 0.0];
-                }
-            }
-            let terms = mean_value_terms(region, periodic, period_var, false);
-            let targets = vec![[0.0; 2]; terms.len()];
-            let h =
-                System::new(m, &fixed, &terms, "annulus height")?.solve(&terms, &targets, &values);
+/// A disk: Tutte's embedding with the boundary on a circle by arc length, scaled to `area`.
+fn disk_map(
+    region: &Region,
+    layout: &Layout,
+    boundary: &[u32],
+    area: f64,
+) -> Result<InitialMap, ChartError> {
+    let n = layout.unknowns();
+    let at = |u: u32| region.mesh.positions[layout.unknown_vertex[u as usize] as usize];
+    let lengths: Vec<f64> = (0..boundary.len())
+        .map(|i| at(boundary[i]).distance(at(boundary[(i + 1) % boundary.len()])))
+        .collect();
+    let total: f64 = lengths.iter().sum();
+    let radius = total / std::f64::consts::TAU;
+    let mut fixed = vec![false; n];
+    let mut values = vec![[0.0; 2]; n];
+    let mut s = 0.0;
+    for (i, &u) in boundary.iter().enumerate() {
+        let t = if total > 0.0 {
+            s / total
+        } else {
+            i as f64 / boundary.len() as f64
+        };
+        let angle = std::f64::consts::TAU * t;
+        fixed[u as usize] = true;
+        values[u as usize] = [radius * angle.cos(), radius * angle.sin()];
+        s += lengths[i];
+    }
+    let terms = mean_value_terms(region, layout, 0, false);
+    let targets = vec![[0.0; 2]; terms.len()];
+    let system = System::new(n, &fixed, &terms, "Tutte")?;
+    let z = system.solve(&terms, &targets, &values);
+    let mut uv: Vec<DVec2> = z.iter().map(|&[x, y]| DVec2::new(x, y)).collect();
+    let uv_area = signed_area(region, layout, &uv, DVec2::ZERO);
+    if uv_area > 0.0 && area > 0.0 {
+        let scale = (area / uv_area).sqrt();
+        uv.iter_mut().for_each(|p| *p *= scale);
+    }
+    Ok(InitialMap { uv, period: None })
+}
 
-            // θ: a jump of 1 across the seam, one unknown pinned.
-            let mut fixed = vec![false; m + 1];
-            let mut values = vec![[0.0; 2]; m + 1];
-            fixed[0] = true;
-            fixed[m] = true;
-            values[m] = [1.0, 0.0];
-            let terms = mean_value_terms(region, periodic, period_var, true);
-            let targets = vec![[0.0; 2]; terms.len()];
-            let theta = System::new(m + 1, &fixed, &terms, "annulus angle")?
-                .solve(&terms, &targets, &values);
+/// An annulus: the harmonic height between its loops and the harmonic angle with a jump of
+/// one turn across the seam; with `split_from`, laid out cut along the seam.
+fn annulus_map(
+    region: &Region,
+    periodic: &Layout,
+    split_from: Option<&[(u32, u8)]>,
+    area: f64,
+) -> Result<InitialMap, ChartError> {
+    let m = periodic.unknowns();
+    let period_var = m as u32;
+    let loop_length = |ring: &[u32]| -> f64 {
+        (0..ring.len())
+            .map(|i| {
+                let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                region.mesh.positions[a as usize].distance(region.mesh.positions[b as usize])
+            })
+            .sum()
+    };
+    let l = 0.5 * (loop_length(&region.loops[0]) + loop_length(&region.loops[1]));
+    let h_scale = if l > 0.0 { area / l } else { 1.0 };
 
-            let mut uv: Vec<DVec2> = (0..m)
-                .map(|u| DVec2::new(l * theta[u][0], h_scale * h[u][0]))
-                .collect();
-            let mut period = DVec2::new(l, 0.0);
-            if signed_area(region, periodic, &uv, period) < 0.0 {
-                uv.iter_mut().for_each(|p| p.x = -p.x);
-                period.x = -period.x;
-            }
-            match split_from {
-                None => Ok(InitialMap {
-                    uv,
-                    period: Some(period),
-                }),
-                Some(from) => Ok(InitialMap {
-                    uv: from
-                        .iter()
-                        .map(|&(u, sheet)| uv[u as usize] + sheet as f64 * period)
-                        .collect(),
-                    period: None,
-                }),
-            }
+    // h: 0 on the first loop, 1 on the second.
+    let mut side = vec![None; region.vertex_count()];
+    for (s, ring) in region.loops.iter().enumerate() {
+        for &v in ring {
+            side[v as usize] = Some(s as f64);
         }
+    }
+    let mut fixed = vec![false; m];
+    let mut values = vec![[0.0; 2]; m];
+    for u in 0..m {
+        if let Some(s) = side[periodic.unknown_vertex[u] as usize] {
+            fixed[u] = true;
+            values[u] = [s, 0.0];
+        }
+    }
+    let terms = mean_value_terms(region, periodic, period_var, false);
+    let targets = vec![[0.0; 2]; terms.len()];
+    let h = System::new(m, &fixed, &terms, "annulus height")?.solve(&terms, &targets, &values);
+
+    // θ: a jump of 1 across the seam, one unknown pinned.
+    let mut fixed = vec![false; m + 1];
+    let mut values = vec![[0.0; 2]; m + 1];
+    fixed[0] = true;
+    fixed[m] = true;
+    values[m] = [1.0, 0.0];
+    let terms = mean_value_terms(region, periodic, period_var, true);
+    let targets = vec![[0.0; 2]; terms.len()];
+    let theta =
+        System::new(m + 1, &fixed, &terms, "annulus angle")?.solve(&terms, &targets, &values);
+
+    let mut uv: Vec<DVec2> = (0..m)
+        .map(|u| DVec2::new(l * theta[u][0], h_scale * h[u][0]))
+        .collect();
+    let mut period = DVec2::new(l, 0.0);
+    if signed_area(region, periodic, &uv, period) < 0.0 {
+        uv.iter_mut().for_each(|p| p.x = -p.x);
+        period.x = -period.x;
+    }
+    match split_from {
+        None => Ok(InitialMap {
+            uv,
+            period: Some(period),
+        }),
+        Some(from) => Ok(InitialMap {
+            uv: from
+                .iter()
+                .map(|&(u, sheet)| uv[u as usize] + sheet as f64 * period)
+                .collect(),
+            period: None,
+        }),
     }
 }

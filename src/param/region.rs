@@ -160,91 +160,13 @@ pub fn quality(p: [Vec3; 3]) -> f64 {
 impl Region {
     /// Validates `region` against `mesh` and builds its local mesh and topology.
     pub fn new(mesh: &Mesh, region: &[u32]) -> Result<Region, ChartError> {
-        if region.is_empty() {
-            return Err(ChartError::EmptyRegion);
-        }
-        let mut listed = vec![false; mesh.triangles.len()];
-        for (position, &face) in region.iter().enumerate() {
-            let slot = listed
-                .get_mut(face as usize)
-                .ok_or(ChartError::FaceOutOfRange {
-                    position,
-                    face,
-                    faces: mesh.triangles.len(),
-                })?;
-            if *slot {
-                return Err(ChartError::DuplicateFace { face });
-            }
-            *slot = true;
-            let [a, b, c] = mesh.triangles[face as usize];
-            if a == b || b == c || c == a {
-                return Err(ChartError::RepeatedVertex { face });
-            }
-        }
-        drop(listed);
-
-        // Local vertices in order of first use.
-        let mut local = vec![u32::MAX; mesh.positions.len()];
-        let mut vertices = Vec::new();
-        let mut triangles = Vec::with_capacity(region.len());
-        for &face in region {
-            triangles.push(mesh.triangles[face as usize].map(|v| {
-                let slot = &mut local[v as usize];
-                if *slot == u32::MAX {
-                    *slot = vertices.len() as u32;
-                    vertices.push(v);
-                }
-                *slot
-            }));
-        }
-        drop(local);
-        let positions = vertices
-            .iter()
-            .map(|&v| mesh.positions[v as usize])
-            .collect();
-        let sub = Mesh::new(positions, triangles);
+        check_faces(mesh, region)?;
+        let (vertices, sub) = local_mesh(mesh, region);
         let adjacency = Adjacency::new(&sub);
-
-        for e in 0..adjacency.edge_count() as u32 {
-            let [a, b] = adjacency.edge(e).map(|v| vertices[v as usize]);
-            let sides = adjacency.edge_sides(e);
-            if sides.len() > 2 {
-                return Err(ChartError::NonManifoldEdge {
-                    a: a.min(b),
-                    b: a.max(b),
-                    faces: sides.len(),
-                });
-            }
-            if sides.len() == 2 && !adjacency.is_consistent(e) {
-                return Err(ChartError::InconsistentWinding {
-                    f: region[sides[0].face() as usize],
-                    g: region[sides[1].face() as usize],
-                    a: a.min(b),
-                    b: a.max(b),
-                });
-            }
-        }
-
+        check_edges(&adjacency, &vertices, region)?;
         check_connected(&adjacency, region)?;
-
         let (class, classes) = corner_classes(&sub, &adjacency, |_| false);
-        if classes != vertices.len() {
-            let mut fans = vec![0usize; vertices.len()];
-            let mut counted = vec![false; classes];
-            for (c, &k) in class.iter().enumerate() {
-                if !counted[k as usize] {
-                    counted[k as usize] = true;
-                    fans[sub.triangles[c / 3][c % 3] as usize] += 1;
-                }
-            }
-            if let Some((v, &n)) = fans.iter().enumerate().find(|(_, n)| **n > 1) {
-                return Err(ChartError::NonManifoldVertex {
-                    vertex: vertices[v],
-                    fans: n,
-                });
-            }
-        }
-
+        check_fans(&sub, &vertices, &class, classes)?;
         let sliver: Vec<bool> = (0..sub.triangles.len())
             .map(|f| quality(sub.corners(f)) < super::SLIVER_QUALITY)
             .collect();
@@ -253,44 +175,13 @@ impl Region {
                 faces: region.len(),
             });
         }
-
-        // One class per vertex, so loops of classes are loops of vertices.
-        let class_vertex = {
-            let mut cv = vec![0u32; classes];
-            for (c, &k) in class.iter().enumerate() {
-                cv[k as usize] = sub.triangles[c / 3][c % 3];
-            }
-            cv
-        };
-        let loops: Vec<Vec<u32>> = boundary_loops(&adjacency, &class, classes, |_| false)
-            .ok_or(ChartError::NonManifoldVertex {
-                vertex: vertices[0],
-                fans: 2,
-            })?
-            .into_iter()
-            .map(|l| l.into_iter().map(|c| class_vertex[c as usize]).collect())
-            .collect();
+        let loops = vertex_loops(&sub, &adjacency, &vertices, &class, classes)?;
         let mut on_boundary = vec![false; vertices.len()];
         for &v in loops.iter().flatten() {
             on_boundary[v as usize] = true;
         }
-
         let euler = vertices.len() as i64 - adjacency.edge_count() as i64 + region.len() as i64;
-        let genus2 = 2 - euler - loops.len() as i64;
-        let kind = match (loops.len(), euler) {
-            (1, 1) => TopologyKind::Disk,
-            (2, 0) => TopologyKind::Annulus,
-            (0, 2) => TopologyKind::Closed,
-            (n, e) if n >= 3 && e == 2 - n as i64 => TopologyKind::MultiplyConnected { loops: n },
-            _ => {
-                return Err(ChartError::UnsupportedTopology {
-                    loops: loops.len(),
-                    euler,
-                    genus: genus2 / 2,
-                });
-            }
-        };
-
+        let kind = topology_kind(loops.len(), euler)?;
         Ok(Region {
             faces: region.to_vec(),
             vertices,
@@ -303,7 +194,156 @@ impl Region {
             sliver,
         })
     }
+}
 
+/// Checks that `region` lists faces of `mesh`, each once, with three distinct corners.
+fn check_faces(mesh: &Mesh, region: &[u32]) -> Result<(), ChartError> {
+    if region.is_empty() {
+        return Err(ChartError::EmptyRegion);
+    }
+    let mut listed = vec![false; mesh.triangles.len()];
+    for (position, &face) in region.iter().enumerate() {
+        let slot = listed
+            .get_mut(face as usize)
+            .ok_or(ChartError::FaceOutOfRange {
+                position,
+                face,
+                faces: mesh.triangles.len(),
+            })?;
+        if *slot {
+            return Err(ChartError::DuplicateFace { face });
+        }
+        *slot = true;
+        let [a, b, c] = mesh.triangles[face as usize];
+        if a == b || b == c || c == a {
+            return Err(ChartError::RepeatedVertex { face });
+        }
+    }
+    Ok(())
+}
+
+/// The region as a mesh of its own: its vertices (mesh vertices in order of first use) and the
+/// local mesh.
+fn local_mesh(mesh: &Mesh, region: &[u32]) -> (Vec<u32>, Mesh) {
+    let mut local = vec![u32::MAX; mesh.positions.len()];
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::with_capacity(region.len());
+    for &face in region {
+        triangles.push(mesh.triangles[face as usize].map(|v| {
+            let slot = &mut local[v as usize];
+            if *slot == u32::MAX {
+                *slot = vertices.len() as u32;
+                vertices.push(v);
+            }
+            *slot
+        }));
+    }
+    drop(local);
+    let positions = vertices
+        .iter()
+        .map(|&v| mesh.positions[v as usize])
+        .collect();
+    (vertices, Mesh::new(positions, triangles))
+}
+
+/// Checks that every edge of the local mesh has at most two faces, consistently wound.
+fn check_edges(adjacency: &Adjacency, vertices: &[u32], region: &[u32]) -> Result<(), ChartError> {
+    for e in 0..adjacency.edge_count() as u32 {
+        let [a, b] = adjacency.edge(e).map(|v| vertices[v as usize]);
+        let sides = adjacency.edge_sides(e);
+        if sides.len() > 2 {
+            return Err(ChartError::NonManifoldEdge {
+                a: a.min(b),
+                b: a.max(b),
+                faces: sides.len(),
+            });
+        }
+        if sides.len() == 2 && !adjacency.is_consistent(e) {
+            return Err(ChartError::InconsistentWinding {
+                f: region[sides[0].face() as usize],
+                g: region[sides[1].face() as usize],
+                a: a.min(b),
+                b: a.max(b),
+            });
+        }
+    }
+
+    Ok(())
+}
+
+/// Checks that every vertex has one fan of faces (one corner class).
+fn check_fans(
+    sub: &Mesh,
+    vertices: &[u32],
+    class: &[u32],
+    classes: usize,
+) -> Result<(), ChartError> {
+    if classes != vertices.len() {
+        let mut fans = vec![0usize; vertices.len()];
+        let mut counted = vec![false; classes];
+        for (c, &k) in class.iter().enumerate() {
+            if !counted[k as usize] {
+                counted[k as usize] = true;
+                fans[sub.triangles[c / 3][c % 3] as usize] += 1;
+            }
+        }
+        if let Some((v, &n)) = fans.iter().enumerate().find(|(_, n)| **n > 1) {
+            return Err(ChartError::NonManifoldVertex {
+                vertex: vertices[v],
+                fans: n,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The boundary loops as loops of local vertices.
+fn vertex_loops(
+    sub: &Mesh,
+    adjacency: &Adjacency,
+    vertices: &[u32],
+    class: &[u32],
+    classes: usize,
+) -> Result<Vec<Vec<u32>>, ChartError> {
+    // One class per vertex, so loops of classes are loops of vertices.
+    let class_vertex = {
+        let mut cv = vec![0u32; classes];
+        for (c, &k) in class.iter().enumerate() {
+            cv[k as usize] = sub.triangles[c / 3][c % 3];
+        }
+        cv
+    };
+    let loops: Vec<Vec<u32>> = boundary_loops(adjacency, class, classes, |_| false)
+        .ok_or(ChartError::NonManifoldVertex {
+            vertex: vertices[0],
+            fans: 2,
+        })?
+        .into_iter()
+        .map(|l| l.into_iter().map(|c| class_vertex[c as usize]).collect())
+        .collect();
+    Ok(loops)
+}
+
+/// The topology of a region with `loops` boundary loops and Euler characteristic `euler`.
+fn topology_kind(loops: usize, euler: i64) -> Result<TopologyKind, ChartError> {
+    let genus2 = 2 - euler - loops as i64;
+    let kind = match (loops, euler) {
+        (1, 1) => TopologyKind::Disk,
+        (2, 0) => TopologyKind::Annulus,
+        (0, 2) => TopologyKind::Closed,
+        (n, e) if n >= 3 && e == 2 - n as i64 => TopologyKind::MultiplyConnected { loops: n },
+        _ => {
+            return Err(ChartError::UnsupportedTopology {
+                loops,
+                euler,
+                genus: genus2 / 2,
+            });
+        }
+    };
+    Ok(kind)
+}
+
+impl Region {
     /// The number of local vertices.
     pub fn vertex_count(&self) -> usize {
         self.vertices.len()

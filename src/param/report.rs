@@ -128,23 +128,12 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
         vertex_uv[region.vertices[v as usize] as usize] = outcome.uv[u] - origin;
     }
 
-    let (mut area_error, mut angle_error) = (Vec::new(), Vec::new());
-    let (mut uv_area, mut xyz_area) = (0.0, 0.0);
-    for (f, q) in corners.iter().enumerate() {
-        if faces.sliver[f] {
-            continue;
-        }
-        let a = 0.5 * (q[1] - q[0]).perp_dot(q[2] - q[0]);
-        uv_area += a;
-        xyz_area += faces.area[f];
-        if a > 0.0 {
-            area_error.push((a / faces.area[f]).ln().abs());
-        }
-        let (s, t) = (angles(*q), angles(faces.x[f]));
-        for k in 0..3 {
-            angle_error.push((s[k] - t[k]).abs().to_degrees());
-        }
-    }
+    let Errors {
+        area_error,
+        angle_error,
+        uv_area,
+        xyz_area,
+    } = Errors::of(&corners, &faces);
 
     let seam_rotation_degrees = match &plan.init {
         InitPlan::Annulus {
@@ -180,21 +169,9 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
         factor_seconds: outcome.factor_seconds,
         iteration_seconds: outcome.iteration_seconds,
     };
-    let mesh_edges = |edges: &[u32]| -> Vec<[u32; 2]> {
-        edges
-            .iter()
-            .map(|&e| {
-                let [a, b] = region
-                    .adjacency
-                    .edge(e)
-                    .map(|v| region.vertices[v as usize]);
-                [a.min(b), a.max(b)]
-            })
-            .collect()
-    };
-    let cut_edges = mesh_edges(&plan.cut_edges);
+    let cut_edges = mesh_edges(region, &plan.cut_edges);
     let seam_edges = if outcome.period.is_some() {
-        mesh_edges(&plan.seam_edges)
+        mesh_edges(region, &plan.seam_edges)
     } else {
         Vec::new()
     };
@@ -206,6 +183,58 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
         cut_edges,
         seam_edges,
         report,
+    }
+}
+
+/// Local edges as mesh vertex pairs, the smaller first.
+fn mesh_edges(region: &Region, edges: &[u32]) -> Vec<[u32; 2]> {
+    edges
+        .iter()
+        .map(|&e| {
+            let [a, b] = region
+                .adjacency
+                .edge(e)
+                .map(|v| region.vertices[v as usize]);
+            [a.min(b), a.max(b)]
+        })
+        .collect()
+}
+
+/// The chart's per-face errors and total areas, over the faces that are not slivers.
+struct Errors {
+    /// Per face of positive UV area, `|ln(UV area / area)|`.
+    area_error: Vec<f64>,
+    /// Per corner, the angle's change in degrees.
+    angle_error: Vec<f64>,
+    uv_area: f64,
+    xyz_area: f64,
+}
+
+impl Errors {
+    fn of(corners: &[[DVec2; 3]], faces: &Faces) -> Errors {
+        let (mut area_error, mut angle_error) = (Vec::new(), Vec::new());
+        let (mut uv_area, mut xyz_area) = (0.0, 0.0);
+        for (f, q) in corners.iter().enumerate() {
+            if faces.sliver[f] {
+                continue;
+            }
+            let a = 0.5 * (q[1] - q[0]).perp_dot(q[2] - q[0]);
+            uv_area += a;
+            xyz_area += faces.area[f];
+            if a > 0.0 {
+                area_error.push((a / faces.area[f]).ln().abs());
+            }
+            let (s, t) = (angles(*q), angles(faces.x[f]));
+            for k in 0..3 {
+                angle_error.push((s[k] - t[k]).abs().to_degrees());
+            }
+        }
+        Errors {
+            area_error,
+            angle_error,
+            uv_area,
+            xyz_area,
+        }
     }
 }
 

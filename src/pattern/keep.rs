@@ -16,6 +16,53 @@ pub(super) fn finish(
     mut candidates: Vec<Candidate>,
     mut report: PatternReport,
 ) -> Result<Layout, PatternError> {
+    let marks = mark_demonstrated(input, domain, &mut candidates, &mut report);
+    let whole = input.edge == Edge::Whole;
+    let verdicts: Vec<(bool, bool)> = candidates
+        .par_iter()
+        .map(|c| {
+            let centre_in = domain.contains(c.centre);
+            let rings = || footprint(input.shape, c.centre, c.rotation, c.scale);
+            let keep = if whole {
+                centre_in && domain.fits(&rings())
+            } else {
+                centre_in || domain.overlaps(&rings())
+            };
+            (keep, centre_in)
+        })
+        .collect();
+    let mut placements = Vec::new();
+    for ((c, mark), (keep, centre_in)) in candidates.iter().zip(&marks).zip(&verdicts) {
+        if !keep {
+            if let Some(unit) = *mark {
+                return Err(PatternError::DemonstratedOutside { unit, whole });
+            }
+            report.dropped_outside += (*centre_in && whole) as usize;
+            continue;
+        }
+        placements.push(Placement {
+            center: c.centre,
+            rotation: c.rotation,
+            scale: c.scale,
+            demonstrated: *mark,
+        });
+    }
+    report.units = placements.len();
+    report.demonstrated = placements
+        .iter()
+        .filter(|p| p.demonstrated.is_some())
+        .count();
+    Ok(Layout { placements, report })
+}
+
+/// Per candidate, the demonstrated unit it is (the nearest within a quarter of the spacing);
+/// a demonstrated unit that lies off the pattern is added as given, with a note.
+fn mark_demonstrated(
+    input: &PatternInput,
+    domain: &Domain,
+    candidates: &mut Vec<Candidate>,
+    report: &mut PatternReport,
+) -> Vec<Option<usize>> {
     let demo = input.demonstrated;
     let period = domain.period;
     let tolerance = if demo.len() >= 2 {
@@ -61,40 +108,5 @@ pub(super) fn finish(
             }
         }
     }
-    let whole = input.edge == Edge::Whole;
-    let verdicts: Vec<(bool, bool)> = candidates
-        .par_iter()
-        .map(|c| {
-            let centre_in = domain.contains(c.centre);
-            let rings = || footprint(input.shape, c.centre, c.rotation, c.scale);
-            let keep = if whole {
-                centre_in && domain.fits(&rings())
-            } else {
-                centre_in || domain.overlaps(&rings())
-            };
-            (keep, centre_in)
-        })
-        .collect();
-    let mut placements = Vec::new();
-    for ((c, mark), (keep, centre_in)) in candidates.iter().zip(&marks).zip(&verdicts) {
-        if !keep {
-            if let Some(unit) = *mark {
-                return Err(PatternError::DemonstratedOutside { unit, whole });
-            }
-            report.dropped_outside += (*centre_in && whole) as usize;
-            continue;
-        }
-        placements.push(Placement {
-            center: c.centre,
-            rotation: c.rotation,
-            scale: c.scale,
-            demonstrated: *mark,
-        });
-    }
-    report.units = placements.len();
-    report.demonstrated = placements
-        .iter()
-        .filter(|p| p.demonstrated.is_some())
-        .count();
-    Ok(Layout { placements, report })
+    marks
 }

@@ -23,6 +23,9 @@
 
 use super::PatternError;
 use super::domain::Domain;
+use super::footprint;
+use super::generator::{Context, Generation, ReportPart};
+use crate::shape::PolygonWithHoles;
 use glam::DVec2;
 
 /// One unit before the containment test.
@@ -147,159 +150,23 @@ pub fn generate(
     max_units: usize,
     acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
 ) -> Result<Generated, PatternError> {
-    let (mut a, mut b) = (spec.a, spec.b);
-    let mut snapped = None;
-    let mut helix = false;
-    if let Some(t) = domain.period {
-        let all = snaps(a, b, t);
-        let chosen = all
-            .iter()
-            .find(|s| acceptable(s.0, s.1))
-            .or(all.first())
-            .copied();
-        match chosen {
-            Some((a2, b2, pq)) => {
-                let mut from = vec![arr(a)];
-                let mut to = vec![arr(a2)];
-                let mut change = (a2 - a).length() / a.length();
-                if let (Some(b), Some(b2)) = (b, b2) {
-                    from.push(arr(b));
-                    to.push(arr(b2));
-                    change = change.max((b2 - b).length() / b.length());
-                }
-                snapped = Some(Snap {
-                    from,
-                    to,
-                    period_in_steps: pq,
-                    relative_change: change,
-                });
-                (a, b) = (a2, b2);
-            }
-            None => helix = true,
-        }
-    }
+    let basis = snapped(spec, domain, acceptable);
+    let (a, b) = (basis.a, basis.b);
     let o = spec.origin;
-    // The box to cover, as corners, and (on a periodic chart) the strip's start along T̂.
-    let (corners, strip) = match domain.period {
-        Some(t) => {
-            let (d, len) = (t.normalize(), t.length());
-            let n = d.perp();
-            let steps = [a.dot(d).abs(), b.map_or(0.0, |b| b.dot(d).abs())];
-            let delta = steps
-                .into_iter()
-                .filter(|&s| s > 1e-9 * len)
-                .fold(len, f64::min)
-                / 2.0;
-            // The strip runs from just before the first unit in the direction the first
-            // axis (or the second, if the first runs straight across) goes around.
-            let around = if a.dot(d).abs() > 1e-9 * len {
-                a.dot(d)
-            } else {
-                b.map_or(1.0, |b| b.dot(d))
-            };
-            let start = if around >= 0.0 {
-                o.dot(d) - delta
-            } else {
-                o.dot(d) + delta - len
-            };
-            let (lo, hi) = [
-                domain.lo,
-                domain.hi,
-                DVec2::new(domain.lo.x, domain.hi.y),
-                DVec2::new(domain.hi.x, domain.lo.y),
-            ]
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                (l.min(p.dot(n)), h.max(p.dot(n)))
-            });
-            let (lo, hi) = (lo - margin, hi + margin);
-            let c = [
-                start * d + lo * n,
-                (start + len) * d + lo * n,
-                start * d + hi * n,
-                (start + len) * d + hi * n,
-            ];
-            (c, Some((d, n, start, len, lo, hi)))
-        }
-        None => {
-            let (lo, hi) = (domain.lo - margin, domain.hi + margin);
-            (
-                [lo, hi, DVec2::new(lo.x, hi.y), DVec2::new(hi.x, lo.y)],
-                None,
-            )
-        }
+    let cover = match domain.period {
+        Some(t) => Cover::strip(domain, o, a, b, t, margin),
+        None => Cover::plain(domain, margin),
     };
-    // Index ranges from the corners in lattice coordinates.
-    let coords = |p: DVec2| -> (f64, f64) {
-        let q = p - o;
-        match b {
-            Some(b) => {
-                let det = a.perp_dot(b);
-                (q.perp_dot(b) / det, a.perp_dot(q) / det)
-            }
-            None => (q.dot(a) / a.length_squared(), 0.0),
-        }
-    };
-    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
-    for &c in &corners {
-        let (i, j) = coords(c);
-        range[0] = (range[0].0.min(i), range[0].1.max(i));
-        range[1] = (range[1].0.min(j), range[1].1.max(j));
-    }
-    if helix && let Some((_, n, _, _, lo, hi)) = strip {
-        // A helix: the indices whose centre lies between the chart's borders.
-        let across = a.dot(n);
-        let (i0, i1) = ((lo - o.dot(n)) / across, (hi - o.dot(n)) / across);
-        range[0] = (i0.min(i1), i0.max(i1));
-    }
-    let mut lim = [
-        (range[0].0.floor() as i64 - 1, range[0].1.ceil() as i64 + 1),
-        (0, 0),
-    ];
-    if b.is_some() {
-        lim[1] = (range[1].0.floor() as i64 - 1, range[1].1.ceil() as i64 + 1);
-    }
-    for (axis, n) in spec.count.iter().enumerate() {
-        if let Some(n) = n {
-            lim[axis] = (lim[axis].0.max(0), lim[axis].1.min(*n as i64 - 1));
-        }
-    }
-    let visits = (lim[0].1 - lim[0].0 + 1).max(0) as f64 * (lim[1].1 - lim[1].0 + 1).max(0) as f64;
-    if !visits.is_finite() || visits > max_units as f64 {
-        return Err(PatternError::TooManyUnits {
-            estimated: if visits.is_finite() {
-                visits as u64
-            } else {
-                u64::MAX
-            },
-            limit: max_units,
-        });
-    }
+    let lim = index_limits(spec, &basis, &cover)?;
+    let lim = limit_visits(lim, max_units)?;
     let axis_angle = a.y.atan2(a.x).to_degrees();
     let mut candidates = Vec::new();
     for j in lim[1].0..=lim[1].1 {
         for i in lim[0].0..=lim[0].1 {
-            let mut c = o + i as f64 * a + b.map_or(DVec2::ZERO, |b| j as f64 * b);
-            match strip {
-                Some((d, n, start, len, lo, hi)) => {
-                    let k = ((c.dot(d) - start) / len).floor();
-                    if helix {
-                        c -= k * len * d;
-                    } else if k != 0.0 {
-                        continue;
-                    }
-                    let across = c.dot(n);
-                    if across < lo || across > hi {
-                        continue;
-                    }
-                }
-                None => {
-                    let (lo, hi) = (corners[0], corners[1]);
-                    if c.cmplt(lo).any() || c.cmpgt(hi).any() {
-                        continue;
-                    }
-                }
-            }
+            let c = o + i as f64 * a + b.map_or(DVec2::ZERO, |b| j as f64 * b);
+            let Some(c) = cover.place(c, basis.helix) else {
+                continue;
+            };
             let (fi, fj) = (i as f64, j as f64);
             candidates.push(Candidate {
                 centre: c,
@@ -316,9 +183,362 @@ pub fn generate(
     candidates.sort_by_key(|c| c.index != [0, 0]);
     Ok(Generated {
         candidates,
-        snap: snapped,
+        snap: basis.snap,
         steps: (a, b),
     })
+}
+
+/// The basis a lattice is generated on: snapped on a periodic chart, unless it is a helix.
+struct Basis {
+    /// The first axis' step.
+    a: DVec2,
+    /// The second axis' step (a grid).
+    b: Option<DVec2>,
+    /// The snap that made it wrap.
+    snap: Option<Snap>,
+    /// A line across a periodic chart, not snapped.
+    helix: bool,
+}
+
+/// `spec`'s steps snapped to `domain`'s period: the least change that `acceptable` accepts,
+/// or the least change.
+fn snapped(
+    spec: &Spec,
+    domain: &Domain,
+    acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
+) -> Basis {
+    let (a, b) = (spec.a, spec.b);
+    let unsnapped = Basis {
+        a,
+        b,
+        snap: None,
+        helix: false,
+    };
+    let Some(t) = domain.period else {
+        return unsnapped;
+    };
+    let all = snaps(a, b, t);
+    let chosen = all
+        .iter()
+        .find(|s| acceptable(s.0, s.1))
+        .or(all.first())
+        .copied();
+    let Some((a2, b2, pq)) = chosen else {
+        return Basis {
+            helix: true,
+            ..unsnapped
+        };
+    };
+    let mut from = vec![arr(a)];
+    let mut to = vec![arr(a2)];
+    let mut change = (a2 - a).length() / a.length();
+    if let (Some(b), Some(b2)) = (b, b2) {
+        from.push(arr(b));
+        to.push(arr(b2));
+        change = change.max((b2 - b).length() / b.length());
+    }
+    Basis {
+        a: a2,
+        b: b2,
+        snap: Some(Snap {
+            from,
+            to,
+            period_in_steps: pq,
+            relative_change: change,
+        }),
+        helix: false,
+    }
+}
+
+/// On a periodic chart, the strip of one period along `T̂` that the lattice covers.
+#[derive(Clone, Copy, Debug)]
+struct Strip {
+    /// `T̂`.
+    d: DVec2,
+    /// Across the chart, `T̂⊥`.
+    n: DVec2,
+    /// Where the strip starts along `T̂`.
+    start: f64,
+    /// `|T|`.
+    len: f64,
+    /// The range across, grown by the footprint radius.
+    lo: f64,
+    hi: f64,
+}
+
+/// The box to cover, as corners, and on a periodic chart the strip.
+struct Cover {
+    corners: [DVec2; 4],
+    strip: Option<Strip>,
+}
+
+impl Cover {
+    /// The domain's box grown by `margin`.
+    fn plain(domain: &Domain, margin: f64) -> Cover {
+        let (lo, hi) = (domain.lo - margin, domain.hi + margin);
+        Cover {
+            corners: [lo, hi, DVec2::new(lo.x, hi.y), DVec2::new(hi.x, lo.y)],
+            strip: None,
+        }
+    }
+
+    /// The strip of period `t` from just before the first unit at `o`, in the direction the
+    /// first axis (or the second, if the first runs straight across) goes around.
+    fn strip(
+        domain: &Domain,
+        o: DVec2,
+        a: DVec2,
+        b: Option<DVec2>,
+        t: DVec2,
+        margin: f64,
+    ) -> Cover {
+        let (d, len) = (t.normalize(), t.length());
+        let n = d.perp();
+        let steps = [a.dot(d).abs(), b.map_or(0.0, |b| b.dot(d).abs())];
+        let delta = steps
+            .into_iter()
+            .filter(|&s| s > 1e-9 * len)
+            .fold(len, f64::min)
+            / 2.0;
+        let around = if a.dot(d).abs() > 1e-9 * len {
+            a.dot(d)
+        } else {
+            b.map_or(1.0, |b| b.dot(d))
+        };
+        let start = if around >= 0.0 {
+            o.dot(d) - delta
+        } else {
+            o.dot(d) + delta - len
+        };
+        let (lo, hi) = [
+            domain.lo,
+            domain.hi,
+            DVec2::new(domain.lo.x, domain.hi.y),
+            DVec2::new(domain.hi.x, domain.lo.y),
+        ]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+            (l.min(p.dot(n)), h.max(p.dot(n)))
+        });
+        let (lo, hi) = (lo - margin, hi + margin);
+        Cover {
+            corners: [
+                start * d + lo * n,
+                (start + len) * d + lo * n,
+                start * d + hi * n,
+                (start + len) * d + hi * n,
+            ],
+            strip: Some(Strip {
+                d,
+                n,
+                start,
+                len,
+                lo,
+                hi,
+            }),
+        }
+    }
+
+    /// The lattice point `c` where it is kept: in the strip (a helix's point moved into it by
+    /// whole periods), or in the box; `None` outside.
+    fn place(&self, mut c: DVec2, helix: bool) -> Option<DVec2> {
+        match self.strip {
+            Some(s) => {
+                let k = ((c.dot(s.d) - s.start) / s.len).floor();
+                if helix {
+                    c -= k * s.len * s.d;
+                } else if k != 0.0 {
+                    return None;
+                }
+                let across = c.dot(s.n);
+                if across < s.lo || across > s.hi {
+                    None
+                } else {
+                    Some(c)
+                }
+            }
+            None => {
+                let (lo, hi) = (self.corners[0], self.corners[1]);
+                if c.cmplt(lo).any() || c.cmpgt(hi).any() {
+                    None
+                } else {
+                    Some(c)
+                }
+            }
+        }
+    }
+}
+
+/// The index ranges `[(i₀, i₁), (j₀, j₁)]` that cover `cover`, within `spec.count`.
+fn index_limits(
+    spec: &Spec,
+    basis: &Basis,
+    cover: &Cover,
+) -> Result<[(i64, i64); 2], PatternError> {
+    let (o, a, b) = (spec.origin, basis.a, basis.b);
+    let coords = |p: DVec2| -> (f64, f64) {
+        let q = p - o;
+        match b {
+            Some(b) => {
+                let det = a.perp_dot(b);
+                (q.perp_dot(b) / det, a.perp_dot(q) / det)
+            }
+            None => (q.dot(a) / a.length_squared(), 0.0),
+        }
+    };
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
+    for &c in &cover.corners {
+        let (i, j) = coords(c);
+        range[0] = (range[0].0.min(i), range[0].1.max(i));
+        range[1] = (range[1].0.min(j), range[1].1.max(j));
+    }
+    if basis.helix
+        && let Some(s) = cover.strip
+    {
+        // A helix: the indices whose centre lies between the chart's borders.
+        let across = a.dot(s.n);
+        let (i0, i1) = ((s.lo - o.dot(s.n)) / across, (s.hi - o.dot(s.n)) / across);
+        range[0] = (i0.min(i1), i0.max(i1));
+    }
+    let mut lim = [
+        (range[0].0.floor() as i64 - 1, range[0].1.ceil() as i64 + 1),
+        (0, 0),
+    ];
+    if b.is_some() {
+        lim[1] = (range[1].0.floor() as i64 - 1, range[1].1.ceil() as i64 + 1);
+    }
+    for (axis, n) in spec.count.iter().enumerate() {
+        if let Some(n) = n {
+            lim[axis] = (lim[axis].0.max(0), lim[axis].1.min(*n as i64 - 1));
+        }
+    }
+    Ok(lim)
+}
+
+/// `lim`, if it visits at most `max_units` index pairs.
+///
+/// # Errors
+/// [`PatternError::TooManyUnits`].
+fn limit_visits(lim: [(i64, i64); 2], max_units: usize) -> Result<[(i64, i64); 2], PatternError> {
+    let visits = (lim[0].1 - lim[0].0 + 1).max(0) as f64 * (lim[1].1 - lim[1].0 + 1).max(0) as f64;
+    if !visits.is_finite() || visits > max_units as f64 {
+        return Err(PatternError::TooManyUnits {
+            estimated: if visits.is_finite() {
+                visits as u64
+            } else {
+                u64::MAX
+            },
+            limit: max_units,
+        });
+    }
+    Ok(lim)
+}
+
+/// The lattice of a `line` (`grid` false) or a `grid` from the demonstration: rings about the
+/// apex on a tapered annulus ([`super::taper::ring_pattern`]), else the lattice snapped to a
+/// periodic chart.
+///
+/// # Errors
+/// [`PatternError::CoincidentUnits`], [`PatternError::TooManyUnits`].
+pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, PatternError> {
+    let spec = spec(cx, grid)?;
+    if cx.domain.period.is_none()
+        && let Some(rings) = super::taper::ring_pattern(cx, &spec)
+    {
+        return Ok(rings);
+    }
+    let shape = cx.input.shape;
+    let acceptable = |a2, b2| keeps_apart(shape, &spec, a2, b2);
+    let g = generate(
+        &spec,
+        cx.domain,
+        cx.margin,
+        cx.input.options.max_units,
+        acceptable,
+    )?;
+    let mut report = progression(&spec).with_steps(g.steps.0, g.steps.1);
+    if let Some(s) = &g.snap {
+        report.units_around = (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
+        let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
+            + s.period_in_steps[1] as f64 * spec.rotation[2];
+        if (turn / 360.0 - (turn / 360.0).round()).abs() > 1e-9
+            || (spec.scale[1] != 1.0 || spec.scale[2] != 1.0)
+        {
+            report.notes.push(
+                "the rotation or scale progression does not come back to its start after a \
+                 whole turn: it breaks just before the first unit"
+                    .into(),
+            );
+        }
+    } else if cx.domain.period.is_some() {
+        report.notes.push(
+            "the line runs across the chart more than around it: a helix, not snapped".into(),
+        );
+    }
+    report.snap = g.snap;
+    Ok(Generation {
+        candidates: g.candidates,
+        report,
+    })
+}
+
+/// The lattice the demonstration gives: its steps from the first unit and the rotation and
+/// scale progressions along them.
+fn spec(cx: &Context, grid: bool) -> Result<Spec, PatternError> {
+    let steps = &cx.steps;
+    let first = steps.units[0];
+    let a = steps.step(1)?;
+    let b = if grid { Some(steps.step(2)?) } else { None };
+    Ok(Spec {
+        origin: first.uv,
+        a,
+        b,
+        rotation: [
+            first.rotation,
+            steps.rotation_step(1),
+            if grid { steps.rotation_step(2) } else { 0.0 },
+        ],
+        scale: [
+            first.scale,
+            steps.scale_ratio(1),
+            if grid { steps.scale_ratio(2) } else { 1.0 },
+        ],
+        count: cx.count,
+    })
+}
+
+/// The report's progressions of `spec`: the rotation step and scale ratio along each axis.
+pub(super) fn progression(spec: &Spec) -> ReportPart {
+    ReportPart {
+        rotation_step_degrees: [spec.rotation[1], spec.rotation[2]],
+        scale_ratio: [spec.scale[1], spec.scale[2]],
+        ..ReportPart::NONE
+    }
+}
+
+/// Whether the snapped steps `(a2, b2)` keep apart the neighbours that `spec`'s own steps keep
+/// apart: a snap must not make neighbours overlap that the demonstration keeps apart.
+fn keeps_apart(shape: &[PolygonWithHoles], spec: &Spec, a2: DVec2, b2: Option<DVec2>) -> bool {
+    let touch = |a: DVec2, b: Option<DVec2>, i: f64, j: f64| {
+        let offset = i * a + j * b.unwrap_or(DVec2::ZERO);
+        let base = footprint(shape, DVec2::ZERO, spec.rotation[0], spec.scale[0]);
+        let other = footprint(
+            shape,
+            offset,
+            spec.rotation[0] + i * spec.rotation[1] + j * spec.rotation[2],
+            spec.scale[0] * spec.scale[1].powf(i) * spec.scale[2].powf(j),
+        );
+        base.iter()
+            .any(|p| other.iter().any(|q| crate::shape::ring::rings_touch(p, q)))
+    };
+    let neighbours: &[(f64, f64)] = if spec.b.is_some() {
+        &[(1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, -1.0)]
+    } else {
+        &[(1.0, 0.0)]
+    };
+    neighbours
+        .iter()
+        .all(|&(i, j)| !touch(a2, b2, i, j) || touch(spec.a, spec.b, i, j))
 }
 
 #[cfg(test)]

@@ -17,7 +17,10 @@
 //!
 //! O(n · TRIES) distance tests for n samples, through a hash grid of cell `r/√2`.
 
+use super::PatternError;
 use super::domain::Domain;
+use super::generator::{Context, Generation, ReportPart};
+use super::lattice::Candidate;
 use glam::DVec2;
 use rustc_hash::FxHashMap;
 
@@ -115,6 +118,54 @@ pub fn sample(domain: &Domain, seeds: &[DVec2], r: f64, seed: u64, limit: usize)
         }
     }
     points
+}
+
+/// `scatter`: blue noise over the domain at the first two units' spacing, seeded by
+/// [`super::PatternInput::seed`]; every generated unit takes the first unit's rotation and
+/// scale.
+///
+/// # Errors
+/// [`PatternError::CoincidentUnits`], and [`PatternError::TooManyUnits`] when the chart's area
+/// holds more than [`super::PatternOptions::max_units`] units at that spacing.
+pub(super) fn scatter(cx: &Context) -> Result<Generation, PatternError> {
+    let demo = cx.steps.units;
+    let s = cx.steps.step(1)?.length();
+    let area: f64 = cx
+        .input
+        .chart
+        .corner_uv
+        .iter()
+        .map(|q| (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / 2.0)
+        .sum();
+    let estimate = area / (s * s * 0.5);
+    let max_units = cx.input.options.max_units;
+    if estimate > max_units as f64 {
+        return Err(PatternError::TooManyUnits {
+            estimated: estimate as u64,
+            limit: max_units,
+        });
+    }
+    let seeds: Vec<DVec2> = demo.iter().map(|d| d.uv).collect();
+    let limit = cx.count[0].map_or(usize::MAX, |n| n as usize);
+    let points = sample(cx.domain, &seeds, s, cx.input.seed, limit);
+    let candidates = points
+        .into_iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let d = demo.get(k).unwrap_or(&demo[0]);
+            Candidate {
+                centre: if k < demo.len() { d.uv } else { c },
+                rotation: cx.axis_angle + d.rotation,
+                scale: d.scale,
+                index: [k as i64, 0],
+            }
+        })
+        .collect();
+    let report = ReportPart {
+        spacing: vec![s],
+        ..ReportPart::NONE
+    };
+    Ok(Generation { candidates, report })
 }
 
 #[cfg(test)]

@@ -8,6 +8,8 @@
 //! the direction of the stroke's segment there plus its rotation relative to the first axis,
 //! and the progressions continue per step `k`.
 
+use super::PatternError;
+use super::generator::{Context, Generation, ReportPart};
 use super::lattice::Candidate;
 use glam::DVec2;
 
@@ -92,6 +94,42 @@ pub fn generate(
             }
         })
         .collect()
+}
+
+/// `stroke`: the units along `line` at the first two units' spacing, with the progressions
+/// per step.
+///
+/// # Errors
+/// [`PatternError::CoincidentUnits`], and [`PatternError::TooManyUnits`] when the stroke is
+/// longer than [`super::PatternOptions::max_units`] spacings.
+pub(super) fn along(cx: &Context, line: &[DVec2]) -> Result<Generation, PatternError> {
+    let steps = &cx.steps;
+    let first = steps.units[0];
+    let s = steps.step(1)?.length();
+    let total: f64 = line.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let max_units = cx.input.options.max_units;
+    if total / s > max_units as f64 {
+        return Err(PatternError::TooManyUnits {
+            estimated: (total / s) as u64,
+            limit: max_units,
+        });
+    }
+    let (rotation_step, ratio) = (steps.rotation_step(1), steps.scale_ratio(1));
+    let candidates = generate(
+        line,
+        first.uv,
+        s,
+        [first.rotation, rotation_step],
+        [first.scale, ratio],
+        cx.count[0],
+    );
+    let report = ReportPart {
+        spacing: vec![s],
+        rotation_step_degrees: [rotation_step, 0.0],
+        scale_ratio: [ratio, 1.0],
+        ..ReportPart::NONE
+    };
+    Ok(Generation { candidates, report })
 }
 
 #[cfg(test)]

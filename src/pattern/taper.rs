@@ -18,7 +18,8 @@
 //! across the cut: with `edge: whole` a unit that crosses it does not fit (the cut is part of
 //! the domain's border) and is dropped; the ring has a gap there, reported.
 
-use super::lattice::{Candidate, Spec};
+use super::generator::{Context, Generation};
+use super::lattice::{Candidate, Snap, Spec, progression};
 use crate::mesh::Mesh;
 use crate::param::Chart;
 use glam::DVec2;
@@ -96,6 +97,19 @@ pub fn sector(mesh: &Mesh, chart: &Chart) -> Option<Sector> {
     })
 }
 
+/// The domain's extent about the apex `o`: its radii (grown by `margin`), and the least angle
+/// from the first unit's (`phi_first`), wrapped to a half turn either way.
+fn extent(o: DVec2, phi_first: f64, uv: &[[DVec2; 3]], margin: f64) -> ((f64, f64), f64) {
+    let wrap = |x: f64| x - TAU * (x / TAU).round();
+    let (mut radial, mut from) = ((f64::INFINITY, f64::NEG_INFINITY), f64::INFINITY);
+    for p in uv.iter().flatten() {
+        let d = *p - o;
+        radial = (radial.0.min(d.length()), radial.1.max(d.length()));
+        from = from.min(wrap(d.y.atan2(d.x) - phi_first));
+    }
+    ((radial.0 - margin, radial.1 + margin), from)
+}
+
 /// Rings about the apex, from the first unit at `spec.origin`.
 pub struct Rings {
     /// Units in ring 0.
@@ -120,16 +134,8 @@ pub fn rings(sector: &Sector, spec: &Spec, uv: &[[DVec2; 3]], margin: f64) -> Op
         return None;
     }
     let er = (origin - o) / rho0;
-    let phi_first = er.y.atan2(er.x);
-    // The domain's extent: radii, and angles from the first unit's.
+    let (radial, from) = extent(o, er.y.atan2(er.x), uv, margin);
     let wrap = |x: f64| x - TAU * (x / TAU).round();
-    let (mut radial, mut from) = ((f64::INFINITY, f64::NEG_INFINITY), f64::INFINITY);
-    for p in uv.iter().flatten() {
-        let d = *p - o;
-        radial = (radial.0.min(d.length()), radial.1.max(d.length()));
-        from = from.min(wrap(d.y.atan2(d.x) - phi_first));
-    }
-    let radial = (radial.0 - margin, radial.1 + margin);
     let et = er.perp();
     if a.dot(et).abs() < a.dot(er).abs() {
         return None;
@@ -194,5 +200,36 @@ pub fn rings(sector: &Sector, spec: &Spec, uv: &[[DVec2; 3]], margin: f64) -> Op
         step,
         rings,
         candidates: out,
+    })
+}
+
+/// `line` or `grid` on a tapered annulus: `spec`'s rings about the sector's apex, with their
+/// part of the report (the snap of the first step, the rings, the apex); `None` when the
+/// region is not a tapered annulus or the first step runs more across than around.
+pub(super) fn ring_pattern(cx: &Context, spec: &Spec) -> Option<Generation> {
+    let chart = cx.input.chart;
+    let sec = sector(cx.input.mesh, chart)?;
+    let r = rings(&sec, spec, &chart.corner_uv, cx.margin)?;
+    let a = spec.a;
+    let mut report = progression(spec).with_steps(r.step, spec.b);
+    report.units_around = Some(r.around);
+    report.rings = r.rings;
+    report.sector_apex = Some([sec.apex.x, sec.apex.y]);
+    report.snap = Some(Snap {
+        from: vec![[a.x, a.y]],
+        to: vec![[r.step.x, r.step.y]],
+        period_in_steps: [r.around, 0],
+        relative_change: (r.step - a).length() / a.length(),
+    });
+    report.notes.push(format!(
+        "rings about the sector's apex ({:.3}, {:.3}), sector angle {:.3}°: each ring has its \
+         own whole count at the first ring's spacing; units that would cross the cut are dropped",
+        sec.apex.x,
+        sec.apex.y,
+        sec.angle.to_degrees()
+    ));
+    Some(Generation {
+        candidates: r.candidates,
+        report,
     })
 }

@@ -1,6 +1,7 @@
 //! The model side of a run: reading the objects to texture, and writing the result back.
 
-use super::{HintsText, PipelineError};
+use super::parts::part_names;
+use super::{HintsText, ObjectJob, PipelineError};
 use crate::hints::{Hints, ObjectRef};
 use crate::io::threemf::{self, Package, PartsPlacement, WriteOptions};
 use crate::io::{self, Format, Model, Object, ReadError, Unit};
@@ -125,103 +126,105 @@ pub fn pick_object(
     })
 }
 
-/// The output 3MF: the package written back with textured meshes, or a new package. An object
-/// with a texture part (`textures[k]`) is written as two parts named `names[k]`, the base
-/// (`textured[k]`) and the texture; where they went is returned per object.
+/// The output 3MF: the package written back with the objects' textured meshes (taken out of
+/// `objects`), or a new package. An object with a texture part is written as two parts named
+/// by [`part_names`], the base (its mesh) and the texture; where they went is recorded in
+/// [`ObjectJob::placement`].
 pub fn encode(
     source: Source,
-    targets: &[Target],
-    textured: Vec<Option<Mesh>>,
-    textures: Vec<Option<Mesh>>,
-    names: &[[String; 2]],
+    objects: &mut [ObjectJob],
     unit: Unit,
     metadata: Vec<(String, String)>,
-) -> Result<(Vec<u8>, Vec<Option<PartsPlacement>>), PipelineError> {
-    let mut placements: Vec<Option<PartsPlacement>> = vec![None; targets.len()];
-    let parts = |k: usize, base: Mesh, texture: Mesh| -> Vec<Object> {
-        [base, texture]
-            .into_iter()
-            .zip(&names[k])
-            .map(|(mesh, name)| Object {
-                name: Some(name.clone()),
-                id: None,
-                mesh,
-            })
-            .collect()
-    };
+) -> Result<Vec<u8>, PipelineError> {
     match source {
         Source::ThreeMf(mut package) => {
             package
                 .set_metadata(&metadata)
                 .map_err(PipelineError::Encode)?;
-            for (k, ((t, mesh), texture)) in targets.iter().zip(textured).zip(textures).enumerate()
-            {
-                let (Some(mesh), Some(id)) = (mesh, t.id) else {
+            for object in objects.iter_mut() {
+                let (Some(mesh), Some(id)) = (object.mesh.take(), object.target.id) else {
                     continue;
                 };
-                match texture {
+                match object.texture_part.take() {
                     Some(texture) => {
-                        let placed = package
-                            .replace_with_parts(id, &parts(k, mesh, texture))
-                            .map_err(|e| PipelineError::SeparateVolume {
+                        let parts = two_parts(&object.target, mesh, texture);
+                        let placed = package.replace_with_parts(id, &parts).map_err(|e| {
+                            PipelineError::SeparateVolume {
                                 at: None,
-                                message: format!("object {}: {e}", t.label),
-                            })?;
-                        placements[k] = Some(placed);
+                                message: format!("object {}: {e}", object.target.label),
+                            }
+                        })?;
+                        object.placement = Some(placed);
                     }
                     None => package
                         .replace_mesh(id, &mesh)
                         .map_err(PipelineError::Encode)?,
                 }
             }
-            let bytes = package.write().map_err(PipelineError::Encode)?;
-            Ok((bytes, placements))
+            package.write().map_err(PipelineError::Encode)
         }
-        Source::Plain(model) => {
-            let mut split: Vec<Vec<Object>> = Vec::with_capacity(model.objects.len());
-            let mut objects = Vec::with_capacity(model.objects.len());
-            for (k, ((o, mesh), texture)) in model
-                .objects
-                .into_iter()
-                .zip(textured)
-                .zip(textures)
-                .enumerate()
-            {
-                let mesh = mesh.unwrap_or_else(|| weld(&o.mesh, &WeldOptions::DEFAULT).mesh);
-                match texture {
-                    Some(texture) => {
-                        split.push(parts(k, mesh, texture));
-                        objects.push(Object {
-                            mesh: Mesh::default(),
-                            ..o
-                        });
-                    }
-                    None => {
-                        split.push(Vec::new());
-                        objects.push(Object { mesh, ..o });
-                    }
-                }
+        Source::Plain(model) => encode_plain(model, objects, unit, metadata),
+    }
+}
+
+/// A new package for an STL or OBJ model: every object (welded, and textured where a texture
+/// went on it), in the model's order.
+fn encode_plain(
+    model: Model,
+    objects: &mut [ObjectJob],
+    unit: Unit,
+    metadata: Vec<(String, String)>,
+) -> Result<Vec<u8>, PipelineError> {
+    let mut split: Vec<Vec<Object>> = Vec::with_capacity(model.objects.len());
+    let mut written = Vec::with_capacity(model.objects.len());
+    for (o, object) in model.objects.into_iter().zip(objects.iter_mut()) {
+        let mesh =
+            (object.mesh.take()).unwrap_or_else(|| weld(&o.mesh, &WeldOptions::DEFAULT).mesh);
+        match object.texture_part.take() {
+            Some(texture) => {
+                split.push(two_parts(&object.target, mesh, texture));
+                written.push(Object {
+                    mesh: Mesh::default(),
+                    ..o
+                });
             }
-            let out = Model {
-                unit,
-                objects,
-                warnings: Vec::new(),
-            };
-            let (bytes, ids) = threemf::write_model_parts(
-                &out,
-                &split,
-                &WriteOptions {
-                    metadata,
-                    ..WriteOptions::DEFAULT
-                },
-            )
-            .map_err(PipelineError::Encode)?;
-            for (k, ids) in ids.into_iter().enumerate() {
-                if !ids.is_empty() {
-                    placements[k] = Some(PartsPlacement::Components { ids });
-                }
+            None => {
+                split.push(Vec::new());
+                written.push(Object { mesh, ..o });
             }
-            Ok((bytes, placements))
         }
     }
+    let out = Model {
+        unit,
+        objects: written,
+        warnings: Vec::new(),
+    };
+    let (bytes, ids) = threemf::write_model_parts(
+        &out,
+        &split,
+        &WriteOptions {
+            metadata,
+            ..WriteOptions::DEFAULT
+        },
+    )
+    .map_err(PipelineError::Encode)?;
+    for (ids, object) in ids.into_iter().zip(objects.iter_mut()) {
+        if !ids.is_empty() {
+            object.placement = Some(PartsPlacement::Components { ids });
+        }
+    }
+    Ok(bytes)
+}
+
+/// An object's base and texture part, named by [`part_names`].
+fn two_parts(target: &Target, base: Mesh, texture: Mesh) -> Vec<Object> {
+    [base, texture]
+        .into_iter()
+        .zip(part_names(target))
+        .map(|(mesh, name)| Object {
+            name: Some(name),
+            id: None,
+            mesh,
+        })
+        .collect()
 }

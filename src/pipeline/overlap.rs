@@ -14,12 +14,13 @@ use super::stage::TextureJob;
 /// No texture.
 pub const NONE: u32 = u32::MAX;
 
-/// Per object: per face of its current mesh, the texture it belongs to.
+/// One object's: per face of its current mesh, the texture it belongs to.
+#[derive(Clone, Debug, Default)]
 pub struct Footprints {
     /// `None` before the first texture on the object, or after a hole.
-    owner: Vec<Option<Vec<u32>>>,
-    /// Whether a texture has been applied to each object.
-    textured: Vec<bool>,
+    owner: Option<Vec<u32>>,
+    /// Whether a texture has been applied to the object.
+    textured: bool,
 }
 
 /// Where the faces of a texture's output mesh come from.
@@ -31,18 +32,15 @@ pub struct FaceOrigin {
 }
 
 impl Footprints {
-    /// Nothing applied yet, for a model of `objects` objects.
-    pub fn new(objects: usize) -> Footprints {
-        Footprints {
-            owner: vec![None; objects],
-            textured: vec![false; objects],
-        }
+    /// Whether a texture has been applied to the object.
+    pub fn textured(&self) -> bool {
+        self.textured
     }
 
-    /// Per face of object `k`'s current mesh, the texture it belongs to (`u32::MAX` for none),
+    /// Per face of the object's current mesh, the texture it belongs to (`u32::MAX` for none),
     /// or `None` when nothing is attributed.
-    pub fn owner(&self, k: usize) -> Option<&[u32]> {
-        self.owner[k].as_deref()
+    pub fn owner(&self) -> Option<&[u32]> {
+        self.owner.as_deref()
     }
 
     /// Records `job`'s texture, whose output faces come from `faces` (`None` for a hole).
@@ -54,10 +52,9 @@ impl Footprints {
         job: &TextureJob,
         faces: Option<&FaceOrigin>,
     ) -> Result<(), PipelineError> {
-        let k = job.object;
-        let first = !self.textured[k];
-        self.textured[k] = true;
-        let before = self.owner[k].take();
+        let first = !self.textured;
+        self.textured = true;
+        let before = self.owner.take();
         let Some(faces) = faces else {
             return Ok(());
         };
@@ -89,7 +86,7 @@ impl Footprints {
                 owner.push(old);
             }
         }
-        self.owner[k] = Some(owner);
+        self.owner = Some(owner);
         Ok(())
     }
 }

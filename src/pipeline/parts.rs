@@ -1,5 +1,5 @@
-//! `--separate-volume`: each object's texture part as its textures are applied, and the parts
-//! in the report.
+//! `--separate-volume`: the names of an object's two parts, and the parts in the report. Each
+//! object's texture part grows as its textures are applied (`ObjectJob::texture_part`).
 //!
 //! Every texture on an object stands on the object's base: a later texture's region is found
 //! on the base (with the earlier footprints imprinted), not on the earlier bumps, and its bumps
@@ -9,32 +9,7 @@
 use super::MeshVerdict;
 use super::model::Target;
 use super::report::{PartReport, Verification};
-use super::stage::{TextureJob, TexturePart};
 use crate::io::threemf::PartsPlacement;
-use crate::mesh::Mesh;
-
-/// The texture parts made so far.
-pub struct Separated {
-    /// Per object: its bumps so far, every texture's together.
-    pub textures: Vec<Option<Mesh>>,
-}
-
-impl Separated {
-    /// Nothing separated yet, for a model of `objects` objects.
-    pub fn new(objects: usize) -> Separated {
-        Separated {
-            textures: vec![None; objects],
-        }
-    }
-
-    /// Adds the bumps of `job`'s texture.
-    pub fn add(&mut self, job: &TextureJob, part: TexturePart) {
-        match &mut self.textures[job.object] {
-            Some(m) => m.append(&part.mesh),
-            none => *none = Some(part.mesh),
-        }
-    }
-}
 
 /// The names of an object's two parts in the 3MF: `<name> base` and `<name> texture`.
 pub fn part_names(target: &Target) -> [String; 2] {

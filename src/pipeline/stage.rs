@@ -1,24 +1,17 @@
-//! One texture's stages: demonstration, region, chart, placement, imprint and extrusion.
+//! One texture's geometry: its plan ([`super::plan`]) imprinted and raised, sunk or cut.
 
 use super::measure::Footprint;
 use super::overlap::FaceOrigin;
-use super::report::{TextureReport, Timings, UnitReport};
-use super::surface::{self, ChartIndex};
-use super::{HintsText, NOZZLE_MM, PipelineError, RunOptions};
-use crate::hints::{self, Kind, Location, Profile, Region};
+use super::plan::{Plan, plan_texture};
+use super::report::{TextureReport, Timings};
+use super::surface;
+use super::{HintsText, PipelineError, RunOptions};
+use crate::hints::{self, Kind, Location};
 use crate::mesh::Mesh;
-use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
-use crate::mesh::bvh::ClosestPoint;
-use crate::mesh::weld::{WeldOptions, weld};
-use crate::param::Chart;
-use crate::param::{self, ChartOptions};
-use crate::pattern::{self, Demonstrated, PatternError, PatternInput, PatternOptions};
-use crate::region;
-use crate::shape;
 use crate::texture::hole::{self, HoleError, HoleOptions};
-use crate::texture::relief::{ReliefError, ReliefOptions};
-use crate::texture::{self, Imprint, ImprintOptions, Placed, UvRegion};
+use crate::texture::relief::{ReliefError, ReliefOptions, ReliefShape};
+use crate::texture::{self, Imprint, ImprintOptions, UvRegion};
 use std::path::Path;
 use std::time::Instant;
 
@@ -44,16 +37,12 @@ pub struct TextureJob<'a> {
     pub located: &'a HintsText<'a>,
 }
 
-/// Where one texture's units go, before any geometry is made.
-pub struct Plan {
-    /// The region's chart.
-    pub chart: Chart,
-    /// The unit polygons in the chart, seam copies included; `unit` is the placement's index.
-    pub placed: Vec<Placed>,
-    /// The surface point of the first demonstrated unit.
-    pub first: ClosestPoint,
-    /// The report, without footprints yet.
-    pub report: TextureReport,
+impl TextureJob<'_> {
+    /// The hints' location of `pointer` within this texture (`""` for the texture itself).
+    pub fn at(&self, pointer: &str) -> Location {
+        self.located
+            .at(format!("/textures/{}{pointer}", self.index))
+    }
 }
 
 /// The bumps of one texture as a solid of their own ([`RunOptions::separate_volume`]).
@@ -83,108 +72,131 @@ pub fn apply_texture(
     warnings: &mut Vec<String>,
 ) -> Result<Textured, PipelineError> {
     let plan = plan_texture(&mesh, job, options, timings, warnings)?;
-    let i = job.index;
-    let element = &job.texture.element;
-    let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
     (options.progress)(&format!("imprinting {} units", plan.report.pattern.units));
     let t = Instant::now();
+    let done = match job.texture.element.kind {
+        Kind::Bump | Kind::Emboss => raise(&mesh, job, plan, options)?,
+        Kind::Hole => holes(&mesh, job, plan)?,
+    };
+    timings.texture += t.elapsed().as_secs_f64();
+    printability(&mesh, &done.report, job, warnings);
+    Ok(done)
+}
+
+/// A bump or an emboss: the units raised or sunk by the element's depth and profile.
+fn raise(
+    mesh: &Mesh,
+    job: &TextureJob,
+    plan: Plan,
+    options: &RunOptions,
+) -> Result<Textured, PipelineError> {
+    let element = &job.texture.element;
+    let at = |p: &str| job.at(p);
+    let sign = if element.kind == Kind::Bump {
+        1.0
+    } else {
+        -1.0
+    };
     let region = UvRegion {
         faces: &plan.chart.faces,
         corner_uv: &plan.chart.corner_uv,
     };
+    let relief = texture::relief(
+        mesh,
+        &region,
+        &plan.placed,
+        &ReliefOptions {
+            depth: sign * element.depth,
+            profile: element.profile,
+            ..ReliefOptions::DEFAULT
+        },
+    )
+    .map_err(|source| relief_error(source, job.index, &at))?;
     let mut report = plan.report;
-    let mut part = None;
-    let mut faces = None;
-    let out = match element.kind {
-        Kind::Bump | Kind::Emboss => {
-            let sign = if element.kind == Kind::Bump {
-                1.0
-            } else {
-                -1.0
-            };
-            let relief = texture::relief(
-                &mesh,
-                &region,
-                &plan.placed,
-                &ReliefOptions {
-                    depth: sign * element.depth,
-                    profile: element.profile,
-                    ..ReliefOptions::DEFAULT
-                },
-            )
-            .map_err(|source| relief_error(source, i, &at))?;
-            // A unit across a periodic chart's seam is imprinted as two shifted copies, which
-            // come back as two shapes of the same units: one footprint on the surface.
-            let mut merged: Vec<(Vec<usize>, crate::mesh::Vec3, f64)> = Vec::new();
-            for shape in &relief.shapes {
-                let key = units(&shape.units);
-                let moment = shape.footprint_center * shape.footprint_area;
-                match merged.iter_mut().find(|(k, _, _)| *k == key) {
-                    Some((_, m, a)) => {
-                        *m += moment;
-                        *a += shape.footprint_area;
-                    }
-                    None => merged.push((key, moment, shape.footprint_area)),
-                }
-            }
-            report.footprints = merged
-                .into_iter()
-                .map(|(units, moment, area)| Footprint {
-                    units,
-                    center: (area > 0.0).then(|| (moment / area).to_array()),
-                    area,
-                })
-                .collect();
-            if options.separate_volume {
-                let parts =
-                    texture::separate(relief).map_err(|e| PipelineError::SeparateVolume {
-                        at: Some(at("/element/kind")),
-                        message: e.to_string(),
-                    })?;
-                part = Some(TexturePart {
-                    mesh: parts.texture,
-                });
-                faces = Some(FaceOrigin {
-                    origin: parts.base_origin,
-                    mine: parts.footprint,
-                });
-                parts.base
-            } else {
-                let base = relief.base.triangles.len();
-                faces = Some(FaceOrigin {
-                    origin: (0..relief.mesh.triangles.len())
-                        .map(|f| relief.base_origin.get(f).copied().unwrap_or(u32::MAX))
-                        .collect(),
-                    mine: (0..relief.mesh.triangles.len())
-                        .map(|f| f >= base || relief.face_shape[f] != u32::MAX)
-                        .collect(),
-                });
-                relief.mesh
-            }
-        }
-        Kind::Hole => {
-            let holes = hole::cut_holes(&mesh, &region, &plan.placed, &HoleOptions::DEFAULT)
-                .map_err(|source| hole_error(source, i, &at))?;
-            report.footprints = holes
-                .holes
-                .iter()
-                .map(|h| Footprint {
-                    units: units(&h.units),
-                    center: None,
-                    area: h.area,
-                })
-                .collect();
-            report.holes = holes.holes;
-            holes.mesh
-        }
-    };
-    timings.texture += t.elapsed().as_secs_f64();
-    printability(&mesh, &report, job, warnings);
+    report.footprints = merged_footprints(&relief.shapes);
+    if !options.separate_volume {
+        let base = relief.base.triangles.len();
+        let faces = FaceOrigin {
+            origin: (0..relief.mesh.triangles.len())
+                .map(|f| relief.base_origin.get(f).copied().unwrap_or(u32::MAX))
+                .collect(),
+            mine: (0..relief.mesh.triangles.len())
+                .map(|f| f >= base || relief.face_shape[f] != u32::MAX)
+                .collect(),
+        };
+        return Ok(Textured {
+            mesh: relief.mesh,
+            report,
+            part: None,
+            faces: Some(faces),
+        });
+    }
+    let parts = texture::separate(relief).map_err(|e| PipelineError::SeparateVolume {
+        at: Some(at("/element/kind")),
+        message: e.to_string(),
+    })?;
     Ok(Textured {
-        mesh: out,
+        mesh: parts.base,
         report,
-        part,
-        faces,
+        part: Some(TexturePart {
+            mesh: parts.texture,
+        }),
+        faces: Some(FaceOrigin {
+            origin: parts.base_origin,
+            mine: parts.footprint,
+        }),
+    })
+}
+
+/// One footprint per set of units: a unit across a periodic chart's seam is imprinted as two
+/// shifted copies, which come back as two shapes of the same units.
+fn merged_footprints(shapes: &[ReliefShape]) -> Vec<Footprint> {
+    let mut merged: Vec<(Vec<usize>, crate::mesh::Vec3, f64)> = Vec::new();
+    for shape in shapes {
+        let key = units(&shape.units);
+        let moment = shape.footprint_center * shape.footprint_area;
+        match merged.iter_mut().find(|(k, _, _)| *k == key) {
+            Some((_, m, a)) => {
+                *m += moment;
+                *a += shape.footprint_area;
+            }
+            None => merged.push((key, moment, shape.footprint_area)),
+        }
+    }
+    merged
+        .into_iter()
+        .map(|(units, moment, area)| Footprint {
+            units,
+            center: (area > 0.0).then(|| (moment / area).to_array()),
+            area,
+        })
+        .collect()
+}
+
+/// A hole through the wall under every connected union of units.
+fn holes(mesh: &Mesh, job: &TextureJob, plan: Plan) -> Result<Textured, PipelineError> {
+    let region = UvRegion {
+        faces: &plan.chart.faces,
+        corner_uv: &plan.chart.corner_uv,
+    };
+    let holes = hole::cut_holes(mesh, &region, &plan.placed, &HoleOptions::DEFAULT)
+        .map_err(|source| hole_error(source, job.index, &|p| job.at(p)))?;
+    let mut report = plan.report;
+    report.footprints = holes
+        .holes
+        .iter()
+        .map(|h| Footprint {
+            units: units(&h.units),
+            center: None,
+            area: h.area,
+        })
+        .collect();
+    report.holes = holes.holes;
+    Ok(Textured {
+        mesh: holes.mesh,
+        report,
+        part: None,
+        faces: None,
     })
 }
 
@@ -283,343 +295,4 @@ pub fn imprint(mesh: &Mesh, plan: &Plan, texture: usize) -> Result<Imprint, Pipe
     };
     texture::imprint(mesh, &region, &plan.placed, &ImprintOptions::DEFAULT)
         .map_err(|source| PipelineError::Imprint { texture, source })
-}
-
-/// Projects the demonstration, selects and charts the region, and places the units.
-pub fn plan_texture(
-    mesh: &Mesh,
-    job: &TextureJob,
-    options: &RunOptions,
-    timings: &mut Timings,
-    warnings: &mut Vec<String>,
-) -> Result<Plan, PipelineError> {
-    let i = job.index;
-    let texture = job.texture;
-    let at = |p: &str| job.located.at(format!("/textures/{i}{p}"));
-    let element = &texture.element;
-    let to_object = to_object_frame(texture.space, job.placements, &at)?;
-    let shape = shape::polygons(&element.shape, job.base_dir, job.tolerance).map_err(|source| {
-        PipelineError::Shape {
-            at: at("/element/shape"),
-            source,
-        }
-    })?;
-    let (lo, hi) = shape::bounds(&shape).unwrap_or_default();
-    let unit_size = (hi - lo).max_element();
-
-    // Project the demonstration.
-    let t = Instant::now();
-    (options.progress)("selecting the region");
-    let bvh = Bvh::new(mesh);
-    let adjacency = Adjacency::new(mesh);
-    let mut points = Vec::with_capacity(texture.demonstration.len());
-    for (k, d) in texture.demonstration.iter().enumerate() {
-        let scale = d.scale.max(1.0);
-        let Some(p) = surface::project(&bvh, mesh, to_object(d.at)) else {
-            unreachable!("a validated solid has faces")
-        };
-        if p.distance > options.max_offset_units * unit_size * scale {
-            return Err(PipelineError::Point {
-                at: at(&format!("/demonstration/{k}/at")),
-                message: format!(
-                    "demonstrated unit {} is {:.3} from the surface, more than {} unit sizes ({:.3}); the nearest surface point is [{:.3}, {:.3}, {:.3}]",
-                    k,
-                    p.distance,
-                    options.max_offset_units,
-                    options.max_offset_units * unit_size * scale,
-                    p.point.x,
-                    p.point.y,
-                    p.point.z
-                ),
-            });
-        }
-        if let Some(&earlier) = job.owner.and_then(|o| o.get(p.face as usize))
-            && earlier != super::overlap::NONE
-        {
-            return Err(PipelineError::Overlap {
-                at: at(&format!("/demonstration/{k}/at")),
-                message: format!(
-                    "on object {}, demonstrated unit {k} of texture {i} stands on the footprints of texture {earlier}",
-                    job.label
-                ),
-            });
-        }
-        points.push(p);
-    }
-    let seed = points[0].face;
-    let mut auto_report = None;
-    let (faces, method) = match &texture.region {
-        Region::All => (region::all(mesh), "all".to_owned()),
-        Region::Faces(list) => {
-            let welded = weld(job.original, &WeldOptions::DEFAULT);
-            let faces =
-                region::faces(list, &welded.face_origin, job.file_faces).map_err(|source| {
-                    PipelineError::Region {
-                        at: at("/region"),
-                        source,
-                    }
-                })?;
-            (faces, "faces".to_owned())
-        }
-        Region::Within { center, radius } => {
-            let Some(c) = surface::project(&bvh, mesh, to_object(*center)) else {
-                unreachable!("a validated solid has faces")
-            };
-            if c.distance > *radius + options.max_offset_units * unit_size {
-                return Err(PipelineError::Point {
-                    at: at("/region/within/center"),
-                    message: format!(
-                        "the region's centre is {:.3} from the surface, farther than its radius",
-                        c.distance
-                    ),
-                });
-            }
-            let faces = region::within(mesh, &adjacency, c.face, c.point, *radius);
-            (
-                region::fill_pinches(mesh, &adjacency, &faces),
-                "within".to_owned(),
-            )
-        }
-        Region::Smooth { max_angle } => (
-            region::smooth(mesh, &adjacency, seed, *max_angle),
-            "smooth".to_owned(),
-        ),
-        Region::Auto { radius } => {
-            let radius = radius.unwrap_or_else(|| {
-                region::auto::default_radius(
-                    &points.iter().map(|p| p.point).collect::<Vec<_>>(),
-                    unit_size,
-                )
-            });
-            let found = region::auto::auto(mesh, &adjacency, seed, points[0].point, radius)
-                .map_err(|source| PipelineError::Region {
-                    at: at("/region"),
-                    source,
-                })?;
-            let method = found.report.describe();
-            auto_report = Some(found.report);
-            (found.faces, method)
-        }
-    };
-    let mut region_report = region::report(mesh, &adjacency, &faces, method);
-    region_report.auto = auto_report;
-    timings.region += t.elapsed().as_secs_f64();
-
-    (options.progress)(&format!("charting the region ({} faces)", faces.len()));
-    let t = Instant::now();
-    let chart_options = ChartOptions {
-        avoid: Some(points[0].point),
-        ..ChartOptions::DEFAULT
-    };
-    let chart =
-        param::chart(mesh, &faces, &chart_options).map_err(|source| PipelineError::Chart {
-            at: at("/region"),
-            source,
-        })?;
-    timings.chart += t.elapsed().as_secs_f64();
-    let index = ChartIndex::new(&chart, mesh.triangles.len());
-    let mut uv = Vec::with_capacity(points.len());
-    for (k, p) in points.iter().enumerate() {
-        let Some(entry) = index.entry(p.face) else {
-            return Err(PipelineError::Point {
-                at: at(&format!("/demonstration/{k}/at")),
-                message: format!(
-                    "demonstrated unit {} lies on face {}, outside the region",
-                    k + 1,
-                    p.face
-                ),
-            });
-        };
-        uv.push((entry, surface::uv_of(&chart, entry, p)));
-    }
-
-    let first_axis = surface::default_axis(mesh, &chart, uv[0].0);
-    let demonstrated: Vec<Demonstrated> = texture
-        .demonstration
-        .iter()
-        .zip(&uv)
-        .map(|(d, (_, c))| Demonstrated {
-            uv: *c,
-            rotation: element.rotation + d.rotation,
-            scale: d.scale,
-        })
-        .collect();
-    let stroke = match &texture.stroke {
-        None => None,
-        Some(points) => {
-            let points: Vec<_> = points.iter().map(|&p| to_object(p)).collect();
-            Some(stroke_uv(mesh, &bvh, &chart, &index, &points, &at)?)
-        }
-    };
-    let layout = pattern::infer(&PatternInput {
-        pattern: texture.pattern,
-        count: texture.count,
-        edge: texture.edge,
-        demonstrated: &demonstrated,
-        stroke: stroke.as_deref(),
-        first_axis,
-        shape: &shape,
-        chart: &chart,
-        seed: SCATTER_SEED,
-        mesh,
-        options: PatternOptions::DEFAULT,
-    })
-    .map_err(|source| pattern_error(source, &at))?;
-    let placements = &layout.placements;
-    let narrowest = (hi - lo).min_element()
-        * placements
-            .iter()
-            .map(|p| p.scale)
-            .fold(f64::INFINITY, f64::min);
-    if narrowest < NOZZLE_MM * job.per_mm {
-        warnings.push(format!(
-            "texture {i}: units {:.2} mm across are narrower than a {NOZZLE_MM} mm nozzle",
-            narrowest / job.per_mm
-        ));
-    }
-    let placed = pattern::placed(&layout, &shape, &chart);
-    let axis = layout
-        .report
-        .steps
-        .first()
-        .copied()
-        .unwrap_or(layout.report.first_axis);
-    let axis_angle = axis[1].atan2(axis[0]).to_degrees();
-    let unit_reports = placements
-        .iter()
-        .map(|p| UnitReport {
-            uv: p.center.to_array(),
-            rotation: p.rotation - axis_angle,
-            scale: p.scale,
-            demonstrated: p.demonstrated,
-        })
-        .collect();
-
-    let report = TextureReport {
-        index: i,
-        object: job.label.to_owned(),
-        kind: kind_name(element.kind),
-        profile: profile_name(element.profile),
-        depth: element.depth,
-        pattern: layout.report,
-        region: region_report,
-        chart: chart.report.clone(),
-        demonstration_offsets: points.iter().map(|p| p.distance).collect(),
-        units: unit_reports,
-        footprints: Vec::new(),
-        holes: Vec::new(),
-    };
-    Ok(Plan {
-        first: points[0],
-        placed,
-        report,
-        chart,
-    })
-}
-
-fn kind_name(k: Kind) -> &'static str {
-    match k {
-        Kind::Bump => "bump",
-        Kind::Emboss => "emboss",
-        Kind::Hole => "hole",
-    }
-}
-
-fn profile_name(p: Profile) -> &'static str {
-    match p {
-        Profile::Flat => "flat",
-        Profile::Dome => "dome",
-        Profile::Cone => "cone",
-        Profile::Chamfer => "chamfer",
-    }
-}
-
-/// The seed of `scatter` patterns: fixed, so that a hints file always gives the same units.
-const SCATTER_SEED: u64 = 0x0074_6162_6279; // "tabby" in ASCII
-
-/// The map from the hints' points to the object's frame: the identity for `"space":
-/// "object"`; for `"build"`, the inverse of the one rigid build item that places the object.
-fn to_object_frame(
-    space: hints::Space,
-    placements: &[glam::DAffine3],
-    at: &dyn Fn(&str) -> Location,
-) -> Result<impl Fn(crate::mesh::Vec3) -> crate::mesh::Vec3, PipelineError> {
-    let unsupported = |message: String| PipelineError::Unsupported {
-        at: at("/space"),
-        message,
-    };
-    let inverse = match (space, placements) {
-        (hints::Space::Object, _) => glam::DAffine3::IDENTITY,
-        (hints::Space::Build, []) => {
-            return Err(unsupported(
-                "\"space\": \"build\" needs the object on the build plate, and no build item places it; give points in the object's frame".into(),
-            ));
-        }
-        (hints::Space::Build, [t]) => {
-            let m = t.matrix3;
-            let rigid = (m.transpose() * m - glam::DMat3::IDENTITY)
-                .to_cols_array()
-                .iter()
-                .all(|x| x.abs() < 1e-6);
-            if !rigid || m.determinant() <= 0.0 {
-                return Err(unsupported(
-                    "\"space\": \"build\" needs a placement that only turns and moves the object (this one scales, shears or mirrors it); give points in the object's frame".into(),
-                ));
-            }
-            t.inverse()
-        }
-        (hints::Space::Build, many) => {
-            return Err(unsupported(format!(
-                "\"space\": \"build\" is ambiguous: the object is placed {} times on the build plate; give points in the object's frame",
-                many.len()
-            )));
-        }
-    };
-    Ok(move |p| inverse.transform_point3(p))
-}
-
-/// A stroke's points projected to the surface and mapped into the chart.
-fn stroke_uv(
-    mesh: &Mesh,
-    bvh: &Bvh,
-    chart: &Chart,
-    index: &ChartIndex,
-    points: &[crate::mesh::Vec3],
-    at: &dyn Fn(&str) -> Location,
-) -> Result<Vec<glam::DVec2>, PipelineError> {
-    let mut out = Vec::with_capacity(points.len());
-    for (k, p) in points.iter().enumerate() {
-        let Some(c) = surface::project(bvh, mesh, *p) else {
-            unreachable!("a validated solid has faces")
-        };
-        let Some(entry) = index.entry(c.face) else {
-            return Err(PipelineError::Point {
-                at: at(&format!("/stroke/{k}")),
-                message: format!(
-                    "stroke point {} lies on face {}, outside the region",
-                    k + 1,
-                    c.face
-                ),
-            });
-        };
-        out.push(surface::uv_of(chart, entry, &c));
-    }
-    Ok(out)
-}
-
-/// A pattern error at the hints value it is about.
-fn pattern_error(source: PatternError, at: &dyn Fn(&str) -> Location) -> PipelineError {
-    let pointer = match &source {
-        PatternError::DemonstratedOutside { unit, .. } => format!("/demonstration/{unit}/at"),
-        PatternError::NoStroke | PatternError::NonFiniteStroke { .. } => "/stroke".to_owned(),
-        PatternError::CountBelowDemonstrated { .. } | PatternError::CountNotApplicable { .. } => {
-            "/count".to_owned()
-        }
-        PatternError::EmptyShape => "/element/shape".to_owned(),
-        _ => "/pattern".to_owned(),
-    };
-    PipelineError::Pattern {
-        at: at(&pointer),
-        source,
-    }
 }

@@ -3,11 +3,13 @@
 //! the region tinted, and each unit's footprint drawn on the surface like a shadow.
 
 use super::overlap::FaceOrigin;
+use super::plan::plan_texture;
 use super::report::{HintsSource, TextureReport, Timings, Tool};
-use super::stage::{imprint, plan_texture};
+use super::stage::{Textured, imprint};
 use super::{PipelineError, RunOptions, each_texture, load_all, measure};
 use crate::mesh::Vec3;
 use crate::render::{self, Image, View};
+use crate::texture::Imprint;
 use serde::Serialize;
 use std::path::Path;
 
@@ -59,9 +61,13 @@ pub fn suggest(
     let mut warnings = Vec::new();
     let mut loaded = load_all(model_path, hints_path, false)?;
     let mut colors: Vec<Option<Vec<[u8; 3]>>> = loaded
-        .current
+        .objects
         .iter()
-        .map(|m| m.as_ref().map(|m| vec![MODEL_COLOR; m.triangles.len()]))
+        .map(|o| {
+            o.mesh
+                .as_ref()
+                .map(|m| vec![MODEL_COLOR; m.triangles.len()])
+        })
         .collect();
     let mut look: Option<(usize, Vec3, Vec3)> = None;
     let textures = each_texture(
@@ -76,18 +82,7 @@ pub fn suggest(
             let old = colors[job.object]
                 .take()
                 .expect("every loaded object has colours");
-            let new = (0..imprinted.mesh.triangles.len())
-                .map(|f| {
-                    if imprinted.inside[f] {
-                        UNIT_COLOR
-                    } else if imprinted.in_region[f] {
-                        REGION_COLOR
-                    } else {
-                        old[imprinted.face_origin[f] as usize]
-                    }
-                })
-                .collect();
-            colors[job.object] = Some(new);
+            colors[job.object] = Some(recolored(&imprinted, &old));
             if look.is_none() {
                 let n = mesh
                     .face_cross(plan.first.face as usize)
@@ -100,26 +95,21 @@ pub fn suggest(
                 origin: imprinted.face_origin,
                 mine: imprinted.inside,
             };
-            Ok((imprinted.mesh, report, Some(faces)))
+            Ok(Textured {
+                mesh: imprinted.mesh,
+                report,
+                part: None,
+                faces: Some(faces),
+            })
         },
     )?;
     let (object, _, normal) = look.expect("hints have at least one texture");
-    let mesh = loaded.current[object]
+    let mesh = loaded.objects[object]
+        .mesh
         .as_ref()
         .expect("the textured object is loaded");
-    // Look along −n, tilted a little from above (model +Z, or +Y when n is nearly vertical).
-    let up = if normal.z.abs() < 0.9 {
-        Vec3::Z
-    } else {
-        Vec3::Y
-    };
-    let above = (up - normal * up.dot(normal)).normalize_or_zero();
-    let view = View {
-        forward: (-normal - above * 0.5).normalize_or_zero(),
-        up,
-    };
     let face_colors = colors[object].as_deref().unwrap_or(&[]);
-    let preview = render::render(mesh, face_colors, &view, width, height);
+    let preview = render::render(mesh, face_colors, &view_along(normal), width, height);
     Ok(Suggestion {
         report: SuggestReport {
             tool: Tool::THIS,
@@ -134,4 +124,35 @@ pub fn suggest(
         },
         preview,
     })
+}
+
+/// The colours of an imprinted mesh's faces: units, the region, and elsewhere the colour of
+/// the face each comes from (`old`, per face of the mesh before).
+fn recolored(imprinted: &Imprint, old: &[[u8; 3]]) -> Vec<[u8; 3]> {
+    (0..imprinted.mesh.triangles.len())
+        .map(|f| {
+            if imprinted.inside[f] {
+                UNIT_COLOR
+            } else if imprinted.in_region[f] {
+                REGION_COLOR
+            } else {
+                old[imprinted.face_origin[f] as usize]
+            }
+        })
+        .collect()
+}
+
+/// A view along −`normal`, tilted a little from above (model +Z, or +Y when the normal is
+/// nearly vertical).
+fn view_along(normal: Vec3) -> View {
+    let up = if normal.z.abs() < 0.9 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    };
+    let above = (up - normal * up.dot(normal)).normalize_or_zero();
+    View {
+        forward: (-normal - above * 0.5).normalize_or_zero(),
+        up,
+    }
 }

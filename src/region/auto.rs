@@ -127,9 +127,78 @@ pub fn auto(
         strength[e as usize] >= 1.0
     });
 
-    // Terminals: the far face of every crease, and the faces around distortion candidates.
     let faces = mesh.triangles.len();
-    let mut terminal = vec![false; faces];
+    let candidates =
+        distortion_candidates(mesh, adjacency, &features, &strength, &vertex_dist, radius);
+    let terminal = terminals(adjacency, &strength, &blocked_dist, &candidates, seed);
+    let groups = terminal_groups(adjacency, &terminal);
+    // The faces the region can reach at all.
+    let piece = connected(adjacency, seed, &vec![true; faces]);
+
+    let mut member: Vec<bool> = vec![true; faces];
+    let mut cut = FieldCut {
+        level: 1.0,
+        crease_support: 0.0,
+    };
+    if !groups.is_empty() {
+        let fields = solve_fields(mesh, adjacency, &features, &strength, seed, &piece, &groups)?;
+        cut = cut_fields(adjacency, &features, &strength, &fields, &mut member);
+    }
+    for (f, m) in member.iter_mut().enumerate() {
+        *m &= !terminal[f];
+    }
+    let region = connected(adjacency, seed, &member);
+    // The report: by the harmonic field, or by a geodesic disc of radius `disc_radius`.
+    let report = |disc_radius: Option<f64>| AutoReport {
+        radius,
+        method: if disc_radius.is_some() {
+            "geodesic disc"
+        } else {
+            "harmonic field"
+        },
+        creases,
+        distortion_candidates: candidates.len(),
+        fields: groups.len(),
+        terminals: groups.iter().map(Vec::len).sum(),
+        level: cut.level,
+        crease_support: cut.crease_support,
+        disc_radius,
+    };
+    let supported = cut.crease_support >= SUPPORTED;
+    // A sliver is no region: at least the area of a disc of half the radius.
+    let area: f64 = region
+        .iter()
+        .map(|&f| mesh.face_cross(f as usize).length() / 2.0)
+        .sum();
+    let sliver = area < std::f64::consts::PI * (radius / 2.0).powi(2) && region.len() < piece.len();
+    if supported && !sliver && region.len() < faces {
+        let region = fill_pinches(mesh, adjacency, &region);
+        return Ok(AutoRegion {
+            faces: region,
+            report: report(None),
+        });
+    }
+
+    // No crease bounds the demonstration: a geodesic disc, as large as its distortion allows.
+    let r = disc_radius(mesh, &features, &vertex_dist, radius);
+    let within: Vec<bool> = face_dist.iter().map(|&d| d <= r).collect();
+    let disc = connected(adjacency, seed, &within);
+    Ok(AutoRegion {
+        faces: fill_pinches(mesh, adjacency, &disc),
+        report: report(Some(r)),
+    })
+}
+
+/// Terminals: the far face of every crease (the one farther from `seed` when no crease may be
+/// crossed, by `blocked_dist`), and the faces around distortion candidates; never the seed.
+fn terminals(
+    adjacency: &Adjacency,
+    strength: &[f64],
+    blocked_dist: &[f64],
+    candidates: &[u32],
+    seed: u32,
+) -> Vec<bool> {
+    let mut terminal = vec![false; blocked_dist.len()];
     for (e, &s) in strength.iter().enumerate() {
         if s < 1.0 {
             continue;
@@ -144,95 +213,47 @@ pub fn auto(
             terminal[far] = true;
         }
     }
-    let candidates =
-        distortion_candidates(mesh, adjacency, &features, &strength, &vertex_dist, radius);
-    for &v in &candidates {
+    for &v in candidates {
         for &f in adjacency.vertex_faces(v) {
             terminal[f as usize] = true;
         }
     }
     terminal[seed as usize] = false;
-    let groups = terminal_groups(adjacency, &terminal);
-    // The faces the region can reach at all.
-    let piece = connected(adjacency, seed, &vec![true; faces]);
+    terminal
+}
 
-    let mut member: Vec<bool> = vec![true; faces];
-    let mut cut = FieldCut {
-        level: 1.0,
-        crease_support: 0.0,
-    };
-    if !groups.is_empty() {
-        let fields = solve_fields(mesh, adjacency, &features, &strength, seed, &piece, &groups)?;
-        // The chance of reaching some terminal before the demonstration, cut along its best
-        // isoline.
-        let total: Vec<f64> = (0..faces)
-            .map(|f| fields.iter().map(|field| field[f]).sum())
-            .collect();
-        cut = best_cut(adjacency, &features, &strength, &total);
-        for f in 0..faces {
-            if total[f] >= cut.level {
-                member[f] = false;
-            }
+/// Removes from `member` the faces beyond the fields' cuts, and returns the cut of their sum.
+fn cut_fields(
+    adjacency: &Adjacency,
+    features: &Features,
+    strength: &[f64],
+    fields: &[Vec<f64>],
+    member: &mut [bool],
+) -> FieldCut {
+    let faces = member.len();
+    // The chance of reaching some terminal before the demonstration, cut along its best
+    // isoline.
+    let total: Vec<f64> = (0..faces)
+        .map(|f| fields.iter().map(|field| field[f]).sum())
+        .collect();
+    let cut = best_cut(adjacency, features, strength, &total);
+    for f in 0..faces {
+        if total[f] >= cut.level {
+            member[f] = false;
         }
-        // Each field cut along its own best isoline too, where that isoline follows creases.
-        for field in &fields {
-            let own = best_cut(adjacency, &features, &strength, field);
-            if own.crease_support >= 0.5 {
-                for f in 0..faces {
-                    if field[f] >= own.level {
-                        member[f] = false;
-                    }
+    }
+    // Each field cut along its own best isoline too, where that isoline follows creases.
+    for field in fields {
+        let own = best_cut(adjacency, features, strength, field);
+        if own.crease_support >= 0.5 {
+            for f in 0..faces {
+                if field[f] >= own.level {
+                    member[f] = false;
                 }
             }
         }
     }
-    for (f, m) in member.iter_mut().enumerate() {
-        *m &= !terminal[f];
-    }
-    let region = connected(adjacency, seed, &member);
-    let supported = cut.crease_support >= SUPPORTED;
-    // A sliver is no region: at least the area of a disc of half the radius.
-    let area: f64 = region
-        .iter()
-        .map(|&f| mesh.face_cross(f as usize).length() / 2.0)
-        .sum();
-    let sliver = area < std::f64::consts::PI * (radius / 2.0).powi(2) && region.len() < piece.len();
-    if supported && !sliver && region.len() < faces {
-        let region = fill_pinches(mesh, adjacency, &region);
-        return Ok(AutoRegion {
-            faces: region,
-            report: AutoReport {
-                radius,
-                method: "harmonic field",
-                creases,
-                distortion_candidates: candidates.len(),
-                fields: groups.len(),
-                terminals: groups.iter().map(Vec::len).sum(),
-                level: cut.level,
-                crease_support: cut.crease_support,
-                disc_radius: None,
-            },
-        });
-    }
-
-    // No crease bounds the demonstration: a geodesic disc, as large as its distortion allows.
-    let r = disc_radius(mesh, &features, &vertex_dist, radius);
-    let within: Vec<bool> = face_dist.iter().map(|&d| d <= r).collect();
-    let disc = connected(adjacency, seed, &within);
-    Ok(AutoRegion {
-        faces: fill_pinches(mesh, adjacency, &disc),
-        report: AutoReport {
-            radius,
-            method: "geodesic disc",
-            creases,
-            distortion_candidates: candidates.len(),
-            fields: groups.len(),
-            terminals: groups.iter().map(Vec::len).sum(),
-            level: cut.level,
-            crease_support: cut.crease_support,
-            disc_radius: Some(r),
-        },
-    })
+    cut
 }
 
 /// Per edge, how much of a crease it is: 1 or more is a crease.

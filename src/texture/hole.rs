@@ -51,7 +51,9 @@
 mod cutter;
 
 use super::extrude::region_normals;
-use super::imprint::{ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint};
+use super::imprint::{
+    Imprint, ImprintError, ImprintOptions, Placed, UvRegion, VertexOrigin, imprint,
+};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::{ValidateOptions, validate};
@@ -302,17 +304,54 @@ pub fn cut_holes(
         });
     }
     let im = imprint(mesh, region, placed, &options.imprint)?;
-    let m = &im.mesh;
     let vertex_normal = region_normals(&im);
     let normals: Vec<Vec3> = im
         .vertex_origin
         .iter()
         .map(|&o| blended(o, &vertex_normal))
         .collect();
-    let bvh = Bvh::new(mesh);
-    let eps = 1e-7 * mesh.bounds().diagonal();
+    let walls = Walls {
+        mesh,
+        bvh: Bvh::new(mesh),
+        im: &im,
+        normals: &normals,
+        placed,
+        options,
+        eps: 1e-7 * mesh.bounds().diagonal(),
+    };
+    let (patch_faces, loops) = patch_loops(&im);
+    let mut holes = Vec::with_capacity(patch_faces.len());
+    let mut cutters = Vec::with_capacity(patch_faces.len());
+    for (faces, loops) in patch_faces.iter().zip(loops) {
+        let (hole, cutter) = walls.cutter(faces, loops)?;
+        holes.push(hole);
+        cutters.push(manifold_rust::to_manifold(&cutter));
+    }
+    let result = if cutters.is_empty() {
+        base.clone()
+    } else {
+        let all = Manifold::batch_boolean(&cutters, OpType::Add);
+        base.difference(&all)
+    };
+    let genus = [base.genus() as i64, result.genus() as i64];
+    let out = weld(&manifold_rust::to_mesh(&result), &WeldOptions::DEFAULT).mesh;
+    let report = verify::verify(&out, &options.verify);
+    if !report.is_ok() {
+        return Err(HoleError::Verification {
+            report: Box::new(report),
+        });
+    }
+    Ok(Holes {
+        mesh: out,
+        holes,
+        genus,
+        report,
+    })
+}
 
-    // Which patch traverses each directed boundary edge, to hand the loops out.
+/// Step 1's patches of the imprint's inside faces, each with the boundary loops it traverses.
+fn patch_loops(im: &Imprint) -> (Vec<Vec<u32>>, Vec<Vec<&[u32]>>) {
+    let m = &im.mesh;
     let patch_faces = patches(m, &im.inside);
     let mut patch_of_face = vec![u32::MAX; m.triangles.len()];
     for (i, faces) in patch_faces.iter().enumerate() {
@@ -320,6 +359,7 @@ pub fn cut_holes(
             patch_of_face[f as usize] = i as u32;
         }
     }
+    // Which patch traverses each directed boundary edge, to hand the loops out.
     let mut directed = rustc_hash::FxHashMap::default();
     for (f, t) in m.triangles.iter().enumerate() {
         if im.inside[f] {
@@ -336,77 +376,44 @@ pub fn cut_holes(
             loops[p as usize].push(lp.as_slice());
         }
     }
+    (patch_faces, loops)
+}
 
-    let mut holes = Vec::with_capacity(patch_faces.len());
-    let mut cutters = Vec::with_capacity(patch_faces.len());
-    for (faces, loops) in patch_faces.iter().zip(loops) {
-        let mut units: Vec<u32> = placed
-            .iter()
-            .filter(|u| {
-                faces.iter().any(|&f| {
-                    im.face_uv[f as usize]
-                        .is_some_and(|uv| unit_holds(u, (uv[0] + uv[1] + uv[2]) / 3.0))
-                })
-            })
-            .map(|u| u.unit)
-            .collect();
-        units.sort_unstable();
-        units.dedup();
+/// What steps 2–4 need to measure the wall under a patch and build its cutter.
+struct Walls<'a> {
+    /// The original mesh.
+    mesh: &'a Mesh,
+    /// Its BVH.
+    bvh: Bvh,
+    /// The imprint.
+    im: &'a Imprint,
+    /// Per imprint vertex, its blended normal.
+    normals: &'a [Vec3],
+    placed: &'a [Placed],
+    options: &'a HoleOptions,
+    /// How far along a ray a crossing must be to count.
+    eps: f64,
+}
 
-        for &f in faces
-            .iter()
-            .filter(|_| options.direction == HoleDirection::Normals)
-        {
-            for &v in &m.triangles[f as usize] {
-                if normals[v as usize] == Vec3::ZERO {
-                    return Err(HoleError::NoNormal { units, vertex: v });
-                }
-            }
-        }
-        let mean = faces
-            .iter()
-            .map(|&f| m.face_cross(f as usize))
-            .sum::<Vec3>()
-            .normalize_or_zero();
-        if mean == Vec3::ZERO {
-            let vertex = m.triangles[faces[0] as usize][0];
-            return Err(HoleError::NoNormal { units, vertex });
-        }
+/// One ray's view of the wall: its first crossing (the wall's inner surface), the next one,
+/// and where it starts.
+type Wall = (f64, f64, Vec3);
+
+impl Walls<'_> {
+    /// The hole under the patch of `faces` (bounded by `loops`) and its cutter.
+    ///
+    /// # Errors
+    /// [`HoleError::NoNormal`], [`HoleError::NoInnerWall`], [`HoleError::FarSurface`],
+    /// [`HoleError::BadCutter`], each naming the patch's units.
+    fn cutter(&self, faces: &[u32], loops: Vec<&[u32]>) -> Result<(Hole, Mesh), HoleError> {
+        let (m, options) = (&self.im.mesh, self.options);
+        let units = self.units(faces);
+        let mean = self.mean_normal(faces, &units)?;
         let direction = |v: u32| match options.direction {
             HoleDirection::Straight => mean,
-            HoleDirection::Normals => normals[v as usize],
+            HoleDirection::Normals => self.normals[v as usize],
         };
-        // Rays from every patch vertex and face centroid.
-        let mut samples: Vec<(Vec3, Vec3)> = Vec::new();
-        let mut seen = rustc_hash::FxHashSet::default();
-        for &f in faces {
-            let t = m.triangles[f as usize];
-            for &v in &t {
-                if seen.insert(v) {
-                    samples.push((m.positions[v as usize], direction(v)));
-                }
-            }
-            let c = t.map(|v| m.positions[v as usize]);
-            let n = t
-                .iter()
-                .map(|&v| direction(v))
-                .sum::<Vec3>()
-                .normalize_or_zero();
-            if n != Vec3::ZERO {
-                samples.push(((c[0] + c[1] + c[2]) / 3.0, n));
-            }
-        }
-        let mut walls = Vec::with_capacity(samples.len());
-        for &(p, n) in &samples {
-            let hits = cutter::ray_hits(mesh, &bvh, p, -n, eps);
-            let Some(&inner) = hits.first() else {
-                return Err(HoleError::NoInnerWall {
-                    units,
-                    point: p.to_array(),
-                });
-            };
-            walls.push((inner, hits.get(1).copied().unwrap_or(f64::INFINITY), p));
-        }
+        let walls = self.walls(&self.samples(faces, &direction), &units)?;
         let thickness = walls.iter().map(|w| w.0).fold(0.0, f64::max);
         let thinnest = walls.iter().map(|w| w.0).fold(f64::INFINITY, f64::min);
         let depth = thickness + options.margin;
@@ -439,35 +446,108 @@ pub fn cut_holes(
             let reason = [report.errors(), report.warnings()].concat().join("; ");
             return Err(HoleError::BadCutter { units, reason });
         }
-        holes.push(Hole {
+        let hole = Hole {
             units,
             wall_thickness: thickness,
             min_wall_thickness: thinnest,
             depth,
             area,
             cutter_triangles: c.triangles.len(),
-        });
-        cutters.push(manifold_rust::to_manifold(&c));
+        };
+        Ok((hole, c))
     }
 
-    let result = if cutters.is_empty() {
-        base.clone()
-    } else {
-        let all = Manifold::batch_boolean(&cutters, OpType::Add);
-        base.difference(&all)
-    };
-    let genus = [base.genus() as i64, result.genus() as i64];
-    let out = weld(&manifold_rust::to_mesh(&result), &WeldOptions::DEFAULT).mesh;
-    let report = verify::verify(&out, &options.verify);
-    if !report.is_ok() {
-        return Err(HoleError::Verification {
-            report: Box::new(report),
-        });
+    /// The units whose polygons hold a face of the patch, sorted.
+    fn units(&self, faces: &[u32]) -> Vec<u32> {
+        let face_uv = &self.im.face_uv;
+        let mut units: Vec<u32> = self
+            .placed
+            .iter()
+            .filter(|u| {
+                faces.iter().any(|&f| {
+                    face_uv[f as usize]
+                        .is_some_and(|uv| unit_holds(u, (uv[0] + uv[1] + uv[2]) / 3.0))
+                })
+            })
+            .map(|u| u.unit)
+            .collect();
+        units.sort_unstable();
+        units.dedup();
+        units
     }
-    Ok(Holes {
-        mesh: out,
-        holes,
-        genus,
-        report,
-    })
+
+    /// The patch's area-weighted mean normal, after checking (for
+    /// [`HoleDirection::Normals`]) that every patch vertex has a normal.
+    ///
+    /// # Errors
+    /// [`HoleError::NoNormal`].
+    fn mean_normal(&self, faces: &[u32], units: &[u32]) -> Result<Vec3, HoleError> {
+        let m = &self.im.mesh;
+        let no_normal = |vertex| HoleError::NoNormal {
+            units: units.to_vec(),
+            vertex,
+        };
+        if self.options.direction == HoleDirection::Normals {
+            for &f in faces {
+                for &v in &m.triangles[f as usize] {
+                    if self.normals[v as usize] == Vec3::ZERO {
+                        return Err(no_normal(v));
+                    }
+                }
+            }
+        }
+        let mean = faces
+            .iter()
+            .map(|&f| m.face_cross(f as usize))
+            .sum::<Vec3>()
+            .normalize_or_zero();
+        if mean == Vec3::ZERO {
+            return Err(no_normal(m.triangles[faces[0] as usize][0]));
+        }
+        Ok(mean)
+    }
+
+    /// Rays from every patch vertex and face centroid, each with its direction.
+    fn samples(&self, faces: &[u32], direction: &dyn Fn(u32) -> Vec3) -> Vec<(Vec3, Vec3)> {
+        let m = &self.im.mesh;
+        let mut samples: Vec<(Vec3, Vec3)> = Vec::new();
+        let mut seen = rustc_hash::FxHashSet::default();
+        for &f in faces {
+            let t = m.triangles[f as usize];
+            for &v in &t {
+                if seen.insert(v) {
+                    samples.push((m.positions[v as usize], direction(v)));
+                }
+            }
+            let c = t.map(|v| m.positions[v as usize]);
+            let n = t
+                .iter()
+                .map(|&v| direction(v))
+                .sum::<Vec3>()
+                .normalize_or_zero();
+            if n != Vec3::ZERO {
+                samples.push(((c[0] + c[1] + c[2]) / 3.0, n));
+            }
+        }
+        samples
+    }
+
+    /// The wall seen along `−n` from each sample.
+    ///
+    /// # Errors
+    /// [`HoleError::NoInnerWall`] when a ray leaves the solid nowhere.
+    fn walls(&self, samples: &[(Vec3, Vec3)], units: &[u32]) -> Result<Vec<Wall>, HoleError> {
+        let mut walls = Vec::with_capacity(samples.len());
+        for &(p, n) in samples {
+            let hits = cutter::ray_hits(self.mesh, &self.bvh, p, -n, self.eps);
+            let Some(&inner) = hits.first() else {
+                return Err(HoleError::NoInnerWall {
+                    units: units.to_vec(),
+                    point: p.to_array(),
+                });
+            };
+            walls.push((inner, hits.get(1).copied().unwrap_or(f64::INFINITY), p));
+        }
+        Ok(walls)
+    }
 }

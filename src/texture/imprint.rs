@@ -54,18 +54,17 @@
 
 mod classify;
 mod label;
+mod steps;
 mod triangulate;
 
 pub(crate) use label::winding;
 
+pub(crate) use steps::imprint_rings;
+
 use super::union;
-use crate::mesh::adjacency::Adjacency;
-use crate::mesh::{Mesh, Vec3};
+use crate::mesh::Mesh;
 use glam::{DVec2, DVec3};
-use rayon::prelude::*;
-use rustc_hash::FxHashMap;
 use thiserror::Error;
-use triangulate::{FaceOut, LOCAL, SidePoints, TriangulateError};
 
 /// The largest UV coordinate accepted: products of three must stay finite for the exact
 /// orientation predicates (Shewchuk 1997), and spade refuses larger values too.
@@ -345,14 +344,6 @@ impl Grid {
     }
 }
 
-fn uv_area2(c: &[DVec2; 3]) -> f64 {
-    robust::orient2d(
-        classify::coord(c[0]),
-        classify::coord(c[1]),
-        classify::coord(c[2]),
-    )
-}
-
 /// Cuts `region` of `mesh` along the union of `units`. See the module documentation.
 pub fn imprint(
     mesh: &Mesh,
@@ -389,249 +380,4 @@ pub fn imprint_nested(
         rings.push((ring.clone(), *level));
     }
     imprint_rings(mesh, region, rings, options)
-}
-
-/// The imprint of rings already oriented, each with the level on its left.
-pub(crate) fn imprint_rings(
-    mesh: &Mesh,
-    region: &UvRegion,
-    rings: Vec<(Vec<DVec2>, u32)>,
-    options: &ImprintOptions,
-) -> Result<Imprint, ImprintError> {
-    let nf = mesh.triangles.len();
-    if region.faces.len() != region.corner_uv.len() {
-        return Err(ImprintError::RegionLength {
-            faces: region.faces.len(),
-            uvs: region.corner_uv.len(),
-        });
-    }
-    let mut region_index = vec![u32::MAX; nf];
-    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for (i, (&f, uv)) in region.faces.iter().zip(region.corner_uv).enumerate() {
-        let slot = region_index
-            .get_mut(f as usize)
-            .ok_or(ImprintError::FaceOutOfRange {
-                index: i,
-                face: f,
-                count: nf,
-            })?;
-        if *slot != u32::MAX {
-            return Err(ImprintError::DuplicateFace {
-                face: f,
-                first: *slot as usize,
-                second: i,
-            });
-        }
-        *slot = i as u32;
-        if !uv.iter().all(|p| p.is_finite()) {
-            return Err(ImprintError::NonFiniteUv { face: f });
-        }
-        if !uv.iter().all(|p| p.abs().max_element() <= MAX_COORDINATE) {
-            return Err(ImprintError::UvOutOfRange { face: f });
-        }
-        for &p in uv {
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
-    }
-    let mut set = SegmentSet {
-        points: Vec::new(),
-        segments: Vec::new(),
-        levels: Vec::new(),
-        rings: Vec::with_capacity(rings.len()),
-    };
-    for (ring, level) in rings {
-        let base = set.points.len() as u32;
-        let n = ring.len() as u32;
-        set.points.extend_from_slice(&ring);
-        set.segments
-            .extend((0..n).map(|i| [base + i, base + (i + 1) % n]));
-        set.levels.extend((0..n).map(|_| level.max(1)));
-        set.rings.push(ring);
-    }
-    let eps = if region.faces.is_empty() {
-        0.0
-    } else {
-        options.epsilon.max(0.0) * (hi - lo).length()
-    };
-    let adjacency = Adjacency::new(mesh);
-    let grid = (!region.faces.is_empty()).then(|| Grid::new(&set, lo, hi, region.faces.len()));
-
-    // Step 2, in parallel: what each region face sees.
-    let cuts: Vec<Option<classify::FaceCut>> = region
-        .faces
-        .par_iter()
-        .zip(region.corner_uv.par_iter())
-        .map_init(Vec::new, |cand, (&f, c)| {
-            let grid = grid.as_ref()?;
-            let (a, b) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
-            grid.query(a - DVec2::splat(eps), b + DVec2::splat(eps), cand);
-            if cand.is_empty() {
-                return None;
-            }
-            let cut = classify::classify(c, &mesh.triangles[f as usize], &set, cand, eps);
-            (!cut.is_empty()).then_some(cut)
-        })
-        .collect();
-    for (i, cut) in cuts.iter().enumerate() {
-        if cut.is_some() && uv_area2(&region.corner_uv[i]) <= 0.0 {
-            return Err(ImprintError::InvertedUv {
-                face: region.faces[i],
-            });
-        }
-    }
-
-    // Step 3: the crossings of each edge, created once.
-    let mut positions: Vec<Vec3> = mesh.positions.clone();
-    let mut origin: Vec<VertexOrigin> = (0..mesh.positions.len() as u32)
-        .map(VertexOrigin::Vertex)
-        .collect();
-    // edge -> (first face, its canonical t list, first vertex id)
-    let mut crossings: FxHashMap<u32, (u32, Vec<f64>, u32)> = FxHashMap::default();
-    for (i, cut) in cuts.iter().enumerate() {
-        let Some(cut) = cut else { continue };
-        let f = region.faces[i];
-        for k in 0..3 {
-            let ts = &cut.events[k];
-            if ts.is_empty() {
-                continue;
-            }
-            let e = adjacency.face_edges(f)[k];
-            if crossings.contains_key(&e) {
-                continue;
-            }
-            let [a, b] = adjacency.edge(e);
-            let first = positions.len() as u32;
-            for &t in ts {
-                positions.push(mesh.positions[a as usize].lerp(mesh.positions[b as usize], t));
-                origin.push(VertexOrigin::Edge { a, b, t });
-            }
-            crossings.insert(e, (f, ts.clone(), first));
-        }
-    }
-    // Every region face on a cut edge must agree; faces outside the region get split.
-    let mut split_outside: Vec<u32> = Vec::new();
-    let mut edges: Vec<&u32> = crossings.keys().collect();
-    edges.sort_unstable();
-    for &e in edges {
-        let (first_face, ts, _) = &crossings[&e];
-        for side in adjacency.edge_sides(e) {
-            let g = side.face();
-            let r = region_index[g as usize];
-            if r == u32::MAX {
-                split_outside.push(g);
-                continue;
-            }
-            let seen = cuts[r as usize]
-                .as_ref()
-                .map_or(0, |c| c.events[side.side()].len());
-            if seen != ts.len() {
-                return Err(ImprintError::SeamMismatch {
-                    edge: adjacency.edge(e),
-                    first_face: *first_face,
-                    first: ts.len(),
-                    other_face: g,
-                    other: seen,
-                });
-            }
-        }
-    }
-    split_outside.sort_unstable();
-    split_outside.dedup();
-
-    // Step 4, in parallel: triangulate every cut face.
-    let empty = classify::FaceCut::default();
-    let side_points = |f: u32| {
-        let fe = adjacency.face_edges(f);
-        [0, 1, 2].map(|k| match crossings.get(&fe[k]) {
-            Some((_, t, first)) => SidePoints { t, first: *first },
-            None => SidePoints { t: &[], first: 0 },
-        })
-    };
-    let region_outs: Vec<Option<Result<FaceOut, TriangulateError>>> = cuts
-        .par_iter()
-        .enumerate()
-        .map(|(i, cut)| {
-            let cut = cut.as_ref()?;
-            let f = region.faces[i];
-            let c = &region.corner_uv[i];
-            Some(triangulate::triangulate(
-                c,
-                &mesh.triangles[f as usize],
-                side_points(f),
-                cut,
-            ))
-        })
-        .collect();
-    let reference = [DVec2::ZERO, DVec2::X, DVec2::Y];
-    let outside_outs: Vec<Result<FaceOut, TriangulateError>> = split_outside
-        .par_iter()
-        .map(|&f| {
-            triangulate::triangulate(
-                &reference,
-                &mesh.triangles[f as usize],
-                side_points(f),
-                &empty,
-            )
-        })
-        .collect();
-
-    // Assembly, in input face order.
-    let mut outs: Vec<Option<(FaceOut, [DVec2; 3])>> = (0..nf).map(|_| None).collect();
-    for (i, out) in region_outs.into_iter().enumerate() {
-        if let Some(out) = out {
-            let f = region.faces[i];
-            let out = out.map_err(|e| tri_error(e, f))?;
-            outs[f as usize] = Some((out, region.corner_uv[i]));
-        }
-    }
-    for (&f, out) in split_outside.iter().zip(outside_outs) {
-        outs[f as usize] = Some((out.map_err(|e| tri_error(e, f))?, reference));
-    }
-    let mut result = label::Assembled::default();
-    for f in 0..nf {
-        let r = region_index[f];
-        let uv = (r != u32::MAX).then(|| region.corner_uv[r as usize]);
-        match outs[f].take() {
-            None => result.push(mesh.triangles[f], f as u32, uv, None),
-            Some((out, frame)) => {
-                let base = positions.len() as u32;
-                let tri = mesh.triangles[f];
-                for &p in &out.local_uv {
-                    let w = barycentric(&frame, p);
-                    let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
-                    positions.push(a * w.x + b * w.y + c * w.z);
-                    origin.push(VertexOrigin::Face {
-                        face: f as u32,
-                        corners: tri,
-                        barycentric: w,
-                    });
-                }
-                let map = |k: u32| if k >= LOCAL { base + (k - LOCAL) } else { k };
-                for ((t, t_uv), label) in out.tris.iter().zip(&out.uvs).zip(&out.labels) {
-                    let label = if uv.is_some() { *label } else { Some(0) };
-                    result.push(t.map(map), f as u32, uv.map(|_| *t_uv), label);
-                }
-                result
-                    .boundary
-                    .extend(out.dirs.iter().map(|(d, _)| d.map(map)));
-            }
-        }
-    }
-    Ok(result.finish(positions, origin, &set.rings))
-}
-
-fn tri_error(e: TriangulateError, face: u32) -> ImprintError {
-    match e {
-        TriangulateError::OutOfRange => ImprintError::UvOutOfRange { face },
-        TriangulateError::Coincident => ImprintError::CoincidentPoints { face },
-    }
-}
-
-/// The barycentric coordinates of `p` in the UV triangle `c`.
-fn barycentric(c: &[DVec2; 3], p: DVec2) -> DVec3 {
-    let d = (c[1] - c[0]).perp_dot(c[2] - c[0]);
-    let w1 = (p - c[0]).perp_dot(c[2] - c[0]) / d;
-    let w2 = (c[1] - c[0]).perp_dot(p - c[0]) / d;
-    DVec3::new(1.0 - w1 - w2, w1, w2)
 }

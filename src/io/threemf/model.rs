@@ -537,125 +537,147 @@ impl Parser<'_> {
                 self.add_resource_id(id, offset)?;
                 self.base_count = Some((id, 0));
             }
-            El::Base => {
-                self.required(attrs, el, "name", offset)?;
-                let color = self.required(attrs, el, "displaycolor", offset)?;
-                if !is_color(color) {
-                    return Err(self.invalid(
-                        offset,
-                        "base",
-                        "displaycolor",
-                        color,
-                        "#RRGGBB or #RRGGBBAA",
-                    ));
-                }
-                if let Some((_, n)) = &mut self.base_count {
-                    *n += 1;
-                }
-            }
-            El::Object => {
-                let id = self.id_attr(attrs, el, "id", offset)?;
-                self.add_resource_id(id, offset)?;
-                let kind = match core_attr(attrs, "type").map(str::trim) {
-                    None | Some("model") => ObjectType::Model,
-                    Some("support") => ObjectType::Support,
-                    Some("solidsupport") => ObjectType::SolidSupport,
-                    Some("surface") => ObjectType::Surface,
-                    Some("other") => ObjectType::Other,
-                    Some(v) => {
-                        return Err(self.invalid(
-                            offset,
-                            "object",
-                            "type",
-                            v,
-                            "model, support, solidsupport, surface or other",
-                        ));
-                    }
-                };
-                let pid = self.opt_index(attrs, el, "pid", offset)?;
-                let pindex = self.opt_index(attrs, el, "pindex", offset)?;
-                if pindex.is_some() && pid.is_none() {
-                    return Err(ThreeMfError::PindexWithoutPid {
-                        part: self.part.clone(),
-                        at: self.at(offset),
-                        object: id,
-                    });
-                }
-                if let Some(pid) = pid {
-                    self.out.property_refs.push((pid, pindex, self.at(offset)));
-                }
-                let name = match core_attr(attrs, "name") {
-                    Some(raw) => Some(xml::unescape(raw).ok_or_else(|| {
-                        self.invalid(offset, "object", "name", raw, "text with valid entities")
-                    })?),
-                    None => None,
-                };
-                self.object = Some(OpenObject {
-                    def: ObjectDef {
-                        id,
-                        name,
-                        kind,
-                        content: Content::Components(Vec::new()),
-                        tag: offset as usize..end as usize,
-                    },
-                    has_pid: pid.is_some(),
-                    mesh: None,
-                    mesh_span: None,
-                    components: None,
-                });
-            }
+            El::Base => self.open_base(el, attrs, offset)?,
+            El::Object => self.open_object(attrs, offset, end)?,
             El::MetadataGroup => self.group_names.clear(),
-            El::Mesh => {
-                if let Some(o) = &mut self.object {
-                    if o.mesh.is_some() || o.components.is_some() {
-                        return Err(self.unexpected(el, "object", offset));
-                    }
-                    o.mesh = Some((Mesh::default(), 0));
-                    o.mesh_span = Some(offset as usize..end as usize);
-                }
-            }
-            El::Components => {
-                if let Some(o) = &mut self.object {
-                    if o.mesh.is_some() || o.components.is_some() {
-                        return Err(self.unexpected(el, "object", offset));
-                    }
-                    o.components = Some(Vec::new());
-                }
-            }
+            El::Mesh | El::Components => self.open_content(el, offset, end)?,
             El::Vertices | El::Triangles => {}
             El::Vertex => self.vertex(attrs, offset)?,
             El::Triangle => self.triangle(attrs, offset)?,
-            El::Component | El::Item => {
-                let object = self.id_attr(attrs, el, "objectid", offset)?;
-                let transform = self.transform(attrs, el, offset)?;
-                let path = attrs
-                    .iter()
-                    .find(|a| a.ns.as_deref() == Some(PRODUCTION_NS) && a.local == "path")
-                    .map(|a| {
-                        xml::unescape(&a.raw).ok_or_else(|| {
-                            self.invalid(offset, el.name(), "p:path", &a.raw, "a part name")
-                        })
-                    })
-                    .transpose()?
-                    .map(|p| p.trim().to_owned())
-                    .filter(|p| !p.eq_ignore_ascii_case(&self.part));
-                let r = Reference {
-                    object,
-                    path,
-                    transform,
-                    at: self.at(offset),
-                };
-                if el == El::Item {
-                    self.out.build.push(r);
-                } else if let Some(OpenObject {
-                    components: Some(c),
-                    ..
-                }) = &mut self.object
-                {
-                    c.push(r);
-                }
-            }
+            El::Component | El::Item => self.open_reference(el, attrs, offset)?,
             El::Document | El::Foreign | El::Ignored => {}
+        }
+        Ok(())
+    }
+
+    /// Handles the start of a `<base>` material.
+    fn open_base(&mut self, el: El, attrs: &[Attr<'_>], offset: u64) -> Result<(), ThreeMfError> {
+        self.required(attrs, el, "name", offset)?;
+        let color = self.required(attrs, el, "displaycolor", offset)?;
+        if !is_color(color) {
+            return Err(self.invalid(
+                offset,
+                "base",
+                "displaycolor",
+                color,
+                "#RRGGBB or #RRGGBBAA",
+            ));
+        }
+        if let Some((_, n)) = &mut self.base_count {
+            *n += 1;
+        }
+        Ok(())
+    }
+
+    /// Handles the start of an object's `<mesh>` or `<components>`: an object holds one.
+    fn open_content(&mut self, el: El, offset: u64, end: u64) -> Result<(), ThreeMfError> {
+        if let Some(o) = &mut self.object {
+            if o.mesh.is_some() || o.components.is_some() {
+                return Err(self.unexpected(el, "object", offset));
+            }
+            if el == El::Mesh {
+                o.mesh = Some((Mesh::default(), 0));
+                o.mesh_span = Some(offset as usize..end as usize);
+            } else {
+                o.components = Some(Vec::new());
+            }
+        }
+        Ok(())
+    }
+
+    /// Handles the start of an `<object>`.
+    fn open_object(
+        &mut self,
+        attrs: &[Attr<'_>],
+        offset: u64,
+        end: u64,
+    ) -> Result<(), ThreeMfError> {
+        let el = El::Object;
+        let id = self.id_attr(attrs, el, "id", offset)?;
+        self.add_resource_id(id, offset)?;
+        let kind = match core_attr(attrs, "type").map(str::trim) {
+            None | Some("model") => ObjectType::Model,
+            Some("support") => ObjectType::Support,
+            Some("solidsupport") => ObjectType::SolidSupport,
+            Some("surface") => ObjectType::Surface,
+            Some("other") => ObjectType::Other,
+            Some(v) => {
+                return Err(self.invalid(
+                    offset,
+                    "object",
+                    "type",
+                    v,
+                    "model, support, solidsupport, surface or other",
+                ));
+            }
+        };
+        let pid = self.opt_index(attrs, el, "pid", offset)?;
+        let pindex = self.opt_index(attrs, el, "pindex", offset)?;
+        if pindex.is_some() && pid.is_none() {
+            return Err(ThreeMfError::PindexWithoutPid {
+                part: self.part.clone(),
+                at: self.at(offset),
+                object: id,
+            });
+        }
+        if let Some(pid) = pid {
+            self.out.property_refs.push((pid, pindex, self.at(offset)));
+        }
+        let name = match core_attr(attrs, "name") {
+            Some(raw) => Some(xml::unescape(raw).ok_or_else(|| {
+                self.invalid(offset, "object", "name", raw, "text with valid entities")
+            })?),
+            None => None,
+        };
+        self.object = Some(OpenObject {
+            def: ObjectDef {
+                id,
+                name,
+                kind,
+                content: Content::Components(Vec::new()),
+                tag: offset as usize..end as usize,
+            },
+            has_pid: pid.is_some(),
+            mesh: None,
+            mesh_span: None,
+            components: None,
+        });
+        Ok(())
+    }
+
+    /// Handles the start of a `<component>` or a build `<item>`.
+    fn open_reference(
+        &mut self,
+        el: El,
+        attrs: &[Attr<'_>],
+        offset: u64,
+    ) -> Result<(), ThreeMfError> {
+        let object = self.id_attr(attrs, el, "objectid", offset)?;
+        let transform = self.transform(attrs, el, offset)?;
+        let path = attrs
+            .iter()
+            .find(|a| a.ns.as_deref() == Some(PRODUCTION_NS) && a.local == "path")
+            .map(|a| {
+                xml::unescape(&a.raw)
+                    .ok_or_else(|| self.invalid(offset, el.name(), "p:path", &a.raw, "a part name"))
+            })
+            .transpose()?
+            .map(|p| p.trim().to_owned())
+            .filter(|p| !p.eq_ignore_ascii_case(&self.part));
+        let r = Reference {
+            object,
+            path,
+            transform,
+            at: self.at(offset),
+        };
+        if el == El::Item {
+            self.out.build.push(r);
+        } else if let Some(OpenObject {
+            components: Some(c),
+            ..
+        }) = &mut self.object
+        {
+            c.push(r);
         }
         Ok(())
     }

@@ -55,6 +55,47 @@ impl ContentTypes {
 
 /// Reads the archive and every part the model needs.
 pub fn read_package(bytes: &[u8], options: &ReadOptions) -> Result<Package, ThreeMfError> {
+    let (parts, by_name) = read_entries(bytes, options)?;
+    let mut loader = Loader {
+        parts,
+        by_name,
+        types: ContentTypes::default(),
+        warnings: Vec::new(),
+    };
+    loader.types = loader.content_types()?;
+    let root_rels = loader.relationships("/", "/_rels/.rels", true)?;
+    let mut starts = root_rels.iter().filter(|r| r.kind == START_REL);
+    let start = match (starts.next(), starts.next()) {
+        (None, _) => return Err(ThreeMfError::NoStartPart),
+        (Some(a), Some(b)) => {
+            return Err(ThreeMfError::MultipleStartParts {
+                first: a.target.clone(),
+                second: b.target.clone(),
+            });
+        }
+        (Some(a), None) => a.target.clone(),
+    };
+    loader.check_targets("/_rels/.rels", &root_rels)?;
+    let models = loader.models(&start)?;
+    Ok(Package {
+        source: bytes.into(),
+        parts: loader.parts,
+        start,
+        models,
+        warnings: loader.warnings,
+        replaced: Default::default(),
+        replaced_roots: Default::default(),
+        stamped: Vec::new(),
+        separated: Default::default(),
+    })
+}
+
+/// Every entry of the archive, within the size limits, and the index of each by lower-case name
+/// without the leading slash.
+fn read_entries(
+    bytes: &[u8],
+    options: &ReadOptions,
+) -> Result<(Vec<Part>, HashMap<String, usize>), ThreeMfError> {
     let mut archive =
         zip::ZipArchive::new(Cursor::new(bytes)).map_err(|e| ThreeMfError::NotZip {
             reason: e.to_string(),
@@ -113,70 +154,51 @@ pub fn read_package(bytes: &[u8], options: &ReadOptions) -> Result<Package, Thre
             modified,
         });
     }
-    let mut loader = Loader {
-        parts,
-        by_name,
-        types: ContentTypes::default(),
-        warnings: Vec::new(),
-    };
-    loader.types = loader.content_types()?;
-    let root_rels = loader.relationships("/", "/_rels/.rels", true)?;
-    let mut starts = root_rels.iter().filter(|r| r.kind == START_REL);
-    let start = match (starts.next(), starts.next()) {
-        (None, _) => return Err(ThreeMfError::NoStartPart),
-        (Some(a), Some(b)) => {
-            return Err(ThreeMfError::MultipleStartParts {
-                first: a.target.clone(),
-                second: b.target.clone(),
-            });
-        }
-        (Some(a), None) => a.target.clone(),
-    };
-    loader.check_targets("/_rels/.rels", &root_rels)?;
-    let mut models = std::collections::BTreeMap::new();
-    let mut queue = vec![(start.clone(), "_rels/.rels".to_owned())];
-    while let Some((name, referenced_by)) = queue.pop() {
-        if models.contains_key(&name) {
-            continue;
-        }
-        let idx = loader.part(&name, &referenced_by)?;
-        loader.expect_type(&name, MODEL_TYPE)?;
-        let rels_name = rels_part_of(&name);
-        if loader.find(&rels_name).is_some() {
-            let rels = loader.relationships(&name, &rels_name, false)?;
-            if rels.iter().filter(|r| r.kind == PRINT_TICKET_REL).count() > 1 {
-                return Err(ThreeMfError::MultiplePrintTickets { rels: rels_name });
+    Ok((parts, by_name))
+}
+
+impl Loader {
+    /// The start part and every model part it references, parsed, by name.
+    fn models(
+        &mut self,
+        start: &str,
+    ) -> Result<std::collections::BTreeMap<String, model::ModelPart>, ThreeMfError> {
+        let loader = self;
+        let mut models = std::collections::BTreeMap::new();
+        let mut queue = vec![(start.to_owned(), "_rels/.rels".to_owned())];
+        while let Some((name, referenced_by)) = queue.pop() {
+            if models.contains_key(&name) {
+                continue;
             }
-            loader.check_targets(&rels_name, &rels)?;
-        }
-        let parsed = model::parse(&name, &loader.parts[idx].data, &mut loader.warnings)?;
-        for o in &parsed.objects {
-            if let Content::Components(cs) = &o.content {
-                for c in cs {
-                    if let Some(p) = &c.path {
-                        queue.push((p.clone(), format!("{name} object {}", o.id)));
+            let idx = loader.part(&name, &referenced_by)?;
+            loader.expect_type(&name, MODEL_TYPE)?;
+            let rels_name = rels_part_of(&name);
+            if loader.find(&rels_name).is_some() {
+                let rels = loader.relationships(&name, &rels_name, false)?;
+                if rels.iter().filter(|r| r.kind == PRINT_TICKET_REL).count() > 1 {
+                    return Err(ThreeMfError::MultiplePrintTickets { rels: rels_name });
+                }
+                loader.check_targets(&rels_name, &rels)?;
+            }
+            let parsed = model::parse(&name, &loader.parts[idx].data, &mut loader.warnings)?;
+            for o in &parsed.objects {
+                if let Content::Components(cs) = &o.content {
+                    for c in cs {
+                        if let Some(p) = &c.path {
+                            queue.push((p.clone(), format!("{name} object {}", o.id)));
+                        }
                     }
                 }
             }
-        }
-        for item in &parsed.build {
-            if let Some(p) = &item.path {
-                queue.push((p.clone(), format!("{name} build item")));
+            for item in &parsed.build {
+                if let Some(p) = &item.path {
+                    queue.push((p.clone(), format!("{name} build item")));
+                }
             }
+            models.insert(name, parsed);
         }
-        models.insert(name, parsed);
+        Ok(models)
     }
-    Ok(Package {
-        source: bytes.into(),
-        parts: loader.parts,
-        start,
-        models,
-        warnings: loader.warnings,
-        replaced: Default::default(),
-        replaced_roots: Default::default(),
-        stamped: Vec::new(),
-        separated: Default::default(),
-    })
 }
 
 /// The relationships part of `part`: `/3D/3dmodel.model` → `/3D/_rels/3dmodel.model.rels`.

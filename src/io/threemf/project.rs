@@ -118,6 +118,16 @@ impl Package {
     /// [`ThreeMfError::ZipWrite`] if the zip writer fails; XML errors if a slicer config that
     /// must be updated is malformed.
     pub fn write(&self) -> Result<Vec<u8>, ThreeMfError> {
+        let mut changed = self.spliced_models()?;
+        self.stamp_start(&mut changed)?;
+        self.update_prusa_config(&mut changed)?;
+        self.update_bambu_config(&mut changed)?;
+        self.zip(&changed)
+    }
+
+    /// The model parts with replaced meshes (or new components) spliced in, by lower-case entry
+    /// name.
+    fn spliced_models(&self) -> Result<BTreeMap<String, Vec<u8>>, ThreeMfError> {
         let mut changed: BTreeMap<String, Vec<u8>> = BTreeMap::new();
         let mut by_part: BTreeMap<&str, Vec<(u32, &Mesh)>> = BTreeMap::new();
         for ((part, id), mesh) in &self.replaced {
@@ -167,6 +177,11 @@ impl Package {
             }
             changed.insert(entry.to_ascii_lowercase(), xml::splice(bytes, &xt, edits));
         }
+        Ok(changed)
+    }
+
+    /// The start part with the tool's metadata stamped in, if there is metadata to stamp.
+    fn stamp_start(&self, changed: &mut BTreeMap<String, Vec<u8>>) -> Result<(), ThreeMfError> {
         if !self.stamped.is_empty() {
             let entry = self.start.trim_start_matches('/').to_ascii_lowercase();
             let current = match changed.get(&entry) {
@@ -178,11 +193,15 @@ impl Package {
             out.extend_from_slice(stamp::stamp(&self.start, xt.text, &self.stamped)?.as_bytes());
             changed.insert(entry, out);
         }
-        let counts: Vec<(u32, u32, usize)> = self
-            .replaced_roots
-            .iter()
-            .filter_map(|(&root, key)| Some((root, key.1, self.replaced.get(key)?.triangles.len())))
-            .collect();
+        Ok(())
+    }
+
+    /// PrusaSlicer's config with each replaced volume's triangle range, and the volumes of
+    /// separated objects split.
+    fn update_prusa_config(
+        &self,
+        changed: &mut BTreeMap<String, Vec<u8>>,
+    ) -> Result<(), ThreeMfError> {
         if let Some(config) = self.entry(PRUSA_CONFIG) {
             let leaves: Vec<(u32, usize)> = self
                 .replaced_roots
@@ -222,6 +241,19 @@ impl Package {
                 changed.insert(PRUSA_CONFIG.to_ascii_lowercase(), updated);
             }
         }
+        Ok(())
+    }
+
+    /// Bambu Studio's config with each replaced object's and part's face count.
+    fn update_bambu_config(
+        &self,
+        changed: &mut BTreeMap<String, Vec<u8>>,
+    ) -> Result<(), ThreeMfError> {
+        let counts: Vec<(u32, u32, usize)> = self
+            .replaced_roots
+            .iter()
+            .filter_map(|(&root, key)| Some((root, key.1, self.replaced.get(key)?.triangles.len())))
+            .collect();
         if let Some(config) = self.entry(BAMBU_CONFIG) {
             let updated = edit_config(BAMBU_CONFIG, config, |stack, local| {
                 let face_count = |n: usize| vec![("face_count", n.to_string())];
@@ -247,6 +279,11 @@ impl Package {
                 changed.insert(BAMBU_CONFIG.to_ascii_lowercase(), updated);
             }
         }
+        Ok(())
+    }
+
+    /// The archive: `changed` entries written anew, every other entry copied as it was.
+    fn zip(&self, changed: &BTreeMap<String, Vec<u8>>) -> Result<Vec<u8>, ThreeMfError> {
         let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
         let err = |e: &dyn std::fmt::Display| ThreeMfError::ZipWrite {
             reason: e.to_string(),

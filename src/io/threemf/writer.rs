@@ -111,15 +111,7 @@ pub fn write_model_parts(
     }
     let scale = model.unit.in_mm();
     let parts_of = |i: usize| parts.get(i).map_or(&[][..], Vec::as_slice);
-    // Ids: each part, then its object, in file order.
-    let mut ids: Vec<(Vec<u32>, u32)> = Vec::with_capacity(model.objects.len());
-    let mut next = 1u32;
-    for i in 0..model.objects.len() {
-        let part_ids: Vec<u32> = (next..next + parts_of(i).len() as u32).collect();
-        next += part_ids.len() as u32;
-        ids.push((part_ids, next));
-        next += 1;
-    }
+    let ids = object_ids((0..model.objects.len()).map(|i| parts_of(i).len()));
     for (i, o) in model.objects.iter().enumerate() {
         if parts_of(i).is_empty() {
             check_mesh(&o.mesh, ids[i].1)?;
@@ -154,6 +146,72 @@ pub fn write_model_parts(
     }
     w.start_file("3D/3dmodel.model", entry_options(level, None, estimate))
         .map_err(|e| zip_error(&e))?;
+    let mut s = model_header(options);
+    s.push_str(" <resources>\n");
+    for (i, o) in model.objects.iter().enumerate() {
+        let (part_ids, id) = &ids[i];
+        let meshes: Vec<(u32, Option<&String>, &Mesh)> = if part_ids.is_empty() {
+            vec![(*id, o.name.as_ref(), &o.mesh)]
+        } else {
+            parts_of(i)
+                .iter()
+                .zip(part_ids)
+                .map(|(p, &pid)| (pid, p.name.as_ref(), &p.mesh))
+                .collect()
+        };
+        for (mesh_id, name, m) in meshes {
+            object_tag(&mut s, mesh_id, name);
+            s.push_str("   ");
+            w.write_all(std::mem::take(&mut s).as_bytes())
+                .map_err(|e| zip_error(&e))?;
+            mesh::write_mesh(m, scale, "   ", &mut |piece: &[u8]| w.write_all(piece))
+                .map_err(|e| zip_error(&e))?;
+            s.push_str("\n  </object>\n");
+        }
+        if !part_ids.is_empty() {
+            object_tag(&mut s, *id, o.name.as_ref());
+            s.push_str("   <components>\n");
+            for pid in part_ids {
+                let _ = writeln!(s, "    <component objectid=\"{pid}\"/>");
+            }
+            s.push_str("   </components>\n  </object>\n");
+        }
+    }
+    s.push_str(" </resources>\n <build>\n");
+    for (_, id) in &ids {
+        let _ = writeln!(s, "  <item objectid=\"{id}\"/>");
+    }
+    s.push_str(" </build>\n</model>\n");
+    w.write_all(s.as_bytes()).map_err(|e| zip_error(&e))?;
+    let bytes = w.finish().map_err(|e| zip_error(&e))?.into_inner();
+    Ok((bytes, ids.into_iter().map(|(p, _)| p).collect()))
+}
+
+/// Appends an `<object>` start tag of `id` and `name`, and a newline.
+fn object_tag(s: &mut String, id: u32, name: Option<&String>) {
+    let _ = write!(s, "  <object id=\"{id}\" type=\"model\"");
+    if let Some(n) = name {
+        let _ = write!(s, " name=\"{}\"", xml::escape(n));
+    }
+    s.push_str(">\n");
+}
+
+/// Ids in file order, per object: its parts' mesh objects (`parts` of them), then its own.
+fn object_ids(parts: impl Iterator<Item = usize>) -> Vec<(Vec<u32>, u32)> {
+    let mut ids: Vec<(Vec<u32>, u32)> = Vec::new();
+    let mut next = 1u32;
+    for n in parts {
+        let part_ids: Vec<u32> = (next..next + n as u32).collect();
+        next += part_ids.len() as u32;
+        ids.push((part_ids, next));
+        next += 1;
+    }
+    ids
+}
+
+/// The model part up to its resources: the XML declaration, the `<model>` tag and the
+/// metadata (the application, title, creation date, the tool's version and `options.metadata`).
+fn model_header(options: &WriteOptions) -> String {
     let mut s = String::new();
     s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
@@ -180,50 +238,7 @@ pub fn write_model_parts(
     for (k, v) in &options.metadata {
         meta(&format!("{METADATA_PREFIX}:{k}"), v);
     }
-    s.push_str(" <resources>\n");
-    for (i, o) in model.objects.iter().enumerate() {
-        let (part_ids, id) = &ids[i];
-        let meshes: Vec<(u32, Option<&String>, &Mesh)> = if part_ids.is_empty() {
-            vec![(*id, o.name.as_ref(), &o.mesh)]
-        } else {
-            parts_of(i)
-                .iter()
-                .zip(part_ids)
-                .map(|(p, &pid)| (pid, p.name.as_ref(), &p.mesh))
-                .collect()
-        };
-        for (mesh_id, name, m) in meshes {
-            let _ = write!(s, "  <object id=\"{mesh_id}\" type=\"model\"");
-            if let Some(n) = name {
-                let _ = write!(s, " name=\"{}\"", xml::escape(n));
-            }
-            s.push_str(">\n   ");
-            w.write_all(std::mem::take(&mut s).as_bytes())
-                .map_err(|e| zip_error(&e))?;
-            mesh::write_mesh(m, scale, "   ", &mut |piece: &[u8]| w.write_all(piece))
-                .map_err(|e| zip_error(&e))?;
-            s.push_str("\n  </object>\n");
-        }
-        if !part_ids.is_empty() {
-            let _ = write!(s, "  <object id=\"{id}\" type=\"model\"");
-            if let Some(n) = &o.name {
-                let _ = write!(s, " name=\"{}\"", xml::escape(n));
-            }
-            s.push_str(">\n   <components>\n");
-            for pid in part_ids {
-                let _ = writeln!(s, "    <component objectid=\"{pid}\"/>");
-            }
-            s.push_str("   </components>\n  </object>\n");
-        }
-    }
-    s.push_str(" </resources>\n <build>\n");
-    for (_, id) in &ids {
-        let _ = writeln!(s, "  <item objectid=\"{id}\"/>");
-    }
-    s.push_str(" </build>\n</model>\n");
-    w.write_all(s.as_bytes()).map_err(|e| zip_error(&e))?;
-    let bytes = w.finish().map_err(|e| zip_error(&e))?.into_inner();
-    Ok((bytes, ids.into_iter().map(|(p, _)| p).collect()))
+    s
 }
 
 fn zip_error(e: &dyn std::fmt::Display) -> ThreeMfError {

@@ -1,0 +1,564 @@
+//! Where one texture's units go, before any geometry is made: a chain of named values.
+//!
+//! [`plan_texture`] runs five stages, each a function from one value to the next:
+//!
+//! 1. [`Unit::new`]: the unit's outline in the texture's frame, and the map from the hints'
+//!    points to the object's frame ([`to_object_frame`]).
+//! 2. [`project`] → [`Projected`]: every demonstrated point projected to the surface (closest
+//!    point, BVH); one farther than [`RunOptions::max_offset_units`] unit sizes, or on an
+//!    earlier texture's footprint, is an error that names it.
+//! 3. [`select`] → [`Selected`]: the region's faces by the hints' method ([`crate::region`]),
+//!    with its report.
+//! 4. [`chart`] → [`Charted`]: the region charted ([`crate::param::chart`]) and the
+//!    demonstrated points (and the stroke) mapped into it.
+//! 5. [`arrange`] → [`Arranged`]: every unit placed ([`crate::pattern::infer`]) and its
+//!    polygons in the chart; then [`Plan`] gathers the report.
+//!
+//! # Errors
+//!
+//! [`PipelineError`] at the hints value at fault: the shape, the space, a demonstrated point
+//! or stroke point, the region, the chart or the pattern.
+
+use super::report::{TextureReport, Timings, UnitReport};
+use super::stage::TextureJob;
+use super::surface::{self, ChartIndex};
+use super::{NOZZLE_MM, PipelineError, RunOptions};
+use crate::hints::{self, Kind, Location, Profile, Region};
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::bvh::{Bvh, ClosestPoint};
+use crate::mesh::weld::{WeldOptions, weld};
+use crate::mesh::{Mesh, Vec3};
+use crate::param::{self, Chart, ChartOptions};
+use crate::pattern::{self, Demonstrated, Layout, PatternError, PatternInput, PatternOptions};
+use crate::region::{self, RegionReport};
+use crate::shape::{self, PolygonWithHoles};
+use crate::texture::Placed;
+use glam::{DAffine3, DVec2};
+use std::time::Instant;
+
+/// Where one texture's units go, before any geometry is made.
+pub struct Plan {
+    /// The region's chart.
+    pub chart: Chart,
+    /// The unit polygons in the chart, seam copies included; `unit` is the placement's index.
+    pub placed: Vec<Placed>,
+    /// The surface point of the first demonstrated unit.
+    pub first: ClosestPoint,
+    /// The report, without footprints yet.
+    pub report: TextureReport,
+}
+
+/// Projects the demonstration, selects and charts the region, and places the units.
+pub fn plan_texture(
+    mesh: &Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    timings: &mut Timings,
+    warnings: &mut Vec<String>,
+) -> Result<Plan, PipelineError> {
+    let unit = Unit::new(job)?;
+    let t = Instant::now();
+    (options.progress)("selecting the region");
+    let projected = project(mesh, job, options, &unit)?;
+    let selected = select(mesh, job, options, &unit, projected)?;
+    timings.region += t.elapsed().as_secs_f64();
+    (options.progress)(&format!(
+        "charting the region ({} faces)",
+        selected.faces.len()
+    ));
+    let charted = chart(mesh, job, &unit, selected, timings)?;
+    let arranged = arrange(mesh, job, &unit, &charted, warnings)?;
+    Ok(Plan::new(job, charted, arranged))
+}
+
+/// The texture's unit: its outline and the frame its points are given in.
+pub struct Unit {
+    /// The hints' frame to the object's.
+    pub to_object: DAffine3,
+    /// The outline at scale 1, rotation 0, origin at its centre.
+    pub shape: Vec<PolygonWithHoles>,
+    /// The outline's box.
+    pub lo: DVec2,
+    pub hi: DVec2,
+}
+
+impl Unit {
+    /// The unit of `job`'s texture.
+    ///
+    /// # Errors
+    /// [`PipelineError::Unsupported`] for a `build` space that does not apply,
+    /// [`PipelineError::Shape`] for a shape that cannot be read.
+    pub fn new(job: &TextureJob) -> Result<Unit, PipelineError> {
+        let texture = job.texture;
+        let at = |p: &str| job.at(p);
+        let to_object = to_object_frame(texture.space, job.placements, &at)?;
+        let shape = shape::polygons(&texture.element.shape, job.base_dir, job.tolerance).map_err(
+            |source| PipelineError::Shape {
+                at: at("/element/shape"),
+                source,
+            },
+        )?;
+        let (lo, hi) = shape::bounds(&shape).unwrap_or_default();
+        Ok(Unit {
+            to_object,
+            shape,
+            lo,
+            hi,
+        })
+    }
+
+    /// The larger side of the outline's box.
+    pub fn size(&self) -> f64 {
+        (self.hi - self.lo).max_element()
+    }
+
+    /// A point of the hints in the object's frame.
+    pub fn object_point(&self, p: Vec3) -> Vec3 {
+        self.to_object.transform_point3(p)
+    }
+}
+
+/// Stage 2: the demonstration on the surface.
+pub struct Projected {
+    /// The mesh's BVH.
+    pub bvh: Bvh,
+    /// The mesh's adjacency.
+    pub adjacency: Adjacency,
+    /// Per demonstrated unit, its closest surface point.
+    pub points: Vec<ClosestPoint>,
+}
+
+/// Projects every demonstrated point to the surface.
+///
+/// # Errors
+/// [`PipelineError::Point`] for a point too far from the surface, [`PipelineError::Overlap`]
+/// for one on an earlier texture's footprint.
+pub fn project(
+    mesh: &Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    unit: &Unit,
+) -> Result<Projected, PipelineError> {
+    let bvh = Bvh::new(mesh);
+    let adjacency = Adjacency::new(mesh);
+    let demonstration = &job.texture.demonstration;
+    let mut points = Vec::with_capacity(demonstration.len());
+    for (k, d) in demonstration.iter().enumerate() {
+        let scale = d.scale.max(1.0);
+        let Some(p) = surface::project(&bvh, mesh, unit.object_point(d.at)) else {
+            unreachable!("a validated solid has faces")
+        };
+        let limit = options.max_offset_units * unit.size() * scale;
+        if p.distance > limit {
+            return Err(PipelineError::Point {
+                at: job.at(&format!("/demonstration/{k}/at")),
+                message: format!(
+                    "demonstrated unit {} is {:.3} from the surface, more than {} unit sizes ({:.3}); the nearest surface point is [{:.3}, {:.3}, {:.3}]",
+                    k, p.distance, options.max_offset_units, limit, p.point.x, p.point.y, p.point.z
+                ),
+            });
+        }
+        if let Some(&earlier) = job.owner.and_then(|o| o.get(p.face as usize))
+            && earlier != super::overlap::NONE
+        {
+            return Err(PipelineError::Overlap {
+                at: job.at(&format!("/demonstration/{k}/at")),
+                message: format!(
+                    "on object {}, demonstrated unit {k} of texture {} stands on the footprints of texture {earlier}",
+                    job.label, job.index
+                ),
+            });
+        }
+        points.push(p);
+    }
+    Ok(Projected {
+        bvh,
+        adjacency,
+        points,
+    })
+}
+
+/// Stage 3: the region.
+pub struct Selected {
+    /// The demonstration on the surface.
+    pub projected: Projected,
+    /// The region's faces.
+    pub faces: Vec<u32>,
+    /// How it was found.
+    pub report: RegionReport,
+}
+
+/// Selects the region by the hints' method.
+///
+/// # Errors
+/// [`PipelineError::Region`] for a region that cannot be found, [`PipelineError::Point`] for
+/// a `within` centre too far from the surface.
+pub fn select(
+    mesh: &Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    unit: &Unit,
+    projected: Projected,
+) -> Result<Selected, PipelineError> {
+    let (adjacency, points) = (&projected.adjacency, &projected.points);
+    let seed = points[0].face;
+    let region_error = |source| PipelineError::Region {
+        at: job.at("/region"),
+        source,
+    };
+    let mut auto_report = None;
+    let (faces, method) = match &job.texture.region {
+        Region::All => (region::all(mesh), "all".to_owned()),
+        Region::Faces(list) => {
+            let welded = weld(job.original, &WeldOptions::DEFAULT);
+            let faces =
+                region::faces(list, &welded.face_origin, job.file_faces).map_err(region_error)?;
+            (faces, "faces".to_owned())
+        }
+        Region::Within { center, radius } => {
+            let faces = within(mesh, job, options, unit, &projected, *center, *radius)?;
+            (faces, "within".to_owned())
+        }
+        Region::Smooth { max_angle } => (
+            region::smooth(mesh, adjacency, seed, *max_angle),
+            "smooth".to_owned(),
+        ),
+        Region::Auto { radius } => {
+            let radius = radius.unwrap_or_else(|| {
+                region::auto::default_radius(
+                    &points.iter().map(|p| p.point).collect::<Vec<_>>(),
+                    unit.size(),
+                )
+            });
+            let found = region::auto::auto(mesh, adjacency, seed, points[0].point, radius)
+                .map_err(region_error)?;
+            let method = found.report.describe();
+            auto_report = Some(found.report);
+            (found.faces, method)
+        }
+    };
+    let mut report = region::report(mesh, adjacency, &faces, method);
+    report.auto = auto_report;
+    Ok(Selected {
+        projected,
+        faces,
+        report,
+    })
+}
+
+/// A `within` region: the faces within `radius` of `center` on the surface, pinches filled.
+fn within(
+    mesh: &Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    unit: &Unit,
+    projected: &Projected,
+    center: Vec3,
+    radius: f64,
+) -> Result<Vec<u32>, PipelineError> {
+    let Some(c) = surface::project(&projected.bvh, mesh, unit.object_point(center)) else {
+        unreachable!("a validated solid has faces")
+    };
+    if c.distance > radius + options.max_offset_units * unit.size() {
+        return Err(PipelineError::Point {
+            at: job.at("/region/within/center"),
+            message: format!(
+                "the region's centre is {:.3} from the surface, farther than its radius",
+                c.distance
+            ),
+        });
+    }
+    let adjacency = &projected.adjacency;
+    let faces = region::within(mesh, adjacency, c.face, c.point, radius);
+    Ok(region::fill_pinches(mesh, adjacency, &faces))
+}
+
+/// Stage 4: the region charted, the demonstration (and the stroke) in it.
+pub struct Charted {
+    /// The region.
+    pub selected: Selected,
+    /// Its chart.
+    pub chart: Chart,
+    /// Per demonstrated unit, its chart entry and UV.
+    pub uv: Vec<(usize, DVec2)>,
+    /// The stroke in UV.
+    pub stroke: Option<Vec<DVec2>>,
+}
+
+/// Charts the region and maps the demonstration and the stroke into it.
+///
+/// # Errors
+/// [`PipelineError::Chart`] for a region that cannot be charted, [`PipelineError::Point`] for
+/// a demonstrated or stroke point outside the region.
+pub fn chart(
+    mesh: &Mesh,
+    job: &TextureJob,
+    unit: &Unit,
+    selected: Selected,
+    timings: &mut Timings,
+) -> Result<Charted, PipelineError> {
+    let t = Instant::now();
+    let points = &selected.projected.points;
+    let chart_options = ChartOptions {
+        avoid: Some(points[0].point),
+        ..ChartOptions::DEFAULT
+    };
+    let chart = param::chart(mesh, &selected.faces, &chart_options).map_err(|source| {
+        PipelineError::Chart {
+            at: job.at("/region"),
+            source,
+        }
+    })?;
+    timings.chart += t.elapsed().as_secs_f64();
+    let index = ChartIndex::new(&chart, mesh.triangles.len());
+    let mut uv = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        let Some(entry) = index.entry(p.face) else {
+            return Err(PipelineError::Point {
+                at: job.at(&format!("/demonstration/{k}/at")),
+                message: format!(
+                    "demonstrated unit {} lies on face {}, outside the region",
+                    k + 1,
+                    p.face
+                ),
+            });
+        };
+        uv.push((entry, surface::uv_of(&chart, entry, p)));
+    }
+    let stroke = match &job.texture.stroke {
+        None => None,
+        Some(points) => {
+            let points: Vec<Vec3> = points.iter().map(|&p| unit.object_point(p)).collect();
+            let bvh = &selected.projected.bvh;
+            Some(stroke_uv(mesh, bvh, &chart, &index, &points, &|p| {
+                job.at(p)
+            })?)
+        }
+    };
+    Ok(Charted {
+        selected,
+        chart,
+        uv,
+        stroke,
+    })
+}
+
+/// Stage 5: every unit placed.
+pub struct Arranged {
+    /// The pattern's units and report.
+    pub layout: Layout,
+    /// The unit polygons in the chart, seam copies included.
+    pub placed: Vec<Placed>,
+}
+
+/// Places every unit of the pattern, with a warning when units are narrower than the nozzle.
+///
+/// # Errors
+/// [`PipelineError::Pattern`] at the hints value the pattern error is about.
+pub fn arrange(
+    mesh: &Mesh,
+    job: &TextureJob,
+    unit: &Unit,
+    charted: &Charted,
+    warnings: &mut Vec<String>,
+) -> Result<Arranged, PipelineError> {
+    let texture = job.texture;
+    let element = &texture.element;
+    let chart = &charted.chart;
+    let first_axis = surface::default_axis(mesh, chart, charted.uv[0].0);
+    let demonstrated: Vec<Demonstrated> = texture
+        .demonstration
+        .iter()
+        .zip(&charted.uv)
+        .map(|(d, (_, c))| Demonstrated {
+            uv: *c,
+            rotation: element.rotation + d.rotation,
+            scale: d.scale,
+        })
+        .collect();
+    let layout = pattern::infer(&PatternInput {
+        pattern: texture.pattern,
+        count: texture.count,
+        edge: texture.edge,
+        demonstrated: &demonstrated,
+        stroke: charted.stroke.as_deref(),
+        first_axis,
+        shape: &unit.shape,
+        chart,
+        seed: SCATTER_SEED,
+        mesh,
+        options: PatternOptions::DEFAULT,
+    })
+    .map_err(|source| pattern_error(source, &|p| job.at(p)))?;
+    let narrowest = (unit.hi - unit.lo).min_element()
+        * layout
+            .placements
+            .iter()
+            .map(|p| p.scale)
+            .fold(f64::INFINITY, f64::min);
+    if narrowest < NOZZLE_MM * job.per_mm {
+        warnings.push(format!(
+            "texture {}: units {:.2} mm across are narrower than a {NOZZLE_MM} mm nozzle",
+            job.index,
+            narrowest / job.per_mm
+        ));
+    }
+    let placed = pattern::placed(&layout, &unit.shape, chart);
+    Ok(Arranged { layout, placed })
+}
+
+impl Plan {
+    /// The plan and its report from the last two stages.
+    fn new(job: &TextureJob, charted: Charted, arranged: Arranged) -> Plan {
+        let element = &job.texture.element;
+        let Arranged { layout, placed } = arranged;
+        let axis = layout
+            .report
+            .steps
+            .first()
+            .copied()
+            .unwrap_or(layout.report.first_axis);
+        let axis_angle = axis[1].atan2(axis[0]).to_degrees();
+        let units = layout
+            .placements
+            .iter()
+            .map(|p| UnitReport {
+                uv: p.center.to_array(),
+                rotation: p.rotation - axis_angle,
+                scale: p.scale,
+                demonstrated: p.demonstrated,
+            })
+            .collect();
+        let Charted {
+            selected, chart, ..
+        } = charted;
+        let points = selected.projected.points;
+        let report = TextureReport {
+            index: job.index,
+            object: job.label.to_owned(),
+            kind: kind_name(element.kind),
+            profile: profile_name(element.profile),
+            depth: element.depth,
+            pattern: layout.report,
+            region: selected.report,
+            chart: chart.report.clone(),
+            demonstration_offsets: points.iter().map(|p| p.distance).collect(),
+            units,
+            footprints: Vec::new(),
+            holes: Vec::new(),
+        };
+        Plan {
+            first: points[0],
+            placed,
+            report,
+            chart,
+        }
+    }
+}
+
+fn kind_name(k: Kind) -> &'static str {
+    match k {
+        Kind::Bump => "bump",
+        Kind::Emboss => "emboss",
+        Kind::Hole => "hole",
+    }
+}
+
+fn profile_name(p: Profile) -> &'static str {
+    match p {
+        Profile::Flat => "flat",
+        Profile::Dome => "dome",
+        Profile::Cone => "cone",
+        Profile::Chamfer => "chamfer",
+    }
+}
+
+/// The seed of `scatter` patterns: fixed, so that a hints file always gives the same units.
+const SCATTER_SEED: u64 = 0x0074_6162_6279; // "tabby" in ASCII
+
+/// The map from the hints' points to the object's frame: the identity for `"space":
+/// "object"`; for `"build"`, the inverse of the one rigid build item that places the object.
+fn to_object_frame(
+    space: hints::Space,
+    placements: &[glam::DAffine3],
+    at: &dyn Fn(&str) -> Location,
+) -> Result<DAffine3, PipelineError> {
+    let unsupported = |message: String| PipelineError::Unsupported {
+        at: at("/space"),
+        message,
+    };
+    let inverse = match (space, placements) {
+        (hints::Space::Object, _) => glam::DAffine3::IDENTITY,
+        (hints::Space::Build, []) => {
+            return Err(unsupported(
+                "\"space\": \"build\" needs the object on the build plate, and no build item places it; give points in the object's frame".into(),
+            ));
+        }
+        (hints::Space::Build, [t]) => {
+            let m = t.matrix3;
+            let rigid = (m.transpose() * m - glam::DMat3::IDENTITY)
+                .to_cols_array()
+                .iter()
+                .all(|x| x.abs() < 1e-6);
+            if !rigid || m.determinant() <= 0.0 {
+                return Err(unsupported(
+                    "\"space\": \"build\" needs a placement that only turns and moves the object (this one scales, shears or mirrors it); give points in the object's frame".into(),
+                ));
+            }
+            t.inverse()
+        }
+        (hints::Space::Build, many) => {
+            return Err(unsupported(format!(
+                "\"space\": \"build\" is ambiguous: the object is placed {} times on the build plate; give points in the object's frame",
+                many.len()
+            )));
+        }
+    };
+    Ok(inverse)
+}
+
+/// A stroke's points projected to the surface and mapped into the chart.
+fn stroke_uv(
+    mesh: &Mesh,
+    bvh: &Bvh,
+    chart: &Chart,
+    index: &ChartIndex,
+    points: &[crate::mesh::Vec3],
+    at: &dyn Fn(&str) -> Location,
+) -> Result<Vec<glam::DVec2>, PipelineError> {
+    let mut out = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        let Some(c) = surface::project(bvh, mesh, *p) else {
+            unreachable!("a validated solid has faces")
+        };
+        let Some(entry) = index.entry(c.face) else {
+            return Err(PipelineError::Point {
+                at: at(&format!("/stroke/{k}")),
+                message: format!(
+                    "stroke point {} lies on face {}, outside the region",
+                    k + 1,
+                    c.face
+                ),
+            });
+        };
+        out.push(surface::uv_of(chart, entry, &c));
+    }
+    Ok(out)
+}
+
+/// A pattern error at the hints value it is about.
+fn pattern_error(source: PatternError, at: &dyn Fn(&str) -> Location) -> PipelineError {
+    let pointer = match &source {
+        PatternError::DemonstratedOutside { unit, .. } => format!("/demonstration/{unit}/at"),
+        PatternError::NoStroke | PatternError::NonFiniteStroke { .. } => "/stroke".to_owned(),
+        PatternError::CountBelowDemonstrated { .. } | PatternError::CountNotApplicable { .. } => {
+            "/count".to_owned()
+        }
+        PatternError::EmptyShape => "/element/shape".to_owned(),
+        _ => "/pattern".to_owned(),
+    };
+    PipelineError::Pattern {
+        at: at(&pointer),
+        source,
+    }
+}
