@@ -105,14 +105,7 @@ fn angles(p: [DVec2; 3]) -> [f64; 3] {
 pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> Chart {
     let layout = &plan.layout;
     let faces = Faces::new(region);
-    // Turn a periodic chart so that its period runs along +u (ARAP leaves the rotation free).
-    let mut outcome = outcome;
-    if let Some(t) = outcome.period.filter(|t| t.length() > 0.0) {
-        let d = t.normalize();
-        let turn = |p: DVec2| DVec2::new(d.x * p.x + d.y * p.y, d.x * p.y - d.y * p.x);
-        outcome.uv.iter_mut().for_each(|p| *p = turn(*p));
-        outcome.period = Some(turn(t));
-    }
+    let outcome = period_along_u(outcome);
     let period = outcome.period.unwrap_or(DVec2::ZERO);
     let mut corners: Vec<[DVec2; 3]> = (0..region.faces.len())
         .map(|f| corner_uv(layout, &outcome.uv, period, f))
@@ -184,6 +177,17 @@ pub fn assemble(mesh: &Mesh, region: &Region, plan: &Plan, outcome: Outcome) -> 
         seam_edges,
         report,
     }
+}
+
+/// A periodic chart turned so that its period runs along +u (ARAP leaves the rotation free).
+fn period_along_u(mut outcome: Outcome) -> Outcome {
+    if let Some(t) = outcome.period.filter(|t| t.length() > 0.0) {
+        let d = t.normalize();
+        let turn = |p: DVec2| DVec2::new(d.x * p.x + d.y * p.y, d.x * p.y - d.y * p.x);
+        outcome.uv.iter_mut().for_each(|p| *p = turn(*p));
+        outcome.period = Some(turn(t));
+    }
+    outcome
 }
 
 /// Local edges as mesh vertex pairs, the smaller first.

@@ -120,17 +120,7 @@ pub fn write_model_parts(
             check_mesh(&p.mesh, id)?;
         }
     }
-    let estimate = 4096
-        + model
-            .objects
-            .iter()
-            .enumerate()
-            .flat_map(|(i, o)| {
-                let own = parts_of(i).is_empty().then_some(&o.mesh);
-                own.into_iter().chain(parts_of(i).iter().map(|p| &p.mesh))
-            })
-            .map(|m| m.positions.len() * 70 + m.triangles.len() * 45)
-            .sum::<usize>();
+    let estimate = size_estimate(model, &parts_of);
     let level = options.compression_level;
     let capacity = if level == 0 { estimate } else { estimate / 4 };
     let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::with_capacity(capacity)))
@@ -185,6 +175,20 @@ pub fn write_model_parts(
     w.write_all(s.as_bytes()).map_err(|e| zip_error(&e))?;
     let bytes = w.finish().map_err(|e| zip_error(&e))?.into_inner();
     Ok((bytes, ids.into_iter().map(|(p, _)| p).collect()))
+}
+
+/// About the size of the model part in bytes: every mesh written, whole or as parts.
+fn size_estimate<'a>(model: &'a Model, parts_of: &dyn Fn(usize) -> &'a [Object]) -> usize {
+    4096 + model
+        .objects
+        .iter()
+        .enumerate()
+        .flat_map(|(i, o)| {
+            let own = parts_of(i).is_empty().then_some(&o.mesh);
+            own.into_iter().chain(parts_of(i).iter().map(|p| &p.mesh))
+        })
+        .map(|m| m.positions.len() * 70 + m.triangles.len() * 45)
+        .sum::<usize>()
 }
 
 /// Appends an `<object>` start tag of `id` and `name`, and a newline.
