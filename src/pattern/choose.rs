@@ -161,7 +161,8 @@ pub fn collinear_fallback(
     let angle = (a.perp_dot(b).abs() / (a.length() * b.length()))
         .asin()
         .to_degrees();
-    if angle >= collinear_degrees {
+    // A NaN angle (a ratio rounded just over 1) is no reason to fall back.
+    if angle.is_nan() || angle >= collinear_degrees {
         return Ok(choice);
     }
     Ok(Choice {
