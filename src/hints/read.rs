@@ -341,18 +341,7 @@ impl Reader<'_> {
         let map = self.object(v, p, "a texture object", &keys)?;
         let object = match present(map, "object") {
             None => None,
-            Some(Value::String(s)) if !s.is_empty() => Some(ObjectRef::Name(s.clone())),
-            Some(o) if o.is_number() => {
-                let id = self.integer(o, &child(p, "object"), 0, u64::from(u32::MAX))?;
-                Some(ObjectRef::Id(u32::try_from(id).unwrap_or(u32::MAX)))
-            }
-            Some(o) => {
-                let what = "an object's name (a non-empty string) or id (a number)";
-                return Err(match o {
-                    Value::String(_) => self.out_of_range(o, &child(p, "object"), what),
-                    _ => self.wrong_type(o, &child(p, "object"), what),
-                });
-            }
+            Some(o) => Some(self.object_ref(o, &child(p, "object"))?),
         };
         let element_v = self.required(map, p, "element", "the unit's shape and kind")?;
         let element = self.element(element_v, &child(p, "element"))?;
@@ -369,17 +358,7 @@ impl Reader<'_> {
             None => Space::default(),
         };
         let stroke = match present(map, "stroke") {
-            Some(s) => {
-                let sp = child(p, "stroke");
-                let points = self.array(s, &sp, "polyline points", 2, MAX_VERTICES as usize)?;
-                Some(
-                    points
-                        .iter()
-                        .enumerate()
-                        .map(|(i, q)| self.point3(q, &child(&sp, i)))
-                        .collect::<Result<Vec<_>>>()?,
-                )
-            }
+            Some(s) => Some(self.polyline(s, &child(p, "stroke"))?),
             None => None,
         };
         let pattern = match present(map, "pattern") {
@@ -411,6 +390,33 @@ impl Reader<'_> {
         };
         self.consistent(&texture, p)?;
         Ok(texture)
+    }
+
+    /// A texture's `object`: a name (a non-empty string) or a 3MF id.
+    fn object_ref(&self, o: &Value, p: &str) -> Result<ObjectRef> {
+        match o {
+            Value::String(s) if !s.is_empty() => Ok(ObjectRef::Name(s.clone())),
+            o if o.is_number() => {
+                let id = self.integer(o, p, 0, u64::from(u32::MAX))?;
+                Ok(ObjectRef::Id(u32::try_from(id).unwrap_or(u32::MAX)))
+            }
+            o => {
+                let what = "an object's name (a non-empty string) or id (a number)";
+                Err(match o {
+                    Value::String(_) => self.out_of_range(o, p, what),
+                    _ => self.wrong_type(o, p, what),
+                })
+            }
+        }
+    }
+
+    /// A polyline of at least two 3D points (a texture's `stroke`).
+    fn polyline(&self, s: &Value, p: &str) -> Result<Vec<DVec3>> {
+        self.array(s, p, "polyline points", 2, MAX_VERTICES as usize)?
+            .iter()
+            .enumerate()
+            .map(|(i, q)| self.point3(q, &child(p, i)))
+            .collect()
     }
 
     /// Options that are valid alone but not together.
