@@ -1,23 +1,27 @@
 //! How `tabby apply` scales: real-size and sliver-heavy meshes, generated in code.
 //!
-//! Three models, each written as binary STL with a hints file to a temporary folder:
+//! Four models, each written as binary STL with a hints file to a temporary folder:
 //!
 //! - a cylinder r 20, h 60, 1,024 sections, split 3 times (262,144 triangles, long slivers on
-//!   its side and its caps), with a dome lattice from three units on its side;
+//!   its side and its caps), with a dome lattice from three units on its side (1,216 units);
 //! - an icosphere r 30 of 1,310,720 triangles with a dome lattice within a 20 mm disc;
 //! - a noisy closed scan-like surface (a cube pushed onto a sphere, every vertex jittered) of
-//!   4.5 million triangles, with a dome lattice within a disc.
+//!   4.5 million triangles, with a dome lattice within a disc;
+//! - a tube (r 20, wall 1.5, h 40) of 40,800 triangles with a lattice of about a hundred
+//!   round holes through its wall.
 //!
-//! For each, three jobs run in a child process each (this program started again), so that
-//! each job's peak memory (`VmHWM`) is its own: the I/O floor, `tabby convert` (read, weld,
-//! write 3MF); `tabby apply` through [`tabby::pipeline::run`], phase by phase; and `tabby
-//! check` (validation with the self-intersection search). The check also runs on the cylinder
-//! split 4 times (4× the triangles).
+//! For each, up to four jobs run in a child process each (this program started again), so
+//! that each job's peak memory (`VmHWM`) is its own: the I/O floor, `tabby convert` (read,
+//! weld, write 3MF); `tabby check` (our validation with the self-intersection search, phase by
+//! phase, with the search's counts); Manifold's import and its own check of the same mesh; and
+//! `tabby apply` through [`tabby::pipeline::run`], phase by phase from the report's timings,
+//! with its ratio to the floor and its peak memory per input triangle. The check also runs on
+//! the cylinder split once more (4× the triangles), to show how it scales.
 //!
 //! Run with `cargo run --release --example scale`; `-- --quick` for models about 16 times
-//! smaller.
+//! smaller; `-- --only NAME` for one model (`sliver-cylinder`, `icosphere`, `scan`, `tube`).
 
-use serde_json::json;
+use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -26,6 +30,7 @@ use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::weld::{WeldOptions, weld};
 use tabby::mesh::{Mesh, Vec3, primitives};
 use tabby::pipeline::{self, RunOptions};
+use tabby::verify::manifold_rust;
 
 /// The peak resident memory of this process so far, in bytes, from `/proc/self/status`.
 fn peak_bytes() -> Option<u64> {
@@ -63,21 +68,25 @@ fn scan_like(radius: f64, triangles: usize, noise: f64) -> Mesh {
     Mesh::new(positions, cube.triangles)
 }
 
-/// A dome lattice from three demonstrated units.
-fn dome_hints(diameter: f64, points: [Vec3; 3], region: serde_json::Value) -> serde_json::Value {
+/// A lattice of `element` from three demonstrated units.
+fn lattice_hints(element: Value, points: [Vec3; 3], region: Value) -> Value {
     json!({
         "version": 1,
         "units": "mm",
         "textures": [{
-            "element": {
-                "shape": { "circle": { "diameter": diameter } },
-                "kind": "bump",
-                "depth": 0.4 * diameter / 2.0,
-                "profile": "dome"
-            },
+            "element": element,
             "demonstration": points.iter().map(|p| json!({ "at": p.to_array() })).collect::<Vec<_>>(),
             "region": region
         }]
+    })
+}
+
+fn dome(diameter: f64) -> Value {
+    json!({
+        "shape": { "circle": { "diameter": diameter } },
+        "kind": "bump",
+        "depth": 0.4 * diameter / 2.0,
+        "profile": "dome"
     })
 }
 
@@ -85,17 +94,22 @@ fn dome_hints(diameter: f64, points: [Vec3; 3], region: serde_json::Value) -> se
 struct Case {
     name: &'static str,
     mesh: Mesh,
-    hints: serde_json::Value,
+    hints: Value,
+}
+
+/// Three points on a cylinder of radius `r` about z: at height `z`, `up` above it, and
+/// `around` the side (an arc) and half of `up` above it.
+fn on_cylinder(r: f64, z: f64, up: f64, around: f64) -> [Vec3; 3] {
+    let a = around / r;
+    [
+        Vec3::new(r, 0.0, z),
+        Vec3::new(r, 0.0, z + up),
+        Vec3::new(r * a.cos(), r * a.sin(), z + up / 2.0),
+    ]
 }
 
 fn cases(quick: bool) -> Vec<Case> {
     let cylinder = primitives::cylinder(20.0, 60.0, if quick { 256 } else { 1024 }, 1);
-    let (r, a): (f64, f64) = (20.0, 2.6 / 20.0);
-    let side = [
-        Vec3::new(r, 0.0, 30.0),
-        Vec3::new(r, 0.0, 33.0),
-        Vec3::new(r * a.cos(), r * a.sin(), 31.5),
-    ];
     let on_sphere = |x: f64, y: f64| Vec3::new(x, y, (900.0 - x * x - y * y).sqrt());
     let cap = [
         on_sphere(0.0, 0.0),
@@ -103,31 +117,39 @@ fn cases(quick: bool) -> Vec<Case> {
         on_sphere(1.5, 2.6),
     ];
     let within = |centre: Vec3, radius: f64| json!({ "within": { "center": centre.to_array(), "radius": radius } });
+    let smooth = json!({ "smooth": { "max_angle": 30 } });
+    let hole = json!({ "shape": { "circle": { "diameter": 3.0 } }, "kind": "hole" });
+    let (segments, stacks) = if quick { (100, 25) } else { (200, 50) };
     vec![
         Case {
             name: "sliver-cylinder",
             mesh: primitives::subdivide(&cylinder, if quick { 2 } else { 3 }),
-            hints: dome_hints(2.0, side, json!({ "smooth": { "max_angle": 30 } })),
+            hints: lattice_hints(dome(2.0), on_cylinder(20.0, 30.0, 3.0, 2.6), smooth.clone()),
         },
         Case {
             name: "icosphere",
             mesh: primitives::icosphere(30.0, if quick { 6 } else { 8 }),
-            hints: dome_hints(2.0, cap, within(cap[0], 20.0)),
+            hints: lattice_hints(dome(2.0), cap, within(cap[0], 20.0)),
         },
         Case {
             name: "scan",
             mesh: scan_like(30.0, if quick { 280_000 } else { 4_500_000 }, 0.01),
-            hints: dome_hints(
-                2.0,
+            hints: lattice_hints(
+                dome(2.0),
                 cap.map(|p| p * 30.0 / p.length()),
                 within(cap[0], 20.0),
             ),
+        },
+        Case {
+            name: "tube",
+            mesh: primitives::tube(20.0, 1.5, 40.0, segments, stacks),
+            hints: lattice_hints(hole, on_cylinder(20.0, 20.0, 6.6, 5.7), smooth),
         },
     ]
 }
 
 /// Runs this program again as `--child JOB ARGS…` and returns what the child printed.
-fn child(args: &[&str]) -> Result<serde_json::Value, String> {
+fn child(args: &[&str]) -> Result<Value, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let out = Command::new(exe)
         .arg("--child")
@@ -140,8 +162,64 @@ fn child(args: &[&str]) -> Result<serde_json::Value, String> {
     serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())
 }
 
+/// The model at `path`, read and welded into one mesh, and the seconds that took.
+fn read_welded(path: &Path) -> Result<(Mesh, f64), String> {
+    let clock = Instant::now();
+    let model = io::read_path(path).map_err(|e| e.to_string())?;
+    let mesh = weld(&model.merged(), &WeldOptions::DEFAULT).mesh;
+    Ok((mesh, clock.elapsed().as_secs_f64()))
+}
+
+/// `tabby check`'s validation, phase by phase, with what the self-intersection search did.
+fn check_job(path: &Path) -> Result<Value, String> {
+    let (mesh, read) = read_welded(path)?;
+    let r = validate(&mesh, &ValidateOptions::DEFAULT);
+    let t = &r.times;
+    let c = &r.search;
+    Ok(json!({
+        "read": read,
+        "validate": t.total().as_secs_f64(),
+        "phases": {
+            "adjacency": t.adjacency.as_secs_f64(),
+            "components": t.components.as_secs_f64(),
+            "faces": t.faces.as_secs_f64(),
+            "side_pairs": t.side_pairs.as_secs_f64(),
+            "bvh": t.bvh.as_secs_f64(),
+            "search": t.self_intersections.as_secs_f64(),
+        },
+        "counts": {
+            "pieces": c.pieces,
+            "side_pairs": c.side_pairs,
+            "piece_pairs": c.spatial.piece_pairs,
+            "kept": c.spatial.kept,
+            "tested": c.spatial.tested,
+        },
+        "intersecting": r.self_intersections.map(|f| f.count),
+        "triangles": r.triangles,
+    }))
+}
+
+/// Manifold's import of the welded mesh, and its whole check (import, export, volume,
+/// self-intersection test).
+fn manifold_job(path: &Path) -> Result<Value, String> {
+    let (mesh, read) = read_welded(path)?;
+    let clock = Instant::now();
+    let m = manifold_rust::to_manifold(&mesh);
+    let import = clock.elapsed().as_secs_f64();
+    let status = manifold_rust::status_name(m.status());
+    drop(m);
+    let report = manifold_rust::check(&mesh);
+    Ok(json!({
+        "read": read,
+        "import": import,
+        "status": status,
+        "check": report.seconds,
+        "failures": report.failures.len(),
+    }))
+}
+
 /// The jobs a child runs; each prints one JSON object with its seconds and peak memory.
-fn run_child(job: &str, args: &[String]) -> Result<serde_json::Value, String> {
+fn run_child(job: &str, args: &[String]) -> Result<Value, String> {
     let clock = Instant::now();
     let path = |i: usize| args.get(i).map(PathBuf::from).ok_or("missing argument");
     let mut out = match job {
@@ -163,20 +241,8 @@ fn run_child(job: &str, args: &[String]) -> Result<serde_json::Value, String> {
             std::fs::write(path(1)?, bytes).map_err(|e| e.to_string())?;
             json!({ "read": read, "weld": weld_done - read })
         }
-        "check" => {
-            let model = io::read_path(&path(0)?).map_err(|e| e.to_string())?;
-            let mesh = weld(&model.merged(), &WeldOptions::DEFAULT).mesh;
-            let read = clock.elapsed().as_secs_f64();
-            let r = validate(&mesh, &ValidateOptions::DEFAULT);
-            json!({
-                "read": read,
-                "validate": r.times.total().as_secs_f64(),
-                "bvh": r.times.bvh.as_secs_f64(),
-                "search": r.times.self_intersections.as_secs_f64(),
-                "pairs": r.self_intersections.map(|f| f.count),
-                "triangles": r.triangles,
-            })
-        }
+        "check" => check_job(&path(0)?)?,
+        "manifold" => manifold_job(&path(0)?)?,
         "apply" => {
             let done = pipeline::run(&path(0)?, &path(1)?, &RunOptions::DEFAULT)
                 .map_err(|e| e.to_string())?;
@@ -205,12 +271,97 @@ fn write_case(dir: &Path, case: &Case) -> Result<(PathBuf, PathBuf), String> {
     Ok((model, hints))
 }
 
-fn seconds(v: &serde_json::Value) -> f64 {
+fn seconds(v: &Value) -> f64 {
     v["seconds"].as_f64().unwrap_or(f64::NAN)
 }
 
-fn megabytes(v: &serde_json::Value) -> f64 {
+fn megabytes(v: &Value) -> f64 {
     v["peak_bytes"].as_f64().unwrap_or(f64::NAN) / 1e6
+}
+
+/// `{"a": 0.123, …}` as `a 0.12 s, …`.
+fn phases(v: &Value) -> String {
+    v.as_object()
+        .map(|o| {
+            o.iter()
+                .map(|(k, x)| format!("{k} {:.2}", x.as_f64().unwrap_or(f64::NAN)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_default()
+}
+
+/// Runs the jobs on one written case and prints what they measured.
+fn measure(
+    name: &str,
+    triangles: usize,
+    model: &Path,
+    hints: &Path,
+    dir: &Path,
+) -> Result<(), String> {
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let floor = child(&["convert", &s(model), &s(&dir.join("floor.3mf"))])?;
+    println!("\n{name} ({triangles} triangles)");
+    println!(
+        "  convert (I/O floor): {:.2} s, peak {:.0} MB (read {:.2} s, weld {:.2} s)",
+        seconds(&floor),
+        megabytes(&floor),
+        floor["read"].as_f64().unwrap_or(f64::NAN),
+        floor["weld"].as_f64().unwrap_or(f64::NAN),
+    );
+    print_check(&child(&["check", &s(model)])?);
+    let m = child(&["manifold", &s(model)])?;
+    println!(
+        "  manifold-rust: import {:.2} s, whole check {:.2} s, peak {:.0} MB ({})",
+        m["import"].as_f64().unwrap_or(f64::NAN),
+        m["check"].as_f64().unwrap_or(f64::NAN),
+        megabytes(&m),
+        m["status"],
+    );
+    match child(&["apply", &s(model), &s(hints), &s(&dir.join("out.3mf"))]) {
+        Ok(apply) => {
+            println!(
+                "  apply: {:.2} s = {:.1}× the floor, peak {:.0} MB = {:.0} bytes per input triangle, {} units, {} triangles out",
+                seconds(&apply),
+                seconds(&apply) / seconds(&floor),
+                megabytes(&apply),
+                apply["peak_bytes"].as_f64().unwrap_or(f64::NAN) / triangles as f64,
+                apply["units"],
+                apply["triangles_out"],
+            );
+            println!("    phases (s): {}", phases(&apply["timings"]));
+            println!("    checkers: {}", apply["verification"]);
+        }
+        Err(e) => println!("  apply failed: {}", e.trim()),
+    }
+    Ok(())
+}
+
+fn print_check(check: &Value) {
+    println!(
+        "  check: {:.2} s, peak {:.0} MB (read+weld {:.2} s, validate {:.2} s), {} intersecting pairs",
+        seconds(check),
+        megabytes(check),
+        check["read"].as_f64().unwrap_or(f64::NAN),
+        check["validate"].as_f64().unwrap_or(f64::NAN),
+        check["intersecting"],
+    );
+    println!("    phases (s): {}", phases(&check["phases"]));
+    println!("    search: {}", check["counts"]);
+}
+
+/// The check on the sliver cylinder split once more: 4× the triangles.
+fn scaling(quick: bool, dir: &Path) -> Result<(), String> {
+    let big = primitives::subdivide(
+        &primitives::cylinder(20.0, 60.0, if quick { 256 } else { 1024 }, 1),
+        if quick { 3 } else { 4 },
+    );
+    let path = dir.join("sliver-cylinder-4x.stl");
+    std::fs::write(&path, stl::write_binary(&big, "4x")).map_err(|e| e.to_string())?;
+    println!("\nsliver-cylinder 4× ({} triangles)", big.triangles.len());
+    drop(big);
+    print_check(&child(&["check", &path.to_string_lossy()])?);
+    Ok(())
 }
 
 fn main() -> Result<(), String> {
@@ -222,59 +373,25 @@ fn main() -> Result<(), String> {
         return Ok(());
     }
     let quick = args.iter().any(|a| a == "--quick");
+    let only = args
+        .iter()
+        .position(|a| a == "--only")
+        .and_then(|i| args.get(i + 1));
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average at start: {}", load.trim());
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
     for case in cases(quick) {
+        if only.is_some_and(|o| o != case.name) {
+            continue;
+        }
         let triangles = case.mesh.triangles.len();
         let (model, hints) = write_case(dir.path(), &case)?;
         drop(case.mesh);
-        let s = |p: &Path| p.to_string_lossy().into_owned();
-        let floor = child(&["convert", &s(&model), &s(&dir.path().join("floor.3mf"))])?;
-        let check = child(&["check", &s(&model)])?;
-        let apply = child(&[
-            "apply",
-            &s(&model),
-            &s(&hints),
-            &s(&dir.path().join("out.3mf")),
-        ]);
-        println!("\n{} ({triangles} triangles)", case.name);
-        println!(
-            "  convert (I/O floor): {:.2} s, peak {:.0} MB; {floor}",
-            seconds(&floor),
-            megabytes(&floor)
-        );
-        println!(
-            "  check: {:.2} s, peak {:.0} MB; {check}",
-            seconds(&check),
-            megabytes(&check)
-        );
-        match apply {
-            Ok(apply) => println!(
-                "  apply: {:.2} s = {:.1}× the floor, peak {:.0} MB = {:.0} bytes per input triangle; {apply}",
-                seconds(&apply),
-                seconds(&apply) / seconds(&floor),
-                megabytes(&apply),
-                apply["peak_bytes"].as_f64().unwrap_or(f64::NAN) / triangles as f64
-            ),
-            Err(e) => println!("  apply failed: {e}"),
-        }
+        measure(case.name, triangles, &model, &hints, dir.path())?;
     }
-    // The check at 4× the triangles of the sliver cylinder.
-    let big = primitives::subdivide(
-        &primitives::cylinder(20.0, 60.0, 1024, 1),
-        if quick { 3 } else { 4 },
-    );
-    let big_path = dir.path().join("sliver-cylinder-4x.stl");
-    std::fs::write(&big_path, stl::write_binary(&big, "4x")).map_err(|e| e.to_string())?;
-    let triangles = big.triangles.len();
-    drop(big);
-    let check = child(&["check", &big_path.to_string_lossy()])?;
-    println!(
-        "\nsliver-cylinder 4× ({triangles} triangles): check {:.2} s, peak {:.0} MB; {check}",
-        seconds(&check),
-        megabytes(&check)
-    );
+    if only.is_none_or(|o| o == "sliver-cylinder") {
+        scaling(quick, dir.path())?;
+    }
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average at end: {}", load.trim());
     Ok(())

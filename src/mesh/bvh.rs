@@ -92,6 +92,14 @@ impl Box32 {
         }
     }
 
+    /// The box where two overlapping boxes overlap.
+    fn meet(&self, o: &Box32) -> Box32 {
+        Box32 {
+            min: [0, 1, 2].map(|i| self.min[i].max(o.min[i])),
+            max: [0, 1, 2].map(|i| self.max[i].min(o.max[i])),
+        }
+    }
+
     #[inline]
     fn overlaps(&self, o: &Box32) -> bool {
         self.min[0] <= o.max[0]
@@ -538,10 +546,25 @@ impl Bvh {
         enter: impl Fn(u32, u32) -> bool + Sync,
         leaves: impl Fn(u32, u32, &mut Vec<T>) + Sync,
     ) -> Vec<T> {
+        self.pair_tasks(&enter)
+            .into_par_iter()
+            .fold(Vec::new, |mut found, task| {
+                self.descend(task, &enter, |a, b| leaves(a, b, &mut found));
+                found
+            })
+            .reduce(Vec::new, |mut x, mut y| {
+                x.append(&mut y);
+                x
+            })
+    }
+
+    /// The first levels of the descent of [`Bvh::leaf_pair_search`], breadth-first, until
+    /// there are enough independent node pairs for the threads: the tasks that
+    /// [`Bvh::descend`] finishes.
+    fn pair_tasks(&self, enter: &(impl Fn(u32, u32) -> bool + Sync)) -> Vec<(u32, u32)> {
         if self.nodes.is_empty() || !enter(0, 0) {
             return Vec::new();
         }
-        // Descend breadth-first until there are enough independent tasks for the threads.
         let target = 64 * rayon::current_num_threads();
         let mut tasks = vec![(0u32, 0u32)];
         let mut at_leaves = Vec::new();
@@ -557,30 +580,32 @@ impl Bvh {
         }
         tasks.extend(at_leaves);
         tasks
-            .into_par_iter()
-            .fold(Vec::new, |mut found, task| {
-                let mut stack = vec![task];
-                while let Some((a, b)) = stack.pop() {
-                    let before = stack.len();
-                    if !self.expand(a, b, &mut stack) {
-                        leaves(a, b, &mut found);
-                        continue;
-                    }
-                    let mut i = before;
-                    while i < stack.len() {
-                        if enter(stack[i].0, stack[i].1) {
-                            i += 1;
-                        } else {
-                            stack.swap_remove(i);
-                        }
-                    }
+    }
+
+    /// The descent below one task of [`Bvh::pair_tasks`], depth-first: `leaves(a, b)` on every
+    /// pair of leaves reached through entered node pairs.
+    fn descend(
+        &self,
+        task: (u32, u32),
+        enter: &(impl Fn(u32, u32) -> bool + Sync),
+        mut leaves: impl FnMut(u32, u32),
+    ) {
+        let mut stack = vec![task];
+        while let Some((a, b)) = stack.pop() {
+            let before = stack.len();
+            if !self.expand(a, b, &mut stack) {
+                leaves(a, b);
+                continue;
+            }
+            let mut i = before;
+            while i < stack.len() {
+                if enter(stack[i].0, stack[i].1) {
+                    i += 1;
+                } else {
+                    stack.swap_remove(i);
                 }
-                found
-            })
-            .reduce(Vec::new, |mut x, mut y| {
-                x.append(&mut y);
-                x
-            })
+            }
+        }
     }
 
     /// Pushes the node pairs below `(a, b)` that may hold overlapping triangles, where `a == b`

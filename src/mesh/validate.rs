@@ -31,20 +31,23 @@
 //! # Complexity
 //!
 //! Linear in practice: the adjacency is built by sorting small buckets, the component and fan
-//! searches are union–find, and the self-intersection search tests only pairs of faces whose
-//! pieces' boxes overlap and that a triangle–box test cannot part ([`SplitBvh`], which cuts
-//! slivers lying diagonally in their boxes so that their candidates stay few), most of which
-//! share a vertex and are decided by one or two orientation signs. [`validate_changed`] pays
-//! the search only for the changed faces and the faces near them. See
-//! `examples/validate_bench.rs` and `examples/scale.rs` for measurements.
+//! searches are union–find, and the self-intersection search ([`search`]) decides the pairs of
+//! faces on a shared side from the adjacency, one test per edge, and the others from the pairs
+//! of pieces whose boxes overlap ([`SplitBvh`], which cuts slivers lying diagonally in their
+//! boxes so that their candidates stay few): a pair sharing a vertex only where a far side
+//! may pass, a pair sharing nothing where both may, each then decided once by an exact test.
+//! [`validate_changed`] pays the search only for the changed faces and the faces near them.
+//! See `examples/validate_bench.rs` and `examples/scale.rs` for measurements.
 //!
 //! # References
 //!
 //! - J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust Geometric
 //!   Predicates", Discrete & Computational Geometry 18(3), 1997.
 
+pub mod apart;
 pub mod changed;
 pub mod intersect;
+pub mod search;
 pub mod topology;
 
 pub use topology::Component;
@@ -122,16 +125,23 @@ pub struct PhaseTimes {
     pub components: Duration,
     /// Degenerate and duplicate triangles.
     pub faces: Duration,
+    /// The pairs of faces on a shared side, from the adjacency ([`search::side_pairs`]).
+    pub side_pairs: Duration,
     /// Building the [`SplitBvh`] over the faces' pieces.
     pub bvh: Duration,
-    /// The self-intersection search on the built tree.
+    /// The self-intersection search on the built tree ([`search::spatial_pairs`]).
     pub self_intersections: Duration,
 }
 
 impl PhaseTimes {
     /// The sum of all phases.
     pub fn total(&self) -> Duration {
-        self.adjacency + self.components + self.faces + self.bvh + self.self_intersections
+        self.adjacency
+            + self.components
+            + self.faces
+            + self.side_pairs
+            + self.bvh
+            + self.self_intersections
     }
 }
 
@@ -174,6 +184,9 @@ pub struct ValidationReport {
     /// The time each phase took.
     #[serde(skip)]
     pub times: PhaseTimes,
+    /// What the self-intersection search looked at (zero when it was skipped).
+    #[serde(skip)]
+    pub search: search::SearchCounts,
 }
 
 impl ValidationReport {
@@ -351,14 +364,26 @@ fn validate_marked(
     let duplicate_triangles = Findings::collect(topology::duplicate_triangles(mesh, &adj), limit);
     times.faces = clock.elapsed();
     let edge_count = adj.edge_count();
+    let mut counts = search::SearchCounts::default();
+    let side_pairs = options.self_intersections.then(|| {
+        let clock = Instant::now();
+        let (pairs, tested) = search::side_pairs(mesh, &adj, &degenerate, changed);
+        counts.side_pairs = tested;
+        times.side_pairs = clock.elapsed();
+        pairs
+    });
     drop(adj);
 
-    let self_intersections = options.self_intersections.then(|| {
+    let self_intersections = side_pairs.map(|mut pairs| {
         let clock = Instant::now();
         let tree = SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT);
+        counts.pieces = tree.pieces();
         times.bvh = clock.elapsed();
         let clock = Instant::now();
-        let pairs = intersect::self_intersections(mesh, &tree);
+        let (more, spatial) = search::spatial_pairs(mesh, &tree);
+        counts.spatial = spatial;
+        pairs.extend(more);
+        pairs.sort_unstable();
         times.self_intersections = clock.elapsed();
         Findings::collect(pairs, limit)
     });
@@ -388,5 +413,6 @@ fn validate_marked(
         inverted_components,
         faces_checked,
         times,
+        search: counts,
     }
 }

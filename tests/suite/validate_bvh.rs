@@ -2,9 +2,12 @@
 //! symmetries, on random triangle soups.
 
 use proptest::prelude::*;
-use tabby::mesh::bvh::split::{SplitBvh, SplitOptions, triangle_may_meet_box};
+use tabby::mesh::bvh::split::{
+    SplitBvh, SplitOptions, segment_may_meet_box, triangle_may_meet_box,
+};
 use tabby::mesh::bvh::{Bvh, closest_point_on_triangle};
 use tabby::mesh::validate::intersect::{faces_intersect, is_degenerate, triangles_meet};
+use tabby::mesh::validate::search::{faces_cross, self_intersections};
 use tabby::mesh::{Aabb, Mesh, Vec3};
 
 fn point(range: f64) -> impl Strategy<Value = Vec3> {
@@ -65,6 +68,70 @@ fn slivers() -> impl Strategy<Value = Mesh> {
     })
 }
 
+/// A sheet of grid squares, two faces each, with every vertex jittered far enough to fold
+/// faces over their neighbours (flat in half the cases, so that folds are coplanar overlaps),
+/// stretched along x into slivers in some, and a few faces across random vertices (sharing
+/// sides and vertices with the sheet, sometimes duplicating a face).
+fn folded_sheet() -> impl Strategy<Value = Mesh> {
+    (
+        2u32..7,
+        2u32..7,
+        prop::collection::vec(point(0.7), 49),
+        prop::collection::vec((0u32..49, 0u32..49, 0u32..49), 0..10),
+        any::<bool>(),
+        prop_oneof![Just(1.0), 1.0..60.0],
+    )
+        .prop_map(|(nx, ny, jitter, extra, flat, stretch)| {
+            let mut positions = Vec::new();
+            for j in 0..ny {
+                for i in 0..nx {
+                    let d = jitter[(j * nx + i) as usize];
+                    let z = if flat { 0.0 } else { d.z };
+                    positions.push(Vec3::new((i as f64 + d.x) * stretch, j as f64 + d.y, z));
+                }
+            }
+            let at = |i: u32, j: u32| j * nx + i;
+            let mut triangles = Vec::new();
+            for j in 0..ny - 1 {
+                for i in 0..nx - 1 {
+                    triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                    triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+                }
+            }
+            let n = nx * ny;
+            for (a, b, c) in extra {
+                let t = [a % n, b % n, c % n];
+                if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                    triangles.push(t);
+                }
+            }
+            Mesh::new(positions, triangles)
+        })
+}
+
+/// Every pair of non-degenerate faces that intersect, by testing all pairs.
+fn brute_force(mesh: &Mesh, skip: &[bool]) -> Vec<[u32; 2]> {
+    let n = mesh.triangles.len() as u32;
+    let mut brute = Vec::new();
+    for f in 0..n {
+        for g in f + 1..n {
+            if !skip[f as usize] && !skip[g as usize] && faces_intersect(mesh, f, g) {
+                brute.push([f, g]);
+            }
+        }
+    }
+    brute
+}
+
+fn degenerate(mesh: &Mesh) -> Vec<bool> {
+    (0..mesh.triangles.len())
+        .map(|t| {
+            let [a, b, c] = mesh.corners(t);
+            is_degenerate(a, b, c)
+        })
+        .collect()
+}
+
 fn triangle_box(mesh: &Mesh, t: usize) -> Aabb {
     Aabb::of_points(mesh.corners(t).iter())
 }
@@ -122,25 +189,57 @@ proptest! {
     fn split_search_finds_every_intersecting_pair(mesh in slivers(), flat in any::<bool>()) {
         // Half the cases in one plane, where every pair is coplanar.
         let mesh = if flat { mesh.transformed(|p| Vec3::new(p.x, p.y, 0.0), false) } else { mesh };
-        let n = mesh.triangles.len();
-        let skip: Vec<bool> = (0..n)
-            .map(|t| {
-                let [a, b, c] = mesh.corners(t);
-                is_degenerate(a, b, c)
-            })
-            .collect();
+        let skip = degenerate(&mesh);
         let tree = SplitBvh::new(&mesh, &skip, None, &SplitOptions::DEFAULT);
         tree.sanity_check(&mesh, &skip);
-        let found = tree.candidate_pairs(&mesh, |f, g| faces_intersect(&mesh, f, g));
-        let mut brute = Vec::new();
-        for f in 0..n as u32 {
-            for g in f + 1..n as u32 {
-                if !skip[f as usize] && !skip[g as usize] && faces_intersect(&mesh, f, g) {
-                    brute.push([f, g]);
-                }
+        let (found, _) = self_intersections(&mesh, &skip, None);
+        prop_assert_eq!(found, brute_force(&mesh, &skip));
+    }
+
+    #[test]
+    fn the_pair_logic_finds_every_fold_of_a_sheet(
+        mesh in folded_sheet(),
+        marks in prop::collection::vec(any::<bool>(), 80),
+    ) {
+        let skip = degenerate(&mesh);
+        let brute = brute_force(&mesh, &skip);
+        // The certificates in front of the exact test never change its verdict.
+        let n = mesh.triangles.len() as u32;
+        for f in (0..n).filter(|&f| !skip[f as usize]) {
+            for g in (f + 1..n).filter(|&g| !skip[g as usize]) {
+                prop_assert_eq!(faces_cross(&mesh, f, g), faces_intersect(&mesh, f, g), "{} {}", f, g);
             }
         }
-        prop_assert_eq!(found, brute);
+        let (found, counts) = self_intersections(&mesh, &skip, None);
+        prop_assert_eq!(&found, &brute);
+        // Each pair of faces is tested at most once in the one batch a small mesh fills.
+        let n = n as u64;
+        prop_assert!(counts.spatial.tested + counts.side_pairs <= n * (n - 1) / 2);
+        // With marks, exactly the pairs with a marked face.
+        let marked: Vec<bool> = (0..mesh.triangles.len()).map(|f| marks[f % 80]).collect();
+        let (some, _) = self_intersections(&mesh, &skip, Some(&marked));
+        let want: Vec<[u32; 2]> = brute
+            .into_iter()
+            .filter(|&[f, g]| marked[f as usize] || marked[g as usize])
+            .collect();
+        prop_assert_eq!(some, want);
+    }
+
+    #[test]
+    fn a_segment_meeting_a_box_is_never_parted_from_it(
+        p in point(5.0),
+        q in point(5.0),
+        along in 0.0..1.0,
+        lo in point(2.0),
+        hi in point(2.0),
+    ) {
+        let x = p + along * (q - p);
+        let b = Aabb { min: x - lo.abs() * 0.1, max: x + hi.abs() * 0.1 };
+        prop_assert!(segment_may_meet_box(p, q, &b));
+        // A box beyond the segment's end along an axis is parted.
+        let beyond = p.x.max(q.x) + 1.0;
+        let far = Aabb { min: Vec3::new(beyond, -10.0, -10.0), max: Vec3::new(beyond + 1.0, 10.0, 10.0) };
+        prop_assert!(!segment_may_meet_box(p, q, &far));
     }
 
     #[test]

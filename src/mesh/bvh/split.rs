@@ -13,19 +13,26 @@
 //! # Method
 //!
 //! 1. For each triangle, its *width* `w` is its height over its longest side. A box is *loose*
-//!    when its middle extent (of the three) is more than [`SplitOptions::slack`] times `w`:
-//!    then the triangle runs diagonally in the box and most of the box is empty. (A sliver
-//!    along an axis keeps a tight box and is not cut.)
+//!    when its middle extent (of the three) is more than the *limit*: [`SplitOptions::slack`]
+//!    times `w`, or the mesh's *spacing* `s` times [`SplitOptions::min_piece`] when that is
+//!    more. Then the triangle runs diagonally in the box and most of the box is empty. (A
+//!    sliver along an axis keeps a tight box and is not cut.) The spacing is the side of a
+//!    square of the mean triangle area, `s = √(A / F)`: a piece smaller than the triangles
+//!    around it meets no fewer of them, so the pieces of a sliver of length `L` number about
+//!    `L / max(slack · w, s)`, whatever its width.
 //! 2. A loose triangle is clipped, as a convex polygon, by the plane through the middle of its
 //!    box's longest side, and both halves are treated the same way, until every piece is tight
 //!    or [`SplitOptions::max_depth`] halvings are done (at most `2^max_depth` pieces). A piece's
 //!    box is the box of its clipped polygon, widened by a bound on the rounding of the clipped
 //!    corners, so the pieces' boxes cover the triangle.
 //! 3. The tree holds one item per piece, tagged with its triangle; a triangle may appear many
-//!    times. A pair search over it ([`SplitBvh::candidate_pairs`]) skips pairs of pieces of one
-//!    triangle, tests each remaining pair of overlapping piece boxes with the separating-axis
-//!    test of each triangle against the other's piece box (Akenine-Möller), and hands the
-//!    survivors to the caller, which may see one pair of triangles more than once.
+//!    times. A pair search over it ([`SplitBvh::search`]) skips pairs of pieces of one
+//!    triangle, hands each remaining pair of overlapping piece boxes, with the box where they
+//!    overlap, to the caller's filter (which may test each triangle against that box with
+//!    [`triangle_may_meet_box`], the separating-axis test of Akenine-Möller), and collects the
+//!    triangle pairs that pass in a bounded batch per thread. A full batch is sorted and
+//!    deduplicated, so each pair of triangles is handed to the caller's exact test once per
+//!    batch however many of their pieces meet, and only the pairs that pass it are kept.
 //!
 //! # References
 //!
@@ -37,10 +44,13 @@
 //! # Complexity
 //!
 //! Cutting is `O(P)` for `P` pieces, `P ≤ 2^max_depth · F`, and about `F` plus the total
-//! length of the loose slivers over their widths, divided by the slack. The tree and the
-//! search cost what [`Bvh`] costs for `P` items. The separating-axis test is conservative: it
-//! rejects a pair only when it is separated by a margin far above the rounding of the test,
-//! so every pair of triangles that meet is handed on.
+//! length of the loose slivers over the limit. The tree and the search cost what [`Bvh`]
+//! costs for `P` items: `O(P + K)` for `K` overlapping piece pairs, which is about the length
+//! of each sliver over the gap between it and its neighbours. Memory: about 60 bytes per
+//! piece for the tree, and a batch of at most [`BATCH`] triangle pairs (8 bytes each) per
+//! thread; the search keeps only the pairs that pass the exact test. The separating-axis
+//! tests are conservative: they reject only what is separated by a margin far above the
+//! rounding of the test, so every pair of triangles that meet is handed on.
 
 use super::{Box32, Bvh, Node, triangle_box};
 use crate::mesh::{Aabb, Mesh, Vec3};
@@ -54,6 +64,9 @@ pub struct SplitOptions {
     pub slack: f64,
     /// The most halvings of one triangle (at most `2^max_depth` pieces). Default: 6.
     pub max_depth: u32,
+    /// The smallest piece worth cutting, in multiples of the mesh's spacing (the side of a
+    /// square of its mean triangle area): no box is cut below this middle extent. Default: 1.
+    pub min_piece: f64,
 }
 
 impl SplitOptions {
@@ -61,6 +74,7 @@ impl SplitOptions {
     pub const DEFAULT: SplitOptions = SplitOptions {
         slack: 8.0,
         max_depth: 6,
+        min_piece: 1.0,
     };
 }
 
@@ -156,11 +170,12 @@ fn middle_extent(b: &Aabb) -> f64 {
     e.x + e.y + e.z - e.max_element() - e.min_element()
 }
 
-/// The boxes of the pieces of triangle `abc`, pushed onto `out`.
-fn pieces(corners: [Vec3; 3], options: &SplitOptions, out: &mut Vec<Box32>) {
+/// The boxes of the pieces of triangle `abc`, pushed onto `out`: no box is cut whose middle
+/// extent is at most `floor` (the mesh's spacing times [`SplitOptions::min_piece`]).
+fn pieces(corners: [Vec3; 3], floor: f64, options: &SplitOptions, out: &mut Vec<Box32>) {
     let [a, b, c] = corners;
     let whole = Aabb::of_points(&corners);
-    let limit = options.slack * width(a, b, c);
+    let limit = (options.slack * width(a, b, c)).max(floor);
     if middle_extent(&whole) <= limit {
         out.push(Box32::around(&whole));
         return;
@@ -209,66 +224,153 @@ fn pieces(corners: [Vec3; 3], options: &SplitOptions, out: &mut Vec<Box32>) {
     }
 }
 
-/// Whether the closed triangle `t` may meet the box `b`: false only when one of the
-/// separating axes of Akenine-Möller separates them by a clear margin.
-pub fn triangle_may_meet_box(t: [Vec3; 3], b: &Aabb) -> bool {
-    let centre = 0.5 * (b.min + b.max);
-    let half = 0.5 * (b.max - b.min);
-    let v = t.map(|p| p - centre);
-    // Every coordinate and difference below is at most `scale`; the rounding of the shifted
-    // corners and of the products is a few ε · scale · |axis|, far below the margin.
-    let scale = t
+/// Whether the axis `axis` separates the points `v` (relative to a box's centre) from the box
+/// of half-extents `half` by more than a margin far above the rounding of the test. Every
+/// coordinate and difference is at most `scale`; the rounding of the shifted points and of the
+/// products is a few ε · scale · |axis|.
+fn apart(v: &[Vec3], half: Vec3, scale: f64, axis: Vec3) -> bool {
+    let r = half.dot(axis.abs());
+    let margin = 1e-9 * scale * axis.abs().max_element();
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+            let p = axis.dot(*q);
+            (lo.min(p), hi.max(p))
+        });
+    lo > r + margin || hi < -r - margin
+}
+
+/// The centre and half-extents of `b`, and the largest coordinate of `b` and `points`.
+fn frame(points: &[Vec3], b: &Aabb) -> (Vec3, Vec3, f64) {
+    let scale = points
         .iter()
         .chain([&b.min, &b.max])
         .map(|p| p.abs().max_element())
         .fold(0.0, f64::max);
-    let separated = |axis: Vec3| {
-        let p = v.map(|q| axis.dot(q));
-        let r = half.dot(axis.abs());
-        let margin = 1e-9 * scale * axis.abs().max_element();
-        p.iter().fold(f64::INFINITY, |m, &x| m.min(x)) > r + margin
-            || p.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x)) < -r - margin
-    };
+    (0.5 * (b.min + b.max), 0.5 * (b.max - b.min), scale)
+}
+
+/// Whether the closed triangle `t` may meet the box `b`: false only when one of the
+/// separating axes of Akenine-Möller separates them by a clear margin. The three axes of the
+/// box are left out: callers test boxes that lie in the triangle's own box.
+pub fn triangle_may_meet_box(t: [Vec3; 3], b: &Aabb) -> bool {
+    let (centre, half, scale) = frame(&t, b);
+    let v = t.map(|p| p - centre);
     let edges = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
-    if separated(edges[0].cross(edges[1])) {
+    if apart(&v, half, scale, edges[0].cross(edges[1])) {
         return false;
     }
-    for e in edges {
-        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
-            if separated(e.cross(axis)) {
-                return false;
-            }
+    !edges.iter().any(|e| {
+        [Vec3::X, Vec3::Y, Vec3::Z]
+            .iter()
+            .any(|&axis| apart(&v, half, scale, e.cross(axis)))
+    })
+}
+
+/// Whether the closed segment `pq` may meet the box `b`: false only when one of the box's
+/// axes, or the cross product of the segment with one of them, separates them by a clear
+/// margin (the separating axes of a segment and a box).
+pub fn segment_may_meet_box(p: Vec3, q: Vec3, b: &Aabb) -> bool {
+    let (centre, half, scale) = frame(&[p, q], b);
+    let v = [p - centre, q - centre];
+    let d = q - p;
+    ![Vec3::X, Vec3::Y, Vec3::Z]
+        .iter()
+        .any(|&axis| apart(&v, half, scale, axis) || apart(&v, half, scale, d.cross(axis)))
+}
+
+/// What a pair search found: the pairs, and how many it looked at on the way.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PairSearch {
+    /// The triangle pairs `[lower, higher]` that passed the exact test, sorted, without repeats.
+    pub pairs: Vec<[u32; 2]>,
+    /// What it cost.
+    pub counts: PairCounts,
+}
+
+/// The work of one [`SplitBvh::search`], for benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PairCounts {
+    /// Pairs of pieces of distinct triangles with overlapping boxes (with a marked member).
+    pub piece_pairs: u64,
+    /// Of those, the ones the filter kept.
+    pub kept: u64,
+    /// Distinct triangle pairs handed to the exact test (once per batch that holds them).
+    pub tested: u64,
+}
+
+impl PairCounts {
+    fn add(self, o: PairCounts) -> PairCounts {
+        PairCounts {
+            piece_pairs: self.piece_pairs + o.piece_pairs,
+            kept: self.kept + o.kept,
+            tested: self.tested + o.tested,
         }
     }
-    true
+}
+
+/// The most triangle pairs a thread gathers before it deduplicates and tests them: 2 MB.
+pub const BATCH: usize = 1 << 18;
+
+/// One thread's state in [`SplitBvh::search`].
+#[derive(Default)]
+struct Gather {
+    batch: Vec<[u32; 2]>,
+    found: Vec<[u32; 2]>,
+    counts: PairCounts,
+}
+
+impl Gather {
+    /// Deduplicates the batch, tests each pair once and keeps those that pass.
+    fn flush(&mut self, test: &(impl Fn(u32, u32) -> bool + Sync)) {
+        self.batch.sort_unstable();
+        self.batch.dedup();
+        self.counts.tested += self.batch.len() as u64;
+        let found = &mut self.found;
+        found.extend(self.batch.drain(..).filter(|&[f, g]| test(f, g)));
+    }
 }
 
 impl SplitBvh {
     /// Cuts the triangles of `mesh` (but those with `skip[t]`) into pieces and builds the tree
-    /// over them. With `marked`, one flag per triangle, [`SplitBvh::candidate_pairs`] finds only
-    /// pairs with at least one marked triangle.
+    /// over them. With `marked`, one flag per triangle, [`SplitBvh::search`] finds only pairs
+    /// with at least one marked triangle.
     pub fn new(
         mesh: &Mesh,
         skip: &[bool],
         marked: Option<&[bool]>,
         options: &SplitOptions,
     ) -> SplitBvh {
-        let per_face: Vec<(u32, Vec<Box32>)> = (0..mesh.triangles.len())
-            .into_par_iter()
-            .filter(|&t| !skip[t])
+        let kept = || {
+            (0..mesh.triangles.len())
+                .into_par_iter()
+                .filter(|&t| !skip[t])
+        };
+        let (area, count) = kept()
             .map(|t| {
-                let mut out = Vec::new();
-                pieces(mesh.corners(t), options, &mut out);
-                (t as u32, out)
+                let [a, b, c] = mesh.corners(t);
+                (0.5 * (b - a).cross(c - a).length(), 1usize)
             })
-            .collect();
-        let count = per_face.iter().map(|(_, b)| b.len()).sum();
-        let mut ids = Vec::with_capacity(count);
-        let mut boxes = Vec::with_capacity(count);
-        for (t, b) in per_face {
-            ids.extend(std::iter::repeat_n(t, b.len()));
-            boxes.extend(b);
-        }
+            .reduce(|| (0.0, 0), |x, y| (x.0 + y.0, x.1 + y.1));
+        let floor = options.min_piece * (area / count.max(1) as f64).sqrt();
+        let (ids, boxes) = kept()
+            .fold(
+                || (Vec::new(), Vec::new()),
+                |(mut ids, mut boxes): (Vec<u32>, Vec<Box32>), t| {
+                    let before = boxes.len();
+                    pieces(mesh.corners(t), floor, options, &mut boxes);
+                    ids.extend(std::iter::repeat_n(t as u32, boxes.len() - before));
+                    (ids, boxes)
+                },
+            )
+            .reduce(
+                || (Vec::new(), Vec::new()),
+                |(mut i, mut b), (mut j, mut c)| {
+                    i.append(&mut j);
+                    b.append(&mut c);
+                    (i, b)
+                },
+            );
         let tree = Bvh::over_items(Some(ids), boxes);
         let marked: Vec<bool> = marked.map_or_else(Vec::new, <[bool]>::to_vec);
         let marked_below = marks_below(&tree, &marked);
@@ -284,52 +386,81 @@ impl SplitBvh {
         self.tree.len()
     }
 
-    /// The triangle pairs `[lower, higher]` with overlapping piece boxes, a member marked (when
-    /// there are marks), that the separating-axis test cannot part, and for which `keep` holds:
-    /// `keep` runs in parallel, once per pair of pieces, so maybe several times per pair of
-    /// triangles. Sorted, without repeats.
-    pub fn candidate_pairs(
+    /// The triangle pairs `[lower, higher]` with overlapping piece boxes and a member marked
+    /// (when there are marks) that pass `keep` and then `test`. `keep(lower, higher, overlap)`
+    /// sees each pair of overlapping pieces with the box where they overlap (a pair of
+    /// triangles that meet has a point in one such box); `test` sees each pair that some
+    /// `keep` passed, once per batch. Both run in parallel. See the
+    /// [module documentation](self).
+    pub fn search(
         &self,
-        mesh: &Mesh,
-        keep: impl Fn(u32, u32) -> bool + Sync,
-    ) -> Vec<[u32; 2]> {
+        keep: impl Fn(u32, u32, &Aabb) -> bool + Sync,
+        test: impl Fn(u32, u32) -> bool + Sync,
+    ) -> PairSearch {
         let tree = &self.tree;
-        let is_marked = |f: u32| self.marked.is_empty() || self.marked[f as usize];
         let enter = |a: u32, b: u32| self.marked_below[a as usize] || self.marked_below[b as usize];
-        let mut pairs = tree.leaf_pair_search(enter, |a, b, found| {
-            let (na, nb) = (&tree.nodes[a as usize], &tree.nodes[b as usize]);
-            for i in tree.leaf(na) {
-                let others = if a == b {
-                    i + 1..tree.leaf(nb).end
-                } else {
-                    tree.leaf(nb)
-                };
-                for j in others {
-                    let (s, t) = (tree.order[i], tree.order[j]);
-                    if s == t
-                        || !(is_marked(s) || is_marked(t))
-                        || !tree.boxes[i].overlaps(&tree.boxes[j])
-                        || !triangle_may_meet_box(
-                            mesh.corners(t as usize),
-                            &tree.boxes[i].to_aabb(),
-                        )
-                        || !triangle_may_meet_box(
-                            mesh.corners(s as usize),
-                            &tree.boxes[j].to_aabb(),
-                        )
-                    {
-                        continue;
+        let (mut pairs, counts) = tree
+            .pair_tasks(&enter)
+            .into_par_iter()
+            .fold(Gather::default, |mut g, task| {
+                tree.descend(task, &enter, |a, b| {
+                    self.leaf_pairs(a, b, &keep, &mut g);
+                    if g.batch.len() >= BATCH {
+                        g.flush(&test);
                     }
-                    let (lo, hi) = (s.min(t), s.max(t));
-                    if keep(lo, hi) {
-                        found.push([lo, hi]);
-                    }
-                }
-            }
-        });
+                });
+                g
+            })
+            .map(|mut g| {
+                g.flush(&test);
+                (g.found, g.counts)
+            })
+            .reduce(
+                || (Vec::new(), PairCounts::default()),
+                |(mut x, c), (mut y, d)| {
+                    x.append(&mut y);
+                    (x, c.add(d))
+                },
+            );
         pairs.par_sort_unstable();
         pairs.dedup();
-        pairs
+        PairSearch { pairs, counts }
+    }
+
+    /// The pairs of pieces between two leaves (or within one) that `keep` passes, into the
+    /// batch.
+    fn leaf_pairs(
+        &self,
+        a: u32,
+        b: u32,
+        keep: &(impl Fn(u32, u32, &Aabb) -> bool + Sync),
+        g: &mut Gather,
+    ) {
+        let tree = &self.tree;
+        let is_marked = |f: u32| self.marked.is_empty() || self.marked[f as usize];
+        let (na, nb) = (&tree.nodes[a as usize], &tree.nodes[b as usize]);
+        for i in tree.leaf(na) {
+            let others = if a == b {
+                i + 1..tree.leaf(nb).end
+            } else {
+                tree.leaf(nb)
+            };
+            for j in others {
+                let (s, t) = (tree.order[i], tree.order[j]);
+                if s == t
+                    || !tree.boxes[i].overlaps(&tree.boxes[j])
+                    || !(is_marked(s) || is_marked(t))
+                {
+                    continue;
+                }
+                g.counts.piece_pairs += 1;
+                let (lo, hi) = (s.min(t), s.max(t));
+                if keep(lo, hi, &tree.boxes[i].meet(&tree.boxes[j]).to_aabb()) {
+                    g.counts.kept += 1;
+                    g.batch.push([lo, hi]);
+                }
+            }
+        }
     }
 
     /// Panics when the tree is inconsistent with `mesh`: for tests. Every piece box lies in
@@ -385,7 +516,7 @@ mod tests {
             Vec3::new(20.0, 20.02, 0.0),
         ];
         let mut out = Vec::new();
-        pieces(t, &SplitOptions::DEFAULT, &mut out);
+        pieces(t, 0.0, &SplitOptions::DEFAULT, &mut out);
         assert_eq!(out.len(), 64);
         let area: f64 = out
             .iter()
@@ -409,6 +540,7 @@ mod tests {
                 Vec3::new(0.0, 0.0, 20.0),
                 Vec3::new(0.01, 0.0, 20.0),
             ],
+            0.0,
             &SplitOptions::DEFAULT,
             &mut out,
         );
@@ -447,7 +579,7 @@ mod tests {
         let skip = vec![false; mesh.triangles.len()];
         let all = SplitBvh::new(&mesh, &skip, None, &SplitOptions::DEFAULT);
         all.sanity_check(&mesh, &skip);
-        let every = all.candidate_pairs(&mesh, |_, _| true);
+        let every = all.search(|_, _, _| true, |_, _| true).pairs;
         let mut marked = vec![false; mesh.triangles.len()];
         marked[5] = true;
         marked[300] = true;
@@ -458,6 +590,6 @@ mod tests {
             .filter(|&[a, b]| marked[a as usize] || marked[b as usize])
             .collect();
         assert!(!want.is_empty());
-        assert_eq!(some.candidate_pairs(&mesh, |_, _| true), want);
+        assert_eq!(some.search(|_, _, _| true, |_, _| true).pairs, want);
     }
 }

@@ -38,7 +38,6 @@
 //! - O. Devillers, P. Guigue, "Faster Triangle-Triangle Intersection Tests", INRIA RR-4488,
 //!   2002 (the reduction of triangle–triangle tests to orientation signs).
 
-use crate::mesh::bvh::split::SplitBvh;
 use crate::mesh::{Mesh, Vec3};
 use robust::{Coord, Coord3D};
 
@@ -293,13 +292,6 @@ pub fn faces_intersect(mesh: &Mesh, f: u32, g: u32) -> bool {
         }
         _ => false,
     }
-}
-
-/// The pairs `[f, g]` (`f < g`) of faces of `mesh` that intersect beyond what they share,
-/// sorted, among the faces that `tree` holds (built on `mesh`, without degenerate faces),
-/// restricted to pairs with a marked face when the tree has marks.
-pub fn self_intersections(mesh: &Mesh, tree: &SplitBvh) -> Vec<[u32; 2]> {
-    tree.candidate_pairs(mesh, |f, g| faces_intersect(mesh, f, g))
 }
 
 #[cfg(test)]
