@@ -18,7 +18,9 @@
 //! it is, and looks the position up only when it has an error to report. Duplicate keys, which serde_json would resolve silently to the last, are an error.
 //!
 //! Spellings the format leaves to the implementation, fixed here (and in the schema):
-//! - `space`, `stroke` and `count` are keys of the texture, beside `pattern`;
+//! - `space`, `stroke` and `count` are keys of the texture, beside `pattern`, and so is
+//!   `strict` (a boolean, absent = false: a generated unit that cannot be made fails the job
+//!   instead of being dropped);
 //! - `null` for any key means the key is absent (the documentation's example writes
 //!   `"stroke": null`); for a required key it is a missing key;
 //! - `element.kind` defaults to `bump`; `element.depth` is required for `bump` and `emboss`
@@ -155,6 +157,11 @@ pub struct Texture {
     pub region: Region,
     /// What happens to units at the region's border. Default: [`Edge::Whole`].
     pub edge: Edge,
+    /// Whether a generated unit that cannot be made (it would collide with the surroundings,
+    /// cross a wall at the region's border, or break the solid) fails the job instead of
+    /// being dropped and reported. A demonstrated unit that cannot be made always fails it.
+    /// Default: false.
+    pub strict: bool,
 }
 
 /// An object named by a hints file.

@@ -37,6 +37,7 @@
 //! column and JSON pointer where the problem is in the hints), and which exit code it means
 //! ([`PipelineError::exit`]).
 
+mod dropped;
 mod error;
 pub mod measure;
 mod model;

@@ -12,6 +12,7 @@ mod common;
 
 mod suite {
     mod apply_cli;
+    mod apply_dropped;
     mod apply_patterns;
     mod apply_separate;
     mod check_vs_trimesh;

@@ -337,6 +337,7 @@ impl Reader<'_> {
             "count",
             "region",
             "edge",
+            "strict",
         ];
         let map = self.object(v, p, "a texture object", &keys)?;
         let object = match present(map, "object") {
@@ -377,6 +378,13 @@ impl Reader<'_> {
             Some(s) => self.name(s, &child(p, "edge"))?,
             None => Edge::default(),
         };
+        let strict = match present(map, "strict") {
+            Some(Value::Bool(b)) => *b,
+            Some(other) => {
+                return Err(self.wrong_type(other, &child(p, "strict"), "true or false"));
+            }
+            None => false,
+        };
         let texture = Texture {
             object,
             element,
@@ -387,6 +395,7 @@ impl Reader<'_> {
             count,
             region,
             edge,
+            strict,
         };
         self.consistent(&texture, p)?;
         Ok(texture)

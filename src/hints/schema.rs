@@ -103,6 +103,10 @@ struct TextureFile {
     region: Option<RegionFile>,
     /// What happens at the region's border. Default: "whole".
     edge: Option<EdgeName>,
+    /// Fail the job when a generated unit cannot be made (it would collide with the
+    /// surroundings, cross a wall at the region's border, or break the solid) instead of
+    /// dropping it and listing it in the report. Default: false.
+    strict: Option<bool>,
 }
 
 /// An integer ≥ 1.

@@ -450,6 +450,7 @@ impl Plan {
             units,
             footprints: Vec::new(),
             holes: Vec::new(),
+            dropped: Vec::new(),
         };
         Plan {
             first: points[0],

@@ -80,6 +80,20 @@ pub struct TextureReport {
     pub footprints: Vec<Footprint>,
     /// For `hole`: each hole's wall thickness and depth.
     pub holes: Vec<Hole>,
+    /// The generated units that could not be made and were left out (a texture that is not
+    /// `strict`), by their numbers in `units`.
+    pub dropped: Vec<DroppedUnit>,
+}
+
+/// A generated unit left out because it could not be made ([`super::dropped`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DroppedUnit {
+    /// Its number in the texture's `units` (from 0).
+    pub unit: usize,
+    /// Its centre on the surface, in the object's frame and the model's unit.
+    pub center: [f64; 3],
+    /// Why it could not be made.
+    pub reason: String,
 }
 
 /// One unit placed by the pattern.

@@ -1,5 +1,6 @@
 //! One texture's geometry: its plan ([`super::plan`]) imprinted and raised, sunk or cut.
 
+use super::dropped::{self, Rule, make_dropping};
 use super::measure::Footprint;
 use super::overlap::FaceOrigin;
 use super::plan::{Plan, plan_texture};
@@ -75,20 +76,43 @@ pub fn apply_texture(
     let plan = plan_texture(&mesh, job, options, timings, warnings)?;
     (options.progress)(&format!("imprinting {} units", plan.report.pattern.units));
     let t = Instant::now();
-    let done = match job.texture.element.kind {
-        Kind::Bump | Kind::Emboss => raise(&mesh, job, plan, options)?,
-        Kind::Hole => holes(&mesh, job, plan)?,
-    };
+    let done = make(&mesh, job, &plan, options)?;
     timings.texture += t.elapsed().as_secs_f64();
     printability(&mesh, &done.report, job, warnings);
     Ok(done)
+}
+
+/// The geometry of a plan: its units raised, sunk or cut, the generated units that cannot be
+/// made dropped ([`super::dropped`]) and listed in the report.
+///
+/// # Errors
+/// [`PipelineError::Unit`] for a demonstrated unit that cannot be made (or any, with the
+/// texture's `strict`), [`PipelineError::Texture`] and [`PipelineError::SeparateVolume`].
+pub fn make(
+    mesh: &Mesh,
+    job: &TextureJob,
+    plan: &Plan,
+    options: &RunOptions,
+) -> Result<Textured, PipelineError> {
+    match job.texture.element.kind {
+        Kind::Bump | Kind::Emboss => raise(mesh, job, plan, options),
+        Kind::Hole => holes(mesh, job, plan),
+    }
+}
+
+/// The rule for dropping units of `plan` ([`super::dropped`]).
+fn rule<'a>(job: &TextureJob, plan: &'a Plan) -> Rule<'a> {
+    Rule {
+        units: &plan.report.units,
+        strict: job.texture.strict,
+    }
 }
 
 /// A bump or an emboss: the units raised or sunk by the element's depth and profile.
 fn raise(
     mesh: &Mesh,
     job: &TextureJob,
-    plan: Plan,
+    plan: &Plan,
     options: &RunOptions,
 ) -> Result<Textured, PipelineError> {
     let element = &job.texture.element;
@@ -102,19 +126,21 @@ fn raise(
         faces: &plan.chart.faces,
         corner_uv: &plan.chart.corner_uv,
     };
-    let relief = texture::relief(
-        mesh,
-        &region,
+    let relief_options = ReliefOptions {
+        depth: sign * element.depth,
+        profile: element.profile,
+        ..ReliefOptions::DEFAULT
+    };
+    let (relief, dropped) = make_dropping(
         &plan.placed,
-        &ReliefOptions {
-            depth: sign * element.depth,
-            profile: element.profile,
-            ..ReliefOptions::DEFAULT
-        },
+        &rule(job, plan),
+        |placed| texture::relief(mesh, &region, placed, &relief_options),
+        |e| relief_unit(e).into_iter().collect(),
     )
     .map_err(|source| relief_error(source, job.index, &at))?;
-    let mut report = plan.report;
+    let mut report = plan.report.clone();
     report.footprints = merged_footprints(&relief.shapes);
+    report.dropped = dropped::report(mesh, &plan.chart, &plan.report.units, dropped);
     if !options.separate_volume {
         let base = relief.base.triangles.len();
         let faces = FaceOrigin {
@@ -175,14 +201,20 @@ fn merged_footprints(shapes: &[ReliefShape]) -> Vec<Footprint> {
 }
 
 /// A hole through the wall under every connected union of units.
-fn holes(mesh: &Mesh, job: &TextureJob, plan: Plan) -> Result<Textured, PipelineError> {
+fn holes(mesh: &Mesh, job: &TextureJob, plan: &Plan) -> Result<Textured, PipelineError> {
     let region = UvRegion {
         faces: &plan.chart.faces,
         corner_uv: &plan.chart.corner_uv,
     };
-    let holes = hole::cut_holes(mesh, &region, &plan.placed, &HoleOptions::DEFAULT)
-        .map_err(|source| hole_error(source, job.index, &|p| job.at(p)))?;
-    let mut report = plan.report;
+    let (holes, dropped) = make_dropping(
+        &plan.placed,
+        &rule(job, plan),
+        |placed| hole::cut_holes(mesh, &region, placed, &HoleOptions::DEFAULT),
+        |e| hole_units(e).to_vec(),
+    )
+    .map_err(|source| hole_error(source, job.index, &|p| job.at(p)))?;
+    let mut report = plan.report.clone();
+    report.dropped = dropped::report(mesh, &plan.chart, &plan.report.units, dropped);
     report.footprints = holes
         .holes
         .iter()
@@ -241,22 +273,37 @@ fn units(units: &[u32]) -> Vec<usize> {
     out
 }
 
+/// The unit (placement) a relief error names, if it names one.
+fn relief_unit(e: &ReliefError) -> Option<u32> {
+    match e {
+        ReliefError::BorderWall { unit, .. } | ReliefError::SelfIntersection { unit, .. } => {
+            Some(*unit)
+        }
+        _ => None,
+    }
+}
+
+/// The units (placements) of the patch a hole error is about.
+fn hole_units(e: &HoleError) -> &[u32] {
+    match e {
+        HoleError::NoNormal { units, .. }
+        | HoleError::NoInnerWall { units, .. }
+        | HoleError::FarSurface { units, .. }
+        | HoleError::BadCutter { units, .. } => units,
+        _ => &[],
+    }
+}
+
 /// A relief error, naming the unit (placement) at fault when there is one.
 fn relief_error(
     source: ReliefError,
     texture: usize,
     at: &dyn Fn(TexturePointer) -> Location,
 ) -> PipelineError {
-    let unit = match &source {
-        ReliefError::BorderWall { unit, .. } | ReliefError::SelfIntersection { unit, .. } => {
-            Some(*unit as usize)
-        }
-        _ => None,
-    };
-    match unit {
+    match relief_unit(&source) {
         Some(unit) => PipelineError::Unit {
             at: at(TexturePointer::Depth),
-            unit,
+            unit: unit as usize,
             message: source.to_string(),
         },
         None => PipelineError::Texture {
@@ -272,14 +319,7 @@ fn hole_error(
     texture: usize,
     at: &dyn Fn(TexturePointer) -> Location,
 ) -> PipelineError {
-    let units = match &source {
-        HoleError::NoNormal { units: u, .. }
-        | HoleError::NoInnerWall { units: u, .. }
-        | HoleError::FarSurface { units: u, .. }
-        | HoleError::BadCutter { units: u, .. } => units(u),
-        _ => Vec::new(),
-    };
-    match units.first() {
+    match units(hole_units(&source)).first() {
         Some(&unit) => PipelineError::Unit {
             at: at(TexturePointer::Kind),
             unit,

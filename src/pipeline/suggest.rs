@@ -1,14 +1,20 @@
 //! `suggest`: what `apply` would do, without making geometry — the report's pattern, region
 //! and chart, and a preview in the manner of the paper's suggestion view: the model shaded,
 //! the region tinted, and each unit's footprint drawn on the surface like a shadow.
+//!
+//! To tell which units `apply` would drop ([`super::dropped`]), each texture's geometry is
+//! made once as `apply` makes it (without verification); a dropped unit is drawn outlined in
+//! [`DROPPED_COLOR`]: its faces along its boundary in that colour, the rest in the region's.
 
 use super::overlap::FaceOrigin;
-use super::plan::plan_texture;
-use super::report::{HintsSource, TextureReport, Timings, Tool};
-use super::stage::{Textured, imprint};
+use super::plan::{Plan, plan_texture};
+use super::report::{DroppedUnit, HintsSource, TextureReport, Timings, Tool};
+use super::stage::{Textured, imprint, make};
 use super::{PipelineError, RunOptions, each_texture, load_all, measure};
 use crate::mesh::Vec3;
 use crate::render::{self, Image, View};
+use crate::shape::Placed;
+use crate::shape::ring::point_inside;
 use crate::texture::Imprint;
 use serde::Serialize;
 use std::path::Path;
@@ -19,6 +25,8 @@ pub const MODEL_COLOR: [u8; 3] = [196, 196, 190];
 pub const REGION_COLOR: [u8; 3] = [120, 170, 230];
 /// The colour of a unit's footprint.
 pub const UNIT_COLOR: [u8; 3] = [60, 50, 70];
+/// The outline of a unit that `apply` would drop, because it cannot be made.
+pub const DROPPED_COLOR: [u8; 3] = [230, 110, 30];
 
 /// What a suggestion tells.
 #[derive(Clone, Debug, Serialize)]
@@ -64,9 +72,8 @@ pub fn suggest(
         ..*options
     };
     let mut loaded = load_all(model_path, hints_path, options)?;
-    let mut colors: Vec<Option<Vec<[u8; 3]>>> = loaded
-        .objects
-        .iter()
+    // Per object, the colour of each face of its mesh, once it is loaded.
+    let mut colors: Vec<Option<Vec<[u8; 3]>>> = (loaded.objects.iter())
         .map(|o| {
             o.mesh
                 .as_ref()
@@ -82,11 +89,12 @@ pub fn suggest(
         &mut warnings,
         &mut |mesh, job, timings, warnings| {
             let plan = plan_texture(&mesh, job, options, timings, warnings)?;
+            let dropped = make(&mesh, job, &plan, options)?.report.dropped;
             let imprinted = imprint(&mesh, &plan, job.index)?;
             let old = colors[job.object]
                 .take()
                 .expect("every loaded object has colours");
-            colors[job.object] = Some(recolored(&imprinted, &old));
+            colors[job.object] = Some(recolored(&imprinted, &old, &left_out(&plan, &dropped)));
             if look.is_none() {
                 let n = mesh
                     .face_cross(plan.first.face as usize)
@@ -95,6 +103,7 @@ pub fn suggest(
             }
             let mut report = plan.report;
             report.footprints = measure::footprints(&imprinted);
+            report.dropped = dropped;
             let faces = FaceOrigin {
                 origin: imprinted.face_origin,
                 mine: imprinted.inside,
@@ -130,12 +139,43 @@ pub fn suggest(
     })
 }
 
-/// The colours of an imprinted mesh's faces: units, the region, and elsewhere the colour of
-/// the face each comes from (`old`, per face of the mesh before).
-fn recolored(imprinted: &Imprint, old: &[[u8; 3]]) -> Vec<[u8; 3]> {
+/// The polygons of `plan` that belong to the `dropped` units.
+fn left_out<'a>(plan: &'a Plan, dropped: &[DroppedUnit]) -> Vec<&'a Placed> {
+    (plan.placed.iter())
+        .filter(|p| dropped.iter().any(|d| d.unit == p.unit as usize))
+        .collect()
+}
+
+/// The colours of an imprinted mesh's faces: units (the `dropped` ones outlined), the region,
+/// and elsewhere the colour of the face each comes from (`old`, per face of the mesh before).
+fn recolored(imprinted: &Imprint, old: &[[u8; 3]], dropped: &[&Placed]) -> Vec<[u8; 3]> {
+    let mut on_boundary = vec![false; imprinted.mesh.positions.len()];
+    for &v in imprinted.boundary_loops.iter().flatten() {
+        on_boundary[v as usize] = true;
+    }
+    let left_out = |f: usize| {
+        let Some(uv) = imprinted.face_uv[f] else {
+            return false;
+        };
+        let c = (uv[0] + uv[1] + uv[2]) / 3.0;
+        dropped
+            .iter()
+            .any(|p| point_inside(c, &p.outer) && !p.holes.iter().any(|h| point_inside(c, h)))
+    };
     (0..imprinted.mesh.triangles.len())
         .map(|f| {
-            if imprinted.inside[f] {
+            let outline = || {
+                imprinted.mesh.triangles[f]
+                    .iter()
+                    .any(|&v| on_boundary[v as usize])
+            };
+            if imprinted.inside[f] && left_out(f) {
+                if outline() {
+                    DROPPED_COLOR
+                } else {
+                    REGION_COLOR
+                }
+            } else if imprinted.inside[f] {
                 UNIT_COLOR
             } else if imprinted.in_region[f] {
                 REGION_COLOR

@@ -124,6 +124,9 @@ fn wrong_type() {
             .replace("]\n}", "}\n}"),
     );
     assert!(matches!(e, HintsError::WrongType { .. }), "{e}");
+    let e = refuse(&BASE.replace("\"demonstration\"", "\"strict\": 1, \"demonstration\""));
+    assert_eq!(location(&e).0, "/textures/0/strict");
+    assert!(e.to_string().contains("expected true or false"), "{e}");
 }
 
 #[test]

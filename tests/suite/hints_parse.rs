@@ -64,7 +64,8 @@ const EVERYTHING: &str = r#"{
       "pattern": "grid",
       "count": [4, 3],
       "region": {"within": {"center": [1, 1, 1], "radius": 10}},
-      "edge": "clip"
+      "edge": "clip",
+      "strict": true
     },
     {
       "element": {"shape": {"polygon": {"sides": 6, "diameter": 1}}, "depth": 0.2,
@@ -155,6 +156,7 @@ fn defaults() {
     assert_eq!(t.count, None);
     assert_eq!(t.region, Region::Auto { radius: None });
     assert_eq!(t.edge, Edge::Whole);
+    assert!(!t.strict);
 }
 
 #[test]
@@ -193,6 +195,8 @@ fn every_spelling() {
         }
     );
     assert_eq!(grid.edge, Edge::Clip);
+    assert!(grid.strict);
+    assert!(!line.strict);
     assert_eq!(
         line.element.shape,
         Shape::Polygon {
