@@ -85,7 +85,7 @@ pub struct TextureReport {
     pub dropped: Vec<DroppedUnit>,
 }
 
-/// A generated unit left out because it could not be made ([`super::dropped`]).
+/// A generated unit left out because it could not be made (see `pipeline::dropped`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DroppedUnit {
     /// Its number in the texture's `units` (from 0).

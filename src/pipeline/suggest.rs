@@ -2,7 +2,7 @@
 //! and chart, and a preview in the manner of the paper's suggestion view: the model shaded,
 //! the region tinted, and each unit's footprint drawn on the surface like a shadow.
 //!
-//! To tell which units `apply` would drop ([`super::dropped`]), each texture's geometry is
+//! To tell which units `apply` would drop (see `pipeline::dropped`), each texture's geometry is
 //! made once as `apply` makes it (without verification); a dropped unit is drawn outlined in
 //! [`DROPPED_COLOR`]: its faces along its boundary in that colour, the rest in the region's.
 
