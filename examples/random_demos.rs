@@ -18,7 +18,10 @@
 //! panic; with the slowest run of each mesh, and for a timeout the stage it was in.
 //!
 //! Run with `cargo run --release --example random_demos`; `-- --runs N` runs per mesh (default
-//! 4), `-- --only NAME` one mesh, `-- --timeout S` the limit in seconds.
+//! 4), `-- --only NAME` one mesh, `-- --timeout S` the limit in seconds, `-- --units 2` two
+//! units instead of three, `-- --profile flat` another profile than `dome`, `-- --tabby PATH`
+//! each run as `PATH apply --json` (a built binary, such as an earlier version's) instead of
+//! this program's library.
 
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -203,7 +206,7 @@ fn demonstration(mesh: &Mesh, seed: u64, spacing: f64) -> [Vec3; 3] {
     let t = e1 * angle.cos() + e2 * angle.sin();
     let bvh = Bvh::new(mesh);
     let p1 = walk(mesh, &bvh, p0, t, spacing);
-    let p2 = if seed % 2 == 0 {
+    let p2 = if seed.is_multiple_of(2) {
         walk(mesh, &bvh, p0, t, 2.0 * spacing)
     } else {
         walk(mesh, &bvh, p0, n.cross(t), spacing)
@@ -211,8 +214,16 @@ fn demonstration(mesh: &Mesh, seed: u64, spacing: f64) -> [Vec3; 3] {
     [p0, p1, p2]
 }
 
-/// The hints of a run: dome units `size` across at `points`, region and pattern `auto`.
-fn hints(size: f64, points: &[Vec3; 3]) -> String {
+/// What every run demonstrates.
+struct Demo {
+    /// How many units (2 or 3).
+    units: usize,
+    /// The profile's name.
+    profile: String,
+}
+
+/// The hints of a run: units `size` across at `points`, region and pattern `auto`.
+fn hints(size: f64, points: &[Vec3], demo: &Demo) -> String {
     let value = json!({
         "version": 1,
         "units": "mm",
@@ -221,9 +232,9 @@ fn hints(size: f64, points: &[Vec3; 3]) -> String {
                 "shape": { "circle": { "diameter": size } },
                 "kind": "bump",
                 "depth": 0.2 * size,
-                "profile": "dome"
+                "profile": demo.profile,
             },
-            "demonstration": points.iter().map(|p| json!({ "at": p.to_array() })).collect::<Vec<_>>(),
+            "demonstration": points[..demo.units].iter().map(|p| json!({ "at": p.to_array() })).collect::<Vec<_>>(),
         }]
     });
     serde_json::to_string_pretty(&value).expect("JSON")
@@ -263,18 +274,57 @@ struct Outcome {
     seconds: f64,
 }
 
-/// Runs a child under `limit`.
-fn run_child(model: &Path, hints: &Path, limit: Duration) -> Outcome {
-    let exe = std::env::current_exe().expect("this program's path");
+/// Runs a child under `limit`: this program with `--one`, or `tabby apply` of `binary`.
+fn run_child(model: &Path, hints: &Path, limit: Duration, binary: Option<&Path>) -> Outcome {
+    let mut command = match binary {
+        None => {
+            let mut c = Command::new(std::env::current_exe().expect("this program's path"));
+            c.arg("--one").arg(model).arg(hints);
+            c
+        }
+        Some(tabby) => {
+            let mut c = Command::new(tabby);
+            c.arg("apply")
+                .arg(model)
+                .arg("--hints")
+                .arg(hints)
+                .arg("-o")
+                .arg(hints.with_extension("3mf"))
+                .arg("--json");
+            c
+        }
+    };
     let start = Instant::now();
-    let mut child = Command::new(exe)
-        .arg("--one")
-        .arg(model)
-        .arg(hints)
+    let mut child = command
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("a child process");
+    // Both pipes are drained while the child runs: a report larger than a pipe's buffer
+    // would otherwise stop it.
+    let drain = |pipe: Option<Box<dyn Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            if let Some(mut pipe) = pipe {
+                let _ = pipe.read_to_string(&mut text);
+            }
+            text
+        })
+    };
+    let readers = (
+        drain(
+            child
+                .stdout
+                .take()
+                .map(|p| Box::new(p) as Box<dyn Read + Send>),
+        ),
+        drain(
+            child
+                .stderr
+                .take()
+                .map(|p| Box::new(p) as Box<dyn Read + Send>),
+        ),
+    );
     let status = loop {
         if let Ok(Some(status)) = child.try_wait() {
             break Some(status);
@@ -287,29 +337,11 @@ fn run_child(model: &Path, hints: &Path, limit: Duration) -> Outcome {
         std::thread::sleep(Duration::from_millis(50));
     };
     let seconds = start.elapsed().as_secs_f64();
-    let (mut out, mut err) = (String::new(), String::new());
-    if let Some(mut s) = child.stdout.take() {
-        let _ = s.read_to_string(&mut out);
-    }
-    if let Some(mut s) = child.stderr.take() {
-        let _ = s.read_to_string(&mut err);
-    }
-    let last_stage = err.lines().rev().find(|l| l.contains(" s: ")).unwrap_or("");
-    let (class, detail) = match status {
-        None => (format!("timeout ({last_stage})"), String::new()),
-        Some(s) if !s.success() => {
-            let message = err.lines().find(|l| l.contains("panicked")).unwrap_or("");
-            (
-                "panic".to_owned(),
-                format!("{message} {}", err.lines().last().unwrap_or("")),
-            )
-        }
-        Some(_) => match out.trim().split_once(' ') {
-            Some(("textured", rest)) => ("textured".to_owned(), rest.to_owned()),
-            Some(("refused", rest)) => (format!("refused: {}", group(rest)), rest.to_owned()),
-            _ => ("no outcome".to_owned(), out.clone()),
-        },
-    };
+    let (out, err) = (
+        readers.0.join().unwrap_or_default(),
+        readers.1.join().unwrap_or_default(),
+    );
+    let (class, detail) = classify(status, &out, &err);
     Outcome {
         class,
         detail,
@@ -317,14 +349,54 @@ fn run_child(model: &Path, hints: &Path, limit: Duration) -> Outcome {
     }
 }
 
+/// The outcome's class and detail from a child's exit, stdout and stderr.
+fn classify(status: Option<std::process::ExitStatus>, out: &str, err: &str) -> (String, String) {
+    let last_stage = err
+        .lines()
+        .rev()
+        .find(|l| l.contains(" s: ") || l.starts_with("tabby: "))
+        .unwrap_or("");
+    let panicked = err.lines().find(|l| l.contains("panicked"));
+    match status {
+        None => (format!("timeout ({last_stage})"), String::new()),
+        Some(_) if panicked.is_some() => ("panic".to_owned(), panicked.unwrap_or("").to_owned()),
+        // `tabby apply --json` prints the report.
+        Some(s) if s.success() && (out.trim().is_empty() || out.starts_with('{')) => {
+            ("textured".to_owned(), String::new())
+        }
+        Some(s) if s.success() => match out.trim().split_once(' ') {
+            Some(("textured", rest)) => ("textured".to_owned(), rest.to_owned()),
+            Some(("refused", rest)) => (format!("refused: {}", group(rest)), rest.to_owned()),
+            _ => ("no outcome".to_owned(), out.to_owned()),
+        },
+        Some(_) => {
+            // `tabby apply --json`: the error record is the last line of stderr.
+            let record = err
+                .lines()
+                .rev()
+                .find_map(|l| serde_json::from_str::<serde_json::Value>(l).ok());
+            match record.as_ref().and_then(|r| r["error"]["message"].as_str()) {
+                Some(m) => (format!("refused: {}", group(m)), m.to_owned()),
+                None => (
+                    "failed".to_owned(),
+                    err.lines().last().unwrap_or("").to_owned(),
+                ),
+            }
+        }
+    }
+}
+
 /// A refusal's first words after its location, numbers masked, so like messages group.
 fn group(message: &str) -> String {
-    // Locations come first ("file:line:col: "); the message follows the last ": " among them.
-    let text = message
-        .split(": ")
-        .find(|part| !part.contains(".tabby.json") && !part.contains(".stl"))
-        .unwrap_or(message);
-    text.split_whitespace()
+    // Locations come first ("file:line:col (at pointer): "), then the message.
+    let parts: Vec<&str> = message.split(": ").collect();
+    let first = parts
+        .iter()
+        .position(|part| !part.contains(".tabby.json") && !part.contains(".stl"))
+        .unwrap_or(0);
+    parts[first..]
+        .join(": ")
+        .split_whitespace()
         .take(7)
         .map(|w| {
             if w.chars().any(|c| c.is_ascii_digit()) {
@@ -356,6 +428,14 @@ fn main() {
             .unwrap_or(120.0),
     );
     let only = flag("--only");
+    let binary = flag("--tabby").map(PathBuf::from);
+    let demo = Demo {
+        units: flag("--units")
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(3)
+            .clamp(1, 3),
+        profile: flag("--profile").unwrap_or_else(|| "dome".to_owned()),
+    };
     let dir = tempfile::tempdir().expect("a temp folder");
     let mut total: BTreeMap<String, usize> = BTreeMap::new();
     let mut count = 0;
@@ -378,8 +458,8 @@ fn main() {
         for seed in 0..runs {
             let points = demonstration(&mesh, seed, 1.7 * size);
             let hints_path = dir.path().join(format!("{name}-{seed}.tabby.json"));
-            std::fs::write(&hints_path, hints(size, &points)).expect("a temp file");
-            let outcome = run_child(&model, &hints_path, limit);
+            std::fs::write(&hints_path, hints(size, &points, &demo)).expect("a temp file");
+            let outcome = run_child(&model, &hints_path, limit, binary.as_deref());
             slowest = slowest.max(outcome.seconds);
             println!(
                 "  {name} seed {seed}: {} ({:.1} s) {}",

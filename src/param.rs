@@ -11,13 +11,14 @@
 //!    region faces, edges two faces traverse the same way and vertices whose faces form more
 //!    than one fan are errors. Its boundary loops and Euler characteristic χ = V − E + F
 //!    classify it as a [`TopologyKind`]: a disk (one loop, χ = 1), an annulus (two loops,
-//!    χ = 0), closed (no loop, genus 0) or a sphere with three or more holes. Handles (genus
-//!    above 0) are [`ChartError::UnsupportedTopology`].
+//!    χ = 0), closed (no loop, genus 0), a sphere with three or more holes, or a surface with
+//!    handles (genus above 0, any number of loops).
 //! 2. **Cuts** ([`cut`]): interior vertices whose angle deficit |2π − Σθ| exceeds
 //!    [`ChartOptions::cone_deficit`] (a cone's apex) are cut to the border along a shortest
 //!    edge path, so the chart can open there. A closed region is cut along the shortest path
 //!    between two far vertices (or through its cones, when it has some); a region with three or
-//!    more loops is cut along shortest paths from every loop to the first, which makes a disk.
+//!    more loops is cut along shortest paths from every loop to the first, which makes a disk;
+//!    a region with handles is cut along the edges a spanning tree of its faces leaves.
 //! 3. **Initial map** ([`init`]): a disk gets Tutte's embedding with mean-value weights, its
 //!    boundary on a circle by arc length, scaled to the region's area. An annulus gets a
 //!    harmonic function that is 0 on one loop and 1 on the other, and an angle-like harmonic
@@ -140,6 +141,13 @@ pub enum TopologyKind {
     MultiplyConnected {
         /// The number of boundary loops.
         loops: usize,
+    },
+    /// Genus above 0 (handles), with any number of boundary loops: cut to a disk.
+    Handles {
+        /// The number of boundary loops.
+        loops: usize,
+        /// The number of handles.
+        genus: usize,
     },
 }
 

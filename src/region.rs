@@ -28,6 +28,7 @@
 //! [`RegionError`]: an index out of range, a region with no face left.
 
 pub mod auto;
+pub mod curvature;
 pub mod distortion;
 pub mod features;
 pub mod field;

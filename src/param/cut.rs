@@ -10,7 +10,11 @@
 //! - closed: the first cone point seeds the border, and the others are cut to it; without cone
 //!   points, the cut is the shortest path between two far vertices (the farthest vertex from
 //!   vertex 0, and the farthest from that);
-//! - three or more loops: every loop after the first is joined to the border by a path.
+//! - three or more loops: every loop after the first is joined to the border by a path;
+//! - handles (genus above 0, any number of loops): the edges that a spanning tree of the
+//!   faces' dual graph does not cross, with dangling branches glued back, which joins every
+//!   loop and opens every handle (the initial cut of Gu, Gortler and Hoppe, "Geometry
+//!   images", SIGGRAPH 2002, §3.1).
 //!
 //! Cutting along a tree attached to the border keeps a disk a disk, so Tutte's theorem
 //! applies to the result. Corners of one vertex are one unknown unless a cut separates them
@@ -19,6 +23,7 @@
 
 use super::region::{Region, boundary_loops, corner_classes};
 use super::{ChartError, ChartOptions, TopologyKind};
+use crate::mesh::Vec3;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -91,6 +96,24 @@ pub fn angle_sums(region: &Region) -> Vec<f64> {
     sums
 }
 
+/// A Dijkstra queue entry: a distance and a vertex or face, nearest first.
+#[derive(PartialEq)]
+struct Item(f64, u32);
+
+impl Eq for Item {}
+
+impl PartialOrd for Item {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Item {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
 /// The vertex graph of a region: neighbours with edge lengths, in compressed rows.
 struct Graph {
     start: Vec<usize>,
@@ -123,19 +146,6 @@ impl Graph {
     /// Dijkstra from `sources` until a vertex with `target` is settled (or all are). Returns
     /// the distances, predecessors and the target reached.
     fn search(&self, sources: &[u32], target: impl Fn(u32) -> bool) -> Search {
-        #[derive(PartialEq)]
-        struct Item(f64, u32);
-        impl Eq for Item {}
-        impl PartialOrd for Item {
-            fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-                Some(self.cmp(other))
-            }
-        }
-        impl Ord for Item {
-            fn cmp(&self, other: &Self) -> Ordering {
-                other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-            }
-        }
         let n = self.start.len() - 1;
         let mut dist = vec![f64::INFINITY; n];
         let mut pred = vec![u32::MAX; n];
@@ -222,6 +232,102 @@ fn turning(sums: &[f64], ring: &[u32]) -> f64 {
         .sum()
 }
 
+/// Cuts a region with handles (and any number of boundary loops) to a disk.
+///
+/// The faces joined along a spanning tree of the dual graph form a disk. The tree is grown by
+/// Dijkstra between face centroids from the face nearest `avoid` (or face 0), so that the cuts
+/// fall far from it. Every interior edge the tree does not cross is a cut candidate; a
+/// candidate with an end that no other candidate or boundary edge meets is glued back, until
+/// none is left: gluing a dangling edge keeps a disk a disk. What remains joins every loop and
+/// cuts every handle open. Marks the cut in `cut` and its vertices in `border`; returns its
+/// edges.
+fn cut_handles(
+    region: &Region,
+    avoid: Option<Vec3>,
+    cut: &mut [bool],
+    border: &mut [bool],
+) -> Vec<u32> {
+    let mesh = &region.mesh;
+    let adjacency = &region.adjacency;
+    let faces = mesh.triangles.len();
+    let centroid = |f: usize| mesh.corners(f).iter().sum::<Vec3>() / 3.0;
+    let root = avoid
+        .and_then(|p| {
+            (0..faces).min_by(|&f, &g| {
+                centroid(f)
+                    .distance_squared(p)
+                    .total_cmp(&centroid(g).distance_squared(p))
+            })
+        })
+        .unwrap_or(0);
+    let mut tree = vec![false; adjacency.edge_count()];
+    let mut dist = vec![f64::INFINITY; faces];
+    let mut parent = vec![u32::MAX; faces];
+    let mut heap = BinaryHeap::new();
+    dist[root] = 0.0;
+    heap.push(Item(0.0, root as u32));
+    while let Some(Item(d, f)) = heap.pop() {
+        if d > dist[f as usize] {
+            continue;
+        }
+        if parent[f as usize] != u32::MAX {
+            tree[parent[f as usize] as usize] = true;
+        }
+        for k in 0..3 {
+            let Some(g) = adjacency.neighbour(f, k) else {
+                continue;
+            };
+            let nd = d + centroid(f as usize).distance(centroid(g as usize));
+            if nd < dist[g as usize] {
+                dist[g as usize] = nd;
+                parent[g as usize] = adjacency.face_edges(f)[k];
+                heap.push(Item(nd, g));
+            }
+        }
+    }
+    let n = region.vertex_count();
+    let mut keep: Vec<bool> = (0..adjacency.edge_count() as u32)
+        .map(|e| adjacency.edge_valence(e) == 2 && !tree[e as usize])
+        .collect();
+    let mut incident: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut degree = vec![0usize; n];
+    for (e, &[a, b]) in adjacency.edges().iter().enumerate() {
+        if keep[e] || adjacency.edge_valence(e as u32) == 1 {
+            for v in [a, b] {
+                incident[v as usize].push(e as u32);
+                degree[v as usize] += 1;
+            }
+        }
+    }
+    let mut dangling: Vec<u32> = (0..n as u32).filter(|&v| degree[v as usize] == 1).collect();
+    while let Some(v) = dangling.pop() {
+        if degree[v as usize] != 1 {
+            continue;
+        }
+        let Some(&e) = incident[v as usize].iter().find(|&&e| keep[e as usize]) else {
+            continue;
+        };
+        keep[e as usize] = false;
+        for w in adjacency.edge(e) {
+            degree[w as usize] -= 1;
+            if degree[w as usize] == 1 {
+                dangling.push(w);
+            }
+        }
+    }
+    let mut edges = Vec::new();
+    for (e, &k) in keep.iter().enumerate() {
+        if k {
+            cut[e] = true;
+            for v in adjacency.edge(e as u32) {
+                border[v as usize] = true;
+            }
+            edges.push(e as u32);
+        }
+    }
+    edges
+}
+
 /// Chooses the cuts of `region` and the unknowns of its chart.
 pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError> {
     let n = region.vertex_count();
@@ -296,6 +402,9 @@ pub fn plan(region: &Region, options: &ChartOptions) -> Result<Plan, ChartError>
                 let path = from_a.path_to(b);
                 cut_edges.extend(mark_path(region, &path, &mut cut, &mut border));
             }
+        }
+        TopologyKind::Handles { .. } => {
+            cut_edges.extend(cut_handles(region, options.avoid, &mut cut, &mut border));
         }
         TopologyKind::MultiplyConnected { .. } => {
             border.fill(false);

@@ -282,6 +282,10 @@ impl Region {
             (2, 0) => TopologyKind::Annulus,
             (0, 2) => TopologyKind::Closed,
             (n, e) if n >= 3 && e == 2 - n as i64 => TopologyKind::MultiplyConnected { loops: n },
+            (n, _) if genus2 > 0 && genus2.rem_euclid(2) == 0 => TopologyKind::Handles {
+                loops: n,
+                genus: (genus2 / 2) as usize,
+            },
             _ => {
                 return Err(ChartError::UnsupportedTopology {
                     loops: loops.len(),

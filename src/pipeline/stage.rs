@@ -396,10 +396,20 @@ pub fn plan_texture(
                     unit_size,
                 )
             });
-            let found = region::auto::auto(mesh, &adjacency, seed, points[0].point, radius)
-                .map_err(|source| PipelineError::Region {
-                    at: at(TexturePointer::Region),
-                    source,
+            let reach = 0.5 * (hi - lo).length();
+            let units: Vec<_> = (points.iter().zip(&texture.demonstration))
+                .map(|(p, d)| region::auto::DemonstratedUnit {
+                    face: p.face,
+                    point: p.point,
+                    reach: reach * d.scale,
+                })
+                .collect();
+            let found =
+                region::auto::auto_for(mesh, &adjacency, &units, radius).map_err(|source| {
+                    PipelineError::Region {
+                        at: at(TexturePointer::Region),
+                        source,
+                    }
                 })?;
             let method = found.report.describe();
             auto_report = Some(found.report);

@@ -7,7 +7,10 @@
 //! 2. **Creases**: an edge is a crease when its dihedral angle is large, or when the surface's
 //!    curvature across it leaves the range seen around the demonstration (a fillet beside a
 //!    flat back, a rim beside a cylinder wall). This is the extrinsic term: the angle deficit
-//!    cannot see a straight fold.
+//!    cannot see a straight fold. Where the surface around the demonstration has near
+//!    constant principal curvatures (a designer's plane, cylinder, cone or sphere), an edge is
+//!    also a crease where a face's principal curvatures ([`super::curvature`]) leave them:
+//!    a fillet bounds a face even where it is tangent to it.
 //! 3. **Distortion** (Sheffer & Hart): at vertices sampled within `3R` of the demonstration
 //!    (one per cell of `R / 2`),
 //!    `D(i) = max over r ≤ R of |Σ K(j) over the disc of radius r| / 2π`, counting only vertices
@@ -26,7 +29,8 @@
 //!    whose cut edges are most crease-like on average (length-weighted), the highest level
 //!    among near ties. A field with no crease-like cut (under 0.5) is cut at 0.5.
 //! 7. **Region**: the faces below every field's level, connected to the demonstration, with
-//!    pinches filled. When no field found a crease, or the region is the whole mesh, it falls
+//!    pinches filled. [`auto_for`] joins the regions of demonstrated units that lie outside
+//!    the first unit's, and every unit's footprint. When no field found a crease, or the region is the whole mesh, it falls
 //!    back to a geodesic disc whose radius is where the disc's own distortion reaches the
 //!    limit (at least `R`).
 //!
@@ -41,6 +45,7 @@
 //! One geodesic distance pass and one sparse factorisation over the faces, a bounded Dijkstra
 //! per distortion sample, one back-substitution per two fields.
 
+use super::curvature::face_curvatures;
 use super::distortion::{disc_radius, distortion_candidates};
 use super::features::{Features, face_distances, vertex_distances};
 use super::field::{FieldCut, best_cut, solve_fields};
@@ -97,6 +102,26 @@ pub struct AutoReport {
     /// For a geodesic disc: its radius along the surface.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub disc_radius: Option<f64>,
+    /// The demonstrated units outside the first unit's region whose own regions joined it
+    /// ([`auto_for`]).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub joined_units: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// A demonstrated unit, as [`auto_for`] needs it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DemonstratedUnit {
+    /// The face it stands on.
+    pub face: u32,
+    /// Its point on the surface.
+    pub point: Vec3,
+    /// How far along the surface its footprint reaches from the point (the half-diagonal of
+    /// its box, scaled).
+    pub reach: f64,
 }
 
 /// A region found by [`auto`].
@@ -121,7 +146,13 @@ pub fn auto(
     let features = Features::new(mesh, adjacency);
     let (face_dist, entry) = face_distances(mesh, adjacency, seed, point, f64::INFINITY, |_| false);
     let vertex_dist = vertex_distances(mesh, &face_dist, &entry);
-    let strength = crease_strengths(adjacency, &features, &vertex_dist, radius);
+    let around = Around {
+        seed,
+        point,
+        vertex_dist: &vertex_dist,
+        radius,
+    };
+    let strength = crease_strengths(mesh, adjacency, &features, &around);
     let creases = strength.iter().filter(|&&s| s >= 1.0).count();
     // Which side of a crease is far: the one farther when no crease may be crossed.
     let (blocked_dist, _) = face_distances(mesh, adjacency, seed, point, f64::INFINITY, |e| {
@@ -212,6 +243,7 @@ pub fn auto(
                 level: cut.level,
                 crease_support: cut.crease_support,
                 disc_radius: None,
+                joined_units: 0,
             },
         });
     }
@@ -232,8 +264,110 @@ pub fn auto(
             level: cut.level,
             crease_support: cut.crease_support,
             disc_radius: Some(r),
+            joined_units: 0,
         },
     })
+}
+
+/// The region of a whole demonstration: [`auto`] from the first unit, joined by the region
+/// of every unit that lies outside it (a user who demonstrates across a crease means both
+/// sides), the footprint disc of every unit (its faces within its reach), and, when the
+/// pieces are still apart, the faces on the way between them (within twice the farthest reach
+/// of the shortest way from the first unit). `units` is not empty.
+///
+/// # Errors
+/// As [`auto`].
+pub fn auto_for(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    units: &[DemonstratedUnit],
+    radius: f64,
+) -> Result<AutoRegion, RegionError> {
+    let Some(first) = units.first() else {
+        return Ok(AutoRegion {
+            faces: Vec::new(),
+            report: AutoReport::empty(radius),
+        });
+    };
+    let mut found = auto(mesh, adjacency, first.face, first.point, radius)?;
+    let faces = mesh.triangles.len();
+    let mut member = vec![false; faces];
+    let add = |member: &mut [bool], list: &[u32]| {
+        for &f in list {
+            member[f as usize] = true;
+        }
+    };
+    add(&mut member, &found.faces);
+    for unit in &units[1..] {
+        if !member[unit.face as usize] {
+            let other = auto(mesh, adjacency, unit.face, unit.point, radius)?;
+            add(&mut member, &other.faces);
+            found.report.joined_units += 1;
+        }
+    }
+    for unit in units {
+        add(
+            &mut member,
+            &super::within(mesh, adjacency, unit.face, unit.point, unit.reach),
+        );
+    }
+    let reached = |member: &[bool]| {
+        let piece = connected(adjacency, first.face, member);
+        units.iter().all(|u| piece.binary_search(&u.face).is_ok())
+    };
+    if !reached(&member) {
+        let slack = 2.0 * units.iter().map(|u| u.reach).fold(0.0, f64::max);
+        let (from_first, _) = face_distances(
+            mesh,
+            adjacency,
+            first.face,
+            first.point,
+            f64::INFINITY,
+            |_| false,
+        );
+        for unit in &units[1..] {
+            let way = from_first[unit.face as usize];
+            let (from_unit, _) =
+                face_distances(mesh, adjacency, unit.face, unit.point, way + slack, |_| {
+                    false
+                });
+            for f in 0..faces {
+                if from_first[f] + from_unit[f] <= way + slack {
+                    member[f] = true;
+                }
+            }
+        }
+    }
+    let region = connected(adjacency, first.face, &member);
+    found.faces = fill_pinches(mesh, adjacency, &region);
+    Ok(found)
+}
+
+impl AutoReport {
+    /// The report of a region with no demonstration.
+    fn empty(radius: f64) -> AutoReport {
+        AutoReport {
+            radius,
+            method: "geodesic disc",
+            creases: 0,
+            distortion_candidates: 0,
+            fields: 0,
+            terminals: 0,
+            level: 1.0,
+            crease_support: 0.0,
+            disc_radius: Some(0.0),
+            joined_units: 0,
+        }
+    }
+}
+
+/// Where the demonstration is: its face and point, the vertices' distances from it, and the
+/// segmentation radius.
+struct Around<'a> {
+    seed: u32,
+    point: Vec3,
+    vertex_dist: &'a [f64],
+    radius: f64,
 }
 
 /// Per edge, how much of a crease it is: 1 or more is a crease.
@@ -244,11 +378,12 @@ pub fn auto(
 /// there, so a coarse cylinder's facets are not creases on a cylinder, but a fillet's are on
 /// a flat face.
 fn crease_strengths(
+    mesh: &Mesh,
     adjacency: &Adjacency,
     features: &Features,
-    vertex_dist: &[f64],
-    radius: f64,
+    around: &Around,
 ) -> Vec<f64> {
+    let (vertex_dist, radius) = (around.vertex_dist, around.radius);
     // Curvature across an edge, over a width of at least a tenth of the radius: a sliver's
     // tiny width would turn a small angle into a sharp bend.
     let curvature = |e: usize| features.dihedral[e] / features.width[e].max(radius / 10.0);
@@ -268,6 +403,7 @@ fn crease_strengths(
     let (lo, hi) = (percentile(&mut bends, 0.05), percentile(&mut bends, 0.95));
     let angle_limit = CREASE_ANGLE.max(1.5 * theta_max);
     let margin = ((hi - lo) / 2.0).max(1.0 / radius);
+    let steps = curvature_steps(mesh, adjacency, features, around, angle_limit);
     (0..adjacency.edge_count())
         .map(|e| {
             let d = features.dihedral[e];
@@ -282,9 +418,75 @@ fn crease_strengths(
             } else {
                 0.0
             };
-            (d.abs() / angle_limit).max(bend)
+            let step = steps.as_ref().map_or(0.0, |s| s[e]);
+            (d.abs() / angle_limit).max(bend).max(step)
         })
         .collect()
+}
+
+/// The part of a face's principal curvatures that the surface around the demonstration may
+/// vary by, over the segmentation radius: on a cylinder of radius 10 with `R = 9`, a fillet
+/// of radius 2 leaves it by 7 times this.
+const CURVATURE_MARGIN: f64 = 0.5;
+
+/// Per edge, the curvature term of its crease strength, when the surface around the
+/// demonstration is a designer's face: principal curvatures that vary there by less than
+/// [`CURVATURE_MARGIN`] / `radius` (a plane, a cylinder, a cone, a sphere; not a scan, whose
+/// curvatures are noise at the scale of its edges, where the term is `None`). A face
+/// *deviates* by how far its principal curvatures ([`face_curvatures`]) leave the median
+/// around the demonstration, in units of that margin; an edge between a face that keeps to
+/// the surface (under half a margin) and one that leaves it is a crease as strong as the
+/// deviation. So a cylinder's side ends where its fillet's curvature starts, even where the
+/// fillet is tangent to it.
+fn curvature_steps(
+    mesh: &Mesh,
+    adjacency: &Adjacency,
+    features: &Features,
+    around: &Around,
+    angle_limit: f64,
+) -> Option<Vec<f64>> {
+    let radius = around.radius;
+    let sharp = |e: u32| features.dihedral[e as usize].abs() >= angle_limit;
+    let curvatures = face_curvatures(mesh, adjacency, features, radius / 20.0, sharp);
+    // The reference: the faces within a quarter of the radius, reached without crossing a
+    // sharp edge (a long sliver counts from where it is entered).
+    let (dist, _) = face_distances(
+        mesh,
+        adjacency,
+        around.seed,
+        around.point,
+        radius / 4.0,
+        sharp,
+    );
+    let near: Vec<usize> = (0..mesh.triangles.len())
+        .filter(|&f| dist[f].is_finite())
+        .collect();
+    if near.is_empty() {
+        return None;
+    }
+    let margin = CURVATURE_MARGIN / radius;
+    let mut reference = [0.0; 2];
+    for (k, r) in reference.iter_mut().enumerate() {
+        let mut values: Vec<f64> = near.iter().map(|&f| curvatures[f][k]).collect();
+        if percentile(&mut values, 0.95) - percentile(&mut values, 0.05) > margin {
+            return None;
+        }
+        *r = percentile(&mut values, 0.5);
+    }
+    let deviation: Vec<f64> = curvatures
+        .iter()
+        .map(|&[hi, lo]| (hi - reference[0]).abs().max((lo - reference[1]).abs()) / margin)
+        .collect();
+    let steps = (0..adjacency.edge_count() as u32)
+        .map(|e| match adjacency.edge_sides(e) {
+            [s, t] => {
+                let (a, b) = (deviation[s.face() as usize], deviation[t.face() as usize]);
+                if a.min(b) < 0.5 { a.max(b) } else { 0.0 }
+            }
+            _ => 0.0,
+        })
+        .collect();
+    Some(steps)
 }
 
 /// The terminal faces in edge-connected groups: the largest [`MAX_FIELDS`] − 1 apart, the
@@ -341,20 +543,33 @@ impl AutoReport {
     /// One line for the region report's `method`.
     pub fn describe(&self) -> String {
         match self.disc_radius {
-            Some(r) => format!(
-                "{}: geodesic disc of radius {r:.3} (no crease bounds the demonstration; segmentation radius {:.3})",
-                RegionMethod::Auto,
-                self.radius
-            ),
-            None => format!(
-                "{}: harmonic field, {} field{} cut along {} crease edge{} (segmentation radius {:.3})",
-                RegionMethod::Auto,
-                self.fields,
-                if self.fields == 1 { "" } else { "s" },
-                self.creases,
-                if self.creases == 1 { "" } else { "s" },
-                self.radius
-            ),
+            Some(r) => {
+                format!(
+                    "{}: geodesic disc of radius {r:.3} (no crease bounds the demonstration; segmentation radius {:.3})",
+                    RegionMethod::Auto,
+                    self.radius
+                ) + &self.joined()
+            }
+            None => {
+                format!(
+                    "{}: harmonic field, {} field{} cut along {} crease edge{} (segmentation radius {:.3})",
+                    RegionMethod::Auto,
+                    self.fields,
+                    if self.fields == 1 { "" } else { "s" },
+                    self.creases,
+                    if self.creases == 1 { "" } else { "s" },
+                    self.radius
+                ) + &self.joined()
+            }
+        }
+    }
+
+    /// The words for the joined units' regions, if any.
+    fn joined(&self) -> String {
+        match self.joined_units {
+            0 => String::new(),
+            1 => "; joined with the region of 1 other demonstrated unit".to_owned(),
+            n => format!("; joined with the regions of {n} other demonstrated units"),
         }
     }
 }

@@ -287,3 +287,29 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32) -> tabby::mesh::Mesh {
     }
     tabby::mesh::Mesh::new(positions, triangles)
 }
+
+/// A torus around z with `n` × `m` quads.
+pub fn torus(big: f64, small: f64, n: u32, m: u32) -> tabby::mesh::Mesh {
+    let mut positions = Vec::new();
+    for i in 0..n {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        for j in 0..m {
+            let b = std::f64::consts::TAU * j as f64 / m as f64;
+            let r = big + small * b.cos();
+            positions.push(tabby::mesh::Vec3::new(
+                r * a.cos(),
+                r * a.sin(),
+                small * b.sin(),
+            ));
+        }
+    }
+    let at = |i: u32, j: u32| (i % n) * m + j % m;
+    let mut triangles = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    tabby::mesh::Mesh::new(positions, triangles)
+}

@@ -362,6 +362,40 @@ fn a_plate_with_two_holes_is_cut_to_a_disk_and_stays_isometric() {
 }
 
 #[test]
+fn a_torus_with_three_holes_is_cut_to_one_disk() {
+    // Three boundary loops and a handle (χ = −3): cut along what a spanning tree of its faces
+    // leaves, the loops joined and the handle opened.
+    let (n, m) = (48, 24);
+    let mesh = common::torus(30.0, 10.0, n, m);
+    let hole = |f: u32| {
+        let (i, j) = (f / 2 / m, f / 2 % m);
+        [0, 16, 32].iter().any(|&h| (h..h + 2).contains(&i)) && (3..5).contains(&j)
+    };
+    let region: Vec<u32> = (0..mesh.triangles.len() as u32)
+        .filter(|&f| !hole(f))
+        .collect();
+    let c = chart(&mesh, &region, &ChartOptions::DEFAULT).expect("chart");
+    check_chart(&mesh, &c);
+    assert_eq!(
+        c.report.topology,
+        TopologyKind::Handles { loops: 3, genus: 1 }
+    );
+    assert!(c.report.cut_edges > 0);
+    assert!(c.report.area_error.median < 0.2, "{:#?}", c.report);
+}
+
+#[test]
+fn a_whole_torus_is_cut_to_one_disk() {
+    let mesh = common::torus(3.0, 1.0, 24, 12);
+    let c = chart(&mesh, &all(&mesh), &ChartOptions::DEFAULT).expect("chart");
+    check_chart(&mesh, &c);
+    assert_eq!(
+        c.report.topology,
+        TopologyKind::Handles { loops: 0, genus: 1 }
+    );
+}
+
+#[test]
 fn a_grid_with_a_zero_area_sliver_still_charts() {
     let mut mesh = grid(6, 1.0);
     // A degenerate triangle along the bottom border: vertices 0, 1 and 2 are collinear. It

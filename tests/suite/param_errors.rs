@@ -144,41 +144,6 @@ fn no_area() {
     assert_eq!(run(&mesh, &all(&mesh)), ChartError::NoArea { faces: 2 });
 }
 
-/// A torus around z with `n` × `m` quads.
-fn torus(big: f64, small: f64, n: u32, m: u32) -> Mesh {
-    let mut positions = Vec::new();
-    for i in 0..n {
-        let a = std::f64::consts::TAU * i as f64 / n as f64;
-        for j in 0..m {
-            let b = std::f64::consts::TAU * j as f64 / m as f64;
-            let r = big + small * b.cos();
-            positions.push(Vec3::new(r * a.cos(), r * a.sin(), small * b.sin()));
-        }
-    }
-    let at = |i: u32, j: u32| (i % n) * m + j % m;
-    let mut triangles = Vec::new();
-    for i in 0..n {
-        for j in 0..m {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
-}
-
-#[test]
-fn unsupported_topology_of_a_torus() {
-    let mesh = torus(3.0, 1.0, 24, 12);
-    assert_eq!(
-        run(&mesh, &all(&mesh)),
-        ChartError::UnsupportedTopology {
-            loops: 0,
-            euler: 0,
-            genus: 1
-        }
-    );
-}
-
 #[test]
 fn a_closed_primitive_is_not_an_error() {
     // Control case for the closed branch: a cube is cut open through its corners.

@@ -7,7 +7,8 @@
 use crate::common;
 
 use std::collections::HashSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use tabby::mesh::adjacency::Adjacency;
 use tabby::mesh::bvh::Bvh;
 use tabby::mesh::weld::{WeldOptions, weld};
@@ -298,9 +299,8 @@ fn a_filleted_puck_keeps_its_flat_top_and_its_side_apart() {
         view,
     );
     assert!(iou >= 0.95, "{iou}");
-    // From the side, the fillet's first band (turned by half a step, 7.5°, from the wall)
-    // joins the region at this radius: a known limit of the curvature estimate on coarse
-    // fillets, kept visible here.
+    // From the side, the fillet's first band turns by only half a step (7.5°) from the wall;
+    // its principal curvatures tell it from the wall.
     let (iou, _, _) = m.case(
         "puck-side",
         Vec3::new(20.0, 0.0, 2.0),
@@ -308,7 +308,129 @@ fn a_filleted_puck_keeps_its_flat_top_and_its_side_apart() {
         |m, _| tilted(m, 90.0, 0.5),
         view,
     );
-    assert!(iou >= 0.9, "{iou}");
+    assert!(iou >= 0.97, "{iou}");
+}
+
+/// A cylinder r 10, h 30 whose rims are rounded with 2 mm fillets, as OpenSCAD makes one: the
+/// hull of two tori. Its side is exactly vertical between z 2 and 28, in long slivers.
+const FILLETED_CYLINDER_SCAD: &str = "hull() for (z = [2, 28]) translate([0, 0, z])
+    rotate_extrude($fn = 64) translate([8, 0]) circle(r = 2, $fn = 24);\n";
+
+/// The filleted cylinder from OpenSCAD, as STL in `dir`.
+fn filleted_cylinder(dir: &Path) -> Option<PathBuf> {
+    let openscad = common::program("openscad")?;
+    let stl = dir.join("filleted.stl");
+    let scad = dir.join("filleted.scad");
+    std::fs::write(&scad, FILLETED_CYLINDER_SCAD).unwrap();
+    let out = Command::new(openscad)
+        .arg("-o")
+        .arg(&stl)
+        .arg(&scad)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success() && stl.is_file(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(stl)
+}
+
+#[test]
+fn a_filleted_cylinder_from_openscad_keeps_its_straight_side() {
+    // The fillets are tangent to the side: only their curvature tells them apart.
+    let dir = tempfile::tempdir().unwrap();
+    let Some(stl) = filleted_cylinder(dir.path()) else {
+        return;
+    };
+    let model = tabby::io::read_path(&stl).unwrap();
+    let m = Model::new(&model.objects[0].mesh);
+    let (iou, found, _) = m.case(
+        "filleted-side",
+        Vec3::new(10.0, 0.0, 15.0),
+        9.0,
+        |m, _| tilted(m, 90.0, 0.5),
+        Vec3::new(-1.0, -0.4, -0.5),
+    );
+    assert!(iou >= 0.97, "{iou}");
+    let on_fillet = found
+        .faces
+        .iter()
+        .filter(|&&f| m.normal(f as usize).z.abs() > 0.01)
+        .count();
+    assert_eq!(on_fillet, 0, "faces of a fillet in the region");
+}
+
+#[test]
+fn units_on_a_filleted_cylinder_stay_off_its_fillets_all_the_way_round() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(stl) = filleted_cylinder(dir.path()) else {
+        return;
+    };
+    let hints = dir.path().join("filleted.tabby.json");
+    let turn = 12f64.to_radians();
+    std::fs::write(
+        &hints,
+        serde_json::json!({"version": 1, "textures": [{
+            "element": {"shape": {"circle": {"diameter": 2}}, "kind": "bump", "depth": 0.4},
+            "demonstration": [
+                {"at": [10, 0, 15]},
+                {"at": [10.0 * turn.cos(), 10.0 * turn.sin(), 15]},
+                {"at": [10, 0, 18]}
+            ]
+        }]})
+        .to_string(),
+    )
+    .unwrap();
+    let out = dir.path().join("filleted.3mf");
+    let run = common::tabby()
+        .args([
+            "apply",
+            stl.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("filleted.report.json")).unwrap())
+            .unwrap();
+    let footprints = report["textures"][0]["footprints"].as_array().unwrap();
+    // 30 units round (12° apart), in rows 3 mm apart between the fillets.
+    assert!(footprints.len() >= 30 * 6, "{}", footprints.len());
+    let mut angles = Vec::new();
+    for f in footprints {
+        let c: Vec<f64> = f["center"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let r = c[0].hypot(c[1]);
+        assert!(
+            (r - 10.0).abs() < 0.05,
+            "a unit off the straight side: {c:?}"
+        );
+        assert!(
+            (2.999..=27.001).contains(&c[2]),
+            "a unit on a fillet: {c:?}"
+        );
+        if (c[2] - 15.0).abs() < 0.5 {
+            angles.push(c[1].atan2(c[0]).to_degrees());
+        }
+    }
+    // The row through the first unit closes round without a seam: 30 units 12° apart.
+    angles.sort_by(f64::total_cmp);
+    assert_eq!(angles.len(), 30, "{angles:?}");
+    for w in angles.windows(2) {
+        assert!((w[1] - w[0] - 12.0).abs() < 0.5, "{angles:?}");
+    }
 }
 
 /// Asserts that a region is a connected proper part of the mesh holding the seed: at least
