@@ -235,8 +235,16 @@ pub fn select(
                     unit.size(),
                 )
             });
-            let found = region::auto::auto(mesh, adjacency, seed, points[0].point, radius)
-                .map_err(region_error)?;
+            let reach = 0.5 * (unit.hi - unit.lo).length();
+            let units: Vec<_> = (points.iter().zip(&job.texture.demonstration))
+                .map(|(p, d)| region::auto::DemonstratedUnit {
+                    face: p.face,
+                    point: p.point,
+                    reach: reach * d.scale,
+                })
+                .collect();
+            let found =
+                region::auto::auto_for(mesh, adjacency, &units, radius).map_err(region_error)?;
             let method = found.report.describe();
             auto_report = Some(found.report);
             (found.faces, method)
