@@ -20,8 +20,14 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
 const LOCK: &str = "lock";
+/// The name prefix of a claim folder being removed after its release.
+const RELEASED: &str = ".released-";
 /// An empty, unlocked claim folder older than this is debris of a crash and is removed.
 const STALE: Duration = Duration::from_secs(60);
+/// A claim folder whose free lock we hold but which has no model was left by a process that
+/// died between making the claim and moving the model in: its maker held the lock unlocked
+/// only for the instant between creating and locking it, so this short age is enough.
+const ABANDONED: Duration = Duration::from_secs(1);
 
 /// A claimed model, with the lock that makes it ours.
 #[derive(Debug)]
@@ -82,7 +88,7 @@ impl Claim {
         {
             Ok(f) => f,
             Err(e) if e.kind() == io::ErrorKind::NotFound => {
-                remove_if_stale(dir);
+                remove_if_stale(dir, STALE);
                 return Ok(None);
             }
             Err(e) => return Err(e),
@@ -93,7 +99,7 @@ impl Claim {
         let model = match model_in(dir)? {
             Some(m) => m,
             None => {
-                remove_if_stale(dir);
+                remove_if_stale(dir, ABANDONED);
                 return Ok(None);
             }
         };
@@ -151,10 +157,31 @@ impl Claim {
         Ok(())
     }
 
-    /// Removes the lock file and the folder while the lock is still held.
+    /// Removes the folder while the lock is still held: first renamed out of the claims'
+    /// names (atomic), so that a kill part-way leaves a `.released-…` folder that anyone may
+    /// remove ([`remove_released`]), never an unlocked claim folder that looks like one being
+    /// made.
     fn release(self) {
-        let _ = fs::remove_file(self.dir.join(LOCK));
-        remove_dir(&self.dir);
+        let released = self.dir.with_file_name(format!("{RELEASED}{}", self.id()));
+        if fs::rename(&self.dir, &released).is_ok() {
+            let _ = fs::remove_dir_all(&released);
+        } else {
+            let _ = fs::remove_file(self.dir.join(LOCK));
+            remove_dir(&self.dir);
+        }
+    }
+}
+
+/// Removes the folders under `claims` that a release left part-way (a kill between its
+/// rename and its removal).
+pub fn remove_released(claims: &Path) {
+    let Ok(entries) = fs::read_dir(claims) else {
+        return;
+    };
+    for e in entries.flatten() {
+        if e.file_name().to_string_lossy().starts_with(RELEASED) {
+            let _ = fs::remove_dir_all(e.path());
+        }
     }
 }
 
@@ -227,13 +254,13 @@ fn remove_dir(dir: &Path) {
     let _ = fs::remove_dir(dir);
 }
 
-/// Removes an unlocked claim folder without a model if it is older than [`STALE`].
-fn remove_if_stale(dir: &Path) {
+/// Removes an unlocked claim folder without a model if it is older than `stale`.
+fn remove_if_stale(dir: &Path, stale: Duration) {
     let old = fs::metadata(dir)
         .and_then(|m| m.modified())
         .ok()
         .and_then(|t| t.elapsed().ok())
-        .is_some_and(|age| age > STALE);
+        .is_some_and(|age| age > stale);
     if old && model_in(dir).is_ok_and(|m| m.is_none()) {
         let _ = fs::remove_file(dir.join(LOCK));
         remove_dir(dir);
@@ -299,6 +326,22 @@ mod tests {
             .finish_delete()
             .unwrap();
         assert!(!model.exists());
+        assert!(claim_dirs(&claims).unwrap().is_empty());
+        assert_eq!(
+            fs::read_dir(&claims).unwrap().count(),
+            0,
+            "nothing left behind"
+        );
+    }
+
+    #[test]
+    fn a_release_cut_short_is_removed_by_anyone() {
+        let (_dir, claims, _model) = setup();
+        let left = claims.join(format!("{RELEASED}c-1-2-3"));
+        fs::create_dir_all(&left).unwrap();
+        fs::write(left.join(LOCK), b"").unwrap();
+        remove_released(&claims);
+        assert!(!left.exists());
         assert!(claim_dirs(&claims).unwrap().is_empty());
     }
 

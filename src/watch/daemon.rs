@@ -4,7 +4,7 @@
 //! One thread owns all the state; each running job has a thread that waits for its child
 //! and sends its [`Outcome`] back on a channel, which also carries the watcher's wake-ups.
 
-use super::claim::{Claim, claim_dirs};
+use super::claim::{Claim, claim_dirs, remove_released};
 use super::files::{Kind, Settler, Signature, classify, job_name};
 use super::job::{HintsSource, Job, JobContext, Outcome, execute};
 use super::ledger::Ledger;
@@ -231,7 +231,11 @@ impl Daemon<'_> {
                     && self.taken.is_empty()
                     && self.running.is_empty();
                 if self.options.once && idle && last_scan.is_some() {
-                    break;
+                    // A last look for claims that a killed daemon left, then done.
+                    self.take_over_dead_claims();
+                    if self.taken.is_empty() {
+                        break;
+                    }
                 }
             }
             if dirty && last_status.is_none_or(|t| t.elapsed() >= Duration::from_millis(200)) {
@@ -393,6 +397,7 @@ impl Daemon<'_> {
             }
         }
         self.refused.retain(|p, _| refused.contains(p));
+        self.unfinished.retain(|p, _| p.exists());
         self.settler.forget_older(now);
         self.settled_at
             .retain(|p, _| models.iter().any(|(m, _)| m == p));
@@ -430,6 +435,7 @@ impl Daemon<'_> {
 
     /// Takes over the claims of dead daemons.
     fn take_over_dead_claims(&mut self) {
+        remove_released(&self.claims);
         let dirs = match claim_dirs(&self.claims) {
             Ok(d) => d,
             Err(e) => {

@@ -128,17 +128,7 @@ fn execute_in(
     let hints_path = match hints {
         HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
         HintsSource::Missing => {
-            let model = file_name(&claim.original);
-            let message = format!(
-                "{}: no hints: put {name}.tabby.json beside it, or a folder default {}",
-                claim.original.display(),
-                input.join(super::FOLDER_HINTS).display()
-            );
-            let error = ErrorRecord::new(ErrorKind::NoHints, message)
-                .with_file(claim.original.display().to_string())
-                .with_hint(format!(
-                    "write {name}.tabby.json (see `tabby schema`) and drop {model} again"
-                ));
+            let error = no_hints(name, &claim.original, input);
             return fail(name, claim, hints, error, None, ctx);
         }
     };
@@ -211,8 +201,13 @@ fn execute_in(
             let error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
             retry(name, claim, error.message, ctx)
         }
-        Some((code, _)) => {
-            let mut error = child_error(&stderr, &[(claim.dir(), input), (staging, out)]);
+        code => {
+            let mut error = failure_record(
+                status,
+                &stderr,
+                ctx,
+                &[(claim.dir(), input), (staging, out)],
+            );
             if error.kind == ErrorKind::Model {
                 if may_wait && changed_within(&claim.model, ctx.unfinished_wait) {
                     return wait_for_rest(name, claim, &error.message);
@@ -225,43 +220,72 @@ fn execute_in(
                     ));
                 }
             }
-            if error.kind == ErrorKind::Crashed
-                && let Some(cap) = ctx.memory_limit.filter(|_| out_of_memory(&stderr))
-            {
-                error = memory_error(cap, &format!("exit code {code}"), &stderr);
-            }
-            fail(name, claim, hints, error, Some(code), ctx)
+            fail(name, claim, hints, error, code.map(|(c, _)| c), ctx)
         }
+    }
+}
+
+/// The error of a model with neither a sidecar nor a folder default.
+fn no_hints(name: &str, model: &Path, input: &Path) -> ErrorRecord {
+    let message = format!(
+        "{}: no hints: put {name}.tabby.json beside it, or a folder default {}",
+        model.display(),
+        input.join(super::FOLDER_HINTS).display()
+    );
+    ErrorRecord::new(ErrorKind::NoHints, message)
+        .with_file(model.display().to_string())
+        .with_hint(format!(
+            "write {name}.tabby.json (see `tabby schema`) and drop {} again",
+            file_name(model)
+        ))
+}
+
+/// The error record of a child that failed: its own `--json` error, or what its exit status
+/// and the end of its stderr say (the memory cap, a signal).
+fn failure_record(
+    status: ExitStatus,
+    stderr: &str,
+    ctx: &JobContext,
+    folders: &[(&Path, &Path)],
+) -> ErrorRecord {
+    use std::os::unix::process::ExitStatusExt;
+    if let Some(code) = status.code() {
+        let error = child_error(stderr, folders);
+        return match ctx.memory_limit.filter(|_| out_of_memory(stderr)) {
+            Some(cap) if error.kind == ErrorKind::Crashed => {
+                memory_error(cap, &format!("exit code {code}"), stderr)
+            }
+            _ => error,
+        };
+    }
+    let signal = status.signal().unwrap_or(0);
+    // A child that faults before printing anything, under a cap smaller than twice its own
+    // program file, could not even map itself: that is the cap too.
+    let program_size = std::fs::metadata(&ctx.runner.program).map_or(0, |m| m.len());
+    let silent_fault = |cap: u64| {
+        stderr.trim().is_empty()
+            && matches!(signal, libc::SIGSEGV | libc::SIGBUS | libc::SIGABRT)
+            && cap < 2 * program_size
+    };
+    match ctx
+        .memory_limit
+        .filter(|&cap| out_of_memory(stderr) || silent_fault(cap))
+    {
+        Some(cap) => memory_error(cap, &format!("signal {signal}"), stderr),
         None => {
-            use std::os::unix::process::ExitStatusExt;
-            let signal = status.signal().unwrap_or(0);
-            // A child that faults before printing anything, under a cap smaller than twice
-            // its own program file, could not even map itself: that is the cap too.
-            let program_size = std::fs::metadata(&ctx.runner.program).map_or(0, |m| m.len());
-            let silent_fault = |cap: u64| {
-                stderr.trim().is_empty()
-                    && matches!(signal, libc::SIGSEGV | libc::SIGBUS | libc::SIGABRT)
-                    && cap < 2 * program_size
-            };
-            let error = match ctx
-                .memory_limit
-                .filter(|&cap| out_of_memory(&stderr) || silent_fault(cap))
-            {
-                Some(cap) => memory_error(cap, &format!("signal {signal}"), &stderr),
-                None => {
-                    // A fault with no word about memory may still be the cap (a stack that
-                    // could not be mapped): say so without claiming it.
-                    let cap = ctx.memory_limit.map_or_else(String::new, |cap| {
-                        format!(" (it ran under a memory cap of {} MiB; a larger --memory-limit may help)", cap >> 20)
-                    });
-                    let message = format!(
-                        "the job was killed by signal {signal}{cap}: {}",
-                        last_lines(&stderr)
-                    );
-                    ErrorRecord::new(ErrorKind::Crashed, message)
-                }
-            };
-            fail(name, claim, hints, error, None, ctx)
+            // A fault with no word about memory may still be the cap (a stack that could not
+            // be mapped): say so without claiming it.
+            let cap = ctx.memory_limit.map_or_else(String::new, |cap| {
+                format!(
+                    " (it ran under a memory cap of {} MiB; a larger --memory-limit may help)",
+                    cap >> 20
+                )
+            });
+            let message = format!(
+                "the job was killed by signal {signal}{cap}: {}",
+                last_lines(stderr)
+            );
+            ErrorRecord::new(ErrorKind::Crashed, message)
         }
     }
 }

@@ -107,6 +107,7 @@ impl StatusFile {
     pub fn create(input: &Path) -> Result<StatusFile, WatchError> {
         let dir = daemons_dir(input);
         fs::create_dir_all(&dir).map_err(folder_error(&dir))?;
+        remove_dead(&dir);
         let nanos = std::time::SystemTime::now()
             .duration_since(std::time::SystemTime::UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos());
@@ -143,6 +144,37 @@ impl StatusFile {
     }
 }
 
+/// Whether the daemon of the lock file `lock` is alive (it holds the lock).
+fn is_alive(lock: &Path) -> bool {
+    File::open(lock).is_ok_and(|f| f.try_lock().is_err())
+}
+
+/// Removes the files of the daemons in `dir` that are gone (their lock is free): the lock, the
+/// status, and a status a kill left half-written (`.ID.status.json.PID.N.tmp`).
+fn remove_dead(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let names: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    for id in names.iter().filter_map(|n| n.strip_suffix(".lock")) {
+        let lock = dir.join(format!("{id}.lock"));
+        if is_alive(&lock) {
+            continue;
+        }
+        let status = format!("{id}.status.json");
+        let temp = format!(".{status}.");
+        for name in &names {
+            if *name == status || (name.starts_with(&temp) && name.ends_with(".tmp")) {
+                let _ = fs::remove_file(dir.join(name));
+            }
+        }
+        let _ = fs::remove_file(&lock);
+    }
+}
+
 /// Reads the status of the daemons on `input`, removing those of dead ones.
 ///
 /// # Errors
@@ -154,6 +186,7 @@ pub fn read_status(input: &Path) -> Result<FolderStatus, WatchError> {
         });
     }
     let dir = daemons_dir(input);
+    remove_dead(&dir);
     let mut daemons = Vec::new();
     if let Ok(entries) = fs::read_dir(&dir) {
         for e in entries.flatten() {
@@ -162,10 +195,7 @@ pub fn read_status(input: &Path) -> Result<FolderStatus, WatchError> {
                 continue;
             };
             let status = dir.join(format!("{id}.status.json"));
-            let alive = File::open(e.path()).is_ok_and(|f| f.try_lock().is_err());
-            if !alive {
-                let _ = fs::remove_file(&status);
-                let _ = fs::remove_file(e.path());
+            if !is_alive(&e.path()) {
                 continue;
             }
             if let Some(s) = fs::read(&status)
@@ -293,5 +323,25 @@ mod tests {
         let read = read_status(dir.path()).unwrap();
         assert!(read.daemons.is_empty());
         assert!(!path.exists() && !lock_path.exists());
+    }
+
+    #[test]
+    fn a_new_daemon_removes_what_a_killed_one_left_half_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let StatusFile {
+            path,
+            lock_path,
+            _lock,
+        } = StatusFile::create(dir.path()).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let half = path.with_file_name(format!(".{name}.77.3.tmp"));
+        fs::write(&half, b"{\"pid\": ").unwrap();
+        let other = path.with_file_name(".unrelated.tmp");
+        fs::write(&other, b"").unwrap();
+        drop(_lock); // killed
+        let next = StatusFile::create(dir.path()).unwrap();
+        assert!(!half.exists() && !path.exists() && !lock_path.exists());
+        assert!(other.exists(), "only a dead daemon's own files are removed");
+        assert!(next.lock_path.exists());
     }
 }

@@ -330,7 +330,19 @@ fn sigkill_mid_burst_and_restart_gives_each_outcome_once() {
         "{:?}",
         leftover_models(&input)
     );
-    assert!(claim_dirs(&input).is_empty());
+    let claims = claim_dirs(&input);
+    assert!(
+        claims.is_empty(),
+        "{:?}",
+        claims
+            .iter()
+            .map(|c| fs::read_dir(c)
+                .unwrap()
+                .flatten()
+                .map(|e| e.file_name())
+                .collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    );
 }
 
 fn outcomes_count(out: &Path) -> usize {
