@@ -40,6 +40,33 @@ fn write_and_rename(temp: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<(
     Ok(())
 }
 
+/// Removes the temporary files that [`write`] left in `dir` when its process was killed
+/// mid-write: `.NAME.PID.N.tmp` whose process `PID` is gone. A file of a live process (or
+/// of another program, named otherwise) is left alone.
+pub fn remove_abandoned(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let pid = name
+            .strip_prefix('.')
+            .and_then(|n| n.strip_suffix(".tmp"))
+            .and_then(|n| n.rsplit('.').nth(1))
+            .and_then(|p| p.parse::<libc::pid_t>().ok());
+        if pid.is_some_and(|pid| pid > 0 && !process_exists(pid)) {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Whether a process `pid` exists (signal 0 reaches it, or it exists but is not ours).
+fn process_exists(pid: libc::pid_t) -> bool {
+    // SAFETY: kill with signal 0 sends nothing; it only checks that the process exists.
+    let r = unsafe { libc::kill(pid, 0) };
+    r == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+}
+
 /// `.NAME.PID.N.tmp` beside `path`: hidden, unique to this process and call.
 fn temp_path(path: &Path) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
@@ -54,6 +81,23 @@ fn temp_path(path: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_dead_writers_temporary_file_is_removed_and_a_live_ones_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        // A pid above the kernel's largest (4194304) belongs to no process.
+        let dead = dir.path().join(".a.3mf.99999999.0.tmp");
+        let live = dir
+            .path()
+            .join(format!(".b.3mf.{}.0.tmp", std::process::id()));
+        let other = dir.path().join(".c.tmp");
+        for f in [&dead, &live, &other] {
+            fs::write(f, b"half").unwrap();
+        }
+        remove_abandoned(dir.path());
+        assert!(!dead.exists());
+        assert!(live.exists() && other.exists());
+    }
 
     #[test]
     fn writes_replaces_and_leaves_no_temp_file() {

@@ -76,6 +76,14 @@ pub fn run(
     }
     fs::read_dir(input).map_err(folder_error(input))?;
     remove_dead_staging(output, &claims);
+    // Files a killed daemon was writing (ledger entries, error files, its status).
+    for dir in [
+        &state.join("ledger"),
+        output,
+        &super::status::daemons_dir(input),
+    ] {
+        crate::io::atomic::remove_abandoned(dir);
+    }
     let status_file = StatusFile::create(input)?;
     let (tx, rx) = mpsc::channel();
     let _watcher = match options.poll {
