@@ -40,7 +40,7 @@ fn write_and_rename(temp: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<(
     Ok(())
 }
 
-/// Removes the temporary files that [`write`] left in `dir` when its process was killed
+/// Removes the temporary files that [`write()`] left in `dir` when its process was killed
 /// mid-write: `.NAME.PID.N.tmp` whose process `PID` is gone. A file of a live process (or
 /// of another program, named otherwise) is left alone.
 pub fn remove_abandoned(dir: &Path) {
