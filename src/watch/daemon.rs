@@ -76,12 +76,9 @@ pub fn run(
     }
     fs::read_dir(input).map_err(folder_error(input))?;
     remove_dead_staging(output, &claims);
-    // Files a killed daemon was writing (ledger entries, error files, its status).
-    for dir in [
-        &state.join("ledger"),
-        output,
-        &super::status::daemons_dir(input),
-    ] {
+    // Files a killed daemon was writing (ledger entries, error files); `StatusFile::create`
+    // removes its status.
+    for dir in [&state.join("ledger"), output] {
         crate::io::atomic::remove_abandoned(dir);
     }
     let status_file = StatusFile::create(input)?;

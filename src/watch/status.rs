@@ -150,29 +150,21 @@ fn is_alive(lock: &Path) -> bool {
 }
 
 /// Removes the files of the daemons in `dir` that are gone (their lock is free): the lock, the
-/// status, and a status a kill left half-written (`.ID.status.json.PID.N.tmp`).
+/// status, and a status a kill left half-written ([`atomic::remove_abandoned`]).
 fn remove_dead(dir: &Path) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
     };
-    let names: Vec<String> = entries
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    for id in names.iter().filter_map(|n| n.strip_suffix(".lock")) {
-        let lock = dir.join(format!("{id}.lock"));
-        if is_alive(&lock) {
-            continue;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if let Some(id) = name.strip_suffix(".lock")
+            && !is_alive(&e.path())
+        {
+            let _ = fs::remove_file(dir.join(format!("{id}.status.json")));
+            let _ = fs::remove_file(e.path());
         }
-        let status = format!("{id}.status.json");
-        let temp = format!(".{status}.");
-        for name in &names {
-            if *name == status || (name.starts_with(&temp) && name.ends_with(".tmp")) {
-                let _ = fs::remove_file(dir.join(name));
-            }
-        }
-        let _ = fs::remove_file(&lock);
     }
+    atomic::remove_abandoned(dir);
 }
 
 /// Reads the status of the daemons on `input`, removing those of dead ones.

@@ -81,6 +81,26 @@ pub fn tabby() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tabby"))
 }
 
+/// Runs `tabby apply MODEL -o OUT --quiet` with the model's sidecar, asserts that it succeeds,
+/// and returns the report written beside `out` (`NAME.report.json`).
+pub fn apply_report(model: &Path, out: &Path) -> serde_json::Value {
+    let run = tabby()
+        .arg("apply")
+        .arg(model)
+        .arg("-o")
+        .arg(out)
+        .arg("--quiet")
+        .output()
+        .expect("run tabby apply");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report = std::fs::read(out.with_extension("report.json")).expect("read the report");
+    serde_json::from_slice(&report).expect("the report is JSON")
+}
+
 /// What lib3mf's strict reader says of one file.
 #[derive(Debug)]
 pub struct Lib3mfVerdict {

@@ -27,18 +27,7 @@ fn apply(model: &Path, texture: Value) -> Value {
         serde_json::to_string_pretty(&hints).unwrap(),
     )
     .unwrap();
-    let out = common::tabby()
-        .args(["apply", "--quiet"])
-        .arg(model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report = model.with_extension("textured.report.json");
-    let report: Value = serde_json::from_slice(&std::fs::read(report).unwrap()).unwrap();
+    let report = common::apply_report(model, &model.with_extension("textured.3mf"));
     assert_eq!(report["verification"][0]["ok"], true);
     report["textures"][0].clone()
 }

@@ -382,25 +382,7 @@ fn units_on_a_filleted_cylinder_stay_off_its_fillets_all_the_way_round() {
         .to_string(),
     )
     .unwrap();
-    let out = dir.path().join("filleted.3mf");
-    let run = common::tabby()
-        .args([
-            "apply",
-            stl.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.path().join("filleted.report.json")).unwrap())
-            .unwrap();
+    let report = common::apply_report(&stl, &dir.path().join("filleted.3mf"));
     let footprints = report["textures"][0]["footprints"].as_array().unwrap();
     // 30 units round (12° apart), in rows 3 mm apart between the fillets.
     assert!(footprints.len() >= 30 * 6, "{}", footprints.len());
@@ -560,24 +542,7 @@ fn apply_and_suggest_use_the_automatic_region_end_to_end() {
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
     let out = dir.path().join("vase.3mf");
-    let run = common::tabby()
-        .args([
-            "apply",
-            stl.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.path().join("vase.report.json")).unwrap())
-            .unwrap();
+    let report = common::apply_report(&stl, &out);
     let region = &report["textures"][0]["region"];
     assert!(
         region["method"]
