@@ -326,8 +326,8 @@ mod tests {
             _lock,
         } = StatusFile::create(dir.path()).unwrap();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        let half = path.with_file_name(format!(".{name}.77.3.tmp"));
-        fs::write(&half, b"{\"pid\": ").unwrap();
+        let half = path.with_file_name(format!(".{name}.99999999.3.tmp"));
+        fs::write(&half, b"{\"pid\": ").unwrap(); // by a pid no process has
         let other = path.with_file_name(".unrelated.tmp");
         fs::write(&other, b"").unwrap();
         drop(_lock); // killed
