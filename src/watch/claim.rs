@@ -22,6 +22,8 @@ use std::time::{Duration, SystemTime};
 const LOCK: &str = "lock";
 /// The name prefix of a claim folder being removed after its release.
 const RELEASED: &str = ".released-";
+/// The name prefix of a claim folder being made, until its lock is in it and locked.
+const MAKING: &str = ".making-";
 /// An empty, unlocked claim folder older than this is debris of a crash and is removed.
 const STALE: Duration = Duration::from_secs(60);
 /// A claim folder whose free lock we hold but which has no model was left by a process that
@@ -66,8 +68,7 @@ impl Claim {
                 Ok(Some(claim))
             }
             Err(e) => {
-                let _ = fs::remove_file(dir.join(LOCK));
-                remove_dir(&dir);
+                discard(&dir);
                 drop(lock);
                 if e.kind() == io::ErrorKind::NotFound {
                     Ok(None)
@@ -157,29 +158,43 @@ impl Claim {
         Ok(())
     }
 
-    /// Removes the folder while the lock is still held: first renamed out of the claims'
-    /// names (atomic), so that a kill part-way leaves a `.released-…` folder that anyone may
-    /// remove ([`remove_released`]), never an unlocked claim folder that looks like one being
-    /// made.
+    /// Removes the folder while the lock is still held ([`discard`]).
     fn release(self) {
-        let released = self.dir.with_file_name(format!("{RELEASED}{}", self.id()));
-        if fs::rename(&self.dir, &released).is_ok() {
-            let _ = fs::remove_dir_all(&released);
-        } else {
-            let _ = fs::remove_file(self.dir.join(LOCK));
-            remove_dir(&self.dir);
-        }
+        discard(&self.dir);
     }
 }
 
-/// Removes the folders under `claims` that a release left part-way (a kill between its
-/// rename and its removal).
-pub fn remove_released(claims: &Path) {
+/// Removes a claim folder that holds no model any more: renamed out of the claims' names first
+/// (atomic), so that a kill part-way leaves a `.released-…` folder that [`remove_debris`]
+/// removes, never an unlocked claim folder that looks like one being made.
+fn discard(dir: &Path) {
+    let name = dir.file_name().unwrap_or_default().to_string_lossy();
+    let released = dir.with_file_name(format!("{RELEASED}{name}"));
+    if fs::rename(dir, &released).is_ok() {
+        let _ = fs::remove_dir_all(&released);
+    } else {
+        let _ = fs::remove_file(dir.join(LOCK));
+        remove_dir(dir);
+    }
+}
+
+/// Removes what a kill left under `claims` part-way through making or removing a claim
+/// folder: `.released-…` folders, and `.making-…` folders older than [`ABANDONED`] (a live
+/// maker renames its folder within an instant).
+pub fn remove_debris(claims: &Path) {
     let Ok(entries) = fs::read_dir(claims) else {
         return;
     };
     for e in entries.flatten() {
-        if e.file_name().to_string_lossy().starts_with(RELEASED) {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let abandoned = || {
+            e.metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age > ABANDONED)
+        };
+        if name.starts_with(RELEASED) || (name.starts_with(MAKING) && abandoned()) {
             let _ = fs::remove_dir_all(e.path());
         }
     }
@@ -224,26 +239,31 @@ fn new_claim_dir(claims: &Path) -> io::Result<(PathBuf, File)> {
         .map_or(0, |d| d.as_nanos());
     loop {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = claims.join(format!("c-{}-{nanos}-{n}", std::process::id()));
-        match fs::create_dir(&dir) {
+        let id = format!("c-{}-{nanos}-{n}", std::process::id());
+        // Made under a hidden name and renamed once locked, so that a claim folder always
+        // holds its lock.
+        let making = claims.join(format!("{MAKING}{id}"));
+        match fs::create_dir(&making) {
             Ok(()) => {}
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
             Err(e) => return Err(e),
         }
+        let dir = claims.join(id);
         let made = OpenOptions::new()
             .read(true)
             .write(true)
             .create_new(true)
-            .open(dir.join(LOCK))
+            .open(making.join(LOCK))
             .and_then(|lock| {
                 lock.try_lock().map_err(io::Error::other)?;
+                fs::rename(&making, &dir)?;
                 Ok(lock)
             });
         return match made {
             Ok(lock) => Ok((dir, lock)),
             Err(e) => {
-                let _ = fs::remove_file(dir.join(LOCK));
-                remove_dir(&dir);
+                let _ = fs::remove_file(making.join(LOCK));
+                remove_dir(&making);
                 Err(e)
             }
         };
@@ -340,7 +360,7 @@ mod tests {
         let left = claims.join(format!("{RELEASED}c-1-2-3"));
         fs::create_dir_all(&left).unwrap();
         fs::write(left.join(LOCK), b"").unwrap();
-        remove_released(&claims);
+        remove_debris(&claims);
         assert!(!left.exists());
         assert!(claim_dirs(&claims).unwrap().is_empty());
     }

@@ -4,7 +4,7 @@
 //! One thread owns all the state; each running job has a thread that waits for its child
 //! and sends its [`Outcome`] back on a channel, which also carries the watcher's wake-ups.
 
-use super::claim::{Claim, claim_dirs, remove_released};
+use super::claim::{Claim, claim_dirs, remove_debris};
 use super::files::{Kind, Settler, Signature, classify, job_name};
 use super::job::{HintsSource, Job, JobContext, Outcome, execute};
 use super::ledger::Ledger;
@@ -440,7 +440,7 @@ impl Daemon<'_> {
 
     /// Takes over the claims of dead daemons.
     fn take_over_dead_claims(&mut self) {
-        remove_released(&self.claims);
+        remove_debris(&self.claims);
         let dirs = match claim_dirs(&self.claims) {
             Ok(d) => d,
             Err(e) => {
