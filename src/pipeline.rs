@@ -60,7 +60,7 @@ use crate::mesh::Mesh;
 use crate::mesh::validate::changed::changed_faces;
 use crate::mesh::validate::{ValidateOptions, validate, validate_changed};
 use crate::mesh::weld::{WeldOptions, weld};
-use crate::verify::{self, Failure};
+use crate::verify::{self, manifold_rust::SelfIntersections};
 use model::{encode, load, pick_object};
 use overlap::Footprints;
 use report::{HintsSource, Report, TextureReport, Timings, Tool, Verification};
@@ -79,9 +79,10 @@ pub struct RunOptions<'a> {
     /// How far from the surface a demonstrated point may be, in unit sizes (the larger side of
     /// the unit's box). Default: 3.
     pub max_offset_units: f64,
-    /// The tolerance to which curved unit outlines are flattened, in millimetres.
-    /// Default: 0.01.
-    pub flatten_tolerance_mm: f64,
+    /// The chordal tolerance, in millimetres: curved unit outlines are flattened, and the dome
+    /// profile's rings placed and every profile ring simplified, so that the texture stays
+    /// within it of its ideal shape. Default: 0.01.
+    pub tolerance_mm: f64,
     /// Write each textured object as two parts of one object, the base and the texture (the
     /// bumps, each closed by its footprint on the base), so that a multi-material printer can
     /// print the texture in another colour; see [`separate`](crate::texture::separate()).
@@ -100,7 +101,7 @@ impl RunOptions<'_> {
     pub const DEFAULT: RunOptions<'static> = RunOptions {
         progress: &|_| {},
         max_offset_units: 3.0,
-        flatten_tolerance_mm: 0.01,
+        tolerance_mm: 0.01,
         separate_volume: false,
         allow_outside: false,
         limits: FileLimits::DEFAULT,
@@ -319,7 +320,7 @@ fn each_texture(
         text: &loaded.text,
         path: hints_path,
     };
-    let tolerance = options.flatten_tolerance_mm / loaded.unit.in_mm();
+    let tolerance = options.tolerance_mm / loaded.unit.in_mm();
     let mut reports = Vec::new();
     for (i, texture) in loaded.hints.textures.iter().enumerate() {
         let object = &mut loaded.objects[loaded.assignment[i]];
@@ -382,12 +383,16 @@ struct MeshVerdict {
 /// When the `input` it was made from had none, only the faces not byte-identical to the
 /// input's are searched for intersections (against every face near them).
 fn verify_mesh(mesh: &Mesh, crossings_allowed: usize, input: Option<&Mesh>) -> MeshVerdict {
-    let check = match input.filter(|_| crossings_allowed == 0) {
-        Some(input) => {
-            validate_changed(mesh, &changed_faces(input, mesh), &ValidateOptions::DEFAULT)
-        }
-        None => validate(mesh, &ValidateOptions::DEFAULT),
-    };
+    // Our search and Manifold's imports are independent: run them side by side.
+    let (check, checkers) = rayon::join(
+        || match input.filter(|_| crossings_allowed == 0) {
+            Some(input) => {
+                validate_changed(mesh, &changed_faces(input, mesh), &ValidateOptions::DEFAULT)
+            }
+            None => validate(mesh, &ValidateOptions::DEFAULT),
+        },
+        || manifold_checks(mesh),
+    );
     let crossings = check.self_intersections.as_ref().map_or(0, |f| f.count);
     let mut errors = check.errors();
     if crossings > crossings_allowed {
@@ -395,21 +400,8 @@ fn verify_mesh(mesh: &Mesh, crossings_allowed: usize, input: Option<&Mesh>) -> M
             "{crossings} intersecting face pairs, the input had {crossings_allowed}"
         ));
     }
-    // Manifold's own verdict. Its self-intersection finding is left to the comparison
-    // above, so that a model's own intersections are not blamed on the texture.
-    let checkers = [
-        Some(verify::manifold_rust::check(mesh)),
-        #[cfg(feature = "manifold-cpp")]
-        Some(verify::manifold_cpp::check(mesh)),
-    ];
-    let checkers: Vec<_> = checkers.into_iter().flatten().collect();
     for c in &checkers {
-        errors.extend(
-            c.failures
-                .iter()
-                .filter(|f| !matches!(f, Failure::SelfIntersecting { .. }))
-                .map(|f| format!("{}: {f}", c.name)),
-        );
+        errors.extend(c.failures.iter().map(|f| format!("{}: {f}", c.name)));
     }
     MeshVerdict {
         errors,
@@ -417,13 +409,33 @@ fn verify_mesh(mesh: &Mesh, crossings_allowed: usize, input: Option<&Mesh>) -> M
             "tabby validate (self-intersections of {} of {} faces)",
             check.faces_checked, check.triangles
         ))
-        .chain(checkers.iter().map(|c| format!("{} {}", c.name, c.version)))
+        .chain(checkers.iter().map(|c| match c.checker {
+            verify::Checker::ManifoldCpp => format!(
+                "{} {} (import, orientation, volume, overlapping components)",
+                c.name, c.version
+            ),
+            _ => format!("{} {} (import, orientation, volume)", c.name, c.version),
+        }))
         .collect(),
         triangles: mesh.triangles.len(),
         volume: check.volume,
         crossings,
         components: check.component_count,
     }
+}
+
+/// Manifold's verdicts on the whole mesh, without its self-intersection test: crossings are
+/// judged by our search, which knows the ones the input already had, so that a model's own
+/// intersections are not blamed on the texture.
+fn manifold_checks(mesh: &Mesh) -> Vec<verify::CheckerReport> {
+    let rust = || verify::manifold_rust::check_with(mesh, SelfIntersections::Skip);
+    #[cfg(feature = "manifold-cpp")]
+    {
+        let (rust, cpp) = rayon::join(rust, || verify::manifold_cpp::check(mesh));
+        vec![rust, cpp]
+    }
+    #[cfg(not(feature = "manifold-cpp"))]
+    vec![rust()]
 }
 
 /// Verifies every textured object, its base and its texture part one by one, and records the
@@ -470,6 +482,8 @@ fn verify_objects(
             checkers: base.checkers.clone(),
             ok: true,
             triangles: both.clone().map(|v| v.triangles).sum(),
+            triangles_before: object.target.mesh.triangles.len(),
+            triangles_per_unit: None,
             volume_before: before.volume,
             volume_after: both.clone().map(|v| v.volume).sum(),
             self_intersections_before: before.crossings,
@@ -537,9 +551,19 @@ pub fn run(
         if let Some(placement) = &object.placement {
             parts::place(&mut v, placement, &parts::part_names(&object.target));
         }
+        let units: usize = reports
+            .iter()
+            .filter(|r| r.object == v.object)
+            .map(|r| r.units.len().saturating_sub(r.dropped.len()))
+            .sum();
+        if units > 0 {
+            v.triangles_per_unit =
+                Some(v.triangles.saturating_sub(v.triangles_before) as f64 / units as f64);
+        }
         verification.push(v);
     }
     timings.write = t.elapsed().as_secs_f64();
+    let bytes = model.len();
     Ok(Outcome {
         model,
         report: Report {
@@ -549,6 +573,7 @@ pub fn run(
                 path: hints_path.display().to_string(),
                 sha256: hints_file.hash,
             },
+            bytes,
             textures: reports,
             verification,
             warnings,

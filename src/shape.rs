@@ -6,14 +6,15 @@
 //! negative for holes). The pattern's first axis is +X, its second +Y.
 //!
 //! Sizes are exactly those of the hints format:
-//! - a circle of diameter d is a regular polygon inscribed in it (vertices on the circle, one
-//!   on +X) with as many sides as make the chord error (sagitta) r·(1 − cos(π/n)) at most the
-//!   tolerance (at least 8 sides, at most [`MAX_ARC_SEGMENTS`]);
+//! - a circle of diameter d is a regular polygon (a vertex on +X) whose vertices lie just
+//!   outside the circle and whose sides' midpoints just inside, each by r·tan²(π/2n), with as
+//!   many sides as keep that at most the tolerance (at least 8 sides, at most
+//!   [`MAX_ARC_SEGMENTS`]; see [`circle`]);
 //! - a regular polygon's `diameter` and a star's `outer` and `inner` are circumscribed
 //!   diameters; a vertex (an outer one, for a star) lies on +X; a star's inner vertices lie
 //!   halfway between, angularly;
-//! - a rect is centred, its width along X; rounded corners are quarter circles flattened like
-//!   a circle;
+//! - a rect is centred, its width along X; rounded corners are quarter circles flattened as
+//!   inscribed arcs (sagitta r·(1 − cos(π/n)) at most the tolerance), which meet the sides;
 //! - `points` are taken as given, reoriented if needed;
 //! - an SVG is flattened, its fill rule resolved, and scaled (see [`svg`]).
 //!
@@ -405,8 +406,25 @@ pub fn polygons_in(
     })
 }
 
-/// How many segments flatten a full circle of radius `r` with sagitta at most `tolerance`.
+/// How many segments flatten a full circle of radius `r` as a polygon whose sides stay within
+/// `tolerance` of it on both sides ([`circle`]): the least `n` with `r · tan²(π / 2n)` at
+/// most `tolerance`.
 pub fn circle_segments(r: f64, tolerance: f64) -> usize {
+    if tolerance >= r {
+        return 8;
+    }
+    let n = (PI / (2.0 * (tolerance / r).sqrt().atan())).ceil();
+    if n.is_finite() {
+        (n as usize).clamp(8, MAX_ARC_SEGMENTS)
+    } else {
+        MAX_ARC_SEGMENTS
+    }
+}
+
+/// How many segments flatten a full circle of radius `r` as an inscribed polygon with sagitta
+/// `r · (1 − cos(π / n))` at most `tolerance` (the rounded corners of a rect, whose arcs must
+/// meet the straight sides).
+fn inscribed_segments(r: f64, tolerance: f64) -> usize {
     if tolerance >= r {
         return 8;
     }
@@ -418,9 +436,13 @@ pub fn circle_segments(r: f64, tolerance: f64) -> usize {
     }
 }
 
-/// A circle of radius `r` as an inscribed regular polygon, a vertex on +X.
+/// A circle of radius `r` as a regular polygon of [`circle_segments`] sides, a vertex on +X,
+/// its vertices just outside the circle and its sides' midpoints just inside, by the same
+/// distance `r · tan²(π / 2n)` (the circumradius is `2r / (1 + cos(π / n))`): half the error
+/// of an inscribed polygon with as many sides, so about 1/√2 as many sides for a tolerance.
 pub fn circle(r: f64, tolerance: f64) -> Vec<DVec2> {
-    regular(circle_segments(r, tolerance), r)
+    let n = circle_segments(r, tolerance);
+    regular(n, 2.0 * r / (1.0 + (PI / n as f64).cos()))
 }
 
 /// A regular polygon with `n` vertices on the circle of radius `r`, the first on +X,
@@ -452,7 +474,7 @@ pub fn rect(w: f64, h: f64, r: f64, tolerance: f64) -> Vec<DVec2> {
             DVec2::new(-half.x, half.y),
         ];
     }
-    let quarter = circle_segments(r, tolerance).div_ceil(4).max(1);
+    let quarter = inscribed_segments(r, tolerance).div_ceil(4).max(1);
     let inner = half - DVec2::splat(r);
     let corners = [
         (DVec2::new(inner.x, inner.y), 0.0),
@@ -506,13 +528,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn circle_chord_error_is_below_tolerance() {
+    fn circle_chord_error_is_below_tolerance_on_both_sides() {
         for (r, tol) in [(1.5, 0.01), (10.0, 0.01), (0.2, 0.001), (100.0, 0.05)] {
-            let n = circle_segments(r, tol);
-            assert!(r * (1.0 - (PI / n as f64).cos()) <= tol, "r {r} tol {tol}");
-            // And not needlessly fine: one segment fewer would exceed it.
+            let c = circle(r, tol);
+            let n = c.len();
+            assert_eq!(n, circle_segments(r, tol));
+            // Vertices outside, sides' midpoints inside, each within the tolerance.
+            for (k, p) in c.iter().enumerate() {
+                let m = 0.5 * (*p + c[(k + 1) % n]);
+                assert!(
+                    p.length() >= r && p.length() - r <= tol * (1.0 + 1e-12),
+                    "r {r}"
+                );
+                assert!(
+                    m.length() <= r && r - m.length() <= tol * (1.0 + 1e-12),
+                    "r {r}"
+                );
+            }
+            // And not needlessly fine: one side fewer would exceed it.
             if n > 8 {
-                assert!(r * (1.0 - (PI / (n - 1) as f64).cos()) > tol);
+                let t = (PI / (2 * (n - 1)) as f64).tan();
+                assert!(r * t * t > tol, "r {r} tol {tol}");
             }
         }
     }

@@ -1,5 +1,5 @@
-//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume] [--json]
-//! [--quiet]`.
+//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume]
+//! [--tolerance MM] [--json] [--quiet]`.
 //!
 //! Runs the pipeline, then writes the report and the 3MF, in that order, each atomically, so
 //! that a 3MF's presence means the job is done. On failure nothing is written (a report already
@@ -43,8 +43,21 @@ pub struct ApplyArgs {
     /// colour. Bumps only: an emboss or a hole is a usage error.
     #[arg(long)]
     separate_volume: bool,
+    /// The chordal tolerance in millimetres: how far curved outlines and profiles may depart
+    /// from their ideal shape. Smaller is smoother and heavier.
+    #[arg(long, value_name = "MM", default_value_t = RunOptions::DEFAULT.tolerance_mm,
+          value_parser = positive_mm)]
+    tolerance: f64,
     #[command(flatten)]
     limits: LimitArgs,
+}
+
+/// A length in millimetres that must be a positive finite number.
+fn positive_mm(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a positive number of millimetres")),
+    }
 }
 
 /// How long a run goes before progress is shown.
@@ -125,6 +138,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
     let options = args.limits.options(RunOptions {
         progress: &progress,
         separate_volume: args.separate_volume,
+        tolerance_mm: args.tolerance,
         ..RunOptions::DEFAULT
     });
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {
@@ -156,15 +170,31 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
             .iter()
             .map(|t| t.pattern.units)
             .sum();
+        let triangles: usize = outcome
+            .report
+            .verification
+            .iter()
+            .map(|v| v.triangles)
+            .sum();
         eprintln!(
-            "tabby: wrote {} ({units} unit{}) and {} in {:.2} s",
+            "tabby: wrote {} ({units} unit{}, {triangles} triangles, {}) and {} in {:.2} s",
             output.display(),
             if units == 1 { "" } else { "s" },
+            size(outcome.report.bytes),
             report_path.display(),
             started.elapsed().as_secs_f64()
         );
     }
     Ok(Exit::Ok)
+}
+
+/// A file size as a person reads it: `512 bytes`, `48.3 kB`, `4.7 MB`.
+fn size(bytes: usize) -> String {
+    match bytes {
+        0..1000 => format!("{bytes} bytes"),
+        1000..1_000_000 => format!("{:.1} kB", bytes as f64 / 1e3),
+        _ => format!("{:.1} MB", bytes as f64 / 1e6),
+    }
 }
 
 /// The CLI error for a pipeline error, printed as JSON when asked.

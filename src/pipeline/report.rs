@@ -21,6 +21,8 @@ pub struct Report {
     pub textures: Vec<TextureReport>,
     /// One entry per object that was textured.
     pub verification: Vec<Verification>,
+    /// The size of the 3MF written, in bytes.
+    pub bytes: usize,
     /// Printability warnings and anything else worth a look.
     pub warnings: Vec<String>,
     /// Seconds spent per stage, summed over textures.
@@ -147,6 +149,10 @@ pub struct Verification {
     pub ok: bool,
     /// Triangles in the result.
     pub triangles: usize,
+    /// Triangles in the input object.
+    pub triangles_before: usize,
+    /// The triangles the texture added, per unit made on the object (none without units).
+    pub triangles_per_unit: Option<f64>,
     /// The enclosed volume before and after, in the model's unit cubed.
     pub volume_before: f64,
     /// See `volume_before`.

@@ -26,6 +26,7 @@ pub struct TextureJob<'a> {
     pub label: &'a str,
     /// Where the side files the hints name (an SVG) are read, and whether they are confined.
     pub side_files: SideFiles<'a>,
+    /// The chordal tolerance in model units: outlines flattened, profile rings placed.
     pub tolerance: f64,
     /// Model units per millimetre.
     pub per_mm: f64,
@@ -129,6 +130,7 @@ fn raise(
     let relief_options = ReliefOptions {
         depth: sign * element.depth,
         profile: element.profile,
+        tolerance: job.tolerance,
         ..ReliefOptions::DEFAULT
     };
     let (relief, dropped) = make_dropping(

@@ -51,6 +51,22 @@ pub fn status_name(status: Status) -> String {
 
 /// The `manifold-rust` checker; see the [module documentation](self).
 pub fn check(mesh: &Mesh) -> CheckerReport {
+    check_with(mesh, SelfIntersections::Test)
+}
+
+/// Whether [`check_with`] asks Manifold's own self-intersection test, which costs about as much
+/// as the import (8 s each for 1.3 million triangles on a 2-core machine).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SelfIntersections {
+    /// Run it: a crossing is a [`Failure::SelfIntersecting`].
+    Test,
+    /// Leave it to another checker (the pipeline's changed-face search, which also knows which
+    /// crossings the input already had).
+    Skip,
+}
+
+/// [`check`], with or without Manifold's self-intersection test.
+pub fn check_with(mesh: &Mesh, self_intersections: SelfIntersections) -> CheckerReport {
     let clock = Instant::now();
     let mut failures = Vec::new();
     let (mut volume, mut genus) = (None, None);
@@ -75,7 +91,7 @@ pub fn check(mesh: &Mesh) -> CheckerReport {
             if v.is_nan() || v <= 0.0 {
                 failures.push(Failure::InsideOut { volume: v });
             }
-            if m.as_impl().is_self_intersecting() {
+            if self_intersections == SelfIntersections::Test && m.as_impl().is_self_intersecting() {
                 failures.push(Failure::SelfIntersecting {
                     pairs: Findings {
                         count: 1,

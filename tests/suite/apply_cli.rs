@@ -495,3 +495,64 @@ fn generated_units_over_an_earlier_texture_are_an_overlap_error() {
     );
     assert!(!model.with_extension("textured.3mf").exists());
 }
+
+#[test]
+fn the_chordal_tolerance_sets_the_triangles_per_dome_and_the_report_counts_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let grip = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/grip/grip.stl");
+    let hints = grip.with_extension("tabby.json");
+    let run = |tolerance: &str| {
+        let output = dir.path().join(format!("grip-{tolerance}.3mf"));
+        let out = common::tabby()
+            .args(["apply", "--quiet", "--tolerance", tolerance])
+            .arg(&grip)
+            .arg("--hints")
+            .arg(&hints)
+            .arg("-o")
+            .arg(&output)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: Value =
+            serde_json::from_slice(&std::fs::read(output.with_extension("report.json")).unwrap())
+                .unwrap();
+        let size = std::fs::metadata(&output).unwrap().len();
+        assert_eq!(report["bytes"].as_u64(), Some(size));
+        let v = &report["verification"][0];
+        let (after, before) = (
+            v["triangles"].as_u64().unwrap(),
+            v["triangles_before"].as_u64(),
+        );
+        assert_eq!(before, Some(1152));
+        let units = report["textures"][0]["pattern"]["units"].as_u64().unwrap();
+        let per_unit = v["triangles_per_unit"].as_f64().unwrap();
+        assert!((per_unit - (after - 1152) as f64 / units as f64).abs() < 1e-9);
+        let check = common::tabby()
+            .args(["check", "--strict"])
+            .arg(&output)
+            .status()
+            .unwrap();
+        assert!(
+            check.success(),
+            "tolerance {tolerance}: tabby check --strict"
+        );
+        per_unit
+    };
+    // A 4 mm dome 0.8 high on the grip's facets (each ring crosses several facet edges): a
+    // few hundred triangles at the default 0.01 mm, fewer when coarser, more when finer.
+    let default = run("0.01");
+    assert!(
+        (200.0..500.0).contains(&default),
+        "{default} triangles per dome"
+    );
+    let coarse = run("0.05");
+    let fine = run("0.005");
+    assert!(
+        coarse < default && default < fine,
+        "{coarse} {default} {fine}"
+    );
+}

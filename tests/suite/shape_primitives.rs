@@ -51,16 +51,16 @@ proptest! {
         let r = diameter / 2.0;
         let exact = PI * r * r;
         let area = shape::area(&polys);
-        // Inscribed: never more than the disc, and short of it by at most the ring of width
-        // `tolerance` inside the circle.
-        prop_assert!(area <= exact);
-        prop_assert!(exact - area <= 2.0 * PI * r * tolerance, "{} vs {}", area, exact);
-        prop_assert_eq!(polys[0].outer[0], DVec2::new(r, 0.0));
-        // Every chord's midpoint is within the tolerance of the circle.
+        // Vertices just outside the circle, sides' midpoints just inside, each within the
+        // tolerance: the area is within the ring of width `tolerance` on either side.
+        prop_assert!((exact - area).abs() <= 2.0 * PI * r * tolerance, "{} vs {}", area, exact);
+        let first = polys[0].outer[0];
+        prop_assert!(first.y == 0.0 && first.x >= r && first.x - r <= tolerance * (1.0 + 1e-9));
         let o = &polys[0].outer;
         for i in 0..o.len() {
             let mid = (o[i] + o[(i + 1) % o.len()]) / 2.0;
             prop_assert!(r - mid.length() <= tolerance * (1.0 + 1e-9));
+            prop_assert!(o[i].length() - r <= tolerance * (1.0 + 1e-9));
         }
     }
 

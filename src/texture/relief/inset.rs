@@ -83,6 +83,109 @@ pub fn inradius(shape: &[Vec<DVec2>]) -> f64 {
 /// Insets at given distances: (distance, rings) for each distance whose inset is not empty.
 pub type Insets = Vec<(f64, Vec<Vec<DVec2>>)>;
 
+/// One inset to make: its distance from the boundary, and how far its polygon may be
+/// simplified ([`simplify_rings`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// The inset distance `d > 0`.
+    pub d: f64,
+    /// The largest distance a dropped corner may lie from the simplified ring (0: keep all).
+    pub tolerance: f64,
+}
+
+/// The fewest corners a simplified ring keeps.
+const MIN_CORNERS: usize = 4;
+
+/// The rings of one inset with the corners dropped that lie within `tolerance` of the chord
+/// that replaces them, or the rings as they are when the simplified ones would
+/// meet each other or themselves, or a ring would keep fewer than [`MIN_CORNERS`] corners or
+/// turn over: simplified rings are always simple, apart and within `tolerance` of the
+/// originals.
+///
+/// O(m log m) typically, plus an O(m²) check that the result is simple, for `m` corners in all.
+pub fn simplify_rings(rings: &[Vec<DVec2>], tolerance: f64) -> Vec<Vec<DVec2>> {
+    if tolerance.is_nan() || tolerance <= 0.0 {
+        return rings.to_vec();
+    }
+    let out: Vec<Vec<DVec2>> = rings.iter().map(|r| simplify(r, tolerance)).collect();
+    let kept = out.iter().zip(rings).all(|(s, r)| {
+        s.len() >= MIN_CORNERS.min(r.len()) && ring_area2(s).signum() == ring_area2(r).signum()
+    });
+    if kept && !sides_meet(&out) {
+        out
+    } else {
+        rings.to_vec()
+    }
+}
+
+/// `ring` (closed) with the corners dropped that lie within `tolerance` of the chord that
+/// replaces them, in the same order: from each kept corner, the next kept one is the farthest
+/// along the ring whose chord passes within `tolerance` of every corner it skips (a greedy
+/// walk, which unlike Douglas–Peucker's halving keeps every third corner of a regular polygon
+/// when that is what the tolerance allows). It may cross itself: see [`simplify_rings`].
+fn simplify(ring: &[DVec2], tolerance: f64) -> Vec<DVec2> {
+    let n = ring.len();
+    if n <= MIN_CORNERS {
+        return ring.to_vec();
+    }
+    let fits = |from: usize, to: usize| {
+        let (a, b) = (ring[from % n], ring[to % n]);
+        (from + 1..to).all(|i| segment_distance(ring[i % n], a, b) <= tolerance)
+    };
+    let mut out = vec![ring[0]];
+    let mut at = 0;
+    while at < n {
+        let mut next = at + 1;
+        while next < n && fits(at, next + 1) {
+            next += 1;
+        }
+        if next < n {
+            out.push(ring[next]);
+        }
+        at = next;
+    }
+    out
+}
+
+/// The distance from `p` to the segment `ab`.
+fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + ab * t)
+}
+
+/// Whether two sides of the closed rings meet, other than neighbours in one ring at their
+/// shared corner (exact orientations).
+fn sides_meet(rings: &[Vec<DVec2>]) -> bool {
+    let orient = |a: DVec2, b: DVec2, c: DVec2| {
+        robust::orient2d(
+            robust::Coord { x: a.x, y: a.y },
+            robust::Coord { x: b.x, y: b.y },
+            robust::Coord { x: c.x, y: c.y },
+        )
+    };
+    let sides: Vec<(usize, usize, DVec2, DVec2)> = rings
+        .iter()
+        .enumerate()
+        .flat_map(|(k, r)| (0..r.len()).map(move |i| (k, i, r[i], r[(i + 1) % r.len()])))
+        .collect();
+    sides.iter().enumerate().any(|(x, &(k, i, a, b))| {
+        sides[x + 1..].iter().any(|&(l, j, c, d)| {
+            let n = rings[k].len();
+            if k == l && (j == i + 1 || (i == 0 && j == n - 1)) {
+                return false;
+            }
+            let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+            let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+            o1 * o2 <= 0.0 && o3 * o4 <= 0.0
+        })
+    })
+}
+
 /// A shape's insets, relative to its first point.
 #[derive(Clone, Debug)]
 struct Entry {
@@ -117,12 +220,13 @@ fn key(shape: &[Vec<DVec2>]) -> Vec<[i64; 2]> {
 }
 
 impl InsetCache {
-    /// The inradius of `shape` and its insets at the distances `schedule(inradius)` (ascending;
-    /// those whose inset is empty are left out), translated to the shape's position.
+    /// The inradius of `shape` and its insets at the steps `schedule(inradius)` (ascending;
+    /// those whose inset is empty are left out), each ring simplified to its step's tolerance,
+    /// translated to the shape's position.
     pub fn insets(
         &mut self,
         shape: &[Vec<DVec2>],
-        schedule: impl Fn(f64) -> Vec<f64>,
+        schedule: impl Fn(f64) -> Vec<Step>,
     ) -> (f64, Insets) {
         let o = shape[0][0];
         let entry = self.entries.entry(key(shape)).or_insert_with(|| {
@@ -133,8 +237,11 @@ impl InsetCache {
             let inradius = inradius(&local);
             let insets = schedule(inradius)
                 .into_iter()
-                .map(|d| (d, inset(&local, d)))
-                .filter(|(_, rings)| !rings.is_empty())
+                .map(|step| {
+                    let rings = simplify_rings(&inset(&local, step.d), step.tolerance);
+                    (step.d, rings)
+                })
+                .filter(|(_, rings): &(f64, Vec<Vec<DVec2>>)| !rings.is_empty())
                 .collect();
             Entry { inradius, insets }
         });
@@ -199,7 +306,12 @@ mod tests {
         let mut cache = InsetCache::default();
         let a = vec![circle(DVec2::new(1.0, 2.0), 1.5, 48)];
         let b = vec![circle(DVec2::new(31.0, -7.0), 1.5, 48)];
-        let schedule = |r: f64| vec![0.5 * r];
+        let schedule = |r: f64| {
+            vec![Step {
+                d: 0.5 * r,
+                tolerance: 0.0,
+            }]
+        };
         let (ra, ia) = cache.insets(&a, schedule);
         let (rb, ib) = cache.insets(&b, schedule);
         assert_eq!(cache.entries.len(), 1);
@@ -209,5 +321,59 @@ mod tests {
         for (p, q) in ia[0].1[0].iter().zip(&ib[0].1[0]) {
             assert!((*p + shift - *q).length() < 1e-9);
         }
+    }
+
+    /// The largest distance from a corner of `ring` to the closed polygon `simple`.
+    fn departure(ring: &[DVec2], simple: &[DVec2]) -> f64 {
+        ring.iter()
+            .map(|&p| {
+                (0..simple.len())
+                    .map(|i| segment_distance(p, simple[i], simple[(i + 1) % simple.len()]))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_simplified_circle_keeps_what_the_tolerance_needs_and_stays_within_it() {
+        let ring = circle(DVec2::new(5.0, -2.0), 2.0, 96);
+        for tolerance in [0.001, 0.01, 0.04, 0.2] {
+            let rings = simplify_rings(std::slice::from_ref(&ring), tolerance);
+            let simple = &rings[0];
+            assert!(departure(&ring, simple) <= tolerance, "{tolerance}");
+            // A chord over k + 1 sides of the 96-gon is too far: the greedy walk keeps about
+            // every k-th corner, the most the tolerance allows.
+            let sagitta = |k: usize| 2.0 * (1.0 - (TAU * k as f64 / 192.0).cos());
+            let k = (1..96)
+                .take_while(|&k| sagitta(k) <= tolerance)
+                .last()
+                .unwrap_or(1);
+            assert!(
+                simple.len() <= 96usize.div_ceil(k) + 1,
+                "{tolerance}: {}",
+                simple.len()
+            );
+            assert!(ring_area2(simple) > 0.0);
+        }
+        // No tolerance: the ring as it is.
+        assert_eq!(simplify_rings(std::slice::from_ref(&ring), 0.0)[0], ring);
+    }
+
+    #[test]
+    fn rings_that_simplification_would_make_meet_are_kept_whole() {
+        // An outer ring and a hole 0.05 apart, with their corners at other angles: at
+        // tolerance 0.2 the simplified rings would cross, so both stay as they are.
+        let outer = circle(DVec2::ZERO, 2.0, 64);
+        let mut hole = circle(DVec2::ZERO, 1.95, 61);
+        hole.reverse();
+        let shape = vec![outer, hole];
+        assert_eq!(simplify_rings(&shape, 0.2), shape);
+        // Far apart, both may be simplified.
+        let mut small = circle(DVec2::ZERO, 0.5, 64);
+        small.reverse();
+        let apart = vec![shape[0].clone(), small];
+        let out = simplify_rings(&apart, 0.02);
+        assert!(out[0].len() < 64 && out[1].len() < 64);
+        assert!(!sides_meet(&out));
     }
 }
