@@ -19,7 +19,8 @@
 //! the cylinder split once more (4× the triangles), to show how it scales.
 //!
 //! Run with `cargo run --release --example scale`; `-- --quick` for models about 16 times
-//! smaller; `-- --only NAME` for one model (`sliver-cylinder`, `icosphere`, `scan`, `tube`).
+//! smaller; `-- --only NAME` for one model (`sliver-cylinder`, `icosphere`, `scan`, `tube`);
+//! `-- --keep DIR` to write the models and hints into `DIR` and leave them there.
 
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -379,18 +380,28 @@ fn main() -> Result<(), String> {
         .and_then(|i| args.get(i + 1));
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average at start: {}", load.trim());
-    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let temporary = tempfile::tempdir().map_err(|e| e.to_string())?;
+    // `--keep DIR`: the models and hints are written there and left, to run `tabby` on them.
+    let kept = args
+        .iter()
+        .position(|a| a == "--keep")
+        .and_then(|i| args.get(i + 1))
+        .map(PathBuf::from);
+    if let Some(k) = &kept {
+        std::fs::create_dir_all(k).map_err(|e| e.to_string())?;
+    }
+    let dir = kept.as_deref().unwrap_or(temporary.path());
     for case in cases(quick) {
         if only.is_some_and(|o| o != case.name) {
             continue;
         }
         let triangles = case.mesh.triangles.len();
-        let (model, hints) = write_case(dir.path(), &case)?;
+        let (model, hints) = write_case(dir, &case)?;
         drop(case.mesh);
-        measure(case.name, triangles, &model, &hints, dir.path())?;
+        measure(case.name, triangles, &model, &hints, dir)?;
     }
     if only.is_none_or(|o| o == "sliver-cylinder") {
-        scaling(quick, dir.path())?;
+        scaling(quick, dir)?;
     }
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average at end: {}", load.trim());

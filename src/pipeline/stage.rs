@@ -11,9 +11,11 @@ use crate::hints::{self, Location, TexturePointer};
 use crate::io::file::SideFiles;
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
+use crate::mesh::validate::ValidateOptions;
 use crate::texture::hole::{self, HoleError, HoleOptions};
 use crate::texture::relief::{ReliefError, ReliefOptions, ReliefShape};
 use crate::texture::{self, Imprint, ImprintOptions, UvRegion};
+use crate::verify::VerifyOptions;
 use crate::vocab::Kind;
 use std::time::Instant;
 
@@ -208,10 +210,23 @@ fn holes(mesh: &Mesh, job: &TextureJob, plan: &Plan) -> Result<Textured, Pipelin
         faces: &plan.chart.faces,
         corner_uv: &plan.chart.corner_uv,
     };
+    // The result is verified with every object (`verify_objects`): here only its topology,
+    // not the self-intersection search and Manifold's imports a second time.
+    let options = HoleOptions {
+        verify: VerifyOptions {
+            validate: ValidateOptions {
+                self_intersections: false,
+                ..ValidateOptions::DEFAULT
+            },
+            manifold_rust: false,
+            manifold_cpp: false,
+        },
+        ..HoleOptions::DEFAULT
+    };
     let (holes, dropped) = make_dropping(
         &plan.placed,
         &rule(job, plan),
-        |placed| hole::cut_holes(mesh, &region, placed, &HoleOptions::DEFAULT),
+        |placed| hole::cut_holes(mesh, &region, placed, &options),
         |e| hole_units(e).to_vec(),
     )
     .map_err(|source| hole_error(source, job.index, &|p| job.at(p)))?;

@@ -21,7 +21,9 @@
 //!    depth, and walls along `n` between them; it is checked to be a clean solid
 //!    (a wall too thick for the surface's curvature would fold it).
 //! 5. Manifold's boolean difference (`manifold-rust`) of the *original* mesh minus the union
-//!    of the cutters: the imprinted mesh would put edges on the cutter's walls exactly. The
+//!    of the cutters: the imprinted mesh would put edges on the cutter's walls exactly.
+//!    Cutters whose boxes are apart are composed without a boolean; only the few groups of
+//!    them are unioned (`union_of`). The
 //!    result is welded and verified by every checker of [`crate::verify`].
 //!
 //! # Preconditions
@@ -56,7 +58,7 @@ use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::{ValidateOptions, validate};
 use crate::mesh::weld::{WeldOptions, weld};
-use crate::mesh::{Mesh, Vec3};
+use crate::mesh::{Aabb, Mesh, Vec3};
 use crate::shape::Placed;
 use crate::verify::{self, ManifoldReport, VerifyOptions, manifold_rust};
 use ::manifold_rust::manifold::Manifold;
@@ -324,13 +326,12 @@ pub fn cut_holes(
     for (faces, loops) in patch_faces.iter().zip(loops) {
         let (hole, cutter) = walls.cutter(faces, loops)?;
         holes.push(hole);
-        cutters.push(manifold_rust::to_manifold(&cutter));
+        cutters.push((manifold_rust::to_manifold(&cutter), cutter.bounds()));
     }
     let result = if cutters.is_empty() {
         base.clone()
     } else {
-        let all = Manifold::batch_boolean(&cutters, OpType::Add);
-        base.difference(&all)
+        base.difference(&union_of(cutters))
     };
     let genus = [base.genus() as i64, result.genus() as i64];
     let out = weld(&manifold_rust::to_mesh(&result), &WeldOptions::DEFAULT).mesh;
@@ -346,6 +347,30 @@ pub fn cut_holes(
         genus,
         report,
     })
+}
+
+/// The union of the cutters (with their boxes). Cutters whose boxes are apart cannot overlap,
+/// so each group of such cutters is composed (Manifold's topological union, with no boolean);
+/// the groups, as few as a greedy colouring of the box-overlap graph gives (a handful for a
+/// perforated wall), are then unioned by booleans. Unioning a hundred small cutters one by one
+/// costs a hundred booleans: 1.5 s of the 1.7 s of 121 holes through a 10,400-face tube.
+fn union_of(cutters: Vec<(Manifold, Aabb)>) -> Manifold {
+    let mut groups: Vec<(Vec<Manifold>, Vec<Aabb>)> = Vec::new();
+    for (cutter, bounds) in cutters {
+        let apart = |boxes: &Vec<Aabb>| boxes.iter().all(|b| !b.overlaps(&bounds));
+        match groups.iter_mut().find(|(_, boxes)| apart(boxes)) {
+            Some((members, boxes)) => {
+                members.push(cutter);
+                boxes.push(bounds);
+            }
+            None => groups.push((vec![cutter], vec![bounds])),
+        }
+    }
+    let composed: Vec<Manifold> = groups
+        .into_iter()
+        .map(|(members, _)| Manifold::compose(&members))
+        .collect();
+    Manifold::batch_boolean(&composed, OpType::Add)
 }
 
 /// Step 1's patches of the imprint's inside faces, each with the boundary loops it traverses.
