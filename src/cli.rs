@@ -12,6 +12,7 @@ macro_rules! outln {
 pub mod apply;
 pub mod check;
 pub mod convert;
+pub mod edit;
 pub mod limits;
 pub mod out;
 pub mod scad;

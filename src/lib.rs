@@ -37,6 +37,7 @@
 //! See `ARCHITECTURE.md` for the module graph and the invariants each stage relies on.
 
 pub(crate) mod cells;
+pub mod edit;
 pub mod failure;
 pub mod hints;
 pub mod io;

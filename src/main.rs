@@ -43,6 +43,11 @@ const CONVERT_EXIT: &str = exit_codes!(
     "2  bad input or usage",
     "3  an environment problem (disk full, permissions)",
 );
+const EDIT_EXIT: &str = exit_codes!(
+    "0  stopped",
+    "2  the model cannot be read, or bad usage (an address that cannot be bound)",
+    "3  an environment problem (no random source, permissions)",
+);
 const SCHEMA_EXIT: &str = exit_codes!("0  done", "3  standard output cannot be written");
 const SUGGEST_EXIT: &str = exit_codes!(
     "0  done",
@@ -76,6 +81,9 @@ enum Command {
     /// Convert a model: STL, OBJ or 3MF in; 3MF or binary STL out.
     #[command(after_help = CONVERT_EXIT)]
     Convert(cli::convert::ConvertArgs),
+    /// Demonstrate units in a local web page and see the suggested pattern as you edit.
+    #[command(after_help = EDIT_EXIT)]
+    Edit(cli::edit::EditArgs),
     /// Print the JSON Schema of the hints file (`part.tabby.json`).
     #[command(after_help = SCHEMA_EXIT)]
     Schema,
@@ -96,6 +104,7 @@ fn main() -> ExitCode {
         Command::Apply(a) => cli::apply::run(&a),
         Command::Check(a) => cli::check::run(&a),
         Command::Convert(a) => cli::convert::run(&a),
+        Command::Edit(a) => cli::edit::run(&a),
         Command::Schema => cli::schema::run(),
         Command::Scad(a) => cli::scad::run(&a),
         Command::Suggest(a) => cli::suggest::run(&a),

@@ -45,6 +45,7 @@ mod overlap;
 mod parts;
 mod plan;
 pub mod report;
+pub mod session;
 mod stage;
 pub mod suggest;
 pub mod surface;
@@ -194,19 +195,8 @@ impl ObjectJob {
     /// # Errors
     /// [`PipelineError::NotSolid`] when the welded mesh is not a closed, oriented solid.
     fn weld(&mut self, model_path: &Path) -> Result<(), PipelineError> {
-        let welded = weld(&self.target.mesh, &WeldOptions::DEFAULT).mesh;
-        let check = validate(&welded, &ValidateOptions::DEFAULT);
-        if !check.is_printable() {
-            return Err(PipelineError::NotSolid {
-                path: model_path.to_owned(),
-                object: self.target.label.clone(),
-                reason: check.errors().join("; "),
-            });
-        }
-        self.before = Some(Before {
-            volume: check.volume,
-            crossings: check.self_intersections.as_ref().map_or(0, |f| f.count),
-        });
+        let (welded, before) = weld_solid(&self.target, model_path)?;
+        self.before = Some(before);
         self.mesh = Some(welded);
         Ok(())
     }
@@ -218,6 +208,27 @@ impl ObjectJob {
             none => *none = Some(part.mesh),
         }
     }
+}
+
+/// The welded mesh of `target`, and its volume and crossings.
+///
+/// # Errors
+/// [`PipelineError::NotSolid`] when the welded mesh is not a closed, oriented solid.
+fn weld_solid(target: &model::Target, model_path: &Path) -> Result<(Mesh, Before), PipelineError> {
+    let welded = weld(&target.mesh, &WeldOptions::DEFAULT).mesh;
+    let check = validate(&welded, &ValidateOptions::DEFAULT);
+    if !check.is_printable() {
+        return Err(PipelineError::NotSolid {
+            path: model_path.to_owned(),
+            object: target.label.clone(),
+            reason: check.errors().join("; "),
+        });
+    }
+    let before = Before {
+        volume: check.volume,
+        crossings: check.self_intersections.as_ref().map_or(0, |f| f.count),
+    };
+    Ok((welded, before))
 }
 
 fn load_all(

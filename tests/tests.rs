@@ -19,6 +19,7 @@ mod suite {
     mod cli;
     mod confinement;
     mod convert_external;
+    mod edit_server;
     mod examples;
     mod freecad_macro;
     mod hints_errors;

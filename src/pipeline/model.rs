@@ -40,13 +40,25 @@ pub fn load(
     hints: &Hints,
     limit: u64,
 ) -> Result<(Source, Vec<Target>, Unit), PipelineError> {
+    let (source, targets, stored) = read(path, format, limit)?;
+    let unit = hints.model_unit(format, stored)?;
+    Ok((source, targets, unit))
+}
+
+/// Reads the model (a regular file of at most `limit` bytes): its objects (each in its own
+/// frame) and the unit the file states ([`Hints::model_unit`] decides the one in force).
+pub fn read(
+    path: &Path,
+    format: Format,
+    limit: u64,
+) -> Result<(Source, Vec<Target>, Unit), PipelineError> {
     if format == Format::ThreeMf {
         let bytes = io::read_bytes(path, limit)?;
         let package = threemf::read(&bytes).map_err(|source| ReadError::ThreeMf {
             path: path.to_owned(),
             source,
         })?;
-        let unit = hints.model_unit(format, package.unit())?;
+        let unit = package.unit();
         let model = package.to_model();
         let mut targets: Vec<Target> = Vec::new();
         for o in &model.objects {
@@ -68,7 +80,7 @@ pub fn load(
         Ok((Source::ThreeMf(Box::new(package)), targets, unit))
     } else {
         let model = io::read_path_limited(path, limit)?;
-        let unit = hints.model_unit(format, model.unit)?;
+        let unit = model.unit;
         let targets = model
             .objects
             .iter()

@@ -20,6 +20,7 @@
 //! or stroke point, the region, the chart or the pattern.
 
 use super::report::{TextureReport, Timings, UnitReport};
+use super::session::{ChartCache, Reuse};
 use super::stage::TextureJob;
 use super::surface::{self, ChartIndex};
 use super::{NOZZLE_MM, PipelineError, RunOptions};
@@ -57,17 +58,35 @@ pub fn plan_texture(
     timings: &mut Timings,
     warnings: &mut Vec<String>,
 ) -> Result<Plan, PipelineError> {
+    plan_texture_reusing(mesh, None, job, options, timings, warnings)
+}
+
+/// As [`plan_texture`], taking the mesh's BVH and adjacency, and any chart already made of the
+/// same region from the same first point, from `reuse` (an editing [`Session`](super::session::Session)
+/// keeps them between suggestions).
+pub fn plan_texture_reusing(
+    mesh: &Mesh,
+    reuse: Option<Reuse>,
+    job: &TextureJob,
+    options: &RunOptions,
+    timings: &mut Timings,
+    warnings: &mut Vec<String>,
+) -> Result<Plan, PipelineError> {
     let unit = Unit::new(job, warnings)?;
     let t = Instant::now();
     (options.progress)("selecting the region");
-    let projected = project(mesh, job, options, &unit)?;
+    let (surface, charts) = match reuse {
+        Some(r) => (Some((r.bvh, r.adjacency)), Some(r.charts)),
+        None => (None, None),
+    };
+    let projected = project(mesh, job, options, &unit, surface)?;
     let selected = select(mesh, job, options, &unit, projected)?;
     timings.region += t.elapsed().as_secs_f64();
     (options.progress)(&format!(
         "charting the region ({} faces)",
         selected.faces.len()
     ));
-    let charted = chart(mesh, job, &unit, selected, timings)?;
+    let charted = chart(mesh, job, &unit, selected, charts, timings)?;
     let arranged = arrange(mesh, job, &unit, &charted, warnings)?;
     Ok(Plan::new(job, charted, arranged))
 }
@@ -133,7 +152,8 @@ pub struct Projected {
     pub points: Vec<ClosestPoint>,
 }
 
-/// Projects every demonstrated point to the surface.
+/// Projects every demonstrated point to the surface, with `surface`'s BVH and adjacency of
+/// `mesh` when given (else they are built).
 ///
 /// # Errors
 /// [`PipelineError::Point`] for a point too far from the surface, [`PipelineError::Overlap`]
@@ -143,9 +163,12 @@ pub fn project(
     job: &TextureJob,
     options: &RunOptions,
     unit: &Unit,
+    surface: Option<(&Bvh, &Adjacency)>,
 ) -> Result<Projected, PipelineError> {
-    let bvh = Bvh::new(mesh);
-    let adjacency = Adjacency::new(mesh);
+    let (bvh, adjacency) = match surface {
+        Some((bvh, adjacency)) => (bvh.clone(), adjacency.clone()),
+        None => (Bvh::new(mesh), Adjacency::new(mesh)),
+    };
     let demonstration = &job.texture.demonstration;
     let mut points = Vec::with_capacity(demonstration.len());
     for (k, d) in demonstration.iter().enumerate() {
@@ -298,7 +321,8 @@ pub struct Charted {
     pub stroke: Option<Vec<DVec2>>,
 }
 
-/// Charts the region and maps the demonstration and the stroke into it.
+/// Charts the region (or takes its chart from `charts`) and maps the demonstration and the
+/// stroke into it.
 ///
 /// # Errors
 /// [`PipelineError::Chart`] for a region that cannot be charted, [`PipelineError::Point`] for
@@ -308,6 +332,7 @@ pub fn chart(
     job: &TextureJob,
     unit: &Unit,
     selected: Selected,
+    charts: Option<&mut ChartCache>,
     timings: &mut Timings,
 ) -> Result<Charted, PipelineError> {
     let t = Instant::now();
@@ -316,11 +341,14 @@ pub fn chart(
         avoid: Some(points[0].point),
         ..ChartOptions::DEFAULT
     };
-    let chart = param::chart(mesh, &selected.faces, &chart_options).map_err(|source| {
-        PipelineError::Chart {
-            at: job.at(TexturePointer::Region),
-            source,
-        }
+    let make = || param::chart(mesh, &selected.faces, &chart_options);
+    let chart = match charts {
+        Some(cache) => cache.get_or_make(&selected.faces, points[0].point, make),
+        None => make(),
+    }
+    .map_err(|source| PipelineError::Chart {
+        at: job.at(TexturePointer::Region),
+        source,
     })?;
     timings.chart += t.elapsed().as_secs_f64();
     let index = ChartIndex::new(&chart, mesh.triangles.len());

@@ -4,6 +4,7 @@
 
 #![allow(dead_code)]
 
+pub mod editor;
 mod requirements;
 pub mod texture;
 pub mod tube;

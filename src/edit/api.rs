@@ -1,0 +1,336 @@
+//! The editor's routes: the page and its scripts, the model, and the suggest, save and apply
+//! calls (see the table in [`super`]).
+//!
+//! One request at a time: [`answer`] checks it ([`super::guard`]), reads its body within the
+//! size limit, runs its route and sends the reply. A route's failure is a JSON error record,
+//! the one `tabby apply --json` prints for the same error, with an HTTP status from its exit
+//! code (400 bad input, 422 failed verification, 500 environment).
+
+use super::folders::Folders;
+use super::guard::Guard;
+use super::wire;
+use crate::failure::{ErrorKind, ErrorRecord, Exit};
+use crate::hints;
+use crate::io::atomic;
+use crate::io::file::{self, FileError, FileLimits};
+use crate::pipeline::session::Session;
+use crate::pipeline::{self, PipelineError, RunOptions};
+use serde::Serialize;
+use std::io::Read;
+use std::path::Path;
+
+/// The page.
+const INDEX_HTML: &str = include_str!("web/index.html");
+/// The page's script.
+const EDITOR_JS: &str = include_str!("web/editor.js");
+/// three.js, as the pinned package builds it (see `web/vendor/MANIFEST`).
+const THREE_MODULE: &str = include_str!("web/vendor/three.module.min.js");
+const THREE_CORE: &str = include_str!("web/vendor/three.core.min.js");
+const ORBIT_CONTROLS: &str = include_str!("web/vendor/OrbitControls.js");
+
+/// The static files, by path after the token.
+const STATIC: &[(&str, &str, &str)] = &[
+    ("", "text/html; charset=utf-8", INDEX_HTML),
+    ("editor.js", "text/javascript; charset=utf-8", EDITOR_JS),
+    (
+        "vendor/three.module.min.js",
+        "text/javascript; charset=utf-8",
+        THREE_MODULE,
+    ),
+    (
+        "vendor/three.core.min.js",
+        "text/javascript; charset=utf-8",
+        THREE_CORE,
+    ),
+    (
+        "vendor/OrbitControls.js",
+        "text/javascript; charset=utf-8",
+        ORBIT_CONTROLS,
+    ),
+];
+
+/// What a route needs.
+pub struct Context<'a> {
+    /// The loaded model.
+    pub session: &'a mut Session,
+    /// Where it may read and write.
+    pub folders: &'a Folders,
+    /// The largest request body.
+    pub max_body: u64,
+    /// The token, for redirecting `/TOKEN` to `/TOKEN/`.
+    pub token: &'a str,
+}
+
+/// A reply.
+struct Reply {
+    status: u16,
+    content_type: &'static str,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn json(value: &impl Serialize) -> Reply {
+        Reply {
+            status: 200,
+            content_type: "application/json",
+            body: serde_json::to_vec(value).expect("replies serialize"),
+        }
+    }
+}
+
+/// A refused or failed request: its status and error record.
+struct Failure {
+    status: u16,
+    record: ErrorRecord,
+}
+
+impl Failure {
+    fn usage(status: u16, message: impl Into<String>) -> Failure {
+        Failure {
+            status,
+            record: ErrorRecord::new(ErrorKind::Usage, message),
+        }
+    }
+
+    fn pipeline(e: &PipelineError) -> Failure {
+        Failure {
+            status: status_of(e.exit()),
+            record: e.record(),
+        }
+    }
+
+    fn file(e: &FileError) -> Failure {
+        let (status, kind) = match e {
+            FileError::Outside { .. } => (403, ErrorKind::Usage),
+            _ => (500, ErrorKind::Environment),
+        };
+        Failure {
+            status,
+            record: ErrorRecord::new(kind, e.to_string()),
+        }
+    }
+
+    fn io(path: &Path, e: &std::io::Error) -> Failure {
+        Failure {
+            status: 500,
+            record: ErrorRecord::new(ErrorKind::Environment, format!("{}: {e}", path.display())),
+        }
+    }
+}
+
+/// The HTTP status of an exit code.
+fn status_of(exit: Exit) -> u16 {
+    match exit {
+        Exit::Ok => 200,
+        Exit::Failed => 422,
+        Exit::BadInput => 400,
+        Exit::Environment => 500,
+    }
+}
+
+/// Checks, routes and answers one request.
+pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) {
+    let header = |name: &'static str| {
+        (request.headers().iter())
+            .find(|h| h.field.equiv(name))
+            .map(|h| h.value.as_str().to_owned())
+    };
+    let (host, origin) = (header("Host"), header("Origin"));
+    let url = request.url().to_owned();
+    let path = url.split(['?', '#']).next().unwrap_or_default();
+    let (token, rest) = match path.trim_start_matches('/').split_once('/') {
+        Some((token, rest)) => (Some(token), Some(rest)),
+        None => (Some(path.trim_start_matches('/')), None),
+    };
+    let reply = match guard.check(token, host.as_deref(), origin.as_deref()) {
+        Err(refusal) => Err(Failure::usage(403, refusal.to_string())),
+        Ok(()) => match rest {
+            None => Ok(Reply {
+                status: 308,
+                content_type: "text/plain",
+                body: format!("/{}/", context.token).into_bytes(),
+            }),
+            Some(rest) => route(&mut request, rest, context),
+        },
+    };
+    let (status, content_type, body) = match reply {
+        Ok(r) => (r.status, r.content_type, r.body),
+        Err(f) => (
+            f.status,
+            "application/json",
+            serde_json::to_vec(&serde_json::json!({ "error": f.record }))
+                .expect("records serialize"),
+        ),
+    };
+    let mut response = tiny_http::Response::from_data(body.clone()).with_status_code(status);
+    let headers: [(&str, &str); 6] = [
+        ("Content-Type", content_type),
+        ("Cache-Control", "no-store"),
+        ("Referrer-Policy", "no-referrer"),
+        ("X-Content-Type-Options", "nosniff"),
+        ("X-Frame-Options", "DENY"),
+        (
+            "Content-Security-Policy",
+            "default-src 'self'; script-src 'self' 'unsafe-inline'; style-src 'self' 'unsafe-inline'; img-src 'self' data:",
+        ),
+    ];
+    for (name, value) in headers {
+        if let Ok(h) = tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()) {
+            response.add_header(h);
+        }
+    }
+    if status == 308
+        && let Ok(h) = tiny_http::Header::from_bytes(&b"Location"[..], &body[..])
+    {
+        response.add_header(h);
+    }
+    // A client that went away is not the server's failure.
+    let _ = request.respond(response);
+}
+
+/// Runs the route `rest` (the path after the token).
+fn route(request: &mut tiny_http::Request, rest: &str, c: Context) -> Result<Reply, Failure> {
+    use tiny_http::Method::{Get, Post};
+    let method = request.method().clone();
+    if let Some((_, content_type, text)) = STATIC.iter().find(|(p, _, _)| *p == rest) {
+        return match method {
+            Get => Ok(Reply {
+                status: 200,
+                content_type,
+                body: text.as_bytes().to_vec(),
+            }),
+            _ => Err(Failure::usage(405, format!("/{rest} is read with GET"))),
+        };
+    }
+    match (rest, method) {
+        ("session", Get) => Ok(session_info(c.session, c.folders)),
+        ("mesh", Get) => Ok(Reply {
+            status: 200,
+            content_type: "application/octet-stream",
+            body: wire::encode(c.session.objects()),
+        }),
+        ("hints", Get) => read_hints(c.folders),
+        ("suggest", Post) => {
+            let text = body(request, c.max_body)?;
+            let live = (c.session.suggest(&text, &RunOptions::DEFAULT))
+                .map_err(|e| Failure::pipeline(&e))?;
+            Ok(Reply::json(&live))
+        }
+        ("save", Post) => {
+            let text = body(request, c.max_body)?;
+            let written = save(c.folders, &text)?;
+            Ok(Reply::json(&serde_json::json!({ "written": written })))
+        }
+        ("apply", Post) => {
+            let text = body(request, c.max_body)?;
+            apply(c.folders, &text)
+        }
+        ("session" | "mesh" | "hints" | "suggest" | "save" | "apply", _) => {
+            Err(Failure::usage(405, format!("/{rest}: wrong method")))
+        }
+        _ => Err(Failure::usage(404, format!("/{rest}: no such page"))),
+    }
+}
+
+/// A request's body as text, at most `limit` bytes.
+fn body(request: &mut tiny_http::Request, limit: u64) -> Result<String, Failure> {
+    let too_large = || Failure::usage(413, format!("the request is larger than {limit} bytes"));
+    if request.body_length().is_some_and(|n| n as u64 > limit) {
+        return Err(too_large());
+    }
+    let mut bytes = Vec::new();
+    (request.as_reader().take(limit + 1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| Failure::usage(400, format!("the request cannot be read: {e}")))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
+    }
+    String::from_utf8(bytes).map_err(|_| Failure::usage(400, "the request is not UTF-8 text"))
+}
+
+/// What the page needs to know about the model.
+fn session_info(session: &Session, folders: &Folders) -> Reply {
+    let objects: Vec<_> = (session.objects())
+        .map(|o| serde_json::json!({ "label": o.label, "triangles": o.mesh.triangles.len() }))
+        .collect();
+    Reply::json(&serde_json::json!({
+        "model": folders.model.file_name().map(|n| n.to_string_lossy()),
+        "unit_mm": session.model_unit_mm(),
+        "objects": objects,
+        "sidecar": folders.sidecar().exists(),
+        "to_folder": folders.to_folder.is_some(),
+    }))
+}
+
+/// The sidecar's text.
+fn read_hints(folders: &Folders) -> Result<Reply, Failure> {
+    let sidecar = Folders::inside(&folders.model_folder, &folders.sidecar())
+        .map_err(|e| Failure::file(&e))?;
+    if !sidecar.exists() {
+        return Err(Failure::usage(404, "the model has no sidecar hints yet"));
+    }
+    let text = hints::read_text(&sidecar, FileLimits::DEFAULT.hints)
+        .map_err(|e| Failure::pipeline(&e.into()))?;
+    Ok(Reply {
+        status: 200,
+        content_type: "application/json",
+        body: text.into_bytes(),
+    })
+}
+
+/// Writes `path` (a file in `folder`) whole or not at all.
+fn write_in(folder: &Path, path: &Path, bytes: &[u8]) -> Result<std::path::PathBuf, Failure> {
+    let path = Folders::inside(folder, path).map_err(|e| Failure::file(&e))?;
+    atomic::write(&path, bytes).map_err(|e| Failure::io(&path, &e))?;
+    Ok(path)
+}
+
+/// Checks the hints `text` and writes it as the sidecar, or with `--to-folder` into that
+/// folder followed by a copy of the model (the watch daemon pairs them). Returns the paths
+/// written.
+fn save(folders: &Folders, text: &str) -> Result<Vec<String>, Failure> {
+    let sidecar = folders.sidecar();
+    hints::parse(text, &sidecar).map_err(|e| Failure::pipeline(&e.into()))?;
+    let Some(dir) = &folders.to_folder else {
+        let written = write_in(&folders.model_folder, &sidecar, text.as_bytes())?;
+        return Ok(vec![written.display().to_string()]);
+    };
+    let stem = folders.stem();
+    let model_name = folders.model.file_name().unwrap_or_default();
+    let model = file::read_regular(&folders.model, FileLimits::DEFAULT.model, "a model")
+        .map_err(|e| Failure::file(&e))?;
+    let hints_written = write_in(
+        dir,
+        &dir.join(format!("{stem}.tabby.json")),
+        text.as_bytes(),
+    )?;
+    let model_written = write_in(dir, &dir.join(model_name), &model)?;
+    Ok(vec![
+        hints_written.display().to_string(),
+        model_written.display().to_string(),
+    ])
+}
+
+/// Saves the hints as the sidecar beside the model, and applies them as `tabby apply` does:
+/// the report, then the 3MF, beside the model, each atomically (a report is removed again if
+/// the 3MF cannot be written).
+fn apply(folders: &Folders, text: &str) -> Result<Reply, Failure> {
+    let sidecar = folders.sidecar();
+    hints::parse(text, &sidecar).map_err(|e| Failure::pipeline(&e.into()))?;
+    write_in(&folders.model_folder, &sidecar, text.as_bytes())?;
+    let outcome = pipeline::run(&folders.model, &sidecar, &RunOptions::DEFAULT)
+        .map_err(|e| Failure::pipeline(&e))?;
+    let output = folders.model.with_extension("textured.3mf");
+    let report_path = output.with_extension("report.json");
+    let report = serde_json::to_vec_pretty(&outcome.report).expect("reports serialize");
+    write_in(&folders.model_folder, &report_path, &report)?;
+    if let Err(e) = write_in(&folders.model_folder, &output, &outcome.model) {
+        let _ = std::fs::remove_file(&report_path);
+        return Err(e);
+    }
+    Ok(Reply::json(&serde_json::json!({
+        "output": output.display().to_string(),
+        "report_file": report_path.display().to_string(),
+        "report": outcome.report,
+    })))
+}

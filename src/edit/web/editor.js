@@ -1,0 +1,432 @@
+// The page of `tabby edit`: it draws the model and the server's suggestions and sends edits
+// of the demonstration. It computes nothing of the pipeline: every unit, region and dropped
+// unit drawn here comes from POST suggest, which runs the code of `tabby suggest`.
+//
+// window.tabby, for tests and scripts (see the README's editor section):
+//   placeAt([x, y, z]) -> Promise   a unit at that model-frame point, as a click there would
+//   state()            -> object    the hints, and the suggestion's unit, region and dropped counts
+//   save()             -> Promise   as the Save button; resolves once written
+//   apply()            -> Promise   as the Apply button; resolves with the report
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+const statusLine = document.getElementById('status');
+const view = document.getElementById('view');
+
+const COLORS = {
+  model: 0xc4c4be, region: 0x78aae6, unit: 0x3c3246, demonstrated: 0xd0206a,
+  dropped: 0xe66e1e, bed: 0x8a8a80,
+};
+
+// ---- the scene ----------------------------------------------------------------------------
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(window.devicePixelRatio);
+view.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xf4f3ef);
+const camera = new THREE.PerspectiveCamera(40, 1, 0.1, 1e6);
+camera.up.set(0, 0, 1);
+const controls = new OrbitControls(camera, renderer.domElement);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x606060, 2.2));
+const sun = new THREE.DirectionalLight(0xffffff, 1.4);
+scene.add(sun);
+const overlay = new THREE.Group();
+scene.add(overlay);
+
+let frames = 0;
+function render() {
+  sun.position.copy(camera.position);
+  renderer.render(scene, camera);
+  frames += 1;
+}
+controls.addEventListener('change', render);
+function resize() {
+  renderer.setSize(view.clientWidth, view.clientHeight);
+  camera.aspect = view.clientWidth / Math.max(1, view.clientHeight);
+  camera.updateProjectionMatrix();
+  render();
+}
+window.addEventListener('resize', resize);
+
+// ---- the model ----------------------------------------------------------------------------
+/** Reads GET mesh: the binary form documented in src/edit/wire.rs. */
+function decodeMesh(buffer) {
+  const words = new DataView(buffer);
+  const magic = new TextDecoder().decode(new Uint8Array(buffer, 0, 8));
+  if (magic !== 'TABBYMSH' || words.getUint32(8, true) !== 1) throw new Error('not a tabby mesh');
+  const count = words.getUint32(12, true);
+  let at = 16;
+  const objects = [];
+  for (let i = 0; i < count; i++) {
+    const v = words.getUint32(at, true);
+    const t = words.getUint32(at + 4, true);
+    const m = new Float32Array(buffer, at + 8, 12);
+    const labelLength = words.getUint32(at + 56, true);
+    const label = new TextDecoder().decode(new Uint8Array(buffer, at + 60, labelLength));
+    at += 60 + Math.ceil(labelLength / 4) * 4;
+    const positions = new Float32Array(buffer, at, 3 * v);
+    at += 12 * v;
+    const triangles = new Uint32Array(buffer, at, 3 * t);
+    at += 12 * t;
+    const matrix = new THREE.Matrix4().set(
+      m[0], m[3], m[6], m[9], m[1], m[4], m[7], m[10], m[2], m[5], m[8], m[11], 0, 0, 0, 1);
+    objects.push({ label, positions, triangles, matrix });
+  }
+  return objects;
+}
+
+const shown = []; // per object: { group, mesh, geometry, region }
+function addObjects(objects) {
+  const box = new THREE.Box3();
+  for (const o of objects) {
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(o.positions, 3));
+    geometry.setIndex(new THREE.BufferAttribute(o.triangles, 1));
+    geometry.computeVertexNormals();
+    geometry.computeBoundingBox();
+    const material = new THREE.MeshStandardMaterial({
+      color: COLORS.model, roughness: 0.85, flatShading: o.triangles.length < 600000,
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+    });
+    const mesh = new THREE.Mesh(geometry, material);
+    const group = new THREE.Group();
+    group.matrixAutoUpdate = false;
+    group.matrix.copy(o.matrix);
+    group.add(mesh);
+    scene.add(group);
+    group.updateMatrixWorld(true);
+    box.union(geometry.boundingBox.clone().applyMatrix4(o.matrix));
+    const region = new THREE.Mesh(new THREE.BufferGeometry(), new THREE.MeshStandardMaterial({
+      color: COLORS.region, roughness: 0.8, transparent: true, opacity: 0.55, depthWrite: false,
+    }));
+    region.geometry.setAttribute('position', geometry.getAttribute('position'));
+    region.geometry.setAttribute('normal', geometry.getAttribute('normal'));
+    region.visible = false;
+    group.add(region);
+    shown.push({ label: o.label, group, mesh, geometry, region, triangles: o.triangles.length / 3 });
+  }
+  markBed(box);
+  return box;
+}
+
+/** The bed: the plane z = lowest point of the plate, under the model, with a grid. */
+function markBed(box) {
+  const size = box.getSize(new THREE.Vector3());
+  const centre = box.getCenter(new THREE.Vector3());
+  const side = 1.4 * Math.max(size.x, size.y, 1);
+  const grid = new THREE.GridHelper(side, 10, COLORS.bed, 0xbdbdb4);
+  grid.rotation.x = Math.PI / 2;
+  grid.position.set(centre.x, centre.y, box.min.z - 1e-3 * side);
+  scene.add(grid);
+  const plate = new THREE.Mesh(new THREE.PlaneGeometry(side, side),
+    new THREE.MeshBasicMaterial({ color: 0xdddcd4, transparent: true, opacity: 0.5, side: THREE.DoubleSide }));
+  plate.position.copy(grid.position).setZ(grid.position.z - 1e-3 * side);
+  scene.add(plate);
+}
+
+let modelBox = new THREE.Box3();
+function fit() {
+  const sphere = modelBox.getBoundingSphere(new THREE.Sphere());
+  const distance = sphere.radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2));
+  const direction = new THREE.Vector3(1, -1.4, 0.9).normalize();
+  camera.position.copy(sphere.center).addScaledVector(direction, distance);
+  camera.near = distance / 100;
+  camera.far = distance * 100;
+  camera.updateProjectionMatrix();
+  controls.target.copy(sphere.center);
+  controls.update();
+  render();
+}
+
+// ---- the hints and their history ----------------------------------------------------------
+let session = null;
+let hints = null;
+let pointScale = 1; // hints length per model length
+const history = { done: [], undone: [] };
+let selected = null; // index of the selected demonstrated unit
+
+function texture() { return hints.textures[0]; }
+function newHints() {
+  return {
+    version: 1, units: 'mm',
+    textures: [{
+      element: { shape: { circle: { diameter: 4 } }, kind: 'bump', depth: 0.8, profile: 'flat' },
+      demonstration: [], region: 'auto',
+    }],
+  };
+}
+
+/** Records the current hints, applies `change` to them, and asks for a suggestion. */
+function edit(change) {
+  history.done.push(JSON.stringify(hints));
+  history.undone.length = 0;
+  change(texture());
+  return suggest();
+}
+function undo() {
+  if (!history.done.length) return Promise.resolve();
+  history.undone.push(JSON.stringify(hints));
+  hints = JSON.parse(history.done.pop());
+  selected = null;
+  syncControls();
+  return suggest();
+}
+function redo() {
+  if (!history.undone.length) return Promise.resolve();
+  history.done.push(JSON.stringify(hints));
+  hints = JSON.parse(history.undone.pop());
+  syncControls();
+  return suggest();
+}
+
+// ---- the element controls -----------------------------------------------------------------
+const inputs = Object.fromEntries(['shape', 'size', 'kind', 'depth', 'profile', 'pattern']
+  .map((id) => [id, document.getElementById(id)]));
+
+function shapeOf(name, size) {
+  switch (name) {
+    case 'rect': return { rect: { width: size, height: size * 0.6 } };
+    case 'polygon': return { polygon: { sides: 6, diameter: size } };
+    case 'star': return { star: { points: 5, outer: size, inner: size / 2 } };
+    default: return { circle: { diameter: size } };
+  }
+}
+function syncControls() {
+  const e = texture().element;
+  const [name, params] = Object.entries(e.shape)[0];
+  if (['circle', 'rect', 'polygon', 'star'].includes(name)) {
+    inputs.shape.value = name;
+    inputs.size.value = params.diameter ?? params.width ?? params.outer;
+  }
+  inputs.kind.value = e.kind ?? 'bump';
+  inputs.depth.value = e.depth ?? 1;
+  inputs.profile.value = e.profile ?? 'flat';
+  inputs.pattern.value = typeof texture().pattern === 'string' ? texture().pattern : 'auto';
+}
+for (const id of ['shape', 'size']) {
+  inputs[id].addEventListener('change', () => edit((t) => {
+    t.element.shape = shapeOf(inputs.shape.value, Number(inputs.size.value));
+  }));
+}
+for (const id of ['kind', 'depth', 'profile']) {
+  inputs[id].addEventListener('change', () => edit((t) => {
+    t.element[id] = id === 'depth' ? Number(inputs.depth.value) : inputs[id].value;
+  }));
+}
+inputs.pattern.addEventListener('change', () => edit((t) => {
+  if (inputs.pattern.value === 'auto') delete t.pattern; else t.pattern = inputs.pattern.value;
+}));
+
+// ---- placing units ------------------------------------------------------------------------
+function round(x) { return Math.round(x * 1e4) / 1e4; }
+
+/** A unit at `point` (model frame of object `k`): the first, or a copy of the last. */
+function placeUnit(point, k = 0) {
+  return edit((t) => {
+    if (shown.length > 1 && !shown[k].label.startsWith('#')) t.object = shown[k].label;
+    t.demonstration.push({ at: point.map((x) => round(x * pointScale)) });
+    selected = t.demonstration.length - 1;
+  });
+}
+function deleteUnit() {
+  const d = texture().demonstration;
+  if (!d.length) return Promise.resolve();
+  const k = selected ?? d.length - 1;
+  selected = null;
+  return edit((t) => t.demonstration.splice(k, 1));
+}
+
+const raycaster = new THREE.Raycaster();
+let down = null;
+renderer.domElement.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+renderer.domElement.addEventListener('pointerup', (e) => {
+  if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4) return;
+  const r = renderer.domElement.getBoundingClientRect();
+  const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+  raycaster.setFromCamera(ndc, camera);
+  const hits = raycaster.intersectObjects(shown.map((s) => s.mesh), false);
+  if (!hits.length) return;
+  const k = shown.findIndex((s) => s.mesh === hits[0].object);
+  const local = shown[k].group.worldToLocal(hits[0].point.clone());
+  placeUnit(local.toArray(), k);
+});
+window.addEventListener('keydown', (e) => {
+  if (e.target.tagName === 'INPUT') return;
+  if (e.key === 'Delete' || e.key === 'Backspace') deleteUnit();
+  else if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'z') (e.shiftKey ? redo : undo)();
+  else if (e.key === 'f') fit();
+});
+
+// ---- suggestions --------------------------------------------------------------------------
+let last = { units: 0, region_faces: 0, dropped: 0, error: null, latency_ms: null, seconds: null };
+let pending = null; // the request in flight
+let queued = false; // an edit came while it was in flight
+
+/** Asks for a suggestion of the current hints; resolves once it is drawn. */
+function suggest() {
+  if (pending) {
+    queued = true;
+    return pending.then(() => (queued ? suggest() : undefined));
+  }
+  queued = false;
+  const started = performance.now();
+  const body = JSON.stringify(hints, null, 2);
+  pending = (async () => {
+    if (!texture().demonstration.length) {
+      clearOverlay();
+      last = { units: 0, region_faces: 0, dropped: 0, error: null, latency_ms: null, seconds: null };
+      show('click on the surface to place the first unit');
+      return;
+    }
+    const response = await fetch('suggest', { method: 'POST', body });
+    const answer = await response.json();
+    if (!response.ok) {
+      clearOverlay();
+      last = { ...last, units: 0, region_faces: 0, dropped: 0, error: answer.error };
+      show(answer.error.message, true);
+      return;
+    }
+    pointScale = answer.hints_per_model_unit;
+    draw(answer);
+    await new Promise((done) => requestAnimationFrame(() => { render(); done(); }));
+    const report = answer.report.textures;
+    last = {
+      units: report.reduce((n, t) => n + t.pattern.units, 0),
+      region_faces: report.reduce((n, t) => n + t.region.faces, 0),
+      dropped: report.reduce((n, t) => n + t.dropped.length, 0),
+      error: null,
+      latency_ms: performance.now() - started,
+      seconds: answer.seconds,
+    };
+    const t0 = report[0];
+    show(`${last.units} units (${t0.pattern.pattern}), region ${t0.region.method}: ${last.region_faces} faces, `
+      + `${last.dropped} dropped; suggested in ${(answer.seconds * 1000).toFixed(0)} ms on the server, `
+      + `${last.latency_ms.toFixed(0)} ms to the screen` + warnings(answer.report.warnings));
+  })().catch((e) => show(String(e), true)).finally(() => { pending = null; });
+  return pending;
+}
+function warnings(list) { return list.length ? `\nwarning: ${list.join('\nwarning: ')}` : ''; }
+function show(text, error = false) {
+  statusLine.textContent = text;
+  statusLine.classList.toggle('error', error);
+}
+
+function clearOverlay() {
+  for (const child of [...overlay.children]) {
+    overlay.remove(child);
+    child.geometry?.dispose();
+  }
+  for (const s of shown) s.region.visible = false;
+  render();
+}
+
+/** Draws a suggestion: the region tinted, each unit's outline, the demonstrated ones marked. */
+function draw(answer) {
+  clearOverlay();
+  const lift = 0.004 * modelBox.getSize(new THREE.Vector3()).length();
+  const groups = { unit: [], demonstrated: [], dropped: [] };
+  for (const t of answer.textures) {
+    const s = shown[t.object];
+    if (t.region_faces) {
+      const index = new Uint32Array(3 * t.region_faces.length);
+      const all = s.geometry.index.array;
+      t.region_faces.forEach((f, i) => index.set(all.subarray(3 * f, 3 * f + 3), 3 * i));
+      s.region.geometry.setIndex(new THREE.BufferAttribute(index, 1));
+      s.region.visible = true;
+    }
+    for (const u of t.units) {
+      const key = u.dropped ? 'dropped' : u.demonstrated !== null ? 'demonstrated' : 'unit';
+      const n = new THREE.Vector3(...u.normal).multiplyScalar(lift);
+      for (const piece of u.outline) {
+        for (let i = 0; i + 1 < piece.length; i++) {
+          const a = new THREE.Vector3(...piece[i]).add(n).applyMatrix4(s.group.matrix);
+          const b = new THREE.Vector3(...piece[i + 1]).add(n).applyMatrix4(s.group.matrix);
+          groups[key].push(a.x, a.y, a.z, b.x, b.y, b.z);
+        }
+      }
+    }
+  }
+  for (const [key, points] of Object.entries(groups)) {
+    if (!points.length) continue;
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.Float32BufferAttribute(points, 3));
+    overlay.add(new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ color: COLORS[key] })));
+  }
+}
+
+// ---- saving and applying ------------------------------------------------------------------
+async function post(route) {
+  const response = await fetch(route, { method: 'POST', body: JSON.stringify(hints, null, 2) });
+  const answer = await response.json();
+  if (!response.ok) {
+    show(answer.error.message, true);
+    throw new Error(answer.error.message);
+  }
+  return answer;
+}
+async function save() {
+  const answer = await post('save');
+  show(`saved ${answer.written.join(' and ')}`);
+  return answer;
+}
+async function apply() {
+  show('applying…');
+  const answer = await post('apply');
+  const report = answer.report;
+  const ok = report.verification.every((v) => v.ok);
+  show(`${ok ? 'verified' : 'FAILED verification'}: wrote ${answer.output}`
+    + ` (${report.textures.reduce((n, t) => n + t.pattern.units, 0)} units)` + warnings(report.warnings));
+  return report;
+}
+document.getElementById('fit').addEventListener('click', fit);
+document.getElementById('undo').addEventListener('click', undo);
+document.getElementById('redo').addEventListener('click', redo);
+document.getElementById('delete').addEventListener('click', deleteUnit);
+document.getElementById('save').addEventListener('click', () => save().catch(() => {}));
+document.getElementById('apply').addEventListener('click', () => apply().catch(() => {}));
+
+// ---- the automation object ----------------------------------------------------------------
+window.tabby = {
+  /** A unit at the model-frame point `p` of the first object; resolves once suggested. */
+  placeAt: (p, object = 0) => placeUnit(p, object),
+  /** The current hints, and the last suggestion's counts. */
+  state: () => ({
+    hints: JSON.parse(JSON.stringify(hints)),
+    units: last.units, region_faces: last.region_faces, dropped: last.dropped,
+    error: last.error, latency_ms: last.latency_ms, server_seconds: last.seconds,
+    frames,
+  }),
+  save, apply, undo, redo, fit,
+  /** Resolves once no suggestion is in flight. */
+  idle: () => (pending ?? Promise.resolve()),
+  /** Renders `n` frames turning the view about the model; resolves with the mean frame time in ms. */
+  orbitFrames: async (n = 30) => {
+    const started = performance.now();
+    for (let i = 0; i < n; i++) {
+      camera.position.sub(controls.target).applyAxisAngle(new THREE.Vector3(0, 0, 1), 0.05).add(controls.target);
+      controls.update();
+      render();
+      renderer.getContext().finish();
+    }
+    return (performance.now() - started) / n;
+  },
+  ready: false,
+};
+
+// ---- start --------------------------------------------------------------------------------
+(async () => {
+  session = await (await fetch('session')).json();
+  document.getElementById('model').textContent = session.model;
+  document.title = `tabby edit: ${session.model}`;
+  const objects = decodeMesh(await (await fetch('mesh')).arrayBuffer());
+  modelBox = addObjects(objects);
+  resize();
+  fit();
+  const existing = await fetch('hints');
+  hints = existing.ok ? await existing.json() : newHints();
+  pointScale = session.unit_mm; // new hints are in mm; a loaded file's suggestion corrects it
+  syncControls();
+  await suggest();
+  window.tabby.ready = true;
+})().catch((e) => show(`cannot load the model: ${e}`, true));

@@ -1,0 +1,393 @@
+//! An editing session: one model kept loaded between suggestions, for `tabby edit`.
+//!
+//! The editor asks "what would `apply` do with these hints?" after every edit of the
+//! demonstration. [`Session::suggest`] answers with the same stages as `tabby suggest` and
+//! `tabby apply` ([`super::plan`], [`super::stage::make`], through [`super::each_texture`]),
+//! but re-runs only the stages whose inputs changed (DESIGN.md, "The editor"):
+//!
+//! 1. **Once per session** ([`Session::open`]): the model file is read and every object welded
+//!    (what [`Session::objects`] shows).
+//! 2. **Once per textured object**, at the first suggestion that names it: the object is
+//!    validated as a solid (the self-intersection search is the slowest check), and its BVH
+//!    and adjacency are built.
+//! 3. **Once per region**: a region's chart is kept in a [`ChartCache`], keyed by the
+//!    region's faces and the first demonstrated point (which places the chart's cut); adding
+//!    or moving a later unit, or changing the shape, kind, depth or pattern, reuses it.
+//! 4. **Every suggestion**: the hints are parsed, the demonstration projected, the region
+//!    selected, the pattern inferred, and the geometry made once as `apply` makes it, to
+//!    learn which units it would drop. Every unit's centre, normal and outline are lifted
+//!    from the chart to the surface ([`lift`]) for drawing.
+//!
+//! A second texture on the same object works on the first one's result, as in `apply`, so
+//! only the first texture on an object reuses the cached BVH, adjacency and charts.
+//!
+//! # Complexity
+//! Per suggestion: parsing and projection O(k log n) for k demonstrated points on n faces;
+//! copying the cached BVH and adjacency O(n); region selection as its method; a cached chart
+//! O(r) to find and copy for a region of r faces, else one ARAP solve; the pattern and the
+//! geometry as in `apply`; lifting O(u·s) for u units of s outline vertices each.
+//!
+//! # Errors
+//! [`PipelineError`], as `tabby suggest` reports it: bad hints, an object that is not a solid,
+//! a point off the surface, a region, chart or pattern that cannot be made.
+
+pub mod lift;
+
+use super::model::{self, Source, Target};
+use super::plan::plan_texture_reusing;
+use super::report::{HintsSource, Timings, Tool};
+use super::stage::{Textured, make};
+use super::suggest::SuggestReport;
+use super::{Before, HintsText, Loaded, ObjectJob, PipelineError, RunOptions, each_texture};
+use crate::hints;
+use crate::io::{Format, ReadError, Unit};
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::weld::{WeldOptions, weld};
+use crate::mesh::{Mesh, Vec3};
+use crate::param::{Chart, ChartError};
+use lift::ChartLift;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How many charts a [`ChartCache`] keeps per object. Default of the cache: 4.
+pub const CHARTS_KEPT: usize = 4;
+
+/// The charts made of one mesh's regions, most recently used last.
+#[derive(Default)]
+pub struct ChartCache {
+    entries: Vec<ChartEntry>,
+    /// How many charts were found here rather than made.
+    pub hits: usize,
+    /// How many charts were made.
+    pub misses: usize,
+}
+
+struct ChartEntry {
+    faces: Vec<u32>,
+    /// The first demonstrated point, bit for bit: it decides where the chart is cut.
+    avoid: [u64; 3],
+    chart: Chart,
+}
+
+impl ChartCache {
+    /// The chart of the region `faces` charted away from `avoid`: a copy of the one kept, or
+    /// the one `make` makes, which is then kept (the least recently used one leaves beyond
+    /// [`CHARTS_KEPT`]).
+    ///
+    /// # Errors
+    /// What `make` returns; an error is not kept.
+    pub fn get_or_make(
+        &mut self,
+        faces: &[u32],
+        avoid: Vec3,
+        make: impl FnOnce() -> Result<Chart, ChartError>,
+    ) -> Result<Chart, ChartError> {
+        let avoid = avoid.to_array().map(f64::to_bits);
+        if let Some(k) = (self.entries.iter()).position(|e| e.avoid == avoid && e.faces == faces) {
+            let entry = self.entries.remove(k);
+            let chart = entry.chart.clone();
+            self.entries.push(entry);
+            self.hits += 1;
+            return Ok(chart);
+        }
+        let chart = make()?;
+        self.misses += 1;
+        if self.entries.len() == CHARTS_KEPT {
+            self.entries.remove(0);
+        }
+        self.entries.push(ChartEntry {
+            faces: faces.to_vec(),
+            avoid,
+            chart: chart.clone(),
+        });
+        Ok(chart)
+    }
+}
+
+/// What planning takes from an earlier suggestion on the same, unchanged mesh.
+pub struct Reuse<'a> {
+    /// The mesh's BVH.
+    pub bvh: &'a Bvh,
+    /// The mesh's adjacency.
+    pub adjacency: &'a Adjacency,
+    /// Its regions' charts.
+    pub charts: &'a mut ChartCache,
+}
+
+/// An object of the session's model: its welded mesh, and once a suggestion named it, what
+/// texturing it needs.
+struct SessionObject {
+    welded: Mesh,
+    solid: Option<Solid>,
+}
+
+/// A validated object's cached state.
+struct Solid {
+    before: Before,
+    bvh: Bvh,
+    adjacency: Adjacency,
+    charts: ChartCache,
+}
+
+/// An object as the editor shows it.
+pub struct ShownObject<'a> {
+    /// Its name, or `#id`, or `#index`, as errors name it.
+    pub label: &'a str,
+    /// Its welded mesh, in its own frame.
+    pub mesh: &'a Mesh,
+    /// Where the build plate holds it (its first build item; the identity for STL and OBJ).
+    pub placement: glam::DAffine3,
+}
+
+/// One model, loaded once, answering suggestions for hints that change.
+pub struct Session {
+    model_path: PathBuf,
+    hints_path: PathBuf,
+    format: Format,
+    /// The unit the file states (a 3MF's), before the hints' `model_units`.
+    stored_unit: Unit,
+    /// The model as read; lent to each suggestion and given back.
+    source: Option<Source>,
+    /// Its objects as read, in the file's order; lent to each suggestion and given back.
+    targets: Vec<Target>,
+    objects: Vec<SessionObject>,
+}
+
+/// One texture of a live suggestion, ready to draw.
+#[derive(Clone, Debug, Serialize)]
+pub struct LiveTexture {
+    /// The object (an index into [`Session::objects`]).
+    pub object: usize,
+    /// The region's faces, as indices into the shown object's mesh; `None` when an earlier
+    /// texture on the same object changed its mesh.
+    pub region_faces: Option<Vec<u32>>,
+    /// Every unit the pattern placed, in the report's order.
+    pub units: Vec<LiveUnit>,
+}
+
+/// One placed unit on the surface, in the object's frame and the model's unit.
+#[derive(Clone, Debug, Serialize)]
+pub struct LiveUnit {
+    /// Its centre on the surface.
+    pub center: [f64; 3],
+    /// The surface's outward normal there.
+    pub normal: [f64; 3],
+    /// Its outline on the surface: pieces of polyline, closed where a piece is the whole ring
+    /// (its first point repeated at the end); a piece ends where the outline leaves the chart.
+    pub outline: Vec<Vec<[f64; 3]>>,
+    /// The demonstrated unit it is (from 0), if it is one.
+    pub demonstrated: Option<usize>,
+    /// `apply` would drop it (the report's `dropped` says why).
+    pub dropped: bool,
+}
+
+/// A suggestion for the editor: the report `tabby suggest --json` prints, and each texture's
+/// units on the surface.
+#[derive(Clone, Debug, Serialize)]
+pub struct LiveSuggestion {
+    /// As `tabby suggest --json`.
+    pub report: SuggestReport,
+    /// Per texture, what to draw.
+    pub textures: Vec<LiveTexture>,
+    /// The hints' length per model length: a point in the model's frame times this is the
+    /// point as the hints write it.
+    pub hints_per_model_unit: f64,
+    /// Charts taken from the cache, and made, over the session so far.
+    pub charts_reused: usize,
+    /// Charts made over the session so far.
+    pub charts_made: usize,
+    /// The suggestion's own time, in seconds.
+    pub seconds: f64,
+}
+
+impl Session {
+    /// Reads the model at `model_path` (as `apply` does, within `options.limits`) and welds
+    /// its objects. Its hints file is the sidecar beside it.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] for a model that cannot be read.
+    pub fn open(model_path: &Path, options: &RunOptions) -> Result<Session, PipelineError> {
+        let format = Format::from_path(model_path).ok_or_else(|| ReadError::UnknownFormat {
+            path: model_path.to_owned(),
+        })?;
+        let (source, targets, stored_unit) = model::read(model_path, format, options.limits.model)?;
+        let objects = (targets.iter())
+            .map(|t| SessionObject {
+                welded: weld(&t.mesh, &WeldOptions::DEFAULT).mesh,
+                solid: None,
+            })
+            .collect();
+        Ok(Session {
+            model_path: model_path.to_owned(),
+            hints_path: hints::sidecar_path(model_path),
+            format,
+            stored_unit,
+            source: Some(source),
+            targets,
+            objects,
+        })
+    }
+
+    /// The model file.
+    pub fn model_path(&self) -> &Path {
+        &self.model_path
+    }
+
+    /// The hints file the session's hints belong to: the sidecar beside the model.
+    pub fn hints_path(&self) -> &Path {
+        &self.hints_path
+    }
+
+    /// The model's objects, welded, as the editor shows them.
+    pub fn objects(&self) -> impl Iterator<Item = ShownObject<'_>> {
+        (self.targets.iter().zip(&self.objects)).map(|(t, o)| ShownObject {
+            label: &t.label,
+            mesh: &o.welded,
+            placement: t.placements.first().copied().unwrap_or_default(),
+        })
+    }
+
+    /// The model's unit in millimetres, when hints do not say otherwise (`model_units`).
+    pub fn model_unit_mm(&self) -> f64 {
+        match self.format {
+            Format::ThreeMf => self.stored_unit.in_mm(),
+            _ => Unit::default().in_mm(),
+        }
+    }
+
+    /// What `apply` would do with the hints `text` (the text of a hints file, read as if it
+    /// were the sidecar beside the model): as [`super::suggest()`] without its preview, with
+    /// every unit lifted to the surface.
+    ///
+    /// # Errors
+    /// See the [module documentation](self).
+    pub fn suggest(
+        &mut self,
+        text: &str,
+        options: &RunOptions,
+    ) -> Result<LiveSuggestion, PipelineError> {
+        let started = Instant::now();
+        let options = &RunOptions {
+            separate_volume: false,
+            ..*options
+        };
+        let mut loaded = self.lend(text)?;
+        let mut timings = Timings::default();
+        let mut warnings = Vec::new();
+        let mut live = Vec::new();
+        let mut fresh = vec![true; self.objects.len()];
+        let objects = &mut self.objects;
+        let result = each_texture(
+            &mut loaded,
+            &self.hints_path,
+            options,
+            &mut timings,
+            &mut warnings,
+            &mut |mesh, job, timings, warnings| {
+                let shown = std::mem::replace(&mut fresh[job.object], false);
+                let reuse = (objects[job.object].solid.as_mut())
+                    .filter(|_| shown)
+                    .map(|s| Reuse {
+                        bvh: &s.bvh,
+                        adjacency: &s.adjacency,
+                        charts: &mut s.charts,
+                    });
+                let plan = plan_texture_reusing(&mesh, reuse, job, options, timings, warnings)?;
+                let made: Textured = make(&mesh, job, &plan, options)?;
+                let lift = ChartLift::new(&mesh, &plan.chart);
+                let units = lift.units(&plan, &made.report.dropped);
+                live.push(LiveTexture {
+                    object: job.object,
+                    region_faces: shown.then(|| plan.chart.faces.clone()),
+                    units,
+                });
+                Ok(made)
+            },
+        );
+        let hints_file = self.give_back(loaded);
+        let textures = result?;
+        let (charts_reused, charts_made) = (self.objects.iter())
+            .filter_map(|o| o.solid.as_ref())
+            .fold((0, 0), |(h, m), s| (h + s.charts.hits, m + s.charts.misses));
+        let unit = hints_file.model_unit(self.format, self.stored_unit)?;
+        Ok(LiveSuggestion {
+            report: SuggestReport {
+                tool: Tool::THIS,
+                model: self.model_path.display().to_string(),
+                hints: HintsSource {
+                    path: self.hints_path.display().to_string(),
+                    sha256: hints_file.hash.clone(),
+                },
+                textures,
+                warnings,
+                timings,
+            },
+            textures: live,
+            hints_per_model_unit: 1.0 / hints_file.scale_to(unit),
+            charts_reused,
+            charts_made,
+            seconds: started.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Parses the hints `text`, validates the objects they texture (once per object), and
+    /// lends the model and its objects to a run.
+    fn lend(&mut self, text: &str) -> Result<Loaded, PipelineError> {
+        let hints_file = hints::parse(text, &self.hints_path)?;
+        let unit = hints_file.model_unit(self.format, self.stored_unit)?;
+        let hints = hints_file.in_unit(unit);
+        let located = HintsText {
+            text,
+            path: &self.hints_path,
+        };
+        let mut assignment = Vec::with_capacity(hints.textures.len());
+        for (i, t) in hints.textures.iter().enumerate() {
+            let k = model::pick_object(&self.targets, t.object.as_ref(), &located, i)?;
+            if self.objects[k].solid.is_none() {
+                let (welded, before) = super::weld_solid(&self.targets[k], &self.model_path)?;
+                self.objects[k] = SessionObject {
+                    solid: Some(Solid {
+                        before,
+                        bvh: Bvh::new(&welded),
+                        adjacency: Adjacency::new(&welded),
+                        charts: ChartCache::default(),
+                    }),
+                    welded,
+                };
+            }
+            assignment.push(k);
+        }
+        let source = self.source.take().expect("the session holds its model");
+        let objects = std::mem::take(&mut self.targets)
+            .into_iter()
+            .zip(&self.objects)
+            .enumerate()
+            .map(|(k, (target, o))| {
+                let mut job = ObjectJob::new(target);
+                if let Some(solid) = o.solid.as_ref().filter(|_| assignment.contains(&k)) {
+                    job.mesh = Some(o.welded.clone());
+                    job.before = Some(solid.before);
+                }
+                job
+            })
+            .collect();
+        Ok(Loaded {
+            text: text.to_owned(),
+            hints_file,
+            hints,
+            source,
+            objects,
+            unit,
+            assignment,
+        })
+    }
+
+    /// Takes the model and its objects back from a run, returning the hints it read.
+    fn give_back(&mut self, loaded: Loaded) -> hints::Hints {
+        self.source = Some(loaded.source);
+        self.targets = loaded.objects.into_iter().map(|o| o.target).collect();
+        loaded.hints_file
+    }
+}
