@@ -19,6 +19,8 @@ mod suite {
     mod cli;
     mod confinement;
     mod convert_external;
+    mod edit_browser;
+    mod edit_page;
     mod edit_server;
     mod examples;
     mod freecad_macro;

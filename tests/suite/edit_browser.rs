@@ -1,0 +1,123 @@
+//! `tabby edit` in a real browser: headless Chromium (software WebGL, SwiftShader) driven by
+//! Selenium through `tests/browser/edit_grip.py`, on the grip example without its hints.
+//!
+//! The page places the grip's three demonstrated units through `window.tabby.placeAt`,
+//! saves and applies; the saved sidecar must give `tabby suggest` the unit count the page
+//! showed, and the applied 3MF must pass `tabby check`, lib3mf's strict reader and trimesh.
+//! Screenshots of each step are kept in `target/tmp/edit_browser/`; the edit-to-suggestion
+//! latencies and orbit frame times the page measured are printed (not asserted).
+
+use crate::common::editor::EditorProcess;
+use crate::common::{self, root};
+use serde_json::Value;
+
+#[test]
+fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
+    let (Some(_), Some(_)) = (common::program("chromium"), common::program("chromedriver")) else {
+        return;
+    };
+    let Some(python) = common::python_with(&["selenium"]) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("grip.stl");
+    std::fs::copy(root().join("examples/grip/grip.stl"), &model).unwrap();
+    let shots = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("edit_browser");
+    std::fs::create_dir_all(&shots).unwrap();
+    let editor = EditorProcess::start(&model, &[], &dir.path().join("edit-stderr.txt"));
+
+    // The grip's own demonstration (examples/grip/grip.tabby.json): on its outer wall.
+    let example: Value = serde_json::from_slice(
+        &std::fs::read(root().join("examples/grip/grip.tabby.json")).unwrap(),
+    )
+    .unwrap();
+    let points: Vec<Value> = (example["textures"][0]["demonstration"].as_array().unwrap())
+        .iter()
+        .map(|d| d["at"].clone())
+        .collect();
+    assert_eq!(points.len(), 3);
+    let run = std::process::Command::new(python)
+        .arg(root().join("tests/browser/edit_grip.py"))
+        .arg(&editor.url)
+        .arg(&shots)
+        .arg(Value::from(points.clone()).to_string())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    if run.status.code() == Some(3) {
+        common::missing::<()>(&format!("the browser test's tools ({})", stderr.trim()));
+        return;
+    }
+    assert!(run.status.success(), "{stderr}");
+    let page: Value = serde_json::from_slice(&run.stdout).unwrap();
+    println!(
+        "browser: {}; edit-to-suggestion latency per placement (ms): {}; orbit frame (ms): {}",
+        page["renderer"], page["latencies_ms"], page["orbit_frame_ms"]
+    );
+
+    // The page's hints hold the three points as placed, and are what it saved.
+    let state = &page["state"];
+    let sidecar = model.with_extension("tabby.json");
+    let saved: Value = serde_json::from_slice(&std::fs::read(&sidecar).unwrap()).unwrap();
+    assert_eq!(saved, state["hints"]);
+    let placed: Vec<Value> = (saved["textures"][0]["demonstration"].as_array().unwrap())
+        .iter()
+        .map(|d| d["at"].clone())
+        .collect();
+    assert_eq!(placed, points);
+
+    // `tabby suggest` on the saved sidecar: the unit count the page showed.
+    let out = common::tabby()
+        .args(["suggest", "--json"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let units = suggested["textures"][0]["pattern"]["units"]
+        .as_u64()
+        .unwrap();
+    assert!(
+        units > 3,
+        "three demonstrated units make a lattice: {units}"
+    );
+    assert_eq!(state["units"].as_u64(), Some(units));
+    assert_eq!(
+        state["dropped"].as_u64(),
+        Some(
+            suggested["textures"][0]["dropped"]
+                .as_array()
+                .unwrap()
+                .len() as u64
+        )
+    );
+    assert_eq!(page["unit_counts"][2].as_u64(), Some(units));
+
+    // The page's "Apply" ran `apply` on those hints: the 3MF is sound.
+    assert_eq!(page["applied"]["ok"], true);
+    assert_eq!(page["applied"]["units"].as_u64(), Some(units));
+    let textured = model.with_extension("textured.3mf");
+    let check = common::tabby()
+        .arg("check")
+        .arg(&textured)
+        .output()
+        .unwrap();
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    common::assert_valid_3mf(std::slice::from_ref(&textured));
+    for shot in [
+        "edit-0-loaded.png",
+        "edit-3-placed.png",
+        "edit-4-applied.png",
+    ] {
+        let bytes = std::fs::read(shots.join(shot)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
+    }
+}
