@@ -32,7 +32,7 @@
 //! | `GET /session` | the model's name, unit and objects, and whether a sidecar exists |
 //! | `GET /mesh` | the welded objects in the binary form of [`wire`] |
 //! | `GET /hints` | the sidecar's text (404 when there is none) |
-//! | `POST /suggest` | hints text in, a [`LiveSuggestion`](crate::pipeline::session::LiveSuggestion) out |
+//! | `POST /suggest` | hints text in, a [`LiveSuggestion`](crate::pipeline::session::LiveSuggestion) out; `?plan` for the plan alone ([`Detail::Plan`](crate::pipeline::session::Detail)), without the geometry that tells the dropped units |
 //! | `POST /save` | hints text in; written as the sidecar (or into `--to-folder`, with the model) |
 //! | `POST /apply` | hints text in; saved as `/save` does, then applied: the 3MF and report beside the model; the report out |
 //!

@@ -13,7 +13,7 @@ use crate::failure::{ErrorKind, ErrorRecord, Exit};
 use crate::hints;
 use crate::io::atomic;
 use crate::io::file::{self, FileError, FileLimits};
-use crate::pipeline::session::Session;
+use crate::pipeline::session::{Detail, Session};
 use crate::pipeline::{self, PipelineError, RunOptions};
 use serde::Serialize;
 use std::io::Read;
@@ -150,7 +150,10 @@ pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) 
                 content_type: "text/plain",
                 body: format!("/{}/", context.token).into_bytes(),
             }),
-            Some(rest) => route(&mut request, rest, context),
+            Some(rest) => {
+                let query = url.split_once('?').map_or("", |(_, q)| q);
+                route(&mut request, rest, query, context)
+            }
         },
     };
     let (status, content_type, body) = match reply {
@@ -189,7 +192,12 @@ pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) 
 }
 
 /// Runs the route `rest` (the path after the token).
-fn route(request: &mut tiny_http::Request, rest: &str, c: Context) -> Result<Reply, Failure> {
+fn route(
+    request: &mut tiny_http::Request,
+    rest: &str,
+    query: &str,
+    c: Context,
+) -> Result<Reply, Failure> {
     use tiny_http::Method::{Get, Post};
     let method = request.method().clone();
     if let Some((_, content_type, text)) = STATIC.iter().find(|(p, _, _)| *p == rest) {
@@ -212,7 +220,12 @@ fn route(request: &mut tiny_http::Request, rest: &str, c: Context) -> Result<Rep
         ("hints", Get) => read_hints(c.folders),
         ("suggest", Post) => {
             let text = body(request, c.max_body)?;
-            let live = (c.session.suggest(&text, &RunOptions::DEFAULT))
+            let detail = if query.split('&').any(|q| q == "plan") {
+                Detail::Plan
+            } else {
+                Detail::Geometry
+            };
+            let live = (c.session.suggest(&text, detail, &RunOptions::DEFAULT))
                 .map_err(|e| Failure::pipeline(&e))?;
             Ok(Reply::json(&live))
         }

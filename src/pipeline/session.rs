@@ -14,9 +14,14 @@
 //!    region's faces and the first demonstrated point (which places the chart's cut); adding
 //!    or moving a later unit, or changing the shape, kind, depth or pattern, reuses it.
 //! 4. **Every suggestion**: the hints are parsed, the demonstration projected, the region
-//!    selected, the pattern inferred, and the geometry made once as `apply` makes it, to
-//!    learn which units it would drop. Every unit's centre, normal and outline are lifted
-//!    from the chart to the surface ([`lift`]) for drawing.
+//!    selected, the pattern inferred, and (with [`Detail::Geometry`]) the geometry made once
+//!    as `apply` makes it, to learn which units it would drop. Every unit's centre, normal and
+//!    outline are lifted from the chart to the surface ([`lift`]) for drawing.
+//!
+//! Making the geometry is most of a suggestion's time on a large model, so the editor asks
+//! for [`Detail::Plan`] first after each edit, draws it, and then asks for the geometry's
+//! verdict. A plan-only suggestion knows no dropped units, and a later texture on the same
+//! object is planned on the mesh without the earlier one's geometry.
 //!
 //! A second texture on the same object works on the first one's result, as in `apply`, so
 //! only the first texture on an object reuses the cached BVH, adjacency and charts.
@@ -106,6 +111,16 @@ impl ChartCache {
     }
 }
 
+/// How much of `apply` a suggestion runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Only the plan: the region, its chart and every unit's place.
+    Plan,
+    /// The plan and the geometry, made as `apply` makes it (without verification), to tell
+    /// which units `apply` would drop: what `tabby suggest` does.
+    Geometry,
+}
+
 /// What planning takes from an earlier suggestion on the same, unchanged mesh.
 pub struct Reuse<'a> {
     /// The mesh's BVH.
@@ -191,6 +206,8 @@ pub struct LiveSuggestion {
     pub report: SuggestReport,
     /// Per texture, what to draw.
     pub textures: Vec<LiveTexture>,
+    /// Whether the geometry was made, so that `dropped` is known.
+    pub geometry: bool,
     /// The hints' length per model length: a point in the model's frame times this is the
     /// point as the hints write it.
     pub hints_per_model_unit: f64,
@@ -266,6 +283,7 @@ impl Session {
     pub fn suggest(
         &mut self,
         text: &str,
+        detail: Detail,
         options: &RunOptions,
     ) -> Result<LiveSuggestion, PipelineError> {
         let started = Instant::now();
@@ -295,15 +313,28 @@ impl Session {
                         charts: &mut s.charts,
                     });
                 let plan = plan_texture_reusing(&mesh, reuse, job, options, timings, warnings)?;
-                let made: Textured = make(&mesh, job, &plan, options)?;
-                let lift = ChartLift::new(&mesh, &plan.chart);
-                let units = lift.units(&plan, &made.report.dropped);
+                let made = match detail {
+                    Detail::Geometry => {
+                        let t = Instant::now();
+                        let made = make(&mesh, job, &plan, options)?;
+                        timings.texture += t.elapsed().as_secs_f64();
+                        Some(made)
+                    }
+                    Detail::Plan => None,
+                };
+                let dropped = made.as_ref().map_or(&[][..], |m| &m.report.dropped[..]);
+                let units = ChartLift::new(&mesh, &plan.chart).units(&plan, dropped);
                 live.push(LiveTexture {
                     object: job.object,
                     region_faces: shown.then(|| plan.chart.faces.clone()),
                     units,
                 });
-                Ok(made)
+                Ok(made.unwrap_or(Textured {
+                    mesh,
+                    report: plan.report,
+                    part: None,
+                    faces: None,
+                }))
             },
         );
         let hints_file = self.give_back(loaded);
@@ -325,6 +356,7 @@ impl Session {
                 timings,
             },
             textures: live,
+            geometry: detail == Detail::Geometry,
             hints_per_model_unit: 1.0 / hints_file.scale_to(unit),
             charts_reused,
             charts_made,

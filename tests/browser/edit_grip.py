@@ -82,10 +82,13 @@ def main():
             placed = call(driver, f"window.tabby.placeAt({json.dumps(p)})")
             if "error" in placed:
                 raise RuntimeError(placed["error"])
+            call(driver, "window.tabby.idle()")
             state = driver.execute_script("return window.tabby.state();")
             if state["error"]:
                 raise RuntimeError(json.dumps(state["error"]))
-            latencies.append(state["latency_ms"])
+            latencies.append(
+                {"plan": state["latency_ms"], "geometry": state["geometry_latency_ms"]}
+            )
             counts.append(state["units"])
             driver.save_screenshot(os.path.join(out, f"edit-{k + 1}-placed.png"))
         result["state"] = driver.execute_script("return window.tabby.state();")

@@ -51,7 +51,7 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
     assert!(run.status.success(), "{stderr}");
     let page: Value = serde_json::from_slice(&run.stdout).unwrap();
     println!(
-        "browser: {}; edit-to-suggestion latency per placement (ms): {}; orbit frame (ms): {}",
+        "browser: {}; edit-to-suggestion latency per placement (ms, to the drawn plan and to the drawn dropped units): {}; orbit frame (ms): {}",
         page["renderer"], page["latencies_ms"], page["orbit_frame_ms"]
     );
 
@@ -96,6 +96,7 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
         )
     );
     assert_eq!(page["unit_counts"][2].as_u64(), Some(units));
+    assert_eq!(state["geometry"], true);
 
     // The page's "Apply" ran `apply` on those hints: the 3MF is sound.
     assert_eq!(page["applied"]["ok"], true);

@@ -301,6 +301,17 @@ fn suggestions_are_tabby_suggests_and_reuse_the_chart() {
         (Some(1), Some(1))
     );
     assert_eq!(second["report"]["textures"][0]["units"], theirs["units"]);
+    // The plan alone: the same units, the geometry not made.
+    let plan = editor.post("suggest?plan", &hints).json();
+    assert_eq!(
+        (plan["geometry"].as_bool(), first["geometry"].as_bool()),
+        (Some(false), Some(true))
+    );
+    assert_eq!(plan["report"]["textures"][0]["units"], theirs["units"]);
+    assert_eq!(
+        plan["textures"][0]["units"].as_array().unwrap().len(),
+        units.len()
+    );
 }
 
 #[test]

@@ -3,8 +3,10 @@
 // unit drawn here comes from POST suggest, which runs the code of `tabby suggest`.
 //
 // window.tabby, for tests and scripts (see the README's editor section):
-//   placeAt([x, y, z]) -> Promise   a unit at that model-frame point, as a click there would
+//   placeAt([x, y, z]) -> Promise   a unit at that model-frame point, as a click there would;
+//                                   resolves once the new plan is drawn
 //   state()            -> object    the hints, and the suggestion's unit, region and dropped counts
+//   idle()             -> Promise   resolves once the last edit's dropped units are known
 //   save()             -> Promise   as the Save button; resolves once written
 //   apply()            -> Promise   as the Apply button; resolves with the report
 
@@ -258,53 +260,72 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'f') fit();
 });
 
-// ---- suggestions --------------------------------------------------------------------------
-let last = { units: 0, region_faces: 0, dropped: 0, error: null, latency_ms: null, seconds: null };
-let pending = null; // the request in flight
-let queued = false; // an edit came while it was in flight
+// ---- suggestions ----------------------------------------------------------------------------
+// After each edit the page asks for the plan alone (POST suggest?plan: the region and every
+// unit, quick), draws it, then asks for the geometry's verdict (POST suggest: which units
+// `apply` would drop) and draws that. Requests go one at a time; one that a newer edit has
+// made stale is skipped.
+const empty = { units: 0, region_faces: 0, dropped: 0, geometry: false, error: null, latency_ms: null, seconds: null };
+let last = { ...empty };
+let queue = Promise.resolve(); // the requests in order
+let settled = Promise.resolve(); // the last edit's geometry
+let generation = 0; // edits so far
 
-/** Asks for a suggestion of the current hints; resolves once it is drawn. */
+/** Asks for a suggestion of the current hints; resolves once its plan is drawn. */
 function suggest() {
-  if (pending) {
-    queued = true;
-    return pending.then(() => (queued ? suggest() : undefined));
-  }
-  queued = false;
+  generation += 1;
+  const mine = generation;
   const started = performance.now();
   const body = JSON.stringify(hints, null, 2);
-  pending = (async () => {
+  const planned = (queue = queue.then(() => ask('suggest?plan', body, mine, started)));
+  settled = (queue = queue.then((ok) => (ok ? ask('suggest', body, mine, started) : false)));
+  return planned.then(() => undefined);
+}
+
+/** One suggestion request for edit `mine`, drawn; resolves with whether it succeeded. */
+async function ask(route, body, mine, started) {
+  if (mine !== generation) return false;
+  try {
     if (!texture().demonstration.length) {
       clearOverlay();
-      last = { units: 0, region_faces: 0, dropped: 0, error: null, latency_ms: null, seconds: null };
+      last = { ...empty };
       show('click on the surface to place the first unit');
-      return;
+      return false;
     }
-    const response = await fetch('suggest', { method: 'POST', body });
+    const response = await fetch(route, { method: 'POST', body });
     const answer = await response.json();
+    if (mine !== generation) return false;
     if (!response.ok) {
       clearOverlay();
-      last = { ...last, units: 0, region_faces: 0, dropped: 0, error: answer.error };
+      last = { ...empty, error: answer.error };
       show(answer.error.message, true);
-      return;
+      return false;
     }
     pointScale = answer.hints_per_model_unit;
     draw(answer);
     await new Promise((done) => requestAnimationFrame(() => { render(); done(); }));
     const report = answer.report.textures;
+    const latency = performance.now() - started;
     last = {
       units: report.reduce((n, t) => n + t.pattern.units, 0),
       region_faces: report.reduce((n, t) => n + t.region.faces, 0),
       dropped: report.reduce((n, t) => n + t.dropped.length, 0),
+      geometry: answer.geometry,
       error: null,
-      latency_ms: performance.now() - started,
+      latency_ms: answer.geometry ? last.latency_ms : latency,
+      geometry_latency_ms: answer.geometry ? latency : null,
       seconds: answer.seconds,
     };
     const t0 = report[0];
     show(`${last.units} units (${t0.pattern.pattern}), region ${t0.region.method}: ${last.region_faces} faces, `
-      + `${last.dropped} dropped; suggested in ${(answer.seconds * 1000).toFixed(0)} ms on the server, `
-      + `${last.latency_ms.toFixed(0)} ms to the screen` + warnings(answer.report.warnings));
-  })().catch((e) => show(String(e), true)).finally(() => { pending = null; });
-  return pending;
+      + (answer.geometry ? `${last.dropped} dropped` : 'checking which units can be made…')
+      + `; shown ${last.latency_ms.toFixed(0)} ms after the edit`
+      + (answer.geometry ? `, checked after ${latency.toFixed(0)} ms` : '') + warnings(answer.report.warnings));
+    return true;
+  } catch (e) {
+    show(String(e), true);
+    return false;
+  }
 }
 function warnings(list) { return list.length ? `\nwarning: ${list.join('\nwarning: ')}` : ''; }
 function show(text, error = false) {
@@ -394,12 +415,12 @@ window.tabby = {
   state: () => ({
     hints: JSON.parse(JSON.stringify(hints)),
     units: last.units, region_faces: last.region_faces, dropped: last.dropped,
-    error: last.error, latency_ms: last.latency_ms, server_seconds: last.seconds,
-    frames,
+    geometry: last.geometry, error: last.error, latency_ms: last.latency_ms,
+    geometry_latency_ms: last.geometry_latency_ms ?? null, server_seconds: last.seconds, frames,
   }),
   save, apply, undo, redo, fit,
-  /** Resolves once no suggestion is in flight. */
-  idle: () => (pending ?? Promise.resolve()),
+  /** Resolves once the last edit's suggestion, geometry included, is drawn. */
+  idle: () => settled.then(() => undefined),
   /** Renders `n` frames turning the view about the model; resolves with the mean frame time in ms. */
   orbitFrames: async (n = 30) => {
     const started = performance.now();
@@ -428,5 +449,6 @@ window.tabby = {
   pointScale = session.unit_mm; // new hints are in mm; a loaded file's suggestion corrects it
   syncControls();
   await suggest();
+  await settled;
   window.tabby.ready = true;
 })().catch((e) => show(`cannot load the model: ${e}`, true));
