@@ -83,7 +83,7 @@ impl Default for EditOptions {
 pub enum EditError {
     /// The model cannot be read.
     #[error(transparent)]
-    Model(#[from] PipelineError),
+    Model(Box<PipelineError>),
     /// The address cannot be bound.
     #[error("cannot listen on {addr}: {message}")]
     Bind {
@@ -122,7 +122,8 @@ impl Editor {
     /// See [`EditError`].
     pub fn bind(model: &Path, options: &EditOptions) -> Result<Editor, EditError> {
         let folders = Folders::new(model, options.to_folder.as_deref())?;
-        let session = Session::open(model, &RunOptions::DEFAULT)?;
+        let session = Session::open(model, &RunOptions::DEFAULT)
+            .map_err(|e| EditError::Model(Box::new(e)))?;
         let token = guard::random_token().map_err(EditError::Random)?;
         let server = tiny_http::Server::http(options.listen).map_err(|e| EditError::Bind {
             addr: options.listen,

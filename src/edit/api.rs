@@ -81,21 +81,21 @@ impl Reply {
 /// A refused or failed request: its status and error record.
 struct Failure {
     status: u16,
-    record: ErrorRecord,
+    record: Box<ErrorRecord>,
 }
 
 impl Failure {
     fn usage(status: u16, message: impl Into<String>) -> Failure {
         Failure {
             status,
-            record: ErrorRecord::new(ErrorKind::Usage, message),
+            record: Box::new(ErrorRecord::new(ErrorKind::Usage, message)),
         }
     }
 
     fn pipeline(e: &PipelineError) -> Failure {
         Failure {
             status: status_of(e.exit()),
-            record: e.record(),
+            record: Box::new(e.record()),
         }
     }
 
@@ -106,14 +106,17 @@ impl Failure {
         };
         Failure {
             status,
-            record: ErrorRecord::new(kind, e.to_string()),
+            record: Box::new(ErrorRecord::new(kind, e.to_string())),
         }
     }
 
     fn io(path: &Path, e: &std::io::Error) -> Failure {
         Failure {
             status: 500,
-            record: ErrorRecord::new(ErrorKind::Environment, format!("{}: {e}", path.display())),
+            record: Box::new(ErrorRecord::new(
+                ErrorKind::Environment,
+                format!("{}: {e}", path.display()),
+            )),
         }
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! The editor asks "what would `apply` do with these hints?" after every edit of the
 //! demonstration. [`Session::suggest`] answers with the same stages as `tabby suggest` and
-//! `tabby apply` ([`super::plan`], [`super::stage::make`], through [`super::each_texture`]),
+//! `tabby apply` (`pipeline::plan`, `pipeline::stage::make`, through `pipeline::each_texture`),
 //! but re-runs only the stages whose inputs changed (DESIGN.md, "The editor"):
 //!
 //! 1. **Once per session** ([`Session::open`]): the model file is read and every object welded

@@ -1,7 +1,7 @@
 //! From a chart back to the surface: the 3D point of a UV point, for drawing a plan's units.
 //!
 //! Method: the chart's triangles are bucketed into a uniform grid over their UV box
-//! ([`crate::cells`]); a UV point is looked up in its cell, and in the cells of its copies one
+//! (`crate::cells`); a UV point is looked up in its cell, and in the cells of its copies one
 //! and two periods away on a periodic chart, and lifted by its barycentric coordinates in the
 //! triangle that holds it. A point a hair outside every triangle (an outline vertex on the
 //! region's border) takes the triangle of its cell it is least outside of, with the weights
