@@ -1,9 +1,10 @@
 """Drives the page of `tabby edit` in headless Chromium (software WebGL) through Selenium.
 
-Usage: edit_grip.py URL OUT_DIR POINTS_JSON
+Usage: edit_grip.py URL OUT_DIR POINTS_JSON [MOVE_JSON]
 
 URL is the one `tabby edit` printed; POINTS_JSON a list of model-frame points to place one
-after another through `window.tabby.placeAt`. Screenshots go to OUT_DIR. Prints one JSON
+after another through `window.tabby.placeAt`; MOVE_JSON `[k, point]`, a demonstrated unit
+to move through `window.tabby.moveTo` afterwards. Screenshots go to OUT_DIR. Prints one JSON
 object on stdout: the page's state after the placements, the edit-to-suggestion latencies
 measured in the page, what save() and apply() answered, and orbit frame times.
 
@@ -55,6 +56,7 @@ def call(driver, expression):
 
 def main():
     url, out, points = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
+    move = json.loads(sys.argv[4]) if len(sys.argv) > 4 else None
     driver = browser()
     result = {}
     try:
@@ -91,6 +93,18 @@ def main():
             )
             counts.append(state["units"])
             driver.save_screenshot(os.path.join(out, f"edit-{k + 1}-placed.png"))
+        result["placed_state"] = driver.execute_script("return window.tabby.state();")
+        if move is not None:
+            moved = call(driver, f"window.tabby.moveTo({move[0]}, {json.dumps(move[1])})")
+            if "error" in moved:
+                raise RuntimeError(moved["error"])
+            call(driver, "window.tabby.idle()")
+            state = driver.execute_script("return window.tabby.state();")
+            result["move_latency_ms"] = {
+                "plan": state["latency_ms"],
+                "geometry": state["geometry_latency_ms"],
+            }
+            driver.save_screenshot(os.path.join(out, "edit-4-moved.png"))
         result["state"] = driver.execute_script("return window.tabby.state();")
         result["latencies_ms"] = latencies
         result["unit_counts"] = counts
@@ -108,7 +122,7 @@ def main():
             "ok": all(v["ok"] for v in report["verification"]),
             "hints_sha256": report["hints"]["sha256"],
         }
-        driver.save_screenshot(os.path.join(out, "edit-4-applied.png"))
+        driver.save_screenshot(os.path.join(out, "edit-5-applied.png"))
         result["status_line"] = driver.find_element("id", "status").text
     finally:
         result["console"] = [

@@ -6,6 +6,7 @@
 //   placeAt([x, y, z]) -> Promise   a unit at that model-frame point, as a click there would;
 //                                   resolves once the new plan is drawn
 //   state()            -> object    the hints, and the suggestion's unit, region and dropped counts
+//   moveTo(k, [x, y, z]) -> Promise demonstrated unit k moved there, as dragging it would
 //   idle()             -> Promise   resolves once the last edit's dropped units are known
 //   save()             -> Promise   as the Save button; resolves once written
 //   apply()            -> Promise   as the Apply button; resolves with the report
@@ -130,7 +131,7 @@ function markBed(box) {
 let modelBox = new THREE.Box3();
 function fit() {
   const sphere = modelBox.getBoundingSphere(new THREE.Sphere());
-  const distance = sphere.radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2));
+  const distance = 1.15 * sphere.radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2));
   const direction = new THREE.Vector3(1, -1.4, 0.9).normalize();
   camera.position.copy(sphere.center).addScaledVector(direction, distance);
   camera.near = distance / 100;
@@ -159,10 +160,14 @@ function newHints() {
   };
 }
 
-/** Records the current hints, applies `change` to them, and asks for a suggestion. */
-function edit(change) {
+/** Records the current hints for undo. */
+function remember() {
   history.done.push(JSON.stringify(hints));
   history.undone.length = 0;
+}
+/** Records the current hints, applies `change` to them, and asks for a suggestion. */
+function edit(change) {
+  remember();
   change(texture());
   return suggest();
 }
@@ -239,19 +244,64 @@ function deleteUnit() {
   return edit((t) => t.demonstration.splice(k, 1));
 }
 
+/** Moves demonstrated unit `k` to `point` (model frame) without a new history entry. */
+function moveUnit(k, point) {
+  texture().demonstration[k].at = point.map((x) => round(x * pointScale));
+  return suggest();
+}
+
 const raycaster = new THREE.Raycaster();
-let down = null;
-renderer.domElement.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
-renderer.domElement.addEventListener('pointerup', (e) => {
-  if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4) return;
+/** The surface point under a pointer event: its object and model-frame point. */
+function pick(e) {
   const r = renderer.domElement.getBoundingClientRect();
   const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
   raycaster.setFromCamera(ndc, camera);
   const hits = raycaster.intersectObjects(shown.map((s) => s.mesh), false);
-  if (!hits.length) return;
+  if (!hits.length) return null;
   const k = shown.findIndex((s) => s.mesh === hits[0].object);
-  const local = shown[k].group.worldToLocal(hits[0].point.clone());
-  placeUnit(local.toArray(), k);
+  return { object: k, world: hits[0].point, local: shown[k].group.worldToLocal(hits[0].point.clone()).toArray() };
+}
+/** The demonstrated unit drawn under a world point, if any (within its outline's reach). */
+function demonstratedAt(world) {
+  let best = null;
+  for (const m of demonstratedMarks) {
+    const d = m.center.distanceTo(world);
+    if (d <= m.reach && (!best || d < best.d)) best = { k: m.k, d };
+  }
+  return best?.k ?? null;
+}
+
+let down = null; // where the pointer went down, and the unit it grabbed
+let dragging = false;
+renderer.domElement.addEventListener('pointerdown', (e) => {
+  const hit = e.button === 0 ? pick(e) : null;
+  const k = hit ? demonstratedAt(hit.world) : null;
+  down = { x: e.clientX, y: e.clientY, unit: k };
+  if (k !== null) {
+    controls.enabled = false;
+    selected = k;
+  }
+});
+renderer.domElement.addEventListener('pointermove', (e) => {
+  if (!down || down.unit === null) return;
+  if (!dragging && Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4) {
+    dragging = true;
+    remember();
+  }
+  const hit = dragging ? pick(e) : null;
+  if (hit) moveUnit(down.unit, hit.local);
+});
+window.addEventListener('pointerup', (e) => {
+  const was = down;
+  down = null;
+  controls.enabled = true;
+  if (dragging) {
+    dragging = false;
+    return;
+  }
+  if (!was || was.unit !== null || Math.hypot(e.clientX - was.x, e.clientY - was.y) > 4) return;
+  const hit = pick(e);
+  if (hit) placeUnit(hit.local, hit.object);
 });
 window.addEventListener('keydown', (e) => {
   if (e.target.tagName === 'INPUT') return;
@@ -342,9 +392,12 @@ function clearOverlay() {
   render();
 }
 
+let demonstratedMarks = []; // per demonstrated unit drawn: { k, center (world), reach }
+
 /** Draws a suggestion: the region tinted, each unit's outline, the demonstrated ones marked. */
 function draw(answer) {
   clearOverlay();
+  demonstratedMarks = [];
   const lift = 0.004 * modelBox.getSize(new THREE.Vector3()).length();
   const groups = { unit: [], demonstrated: [], dropped: [] };
   for (const t of answer.textures) {
@@ -359,6 +412,12 @@ function draw(answer) {
     for (const u of t.units) {
       const key = u.dropped ? 'dropped' : u.demonstrated !== null ? 'demonstrated' : 'unit';
       const n = new THREE.Vector3(...u.normal).multiplyScalar(lift);
+      if (u.demonstrated !== null && t === answer.textures[0]) {
+        const center = new THREE.Vector3(...u.center).applyMatrix4(s.group.matrix);
+        const reach = Math.max(lift, ...u.outline.flat().map((p) => center.distanceTo(
+          new THREE.Vector3(...p).applyMatrix4(s.group.matrix))));
+        demonstratedMarks.push({ k: u.demonstrated, center, reach });
+      }
       for (const piece of u.outline) {
         for (let i = 0; i + 1 < piece.length; i++) {
           const a = new THREE.Vector3(...piece[i]).add(n).applyMatrix4(s.group.matrix);
@@ -411,6 +470,11 @@ document.getElementById('apply').addEventListener('click', () => apply().catch((
 window.tabby = {
   /** A unit at the model-frame point `p` of the first object; resolves once suggested. */
   placeAt: (p, object = 0) => placeUnit(p, object),
+  /** Demonstrated unit `k` moved to the model-frame point `p`, as dragging it there would. */
+  moveTo: (k, p) => {
+    remember();
+    return moveUnit(k, p);
+  },
   /** The current hints, and the last suggestion's counts. */
   state: () => ({
     hints: JSON.parse(JSON.stringify(hints)),
