@@ -145,3 +145,38 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
         assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
     }
 }
+
+#[test]
+fn the_page_shows_a_100k_triangle_model_and_times_its_frames() {
+    let (Some(_), Some(_)) = (common::program("chromium"), common::program("chromedriver")) else {
+        return;
+    };
+    let Some(python) = common::python_with(&["selenium"]) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = tabby::mesh::primitives::cylinder(15.0, 40.0, 400, 125);
+    let model = dir.path().join("cylinder.stl");
+    std::fs::write(&model, tabby::io::stl::write_binary(&mesh, "cylinder")).unwrap();
+    let editor = EditorProcess::start(&model, &[], &dir.path().join("edit-stderr.txt"));
+    let run = std::process::Command::new(python)
+        .arg(root().join("tests/browser/measure_view.py"))
+        .arg(&editor.url)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    if run.status.code() == Some(3) {
+        common::missing::<()>(&format!("the browser test's tools ({})", stderr.trim()));
+        return;
+    }
+    assert!(run.status.success(), "{stderr}");
+    let page: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(
+        page["triangles"].as_u64(),
+        Some(mesh.triangles.len() as u64)
+    );
+    println!(
+        "{} triangles in headless Chromium (software WebGL): ready {} ms after navigation, orbit frame {} ms",
+        page["triangles"], page["load_ms"], page["orbit_frame_ms"]
+    );
+}

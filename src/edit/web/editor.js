@@ -487,12 +487,15 @@ window.tabby = {
   idle: () => settled.then(() => undefined),
   /** Renders `n` frames turning the view about the model; resolves with the mean frame time in ms. */
   orbitFrames: async (n = 30) => {
+    const gl = renderer.getContext();
+    const pixel = new Uint8Array(4);
     const started = performance.now();
     for (let i = 0; i < n; i++) {
       camera.position.sub(controls.target).applyAxisAngle(new THREE.Vector3(0, 0, 1), 0.05).add(controls.target);
       controls.update();
       render();
-      renderer.getContext().finish();
+      // Reading a pixel back waits until the frame is drawn.
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
     }
     return (performance.now() - started) / n;
   },
@@ -514,5 +517,7 @@ window.tabby = {
   syncControls();
   await suggest();
   await settled;
+  window.tabby.loaded_ms = performance.now();
+  window.tabby.triangles = shown.reduce((n, o) => n + o.triangles, 0);
   window.tabby.ready = true;
 })().catch((e) => show(`cannot load the model: ${e}`, true));
