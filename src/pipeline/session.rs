@@ -423,3 +423,57 @@ impl Session {
         loaded.hints_file
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::param::{ChartOptions, chart};
+
+    #[test]
+    fn the_chart_cache_keeps_the_recent_charts_by_region_and_first_point() {
+        let mesh = crate::mesh::primitives::grid_box(4, Vec3::new(10.0, 6.0, 2.0));
+        let top: Vec<u32> = (0..mesh.triangles.len() as u32)
+            .filter(|&f| mesh.face_cross(f as usize).normalize().z > 0.99)
+            .collect();
+        let make = |faces: &[u32]| {
+            let faces = faces.to_vec();
+            let mesh = &mesh;
+            move || chart(mesh, &faces, &ChartOptions::DEFAULT)
+        };
+        let mut cache = ChartCache::default();
+        let at = Vec3::new(1.0, 1.0, 2.0);
+        let first = cache.get_or_make(&top, at, make(&top)).unwrap();
+        let again = cache
+            .get_or_make(&top, at, || panic!("the chart is kept"))
+            .unwrap();
+        // (`vertex_uv` is NaN off the region, so the charts are compared by their faces.)
+        assert_eq!(
+            (&first.faces, &first.corner_uv),
+            (&again.faces, &again.corner_uv)
+        );
+        assert_eq!((cache.hits, cache.misses), (1, 1));
+        // Another first point, or another region, is another chart.
+        cache
+            .get_or_make(&top, Vec3::new(2.0, 1.0, 2.0), make(&top))
+            .unwrap();
+        let fewer = &top[..top.len() - 2];
+        cache.get_or_make(fewer, at, make(fewer)).unwrap();
+        assert_eq!((cache.hits, cache.misses), (1, 3));
+        // Beyond CHARTS_KEPT the least recently used leaves: `at` on `top` was used before
+        // the other two, so two more new ones push it out.
+        for k in 0..CHARTS_KEPT - 2 {
+            let p = Vec3::new(3.0 + k as f64, 1.0, 2.0);
+            cache.get_or_make(&top, p, make(&top)).unwrap();
+        }
+        cache
+            .get_or_make(fewer, at, || panic!("still kept"))
+            .unwrap();
+        let misses = cache.misses;
+        cache.get_or_make(&top, at, make(&top)).unwrap();
+        assert_eq!(cache.misses, misses + 1, "the least recently used left");
+        // A failed chart is not kept.
+        let err = cache.get_or_make(&[], at, make(&[]));
+        assert!(err.is_err());
+        assert!(cache.get_or_make(&[], at, make(&[])).is_err());
+    }
+}
