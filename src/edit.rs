@@ -32,6 +32,7 @@
 //! | `GET /session` | the model's name, unit and objects, and whether a sidecar exists |
 //! | `GET /mesh` | the welded objects in the binary form of [`wire`] |
 //! | `GET /hints` | the sidecar's text (404 when there is none) |
+//! | `GET /result` | the last "Apply"'s 3MF read back, in the form of [`wire`] (404 before one), objects in the plate's frame |
 //! | `POST /suggest` | hints text in, a [`LiveSuggestion`](crate::pipeline::session::LiveSuggestion) out; `?plan` for the plan alone ([`Detail::Plan`](crate::pipeline::session::Detail)), without the geometry that tells the dropped units |
 //! | `POST /save` | hints text in; written as the sidecar (or into `--to-folder`, with the model) |
 //! | `POST /apply` | hints text in; saved as `/save` does, then applied: the 3MF and report beside the model; the report out |

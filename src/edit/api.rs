@@ -221,6 +221,7 @@ fn route(
             body: wire::encode(c.session.objects()),
         }),
         ("hints", Get) => read_hints(c.folders),
+        ("result", Get) => read_result(c.folders),
         ("suggest", Post) => {
             let text = body(request, c.max_body)?;
             let detail = if query.split('&').any(|q| q == "plan") {
@@ -241,7 +242,7 @@ fn route(
             let text = body(request, c.max_body)?;
             apply(c.folders, &text)
         }
-        ("session" | "mesh" | "hints" | "suggest" | "save" | "apply", _) => {
+        ("session" | "mesh" | "hints" | "result" | "suggest" | "save" | "apply", _) => {
             Err(Failure::usage(405, format!("/{rest}: wrong method")))
         }
         _ => Err(Failure::usage(404, format!("/{rest}: no such page"))),
@@ -294,6 +295,37 @@ fn read_hints(folders: &Folders) -> Result<Reply, Failure> {
     })
 }
 
+/// The output of "Apply" (`part.textured.3mf` beside the model), read back through the
+/// library's reader, in the binary form of [`wire`]: the objects as the plate holds them.
+fn read_result(folders: &Folders) -> Result<Reply, Failure> {
+    let output = Folders::inside(&folders.model_folder, &output_of(folders))
+        .map_err(|e| Failure::file(&e))?;
+    if !output.exists() {
+        return Err(Failure::usage(404, "nothing applied yet"));
+    }
+    let model = crate::io::read_path(&output).map_err(|e| Failure::pipeline(&e.into()))?;
+    let labels: Vec<String> = (model.objects.iter().enumerate())
+        .map(|(i, o)| o.name.clone().unwrap_or_else(|| format!("#{}", i + 1)))
+        .collect();
+    let shown = (model.objects.iter().zip(&labels)).map(|(o, label)| {
+        crate::pipeline::session::ShownObject {
+            label,
+            mesh: &o.mesh,
+            placement: glam::DAffine3::IDENTITY,
+        }
+    });
+    Ok(Reply {
+        status: 200,
+        content_type: "application/octet-stream",
+        body: wire::encode(shown),
+    })
+}
+
+/// Where "Apply" writes: `part.textured.3mf` beside the model, as `tabby apply` does.
+fn output_of(folders: &Folders) -> std::path::PathBuf {
+    folders.model.with_extension("textured.3mf")
+}
+
 /// Writes `path` (a file in `folder`) whole or not at all.
 fn write_in(folder: &Path, path: &Path, bytes: &[u8]) -> Result<std::path::PathBuf, Failure> {
     let path = Folders::inside(folder, path).map_err(|e| Failure::file(&e))?;
@@ -336,7 +368,7 @@ fn apply(folders: &Folders, text: &str) -> Result<Reply, Failure> {
     write_in(&folders.model_folder, &sidecar, text.as_bytes())?;
     let outcome = pipeline::run(&folders.model, &sidecar, &RunOptions::DEFAULT)
         .map_err(|e| Failure::pipeline(&e))?;
-    let output = folders.model.with_extension("textured.3mf");
+    let output = output_of(folders);
     let report_path = output.with_extension("report.json");
     let report = serde_json::to_vec_pretty(&outcome.report).expect("reports serialize");
     write_in(&folders.model_folder, &report_path, &report)?;

@@ -351,6 +351,16 @@ fn the_editor_writes_only_its_folders() {
     assert_eq!(applied.status, 200, "{}", applied.text());
     let report = applied.json()["report"].clone();
     assert_eq!(report["verification"][0]["ok"], true);
+    // The page shows the result: the written 3MF read back, in the wire form.
+    let result = editor.get("result");
+    assert_eq!(result.status, 200);
+    let word = |at: usize| u32::from_le_bytes(result.body[at..at + 4].try_into().unwrap());
+    assert_eq!(&result.body[..8], b"TABBYMSH");
+    assert_eq!(word(12), 1, "one object");
+    assert_eq!(
+        u64::from(word(20)),
+        report["verification"][0]["triangles"].as_u64().unwrap()
+    );
     drop(editor);
 
     let after = snapshot(dir.path());

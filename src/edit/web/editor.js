@@ -323,6 +323,7 @@ let generation = 0; // edits so far
 
 /** Asks for a suggestion of the current hints; resolves once its plan is drawn. */
 function suggest() {
+  hideResult();
   generation += 1;
   const mine = generation;
   const started = performance.now();
@@ -450,13 +451,45 @@ async function save() {
   show(`saved ${answer.written.join(' and ')}`);
   return answer;
 }
+let result = null; // the applied model, shown until the next edit
+function showResult(objects) {
+  hideResult();
+  result = new THREE.Group();
+  for (const o of objects) {
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(o.positions, 3));
+    geometry.setIndex(new THREE.BufferAttribute(o.triangles, 1));
+    geometry.computeVertexNormals();
+    const mesh = new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({ color: 0xd8b46a, roughness: 0.6, flatShading: true }));
+    mesh.matrixAutoUpdate = false;
+    mesh.matrix.copy(o.matrix);
+    result.add(mesh);
+  }
+  for (const s of shown) s.group.visible = false;
+  overlay.visible = false;
+  scene.add(result);
+  render();
+}
+function hideResult() {
+  if (!result) return;
+  scene.remove(result);
+  result.traverse((o) => o.geometry?.dispose());
+  result = null;
+  for (const s of shown) s.group.visible = true;
+  overlay.visible = true;
+  render();
+}
 async function apply() {
   show('applying…');
   const answer = await post('apply');
   const report = answer.report;
   const ok = report.verification.every((v) => v.ok);
-  show(`${ok ? 'verified' : 'FAILED verification'}: wrote ${answer.output}`
-    + ` (${report.textures.reduce((n, t) => n + t.pattern.units, 0)} units)` + warnings(report.warnings));
+  const textured = await fetch('result');
+  if (textured.ok) showResult(decodeMesh(await textured.arrayBuffer()));
+  show(`${ok ? 'verified' : 'FAILED verification'} by ${report.verification[0]?.checkers.join(', ')}: wrote ${answer.output}`
+    + ` (${report.textures.reduce((n, t) => n + t.pattern.units, 0)} units, `
+    + `${report.textures.reduce((n, t) => n + t.dropped.length, 0)} dropped); the next edit shows the model again`
+    + warnings(report.warnings));
   return report;
 }
 document.getElementById('fit').addEventListener('click', fit);
