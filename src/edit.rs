@@ -9,7 +9,8 @@
 //! # Method
 //! 1. [`Editor::bind`] loads the model, binds the address (127.0.0.1 on a free port by
 //!    default) and draws a random token of 128 bits from the system's random source.
-//! 2. [`Editor::serve`] answers one request at a time. Every request passes [`guard`] first:
+//! 2. [`Editor::serve`] answers one request at a time (an "Apply" holds the others until it
+//!    is done; the page sends one request at a time anyway). Every request passes [`guard`] first:
 //!    it must carry the token (the first segment of its path), its `Host` must name
 //!    this server, and an `Origin`, when sent, must be this server's own; else 403. Request
 //!    bodies are read up to [`EditOptions::max_body`] (413 beyond).

@@ -30,6 +30,8 @@ def browser():
     if not chromium or not driver:
         print("chromium or chromedriver is missing", file=sys.stderr)
         sys.exit(3)
+    # The browser and its driver are the system's: Selenium Manager must not fetch any.
+    os.environ.setdefault("SE_OFFLINE", "true")
     options = webdriver.ChromeOptions()
     options.binary_location = chromium
     for flag in [
