@@ -17,7 +17,10 @@
 //!   not change: it is factored once.
 //!
 //! Sliver faces (see the parent module) get weight [`SLIVER_WEIGHT`] on each side instead of
-//! cotangents and are left out of the energy and the flip check.
+//! cotangents and are left out of the energy and the flip check. When the cotangent Laplacian
+//! is not positive definite (an edge whose two opposite angles sum to more than π on a mesh far
+//! from Delaunay), its factorisation fails and every weight is raised to at least
+//! [`SLIVER_WEIGHT`] ([`Faces::make_weights_positive`]), which makes it so.
 
 use super::cut::Layout;
 use super::init::InitialMap;
@@ -113,6 +116,37 @@ impl Faces {
             area,
         }
     }
+}
+
+impl Faces {
+    /// Every weight at least [`SLIVER_WEIGHT`]: the fallback when the cotangent Laplacian is
+    /// not positive definite.
+    pub fn make_weights_positive(&mut self) {
+        for w in self.w.iter_mut().flatten() {
+            *w = w.max(SLIVER_WEIGHT);
+        }
+    }
+}
+
+/// One unknown of each part of the layout that the terms do not tie to unknown 0 (the
+/// period, shared by all, ties nothing), by union–find over the `m` vertex unknowns.
+fn loose_parts(terms: &[Term], m: usize) -> Vec<usize> {
+    let mut parent: Vec<usize> = (0..m).collect();
+    fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    for t in terms {
+        let (a, b) = (t.vars[0] as usize, t.vars[1] as usize);
+        if a < m && b < m {
+            let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+            parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    (1..m).filter(|&v| root(&mut parent, v) == v).collect()
 }
 
 /// The UV of every corner of face `f`.
@@ -246,13 +280,28 @@ pub fn solve(
     options: &ChartOptions,
 ) -> Result<Outcome, ChartError> {
     let started = Instant::now();
-    let faces = Faces::new(region);
+    let mut faces = Faces::new(region);
     let m = layout.unknowns();
     let vars = m + layout.periodic as usize;
-    let terms = terms(&faces, layout);
+    let mut terms = terms(&faces, layout);
     let mut fixed = vec![false; vars];
     fixed[0] = true;
-    let system = System::new(vars, &fixed, &terms, "ARAP")?;
+    let system = match System::new(vars, &fixed, &terms, "ARAP") {
+        Ok(system) => system,
+        Err(_) => {
+            // Cotangents are negative at obtuse angles; where an edge's two sum below zero
+            // (a mesh far from Delaunay: long slivers beside short edges, as CAD exports
+            // have), the Laplacian need not be positive definite. With every weight positive
+            // and one unknown pinned in every part of the layout that no term ties to the
+            // first (parts that meet at a single vertex), it is.
+            faces.make_weights_positive();
+            terms = self::terms(&faces, layout);
+            for v in loose_parts(&terms, m) {
+                fixed[v] = true;
+            }
+            System::new(vars, &fixed, &terms, "ARAP")?
+        }
+    };
     let factor_seconds = started.elapsed().as_secs_f64();
 
     let mut uv = init.uv.clone();
@@ -273,7 +322,13 @@ pub fn solve(
     let mut iterations = 0;
     let mut residual = 0.0;
     let mut target = Vec::with_capacity(terms.len());
-    let values = vec![[0.0; 2]; vars];
+    // The pinned unknowns stay where the initial map puts them.
+    let values: Vec<[f64; 2]> = (0..vars)
+        .map(|v| match uv.get(v) {
+            Some(p) if fixed[v] => [p.x, p.y],
+            _ => [0.0; 2],
+        })
+        .collect();
     let loop_started = Instant::now();
     if initial_energy <= zero {
         stop = StopReason::ZeroEnergy;
