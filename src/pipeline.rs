@@ -87,6 +87,12 @@ pub struct RunOptions<'a> {
     /// print the texture in another colour; see [`separate`](crate::texture::separate()).
     /// Only bumps can be separated. Default: false.
     pub separate_volume: bool,
+    /// With [`RunOptions::separate_volume`], the extruder (counted from 1) that prints the
+    /// texture part, written into the slicer project's settings of that part; the base keeps
+    /// its own. Only a slicer project can say it (a PrusaSlicer project's volume config key
+    /// `extruder`): for an STL, OBJ or plain 3MF input it is a usage error. Default: `None`
+    /// (the texture part takes the base's settings).
+    pub texture_extruder: Option<std::num::NonZeroU32>,
     /// Let the hints name side files (SVG units) outside the hints file's folder: absolute
     /// paths, `..` and links that leave it (see [`crate::io::file`]). For a user's own files
     /// on the command line; never for a watch folder. Default: false.
@@ -102,6 +108,7 @@ impl RunOptions<'_> {
         max_offset_units: 3.0,
         flatten_tolerance_mm: 0.01,
         separate_volume: false,
+        texture_extruder: None,
         allow_outside: false,
         limits: FileLimits::DEFAULT,
     };
@@ -244,6 +251,9 @@ fn load_all(
     if separate_volume {
         check_separable(&hints, &source, &targets, &assignment, &located)?;
     }
+    if let Some(extruder) = options.texture_extruder {
+        check_extruder_holdable(extruder, separate_volume, &source, &targets, &assignment)?;
+    }
     let mut objects: Vec<ObjectJob> = targets.into_iter().map(ObjectJob::new).collect();
     for &k in &assignment {
         if objects[k].mesh.is_none() {
@@ -297,6 +307,51 @@ fn check_separable(
                         message: format!("object {}: {e}", targets[k].label),
                     })?;
             }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses, before any work, a texture extruder that the output cannot carry: without
+/// `--separate-volume` there is no texture part, and only a slicer project has settings per
+/// part.
+fn check_extruder_holdable(
+    extruder: std::num::NonZeroU32,
+    separate_volume: bool,
+    source: &model::Source,
+    targets: &[model::Target],
+    assignment: &[usize],
+) -> Result<(), PipelineError> {
+    let refuse = |message: String| Err(PipelineError::SeparateVolume { at: None, message });
+    if !separate_volume {
+        return refuse(format!(
+            "texture extruder {extruder} was asked for without --separate-volume, so there is \
+             no texture part for it to print"
+        ));
+    }
+    let model::Source::ThreeMf(package) = source else {
+        return refuse(format!(
+            "texture extruder {extruder}: an STL or OBJ model becomes a plain 3MF, which has no \
+             slicer settings to say which extruder prints a part; load the model in the slicer, \
+             save it as a project (3MF) and texture that, or leave the extruder out and assign \
+             it in the slicer"
+        ));
+    };
+    for &k in assignment {
+        let Some(id) = targets[k].id else { continue };
+        let layout = package
+            .parts_layout(id)
+            .map_err(|e| PipelineError::SeparateVolume {
+                at: None,
+                message: format!("object {}: {e}", targets[k].label),
+            })?;
+        if !layout.holds_extruders() {
+            return refuse(format!(
+                "texture extruder {extruder}: object {} is in a plain 3MF, which has no slicer \
+                 settings to say which extruder prints a part; save the model as a project \
+                 from the slicer and texture that, or leave the extruder out",
+                targets[k].label
+            ));
         }
     }
     Ok(())
@@ -528,14 +583,25 @@ pub fn run(
     let t = Instant::now();
     // The writer adds `tabby:version` itself.
     let metadata = vec![("hints_sha256".to_owned(), hints_file.hash.clone())];
-    let model = encode(source, &mut objects, unit, metadata)?;
+    let model = encode(
+        source,
+        &mut objects,
+        unit,
+        metadata,
+        options.texture_extruder,
+    )?;
     let mut verification = Vec::new();
     for object in objects {
         let Some(mut v) = object.verification else {
             continue;
         };
         if let Some(placement) = &object.placement {
-            parts::place(&mut v, placement, &parts::part_names(&object.target));
+            parts::place(
+                &mut v,
+                placement,
+                &parts::part_names(&object.target),
+                options.texture_extruder,
+            );
         }
         verification.push(v);
     }

@@ -1,5 +1,5 @@
-//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume] [--json]
-//! [--quiet]`.
+//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume
+//! [--texture-extruder N]] [--json] [--quiet]`.
 //!
 //! Runs the pipeline, then writes the report and the 3MF, in that order, each atomically, so
 //! that a 3MF's presence means the job is done. On failure nothing is written (a report already
@@ -43,6 +43,17 @@ pub struct ApplyArgs {
     /// colour. Bumps only: an emboss or a hole is a usage error.
     #[arg(long)]
     separate_volume: bool,
+    /// With --separate-volume: the extruder (1 = the first) that prints the texture part,
+    /// written into the slicer project's settings of that part (a PrusaSlicer project's
+    /// volume `extruder`); the base keeps its own. Needs a slicer project as the model: an
+    /// STL, OBJ or plain 3MF has nowhere to say it.
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "separate_volume",
+        value_parser = clap::value_parser!(u32).range(1..=255)
+    )]
+    texture_extruder: Option<u32>,
     #[command(flatten)]
     limits: LimitArgs,
 }
@@ -125,6 +136,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
     let options = args.limits.options(RunOptions {
         progress: &progress,
         separate_volume: args.separate_volume,
+        texture_extruder: args.texture_extruder.and_then(std::num::NonZeroU32::new),
         ..RunOptions::DEFAULT
     });
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {

@@ -71,7 +71,7 @@ mod stamp;
 mod writer;
 mod xml;
 
-pub use parts::{PartsLayout, PartsPlacement};
+pub use parts::{PartSettings, PartsLayout, PartsPlacement};
 pub use writer::{
     METADATA_NAMESPACE, METADATA_PREFIX, WriteOptions, write_model, write_model_parts,
 };

@@ -3,7 +3,7 @@
 use super::parts::part_names;
 use super::{HintsText, ObjectJob, PipelineError};
 use crate::hints::{Hints, ObjectRef, TexturePointer};
-use crate::io::threemf::{self, Package, PartsPlacement, WriteOptions};
+use crate::io::threemf::{self, Package, PartSettings, PartsPlacement, WriteOptions};
 use crate::io::{self, Format, Model, Object, ReadError, Unit};
 use crate::mesh::Mesh;
 use crate::mesh::weld::{WeldOptions, weld};
@@ -128,12 +128,14 @@ pub fn pick_object(
 /// The output 3MF: the package written back with the objects' textured meshes (taken out of
 /// `objects`), or a new package. An object with a texture part is written as two parts named
 /// by [`part_names`], the base (its mesh) and the texture; where they went is recorded in
-/// [`ObjectJob::placement`].
+/// [`ObjectJob::placement`]. The texture part is printed by `texture_extruder` where one is
+/// given (the caller has checked that the package can say so).
 pub fn encode(
     source: Source,
     objects: &mut [ObjectJob],
     unit: Unit,
     metadata: Vec<(String, String)>,
+    texture_extruder: Option<std::num::NonZeroU32>,
 ) -> Result<Vec<u8>, PipelineError> {
     match source {
         Source::ThreeMf(mut package) => {
@@ -147,12 +149,19 @@ pub fn encode(
                 match object.texture_part.take() {
                     Some(texture) => {
                         let parts = two_parts(&object.target, mesh, texture);
-                        let placed = package.replace_with_parts(id, &parts).map_err(|e| {
-                            PipelineError::SeparateVolume {
-                                at: None,
-                                message: format!("object {}: {e}", object.target.label),
-                            }
-                        })?;
+                        let settings = [
+                            PartSettings::DEFAULT,
+                            PartSettings {
+                                extruder: texture_extruder,
+                            },
+                        ];
+                        let placed =
+                            package
+                                .replace_with_parts(id, &parts, &settings)
+                                .map_err(|e| PipelineError::SeparateVolume {
+                                    at: None,
+                                    message: format!("object {}: {e}", object.target.label),
+                                })?;
                         object.placement = Some(placed);
                     }
                     None => package

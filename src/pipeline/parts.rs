@@ -10,6 +10,7 @@ use super::MeshVerdict;
 use super::model::Target;
 use super::report::{PartReport, Verification};
 use crate::io::threemf::PartsPlacement;
+use std::num::NonZeroU32;
 
 /// The names of an object's two parts in the 3MF: `<name> base` and `<name> texture`.
 pub fn part_names(target: &Target) -> [String; 2] {
@@ -27,18 +28,29 @@ pub fn part_report(role: &'static str, verdict: &MeshVerdict) -> PartReport {
         object_id: None,
         prusa_volume: None,
         triangle_range: None,
+        extruder: None,
         triangles: verdict.triangles,
         volume: verdict.volume,
         components: verdict.components,
     }
 }
 
-/// Records where the parts of `v`'s object went.
-pub fn place(v: &mut Verification, placement: &PartsPlacement, names: &[String; 2]) {
+/// Records where the parts of `v`'s object went, and the texture part's extruder.
+pub fn place(
+    v: &mut Verification,
+    placement: &PartsPlacement,
+    names: &[String; 2],
+    texture_extruder: Option<NonZeroU32>,
+) {
     for (i, (part, name)) in v.parts.iter_mut().zip(names).enumerate() {
         part.name = name.clone();
+        if part.role == "texture" {
+            part.extruder = texture_extruder;
+        }
         match placement {
-            PartsPlacement::Components { ids } => part.object_id = ids.get(i).copied(),
+            PartsPlacement::Components { ids } | PartsPlacement::BambuParts { ids } => {
+                part.object_id = ids.get(i).copied();
+            }
             PartsPlacement::PrusaVolumes { triangles } => {
                 part.prusa_volume = Some(i);
                 part.triangle_range = triangles.get(i).copied();
@@ -48,5 +60,6 @@ pub fn place(v: &mut Verification, placement: &PartsPlacement, names: &[String; 
     v.layout = Some(match placement {
         PartsPlacement::Components { .. } => "components",
         PartsPlacement::PrusaVolumes { .. } => "prusa_volumes",
+        PartsPlacement::BambuParts { .. } => "bambu_parts",
     });
 }

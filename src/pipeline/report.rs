@@ -119,7 +119,8 @@ pub struct PartReport {
     pub role: &'static str,
     /// Its name in the 3MF.
     pub name: String,
-    /// The id of its mesh object in the 3MF, when the object is written as components.
+    /// The id of its mesh object in the 3MF, when the object is written as components (also
+    /// its `<part>` id in an OrcaSlicer / Bambu Studio project).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub object_id: Option<u32>,
     /// Its index among the PrusaSlicer volumes of the object, when written as volumes.
@@ -128,6 +129,10 @@ pub struct PartReport {
     /// Its first and last triangle in the object's mesh, when written as volumes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub triangle_range: Option<[usize; 2]>,
+    /// The extruder tabby assigned it in the slicer project (`--texture-extruder`); absent
+    /// when the part keeps the settings it had or copied.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub extruder: Option<std::num::NonZeroU32>,
     /// Its triangles.
     pub triangles: usize,
     /// Its enclosed volume, in the model's unit cubed.
@@ -157,8 +162,8 @@ pub struct Verification {
     pub self_intersections_after: usize,
     /// What is wrong, if anything.
     pub errors: Vec<String>,
-    /// With `--separate-volume`: how the parts are stored (`components` or
-    /// `prusa_volumes`).
+    /// With `--separate-volume`: how the parts are stored (`components`,
+    /// `prusa_volumes` or `bambu_parts`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub layout: Option<&'static str>,
     /// With `--separate-volume`: the object's parts, each verified on its own; the figures

@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 mod requirements;
+pub mod slicer;
 pub mod texture;
 pub mod tube;
 

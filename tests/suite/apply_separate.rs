@@ -13,7 +13,7 @@ use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::{Mesh, primitives};
 
 /// One texture of three circles of diameter 4 on the cylinder's side, `kind`, 0.8 deep.
-fn texture(kind: &str, profile: &str, z: f64) -> Value {
+pub(crate) fn texture(kind: &str, profile: &str, z: f64) -> Value {
     json!({
         "element": {
             "shape": { "circle": { "diameter": 4 } },
@@ -31,7 +31,7 @@ fn texture(kind: &str, profile: &str, z: f64) -> Value {
     })
 }
 
-fn write_hints(model: &Path, textures: Vec<Value>) {
+pub(crate) fn write_hints(model: &Path, textures: Vec<Value>) {
     let hints = json!({ "version": 1, "textures": textures });
     std::fs::write(
         tabby::hints::sidecar_path(model),
@@ -50,7 +50,7 @@ fn apply_separate(model: &Path, output: &Path) -> Output {
         .unwrap()
 }
 
-fn report(output: &Path) -> Value {
+pub(crate) fn report(output: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(output.with_extension("report.json")).unwrap()).unwrap()
 }
 

@@ -446,7 +446,7 @@ fn a_mesh_object_written_as_parts_becomes_components_of_new_objects() {
             mesh: bump.clone(),
         },
     ];
-    let placed = package.replace_with_parts(5, &parts).unwrap();
+    let placed = package.replace_with_parts(5, &parts, &[]).unwrap();
     assert_eq!(placed, PartsPlacement::Components { ids: vec![6, 7] });
     let e = package.replace_mesh(5, &tube).unwrap_err();
     assert!(
@@ -503,9 +503,26 @@ fn raw_model(bytes: &[u8]) -> Vec<u8> {
     out
 }
 
+/// `bytes` (a zip) without its entry `name`.
+fn without_entry(bytes: &[u8], name: &str) -> Vec<u8> {
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for i in 0..zip.len() {
+        let file = zip.by_index_raw(i).unwrap();
+        if file.name().ok().as_deref() != Some(name) {
+            w.raw_copy_file(file).unwrap();
+        }
+    }
+    w.finish().unwrap().into_inner()
+}
+
 #[test]
-fn an_object_made_of_components_is_not_written_as_parts() {
-    let mut package = threemf::read(&bambu_like()).unwrap();
+fn an_object_made_of_components_is_written_as_parts_only_where_model_settings_list_them() {
+    let bytes = bambu_like();
+    let package = threemf::read(&bytes).unwrap();
+    assert_eq!(package.parts_layout(2).unwrap(), PartsLayout::BambuParts);
+    let mut package =
+        threemf::read(&without_entry(&bytes, "Metadata/model_settings.config")).unwrap();
     let e = package.parts_layout(2).unwrap_err();
     assert!(
         matches!(&e, ThreeMfError::CannotReplace { object: 2, reason } if reason.contains("components")),
@@ -516,7 +533,7 @@ fn an_object_made_of_components_is_not_written_as_parts() {
         id: None,
         mesh: primitives::cube(1.0),
     };
-    assert!(package.replace_with_parts(2, &[part]).is_err());
+    assert!(package.replace_with_parts(2, &[part], &[]).is_err());
     assert!(package.parts_layout(9).is_err());
 }
 
@@ -550,7 +567,7 @@ fn a_prusa_object_written_as_parts_becomes_two_volumes() {
             mesh: bump.clone(),
         },
     ];
-    let placed = package.replace_with_parts(id, &parts).unwrap();
+    let placed = package.replace_with_parts(id, &parts, &[]).unwrap();
     assert_eq!(
         placed,
         PartsPlacement::PrusaVolumes {

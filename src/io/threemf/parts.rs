@@ -16,9 +16,19 @@
 //!   components object as separate objects, each dropped to the bed on its own, so in its
 //!   projects this layout is the one that keeps the parts together.
 //!
-//! An object whose geometry already lives in components (the layout of OrcaSlicer and Bambu
-//! Studio projects, whose model settings list the parts too) is refused: which settings a new
-//! part should get there is the slicer's to say.
+//! - **OrcaSlicer / Bambu Studio parts** ([`bambu`]): in their projects an object is a
+//!   components object placing one mesh object of `3D/Objects/*.model` per part, listed as
+//!   `<part>`s in `Metadata/model_settings.config`. An object of one part keeps it as the
+//!   base, and each new part is a copy of it: a mesh object beside the base's, a component
+//!   beside its component, and a `normal_part` beside its `<part>` with its settings.
+//!
+//! A part may carry [`PartSettings`]: its extruder is written where the layout can hold one,
+//! the volume config key `extruder` of a PrusaSlicer project or the part metadata `extruder`
+//! of an OrcaSlicer / Bambu Studio one (the part it was copied from keeps its own). A plain
+//! package has no slicer config to say it in, and refuses one.
+//!
+//! Any other object whose geometry lives in components is refused: which settings a new part
+//! should get there is not known.
 
 use super::flatten;
 use super::model::{Content, ObjectDef};
@@ -28,10 +38,13 @@ use super::xml;
 use super::{ObjectType, Package, ThreeMfError};
 use crate::io::Object;
 use crate::mesh::Mesh;
+use std::num::NonZeroU32;
 use std::ops::Range;
 
+pub(crate) mod bambu;
 mod prusa;
 
+use bambu::{BAMBU_CONFIG, BambuPart, BambuSeparation};
 use prusa::prusa_volume_ranges;
 pub(crate) use prusa::split_volumes;
 
@@ -42,6 +55,33 @@ pub enum PartsLayout {
     Components,
     /// One mesh with one PrusaSlicer volume per part.
     PrusaVolumes,
+    /// OrcaSlicer / Bambu Studio parts: a mesh object per part placed by the object's
+    /// components, each listed in `Metadata/model_settings.config`.
+    BambuParts,
+}
+
+impl PartsLayout {
+    /// Whether a part written in this layout can be given its own extruder.
+    pub fn holds_extruders(self) -> bool {
+        match self {
+            PartsLayout::Components => false,
+            PartsLayout::PrusaVolumes | PartsLayout::BambuParts => true,
+        }
+    }
+}
+
+/// The slicer settings of one new part, written where its layout can hold them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PartSettings {
+    /// The extruder that prints it, counted from 1 as slicers show them; `None` leaves it as
+    /// the part it was copied from has it (for the first part, as the object had it).
+    /// Default: `None`.
+    pub extruder: Option<NonZeroU32>,
+}
+
+impl PartSettings {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: PartSettings = PartSettings { extruder: None };
 }
 
 /// Where [`Package::replace_with_parts`] put each part.
@@ -57,6 +97,12 @@ pub enum PartsPlacement {
         /// One range per part.
         triangles: Vec<[usize; 2]>,
     },
+    /// The ids of the parts' mesh objects in OrcaSlicer / Bambu Studio's layout (the base's
+    /// first), which are also their `<part>` ids in the model settings.
+    BambuParts {
+        /// One id per part.
+        ids: Vec<u32>,
+    },
 }
 
 /// A part written as a mesh object of its own.
@@ -70,7 +116,7 @@ pub(crate) struct NewObject {
     pub mesh: Mesh,
 }
 
-/// A part written as a PrusaSlicer volume: its name, first and last triangle.
+/// A part written as a PrusaSlicer volume: its name, first and last triangle, extruder.
 #[derive(Clone, Debug)]
 pub(crate) struct Volume {
     /// Its name.
@@ -79,6 +125,8 @@ pub(crate) struct Volume {
     pub first: usize,
     /// Its last triangle.
     pub last: usize,
+    /// Its extruder, when set; otherwise the one of the volume it copies.
+    pub extruder: Option<NonZeroU32>,
 }
 
 /// A start-part object replaced by parts, for write-back.
@@ -88,6 +136,8 @@ pub(crate) enum Separation {
     Components(Vec<NewObject>),
     /// Volumes of the object's joined mesh (kept in `replaced`).
     PrusaVolumes(Vec<Volume>),
+    /// OrcaSlicer / Bambu Studio parts beside the base (whose mesh is kept in `replaced`).
+    BambuParts(BambuSeparation),
 }
 
 impl Package {
@@ -108,11 +158,7 @@ impl Package {
             return Err(cannot(format!("{start} has no such object")));
         };
         if let Content::Components(_) = def.content {
-            return Err(cannot(
-                "its geometry lives in components (as OrcaSlicer and Bambu Studio store objects); \
-                 it can be written as parts only when it holds its mesh itself"
-                    .into(),
-            ));
+            return self.bambu_layout(object_id).map_err(cannot);
         }
         let Some(config) = self.entry(PRUSA_CONFIG) else {
             return Ok(PartsLayout::Components);
@@ -126,18 +172,42 @@ impl Package {
         }
     }
 
+    /// The layout of a components object: OrcaSlicer / Bambu Studio parts when their model
+    /// settings list its parts and it places one mesh, else why not.
+    fn bambu_layout(&self, object_id: u32) -> Result<PartsLayout, String> {
+        let Some(config) = self.entry(BAMBU_CONFIG) else {
+            return Err("its geometry lives in components and the package has no \
+                        OrcaSlicer / Bambu Studio model settings that name its parts; it can be \
+                        written as parts only when it holds its mesh itself"
+                .into());
+        };
+        let listed = bambu::config_parts(config, object_id).map_err(|e| e.to_string())?;
+        if listed.is_empty() {
+            return Err(format!("{BAMBU_CONFIG} lists no part of it"));
+        }
+        match flatten::leaves(self, &self.start, object_id).len() {
+            1 => Ok(PartsLayout::BambuParts),
+            n => Err(format!(
+                "its OrcaSlicer / Bambu Studio object has {n} parts; only an object of one part \
+                 can get a texture part"
+            )),
+        }
+    }
+
     /// Replaces the geometry of object `object_id` of the start part by `parts` (each given
     /// in that object's own frame and the start part's unit, named by its `name`), in the
-    /// layout [`Package::parts_layout`] gives.
+    /// layout [`Package::parts_layout`] gives. `settings[k]` are part `k`'s slicer settings
+    /// (missing ones are [`PartSettings::DEFAULT`]).
     ///
     /// # Errors
     /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
-    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, or an object
-    /// already replaced.
+    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, more settings than
+    /// parts, an extruder in a layout that cannot hold one, or an object already replaced.
     pub fn replace_with_parts(
         &mut self,
         object_id: u32,
         parts: &[Object],
+        settings: &[PartSettings],
     ) -> Result<PartsPlacement, ThreeMfError> {
         let layout = self.parts_layout(object_id)?;
         let cannot = |reason: &str| ThreeMfError::CannotReplace {
@@ -147,8 +217,21 @@ impl Package {
         if parts.is_empty() {
             return Err(cannot("no parts were given"));
         }
+        if settings.len() > parts.len() {
+            return Err(cannot("more part settings were given than parts"));
+        }
+        if !layout.holds_extruders() && settings.iter().any(|s| s.extruder.is_some()) {
+            return Err(cannot(
+                "a plain 3MF has no slicer config to say which extruder prints a part; \
+                 export the model as a project from the slicer first",
+            ));
+        }
+        let setting = |k: usize| settings.get(k).copied().unwrap_or_default();
         let key = (self.start.clone(), object_id);
-        if self.separated.contains_key(&object_id) || self.replaced.contains_key(&key) {
+        if self.separated.contains_key(&object_id)
+            || self.replaced.contains_key(&key)
+            || self.replaced_roots.contains_key(&object_id)
+        {
             return Err(cannot("it was replaced already"));
         }
         for p in parts {
@@ -179,6 +262,7 @@ impl Package {
                         name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
                         first,
                         last: joined.triangles.len() - 1,
+                        extruder: setting(k).extruder,
                     });
                 }
                 let triangles = volumes.iter().map(|v| [v.first, v.last]).collect();
@@ -188,15 +272,81 @@ impl Package {
                     .insert(object_id, Separation::PrusaVolumes(volumes));
                 Ok(PartsPlacement::PrusaVolumes { triangles })
             }
+            PartsLayout::BambuParts => self.add_bambu_parts(object_id, parts, settings),
         }
     }
 
-    /// The lowest id above every resource of the start part and every part made so far.
+    /// [`Package::replace_with_parts`] for an OrcaSlicer / Bambu Studio object of one part:
+    /// the first part replaces that part's mesh, the others become new parts beside it.
+    fn add_bambu_parts(
+        &mut self,
+        object_id: u32,
+        parts: &[Object],
+        settings: &[PartSettings],
+    ) -> Result<PartsPlacement, ThreeMfError> {
+        let cannot = |reason: &str| ThreeMfError::CannotReplace {
+            object: object_id,
+            reason: reason.to_owned(),
+        };
+        let start = self.start.clone();
+        let leaves = flatten::leaves(self, &start, object_id);
+        let [(key, to_frame)] = leaves.as_slice() else {
+            return Err(cannot("it does not place exactly one mesh"));
+        };
+        let det = to_frame.matrix3.determinant();
+        if det.is_nan() || det.abs() <= 1e-12 {
+            return Err(cannot("its component transform is singular"));
+        }
+        let component = match self.models.get(&start).and_then(|m| m.object(object_id)) {
+            Some(ObjectDef {
+                content: Content::Components(refs),
+                ..
+            }) => refs
+                .iter()
+                .position(|r| r.object == key.1 && r.path.as_deref().unwrap_or(&start) == key.0),
+            _ => None,
+        };
+        let Some(component) = component else {
+            return Err(cannot(
+                "its one mesh is not placed by one of its own components",
+            ));
+        };
+        let inverse = to_frame.inverse();
+        let local = |m: &Mesh| m.transformed(|p| inverse.transform_point3(p), det < 0.0);
+        let first = self.next_id();
+        let made: Vec<BambuPart> = parts
+            .iter()
+            .enumerate()
+            .map(|(k, p)| BambuPart {
+                id: if k == 0 { key.1 } else { first + k as u32 - 1 },
+                name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
+                extruder: settings.get(k).and_then(|s| s.extruder),
+                mesh: (k > 0).then(|| local(&p.mesh)),
+            })
+            .collect();
+        let ids = made.iter().map(|p| p.id).collect();
+        self.replaced.insert(key.clone(), local(&parts[0].mesh));
+        self.replaced_roots.insert(object_id, key.clone());
+        self.separated.insert(
+            object_id,
+            Separation::BambuParts(BambuSeparation {
+                part: key.0.clone(),
+                leaf: key.1,
+                component,
+                parts: made,
+            }),
+        );
+        Ok(PartsPlacement::BambuParts { ids })
+    }
+
+    /// The lowest id above every resource of every model part and every part made so far
+    /// (OrcaSlicer / Bambu Studio number their objects across the model parts).
     fn next_id(&self) -> u32 {
         let taken = self
             .models
-            .get(&self.start)
-            .and_then(|m| m.resource_ids.iter().max().copied())
+            .values()
+            .filter_map(|m| m.resource_ids.iter().max().copied())
+            .max()
             .unwrap_or(0);
         let made = self
             .separated
@@ -204,6 +354,7 @@ impl Package {
             .filter_map(|s| match s {
                 Separation::Components(parts) => parts.iter().map(|p| p.id).max(),
                 Separation::PrusaVolumes(_) => None,
+                Separation::BambuParts(b) => b.parts.iter().map(|p| p.id).max(),
             })
             .max()
             .unwrap_or(0);
@@ -267,6 +418,79 @@ pub(crate) fn indent_at(text: &str, at: usize) -> &str {
     } else {
         ""
     }
+}
+
+/// What the `<metadata>` children of a part's settings become (PrusaSlicer's `<volume>`,
+/// Bambu Studio's `<part>`).
+pub(crate) struct Settings<'a> {
+    /// The part's name (metadata `name`).
+    pub name: &'a str,
+    /// Its extruder (metadata `extruder`), when set.
+    pub extruder: Option<NonZeroU32>,
+    /// Whether the settings are a copy for a new part: the `source_*` metadata, which tie a
+    /// part to the file it was loaded from, are then dropped.
+    pub copy: bool,
+    /// The attributes an added `<metadata>` starts with (`type="volume" ` in PrusaSlicer's
+    /// config, nothing in Bambu Studio's).
+    pub type_attribute: &'a str,
+}
+
+/// A part's children (`body`, the text between its start and end tags) with its `name`
+/// metadata set to the part's name and its `extruder` metadata to the part's extruder when it
+/// has one (each added when missing), and the `source_*` metadata dropped from a copy.
+pub(crate) fn settings_body(body: &str, settings: &Settings, indent: &str) -> String {
+    let mut wanted: Vec<(&str, String)> = vec![("name", xml::escape(settings.name))];
+    if let Some(e) = settings.extruder {
+        wanted.push(("extruder", e.to_string()));
+    }
+    // Added entries are indented as the first one there, or one space deeper than the part.
+    let child_indent = match body.find("<metadata").map(|i| indent_at(body, i)) {
+        Some(child) if !child.is_empty() => child.to_owned(),
+        _ => format!("{indent} "),
+    };
+    let mut found = vec![false; wanted.len()];
+    let mut out = String::with_capacity(body.len());
+    let mut rest = body;
+    while let Some(i) = rest.find("<metadata") {
+        let Some(len) = rest[i..].find('>').map(|e| e + 1) else {
+            break;
+        };
+        let tag = &rest[i..i + len];
+        let key = attribute_value(tag, "key");
+        let mut keep = tag.to_owned();
+        if let Some(w) = wanted.iter().position(|(k, _)| key.as_deref() == Some(*k)) {
+            found[w] = true;
+            keep = super::project::set_attribute(tag, "value", &wanted[w].1).unwrap_or(keep);
+        }
+        if settings.copy && key.as_deref().is_some_and(|k| k.starts_with("source_")) {
+            // Drop the tag and the line it stood on.
+            let line = rest[..i].trim_end_matches([' ', '\t']);
+            out.push_str(line.strip_suffix('\n').unwrap_or(line));
+        } else {
+            out.push_str(&rest[..i]);
+            out.push_str(&keep);
+        }
+        rest = &rest[i + len..];
+    }
+    out.push_str(rest);
+    let added: String = wanted
+        .iter()
+        .zip(&found)
+        .filter(|(_, found)| !**found)
+        .map(|((key, value), _)| {
+            format!(
+                "\n{child_indent}<metadata {}key=\"{key}\" value=\"{value}\"/>",
+                settings.type_attribute
+            )
+        })
+        .collect();
+    format!("{added}{out}")
+}
+
+/// The value of attribute `name` in a start tag's text.
+pub(crate) fn attribute_value(tag: &str, name: &str) -> Option<String> {
+    let (_, value) = super::project::find_attribute(tag, name)?;
+    xml::unescape(&tag[value])
 }
 
 /// `tag` without its unprefixed attribute `name`, and that attribute's text (` name="…"`).

@@ -21,6 +21,7 @@
 
 use super::flatten;
 use super::model::Content;
+use super::parts::bambu::{self, BAMBU_CONFIG};
 use super::parts::{NewObject, Separation, Volume, components_edits, split_volumes};
 use super::stamp;
 use super::writer::{self, entry_options};
@@ -32,7 +33,6 @@ use std::collections::BTreeMap;
 use std::io::Write as _;
 
 pub(crate) const PRUSA_CONFIG: &str = "Metadata/Slic3r_PE_model.config";
-const BAMBU_CONFIG: &str = "Metadata/model_settings.config";
 
 impl Package {
     /// Replaces the geometry of object `object_id` of the start part by `mesh`, given in that
@@ -138,11 +138,22 @@ impl Package {
             .iter()
             .filter_map(|(&id, s)| match s {
                 Separation::Components(parts) => Some((id, parts.as_slice())),
-                Separation::PrusaVolumes(_) => None,
+                _ => None,
             })
             .collect();
-        if !components.is_empty() {
+        let bambu: Vec<(u32, &bambu::BambuSeparation)> = self
+            .separated
+            .iter()
+            .filter_map(|(&id, s)| match s {
+                Separation::BambuParts(b) => Some((id, b)),
+                _ => None,
+            })
+            .collect();
+        if !components.is_empty() || !bambu.is_empty() {
             by_part.entry(self.start.as_str()).or_default();
+        }
+        for (_, b) in &bambu {
+            by_part.entry(b.part.as_str()).or_default();
         }
         for (part, meshes) in by_part {
             let Some(model) = self.models.get(part) else {
@@ -174,6 +185,14 @@ impl Package {
                         edits.extend(components_edits(text, def, parts));
                     }
                 }
+                for &(id, b) in &bambu {
+                    if let Some(def) = model.object(id) {
+                        edits.extend(bambu::component_edits(part, text, def, b)?);
+                    }
+                }
+            }
+            for &(_, b) in bambu.iter().filter(|(_, b)| b.part == part) {
+                edits.extend(bambu::object_edits(part, text, model, b)?);
             }
             changed.insert(entry.to_ascii_lowercase(), xml::splice(bytes, &xt, edits));
         }
@@ -229,7 +248,7 @@ impl Package {
                 .iter()
                 .filter_map(|(&id, s)| match s {
                     Separation::PrusaVolumes(v) => Some((id, v.as_slice())),
-                    Separation::Components(_) => None,
+                    _ => None,
                 })
                 .collect();
             let updated = if volumes.is_empty() {
@@ -244,15 +263,28 @@ impl Package {
         Ok(())
     }
 
-    /// Bambu Studio's config with each replaced object's and part's face count.
+    /// Bambu Studio's config with each replaced object's and part's face count, and the new
+    /// parts of separated objects.
     fn update_bambu_config(
         &self,
         changed: &mut BTreeMap<String, Vec<u8>>,
     ) -> Result<(), ThreeMfError> {
-        let counts: Vec<(u32, u32, usize)> = self
+        // (object, its replaced mesh object, that mesh's triangles, the object's triangles).
+        let counts: Vec<(u32, u32, usize, usize)> = self
             .replaced_roots
             .iter()
-            .filter_map(|(&root, key)| Some((root, key.1, self.replaced.get(key)?.triangles.len())))
+            .filter_map(|(&root, key)| {
+                let n = self.replaced.get(key)?.triangles.len();
+                let added: usize = match self.separated.get(&root) {
+                    Some(Separation::BambuParts(b)) => b
+                        .parts
+                        .iter()
+                        .filter_map(|p| Some(p.mesh.as_ref()?.triangles.len()))
+                        .sum(),
+                    _ => 0,
+                };
+                Some((root, key.1, n, n + added))
+            })
             .collect();
         if let Some(config) = self.entry(BAMBU_CONFIG) {
             let updated = edit_config(BAMBU_CONFIG, config, |stack, local| {
@@ -260,21 +292,39 @@ impl Package {
                 match (stack, local) {
                     ([.., (o, Some(id))], "metadata") if o == "object" => counts
                         .iter()
-                        .find(|(root, _, _)| root.to_string() == *id)
-                        .map_or_else(Vec::new, |&(_, _, n)| face_count(n)),
+                        .find(|(root, ..)| root.to_string() == *id)
+                        .map_or_else(Vec::new, |&(.., total)| face_count(total)),
                     ([.., (o, Some(oid)), (p, Some(pid))], "mesh_stat")
                         if o == "object" && p == "part" =>
                     {
                         counts
                             .iter()
-                            .find(|(root, leaf, _)| {
+                            .find(|(root, leaf, ..)| {
                                 root.to_string() == *oid && leaf.to_string() == *pid
                             })
-                            .map_or_else(Vec::new, |&(_, _, n)| face_count(n))
+                            .map_or_else(Vec::new, |&(_, _, n, _)| face_count(n))
                     }
                     _ => Vec::new(),
                 }
             })?;
+            let mut updated = updated;
+            for (&root, s) in &self.separated {
+                let Separation::BambuParts(b) = s else {
+                    continue;
+                };
+                let faces: Vec<usize> = b
+                    .parts
+                    .iter()
+                    .map(|p| match &p.mesh {
+                        Some(m) => m.triangles.len(),
+                        None => counts
+                            .iter()
+                            .find(|c| c.0 == root)
+                            .map_or(0, |&(_, _, n, _)| n),
+                    })
+                    .collect();
+                updated = bambu::config_with_parts(&updated, root, b, &faces)?;
+            }
             if updated != config {
                 changed.insert(BAMBU_CONFIG.to_ascii_lowercase(), updated);
             }

@@ -2,7 +2,7 @@
 //! parts: one `<volume>` per part, each with its triangle range and name, and reading those
 //! ranges back.
 
-use super::{Volume, indent_at};
+use super::{Settings, Volume, indent_at, settings_body};
 use crate::io::threemf::ThreeMfError;
 use crate::io::threemf::project::{PRUSA_CONFIG, set_attribute};
 use crate::io::threemf::xml;
@@ -140,70 +140,45 @@ fn volumes_text(text: &str, range: Range<usize>, parts: &[Volume]) -> String {
     let element = &text[range.clone()];
     let indent = indent_at(text, range.start);
     let tag_end = element.find('>').map_or(element.len(), |i| i + 1);
+    // A volume without children (`<volume …/>`) is opened so that it can take some.
+    let (open_tag, body) = match element[..tag_end].strip_suffix("/>") {
+        Some(start) => (
+            format!("{}>", start.trim_end()),
+            format!("\n{indent}</volume>"),
+        ),
+        None => (element[..tag_end].to_owned(), element[tag_end..].to_owned()),
+    };
     let mut out = Vec::with_capacity(parts.len());
-    for (k, Volume { name, first, last }) in parts.iter().enumerate() {
-        let mut tag = element[..tag_end].to_owned();
-        for (attribute, value) in [("firstid", first), ("lastid", last)] {
+    for (k, part) in parts.iter().enumerate() {
+        let mut tag = open_tag.clone();
+        for (attribute, value) in [("firstid", part.first), ("lastid", part.last)] {
             if let Some(t) = set_attribute(&tag, attribute, &value.to_string()) {
                 tag = t;
             }
         }
-        let body = volume_body(&element[tag_end..], name, k > 0, indent);
+        let settings = Settings {
+            name: &part.name,
+            extruder: part.extruder,
+            copy: k > 0,
+            type_attribute: "type=\"volume\" ",
+        };
+        let body = settings_body(&body, &settings, indent);
         out.push(format!("{tag}{body}"));
     }
     out.join(&format!("\n{indent}"))
 }
 
-/// A volume's children with its `name` metadata set to `name` (added when missing), and the
-/// `source_*` metadata dropped when `copy`.
-fn volume_body(body: &str, name: &str, copy: bool, indent: &str) -> String {
-    let escaped = xml::escape(name);
-    let mut out = String::with_capacity(body.len());
-    let mut named = false;
-    let mut rest = body;
-    while let Some(i) = rest.find("<metadata") {
-        let Some(len) = rest[i..].find('>').map(|e| e + 1) else {
-            break;
-        };
-        let tag = &rest[i..i + len];
-        let key = attribute_value(tag, "key");
-        let mut keep = tag.to_owned();
-        if key.as_deref() == Some("name") {
-            named = true;
-            keep = set_attribute(tag, "value", &escaped).unwrap_or(keep);
-        }
-        if copy && key.as_deref().is_some_and(|k| k.starts_with("source_")) {
-            // Drop the tag and the line it stood on.
-            let line = rest[..i].trim_end_matches([' ', '\t']);
-            out.push_str(line.strip_suffix('\n').unwrap_or(line));
-        } else {
-            out.push_str(&rest[..i]);
-            out.push_str(&keep);
-        }
-        rest = &rest[i + len..];
-    }
-    out.push_str(rest);
-    if named || body.is_empty() {
-        return out;
-    }
-    format!("\n{indent} <metadata type=\"volume\" key=\"name\" value=\"{escaped}\"/>{out}")
-}
-
-/// The value of attribute `name` in a start tag's text.
-fn attribute_value(tag: &str, name: &str) -> Option<String> {
-    let (_, value) = super::super::project::find_attribute(tag, name)?;
-    xml::unescape(&tag[value])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::num::NonZeroU32;
 
     fn volume(name: &str, first: usize, last: usize) -> Volume {
         Volume {
             name: name.to_owned(),
             first,
             last,
+            extruder: None,
         }
     }
 
@@ -236,5 +211,45 @@ mod tests {
         let out = String::from_utf8(out).unwrap();
         assert!(out.contains("<volume firstid=\"2\" lastid=\"3\">\n <metadata type=\"volume\" key=\"name\" value=\"b\"/><mesh"), "{out}");
         assert_eq!(out.matches("<volume ").count(), 2);
+    }
+
+    #[test]
+    fn the_texture_volume_gets_its_extruder_and_the_base_keeps_its_own() {
+        let config = "<config>\n <object id=\"1\">\n  <volume firstid=\"0\" lastid=\"11\">\n   \
+                      <metadata type=\"volume\" key=\"name\" value=\"cube\"/>\n   \
+                      <metadata type=\"volume\" key=\"extruder\" value=\"3\"/>\n  \
+                      </volume>\n </object>\n</config>\n";
+        let mut parts = [volume("base", 0, 9), volume("texture", 10, 19)];
+        parts[1].extruder = NonZeroU32::new(2);
+        let out = split_volumes(config.as_bytes(), &[(1, &parts)]).unwrap();
+        let out = String::from_utf8(out).unwrap();
+        assert_eq!(
+            out,
+            "<config>\n <object id=\"1\">\n  <volume firstid=\"0\" lastid=\"9\">\n   \
+             <metadata type=\"volume\" key=\"name\" value=\"base\"/>\n   \
+             <metadata type=\"volume\" key=\"extruder\" value=\"3\"/>\n  \
+             </volume>\n  <volume firstid=\"10\" lastid=\"19\">\n   \
+             <metadata type=\"volume\" key=\"name\" value=\"texture\"/>\n   \
+             <metadata type=\"volume\" key=\"extruder\" value=\"2\"/>\n  \
+             </volume>\n </object>\n</config>\n"
+        );
+    }
+
+    #[test]
+    fn an_empty_volume_element_is_opened_to_take_its_settings() {
+        let config = "<config>\n <object id=\"4\">\n  <volume firstid=\"0\" lastid=\"3\"/>\n </object>\n</config>";
+        let mut parts = [volume("a", 0, 1), volume("b", 2, 3)];
+        parts[1].extruder = NonZeroU32::new(5);
+        let out = split_volumes(config.as_bytes(), &[(4, &parts)]).unwrap();
+        let out = String::from_utf8(out).unwrap();
+        assert_eq!(
+            out,
+            "<config>\n <object id=\"4\">\n  <volume firstid=\"0\" lastid=\"1\">\n   \
+             <metadata type=\"volume\" key=\"name\" value=\"a\"/>\n  </volume>\n  \
+             <volume firstid=\"2\" lastid=\"3\">\n   \
+             <metadata type=\"volume\" key=\"name\" value=\"b\"/>\n   \
+             <metadata type=\"volume\" key=\"extruder\" value=\"5\"/>\n  </volume>\n \
+             </object>\n</config>"
+        );
     }
 }

@@ -1,0 +1,425 @@
+//! Parts of an OrcaSlicer / Bambu Studio object, written as their writer lays them out.
+//!
+//! # The layout
+//!
+//! Bambu Studio's exporter (`_BBS_3MF_Exporter` in `src/libslic3r/Format/bbs_3mf.cpp`, which
+//! OrcaSlicer shares) writes each object of a project as
+//!
+//! - in the start part, a components object (`_add_object_components_to_stream`) whose
+//!   `<component p:path="/3D/Objects/….model" objectid=… transform=…>` children place one mesh
+//!   object per part, each component's transform being that part's matrix;
+//! - in `3D/Objects/*.model`, those mesh objects (`_add_mesh_to_object_stream`), `type="model"`
+//!   for a model part and `"other"` otherwise, each with its own `p:UUID`;
+//! - in `Metadata/model_settings.config` (`_add_model_config_file_to_archive`), an
+//!   `<object id>` (the components object's id) with its settings as `<metadata key value>`,
+//!   and per part a `<part id subtype>` (the mesh object's id; `normal_part`,
+//!   `modifier_part`, `negative_part`, `support_blocker`, `support_enforcer`) holding its
+//!   `name`, `matrix`, `source_*` and config keys (`extruder` among them) as metadata, and a
+//!   `<mesh_stat>`.
+//!
+//! Its reader (`_BBS_3MF_Importer::_generate_current_object_list` and
+//! `_generate_volumes_new`) walks the components object's components to their mesh objects,
+//! makes one volume of each, placed by the component's transform, and takes its settings from
+//! the `<part>` whose `id` is that mesh object's id (a mesh object without one becomes a model
+//! part named after the object); every metadata key that is not a name, type, matrix or source
+//! goes into the volume's config, so `extruder` chooses the filament that prints the part.
+//!
+//! # Method
+//!
+//! A new part beside an existing one (the base, the object's one mesh) copies it: a mesh
+//! object inserted after the base's in the same model part, with the base's start tag (its
+//! type, its name and `p:UUID` made its own); a component inserted after the base's, with its
+//! transform; and a `<part>` inserted after the base's, with its subtype and settings, its own
+//! name and extruder, its face count, and without the `source_*` entries. Everything else keeps
+//! its bytes. New `p:UUID`s are derived from the new part's id and model part by SHA-256, so
+//! the output is deterministic.
+//!
+//! Complexity: linear in the size of the edited parts.
+
+use super::{Settings, indent_at, settings_body};
+use crate::io::threemf::ThreeMfError;
+use crate::io::threemf::model::{Content, ModelPart, ObjectDef};
+use crate::io::threemf::project::set_attribute;
+use crate::io::threemf::writer;
+use crate::io::threemf::xml;
+use crate::mesh::Mesh;
+use quick_xml::events::Event;
+use sha2::{Digest, Sha256};
+use std::num::NonZeroU32;
+use std::ops::Range;
+
+/// OrcaSlicer's and Bambu Studio's model settings.
+pub(crate) const BAMBU_CONFIG: &str = "Metadata/model_settings.config";
+
+/// One part of an OrcaSlicer / Bambu Studio object written back as parts.
+#[derive(Clone, Debug)]
+pub(crate) struct BambuPart {
+    /// Its mesh object's id.
+    pub id: u32,
+    /// Its name.
+    pub name: String,
+    /// Its extruder, when set; otherwise as the base part has it.
+    pub extruder: Option<NonZeroU32>,
+    /// Its mesh in the base mesh object's frame; `None` for the base, whose new mesh is among
+    /// the package's replaced meshes.
+    pub mesh: Option<Mesh>,
+}
+
+/// An OrcaSlicer / Bambu Studio object whose one part becomes several.
+#[derive(Clone, Debug)]
+pub(crate) struct BambuSeparation {
+    /// The model part holding the base's mesh object.
+    pub part: String,
+    /// The base's mesh object id.
+    pub leaf: u32,
+    /// The index of the base's component among the object's components.
+    pub component: usize,
+    /// The base first, then the new parts.
+    pub parts: Vec<BambuPart>,
+}
+
+/// The element that starts at `start` in `text` (a start tag or an empty element): its end.
+fn element_end(part: &str, text: &str, start: usize) -> Result<usize, ThreeMfError> {
+    let mut reader = xml::reader(&text[start..]);
+    reader.config_mut().check_end_names = false;
+    let mut depth = 0usize;
+    loop {
+        let event = reader
+            .read_event()
+            .map_err(|e| xml::xml_error(part, text, start as u64 + reader.error_position(), e))?;
+        let at = start + reader.buffer_position() as usize;
+        match event {
+            Event::Start(_) => depth += 1,
+            Event::Empty(_) if depth == 0 => return Ok(at),
+            Event::End(_) => {
+                depth = depth.saturating_sub(1);
+                if depth == 0 {
+                    return Ok(at);
+                }
+            }
+            Event::Eof => {
+                return Err(xml::xml_error(
+                    part,
+                    text,
+                    text.len() as u64,
+                    "the element does not end",
+                ));
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The byte ranges of the `<component>` elements of components object `def`, in order.
+fn component_ranges(
+    part: &str,
+    text: &str,
+    def: &ObjectDef,
+) -> Result<Vec<Range<usize>>, ThreeMfError> {
+    let end = element_end(part, text, def.tag.start)?;
+    let mut reader = xml::reader(&text[def.tag.end..end]);
+    reader.config_mut().check_end_names = false;
+    let mut out = Vec::new();
+    loop {
+        let before = def.tag.end + reader.buffer_position() as usize;
+        let event = reader.read_event().map_err(|e| {
+            xml::xml_error(part, text, def.tag.end as u64 + reader.error_position(), e)
+        })?;
+        match event {
+            Event::Empty(ref e) | Event::Start(ref e) if e.local_name().as_ref() == "component" => {
+                out.push(before..element_end(part, text, before)?);
+            }
+            Event::Eof => return Ok(out),
+            _ => {}
+        }
+    }
+}
+
+/// A deterministic UUID (version 4 layout) for the new part `id` of model part `part`.
+fn new_uuid(part: &str, id: u32, what: &str) -> String {
+    let digest = Sha256::digest(format!("tabby {what} {part} {id}").as_bytes());
+    let mut b: [u8; 16] = digest[..16].try_into().unwrap_or([0; 16]);
+    b[6] = (b[6] & 0x0f) | 0x40;
+    b[8] = (b[8] & 0x3f) | 0x80;
+    let hex: String = b.iter().map(|x| format!("{x:02x}")).collect();
+    format!(
+        "{}-{}-{}-{}-{}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
+}
+
+/// `tag` with its `p:UUID` (any prefix) set to `uuid`, when it has one.
+fn with_uuid(tag: &str, uuid: &str) -> String {
+    let prefixed = tag
+        .match_indices(":UUID")
+        .filter_map(|(i, _)| {
+            let start = tag[..i].rfind(|c: char| c.is_whitespace())? + 1;
+            Some(tag[start..i + 5].to_owned())
+        })
+        .next();
+    match prefixed.and_then(|name| set_attribute(tag, &name, uuid)) {
+        Some(t) => t,
+        None => tag.to_owned(),
+    }
+}
+
+/// The edits to the base's model part (`text`) that insert each new part's mesh object after
+/// the base's.
+pub(crate) fn object_edits(
+    part: &str,
+    text: &str,
+    model: &ModelPart,
+    s: &BambuSeparation,
+) -> Result<Vec<(Range<usize>, Vec<u8>)>, ThreeMfError> {
+    let Some(def) = model.object(s.leaf) else {
+        return Ok(Vec::new());
+    };
+    let Content::Mesh(_, span) = &def.content else {
+        return Ok(Vec::new());
+    };
+    let end = element_end(part, text, def.tag.start)?;
+    let indent = indent_at(text, def.tag.start);
+    let mesh_indent = indent_at(text, span.start);
+    let mut out = Vec::new();
+    for p in &s.parts {
+        let Some(mesh) = &p.mesh else { continue };
+        let mut tag = text[def.tag.clone()].to_owned();
+        tag = set_attribute(&tag, "id", &p.id.to_string()).unwrap_or(tag);
+        tag = with_uuid(&tag, &new_uuid(part, p.id, "object"));
+        if let Some(t) = set_attribute(&tag, "name", &xml::escape(&p.name)) {
+            tag = t;
+        }
+        out.extend_from_slice(format!("\n{indent}{tag}\n{mesh_indent}").as_bytes());
+        out.extend_from_slice(&writer::mesh_xml(mesh, 1.0, mesh_indent));
+        out.extend_from_slice(format!("\n{indent}</object>").as_bytes());
+    }
+    Ok(vec![(end..end, out)])
+}
+
+/// The edits to the start part (`text`) that insert, after the base's component in object
+/// `def`, one copy of it per new part.
+pub(crate) fn component_edits(
+    part: &str,
+    text: &str,
+    def: &ObjectDef,
+    s: &BambuSeparation,
+) -> Result<Vec<(Range<usize>, Vec<u8>)>, ThreeMfError> {
+    let ranges = component_ranges(part, text, def)?;
+    let Some(base) = ranges.get(s.component) else {
+        return Err(ThreeMfError::CannotReplace {
+            object: def.id,
+            reason: format!("its component {} was not found in {part}", s.component),
+        });
+    };
+    let element = &text[base.clone()];
+    let indent = indent_at(text, base.start);
+    let mut out = String::new();
+    for p in s.parts.iter().filter(|p| p.mesh.is_some()) {
+        let mut copy = set_attribute(element, "objectid", &p.id.to_string())
+            .unwrap_or_else(|| element.to_owned());
+        copy = with_uuid(&copy, &new_uuid(part, p.id, "component"));
+        out.push_str(&format!("\n{indent}{copy}"));
+    }
+    Ok(vec![(base.end..base.end, out.into_bytes())])
+}
+
+/// The ids of the `<part>`s that Bambu Studio's config lists for object `id`.
+pub(crate) fn config_parts(config: &[u8], id: u32) -> Result<Vec<u32>, ThreeMfError> {
+    let mut out = Vec::new();
+    for_each_part(config, id, |part_id, _| out.push(part_id))?;
+    Ok(out)
+}
+
+/// Calls `found(part id, element range)` for each `<part>` of object `id` in the config.
+fn for_each_part(
+    config: &[u8],
+    id: u32,
+    mut found: impl FnMut(u32, Range<usize>),
+) -> Result<(), ThreeMfError> {
+    let xt = xml::utf8(BAMBU_CONFIG, config)?;
+    let text = xt.text;
+    let mut reader = xml::reader(text);
+    let mut depth = 0usize;
+    let mut in_object: Option<usize> = None;
+    let mut open: Option<(u32, usize)> = None;
+    let id_of = |e: &quick_xml::events::BytesStart| {
+        e.attributes()
+            .flatten()
+            .find(|a| a.key.as_ref() == "id")
+            .and_then(|a| a.value.trim().parse::<u32>().ok())
+    };
+    loop {
+        let before = reader.buffer_position() as usize;
+        let event = reader
+            .read_event()
+            .map_err(|e| xml::xml_error(BAMBU_CONFIG, text, reader.error_position(), e))?;
+        let after = reader.buffer_position() as usize;
+        match event {
+            Event::Start(ref e) => {
+                depth += 1;
+                match e.local_name().as_ref() {
+                    "object" if in_object.is_none() && id_of(e) == Some(id) => {
+                        in_object = Some(depth);
+                    }
+                    "part" if in_object == Some(depth - 1) => {
+                        open = id_of(e).map(|p| (p, before));
+                    }
+                    _ => {}
+                }
+            }
+            Event::Empty(ref e)
+                if e.local_name().as_ref() == "part" && in_object == Some(depth) =>
+            {
+                if let Some(p) = id_of(e) {
+                    found(p, before..after);
+                }
+            }
+            Event::End(ref e) => {
+                match e.local_name().as_ref() {
+                    "part" if in_object == Some(depth - 1) => {
+                        if let Some((p, start)) = open.take() {
+                            found(p, start..after);
+                        }
+                    }
+                    "object" if in_object == Some(depth) => in_object = None,
+                    _ => {}
+                }
+                depth = depth.saturating_sub(1);
+            }
+            Event::Eof => return Ok(()),
+            _ => {}
+        }
+    }
+}
+
+/// Bambu Studio's config with the base's `<part>` of object `object` renamed (and given its
+/// extruder, if set), followed by one copy per new part, each with `face_counts[k]` (the
+/// triangles of `s.parts[k]`) in its `<mesh_stat>`.
+pub(crate) fn config_with_parts(
+    config: &[u8],
+    object: u32,
+    s: &BambuSeparation,
+    face_counts: &[usize],
+) -> Result<Vec<u8>, ThreeMfError> {
+    let mut base: Option<Range<usize>> = None;
+    for_each_part(config, object, |id, range| {
+        if id == s.leaf && base.is_none() {
+            base = Some(range);
+        }
+    })?;
+    let Some(base) = base else {
+        return Err(ThreeMfError::CannotReplace {
+            object,
+            reason: format!("{BAMBU_CONFIG} lists no part {} of it", s.leaf),
+        });
+    };
+    let xt = xml::utf8(BAMBU_CONFIG, config)?;
+    let text = xt.text;
+    let element = &text[base.clone()];
+    let indent = indent_at(text, base.start);
+    let tag_end = element.find('>').map_or(element.len(), |i| i + 1);
+    let (open_tag, body) = match element[..tag_end].strip_suffix("/>") {
+        Some(start) => (
+            format!("{}>", start.trim_end()),
+            format!("\n{indent}</part>"),
+        ),
+        None => (element[..tag_end].to_owned(), element[tag_end..].to_owned()),
+    };
+    let mut out = Vec::with_capacity(s.parts.len());
+    for (k, p) in s.parts.iter().enumerate() {
+        let tag = set_attribute(&open_tag, "id", &p.id.to_string()).unwrap_or(open_tag.clone());
+        let settings = Settings {
+            name: &p.name,
+            extruder: p.extruder,
+            copy: p.mesh.is_some(),
+            type_attribute: "",
+        };
+        let mut body = settings_body(&body, &settings, indent);
+        if let Some(&n) = face_counts.get(k)
+            && let Some(i) = body.find("<mesh_stat")
+            && let Some(len) = body[i..].find('>')
+            && let Some(t) = set_attribute(&body[i..=i + len], "face_count", &n.to_string())
+        {
+            body.replace_range(i..=i + len, &t);
+        }
+        out.push(format!("{tag}{body}"));
+    }
+    let joined = out.join(&format!("\n{indent}"));
+    Ok(xml::splice(config, &xt, vec![(base, joined)]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_new_uuid_is_a_version_4_layout_and_deterministic() {
+        let a = new_uuid("/3D/Objects/object_1.model", 7, "object");
+        assert_eq!(a, new_uuid("/3D/Objects/object_1.model", 7, "object"));
+        assert_ne!(a, new_uuid("/3D/Objects/object_1.model", 8, "object"));
+        assert_eq!(a.len(), 36);
+        assert_eq!(&a[14..15], "4");
+    }
+
+    #[test]
+    fn with_uuid_replaces_the_prefixed_attribute() {
+        let tag = r#"<component p:path="/3D/Objects/o.model" objectid="1" p:UUID="x"/>"#;
+        assert_eq!(
+            with_uuid(tag, "y"),
+            r#"<component p:path="/3D/Objects/o.model" objectid="1" p:UUID="y"/>"#
+        );
+        assert_eq!(with_uuid("<object id=\"1\">", "y"), "<object id=\"1\">");
+    }
+
+    #[test]
+    fn the_base_part_is_renamed_and_copied_with_its_settings() {
+        let config = "<config>\n  <object id=\"2\">\n    <metadata key=\"name\" value=\"cube\"/>\n    \
+                      <part id=\"1\" subtype=\"normal_part\">\n      \
+                      <metadata key=\"name\" value=\"cube.stl\"/>\n      \
+                      <metadata key=\"matrix\" value=\"1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\"/>\n      \
+                      <metadata key=\"source_file\" value=\"cube.stl\"/>\n      \
+                      <mesh_stat face_count=\"12\" edges_fixed=\"0\"/>\n    </part>\n  \
+                      </object>\n</config>\n";
+        let s = BambuSeparation {
+            part: "/3D/Objects/object_1.model".into(),
+            leaf: 1,
+            component: 0,
+            parts: vec![
+                BambuPart {
+                    id: 1,
+                    name: "cube base".into(),
+                    extruder: None,
+                    mesh: None,
+                },
+                BambuPart {
+                    id: 3,
+                    name: "cube texture".into(),
+                    extruder: NonZeroU32::new(2),
+                    mesh: Some(Mesh::default()),
+                },
+            ],
+        };
+        let out = config_with_parts(config.as_bytes(), 2, &s, &[20, 8]).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "<config>\n  <object id=\"2\">\n    <metadata key=\"name\" value=\"cube\"/>\n    \
+             <part id=\"1\" subtype=\"normal_part\">\n      \
+             <metadata key=\"name\" value=\"cube base\"/>\n      \
+             <metadata key=\"matrix\" value=\"1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\"/>\n      \
+             <metadata key=\"source_file\" value=\"cube.stl\"/>\n      \
+             <mesh_stat face_count=\"20\" edges_fixed=\"0\"/>\n    </part>\n    \
+             <part id=\"3\" subtype=\"normal_part\">\n      \
+             <metadata key=\"extruder\" value=\"2\"/>\n      \
+             <metadata key=\"name\" value=\"cube texture\"/>\n      \
+             <metadata key=\"matrix\" value=\"1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\"/>\n      \
+             <mesh_stat face_count=\"8\" edges_fixed=\"0\"/>\n    </part>\n  \
+             </object>\n</config>\n"
+        );
+        assert_eq!(config_parts(config.as_bytes(), 2).unwrap(), vec![1]);
+        assert!(config_parts(config.as_bytes(), 1).unwrap().is_empty());
+    }
+}
