@@ -140,6 +140,9 @@ impl LengthUnit {
 pub struct Texture {
     /// Which object of a multi-object model. Default: none, the only object.
     pub object: Option<ObjectRef>,
+    /// Which part of an object made of parts (a slicer project's object with a modifier, say).
+    /// Default: none, the object's only model part.
+    pub part: Option<PartRef>,
     /// What one unit looks like.
     pub element: Element,
     /// The demonstrated units, at least one.
@@ -171,6 +174,15 @@ pub enum ObjectRef {
     Name(String),
     /// The object's 3MF `id`.
     Id(u32),
+}
+
+/// A part of an object named by a hints file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PartRef {
+    /// The part's name in the slicer project.
+    Name(String),
+    /// Its index among the object's parts, from 0, in the order the file stores them.
+    Index(usize),
 }
 
 /// What one texture unit looks like.

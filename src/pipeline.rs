@@ -42,6 +42,7 @@ mod error;
 pub mod measure;
 mod model;
 mod overlap;
+mod part;
 mod parts;
 mod plan;
 pub mod report;
@@ -238,7 +239,7 @@ fn load_all(
     let format = Format::from_path(model_path).ok_or_else(|| ReadError::UnknownFormat {
         path: model_path.to_owned(),
     })?;
-    let (source, targets, unit) = load(model_path, format, &hints_file, options.limits.model)?;
+    let (source, mut targets, unit) = load(model_path, format, &hints_file, options.limits.model)?;
     let hints = hints_file.in_unit(unit);
     let located = HintsText {
         text: &text,
@@ -246,8 +247,16 @@ fn load_all(
     };
     let mut assignment = Vec::with_capacity(hints.textures.len());
     for (i, t) in hints.textures.iter().enumerate() {
-        assignment.push(pick_object(&targets, t.object.as_ref(), &located, i)?);
+        let k = pick_object(&targets, t.object.as_ref(), &located, i)?;
+        let chosen = part::pick_part(&targets[k], t.part.as_ref(), &located, i)?;
+        part::check_writable(&source, &targets[k], &located, i)?;
+        match targets[k].part {
+            Some(earlier) => part::same_part(&targets[k], earlier, chosen, &located, i)?,
+            None => targets[k].part = Some(chosen),
+        }
+        assignment.push(k);
     }
+    part::take_parts(&mut targets);
     if separate_volume {
         check_separable(&hints, &source, &targets, &assignment, &located)?;
     }

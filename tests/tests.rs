@@ -33,6 +33,7 @@ mod suite {
     mod scad_flow;
     mod shape_primitives;
     mod shape_svg;
+    mod slicer_bambu;
     mod slicer_extruder;
     mod slicer_project;
     mod suggest_cli;

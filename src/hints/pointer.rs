@@ -9,6 +9,8 @@ pub enum TexturePointer {
     Texture,
     /// `object`.
     Object,
+    /// `part`.
+    Part,
     /// `element/kind`.
     Kind,
     /// `element/depth`.
@@ -41,6 +43,7 @@ impl TexturePointer {
         let tail = match self {
             TexturePointer::Texture => String::new(),
             TexturePointer::Object => "/object".to_owned(),
+            TexturePointer::Part => "/part".to_owned(),
             TexturePointer::Kind => "/element/kind".to_owned(),
             TexturePointer::Depth => "/element/depth".to_owned(),
             TexturePointer::Shape => "/element/shape".to_owned(),

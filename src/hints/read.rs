@@ -329,6 +329,7 @@ impl Reader<'_> {
     fn texture(&self, v: &Value, p: &str) -> Result<Texture> {
         let keys = [
             "object",
+            "part",
             "element",
             "demonstration",
             "space",
@@ -343,6 +344,10 @@ impl Reader<'_> {
         let object = match present(map, "object") {
             None => None,
             Some(o) => Some(self.object_ref(o, &child(p, "object"))?),
+        };
+        let part = match present(map, "part") {
+            None => None,
+            Some(o) => Some(self.part_ref(o, &child(p, "part"))?),
         };
         let element_v = self.required(map, p, "element", "the unit's shape and kind")?;
         let element = self.element(element_v, &child(p, "element"))?;
@@ -387,6 +392,7 @@ impl Reader<'_> {
         };
         let texture = Texture {
             object,
+            part,
             element,
             demonstration,
             space,
@@ -401,21 +407,39 @@ impl Reader<'_> {
         Ok(texture)
     }
 
+    /// A texture's `part`: a name (a non-empty string) or an index from 0.
+    fn part_ref(&self, o: &Value, p: &str) -> Result<PartRef> {
+        let what = "a part's name (a non-empty string) or index from 0 (a number)";
+        Ok(match self.name_or_integer(o, p, what)? {
+            Ok(name) => PartRef::Name(name),
+            Err(k) => PartRef::Index(usize::try_from(k).unwrap_or(usize::MAX)),
+        })
+    }
+
     /// A texture's `object`: a name (a non-empty string) or a 3MF id.
     fn object_ref(&self, o: &Value, p: &str) -> Result<ObjectRef> {
+        let what = "an object's name (a non-empty string) or id (a number)";
+        Ok(match self.name_or_integer(o, p, what)? {
+            Ok(name) => ObjectRef::Name(name),
+            Err(id) => ObjectRef::Id(u32::try_from(id).unwrap_or(u32::MAX)),
+        })
+    }
+
+    /// A non-empty string (`Ok`) or an integer from 0 to `u32::MAX` (`Err`), described as
+    /// `what` in errors.
+    fn name_or_integer(
+        &self,
+        o: &Value,
+        p: &str,
+        what: &str,
+    ) -> Result<std::result::Result<String, u64>> {
         match o {
-            Value::String(s) if !s.is_empty() => Ok(ObjectRef::Name(s.clone())),
-            o if o.is_number() => {
-                let id = self.integer(o, p, 0, u64::from(u32::MAX))?;
-                Ok(ObjectRef::Id(u32::try_from(id).unwrap_or(u32::MAX)))
-            }
-            o => {
-                let what = "an object's name (a non-empty string) or id (a number)";
-                Err(match o {
-                    Value::String(_) => self.out_of_range(o, p, what),
-                    _ => self.wrong_type(o, p, what),
-                })
-            }
+            Value::String(s) if !s.is_empty() => Ok(Ok(s.clone())),
+            o if o.is_number() => Ok(Err(self.integer(o, p, 0, u64::from(u32::MAX))?)),
+            o => Err(match o {
+                Value::String(_) => self.out_of_range(o, p, what),
+                _ => self.wrong_type(o, p, what),
+            }),
         }
     }
 

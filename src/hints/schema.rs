@@ -82,6 +82,9 @@ struct HintsFile {
 struct TextureFile {
     /// Which object of a multi-object model: its name, or its 3MF id. Default: the only one.
     object: Option<ObjectName>,
+    /// Which part of an object made of parts (a slicer project's object with a modifier,
+    /// say): its name, or its index from 0. Default: the object's only model part.
+    part: Option<PartName>,
     /// What one unit looks like.
     element: ElementFile,
     /// The units the user placed, at least one.
@@ -120,6 +123,14 @@ struct Positive(#[schemars(range(min = 1))] u32);
 enum ObjectName {
     Name(#[schemars(length(min = 1))] String),
     Id(u32),
+}
+
+/// A part's name or index.
+#[derive(JsonSchema)]
+#[serde(untagged)]
+enum PartName {
+    Name(#[schemars(length(min = 1))] String),
+    Index(u32),
 }
 
 /// The unit's shape and how it meets the surface.

@@ -71,7 +71,7 @@ mod stamp;
 mod writer;
 mod xml;
 
-pub use parts::{PartSettings, PartsLayout, PartsPlacement};
+pub use parts::{ObjectPart, PartKind, PartSettings, PartsLayout, PartsPlacement};
 pub use writer::{
     METADATA_NAMESPACE, METADATA_PREFIX, WriteOptions, write_model, write_model_parts,
 };
@@ -463,7 +463,8 @@ pub enum ThreeMfError {
         /// An object on the cycle.
         object: u32,
     },
-    /// A build item refers, directly or through components, to an object of type `other`.
+    /// A build item refers to an object of type `other` (one placed by the components of a
+    /// `model` object is allowed, and not printed).
     #[error("{part}:{at}: build item refers to object {object} of type other")]
     BuildItemOther {
         /// The part name.

@@ -3,7 +3,7 @@
 use super::parts::part_names;
 use super::{HintsText, ObjectJob, PipelineError};
 use crate::hints::{Hints, ObjectRef, TexturePointer};
-use crate::io::threemf::{self, Package, PartSettings, PartsPlacement, WriteOptions};
+use crate::io::threemf::{self, ObjectPart, Package, PartSettings, PartsPlacement, WriteOptions};
 use crate::io::{self, Format, Model, Object, ReadError, Unit};
 use crate::mesh::Mesh;
 use crate::mesh::weld::{WeldOptions, weld};
@@ -17,8 +17,13 @@ pub struct Target {
     pub name: Option<String>,
     /// Its 3MF id.
     pub id: Option<u32>,
-    /// Its mesh as the file stores it, in its own frame.
+    /// Its mesh as the file stores it, in its own frame: once a part is chosen, that part's.
     pub mesh: Mesh,
+    /// Its parts as its slicer lists them, when it is a 3MF object (one for an object that is
+    /// not made of parts); empty for an STL or OBJ object.
+    pub parts: Vec<ObjectPart>,
+    /// The part the textures go on, once chosen (an index into `parts`).
+    pub part: Option<usize>,
     /// Where the build plate holds it: each build item's map from its frame to the plate's
     /// (one identity for an STL or OBJ, whose frame is the plate's).
     pub placements: Vec<glam::DAffine3>,
@@ -62,6 +67,8 @@ pub fn load(
                 name: o.name.clone(),
                 id: Some(id),
                 placements: package.placements(id),
+                parts: package.slicer_parts(id).unwrap_or_default(),
+                part: None,
                 mesh,
             });
         }
@@ -79,6 +86,8 @@ pub fn load(
                 id: None,
                 mesh: o.mesh.clone(),
                 placements: vec![glam::DAffine3::IDENTITY],
+                parts: Vec::new(),
+                part: None,
             })
             .collect();
         Ok((Source::Plain(model), targets, unit))
@@ -146,6 +155,8 @@ pub fn encode(
                 let (Some(mesh), Some(id)) = (object.mesh.take(), object.target.id) else {
                     continue;
                 };
+                // The part the textures went on, when the object is made of parts.
+                let part = (object.target.parts.len() > 1).then(|| object.target.part.unwrap_or(0));
                 match object.texture_part.take() {
                     Some(texture) => {
                         let parts = two_parts(&object.target, mesh, texture);
@@ -164,9 +175,11 @@ pub fn encode(
                                 })?;
                         object.placement = Some(placed);
                     }
-                    None => package
-                        .replace_mesh(id, &mesh)
-                        .map_err(PipelineError::Encode)?,
+                    None => match part {
+                        Some(k) => package.replace_part_mesh(id, k, &mesh),
+                        None => package.replace_mesh(id, &mesh),
+                    }
+                    .map_err(PipelineError::Encode)?,
                 }
             }
             package.write().map_err(PipelineError::Encode)

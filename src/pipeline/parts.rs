@@ -12,9 +12,14 @@ use super::report::{PartReport, Verification};
 use crate::io::threemf::PartsPlacement;
 use std::num::NonZeroU32;
 
-/// The names of an object's two parts in the 3MF: `<name> base` and `<name> texture`.
+/// The names of an object's two parts in the 3MF: `<name> base` and `<name> texture`, after
+/// the name of the part textured when the object is made of parts, else the object's.
 pub fn part_names(target: &Target) -> [String; 2] {
-    match &target.name {
+    let part = match (target.parts.len(), target.part) {
+        (2.., Some(k)) => target.parts.get(k).and_then(|p| p.name.as_ref()),
+        _ => None,
+    };
+    match part.or(target.name.as_ref()) {
         Some(n) => [format!("{n} base"), format!("{n} texture")],
         None => ["base".to_owned(), "texture".to_owned()],
     }

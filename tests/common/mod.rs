@@ -4,6 +4,7 @@
 
 #![allow(dead_code)]
 
+pub mod bambu;
 mod requirements;
 pub mod slicer;
 pub mod texture;

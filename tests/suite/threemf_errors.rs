@@ -616,11 +616,29 @@ fn component_cycle() {
 fn build_item_of_type_other() {
     let objects = tetra_object(1, r#"type="other""#)
         + r#"<object id="2"><components><component objectid="1"/></components></object>"#;
-    let m = model("", &objects, r#"<item objectid="2"/>"#);
+    let m = model("", &objects, r#"<item objectid="1"/>"#);
     assert!(matches!(
         model_err(&m),
         ThreeMfError::BuildItemOther { object: 1, .. }
     ));
+}
+
+#[test]
+fn an_other_object_under_components_is_read_and_not_printed() {
+    // As OrcaSlicer and Bambu Studio store a modifier: an `other` mesh object placed by the
+    // components of the `model` object the build item refers to.
+    let objects = tetra_object(1, "")
+        + &tetra_object(3, r#"type="other""#)
+        + r#"<object id="2"><components><component objectid="1"/><component objectid="3"/></components></object>"#;
+    let m = model("", &objects, r#"<item objectid="2"/>"#);
+    let package = threemf::read(&package(&m)).unwrap();
+    let built = package.to_model();
+    assert_eq!(
+        built.objects[0].mesh.triangles.len(),
+        4,
+        "the tetrahedron alone"
+    );
+    assert_eq!(package.object_parts(2).unwrap().len(), 2);
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! The build, flattened: references between objects checked (missing ids, cycles, build
-//! items of type `other`, the triangle count the component graph multiplies to), then each
+//! items of type `other` (an `other` object under components is allowed and left out of the
+//! printed mesh), the triangle count the component graph multiplies to), then each
 //! build item's object tree turned into one mesh in the build's frame.
 //!
 //! Objects are keyed by (part name, id): ids are scoped to their model part, and the
@@ -44,11 +45,10 @@ fn component_frame<'a>(
     (tp, to_frame * c.transform * scale)
 }
 
-/// Per object: how many triangles it flattens to, and whether it contains an `other` object.
+/// Per object: how many triangles it flattens to.
 #[derive(Clone, Copy)]
 struct Summary {
     triangles: u64,
-    other: Option<u32>,
 }
 
 /// Checks every reference of every model part; see the module docs.
@@ -66,11 +66,15 @@ pub fn check(package: &Package, options: &ReadOptions) -> Result<(), ThreeMfErro
         let tp = target_part(&package.start, item);
         resolve(package, &package.start, tp, item)?;
         let s = done[&(tp.to_owned(), item.object)];
-        if let Some(object) = s.other {
+        // Only the item's own object may not be `other` (core §3.4.3.1, as lib3mf reads
+        // it): OrcaSlicer and Bambu Studio write modifiers and negative volumes as `other`
+        // mesh objects placed by the components of a `model` object.
+        let own = package.models.get(tp).and_then(|m| m.object(item.object));
+        if own.is_some_and(|o| o.kind == ObjectType::Other) {
             return Err(ThreeMfError::BuildItemOther {
                 part: package.start.clone(),
                 at: item.at,
-                object,
+                object: item.object,
             });
         }
         total = total.saturating_add(s.triangles);
@@ -126,28 +130,20 @@ fn visit(
     }
     let mp = &package.models[part];
     let Some(o) = mp.object(id) else {
-        return Ok(Summary {
-            triangles: 0,
-            other: None,
-        });
+        return Ok(Summary { triangles: 0 });
     };
     let summary = match &o.content {
         Content::Mesh(m, _) => Summary {
             triangles: m.triangles.len() as u64,
-            other: (o.kind == ObjectType::Other).then_some(id),
         },
         Content::Components(cs) => {
             on_path.push(key.clone());
-            let mut s = Summary {
-                triangles: 0,
-                other: None,
-            };
+            let mut s = Summary { triangles: 0 };
             for c in cs {
                 let tp = target_part(part, c);
                 resolve(package, part, tp, c)?;
                 let cs = visit(package, tp, c.object, done, on_path)?;
                 s.triangles = s.triangles.saturating_add(cs.triangles);
-                s.other = s.other.or(cs.other);
             }
             on_path.pop();
             s
@@ -163,7 +159,8 @@ fn unit_scale(package: &Package, part: &str) -> f64 {
     from / package.unit().in_mm()
 }
 
-/// Appends object (`part`, `id`) to `out`, mapped by `to_frame`.
+/// Appends object (`part`, `id`) to `out`, mapped by `to_frame`. Objects of type `other` under
+/// its components (a slicer's modifiers and negative volumes) are not printed, and left out.
 fn append(package: &Package, part: &str, id: u32, to_frame: DAffine3, out: &mut Mesh) {
     let Some(o) = package.models[part].object(id) else {
         return;
@@ -177,6 +174,10 @@ fn append(package: &Package, part: &str, id: u32, to_frame: DAffine3, out: &mut 
         Content::Components(cs) => {
             for c in cs {
                 let (tp, frame) = component_frame(package, part, c, to_frame);
+                let kind = package.models.get(tp).and_then(|m| m.object(c.object));
+                if kind.is_some_and(|o| o.kind == ObjectType::Other) {
+                    continue;
+                }
                 append(package, tp, c.object, frame, out);
             }
         }

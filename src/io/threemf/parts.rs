@@ -42,11 +42,14 @@ use std::num::NonZeroU32;
 use std::ops::Range;
 
 pub(crate) mod bambu;
+mod list;
 mod prusa;
 
-use bambu::{BAMBU_CONFIG, BambuPart, BambuSeparation};
-use prusa::prusa_volume_ranges;
+pub use list::{ObjectPart, PartKind};
+
+use bambu::BambuSeparation;
 pub(crate) use prusa::split_volumes;
+use prusa::{PrusaVolume, prusa_volume_ranges};
 
 /// How [`Package::replace_with_parts`] writes an object's parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -172,40 +175,36 @@ impl Package {
         }
     }
 
-    /// The layout of a components object: OrcaSlicer / Bambu Studio parts when their model
-    /// settings list its parts and it places one mesh, else why not.
-    fn bambu_layout(&self, object_id: u32) -> Result<PartsLayout, String> {
-        let Some(config) = self.entry(BAMBU_CONFIG) else {
-            return Err("its geometry lives in components and the package has no \
-                        OrcaSlicer / Bambu Studio model settings that name its parts; it can be \
-                        written as parts only when it holds its mesh itself"
-                .into());
-        };
-        let listed = bambu::config_parts(config, object_id).map_err(|e| e.to_string())?;
-        if listed.is_empty() {
-            return Err(format!("{BAMBU_CONFIG} lists no part of it"));
-        }
-        match flatten::leaves(self, &self.start, object_id).len() {
-            1 => Ok(PartsLayout::BambuParts),
-            n => Err(format!(
-                "its OrcaSlicer / Bambu Studio object has {n} parts; only an object of one part \
-                 can get a texture part"
-            )),
-        }
-    }
-
     /// Replaces the geometry of object `object_id` of the start part by `parts` (each given
     /// in that object's own frame and the start part's unit, named by its `name`), in the
     /// layout [`Package::parts_layout`] gives. `settings[k]` are part `k`'s slicer settings
     /// (missing ones are [`PartSettings::DEFAULT`]).
     ///
     /// # Errors
-    /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
-    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, more settings than
-    /// parts, an extruder in a layout that cannot hold one, or an object already replaced.
+    /// See [`Package::replace_part_with_parts`].
     pub fn replace_with_parts(
         &mut self,
         object_id: u32,
+        parts: &[Object],
+        settings: &[PartSettings],
+    ) -> Result<PartsPlacement, ThreeMfError> {
+        self.replace_part_with_parts(object_id, 0, parts, settings)
+    }
+
+    /// [`Package::replace_with_parts`] for the object's part `part` (an index into
+    /// [`Package::slicer_parts`]): the first of `parts` replaces it, the others go beside it,
+    /// and every other part of the object stays as it was. Only an OrcaSlicer / Bambu Studio
+    /// object can have several parts here; every other object has one, part 0.
+    ///
+    /// # Errors
+    /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
+    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, more settings than
+    /// parts, an extruder in a layout that cannot hold one, no such part, or an object already
+    /// replaced.
+    pub fn replace_part_with_parts(
+        &mut self,
+        object_id: u32,
+        part: usize,
         parts: &[Object],
         settings: &[PartSettings],
     ) -> Result<PartsPlacement, ThreeMfError> {
@@ -225,6 +224,9 @@ impl Package {
                 "a plain 3MF has no slicer config to say which extruder prints a part; \
                  export the model as a project from the slicer first",
             ));
+        }
+        if layout != PartsLayout::BambuParts && part != 0 {
+            return Err(cannot("it has one part, part 0"));
         }
         let setting = |k: usize| settings.get(k).copied().unwrap_or_default();
         let key = (self.start.clone(), object_id);
@@ -272,71 +274,8 @@ impl Package {
                     .insert(object_id, Separation::PrusaVolumes(volumes));
                 Ok(PartsPlacement::PrusaVolumes { triangles })
             }
-            PartsLayout::BambuParts => self.add_bambu_parts(object_id, parts, settings),
+            PartsLayout::BambuParts => self.add_bambu_parts(object_id, part, parts, settings),
         }
-    }
-
-    /// [`Package::replace_with_parts`] for an OrcaSlicer / Bambu Studio object of one part:
-    /// the first part replaces that part's mesh, the others become new parts beside it.
-    fn add_bambu_parts(
-        &mut self,
-        object_id: u32,
-        parts: &[Object],
-        settings: &[PartSettings],
-    ) -> Result<PartsPlacement, ThreeMfError> {
-        let cannot = |reason: &str| ThreeMfError::CannotReplace {
-            object: object_id,
-            reason: reason.to_owned(),
-        };
-        let start = self.start.clone();
-        let leaves = flatten::leaves(self, &start, object_id);
-        let [(key, to_frame)] = leaves.as_slice() else {
-            return Err(cannot("it does not place exactly one mesh"));
-        };
-        let det = to_frame.matrix3.determinant();
-        if det.is_nan() || det.abs() <= 1e-12 {
-            return Err(cannot("its component transform is singular"));
-        }
-        let component = match self.models.get(&start).and_then(|m| m.object(object_id)) {
-            Some(ObjectDef {
-                content: Content::Components(refs),
-                ..
-            }) => refs
-                .iter()
-                .position(|r| r.object == key.1 && r.path.as_deref().unwrap_or(&start) == key.0),
-            _ => None,
-        };
-        let Some(component) = component else {
-            return Err(cannot(
-                "its one mesh is not placed by one of its own components",
-            ));
-        };
-        let inverse = to_frame.inverse();
-        let local = |m: &Mesh| m.transformed(|p| inverse.transform_point3(p), det < 0.0);
-        let first = self.next_id();
-        let made: Vec<BambuPart> = parts
-            .iter()
-            .enumerate()
-            .map(|(k, p)| BambuPart {
-                id: if k == 0 { key.1 } else { first + k as u32 - 1 },
-                name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
-                extruder: settings.get(k).and_then(|s| s.extruder),
-                mesh: (k > 0).then(|| local(&p.mesh)),
-            })
-            .collect();
-        let ids = made.iter().map(|p| p.id).collect();
-        self.replaced.insert(key.clone(), local(&parts[0].mesh));
-        self.replaced_roots.insert(object_id, key.clone());
-        self.separated.insert(
-            object_id,
-            Separation::BambuParts(BambuSeparation {
-                part: key.0.clone(),
-                leaf: key.1,
-                component,
-                parts: made,
-            }),
-        );
-        Ok(PartsPlacement::BambuParts { ids })
     }
 
     /// The lowest id above every resource of every model part and every part made so far
@@ -378,32 +317,36 @@ impl Package {
         }
         let mesh = &parts[0].mesh;
         let n = mesh.triangles.len();
-        if volumes.iter().any(|v| v.1 > v.2 || v.2 >= n) {
+        if volumes.iter().any(|v| v.first > v.last || v.last >= n) {
             return Some(parts);
         }
         Some(
             volumes
                 .into_iter()
-                .map(|(name, first, last)| {
-                    let mut index = vec![u32::MAX; mesh.positions.len()];
-                    let mut part = Mesh::default();
-                    for t in &mesh.triangles[first..=last] {
-                        let t = t.map(|v| {
-                            let slot = &mut index[v as usize];
-                            if *slot == u32::MAX {
-                                *slot = part.positions.len() as u32;
-                                part.positions.push(mesh.positions[v as usize]);
-                            }
-                            *slot
-                        });
-                        part.triangles.push(t);
-                    }
-                    Object {
-                        name,
-                        id: None,
-                        mesh: part,
-                    }
-                })
+                .map(
+                    |PrusaVolume {
+                         name, first, last, ..
+                     }| {
+                        let mut index = vec![u32::MAX; mesh.positions.len()];
+                        let mut part = Mesh::default();
+                        for t in &mesh.triangles[first..=last] {
+                            let t = t.map(|v| {
+                                let slot = &mut index[v as usize];
+                                if *slot == u32::MAX {
+                                    *slot = part.positions.len() as u32;
+                                    part.positions.push(mesh.positions[v as usize]);
+                                }
+                                *slot
+                            });
+                            part.triangles.push(t);
+                        }
+                        Object {
+                            name,
+                            id: None,
+                            mesh: part,
+                        }
+                    },
+                )
                 .collect(),
         )
     }

@@ -48,6 +48,32 @@ impl Package {
     /// than one, sits under a singular transform, or is a PrusaSlicer object of several volumes;
     /// [`ThreeMfError::UnwritableMesh`] when `mesh` is not a valid 3MF mesh.
     pub fn replace_mesh(&mut self, object_id: u32, mesh: &Mesh) -> Result<(), ThreeMfError> {
+        self.replace_leaf(object_id, None, mesh)
+    }
+
+    /// [`Package::replace_mesh`] for part `part` (an index into [`Package::slicer_parts`]) of
+    /// an object made of several mesh objects (an OrcaSlicer / Bambu Studio object of several
+    /// parts): that part's mesh object is replaced, every other part stays as it was.
+    ///
+    /// # Errors
+    /// Those of [`Package::replace_mesh`], and [`ThreeMfError::CannotReplace`] when there is
+    /// no such part.
+    pub fn replace_part_mesh(
+        &mut self,
+        object_id: u32,
+        part: usize,
+        mesh: &Mesh,
+    ) -> Result<(), ThreeMfError> {
+        self.replace_leaf(object_id, Some(part), mesh)
+    }
+
+    /// Replaces mesh object `part` under object `object_id`, or its only one.
+    fn replace_leaf(
+        &mut self,
+        object_id: u32,
+        part: Option<usize>,
+        mesh: &Mesh,
+    ) -> Result<(), ThreeMfError> {
         let cannot = |reason: String| ThreeMfError::CannotReplace {
             object: object_id,
             reason,
@@ -66,11 +92,16 @@ impl Package {
         }
         writer::check_mesh(mesh, object_id)?;
         let leaves = flatten::leaves(self, &start, object_id);
-        let [(key, to_frame)] = leaves.as_slice() else {
-            return Err(cannot(format!(
-                "it is made of {} meshes, not exactly one",
-                leaves.len()
-            )));
+        let leaf = match part {
+            None if leaves.len() == 1 => leaves.first(),
+            None => None,
+            Some(k) => leaves.get(k),
+        };
+        let Some((key, to_frame)) = leaf else {
+            return Err(cannot(match part {
+                None => format!("it is made of {} meshes, not exactly one", leaves.len()),
+                Some(k) => format!("it has {} parts, no part {k}", leaves.len()),
+            }));
         };
         let det = to_frame.matrix3.determinant();
         if det.is_nan() || det.abs() <= 1e-12 {
@@ -275,6 +306,16 @@ impl Package {
             .iter()
             .filter_map(|(&root, key)| {
                 let n = self.replaced.get(key)?.triangles.len();
+                let others: usize = flatten::leaves(self, &self.start, root)
+                    .iter()
+                    .filter(|(leaf, _)| leaf != key)
+                    .filter_map(|(leaf, _)| {
+                        match &self.models.get(&leaf.0)?.object(leaf.1)?.content {
+                            Content::Mesh(m, _) => Some(m.triangles.len()),
+                            Content::Components(_) => None,
+                        }
+                    })
+                    .sum();
                 let added: usize = match self.separated.get(&root) {
                     Some(Separation::BambuParts(b)) => b
                         .parts
@@ -283,7 +324,7 @@ impl Package {
                         .sum(),
                     _ => 0,
                 };
-                Some((root, key.1, n, n + added))
+                Some((root, key.1, n, n + others + added))
             })
             .collect();
         if let Some(config) = self.entry(BAMBU_CONFIG) {

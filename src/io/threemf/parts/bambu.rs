@@ -36,8 +36,12 @@
 //!
 //! Complexity: linear in the size of the edited parts.
 
-use super::{Settings, indent_at, settings_body};
+use super::{PartSettings, PartsLayout, PartsPlacement, Separation, Settings};
+use super::{attribute_value, indent_at, settings_body};
+use crate::io::Object;
+use crate::io::threemf::Package;
 use crate::io::threemf::ThreeMfError;
+use crate::io::threemf::flatten;
 use crate::io::threemf::model::{Content, ModelPart, ObjectDef};
 use crate::io::threemf::project::set_attribute;
 use crate::io::threemf::writer;
@@ -78,58 +82,139 @@ pub(crate) struct BambuSeparation {
     pub parts: Vec<BambuPart>,
 }
 
-/// The element that starts at `start` in `text` (a start tag or an empty element): its end.
-fn element_end(part: &str, text: &str, start: usize) -> Result<usize, ThreeMfError> {
-    let mut reader = xml::reader(&text[start..]);
-    reader.config_mut().check_end_names = false;
-    let mut depth = 0usize;
-    loop {
-        let event = reader
-            .read_event()
-            .map_err(|e| xml::xml_error(part, text, start as u64 + reader.error_position(), e))?;
-        let at = start + reader.buffer_position() as usize;
-        match event {
-            Event::Start(_) => depth += 1,
-            Event::Empty(_) if depth == 0 => return Ok(at),
-            Event::End(_) => {
-                depth = depth.saturating_sub(1);
-                if depth == 0 {
-                    return Ok(at);
-                }
-            }
-            Event::Eof => {
-                return Err(xml::xml_error(
-                    part,
-                    text,
-                    text.len() as u64,
-                    "the element does not end",
-                ));
-            }
-            _ => {}
+impl Package {
+    /// The layout of a components object: OrcaSlicer / Bambu Studio parts when their model
+    /// settings list its parts, else why not.
+    pub(crate) fn bambu_layout(&self, object_id: u32) -> Result<PartsLayout, String> {
+        let Some(config) = self.entry(BAMBU_CONFIG) else {
+            return Err("its geometry lives in components and the package has no \
+                        OrcaSlicer / Bambu Studio model settings that name its parts; it can be \
+                        written as parts only when it holds its mesh itself"
+                .into());
+        };
+        let listed = config_parts(config, object_id).map_err(|e| e.to_string())?;
+        if listed.is_empty() {
+            return Err(format!("{BAMBU_CONFIG} lists no part of it"));
         }
+        Ok(PartsLayout::BambuParts)
+    }
+
+    /// [`Package::replace_part_with_parts`] for an OrcaSlicer / Bambu Studio object: the first
+    /// of `parts` replaces the mesh of its part `part`, the others become new parts beside it.
+    pub(crate) fn add_bambu_parts(
+        &mut self,
+        object_id: u32,
+        part: usize,
+        parts: &[Object],
+        settings: &[PartSettings],
+    ) -> Result<PartsPlacement, ThreeMfError> {
+        let cannot = |reason: &str| ThreeMfError::CannotReplace {
+            object: object_id,
+            reason: reason.to_owned(),
+        };
+        let start = self.start.clone();
+        let leaves = flatten::leaves(self, &start, object_id);
+        let Some((key, to_frame)) = leaves.get(part) else {
+            return Err(cannot(&format!(
+                "it has {} parts, no part {part}",
+                leaves.len()
+            )));
+        };
+        let det = to_frame.matrix3.determinant();
+        if det.is_nan() || det.abs() <= 1e-12 {
+            return Err(cannot("its component transform is singular"));
+        }
+        let component = match self.models.get(&start).and_then(|m| m.object(object_id)) {
+            Some(ObjectDef {
+                content: Content::Components(refs),
+                ..
+            }) => refs
+                .iter()
+                .position(|r| r.object == key.1 && r.path.as_deref().unwrap_or(&start) == key.0),
+            _ => None,
+        };
+        let Some(component) = component else {
+            return Err(cannot(
+                "its one mesh is not placed by one of its own components",
+            ));
+        };
+        let inverse = to_frame.inverse();
+        let local = |m: &Mesh| m.transformed(|p| inverse.transform_point3(p), det < 0.0);
+        let first = self.next_id();
+        let made: Vec<BambuPart> = parts
+            .iter()
+            .enumerate()
+            .map(|(k, p)| BambuPart {
+                id: if k == 0 { key.1 } else { first + k as u32 - 1 },
+                name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
+                extruder: settings.get(k).and_then(|s| s.extruder),
+                mesh: (k > 0).then(|| local(&p.mesh)),
+            })
+            .collect();
+        let ids = made.iter().map(|p| p.id).collect();
+        self.replaced.insert(key.clone(), local(&parts[0].mesh));
+        self.replaced_roots.insert(object_id, key.clone());
+        self.separated.insert(
+            object_id,
+            Separation::BambuParts(BambuSeparation {
+                part: key.0.clone(),
+                leaf: key.1,
+                component,
+                parts: made,
+            }),
+        );
+        Ok(PartsPlacement::BambuParts { ids })
     }
 }
 
-/// The byte ranges of the `<component>` elements of components object `def`, in order.
-fn component_ranges(
+/// The element that starts at byte `start` of part `part`'s text (a start tag or an empty
+/// element): where it ends, and the ranges of the `<component>` elements inside it.
+fn scan_element(
     part: &str,
     text: &str,
-    def: &ObjectDef,
-) -> Result<Vec<Range<usize>>, ThreeMfError> {
-    let end = element_end(part, text, def.tag.start)?;
-    let mut reader = xml::reader(&text[def.tag.end..end]);
-    reader.config_mut().check_end_names = false;
-    let mut out = Vec::new();
+    start: usize,
+) -> Result<(usize, Vec<Range<usize>>), ThreeMfError> {
+    let mut reader = xml::reader(text);
+    // The depth inside the element, once it has started.
+    let mut inside: Option<usize> = None;
+    let mut components = Vec::new();
     loop {
-        let before = def.tag.end + reader.buffer_position() as usize;
-        let event = reader.read_event().map_err(|e| {
-            xml::xml_error(part, text, def.tag.end as u64 + reader.error_position(), e)
-        })?;
-        match event {
-            Event::Empty(ref e) | Event::Start(ref e) if e.local_name().as_ref() == "component" => {
-                out.push(before..element_end(part, text, before)?);
+        let before = reader.buffer_position() as usize;
+        let event = reader
+            .read_event()
+            .map_err(|e| xml::xml_error(part, text, reader.error_position(), e))?;
+        let after = reader.buffer_position() as usize;
+        match (&event, inside) {
+            (Event::Start(_), None) if before == start => inside = Some(1),
+            (Event::Empty(_), None) if before == start => return Ok((after, components)),
+            (Event::Start(e), Some(d)) => {
+                if e.local_name().as_ref() == "component" {
+                    components.push(before..usize::MAX);
+                }
+                inside = Some(d + 1);
             }
-            Event::Eof => return Ok(out),
+            (Event::Empty(e), Some(_)) if e.local_name().as_ref() == "component" => {
+                components.push(before..after);
+            }
+            (Event::End(e), Some(d)) => {
+                if e.local_name().as_ref() == "component"
+                    && let Some(open) = components.last_mut().filter(|r| r.end == usize::MAX)
+                {
+                    open.end = after;
+                }
+                if d == 1 {
+                    return Ok((after, components));
+                }
+                inside = Some(d - 1);
+            }
+            (Event::Eof, _) => {
+                return Err(xml::xml_error(
+                    part,
+                    text,
+                    start as u64,
+                    "no element ends where one starts here",
+                ));
+            }
             _ => {}
         }
     }
@@ -181,7 +266,7 @@ pub(crate) fn object_edits(
     let Content::Mesh(_, span) = &def.content else {
         return Ok(Vec::new());
     };
-    let end = element_end(part, text, def.tag.start)?;
+    let (end, _) = scan_element(part, text, def.tag.start)?;
     let indent = indent_at(text, def.tag.start);
     let mesh_indent = indent_at(text, span.start);
     let mut out = Vec::new();
@@ -208,7 +293,7 @@ pub(crate) fn component_edits(
     def: &ObjectDef,
     s: &BambuSeparation,
 ) -> Result<Vec<(Range<usize>, Vec<u8>)>, ThreeMfError> {
-    let ranges = component_ranges(part, text, def)?;
+    let (_, ranges) = scan_element(part, text, def.tag.start)?;
     let Some(base) = ranges.get(s.component) else {
         return Err(ThreeMfError::CannotReplace {
             object: def.id,
@@ -231,6 +316,43 @@ pub(crate) fn component_edits(
 pub(crate) fn config_parts(config: &[u8], id: u32) -> Result<Vec<u32>, ThreeMfError> {
     let mut out = Vec::new();
     for_each_part(config, id, |part_id, _| out.push(part_id))?;
+    Ok(out)
+}
+
+/// A `<part>` of an object in Bambu Studio's config.
+#[derive(Clone, Debug)]
+pub(crate) struct PartSetting {
+    /// Its id: the id of its mesh object.
+    pub id: u32,
+    /// Its `subtype` (`normal_part` when missing).
+    pub subtype: String,
+    /// Its metadata `name`.
+    pub name: Option<String>,
+}
+
+/// The `<part>`s that Bambu Studio's config lists for object `id`, in order.
+pub(crate) fn part_settings(config: &[u8], id: u32) -> Result<Vec<PartSetting>, ThreeMfError> {
+    let xt = xml::utf8(BAMBU_CONFIG, config)?;
+    let mut out = Vec::new();
+    for_each_part(config, id, |part, range| {
+        let element = &xt.text[range];
+        let tag_end = element.find('>').map_or(element.len(), |i| i + 1);
+        let name = element
+            .match_indices("<metadata")
+            .filter_map(|(i, _)| {
+                let tag = &element[i..i + element[i..].find('>')? + 1];
+                (attribute_value(tag, "key").as_deref() == Some("name"))
+                    .then(|| attribute_value(tag, "value"))
+                    .flatten()
+            })
+            .next();
+        out.push(PartSetting {
+            id: part,
+            subtype: attribute_value(&element[..tag_end], "subtype")
+                .unwrap_or_else(|| "normal_part".to_owned()),
+            name,
+        });
+    })?;
     Ok(out)
 }
 

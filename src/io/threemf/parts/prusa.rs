@@ -79,15 +79,29 @@ pub(crate) fn split_volumes(
     Ok(xml::splice(config, &xt, edits))
 }
 
-/// The volumes PrusaSlicer's config gives object `id`: name, first and last triangle.
+/// A volume of a PrusaSlicer object, as its config gives it.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PrusaVolume {
+    /// Its metadata `name`.
+    pub name: Option<String>,
+    /// Its first triangle in the object's mesh.
+    pub first: usize,
+    /// Its last triangle.
+    pub last: usize,
+    /// Its metadata `volume_type` (`ModelPart`, `ParameterModifier`, …).
+    pub volume_type: Option<String>,
+}
+
+/// The volumes PrusaSlicer's config gives object `id` (those with a triangle range), in
+/// order.
 pub(crate) fn prusa_volume_ranges(
     config: &[u8],
     id: u32,
-) -> Result<Vec<(Option<String>, usize, usize)>, ThreeMfError> {
+) -> Result<Vec<PrusaVolume>, ThreeMfError> {
     let xt = xml::utf8(PRUSA_CONFIG, config)?;
     let mut reader = xml::reader(xt.text);
     let mut in_object = false;
-    let mut out: Vec<(Option<String>, usize, usize)> = Vec::new();
+    let mut out: Vec<PrusaVolume> = Vec::new();
     let mut in_volume = false;
     loop {
         let event = reader
@@ -109,15 +123,22 @@ pub(crate) fn prusa_volume_ranges(
                     "volume" if in_object => {
                         let at = |name| attribute(e, name).and_then(|v| v.parse::<usize>().ok());
                         if let (Some(first), Some(last)) = (at("firstid"), at("lastid")) {
-                            out.push((None, first, last));
+                            out.push(PrusaVolume {
+                                first,
+                                last,
+                                ..PrusaVolume::default()
+                            });
                             in_volume = !empty;
                         }
                     }
                     "metadata" if in_volume => {
-                        if attribute(e, "key").as_deref() == Some("name")
-                            && let Some(last) = out.last_mut()
-                        {
-                            last.0 = attribute(e, "value");
+                        let value = attribute(e, "value");
+                        if let Some(last) = out.last_mut() {
+                            match attribute(e, "key").as_deref() {
+                                Some("name") => last.name = value,
+                                Some("volume_type") => last.volume_type = value,
+                                _ => {}
+                            }
                         }
                     }
                     _ => {}

@@ -1,0 +1,191 @@
+//! Which part of an object the textures go on.
+//!
+//! A slicer project's object may be made of parts: model parts, modifiers, negative volumes,
+//! support blockers and enforcers ([`crate::io::threemf::PartKind`]). A texture goes on one
+//! model part: the one the hints' `part` names (its name, or its index from 0 among the
+//! object's parts), or the object's only model part. Every texture on one object goes on the
+//! same part; the other parts are written back as they were.
+//!
+//! # Errors
+//!
+//! [`PipelineError::Object`] at the texture's `part` (or the texture) for a part that does not
+//! exist, a name two parts share, a part that is not a model part, no `part` where the object
+//! has several model parts (the message lists every part), and two textures on one object
+//! naming different parts.
+
+use super::model::{Source, Target};
+use super::{HintsText, PipelineError};
+use crate::hints::{PartRef, TexturePointer};
+use crate::io::threemf::PartKind;
+
+/// The parts of `target` as a message lists them: `0 "name" (normal_part), …`.
+fn list(target: &Target) -> String {
+    target
+        .parts
+        .iter()
+        .enumerate()
+        .map(|(k, p)| match &p.name {
+            Some(n) => format!("{k} {n:?} ({})", p.kind.spelling()),
+            None => format!("{k} ({})", p.kind.spelling()),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The index of the part of `target` that texture `texture` (asking for `wanted`) goes on.
+pub fn pick_part(
+    target: &Target,
+    wanted: Option<&PartRef>,
+    located: &HintsText,
+    texture: usize,
+) -> Result<usize, PipelineError> {
+    let error = |pointer, message: String| PipelineError::Object {
+        at: located.at(texture, pointer),
+        message,
+    };
+    let label = &target.label;
+    if target.parts.len() <= 1 && wanted.is_none() {
+        return Ok(0);
+    }
+    let k = match wanted {
+        None => {
+            let models: Vec<usize> = (0..target.parts.len())
+                .filter(|&k| target.parts[k].kind == PartKind::Model)
+                .collect();
+            match models[..] {
+                [k] => k,
+                _ => {
+                    return Err(error(
+                        TexturePointer::Texture,
+                        format!(
+                            "object {label} has {} model parts; say which with \"part\" (its name \
+                             or index): {}",
+                            models.len(),
+                            list(target)
+                        ),
+                    ));
+                }
+            }
+        }
+        Some(PartRef::Index(k)) => {
+            if *k >= target.parts.len().max(1) {
+                return Err(error(
+                    TexturePointer::Part,
+                    format!(
+                        "object {label} has no part {k}; it has {}",
+                        parts_or_one(target)
+                    ),
+                ));
+            }
+            *k
+        }
+        Some(PartRef::Name(name)) => {
+            let named: Vec<usize> = (0..target.parts.len())
+                .filter(|&k| target.parts[k].name.as_deref() == Some(name.as_str()))
+                .collect();
+            match named[..] {
+                [k] => k,
+                [] => {
+                    return Err(error(
+                        TexturePointer::Part,
+                        format!(
+                            "object {label} has no part named {name:?}; it has {}",
+                            parts_or_one(target)
+                        ),
+                    ));
+                }
+                _ => {
+                    return Err(error(
+                        TexturePointer::Part,
+                        format!(
+                            "object {label} has {} parts named {name:?}; name it by its index: {}",
+                            named.len(),
+                            list(target)
+                        ),
+                    ));
+                }
+            }
+        }
+    };
+    match target.parts.get(k) {
+        Some(p) if p.kind != PartKind::Model => Err(error(
+            TexturePointer::Part,
+            format!(
+                "part {k} of object {label} is a {}, which is not printed; only a model part \
+                 (normal_part) can be textured. Its parts: {}",
+                p.kind.spelling(),
+                list(target)
+            ),
+        )),
+        _ => Ok(k),
+    }
+}
+
+/// The parts of `target` for a message, or "one part" when it is not made of parts.
+fn parts_or_one(target: &Target) -> String {
+    if target.parts.len() > 1 {
+        list(target)
+    } else {
+        "one part, 0".to_owned()
+    }
+}
+
+/// Refuses a texture whose part differs from the one an earlier texture on the same object
+/// chose.
+pub fn same_part(
+    target: &Target,
+    earlier: usize,
+    now: usize,
+    located: &HintsText,
+    texture: usize,
+) -> Result<(), PipelineError> {
+    if earlier == now {
+        return Ok(());
+    }
+    Err(PipelineError::Object {
+        at: located.at(texture, TexturePointer::Part),
+        message: format!(
+            "texture {texture} goes on part {now} of object {}, an earlier texture on part \
+             {earlier}; every texture on one object goes on the same part",
+            target.label
+        ),
+    })
+}
+
+/// Refuses, before any work, a part of `target` that its package cannot write back alone (a
+/// PrusaSlicer object of several volumes).
+pub fn check_writable(
+    source: &Source,
+    target: &Target,
+    located: &HintsText,
+    texture: usize,
+) -> Result<(), PipelineError> {
+    let (Source::ThreeMf(package), Some(id)) = (source, target.id) else {
+        return Ok(());
+    };
+    if target.parts.len() < 2 {
+        return Ok(());
+    }
+    package
+        .parts_layout(id)
+        .map(|_| ())
+        .map_err(|e| PipelineError::Unsupported {
+            at: located.at(texture, TexturePointer::Texture),
+            message: format!(
+                "object {} is made of {} parts, and one of them cannot be textured alone: {e}",
+                target.label,
+                target.parts.len()
+            ),
+        })
+}
+
+/// Makes each object made of parts that a texture goes on hold the chosen part's mesh.
+pub fn take_parts(targets: &mut [Target]) {
+    for target in targets.iter_mut() {
+        if let (Some(k), 2..) = (target.part, target.parts.len())
+            && let Some(p) = target.parts.get(k)
+        {
+            target.mesh = p.mesh.clone();
+        }
+    }
+}
