@@ -247,22 +247,24 @@ fn load_all(
     };
     let mut assignment = Vec::with_capacity(hints.textures.len());
     for (i, t) in hints.textures.iter().enumerate() {
-        let k = pick_object(&targets, t.object.as_ref(), &located, i)?;
-        let chosen = part::pick_part(&targets[k], t.part.as_ref(), &located, i)?;
+        assignment.push(pick_object(&targets, t.object.as_ref(), &located, i)?);
+    }
+    if separate_volume {
+        parts::check_separable(&hints, &source, &targets, &assignment, &located)?;
+    }
+    if let Some(extruder) = options.texture_extruder {
+        parts::check_extruder_holdable(extruder, separate_volume, &source, &targets, &assignment)?;
+    }
+    for (i, t) in hints.textures.iter().enumerate() {
+        let k = assignment[i];
         part::check_writable(&source, &targets[k], &located, i)?;
+        let chosen = part::pick_part(&targets[k], t.part.as_ref(), &located, i)?;
         match targets[k].part {
             Some(earlier) => part::same_part(&targets[k], earlier, chosen, &located, i)?,
             None => targets[k].part = Some(chosen),
         }
-        assignment.push(k);
     }
     part::take_parts(&mut targets);
-    if separate_volume {
-        check_separable(&hints, &source, &targets, &assignment, &located)?;
-    }
-    if let Some(extruder) = options.texture_extruder {
-        check_extruder_holdable(extruder, separate_volume, &source, &targets, &assignment)?;
-    }
     let mut objects: Vec<ObjectJob> = targets.into_iter().map(ObjectJob::new).collect();
     for &k in &assignment {
         if objects[k].mesh.is_none() {
@@ -278,92 +280,6 @@ fn load_all(
         unit,
         assignment,
     })
-}
-
-/// Refuses, before any work, what `--separate-volume` cannot write: a texture that is not a
-/// bump, and a 3MF object whose package cannot hold its parts.
-fn check_separable(
-    hints: &hints::Hints,
-    source: &model::Source,
-    targets: &[model::Target],
-    assignment: &[usize],
-    located: &HintsText,
-) -> Result<(), PipelineError> {
-    for (i, t) in hints.textures.iter().enumerate() {
-        if t.element.kind != hints::Kind::Bump {
-            let kind = if t.element.kind == hints::Kind::Hole {
-                "a hole"
-            } else {
-                "an emboss"
-            };
-            return Err(PipelineError::SeparateVolume {
-                at: Some(located.at(i, TexturePointer::Kind)),
-                message: format!(
-                    "texture {i} is {kind}, which removes material from the object instead of \
-                     adding it, so there is no texture part to write; only bumps can be a part \
-                     of their own"
-                ),
-            });
-        }
-    }
-    if let model::Source::ThreeMf(package) = source {
-        for &k in assignment {
-            if let Some(id) = targets[k].id {
-                package
-                    .parts_layout(id)
-                    .map_err(|e| PipelineError::SeparateVolume {
-                        at: None,
-                        message: format!("object {}: {e}", targets[k].label),
-                    })?;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Refuses, before any work, a texture extruder that the output cannot carry: without
-/// `--separate-volume` there is no texture part, and only a slicer project has settings per
-/// part.
-fn check_extruder_holdable(
-    extruder: std::num::NonZeroU32,
-    separate_volume: bool,
-    source: &model::Source,
-    targets: &[model::Target],
-    assignment: &[usize],
-) -> Result<(), PipelineError> {
-    let refuse = |message: String| Err(PipelineError::SeparateVolume { at: None, message });
-    if !separate_volume {
-        return refuse(format!(
-            "texture extruder {extruder} was asked for without --separate-volume, so there is \
-             no texture part for it to print"
-        ));
-    }
-    let model::Source::ThreeMf(package) = source else {
-        return refuse(format!(
-            "texture extruder {extruder}: an STL or OBJ model becomes a plain 3MF, which has no \
-             slicer settings to say which extruder prints a part; load the model in the slicer, \
-             save it as a project (3MF) and texture that, or leave the extruder out and assign \
-             it in the slicer"
-        ));
-    };
-    for &k in assignment {
-        let Some(id) = targets[k].id else { continue };
-        let layout = package
-            .parts_layout(id)
-            .map_err(|e| PipelineError::SeparateVolume {
-                at: None,
-                message: format!("object {}: {e}", targets[k].label),
-            })?;
-        if !layout.holds_extruders() {
-            return refuse(format!(
-                "texture extruder {extruder}: object {} is in a plain 3MF, which has no slicer \
-                 settings to say which extruder prints a part; save the model as a project \
-                 from the slicer and texture that, or leave the extruder out",
-                targets[k].label
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// The signature of one texture's work: the object's current mesh in, its next mesh out.
