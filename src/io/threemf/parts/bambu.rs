@@ -52,6 +52,9 @@ use sha2::{Digest, Sha256};
 use std::num::NonZeroU32;
 use std::ops::Range;
 
+/// An edit of a part's text: the byte range replaced, and what replaces it.
+pub(crate) type Edit = (Range<usize>, Vec<u8>);
+
 /// OrcaSlicer's and Bambu Studio's model settings.
 pub(crate) const BAMBU_CONFIG: &str = "Metadata/model_settings.config";
 
@@ -259,7 +262,7 @@ pub(crate) fn object_edits(
     text: &str,
     model: &ModelPart,
     s: &BambuSeparation,
-) -> Result<Vec<(Range<usize>, Vec<u8>)>, ThreeMfError> {
+) -> Result<Vec<Edit>, ThreeMfError> {
     let Some(def) = model.object(s.leaf) else {
         return Ok(Vec::new());
     };
@@ -292,7 +295,7 @@ pub(crate) fn component_edits(
     text: &str,
     def: &ObjectDef,
     s: &BambuSeparation,
-) -> Result<Vec<(Range<usize>, Vec<u8>)>, ThreeMfError> {
+) -> Result<Vec<Edit>, ThreeMfError> {
     let (_, ranges) = scan_element(part, text, def.tag.start)?;
     let Some(base) = ranges.get(s.component) else {
         return Err(ThreeMfError::CannotReplace {

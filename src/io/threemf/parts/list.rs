@@ -85,8 +85,12 @@ pub struct ObjectPart {
 }
 
 impl Package {
-    /// Object `id` of the start part as the parts its slicer lists (see the
-    /// [module documentation](self)); `None` if there is no such object.
+    /// Object `id` of the start part as the parts its slicer lists, `None` if there is no
+    /// such object: in an OrcaSlicer / Bambu Studio project each mesh object under its
+    /// components, with the kind and name of the `<part>` of that id in
+    /// `Metadata/model_settings.config`; in a PrusaSlicer project each volume of its mesh,
+    /// of its `volume_type`; otherwise each mesh object under it, a model part. Each mesh is in
+    /// the object's frame.
     pub fn slicer_parts(&self, id: u32) -> Option<Vec<ObjectPart>> {
         let def = self.models.get(&self.start)?.object(id)?;
         let parts = self.object_parts(id)?;
