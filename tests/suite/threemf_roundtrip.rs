@@ -9,7 +9,7 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::process::Command;
 use tabby::io::Object;
-use tabby::io::threemf::{self, PartsLayout, PartsPlacement, ThreeMfError};
+use tabby::io::threemf::{self, PartKind, PartsLayout, PartsPlacement, ThreeMfError};
 use tabby::mesh::{Mesh, primitives};
 
 /// A binary STL of `mesh`.
@@ -178,7 +178,8 @@ fn prusa_object_with_several_volumes_is_refused() {
         .replace("lastid=\"11\"", "lastid=\"5\"")
         .replace(
             "</object>",
-            "<volume firstid=\"6\" lastid=\"11\"></volume></object>",
+            "<volume firstid=\"6\" lastid=\"11\"><metadata type=\"volume\" key=\"volume_type\" \
+             value=\"ParameterModifier\"/></volume></object>",
         );
     let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     for entry in original.entries() {
@@ -193,10 +194,16 @@ fn prusa_object_with_several_volumes_is_refused() {
     }
     let mut package = threemf::read(&w.finish().unwrap().into_inner()).unwrap();
     let (id, _, _) = package.objects()[0];
+    // Its parts as PrusaSlicer sees them: the volumes, of their volume types.
+    let parts = package.slicer_parts(id).unwrap();
+    let kinds: Vec<PartKind> = parts.iter().map(|p| p.kind).collect();
+    assert_eq!(kinds, vec![PartKind::Model, PartKind::Modifier]);
+    assert!(parts.iter().all(|p| p.mesh.triangles.len() == 6));
     let e = package
         .replace_mesh(id, &primitives::cube(5.0))
         .unwrap_err();
     assert!(matches!(e, ThreeMfError::CannotReplace { .. }), "{e}");
+    assert!(package.parts_layout(id).is_err());
 }
 
 const CT: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
