@@ -42,6 +42,7 @@ mod error;
 pub mod measure;
 mod model;
 mod overlap;
+mod part;
 mod parts;
 mod plan;
 pub mod report;
@@ -89,6 +90,12 @@ pub struct RunOptions<'a> {
     /// print the texture in another colour; see [`separate`](crate::texture::separate()).
     /// Only bumps can be separated. Default: false.
     pub separate_volume: bool,
+    /// With [`RunOptions::separate_volume`], the extruder (counted from 1) that prints the
+    /// texture part, written into the slicer project's settings of that part; the base keeps
+    /// its own. Only a slicer project can say it (a PrusaSlicer project's volume config key
+    /// `extruder`): for an STL, OBJ or plain 3MF input it is a usage error. Default: `None`
+    /// (the texture part takes the base's settings).
+    pub texture_extruder: Option<std::num::NonZeroU32>,
     /// Let the hints name side files (SVG units) outside the hints file's folder: absolute
     /// paths, `..` and links that leave it (see [`crate::io::file`]). For a user's own files
     /// on the command line; never for a watch folder. Default: false.
@@ -104,6 +111,7 @@ impl RunOptions<'_> {
         max_offset_units: 3.0,
         tolerance_mm: 0.01,
         separate_volume: false,
+        texture_extruder: None,
         allow_outside: false,
         limits: FileLimits::DEFAULT,
     };
@@ -243,7 +251,7 @@ fn load_all(
     let format = Format::from_path(model_path).ok_or_else(|| ReadError::UnknownFormat {
         path: model_path.to_owned(),
     })?;
-    let (source, targets, unit) = load(model_path, format, &hints_file, options.limits.model)?;
+    let (source, mut targets, unit) = load(model_path, format, &hints_file, options.limits.model)?;
     let hints = hints_file.in_unit(unit);
     let located = HintsText {
         text: &text,
@@ -254,8 +262,21 @@ fn load_all(
         assignment.push(pick_object(&targets, t.object.as_ref(), &located, i)?);
     }
     if separate_volume {
-        check_separable(&hints, &source, &targets, &assignment, &located)?;
+        parts::check_separable(&hints, &source, &targets, &assignment, &located)?;
     }
+    if let Some(extruder) = options.texture_extruder {
+        parts::check_extruder_holdable(extruder, separate_volume, &source, &targets, &assignment)?;
+    }
+    for (i, t) in hints.textures.iter().enumerate() {
+        let k = assignment[i];
+        part::check_writable(&source, &targets[k], &located, i)?;
+        let chosen = part::pick_part(&targets[k], t.part.as_ref(), &located, i)?;
+        match targets[k].part {
+            Some(earlier) => part::same_part(&targets[k], earlier, chosen, &located, i)?,
+            None => targets[k].part = Some(chosen),
+        }
+    }
+    part::take_parts(&mut targets);
     let mut objects: Vec<ObjectJob> = targets.into_iter().map(ObjectJob::new).collect();
     for &k in &assignment {
         if objects[k].mesh.is_none() {
@@ -271,47 +292,6 @@ fn load_all(
         unit,
         assignment,
     })
-}
-
-/// Refuses, before any work, what `--separate-volume` cannot write: a texture that is not a
-/// bump, and a 3MF object whose package cannot hold its parts.
-fn check_separable(
-    hints: &hints::Hints,
-    source: &model::Source,
-    targets: &[model::Target],
-    assignment: &[usize],
-    located: &HintsText,
-) -> Result<(), PipelineError> {
-    for (i, t) in hints.textures.iter().enumerate() {
-        if t.element.kind != hints::Kind::Bump {
-            let kind = if t.element.kind == hints::Kind::Hole {
-                "a hole"
-            } else {
-                "an emboss"
-            };
-            return Err(PipelineError::SeparateVolume {
-                at: Some(located.at(i, TexturePointer::Kind)),
-                message: format!(
-                    "texture {i} is {kind}, which removes material from the object instead of \
-                     adding it, so there is no texture part to write; only bumps can be a part \
-                     of their own"
-                ),
-            });
-        }
-    }
-    if let model::Source::ThreeMf(package) = source {
-        for &k in assignment {
-            if let Some(id) = targets[k].id {
-                package
-                    .parts_layout(id)
-                    .map_err(|e| PipelineError::SeparateVolume {
-                        at: None,
-                        message: format!("object {}: {e}", targets[k].label),
-                    })?;
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The signature of one texture's work: the object's current mesh in, its next mesh out.
@@ -553,14 +533,25 @@ pub fn run(
     let t = Instant::now();
     // The writer adds `tabby:version` itself.
     let metadata = vec![("hints_sha256".to_owned(), hints_file.hash.clone())];
-    let model = encode(source, &mut objects, unit, metadata)?;
+    let model = encode(
+        source,
+        &mut objects,
+        unit,
+        metadata,
+        options.texture_extruder,
+    )?;
     let mut verification = Vec::new();
     for object in objects {
         let Some(mut v) = object.verification else {
             continue;
         };
         if let Some(placement) = &object.placement {
-            parts::place(&mut v, placement, &parts::part_names(&object.target));
+            parts::place(
+                &mut v,
+                placement,
+                &parts::part_names(&object.target),
+                options.texture_extruder,
+            );
         }
         let units: usize = reports
             .iter()

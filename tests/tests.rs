@@ -36,6 +36,8 @@ mod suite {
     mod scad_flow;
     mod shape_primitives;
     mod shape_svg;
+    mod slicer_bambu;
+    mod slicer_extruder;
     mod slicer_project;
     mod suggest_cli;
     mod texture_extrude;

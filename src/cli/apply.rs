@@ -1,5 +1,5 @@
-//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume]
-//! [--tolerance MM] [--json] [--quiet]`.
+//! `tabby apply MODEL [--hints FILE] [-o OUT.3mf] [--report FILE] [--separate-volume
+//! [--texture-extruder N]] [--tolerance MM] [--json] [--quiet]`.
 //!
 //! Runs the pipeline, then writes the report and the 3MF, in that order, each atomically, so
 //! that a 3MF's presence means the job is done. On failure nothing is written (a report already
@@ -48,6 +48,17 @@ pub struct ApplyArgs {
     #[arg(long, value_name = "MM", default_value_t = RunOptions::DEFAULT.tolerance_mm,
           value_parser = positive_mm)]
     tolerance: f64,
+    /// With --separate-volume: the extruder (1 = the first) that prints the texture part,
+    /// written into the slicer project's settings of that part (a PrusaSlicer project's
+    /// volume `extruder`); the base keeps its own. Needs a slicer project as the model: an
+    /// STL, OBJ or plain 3MF has nowhere to say it.
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "separate_volume",
+        value_parser = clap::value_parser!(u32).range(1..=255)
+    )]
+    texture_extruder: Option<u32>,
     #[command(flatten)]
     limits: LimitArgs,
 }
@@ -139,6 +150,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
         progress: &progress,
         separate_volume: args.separate_volume,
         tolerance_mm: args.tolerance,
+        texture_extruder: args.texture_extruder.and_then(std::num::NonZeroU32::new),
         ..RunOptions::DEFAULT
     });
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {

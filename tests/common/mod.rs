@@ -4,8 +4,10 @@
 
 #![allow(dead_code)]
 
+pub mod bambu;
 pub mod editor;
 mod requirements;
+pub mod slicer;
 pub mod texture;
 pub mod tube;
 

@@ -9,7 +9,7 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::process::Command;
 use tabby::io::Object;
-use tabby::io::threemf::{self, PartsLayout, PartsPlacement, ThreeMfError};
+use tabby::io::threemf::{self, PartKind, PartsLayout, PartsPlacement, ThreeMfError};
 use tabby::mesh::{Mesh, primitives};
 
 /// A binary STL of `mesh`.
@@ -178,7 +178,8 @@ fn prusa_object_with_several_volumes_is_refused() {
         .replace("lastid=\"11\"", "lastid=\"5\"")
         .replace(
             "</object>",
-            "<volume firstid=\"6\" lastid=\"11\"></volume></object>",
+            "<volume firstid=\"6\" lastid=\"11\"><metadata type=\"volume\" key=\"volume_type\" \
+             value=\"ParameterModifier\"/></volume></object>",
         );
     let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     for entry in original.entries() {
@@ -193,10 +194,16 @@ fn prusa_object_with_several_volumes_is_refused() {
     }
     let mut package = threemf::read(&w.finish().unwrap().into_inner()).unwrap();
     let (id, _, _) = package.objects()[0];
+    // Its parts as PrusaSlicer sees them: the volumes, of their volume types.
+    let parts = package.slicer_parts(id).unwrap();
+    let kinds: Vec<PartKind> = parts.iter().map(|p| p.kind).collect();
+    assert_eq!(kinds, vec![PartKind::Model, PartKind::Modifier]);
+    assert!(parts.iter().all(|p| p.mesh.triangles.len() == 6));
     let e = package
         .replace_mesh(id, &primitives::cube(5.0))
         .unwrap_err();
     assert!(matches!(e, ThreeMfError::CannotReplace { .. }), "{e}");
+    assert!(package.parts_layout(id).is_err());
 }
 
 const CT: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
@@ -446,7 +453,7 @@ fn a_mesh_object_written_as_parts_becomes_components_of_new_objects() {
             mesh: bump.clone(),
         },
     ];
-    let placed = package.replace_with_parts(5, &parts).unwrap();
+    let placed = package.replace_with_parts(5, &parts, &[]).unwrap();
     assert_eq!(placed, PartsPlacement::Components { ids: vec![6, 7] });
     let e = package.replace_mesh(5, &tube).unwrap_err();
     assert!(
@@ -503,9 +510,26 @@ fn raw_model(bytes: &[u8]) -> Vec<u8> {
     out
 }
 
+/// `bytes` (a zip) without its entry `name`.
+fn without_entry(bytes: &[u8], name: &str) -> Vec<u8> {
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for i in 0..zip.len() {
+        let file = zip.by_index_raw(i).unwrap();
+        if file.name().ok().as_deref() != Some(name) {
+            w.raw_copy_file(file).unwrap();
+        }
+    }
+    w.finish().unwrap().into_inner()
+}
+
 #[test]
-fn an_object_made_of_components_is_not_written_as_parts() {
-    let mut package = threemf::read(&bambu_like()).unwrap();
+fn an_object_made_of_components_is_written_as_parts_only_where_model_settings_list_them() {
+    let bytes = bambu_like();
+    let package = threemf::read(&bytes).unwrap();
+    assert_eq!(package.parts_layout(2).unwrap(), PartsLayout::BambuParts);
+    let mut package =
+        threemf::read(&without_entry(&bytes, "Metadata/model_settings.config")).unwrap();
     let e = package.parts_layout(2).unwrap_err();
     assert!(
         matches!(&e, ThreeMfError::CannotReplace { object: 2, reason } if reason.contains("components")),
@@ -516,7 +540,7 @@ fn an_object_made_of_components_is_not_written_as_parts() {
         id: None,
         mesh: primitives::cube(1.0),
     };
-    assert!(package.replace_with_parts(2, &[part]).is_err());
+    assert!(package.replace_with_parts(2, &[part], &[]).is_err());
     assert!(package.parts_layout(9).is_err());
 }
 
@@ -550,7 +574,7 @@ fn a_prusa_object_written_as_parts_becomes_two_volumes() {
             mesh: bump.clone(),
         },
     ];
-    let placed = package.replace_with_parts(id, &parts).unwrap();
+    let placed = package.replace_with_parts(id, &parts, &[]).unwrap();
     assert_eq!(
         placed,
         PartsPlacement::PrusaVolumes {

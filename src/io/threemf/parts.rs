@@ -16,9 +16,19 @@
 //!   components object as separate objects, each dropped to the bed on its own, so in its
 //!   projects this layout is the one that keeps the parts together.
 //!
-//! An object whose geometry already lives in components (the layout of OrcaSlicer and Bambu
-//! Studio projects, whose model settings list the parts too) is refused: which settings a new
-//! part should get there is the slicer's to say.
+//! - **OrcaSlicer / Bambu Studio parts** ([`bambu`]): in their projects an object is a
+//!   components object placing one mesh object of `3D/Objects/*.model` per part, listed as
+//!   `<part>`s in `Metadata/model_settings.config`. An object of one part keeps it as the
+//!   base, and each new part is a copy of it: a mesh object beside the base's, a component
+//!   beside its component, and a `normal_part` beside its `<part>` with its settings.
+//!
+//! A part may carry [`PartSettings`]: its extruder is written where the layout can hold one,
+//! the volume config key `extruder` of a PrusaSlicer project or the part metadata `extruder`
+//! of an OrcaSlicer / Bambu Studio one (the part it was copied from keeps its own). A plain
+//! package has no slicer config to say it in, and refuses one.
+//!
+//! Any other object whose geometry lives in components is refused: which settings a new part
+//! should get there is not known.
 
 use super::flatten;
 use super::model::{Content, ObjectDef};
@@ -28,12 +38,18 @@ use super::xml;
 use super::{ObjectType, Package, ThreeMfError};
 use crate::io::Object;
 use crate::mesh::Mesh;
+use std::num::NonZeroU32;
 use std::ops::Range;
 
+pub(crate) mod bambu;
+mod list;
 mod prusa;
 
-use prusa::prusa_volume_ranges;
+pub use list::{ObjectPart, PartKind};
+
+use bambu::BambuSeparation;
 pub(crate) use prusa::split_volumes;
+use prusa::{PrusaVolume, prusa_volume_ranges};
 
 /// How [`Package::replace_with_parts`] writes an object's parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,6 +58,33 @@ pub enum PartsLayout {
     Components,
     /// One mesh with one PrusaSlicer volume per part.
     PrusaVolumes,
+    /// OrcaSlicer / Bambu Studio parts: a mesh object per part placed by the object's
+    /// components, each listed in `Metadata/model_settings.config`.
+    BambuParts,
+}
+
+impl PartsLayout {
+    /// Whether a part written in this layout can be given its own extruder.
+    pub fn holds_extruders(self) -> bool {
+        match self {
+            PartsLayout::Components => false,
+            PartsLayout::PrusaVolumes | PartsLayout::BambuParts => true,
+        }
+    }
+}
+
+/// The slicer settings of one new part, written where its layout can hold them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PartSettings {
+    /// The extruder that prints it, counted from 1 as slicers show them; `None` leaves it as
+    /// the part it was copied from has it (for the first part, as the object had it).
+    /// Default: `None`.
+    pub extruder: Option<NonZeroU32>,
+}
+
+impl PartSettings {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: PartSettings = PartSettings { extruder: None };
 }
 
 /// Where [`Package::replace_with_parts`] put each part.
@@ -57,6 +100,12 @@ pub enum PartsPlacement {
         /// One range per part.
         triangles: Vec<[usize; 2]>,
     },
+    /// The ids of the parts' mesh objects in OrcaSlicer / Bambu Studio's layout (the base's
+    /// first), which are also their `<part>` ids in the model settings.
+    BambuParts {
+        /// One id per part.
+        ids: Vec<u32>,
+    },
 }
 
 /// A part written as a mesh object of its own.
@@ -70,7 +119,7 @@ pub(crate) struct NewObject {
     pub mesh: Mesh,
 }
 
-/// A part written as a PrusaSlicer volume: its name, first and last triangle.
+/// A part written as a PrusaSlicer volume: its name, first and last triangle, extruder.
 #[derive(Clone, Debug)]
 pub(crate) struct Volume {
     /// Its name.
@@ -79,6 +128,8 @@ pub(crate) struct Volume {
     pub first: usize,
     /// Its last triangle.
     pub last: usize,
+    /// Its extruder, when set; otherwise the one of the volume it copies.
+    pub extruder: Option<NonZeroU32>,
 }
 
 /// A start-part object replaced by parts, for write-back.
@@ -88,6 +139,8 @@ pub(crate) enum Separation {
     Components(Vec<NewObject>),
     /// Volumes of the object's joined mesh (kept in `replaced`).
     PrusaVolumes(Vec<Volume>),
+    /// OrcaSlicer / Bambu Studio parts beside the base (whose mesh is kept in `replaced`).
+    BambuParts(BambuSeparation),
 }
 
 impl Package {
@@ -108,11 +161,7 @@ impl Package {
             return Err(cannot(format!("{start} has no such object")));
         };
         if let Content::Components(_) = def.content {
-            return Err(cannot(
-                "its geometry lives in components (as OrcaSlicer and Bambu Studio store objects); \
-                 it can be written as parts only when it holds its mesh itself"
-                    .into(),
-            ));
+            return self.bambu_layout(object_id).map_err(cannot);
         }
         let Some(config) = self.entry(PRUSA_CONFIG) else {
             return Ok(PartsLayout::Components);
@@ -128,16 +177,36 @@ impl Package {
 
     /// Replaces the geometry of object `object_id` of the start part by `parts` (each given
     /// in that object's own frame and the start part's unit, named by its `name`), in the
-    /// layout [`Package::parts_layout`] gives.
+    /// layout [`Package::parts_layout`] gives. `settings[k]` are part `k`'s slicer settings
+    /// (missing ones are [`PartSettings::DEFAULT`]).
     ///
     /// # Errors
-    /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
-    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, or an object
-    /// already replaced.
+    /// See [`Package::replace_part_with_parts`].
     pub fn replace_with_parts(
         &mut self,
         object_id: u32,
         parts: &[Object],
+        settings: &[PartSettings],
+    ) -> Result<PartsPlacement, ThreeMfError> {
+        self.replace_part_with_parts(object_id, 0, parts, settings)
+    }
+
+    /// [`Package::replace_with_parts`] for the object's part `part` (an index into
+    /// [`Package::slicer_parts`]): the first of `parts` replaces it, the others go beside it,
+    /// and every other part of the object stays as it was. Only an OrcaSlicer / Bambu Studio
+    /// object can have several parts here; every other object has one, part 0.
+    ///
+    /// # Errors
+    /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
+    /// not a valid 3MF mesh; [`ThreeMfError::CannotReplace`] for no parts, more settings than
+    /// parts, an extruder in a layout that cannot hold one, no such part, or an object already
+    /// replaced.
+    pub fn replace_part_with_parts(
+        &mut self,
+        object_id: u32,
+        part: usize,
+        parts: &[Object],
+        settings: &[PartSettings],
     ) -> Result<PartsPlacement, ThreeMfError> {
         let layout = self.parts_layout(object_id)?;
         let cannot = |reason: &str| ThreeMfError::CannotReplace {
@@ -147,8 +216,24 @@ impl Package {
         if parts.is_empty() {
             return Err(cannot("no parts were given"));
         }
+        if settings.len() > parts.len() {
+            return Err(cannot("more part settings were given than parts"));
+        }
+        if !layout.holds_extruders() && settings.iter().any(|s| s.extruder.is_some()) {
+            return Err(cannot(
+                "a plain 3MF has no slicer config to say which extruder prints a part; \
+                 export the model as a project from the slicer first",
+            ));
+        }
+        if layout != PartsLayout::BambuParts && part != 0 {
+            return Err(cannot("it has one part, part 0"));
+        }
+        let setting = |k: usize| settings.get(k).copied().unwrap_or_default();
         let key = (self.start.clone(), object_id);
-        if self.separated.contains_key(&object_id) || self.replaced.contains_key(&key) {
+        if self.separated.contains_key(&object_id)
+            || self.replaced.contains_key(&key)
+            || self.replaced_roots.contains_key(&object_id)
+        {
             return Err(cannot("it was replaced already"));
         }
         for p in parts {
@@ -179,6 +264,7 @@ impl Package {
                         name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
                         first,
                         last: joined.triangles.len() - 1,
+                        extruder: setting(k).extruder,
                     });
                 }
                 let triangles = volumes.iter().map(|v| [v.first, v.last]).collect();
@@ -188,15 +274,18 @@ impl Package {
                     .insert(object_id, Separation::PrusaVolumes(volumes));
                 Ok(PartsPlacement::PrusaVolumes { triangles })
             }
+            PartsLayout::BambuParts => self.add_bambu_parts(object_id, part, parts, settings),
         }
     }
 
-    /// The lowest id above every resource of the start part and every part made so far.
+    /// The lowest id above every resource of every model part and every part made so far
+    /// (OrcaSlicer / Bambu Studio number their objects across the model parts).
     fn next_id(&self) -> u32 {
         let taken = self
             .models
-            .get(&self.start)
-            .and_then(|m| m.resource_ids.iter().max().copied())
+            .values()
+            .filter_map(|m| m.resource_ids.iter().max().copied())
+            .max()
             .unwrap_or(0);
         let made = self
             .separated
@@ -204,6 +293,7 @@ impl Package {
             .filter_map(|s| match s {
                 Separation::Components(parts) => parts.iter().map(|p| p.id).max(),
                 Separation::PrusaVolumes(_) => None,
+                Separation::BambuParts(b) => b.parts.iter().map(|p| p.id).max(),
             })
             .max()
             .unwrap_or(0);
@@ -227,32 +317,36 @@ impl Package {
         }
         let mesh = &parts[0].mesh;
         let n = mesh.triangles.len();
-        if volumes.iter().any(|v| v.1 > v.2 || v.2 >= n) {
+        if volumes.iter().any(|v| v.first > v.last || v.last >= n) {
             return Some(parts);
         }
         Some(
             volumes
                 .into_iter()
-                .map(|(name, first, last)| {
-                    let mut index = vec![u32::MAX; mesh.positions.len()];
-                    let mut part = Mesh::default();
-                    for t in &mesh.triangles[first..=last] {
-                        let t = t.map(|v| {
-                            let slot = &mut index[v as usize];
-                            if *slot == u32::MAX {
-                                *slot = part.positions.len() as u32;
-                                part.positions.push(mesh.positions[v as usize]);
-                            }
-                            *slot
-                        });
-                        part.triangles.push(t);
-                    }
-                    Object {
-                        name,
-                        id: None,
-                        mesh: part,
-                    }
-                })
+                .map(
+                    |PrusaVolume {
+                         name, first, last, ..
+                     }| {
+                        let mut index = vec![u32::MAX; mesh.positions.len()];
+                        let mut part = Mesh::default();
+                        for t in &mesh.triangles[first..=last] {
+                            let t = t.map(|v| {
+                                let slot = &mut index[v as usize];
+                                if *slot == u32::MAX {
+                                    *slot = part.positions.len() as u32;
+                                    part.positions.push(mesh.positions[v as usize]);
+                                }
+                                *slot
+                            });
+                            part.triangles.push(t);
+                        }
+                        Object {
+                            name,
+                            id: None,
+                            mesh: part,
+                        }
+                    },
+                )
                 .collect(),
         )
     }
@@ -267,6 +361,79 @@ pub(crate) fn indent_at(text: &str, at: usize) -> &str {
     } else {
         ""
     }
+}
+
+/// What the `<metadata>` children of a part's settings become (PrusaSlicer's `<volume>`,
+/// Bambu Studio's `<part>`).
+pub(crate) struct Settings<'a> {
+    /// The part's name (metadata `name`).
+    pub name: &'a str,
+    /// Its extruder (metadata `extruder`), when set.
+    pub extruder: Option<NonZeroU32>,
+    /// Whether the settings are a copy for a new part: the `source_*` metadata, which tie a
+    /// part to the file it was loaded from, are then dropped.
+    pub copy: bool,
+    /// The attributes an added `<metadata>` starts with (`type="volume" ` in PrusaSlicer's
+    /// config, nothing in Bambu Studio's).
+    pub type_attribute: &'a str,
+}
+
+/// A part's children (`body`, the text between its start and end tags) with its `name`
+/// metadata set to the part's name and its `extruder` metadata to the part's extruder when it
+/// has one (each added when missing), and the `source_*` metadata dropped from a copy.
+pub(crate) fn settings_body(body: &str, settings: &Settings, indent: &str) -> String {
+    let mut wanted: Vec<(&str, String)> = vec![("name", xml::escape(settings.name))];
+    if let Some(e) = settings.extruder {
+        wanted.push(("extruder", e.to_string()));
+    }
+    // Added entries are indented as the first one there, or one space deeper than the part.
+    let child_indent = match body.find("<metadata").map(|i| indent_at(body, i)) {
+        Some(child) if !child.is_empty() => child.to_owned(),
+        _ => format!("{indent} "),
+    };
+    let mut found = vec![false; wanted.len()];
+    let mut out = String::with_capacity(body.len());
+    let mut rest = body;
+    while let Some(i) = rest.find("<metadata") {
+        let Some(len) = rest[i..].find('>').map(|e| e + 1) else {
+            break;
+        };
+        let tag = &rest[i..i + len];
+        let key = attribute_value(tag, "key");
+        let mut keep = tag.to_owned();
+        if let Some(w) = wanted.iter().position(|(k, _)| key.as_deref() == Some(*k)) {
+            found[w] = true;
+            keep = super::project::set_attribute(tag, "value", &wanted[w].1).unwrap_or(keep);
+        }
+        if settings.copy && key.as_deref().is_some_and(|k| k.starts_with("source_")) {
+            // Drop the tag and the line it stood on.
+            let line = rest[..i].trim_end_matches([' ', '\t']);
+            out.push_str(line.strip_suffix('\n').unwrap_or(line));
+        } else {
+            out.push_str(&rest[..i]);
+            out.push_str(&keep);
+        }
+        rest = &rest[i + len..];
+    }
+    out.push_str(rest);
+    let added: String = wanted
+        .iter()
+        .zip(&found)
+        .filter(|(_, found)| !**found)
+        .map(|((key, value), _)| {
+            format!(
+                "\n{child_indent}<metadata {}key=\"{key}\" value=\"{value}\"/>",
+                settings.type_attribute
+            )
+        })
+        .collect();
+    format!("{added}{out}")
+}
+
+/// The value of attribute `name` in a start tag's text.
+pub(crate) fn attribute_value(tag: &str, name: &str) -> Option<String> {
+    let (_, value) = super::project::find_attribute(tag, name)?;
+    xml::unescape(&tag[value])
 }
 
 /// `tag` without its unprefixed attribute `name`, and that attribute's text (` name="…"`).
