@@ -210,7 +210,10 @@ proptest! {
                 prop_assert_eq!(faces_cross(&mesh, f, g), faces_intersect(&mesh, f, g), "{} {}", f, g);
             }
         }
-        let (found, counts) = self_intersections(&mesh, &skip, None);
+        // On one thread, so that the search gathers into one batch (threads each gather
+        // their own, and may each test a pair once).
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let (found, counts) = one.install(|| self_intersections(&mesh, &skip, None));
         prop_assert_eq!(&found, &brute);
         // Each pair of faces is tested at most once in the one batch a small mesh fills.
         let n = n as u64;

@@ -501,13 +501,12 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
     wait_for(&mut a, Duration::from_secs(300));
     wait_for(&mut b, Duration::from_secs(300));
     // Runs that ended the job: a truncated model's first runs end by putting it back to wait
-    // for the rest of its copy, which does not count.
+    // for the rest of its copy, and a run that meets an environment problem (on a loaded
+    // machine) puts its model back to be retried; neither counts.
     let mut started: BTreeMap<String, i64> = BTreeMap::new();
     let mut per_daemon = [0, 0];
-    for (i, log) in [log_a.join().unwrap(), log_b.join().unwrap()]
-        .iter()
-        .enumerate()
-    {
+    let logs = [log_a.join().unwrap(), log_b.join().unwrap()];
+    for (i, log) in logs.iter().enumerate() {
         for line in log.lines() {
             let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
                 continue;
@@ -517,7 +516,9 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
                 let job = v["fields"]["job"].as_str().unwrap().to_owned();
                 *started.entry(job).or_default() += 1;
                 per_daemon[i] += 1;
-            } else if message.starts_with("cannot be read yet") {
+            } else if message.starts_with("cannot be read yet")
+                || message.starts_with("environment problem, will retry")
+            {
                 let job = v["fields"]["job"].as_str().unwrap().to_owned();
                 *started.entry(job).or_default() -= 1;
             }
@@ -526,7 +527,12 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
     assert_eq!(started.len(), names.len(), "{started:?}");
     assert!(
         started.values().all(|n| *n == 1),
-        "a job ran twice: {started:?}"
+        "a job ran twice: {started:?}\n{}",
+        logs.iter()
+            .flat_map(|l| l.lines())
+            .filter(|l| started.iter().any(|(job, n)| *n != 1 && l.contains(job.as_str())))
+            .collect::<Vec<_>>()
+            .join("\n")
     );
     assert!(
         per_daemon.iter().all(|n| *n > 0),
