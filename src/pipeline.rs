@@ -93,6 +93,9 @@ pub struct RunOptions<'a> {
     pub allow_outside: bool,
     /// The largest model, hints and side files read. Default: [`FileLimits::DEFAULT`].
     pub limits: FileLimits,
+    /// How far an image unit's surface may depart from the image's bilinear height, in
+    /// millimetres ([`crate::texture::height`]). Default: 0.02.
+    pub height_tolerance_mm: f64,
 }
 
 impl RunOptions<'_> {
@@ -104,6 +107,7 @@ impl RunOptions<'_> {
         separate_volume: false,
         allow_outside: false,
         limits: FileLimits::DEFAULT,
+        height_tolerance_mm: 0.02,
     };
 }
 

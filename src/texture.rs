@@ -10,6 +10,8 @@
 //!   imprinted as nested constraints, each vertex at the profile's height for its distance to
 //!   the unit's boundary), and the checks that name a unit whose extrusion would make the
 //!   solid intersect itself.
+//! - [`height::relief`] is the relief of image units: the imprint refined where the image's
+//!   bilinear height departs from the faces, then displaced by that height.
 //! - [`separate()`] splits a raised relief into two solids that touch face to face: the base,
 //!   and the texture standing on it, for printing the texture as a part of its own.
 //!
@@ -18,6 +20,7 @@
 //! handled like any other.
 
 pub mod extrude;
+pub mod height;
 pub mod hole;
 pub mod imprint;
 pub mod relief;

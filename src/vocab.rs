@@ -47,7 +47,7 @@ macro_rules! spelled {
 }
 pub(crate) use spelled;
 
-spelled!(Kind, Profile, Pattern, Edge, RegionMethod);
+spelled!(Kind, Profile, Pattern, Edge, RegionMethod, ImageOutline);
 
 /// How a unit meets the surface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -163,6 +163,21 @@ impl Vocabulary for RegionMethod {
     ];
 }
 
+/// Which pixels of an image unit make its outline ([`crate::shape::image`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ImageOutline {
+    /// The pixels with a non-zero alpha, or (without alpha) the non-black ones.
+    #[default]
+    Auto,
+    /// Every pixel: the image's whole rectangle.
+    Rect,
+}
+
+impl Vocabulary for ImageOutline {
+    const ALL: &'static [(ImageOutline, &'static str)] =
+        &[(ImageOutline::Auto, "auto"), (ImageOutline::Rect, "rect")];
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,6 +201,7 @@ mod tests {
         check::<Pattern>();
         check::<Edge>();
         check::<RegionMethod>();
+        check::<ImageOutline>();
     }
 
     #[test]

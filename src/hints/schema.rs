@@ -16,7 +16,7 @@
 #![allow(dead_code)] // The mirror types are only ever described, never built.
 
 use super::{Edge, Kind, LengthUnit, Pattern, Profile, Space};
-use crate::vocab::Vocabulary;
+use crate::vocab::{ImageOutline, Vocabulary};
 use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde_json::{Value, json};
 use std::borrow::Cow;
@@ -57,6 +57,11 @@ spelled_by!(ProfileName, Profile);
 spelled_by!(SpaceName, Space);
 spelled_by!(PatternName, Pattern);
 spelled_by!(EdgeName, Edge);
+spelled_by!(
+    OutlineName,
+    ImageOutline,
+    "An image unit's outline: \"auto\" (the pixels with non-zero alpha, else the non-black ones) or \"rect\" (the whole image)."
+);
 
 /// Hints for tabby: how a texture unit looks and where the user demonstrated it.
 #[derive(JsonSchema)]
@@ -187,6 +192,26 @@ enum ShapeFile {
         file: String,
         #[schemars(extend("exclusiveMinimum" = 0))]
         width: f64,
+    },
+    /// A gray PNG height map (8 or 16 bits, optionally with alpha, at most 4096 pixels a
+    /// side): its gray level times `depth` is the height (`bump` raises, `emboss` sinks),
+    /// interpolated bilinearly between pixel centres. The image's centre is the unit's
+    /// origin, its columns run along the first axis and its top row lies towards the second,
+    /// seen from outside the surface. Its outline is where the height can be non-zero: the
+    /// pixels with a non-zero alpha, else the non-black ones, or every pixel with
+    /// `"outline": "rect"`; the height falls to zero half a pixel beyond them.
+    Image {
+        /// Relative to the hints file.
+        #[schemars(length(min = 1))]
+        file: String,
+        /// The image's width once placed.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        width: f64,
+        /// Its height once placed. Default: from the aspect ratio.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        height: Option<f64>,
+        /// Which pixels make the outline. Default: "auto".
+        outline: Option<OutlineName>,
     },
 }
 

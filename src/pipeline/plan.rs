@@ -32,9 +32,12 @@ use crate::param::{self, Chart, ChartOptions};
 use crate::pattern::{self, Demonstrated, Layout, PatternError, PatternInput, PatternOptions};
 use crate::region::{self, RegionReport};
 use crate::shape::Placed;
+use crate::shape::image::HeightImage;
 use crate::shape::{self, PolygonWithHoles};
+use crate::texture::height::{ImageUnits, UnitFrame};
 use crate::vocab::{RegionMethod, Vocabulary};
 use glam::{DAffine3, DVec2};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Where one texture's units go, before any geometry is made.
@@ -45,6 +48,8 @@ pub struct Plan {
     pub placed: Vec<Placed>,
     /// The surface point of the first demonstrated unit.
     pub first: ClosestPoint,
+    /// For an image unit, its height map and every unit's frame in the chart.
+    pub image: Option<ImageUnits>,
     /// The report, without footprints yet.
     pub report: TextureReport,
 }
@@ -69,7 +74,7 @@ pub fn plan_texture(
     ));
     let charted = chart(mesh, job, &unit, selected, timings)?;
     let arranged = arrange(mesh, job, &unit, &charted, warnings)?;
-    Ok(Plan::new(job, charted, arranged))
+    Ok(Plan::new(job, charted, arranged, unit.image))
 }
 
 /// The texture's unit: its outline and the frame its points are given in.
@@ -81,6 +86,8 @@ pub struct Unit {
     /// The outline's box.
     pub lo: DVec2,
     pub hi: DVec2,
+    /// An image unit's height map.
+    pub image: Option<Arc<HeightImage>>,
 }
 
 impl Unit {
@@ -93,22 +100,32 @@ impl Unit {
         let texture = job.texture;
         let at = |p: TexturePointer| job.at(p);
         let to_object = to_object_frame(texture.space, job.placements, &at)?;
-        let shape = shape::polygons_in(
-            &texture.element.shape,
-            &job.side_files,
-            job.tolerance,
-            warnings,
-        )
-        .map_err(|source| PipelineError::Shape {
+        let shape_error = |source| PipelineError::Shape {
             at: at(TexturePointer::Shape),
             source: Box::new(source),
-        })?;
+        };
+        let image = shape::height_image(&texture.element.shape, &job.side_files)
+            .map_err(shape_error)?
+            .map(Arc::new);
+        let shape = match (&image, &texture.element.shape) {
+            (Some(img), shape::Shape::Image { file, .. }) => img
+                .outline(&job.side_files.folder.join(file))
+                .map_err(shape_error)?,
+            _ => shape::polygons_in(
+                &texture.element.shape,
+                &job.side_files,
+                job.tolerance,
+                warnings,
+            )
+            .map_err(shape_error)?,
+        };
         let (lo, hi) = shape::bounds(&shape).unwrap_or_default();
         Ok(Unit {
             to_object,
             shape,
             lo,
             hi,
+            image,
         })
     }
 
@@ -421,7 +438,12 @@ pub fn arrange(
 
 impl Plan {
     /// The plan and its report from the last two stages.
-    fn new(job: &TextureJob, charted: Charted, arranged: Arranged) -> Plan {
+    fn new(
+        job: &TextureJob,
+        charted: Charted,
+        arranged: Arranged,
+        image: Option<Arc<HeightImage>>,
+    ) -> Plan {
         let element = &job.texture.element;
         let Arranged { layout, placed } = arranged;
         let axis = layout
@@ -444,6 +466,19 @@ impl Plan {
         let Charted {
             selected, chart, ..
         } = charted;
+        let image = image.map(|image| ImageUnits {
+            image,
+            frames: layout
+                .placements
+                .iter()
+                .map(|p| UnitFrame {
+                    center: p.center,
+                    rotation: p.rotation,
+                    scale: p.scale,
+                })
+                .collect(),
+            period: chart.period,
+        });
         let points = selected.projected.points;
         let report = TextureReport {
             index: job.index,
@@ -462,6 +497,7 @@ impl Plan {
         };
         Plan {
             first: points[0],
+            image,
             placed,
             report,
             chart,

@@ -11,6 +11,7 @@ use crate::hints::{self, Location, TexturePointer};
 use crate::io::file::SideFiles;
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
+use crate::texture::height::{self, HeightOptions};
 use crate::texture::hole::{self, HoleError, HoleOptions};
 use crate::texture::relief::{ReliefError, ReliefOptions, ReliefShape};
 use crate::texture::{self, Imprint, ImprintOptions, UvRegion};
@@ -131,10 +132,18 @@ fn raise(
         profile: element.profile,
         ..ReliefOptions::DEFAULT
     };
+    let height_options = HeightOptions {
+        depth: sign * element.depth,
+        tolerance: options.height_tolerance_mm * job.per_mm,
+        ..HeightOptions::DEFAULT
+    };
     let (relief, dropped) = make_dropping(
         &plan.placed,
         &rule(job, plan),
-        |placed| texture::relief(mesh, &region, placed, &relief_options),
+        |placed| match &plan.image {
+            Some(units) => height::relief(mesh, &region, placed, units, &height_options),
+            None => texture::relief(mesh, &region, placed, &relief_options),
+        },
         |e| relief_unit(e).into_iter().collect(),
     )
     .map_err(|source| relief_error(source, job.index, &at))?;

@@ -92,6 +92,12 @@ pub(crate) fn region_normals(imprint: &Imprint) -> Vec<Vec3> {
 
 /// The blended, normalized normal at output vertex `v` of the imprint.
 pub(crate) fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
+    blend(imprint, normals, v).normalize_or_zero()
+}
+
+/// The blend of input vertex normals at output vertex `v` of the imprint, not normalized: it
+/// is linear along an input edge and inside an input face.
+pub(crate) fn blend(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
     let n = |i: u32| normals[i as usize];
     match imprint.vertex_origin[v as usize] {
         VertexOrigin::Vertex(i) => n(i),
@@ -102,7 +108,6 @@ pub(crate) fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
             ..
         } => n(corners[0]) * w.x + n(corners[1]) * w.y + n(corners[2]) * w.z,
     }
-    .normalize_or_zero()
 }
 
 /// The imprinted mesh with its inside patches offset by `options.depth` and walled in.

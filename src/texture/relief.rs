@@ -62,7 +62,7 @@
 
 mod chord;
 pub mod inset;
-mod nearest;
+pub(crate) mod nearest;
 
 use super::extrude::{ExtrudeError, ExtrudeOptions, blended, extrude, region_normals};
 use super::imprint::{Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings};
@@ -194,6 +194,9 @@ pub enum ReliefError {
         /// The border edge (output vertices of the imprint).
         edge: [u32; 2],
     },
+    /// An image unit's surface could not be refined within its limits ([`super::height`]).
+    #[error(transparent)]
+    Height(#[from] super::height::HeightError),
     /// The extruded unit intersects the rest of the solid.
     #[error(
         "unit {unit} makes the solid intersect itself (face {face} meets face {other}): it is \
@@ -485,7 +488,7 @@ fn check_border_walls(
 }
 
 /// [`ReliefError::SelfIntersection`] for the first moved face that meets another face.
-fn check_intersections(
+pub(crate) fn check_intersections(
     mesh: &Mesh,
     face_shape: &[u32],
     unit_of: &(impl Fn(u32) -> u32 + Sync),

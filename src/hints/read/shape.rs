@@ -4,13 +4,16 @@
 use super::{Reader, Result, child, present};
 use crate::hints::{HintsError, MAX_RING_VERTICES, MAX_VERTICES};
 use crate::shape::{Shape, ring};
+use crate::vocab::ImageOutline;
 use glam::DVec2;
 use serde_json::Value;
 use std::path::PathBuf;
 
 impl Reader<'_> {
     pub(super) fn shape(&self, v: &Value, p: &str) -> Result<Shape> {
-        let choices = ["circle", "rect", "polygon", "star", "points", "svg"];
+        let choices = [
+            "circle", "rect", "polygon", "star", "points", "svg", "image",
+        ];
         let map = self.object(v, p, "a shape object such as {\"circle\": {...}}", &choices)?;
         let (name, body, bp) = self.choice(map, p, &choices)?;
         let field = |key: &str| child(&bp, key);
@@ -84,6 +87,7 @@ impl Reader<'_> {
                 })
             }
             "points" => self.points(body, &bp),
+            "image" => self.image(body, &bp),
             _ => {
                 let m = self.object(body, &bp, "an svg object", &["file", "width"])?;
                 let f = self.required(m, &bp, "file", "the SVG file, relative to this file")?;
@@ -98,6 +102,32 @@ impl Reader<'_> {
                 })
             }
         }
+    }
+
+    fn image(&self, body: &Value, bp: &str) -> Result<Shape> {
+        let keys = ["file", "width", "height", "outline"];
+        let m = self.object(body, bp, "an image object", &keys)?;
+        let field = |key: &str| child(bp, key);
+        let f = self.required(m, bp, "file", "the PNG file, relative to this file")?;
+        let w = self.required(m, bp, "width", "the image's width, a length > 0")?;
+        let file = self.string(f, &field("file"), "a file name")?;
+        if file.is_empty() {
+            return Err(self.out_of_range(f, &field("file"), "a non-empty file name"));
+        }
+        let height = match present(m, "height") {
+            Some(h) => Some(self.positive(h, &field("height"))?),
+            None => None,
+        };
+        let outline = match present(m, "outline") {
+            Some(o) => self.name::<ImageOutline>(o, &field("outline"))?,
+            None => ImageOutline::default(),
+        };
+        Ok(Shape::Image {
+            file: PathBuf::from(file),
+            width: self.positive(w, &field("width"))?,
+            height,
+            outline,
+        })
     }
 
     fn points(&self, body: &Value, bp: &str) -> Result<Shape> {

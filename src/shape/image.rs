@@ -1,0 +1,430 @@
+//! Height-map units: a grayscale PNG read as a height field and its outline.
+//!
+//! An image unit is `columns × rows` pixels laid out `width × height` (length units) around
+//! the unit's origin. Its gray levels are heights between 0 and 1 (times the element's
+//! depth, in [`crate::texture::height`]); its outline is where those heights can be non-zero.
+//!
+//! # Frame
+//! The image's centre is the unit's origin; its columns run along +X (the pattern's first
+//! axis) and its first row is its top, at +Y, as the picture looks seen from outside the
+//! surface. Pixel `(i, j)` (column `i`, row `j`, from 0) is `sx = width / columns` by
+//! `sy = height / rows` and its centre is at
+//! `x = (i + ½)·sx − width/2`, `y = height/2 − (j + ½)·sy`.
+//!
+//! # Steps
+//! 1. [`decode`]: the `png` crate reads the header; an image wider or taller than
+//!    [`MAX_IMAGE_SIDE`] pixels is refused before any pixel is decoded. Gray images of 1, 2,
+//!    4, 8 or 16 bits, with or without alpha, are accepted (low bit depths expanded to 8 bits,
+//!    16 bits kept); colour and palette images are refused with a message saying so.
+//! 2. Each pixel's height is `gray · alpha` scaled to `[0, 1]` (`gray / (2^bits − 1)`, so a
+//!    16-bit image keeps its 65 536 levels), and its mask says whether it belongs to the unit:
+//!    its alpha is non-zero (an image with alpha), else its gray is non-zero (the non-black
+//!    area), or every pixel with [`ImageOutline::Rect`].
+//! 3. [`HeightImage::sample`] interpolates heights bilinearly between pixel centres; outside
+//!    the pixels the image is padded with zero, so the height falls to zero over the half
+//!    pixel beyond the image's edge.
+//! 4. [`HeightImage::outline`]: the cells of the pixel-centre lattice (padding included) with a
+//!    masked pixel at one of their corners, unioned into polygons (i_overlay). Every edge of
+//!    that outline joins two pixel centres that are not masked, whose heights are zero, so the
+//!    bilinear height is exactly zero all along the outline: a unit's border stays on the
+//!    surface. Cells that touch only at a corner get one of their two common neighbours added
+//!    (a zero-height cell), so that no outline pinches to a point.
+//!
+//! # Limits
+//! [`MAX_IMAGE_SIDE`] pixels a side, the file itself under the side-file size cap
+//! ([`crate::io::file::FileLimits`]), and at most [`MAX_OUTLINE_VERTICES`] outline vertices.
+//!
+//! # Complexity
+//! Linear in the pixels for decoding and the outline (plus i_overlay's union of one rectangle
+//! per run of cells in a row); a sample is constant time.
+//!
+//! # References
+//! PNG (Third Edition), W3C Recommendation 2025, §7–§9 (colour types, bit depths, alpha).
+//!
+//! # Errors
+//! [`ShapeError::ImageDecode`] (not a PNG, or broken), [`ShapeError::ImageFormat`] (colour),
+//! [`ShapeError::ImageTooLarge`], [`ShapeError::ImageEmpty`] (nothing masked) and
+//! [`ShapeError::ImageTooComplex`].
+
+use super::{PolygonWithHoles, ShapeError};
+use crate::vocab::ImageOutline;
+use glam::DVec2;
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::float::simplify::SimplifyShape;
+use std::path::Path;
+
+/// The most pixels an image unit may have along either side.
+pub const MAX_IMAGE_SIDE: u32 = 4096;
+
+/// The most vertices an image unit's outline may have.
+pub const MAX_OUTLINE_VERTICES: usize = 100_000;
+
+/// A decoded gray image: per pixel, row-major from the top row, its height in `[0, 1]` and
+/// whether it is masked (part of the unit).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decoded {
+    /// Pixels per row.
+    pub columns: u32,
+    /// Rows.
+    pub rows: u32,
+    /// Bits per gray sample after expansion: 8 or 16.
+    pub bits: u8,
+    /// `gray · alpha`, each scaled to `[0, 1]`.
+    pub heights: Vec<f64>,
+    /// Whether an alpha channel was present.
+    pub has_alpha: bool,
+    /// Per pixel: its alpha is non-zero (with alpha), or its gray is (without).
+    pub mask: Vec<bool>,
+}
+
+/// Decodes a gray PNG; `path` names it in errors. See the module docs.
+///
+/// # Errors
+/// [`ShapeError::ImageDecode`], [`ShapeError::ImageFormat`], [`ShapeError::ImageTooLarge`].
+pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ShapeError> {
+    let broken = |e: png::DecodingError| ShapeError::ImageDecode {
+        path: path.to_owned(),
+        message: e.to_string(),
+    };
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(data));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let side = MAX_IMAGE_SIDE as usize;
+    // Two bytes per channel, two channels: what the largest accepted image needs, and a bit.
+    decoder.set_limits(png::Limits {
+        bytes: side * side * 4 + (1 << 20),
+    });
+    let mut reader = decoder.read_info().map_err(broken)?;
+    let (columns, rows, color) = {
+        let info = reader.info();
+        (info.width, info.height, info.color_type)
+    };
+    if columns > MAX_IMAGE_SIDE || rows > MAX_IMAGE_SIDE {
+        return Err(ShapeError::ImageTooLarge {
+            path: path.to_owned(),
+            columns,
+            rows,
+            limit: MAX_IMAGE_SIDE,
+        });
+    }
+    if !matches!(
+        color,
+        png::ColorType::Grayscale | png::ColorType::GrayscaleAlpha
+    ) {
+        return Err(ShapeError::ImageFormat {
+            path: path.to_owned(),
+            found: format!("{color:?}"),
+        });
+    }
+    // A transparency chunk on a gray image is expanded to an alpha channel.
+    let has_alpha = reader.output_color_type().0 == png::ColorType::GrayscaleAlpha;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| ShapeError::ImageTooLarge {
+            path: path.to_owned(),
+            columns,
+            rows,
+            limit: MAX_IMAGE_SIDE,
+        })?;
+    let mut buffer = vec![0u8; size];
+    let frame = reader.next_frame(&mut buffer).map_err(broken)?;
+    let bits: u8 = match frame.bit_depth {
+        png::BitDepth::Sixteen => 16,
+        _ => 8,
+    };
+    let bytes = &buffer[..frame.buffer_size()];
+    let channels = if has_alpha { 2 } else { 1 };
+    let bytes_per_sample = usize::from(bits / 8);
+    let max = f64::from(if bits == 16 {
+        u16::MAX
+    } else {
+        u16::from(u8::MAX)
+    });
+    let sample = |k: usize| -> u16 {
+        let at = k * bytes_per_sample;
+        if bits == 16 {
+            u16::from_be_bytes([bytes[at], bytes[at + 1]])
+        } else {
+            u16::from(bytes[at])
+        }
+    };
+    let pixels = columns as usize * rows as usize;
+    let row_len = frame.line_size;
+    let mut heights = Vec::with_capacity(pixels);
+    let mut mask = Vec::with_capacity(pixels);
+    for j in 0..rows as usize {
+        for i in 0..columns as usize {
+            let first = (j * row_len) / bytes_per_sample + i * channels;
+            let gray = sample(first);
+            let alpha = if has_alpha { sample(first + 1) } else { 1 };
+            let coverage = if has_alpha {
+                f64::from(alpha) / max
+            } else {
+                1.0
+            };
+            heights.push(f64::from(gray) / max * coverage);
+            mask.push(if has_alpha { alpha > 0 } else { gray > 0 });
+        }
+    }
+    Ok(Decoded {
+        columns,
+        rows,
+        bits,
+        heights,
+        has_alpha,
+        mask,
+    })
+}
+
+/// An image unit: its pixels laid out at their size, ready to sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeightImage {
+    /// The decoded pixels.
+    pub pixels: Decoded,
+    /// Its size along X and Y once placed (length units).
+    pub size: DVec2,
+    /// Which pixels make the outline.
+    pub outline: ImageOutline,
+}
+
+impl HeightImage {
+    /// The image `width` wide and `height` tall (default: from the aspect ratio).
+    pub fn new(pixels: Decoded, width: f64, height: Option<f64>, outline: ImageOutline) -> Self {
+        let height =
+            height.unwrap_or(width * f64::from(pixels.rows) / f64::from(pixels.columns.max(1)));
+        HeightImage {
+            pixels,
+            size: DVec2::new(width, height),
+            outline,
+        }
+    }
+
+    /// The size of one pixel (length units).
+    pub fn pixel(&self) -> DVec2 {
+        self.size / DVec2::new(f64::from(self.pixels.columns), f64::from(self.pixels.rows))
+    }
+
+    /// The centre of pixel `(i, j)` in the unit's frame (see the module docs).
+    pub fn pixel_center(&self, i: u32, j: u32) -> DVec2 {
+        let s = self.pixel();
+        DVec2::new(
+            (f64::from(i) + 0.5) * s.x - self.size.x / 2.0,
+            self.size.y / 2.0 - (f64::from(j) + 0.5) * s.y,
+        )
+    }
+
+    /// The height of pixel `(i, j)`, 0 outside the image.
+    fn at(&self, i: i64, j: i64) -> f64 {
+        let (c, r) = (i64::from(self.pixels.columns), i64::from(self.pixels.rows));
+        if (0..c).contains(&i) && (0..r).contains(&j) {
+            self.pixels.heights[(j * c + i) as usize]
+        } else {
+            0.0
+        }
+    }
+
+    /// The height in `[0, 1]` at `p` (the unit's frame), interpolated bilinearly between
+    /// pixel centres, zero beyond the half pixel around the image.
+    pub fn sample(&self, p: DVec2) -> f64 {
+        let s = self.pixel();
+        let u = (p.x + self.size.x / 2.0) / s.x - 0.5;
+        let v = (self.size.y / 2.0 - p.y) / s.y - 0.5;
+        let limit = f64::from(MAX_IMAGE_SIDE) + 2.0;
+        if !(u.abs() <= limit && v.abs() <= limit) {
+            return 0.0;
+        }
+        let (i, j) = (u.floor(), v.floor());
+        let (fu, fv) = (u - i, v - j);
+        let (i, j) = (i as i64, j as i64);
+        let top = self.at(i, j) * (1.0 - fu) + self.at(i + 1, j) * fu;
+        let bottom = self.at(i, j + 1) * (1.0 - fu) + self.at(i + 1, j + 1) * fu;
+        top * (1.0 - fv) + bottom * fv
+    }
+
+    /// Whether pixel `(i, j)` belongs to the unit (never outside the image).
+    fn masked(&self, i: i64, j: i64) -> bool {
+        let (c, r) = (i64::from(self.pixels.columns), i64::from(self.pixels.rows));
+        (0..c).contains(&i)
+            && (0..r).contains(&j)
+            && match self.outline {
+                ImageOutline::Rect => true,
+                ImageOutline::Auto => self.pixels.mask[(j * c + i) as usize],
+            }
+    }
+
+    /// The unit's outline; see the module docs, step 4. `path` names the file in errors.
+    ///
+    /// # Errors
+    /// [`ShapeError::ImageEmpty`] when no pixel is masked, [`ShapeError::ImageTooComplex`] for
+    /// an outline of more than [`MAX_OUTLINE_VERTICES`] vertices.
+    pub fn outline(&self, path: &Path) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+        // Cell (a, b) of the lattice joins pixel centres (a − 1 .. a, b − 1 .. b); a and b run
+        // over 0..=columns and 0..=rows, so the padding ring is included.
+        let (nc, nr) = (
+            self.pixels.columns as usize + 1,
+            self.pixels.rows as usize + 1,
+        );
+        let mut cells = vec![false; nc * nr];
+        for b in 0..nr {
+            for a in 0..nc {
+                let (i, j) = (a as i64, b as i64);
+                cells[b * nc + a] = self.masked(i - 1, j - 1)
+                    || self.masked(i, j - 1)
+                    || self.masked(i - 1, j)
+                    || self.masked(i, j);
+            }
+        }
+        if !cells.iter().any(|&c| c) {
+            return Err(ShapeError::ImageEmpty {
+                path: path.to_owned(),
+                alpha: self.pixels.has_alpha,
+            });
+        }
+        close_pinches(&mut cells, nc, nr);
+        let s = self.pixel();
+        // Lattice line k lies at the centre of pixel k − 1 (x) or row k − 1 (y).
+        let x = |a: usize| (a as f64 - 0.5) * s.x - self.size.x / 2.0;
+        let y = |b: usize| self.size.y / 2.0 - (b as f64 - 0.5) * s.y;
+        let mut runs: Vec<Vec<[f64; 2]>> = Vec::new();
+        for b in 0..nr {
+            let mut a = 0;
+            while a < nc {
+                if !cells[b * nc + a] {
+                    a += 1;
+                    continue;
+                }
+                let start = a;
+                while a < nc && cells[b * nc + a] {
+                    a += 1;
+                }
+                let (x0, x1, y0, y1) = (x(start), x(a), y(b + 1), y(b));
+                runs.push(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
+            }
+        }
+        let union = runs.simplify_shape(FillRule::NonZero);
+        let polygons: Vec<PolygonWithHoles> = union
+            .into_iter()
+            .filter_map(|shape| {
+                let mut rings = shape
+                    .into_iter()
+                    .map(|c| c.into_iter().map(|[x, y]| DVec2::new(x, y)).collect());
+                let outer: Vec<DVec2> = rings.next()?;
+                Some(PolygonWithHoles {
+                    outer,
+                    holes: rings.collect(),
+                })
+            })
+            .collect();
+        let vertices: usize = polygons.iter().map(|p| p.vertices().count()).sum();
+        if vertices > MAX_OUTLINE_VERTICES {
+            return Err(ShapeError::ImageTooComplex {
+                path: path.to_owned(),
+                vertices,
+                limit: MAX_OUTLINE_VERTICES,
+            });
+        }
+        Ok(polygons)
+    }
+}
+
+/// Adds a cell wherever two cells of `cells` (`nc × nr`) touch only at a corner, until none
+/// do: the lower-left of the two common neighbours, a cell whose corners are all zero.
+fn close_pinches(cells: &mut [bool], nc: usize, nr: usize) {
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for b in 0..nr.saturating_sub(1) {
+            for a in 0..nc.saturating_sub(1) {
+                let (p, q, r, t) = (
+                    b * nc + a,
+                    b * nc + a + 1,
+                    (b + 1) * nc + a,
+                    (b + 1) * nc + a + 1,
+                );
+                if cells[p] == cells[t] && cells[q] == cells[r] && cells[p] != cells[q] {
+                    let add = if cells[p] { r } else { p };
+                    cells[add] = true;
+                    changed = true;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(columns: u32, rows: u32, heights: Vec<f64>) -> HeightImage {
+        let mask = heights.iter().map(|&h| h > 0.0).collect();
+        let pixels = Decoded {
+            columns,
+            rows,
+            bits: 8,
+            heights,
+            has_alpha: false,
+            mask,
+        };
+        HeightImage::new(pixels, f64::from(columns), None, ImageOutline::Auto)
+    }
+
+    #[test]
+    fn samples_are_the_pixels_at_their_centres_and_zero_half_a_pixel_out() {
+        let img = image(3, 2, vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
+        for j in 0..2 {
+            for i in 0..3 {
+                let want = img.pixels.heights[(j * 3 + i) as usize];
+                assert!((img.sample(img.pixel_center(i, j)) - want).abs() < 1e-15);
+            }
+        }
+        // Top-left pixel centre is at (-1, 0.5): x = 0.5 - 1.5, y = 1 - 0.5.
+        assert_eq!(img.pixel_center(0, 0), DVec2::new(-1.0, 0.5));
+        assert_eq!(img.sample(DVec2::new(-2.0, 0.5)), 0.0);
+        assert!((img.sample(DVec2::new(-1.5, 0.5)) - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_outline_runs_where_the_height_is_zero() {
+        // A plus of three masked pixels in a 5 × 5 image with a gap.
+        let mut h = vec![0.0; 25];
+        for k in [7, 11, 12, 13, 17, 4] {
+            h[k] = 1.0;
+        }
+        let img = image(5, 5, h);
+        let outline = img.outline(Path::new("t.png")).expect("outline");
+        for p in &outline {
+            for ring in std::iter::once(&p.outer).chain(&p.holes) {
+                for k in 0..ring.len() {
+                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                    for t in [0.0, 0.25, 0.5, 0.75] {
+                        assert_eq!(img.sample(a.lerp(b, t)), 0.0, "{a} {b}");
+                    }
+                }
+            }
+        }
+        assert!(crate::shape::area(&outline) > 0.0);
+    }
+
+    #[test]
+    fn diagonal_neighbours_do_not_pinch() {
+        let img = image(2, 2, vec![1.0, 0.0, 0.0, 1.0]);
+        let outline = img.outline(Path::new("t.png")).expect("outline");
+        assert_eq!(outline.len(), 1);
+        let ring = &outline[0].outer;
+        let mut q: Vec<_> = ring
+            .iter()
+            .map(|p| [p.x.to_bits(), p.y.to_bits()])
+            .collect();
+        q.sort_unstable();
+        q.dedup();
+        assert_eq!(q.len(), ring.len(), "a vertex repeats: the outline pinches");
+    }
+
+    #[test]
+    fn an_image_with_nothing_masked_is_empty() {
+        let img = image(2, 2, vec![0.0; 4]);
+        assert!(matches!(
+            img.outline(Path::new("t.png")),
+            Err(ShapeError::ImageEmpty { .. })
+        ));
+    }
+}

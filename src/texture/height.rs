@@ -1,0 +1,384 @@
+//! Image units as geometry: the imprint refined where the image needs it, then displaced by
+//! the image's height along the surface normal.
+//!
+//! Notation: `H(p)` is the height field at a UV point `p` of the chart, `depth ·` the largest
+//! [`HeightImage::sample`] of the units that cover `p` (so overlapping units merge as their
+//! outlines do); `n(p)` the blended normal of [`extrude`](super::extrude()).
+//!
+//! # Steps
+//! 1. The units' outlines are imprinted as for a flat relief ([`super::imprint()`]): the
+//!    outline of an image unit runs where its height is zero ([`crate::shape::image`]), so the
+//!    boundary loops stay where they are and only the patch inside them moves.
+//! 2. `refine`: every inside face whose linear interpolation of its corners' heights departs
+//!    from `H` by more than [`HeightOptions::tolerance`] (sampled on a barycentric lattice at
+//!    half the smallest placed pixel) is split by Rivara's longest-edge bisection, along the
+//!    longest-edge propagation path so that the mesh stays conforming. Edges on a boundary
+//!    loop are never split (`H` is zero along them); a face with only such edges gets its
+//!    centroid. No edge is split below a quarter pixel ([`HeightOptions::min_edge_pixels`]).
+//! 3. Every vertex of the patch off the boundary loops moves to `p + H(uv) · n(p)`; vertices
+//!    on a loop stay (`H = 0` there). The topology is the refined imprint's, so the result is
+//!    closed and oriented whenever the input is, and every face outside the units is the
+//!    imprint's own (faces no unit touches are the input's, byte for byte).
+//! 4. The moved faces are tested for self-intersections, as a relief's are.
+//!
+//! On a periodic chart a unit is evaluated at the copy of `p` nearest to it (shifted by whole
+//! periods), so the two sides of a seam get the same height.
+//!
+//! # References
+//! M.-C. Rivara, "Mesh refinement processes based on the generalized bisection of
+//! simplices", SIAM J. Numer. Anal. 21(3), 1984; "New longest-edge algorithms for the
+//! refinement and/or improvement of unstructured triangulations", IJNME 40, 1997 (LEPP).
+//! M. Garland, P. Heckbert, "Fast Polygonal Approximation of Terrains and Height Fields",
+//! CMU-CS-95-181, 1995 (refining a triangulation by the height field's error).
+//!
+//! # Complexity
+//! Each error test costs the samples of one face, O(face area / pixel area) capped at
+//! [`MAX_SAMPLES_PER_SIDE`]² (a larger face is split without sampling); the refinement makes
+//! O(output faces) such tests. Memory is linear in the output.
+//!
+//! # Errors
+//! [`ReliefError`]: the imprint's, [`HeightError`] for bad options or a refinement that would
+//! exceed [`HeightOptions::max_faces`], [`ReliefError::SelfIntersection`].
+
+mod refine;
+
+use super::extrude::{ExtrudeError, blend, region_normals};
+use super::imprint::{ImprintOptions, UvRegion, imprint_rings};
+use super::relief::nearest::Nearest;
+use super::relief::{Relief, ReliefError, ReliefShape, check_intersections};
+use super::union::union_shapes;
+use crate::mesh::{Mesh, Vec3};
+use crate::shape::Placed;
+use crate::shape::image::HeightImage;
+use glam::DVec2;
+use rayon::prelude::*;
+use std::sync::Arc;
+use thiserror::Error;
+
+/// The most samples along a face's longest side in one error test; a face that would need
+/// more is split without testing.
+pub const MAX_SAMPLES_PER_SIDE: usize = 48;
+
+/// How an image relief is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeightOptions {
+    /// The signed height of gray level 1: positive raises (bump), negative sinks (emboss)
+    /// (model units). Default: 0.5.
+    pub depth: f64,
+    /// The largest departure of the faces from the image's bilinear height that the
+    /// refinement leaves (model units). Default: 0.02 (millimetres in a 3MF).
+    pub tolerance: f64,
+    /// No edge shorter than this many of the smallest placed pixels is split. Default: 0.25.
+    pub min_edge_pixels: f64,
+    /// The most faces the refined mesh may have. Default: 8 000 000.
+    pub max_faces: usize,
+    /// Whether to test the moved faces for self-intersections. Default: true.
+    pub check_intersections: bool,
+    /// How the imprint snaps. Default: [`ImprintOptions::DEFAULT`].
+    pub imprint: ImprintOptions,
+}
+
+impl HeightOptions {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: HeightOptions = HeightOptions {
+        depth: 0.5,
+        tolerance: 0.02,
+        min_edge_pixels: 0.25,
+        max_faces: 8_000_000,
+        check_intersections: true,
+        imprint: ImprintOptions::DEFAULT,
+    };
+}
+
+impl Default for HeightOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why an image relief could not be made (beside the imprint's and the checks' errors).
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum HeightError {
+    /// The depth, the tolerance or the minimum edge is not a positive finite number.
+    #[error("the image relief's {what} is {value}; it must be a positive finite number")]
+    Option {
+        /// Which option.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The refinement would make more faces than allowed.
+    #[error(
+        "following the image within {tolerance} would take more than {limit} faces; raise the tolerance or use a smaller image"
+    )]
+    TooManyFaces {
+        /// The tolerance asked for.
+        tolerance: f64,
+        /// [`HeightOptions::max_faces`].
+        limit: usize,
+    },
+}
+
+/// Where one unit's image lies in the chart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitFrame {
+    /// The image's centre in UV.
+    pub center: DVec2,
+    /// Degrees counter-clockwise from +u to the image's +X.
+    pub rotation: f64,
+    /// The unit's scale.
+    pub scale: f64,
+}
+
+/// The image units of a texture: the image and every placement's frame, by unit number
+/// ([`Placed::unit`]).
+#[derive(Clone, Debug)]
+pub struct ImageUnits {
+    /// The height map.
+    pub image: Arc<HeightImage>,
+    /// Per placement, its frame.
+    pub frames: Vec<UnitFrame>,
+    /// The chart's period, if it is periodic.
+    pub period: Option<DVec2>,
+}
+
+/// The height field of the units present in one relief: a uniform grid of their boxes.
+pub struct HeightField<'a> {
+    image: &'a HeightImage,
+    depth: f64,
+    /// Per present unit: its centre, and the inverse of its rotation and scale as a complex
+    /// number (`rotate` by it maps UV offsets into the image's frame).
+    units: Vec<(DVec2, DVec2)>,
+    period: Option<DVec2>,
+    lo: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    /// Half the image's diagonal, the most a unit reaches from its centre at scale 1.
+    reach: f64,
+    /// The smallest placed pixel side, in UV.
+    pub pixel: f64,
+}
+
+impl<'a> HeightField<'a> {
+    /// The field of the units of `units` that `placed` holds, `depth` high at gray level 1.
+    pub fn new(units: &'a ImageUnits, placed: &[Placed], depth: f64) -> HeightField<'a> {
+        let image = units.image.as_ref();
+        let mut present: Vec<u32> = placed.iter().map(|p| p.unit).collect();
+        present.sort_unstable();
+        present.dedup();
+        // The image reaches half a pixel beyond its rectangle.
+        let reach = 0.5 * (image.size + image.pixel()).length();
+        let frames: Vec<UnitFrame> = present
+            .iter()
+            .filter_map(|&u| units.frames.get(u as usize).copied())
+            .filter(|f| f.scale > 0.0 && f.center.is_finite())
+            .collect();
+        let list: Vec<(DVec2, DVec2)> = frames
+            .iter()
+            .map(|f| {
+                let r = DVec2::from_angle(-f.rotation.to_radians()) / f.scale;
+                (f.center, r)
+            })
+            .collect();
+        let radii: Vec<f64> = frames.iter().map(|f| reach * f.scale).collect();
+        let pixel = frames
+            .iter()
+            .map(|f| image.pixel().min_element() * f.scale)
+            .fold(f64::INFINITY, f64::min);
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for ((c, _), r) in list.iter().zip(&radii) {
+            lo = lo.min(*c - DVec2::splat(*r));
+            hi = hi.max(*c + DVec2::splat(*r));
+        }
+        if list.is_empty() {
+            (lo, hi) = (DVec2::ZERO, DVec2::ONE);
+        }
+        let largest = radii
+            .iter()
+            .copied()
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let cell = largest.max(size.max_element() / 1024.0);
+        let nx = ((size.x / cell).ceil() as usize).clamp(1, 1024);
+        let ny = ((size.y / cell).ceil() as usize).clamp(1, 1024);
+        let index = |x: f64, n: usize| ((x / cell).floor().max(0.0) as usize).min(n - 1);
+        let ranges: Vec<Option<[usize; 4]>> = list
+            .iter()
+            .zip(&radii)
+            .map(|((c, _), r)| {
+                let (a, b) = (*c - DVec2::splat(*r) - lo, *c + DVec2::splat(*r) - lo);
+                Some([
+                    index(a.x, nx),
+                    index(b.x, nx),
+                    index(a.y, ny),
+                    index(b.y, ny),
+                ])
+            })
+            .collect();
+        let (start, items) = crate::cells::bucket(nx, ny, &ranges);
+        HeightField {
+            image,
+            depth,
+            units: list,
+            period: units.period.filter(|t| t.is_finite() && t.length() > 0.0),
+            lo,
+            cell,
+            nx,
+            ny,
+            start,
+            items,
+            reach,
+            pixel,
+        }
+    }
+
+    /// `H(p)`: `depth` times the largest sample of the units around `p`.
+    pub fn height(&self, p: DVec2) -> f64 {
+        let mut best = 0.0f64;
+        let mut look = |q: DVec2| {
+            let c = (q - self.lo) / self.cell;
+            if !(c.x >= 0.0 && c.y >= 0.0) {
+                return;
+            }
+            let (x, y) = (c.x as usize, c.y as usize);
+            if x >= self.nx || y >= self.ny {
+                return;
+            }
+            let cell = y * self.nx + x;
+            for &u in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                let (center, inverse) = self.units[u as usize];
+                let local = inverse.rotate(q - center);
+                if local.length() <= self.reach {
+                    best = best.max(self.image.sample(local));
+                }
+            }
+        };
+        match self.period {
+            Some(t) => (-2..=2).for_each(|k| look(p - f64::from(k) * t)),
+            None => look(p),
+        }
+        self.depth * best
+    }
+}
+
+/// Raises or sinks the image units `placed` of `units` on `region` of `mesh`; see the
+/// [module documentation](self).
+///
+/// # Errors
+/// See [`ReliefError`].
+pub fn relief(
+    mesh: &Mesh,
+    region: &UvRegion,
+    placed: &[Placed],
+    units: &ImageUnits,
+    options: &HeightOptions,
+) -> Result<Relief, ReliefError> {
+    let positive = |what: &'static str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(HeightError::Option { what, value })
+        }
+    };
+    if !options.depth.is_finite() {
+        return Err(ExtrudeError::NonFiniteDepth {
+            depth: options.depth,
+        }
+        .into());
+    }
+    positive("tolerance", options.tolerance)?;
+    positive("minimum edge", options.min_edge_pixels)?;
+    let union = union_shapes(placed)?;
+    let rings = union
+        .iter()
+        .flat_map(|s| s.rings.iter().map(|r| (r.clone(), 1)))
+        .collect();
+    let im = imprint_rings(mesh, region, rings, &options.imprint)?;
+    let field = HeightField::new(units, placed, options.depth);
+    let normals = region_normals(&im);
+    let blends: Vec<Vec3> = (0..im.mesh.positions.len() as u32)
+        .map(|v| blend(&im, &normals, v))
+        .collect();
+    let refined = refine::refine(&im, blends, &field, options)?;
+    let base = Mesh::new(refined.positions.clone(), refined.triangles.clone());
+    let positions: Vec<Vec3> = (0..refined.positions.len())
+        .into_par_iter()
+        .map(|v| {
+            let p = refined.positions[v];
+            if refined.pinned[v] || refined.height[v] == 0.0 {
+                return Ok(p);
+            }
+            let n = refined.normal[v].normalize_or_zero();
+            if n == Vec3::ZERO {
+                return Err(ExtrudeError::NoNormal { vertex: v as u32 });
+            }
+            Ok(p + refined.height[v] * n)
+        })
+        .collect::<Result<_, _>>()?;
+    let out = Mesh::new(positions, refined.triangles.clone());
+    let nearest = Nearest::new(union.iter().map(|s| s.rings.as_slice()));
+    let face_shape: Vec<u32> = (0..refined.triangles.len())
+        .into_par_iter()
+        .map(|f| match (refined.inside[f], refined.face_uv[f]) {
+            (true, Some(uv)) => nearest
+                .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
+                .map_or(u32::MAX, |(_, s)| s),
+            _ => u32::MAX,
+        })
+        .collect();
+    let mut shapes: Vec<ReliefShape> = union
+        .iter()
+        .map(|shape| {
+            let mut units: Vec<u32> = shape.units.iter().map(|&u| placed[u].unit).collect();
+            units.sort_unstable();
+            units.dedup();
+            ReliefShape {
+                units,
+                uv_area: super::relief::inset::shape_area(&shape.rings),
+                inradius: 0.0,
+                rings: 0,
+                footprint_area: 0.0,
+                top_area: 0.0,
+                footprint_center: Vec3::ZERO,
+            }
+        })
+        .collect();
+    for (f, &s) in face_shape.iter().enumerate() {
+        if s != u32::MAX {
+            let area = 0.5 * base.face_cross(f).length();
+            let [a, b, c] = base.corners(f);
+            let shape = &mut shapes[s as usize];
+            shape.footprint_area += area;
+            shape.footprint_center += (a + b + c) * (area / 3.0);
+            shape.top_area += 0.5 * out.face_cross(f).length();
+        }
+    }
+    for shape in &mut shapes {
+        if shape.footprint_area > 0.0 {
+            shape.footprint_center /= shape.footprint_area;
+        }
+    }
+    let unit_of = |s: u32| -> u32 {
+        union
+            .get(s as usize)
+            .and_then(|shape| shape.units.first())
+            .map_or(0, |&u| placed[u].unit)
+    };
+    if options.check_intersections {
+        check_intersections(&out, &face_shape, &unit_of)?;
+    }
+    Ok(Relief {
+        mesh: out,
+        shapes,
+        face_shape,
+        base,
+        base_origin: refined.origin,
+        base_inside: refined.inside,
+        boundary_loops: im.boundary_loops,
+        depth: options.depth,
+    })
+}
