@@ -345,7 +345,10 @@ fn each_texture(
             texture,
             label: &target.label,
             side_files: SideFiles {
-                folder: hints_path.parent().unwrap_or(Path::new(".")),
+                folder: hints_path
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .unwrap_or(Path::new(".")),
                 confined: !options.allow_outside,
                 limit: options.limits.side,
             },

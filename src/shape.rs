@@ -24,6 +24,7 @@
 //! positive number, or (for shapes built in code rather than read from hints) invalid sizes
 //! or rings.
 
+pub mod heightmaps;
 pub mod image;
 pub mod ring;
 pub mod svg;

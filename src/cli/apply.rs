@@ -43,8 +43,20 @@ pub struct ApplyArgs {
     /// colour. Bumps only: an emboss or a hole is a usage error.
     #[arg(long)]
     separate_volume: bool,
+    /// How far an image unit's surface may depart from the image's height, in millimetres;
+    /// smaller follows the image more closely with more triangles.
+    #[arg(long, value_name = "MM", default_value_t = RunOptions::DEFAULT.height_tolerance_mm, value_parser = positive_mm)]
+    height_tolerance: f64,
     #[command(flatten)]
     limits: LimitArgs,
+}
+
+/// A length in millimetres that must be a positive finite number.
+fn positive_mm(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("{text} is not a positive length in millimetres")),
+    }
 }
 
 /// How long a run goes before progress is shown.
@@ -125,6 +137,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
     let options = args.limits.options(RunOptions {
         progress: &progress,
         separate_volume: args.separate_volume,
+        height_tolerance_mm: args.height_tolerance,
         ..RunOptions::DEFAULT
     });
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {

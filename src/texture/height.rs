@@ -12,13 +12,15 @@
 //! 2. `refine`: every inside face whose linear interpolation of its corners' heights departs
 //!    from `H` by more than [`HeightOptions::tolerance`] (sampled on a barycentric lattice at
 //!    half the smallest placed pixel) is split by Rivara's longest-edge bisection, along the
-//!    longest-edge propagation path so that the mesh stays conforming. Edges on a boundary
-//!    loop are never split (`H` is zero along them); a face with only such edges gets its
-//!    centroid. No edge is split below a quarter pixel ([`HeightOptions::min_edge_pixels`]).
+//!    longest-edge propagation path so that the mesh stays conforming. An edge on a boundary
+//!    loop is split in the outside face too, at a vertex that stays on the surface (`H` is
+//!    zero all along the loop). No face whose sides are all shorter than a quarter pixel
+//!    ([`HeightOptions::min_edge_pixels`]) is split.
 //! 3. Every vertex of the patch off the boundary loops moves to `p + H(uv) · n(p)`; vertices
 //!    on a loop stay (`H = 0` there). The topology is the refined imprint's, so the result is
-//!    closed and oriented whenever the input is, and every face outside the units is the
-//!    imprint's own (faces no unit touches are the input's, byte for byte).
+//!    closed and oriented whenever the input is; a face outside the units is the imprint's
+//!    own or a half of one on its own plane, and faces no unit touches are the input's, byte
+//!    for byte.
 //! 4. The moved faces are tested for self-intersections, as a relief's are.
 //!
 //! On a periodic chart a unit is evaluated at the copy of `p` nearest to it (shifted by whole
@@ -43,10 +45,11 @@
 mod refine;
 
 use super::extrude::{ExtrudeError, blend, region_normals};
-use super::imprint::{ImprintOptions, UvRegion, imprint_rings};
+use super::imprint::{ImprintOptions, UvRegion, boundary_loops, imprint_rings};
 use super::relief::nearest::Nearest;
 use super::relief::{Relief, ReliefError, ReliefShape, check_intersections};
 use super::union::union_shapes;
+use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
 use crate::shape::image::HeightImage;
@@ -371,6 +374,7 @@ pub fn relief(
     if options.check_intersections {
         check_intersections(&out, &face_shape, &unit_of)?;
     }
+    let loops = boundary_loops(&base, &Adjacency::new(&base), &refined.inside);
     Ok(Relief {
         mesh: out,
         shapes,
@@ -378,7 +382,7 @@ pub fn relief(
         base,
         base_origin: refined.origin,
         base_inside: refined.inside,
-        boundary_loops: im.boundary_loops,
+        boundary_loops: loops,
         depth: options.depth,
     })
 }

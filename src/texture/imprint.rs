@@ -57,7 +57,7 @@ mod label;
 mod steps;
 mod triangulate;
 
-pub(crate) use label::winding;
+pub(crate) use label::{loops as boundary_loops, winding};
 
 pub(crate) use steps::imprint_rings;
 

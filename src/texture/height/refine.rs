@@ -14,8 +14,11 @@
 //! edge's, which is exact on the piecewise-linear input: both ends lie on one input face (or
 //! one input edge).
 //!
-//! Splittable edges are those with an inside face on both sides; the boundary loops, where
-//! the height is zero, are never split, so the faces outside the units are never touched.
+//! An edge on a boundary loop (an inside face on one side only) is terminal: it is bisected
+//! in both its faces, the outside one too (split in two on its own plane), and its new vertex
+//! stays on the surface, since the height is zero all along the loop. So no face is left
+//! with a long edge it may not split, and the faces outside the units are only ever cut in
+//! two where they meet a refined border.
 //!
 //! # Preconditions
 //! The imprint is edge-manifold (every edge has at most two faces) and every inside face has
@@ -50,7 +53,7 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 
 struct Refiner<'a> {
     out: Refined,
-    /// The inside faces on each edge of an inside face.
+    /// The faces on each edge.
     edges: FxHashMap<(u32, u32), [u32; 2]>,
     field: &'a HeightField<'a>,
     tolerance: f64,
@@ -80,16 +83,17 @@ pub(super) fn refine(
     let mut uv: Vec<Option<DVec2>> = vec![None; nv];
     let mut edges: FxHashMap<(u32, u32), [u32; 2]> = FxHashMap::default();
     for (f, t) in im.mesh.triangles.iter().enumerate() {
-        let (true, Some(c)) = (im.inside[f], im.face_uv[f]) else {
-            continue;
-        };
         for k in 0..3 {
-            uv[t[k] as usize].get_or_insert(c[k]);
             let e = edges
                 .entry(key(t[k], t[(k + 1) % 3]))
                 .or_insert([NO_FACE; 2]);
             let slot = usize::from(e[0] != NO_FACE);
             e[slot] = f as u32;
+        }
+        if let (true, Some(c)) = (im.inside[f], im.face_uv[f]) {
+            for k in 0..3 {
+                uv[t[k] as usize].get_or_insert(c[k]);
+            }
         }
     }
     let height: Vec<f64> = (0..nv)
@@ -151,6 +155,9 @@ impl Refiner<'_> {
 
     /// Whether face `f` departs from the field by more than the tolerance and may be split.
     fn needs_split(&self, f: u32) -> bool {
+        if !self.out.inside[f as usize] || self.out.face_uv[f as usize].is_none() {
+            return false;
+        }
         let uv = self.uv(f);
         let longest = (0..3)
             .map(|k| uv[k].distance(uv[(k + 1) % 3]))
@@ -185,68 +192,81 @@ impl Refiner<'_> {
         (p[a as usize].distance(p[b as usize]), key(a, b))
     }
 
-    /// The longest edge of `f` with an inside face on its other side, and that face.
-    fn longest_splittable(&self, f: u32) -> Option<((u32, u32), u32)> {
+    /// The longest edge of `f`, and the face on its other side, if any.
+    fn longest(&self, f: u32) -> ((u32, u32), Option<u32>) {
         let t = self.out.triangles[f as usize];
-        (0..3)
-            .filter_map(|k| {
-                let e = key(t[k], t[(k + 1) % 3]);
-                let faces = self.edges.get(&e)?;
-                let other = if faces[0] == f { faces[1] } else { faces[0] };
-                (other != NO_FACE).then_some((e, other))
-            })
-            .max_by(|x, y| {
-                let (rx, ry) = (self.rank(x.0.0, x.0.1), self.rank(y.0.0, y.0.1));
-                rx.0.total_cmp(&ry.0).then(rx.1.cmp(&ry.1))
-            })
+        let (_, edge) = (0..3)
+            .map(|k| self.rank(t[k], t[(k + 1) % 3]))
+            .max_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
+            .unwrap_or((0.0, key(t[0], t[1])));
+        let other = self.edges.get(&edge).and_then(|faces| {
+            let g = if faces[0] == f { faces[1] } else { faces[0] };
+            (g != NO_FACE).then_some(g)
+        });
+        (edge, other)
     }
 
-    /// Bisects the terminal edge of `f`'s longest-edge propagation path, or puts a vertex at
-    /// `f`'s centroid when none of its edges may be split.
+    /// Bisects the terminal edge of `f`'s longest-edge propagation path: the first edge on it
+    /// that is the longest of the inside faces on both its sides, or that has an inside face
+    /// on one side only.
     fn split_along_path(&mut self, f: u32) {
         let mut at = f;
         loop {
-            let Some((edge, other)) = self.longest_splittable(at) else {
-                self.split_centroid(at);
-                return;
-            };
-            match self.longest_splittable(other) {
-                Some((e, _)) if e == edge => {
-                    self.bisect(edge, [at, other]);
+            let (edge, other) = self.longest(at);
+            match other {
+                Some(o) if self.out.inside[o as usize] => {
+                    if self.longest(o).0 == edge {
+                        self.bisect(edge, &[at, o], false);
+                        return;
+                    }
+                    at = o;
+                }
+                Some(o) => {
+                    self.bisect(edge, &[at, o], true);
                     return;
                 }
-                _ => at = other,
+                None => {
+                    self.bisect(edge, &[at], true);
+                    return;
+                }
             }
         }
     }
 
-    /// A new vertex: the blend of vertices `from` with `weights`, its UV `uv`.
-    fn vertex(&mut self, from: &[u32], uv: DVec2) -> u32 {
-        let w = 1.0 / from.len() as f64;
-        let sum = |v: &[Vec3]| from.iter().map(|&i| v[i as usize]).sum::<Vec3>() * w;
-        let position = sum(&self.out.positions);
-        let normal = sum(&self.out.normal);
+    /// A new vertex at the midpoint of `from`, its UV `uv`; on a boundary loop (`pinned`) it
+    /// stays on the surface.
+    fn vertex(&mut self, from: [u32; 2], uv: DVec2, pinned: bool) -> u32 {
+        let mid = |v: &[Vec3]| (v[from[0] as usize] + v[from[1] as usize]) * 0.5;
+        let position = mid(&self.out.positions);
+        let normal = mid(&self.out.normal);
+        let height = if pinned { 0.0 } else { self.field.height(uv) };
         let o = &mut self.out;
         o.positions.push(position);
         o.normal.push(normal);
-        o.height.push(self.field.height(uv));
-        o.pinned.push(false);
+        o.height.push(height);
+        o.pinned.push(pinned);
         (o.positions.len() - 1) as u32
     }
 
     /// Replaces face `f` by `corners` with `uv`, or adds it as a new face like `f`.
-    fn set_face(&mut self, f: Option<u32>, like: u32, corners: [u32; 3], uv: [DVec2; 3]) -> u32 {
+    fn set_face(
+        &mut self,
+        f: Option<u32>,
+        like: u32,
+        corners: [u32; 3],
+        uv: Option<[DVec2; 3]>,
+    ) -> u32 {
         let o = &mut self.out;
         match f {
             Some(f) => {
                 o.triangles[f as usize] = corners;
-                o.face_uv[f as usize] = Some(uv);
+                o.face_uv[f as usize] = uv;
                 f
             }
             None => {
                 o.triangles.push(corners);
-                o.face_uv.push(Some(uv));
-                o.inside.push(true);
+                o.face_uv.push(uv);
+                o.inside.push(o.inside[like as usize]);
                 o.origin.push(o.origin[like as usize]);
                 (o.triangles.len() - 1) as u32
             }
@@ -263,44 +283,45 @@ impl Refiner<'_> {
         }
     }
 
-    /// Splits edge `(a, b)` at its midpoint in both its faces.
-    fn bisect(&mut self, (a, b): (u32, u32), faces: [u32; 2]) {
+    /// Splits edge `(a, b)` at its midpoint in `faces`, the faces on it; a `border` edge (an
+    /// inside face on one side only) gets a vertex that stays on the surface.
+    fn bisect(&mut self, (a, b): (u32, u32), faces: &[u32], border: bool) {
         let mut m = None;
         self.edges.remove(&(a, b));
-        for g in faces {
+        for &g in faces {
             let t = self.out.triangles[g as usize];
-            let uv = self.uv(g);
             let Some(k) = (0..3).find(|&k| key(t[k], t[(k + 1) % 3]) == (a, b)) else {
                 continue;
             };
             let (x, y, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-            let (ux, uy, uc) = (uv[k], uv[(k + 1) % 3], uv[(k + 2) % 3]);
-            let um = (ux + uy) * 0.5;
-            let v = *m.get_or_insert_with(|| self.vertex(&[x, y], um));
-            self.set_face(Some(g), g, [x, v, c], [ux, um, uc]);
-            let h = self.set_face(None, g, [v, y, c], [um, uy, uc]);
+            let uv = self.out.face_uv[g as usize];
+            let turn = |q: [DVec2; 3]| (q[k], q[(k + 1) % 3], q[(k + 2) % 3]);
+            let um = uv.map(|q| {
+                let (ux, uy, _) = turn(q);
+                (ux + uy) * 0.5
+            });
+            let v = match m {
+                Some(v) => v,
+                None => {
+                    let v = self.vertex([x, y], um.unwrap_or(DVec2::ZERO), border);
+                    m = Some(v);
+                    v
+                }
+            };
+            let (first, second) = match (uv, um) {
+                (Some(q), Some(um)) => {
+                    let (ux, uy, uc) = turn(q);
+                    (Some([ux, um, uc]), Some([um, uy, uc]))
+                }
+                _ => (None, None),
+            };
+            self.set_face(Some(g), g, [x, v, c], first);
+            let h = self.set_face(None, g, [v, y, c], second);
             self.relink(key(y, c), g, h);
             self.relink(key(x, v), NO_FACE, g);
             self.relink(key(v, y), NO_FACE, h);
             self.relink(key(v, c), NO_FACE, g);
             self.relink(key(v, c), NO_FACE, h);
-        }
-    }
-
-    /// Splits face `f` into three at its centroid.
-    fn split_centroid(&mut self, f: u32) {
-        let [a, b, c] = self.out.triangles[f as usize];
-        let [ua, ub, uc] = self.uv(f);
-        let um = (ua + ub + uc) / 3.0;
-        let m = self.vertex(&[a, b, c], um);
-        self.set_face(Some(f), f, [a, b, m], [ua, ub, um]);
-        let g = self.set_face(None, f, [b, c, m], [ub, uc, um]);
-        let h = self.set_face(None, f, [c, a, m], [uc, ua, um]);
-        self.relink(key(b, c), f, g);
-        self.relink(key(c, a), f, h);
-        for (e, x, y) in [(key(a, m), f, h), (key(b, m), f, g), (key(c, m), g, h)] {
-            self.relink(e, NO_FACE, x);
-            self.relink(e, NO_FACE, y);
         }
     }
 }

@@ -119,7 +119,7 @@ pub(crate) fn winding(rings: &[Vec<DVec2>], p: DVec2) -> i32 {
 }
 
 /// The edges of inside faces whose other side is not inside, chained into cycles.
-fn loops(mesh: &Mesh, adjacency: &Adjacency, inside: &[bool]) -> Vec<Vec<u32>> {
+pub(crate) fn loops(mesh: &Mesh, adjacency: &Adjacency, inside: &[bool]) -> Vec<Vec<u32>> {
     let mut next: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
     let mut count = 0usize;
     for (f, t) in mesh.triangles.iter().enumerate() {
