@@ -162,7 +162,7 @@ impl Refiner<'_> {
         let longest = (0..3)
             .map(|k| uv[k].distance(uv[(k + 1) % 3]))
             .fold(0.0, f64::max);
-        if !(longest > self.min_edge) {
+        if longest.is_nan() || longest <= self.min_edge {
             return false;
         }
         let n = (longest / self.spacing).ceil().max(2.0);
