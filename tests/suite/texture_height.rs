@@ -297,3 +297,43 @@ fn a_colour_png_is_exit_2_saying_it_must_be_gray() {
     );
     assert_refused(&model, "rgb.png", "gray PNG");
 }
+
+#[test]
+fn an_image_unit_cut_as_a_hole_or_given_a_profile_is_exit_2_naming_the_key() {
+    for (key, element) in [
+        ("kind", json!({ "kind": "hole" })),
+        (
+            "profile",
+            json!({ "kind": "bump", "depth": 0.5, "profile": "dome" }),
+        ),
+    ] {
+        let dir = tempfile::tempdir().expect("temp dir");
+        std::fs::write(dir.path().join("k.png"), heightmaps::knurl(32, 4).encode()).expect("png");
+        let model = common::write_cylinder(dir.path(), "cyl", 20);
+        let mut element = element;
+        element["shape"] = json!({ "image": { "file": "k.png", "width": 8 } });
+        let hints = json!({
+            "version": 1,
+            "textures": [{
+                "element": element,
+                "demonstration": [{ "at": [common::CYLINDER_RADIUS, 0.0, 20.0] }]
+            }]
+        });
+        std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
+        assert_refused(&model, &format!("/textures/0/element/{key}"), "image unit");
+    }
+}
+
+#[test]
+fn the_schema_describes_image_units() {
+    let out = common::tabby()
+        .arg("schema")
+        .output()
+        .expect("tabby schema");
+    let schema: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let text = schema.to_string();
+    assert!(
+        text.contains("\"image\"") && text.contains("\"rect\""),
+        "{text}"
+    );
+}
