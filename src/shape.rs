@@ -32,7 +32,7 @@ pub mod svg;
 use crate::io::file::{FileError, SideFiles};
 use crate::vocab::ImageOutline;
 use glam::DVec2;
-use image::HeightImage;
+pub use image::height_image;
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
@@ -250,81 +250,9 @@ pub enum ShapeError {
         /// Which hole.
         hole: usize,
     },
-    /// The image file could not be read.
-    #[error("{}: cannot read the image file: {source}", path.display())]
-    ImageIo {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The image file is not a PNG the decoder can read (or it is broken).
-    #[error("{}: not a readable PNG image: {message}", path.display())]
-    ImageDecode {
-        /// The file.
-        path: PathBuf,
-        /// The decoder's message.
-        message: String,
-    },
-    /// The PNG is not a gray image.
-    #[error(
-        "{}: a height map must be a gray PNG (8 or 16 bits, optionally with alpha), this one is {found}; convert it to grayscale",
-        path.display()
-    )]
-    ImageFormat {
-        /// The file.
-        path: PathBuf,
-        /// Its colour type.
-        found: String,
-    },
-    /// The PNG has more pixels along a side than an image unit may.
-    #[error(
-        "{}: the image is {columns} × {rows} pixels, over the limit of {limit} pixels a side; scale it down",
-        path.display()
-    )]
-    ImageTooLarge {
-        /// The file.
-        path: PathBuf,
-        /// Its width in pixels.
-        columns: u32,
-        /// Its height in pixels.
-        rows: u32,
-        /// The limit, [`image::MAX_IMAGE_SIDE`].
-        limit: u32,
-    },
-    /// No pixel of the image belongs to the unit.
-    #[error(
-        "{}: no pixel belongs to the unit (every {} is zero); give the unit some {}, or use \"outline\": \"rect\"",
-        path.display(),
-        if *alpha { "alpha" } else { "gray level" },
-        if *alpha { "opaque pixels" } else { "non-black pixels" }
-    )]
-    ImageEmpty {
-        /// The file.
-        path: PathBuf,
-        /// Whether the image has alpha (which made the outline).
-        alpha: bool,
-    },
-    /// The outline has more vertices than a unit may.
-    #[error(
-        "{}: the image's outline has {vertices} vertices, more than {limit}; use fewer, larger areas or \"outline\": \"rect\"",
-        path.display()
-    )]
-    ImageTooComplex {
-        /// The file.
-        path: PathBuf,
-        /// Its vertex count.
-        vertices: usize,
-        /// The limit, [`image::MAX_OUTLINE_VERTICES`].
-        limit: usize,
-    },
-    /// The image file is not a regular file, is too large, or lies outside the hints file's
-    /// folder.
-    #[error("{source}")]
-    ImageFile {
-        /// Why it was not read.
-        source: Box<FileError>,
-    },
+    /// The image unit could not be read or outlined ([`image`]).
+    #[error(transparent)]
+    Image(#[from] image::ImageError),
     /// The SVG file could not be read.
     #[error("{}: cannot read the SVG file: {source}", path.display())]
     SvgIo {
@@ -398,44 +326,6 @@ impl ShapeError {
             },
         }
     }
-}
-
-/// The height map of an image shape, read as `side` says; `None` for every other shape.
-///
-/// # Errors
-/// [`ShapeError`] for an image that cannot be read (see [`image`]) or a size that is not
-/// positive.
-pub fn height_image(shape: &Shape, side: &SideFiles) -> Result<Option<HeightImage>, ShapeError> {
-    let Shape::Image {
-        file,
-        width,
-        height,
-        outline,
-    } = shape
-    else {
-        return Ok(None);
-    };
-    let positive = |what: &'static str, value: f64| {
-        if value.is_finite() && value > 0.0 {
-            Ok(value)
-        } else {
-            Err(ShapeError::Size { what, value })
-        }
-    };
-    let width = positive("width", *width)?;
-    let height = height.map(|h| positive("height", h)).transpose()?;
-    let path = side.folder.join(file);
-    let data = side.read(file, "an image unit").map_err(|e| match e {
-        FileError::Io { source, .. } => ShapeError::ImageIo {
-            path: path.clone(),
-            source,
-        },
-        source => ShapeError::ImageFile {
-            source: Box::new(source),
-        },
-    })?;
-    let pixels = image::decode(&data, &path)?;
-    Ok(Some(HeightImage::new(pixels, width, height, *outline)))
 }
 
 /// The polygons of a unit shape, in the shape's length units, centred on the unit's origin.
@@ -623,7 +513,7 @@ pub fn rect(w: f64, h: f64, r: f64, tolerance: f64) -> Vec<DVec2> {
 
 /// A `points` shape: checked, outer made counter-clockwise and holes clockwise.
 fn points(outer: &[DVec2], holes: &[Vec<DVec2>]) -> Result<PolygonWithHoles, ShapeError> {
-    let oriented = |i: usize, r: &[DVec2], ccw: bool| {
+    let oriented = |i: usize, r: &[DVec2], ccw: bool| -> Result<Vec<DVec2>, ShapeError> {
         ring::check_simple(r).map_err(|source| ShapeError::Ring { ring: i, source })?;
         let mut r = ring::dedup(r);
         if (ring::signed_area(&r) > 0.0) != ccw {

@@ -434,27 +434,7 @@ impl Reader<'_> {
             at: self.at(&child(p, key)),
             reason: reason.to_owned(),
         };
-        if let Shape::Image { .. } = t.element.shape {
-            let element = |key: &str| HintsError::Conflict {
-                at: self.at(&child(&child(p, "element"), key)),
-                reason: format!(
-                    "an image unit is raised (\"{}\") or sunk (\"{}\") by its gray levels; {key} \"{}\" does not apply to it",
-                    Kind::Bump,
-                    Kind::Emboss,
-                    if key == "kind" {
-                        t.element.kind.name()
-                    } else {
-                        t.element.profile.name()
-                    }
-                ),
-            };
-            if t.element.kind == Kind::Hole {
-                return Err(element("kind"));
-            }
-            if t.element.profile != Profile::Flat {
-                return Err(element("profile"));
-            }
-        }
+        self.image_element(t, p)?;
         let n = t.demonstration.len();
         match t.pattern {
             Pattern::Stroke if t.stroke.is_none() => {

@@ -110,7 +110,7 @@ impl Unit {
         let shape = match (&image, &texture.element.shape) {
             (Some(img), shape::Shape::Image { file, .. }) => img
                 .outline(&job.side_files.folder.join(file))
-                .map_err(shape_error)?,
+                .map_err(|e| shape_error(e.into()))?,
             _ => shape::polygons_in(
                 &texture.element.shape,
                 &job.side_files,

@@ -42,16 +42,17 @@
 //! PNG (Third Edition), W3C Recommendation 2025, §7–§9 (colour types, bit depths, alpha).
 //!
 //! # Errors
-//! [`ShapeError::ImageDecode`] (not a PNG, or broken), [`ShapeError::ImageFormat`] (colour),
-//! [`ShapeError::ImageTooLarge`], [`ShapeError::ImageEmpty`] (nothing masked) and
-//! [`ShapeError::ImageTooComplex`].
+//! [`ImageError::Decode`] (not a PNG, or broken), [`ImageError::Format`] (colour),
+//! [`ImageError::TooLarge`], [`ImageError::Empty`] (nothing masked) and
+//! [`ImageError::TooComplex`].
 
-use super::{PolygonWithHoles, ShapeError};
+use super::{PolygonWithHoles, Shape, ShapeError};
+use crate::io::file::{FileError, SideFiles};
 use crate::vocab::ImageOutline;
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::float::simplify::SimplifyShape;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The most pixels an image unit may have along either side.
 pub const MAX_IMAGE_SIDE: u32 = 4096;
@@ -80,9 +81,9 @@ pub struct Decoded {
 /// Decodes a gray PNG; `path` names it in errors. See the module docs.
 ///
 /// # Errors
-/// [`ShapeError::ImageDecode`], [`ShapeError::ImageFormat`], [`ShapeError::ImageTooLarge`].
-pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ShapeError> {
-    let broken = |e: png::DecodingError| ShapeError::ImageDecode {
+/// [`ImageError::Decode`], [`ImageError::Format`], [`ImageError::TooLarge`].
+pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ImageError> {
+    let broken = |e: png::DecodingError| ImageError::Decode {
         path: path.to_owned(),
         message: e.to_string(),
     };
@@ -99,7 +100,7 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ShapeError> {
         (info.width, info.height, info.color_type)
     };
     if columns > MAX_IMAGE_SIDE || rows > MAX_IMAGE_SIDE {
-        return Err(ShapeError::ImageTooLarge {
+        return Err(ImageError::TooLarge {
             path: path.to_owned(),
             columns,
             rows,
@@ -110,7 +111,7 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ShapeError> {
         color,
         png::ColorType::Grayscale | png::ColorType::GrayscaleAlpha
     ) {
-        return Err(ShapeError::ImageFormat {
+        return Err(ImageError::Format {
             path: path.to_owned(),
             found: format!("{color:?}"),
         });
@@ -119,7 +120,7 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ShapeError> {
     let has_alpha = reader.output_color_type().0 == png::ColorType::GrayscaleAlpha;
     let size = reader
         .output_buffer_size()
-        .ok_or_else(|| ShapeError::ImageTooLarge {
+        .ok_or_else(|| ImageError::TooLarge {
             path: path.to_owned(),
             columns,
             rows,
@@ -173,6 +174,124 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ShapeError> {
         has_alpha,
         mask,
     })
+}
+
+/// The height map of an image shape, read as `side` says; `None` for every other shape.
+///
+/// # Errors
+/// [`ShapeError`] for an image that cannot be read (see the module docs) or a size that is not
+/// positive.
+pub fn height_image(shape: &Shape, side: &SideFiles) -> Result<Option<HeightImage>, ShapeError> {
+    let Shape::Image {
+        file,
+        width,
+        height,
+        outline,
+    } = shape
+    else {
+        return Ok(None);
+    };
+    let positive = |what: &'static str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(ShapeError::Size { what, value })
+        }
+    };
+    let width = positive("width", *width)?;
+    let height = height.map(|h| positive("height", h)).transpose()?;
+    let path = side.folder.join(file);
+    let data = side.read(file, "an image unit").map_err(|e| match e {
+        FileError::Io { source, .. } => ImageError::Io {
+            path: path.clone(),
+            source,
+        },
+        source => ImageError::File {
+            source: Box::new(source),
+        },
+    })?;
+    let pixels = decode(&data, &path)?;
+    Ok(Some(HeightImage::new(pixels, width, height, *outline)))
+}
+
+/// Why an image unit could not be read or outlined.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The image file could not be read.
+    #[error("{}: cannot read the image file: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The image file is not a PNG the decoder can read (or it is broken).
+    #[error("{}: not a readable PNG image: {message}", path.display())]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's message.
+        message: String,
+    },
+    /// The PNG is not a gray image.
+    #[error(
+        "{}: a height map must be a gray PNG (8 or 16 bits, optionally with alpha), this one is {found}; convert it to grayscale",
+        path.display()
+    )]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// Its colour type.
+        found: String,
+    },
+    /// The PNG has more pixels along a side than an image unit may.
+    #[error(
+        "{}: the image is {columns} × {rows} pixels, over the limit of {limit} pixels a side; scale it down",
+        path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its width in pixels.
+        columns: u32,
+        /// Its height in pixels.
+        rows: u32,
+        /// The limit, [`MAX_IMAGE_SIDE`].
+        limit: u32,
+    },
+    /// No pixel of the image belongs to the unit.
+    #[error(
+        "{}: no pixel belongs to the unit (every {} is zero); give the unit some {}, or use \"outline\": \"rect\"",
+        path.display(),
+        if *alpha { "alpha" } else { "gray level" },
+        if *alpha { "opaque pixels" } else { "non-black pixels" }
+    )]
+    Empty {
+        /// The file.
+        path: PathBuf,
+        /// Whether the image has alpha (which made the outline).
+        alpha: bool,
+    },
+    /// The outline has more vertices than a unit may.
+    #[error(
+        "{}: the image's outline has {vertices} vertices, more than {limit}; use fewer, larger areas or \"outline\": \"rect\"",
+        path.display()
+    )]
+    TooComplex {
+        /// The file.
+        path: PathBuf,
+        /// Its vertex count.
+        vertices: usize,
+        /// The limit, [`MAX_OUTLINE_VERTICES`].
+        limit: usize,
+    },
+    /// The image file is not a regular file, is too large, or lies outside the hints file's
+    /// folder.
+    #[error("{source}")]
+    File {
+        /// Why it was not read.
+        source: Box<FileError>,
+    },
 }
 
 /// An image unit: its pixels laid out at their size, ready to sample.
@@ -254,9 +373,9 @@ impl HeightImage {
     /// The unit's outline; see the module docs, step 4. `path` names the file in errors.
     ///
     /// # Errors
-    /// [`ShapeError::ImageEmpty`] when no pixel is masked, [`ShapeError::ImageTooComplex`] for
+    /// [`ImageError::Empty`] when no pixel is masked, [`ImageError::TooComplex`] for
     /// an outline of more than [`MAX_OUTLINE_VERTICES`] vertices.
-    pub fn outline(&self, path: &Path) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    pub fn outline(&self, path: &Path) -> Result<Vec<PolygonWithHoles>, ImageError> {
         // Cell (a, b) of the lattice joins pixel centres (a − 1 .. a, b − 1 .. b); a and b run
         // over 0..=columns and 0..=rows, so the padding ring is included.
         let (nc, nr) = (
@@ -274,7 +393,7 @@ impl HeightImage {
             }
         }
         if !cells.iter().any(|&c| c) {
-            return Err(ShapeError::ImageEmpty {
+            return Err(ImageError::Empty {
                 path: path.to_owned(),
                 alpha: self.pixels.has_alpha,
             });
@@ -316,7 +435,7 @@ impl HeightImage {
             .collect();
         let vertices: usize = polygons.iter().map(|p| p.vertices().count()).sum();
         if vertices > MAX_OUTLINE_VERTICES {
-            return Err(ShapeError::ImageTooComplex {
+            return Err(ImageError::TooComplex {
                 path: path.to_owned(),
                 vertices,
                 limit: MAX_OUTLINE_VERTICES,
@@ -424,7 +543,7 @@ mod tests {
         let img = image(2, 2, vec![0.0; 4]);
         assert!(matches!(
             img.outline(Path::new("t.png")),
-            Err(ShapeError::ImageEmpty { .. })
+            Err(ImageError::Empty { .. })
         ));
     }
 }

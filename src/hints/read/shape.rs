@@ -2,9 +2,10 @@
 //! inside), and `svg` references.
 
 use super::{Reader, Result, child, present};
+use crate::hints::Texture;
 use crate::hints::{HintsError, MAX_RING_VERTICES, MAX_VERTICES};
 use crate::shape::{Shape, ring};
-use crate::vocab::ImageOutline;
+use crate::vocab::{ImageOutline, Kind, Profile, Vocabulary};
 use glam::DVec2;
 use serde_json::Value;
 use std::path::PathBuf;
@@ -128,6 +129,32 @@ impl Reader<'_> {
             height,
             outline,
         })
+    }
+
+    /// An image unit is raised or sunk by its gray levels: a hole or a profile is a conflict.
+    pub(super) fn image_element(&self, t: &Texture, p: &str) -> Result<()> {
+        if let Shape::Image { .. } = t.element.shape {
+            let element = |key: &str| HintsError::Conflict {
+                at: self.at(&child(&child(p, "element"), key)),
+                reason: format!(
+                    "an image unit is raised (\"{}\") or sunk (\"{}\") by its gray levels; {key} \"{}\" does not apply to it",
+                    Kind::Bump,
+                    Kind::Emboss,
+                    if key == "kind" {
+                        t.element.kind.name()
+                    } else {
+                        t.element.profile.name()
+                    }
+                ),
+            };
+            if t.element.kind == Kind::Hole {
+                return Err(element("kind"));
+            }
+            if t.element.profile != Profile::Flat {
+                return Err(element("profile"));
+            }
+        }
+        Ok(())
     }
 
     fn points(&self, body: &Value, bp: &str) -> Result<Shape> {
