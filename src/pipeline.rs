@@ -102,6 +102,9 @@ pub struct RunOptions<'a> {
     pub allow_outside: bool,
     /// The largest model, hints and side files read. Default: [`FileLimits::DEFAULT`].
     pub limits: FileLimits,
+    /// How far an image unit's surface may depart from the image's bilinear height, in
+    /// millimetres ([`crate::texture::height`]). Default: 0.02.
+    pub height_tolerance_mm: f64,
 }
 
 impl RunOptions<'_> {
@@ -114,6 +117,7 @@ impl RunOptions<'_> {
         texture_extruder: None,
         allow_outside: false,
         limits: FileLimits::DEFAULT,
+        height_tolerance_mm: 0.02,
     };
 }
 
@@ -333,7 +337,10 @@ fn each_texture(
             texture,
             label: &target.label,
             side_files: SideFiles {
-                folder: hints_path.parent().unwrap_or(Path::new(".")),
+                folder: hints_path
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .unwrap_or(Path::new(".")),
                 confined: !options.allow_outside,
                 limit: options.limits.side,
             },

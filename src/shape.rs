@@ -16,18 +16,24 @@
 //! - a rect is centred, its width along X; rounded corners are quarter circles flattened as
 //!   inscribed arcs (sagitta r·(1 − cos(π/n)) at most the tolerance), which meet the sides;
 //! - `points` are taken as given, reoriented if needed;
-//! - an SVG is flattened, its fill rule resolved, and scaled (see [`svg`]).
+//! - an SVG is flattened, its fill rule resolved, and scaled (see [`svg`]);
+//! - an image (a gray PNG height map) is outlined where its heights can be non-zero (see
+//!   [`image`]).
 //!
 //! # Errors
 //! [`ShapeError`]: an unreadable SVG, one with no filled area, a tolerance that is not a
 //! positive number, or (for shapes built in code rather than read from hints) invalid sizes
 //! or rings.
 
+pub mod heightmaps;
+pub mod image;
 pub mod ring;
 pub mod svg;
 
 use crate::io::file::{FileError, SideFiles};
+use crate::vocab::ImageOutline;
 use glam::DVec2;
+pub use image::height_image;
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
@@ -84,6 +90,17 @@ pub enum Shape {
         /// The drawing's width once placed, > 0; its height follows the aspect ratio.
         width: f64,
     },
+    /// A gray PNG height map ([`image`]).
+    Image {
+        /// The file, relative to the hints file (as written).
+        file: PathBuf,
+        /// The image's width once placed, > 0.
+        width: f64,
+        /// Its height once placed, > 0. Default (`None`): from the aspect ratio.
+        height: Option<f64>,
+        /// Which pixels make the outline. Default: [`ImageOutline::Auto`].
+        outline: ImageOutline,
+    },
 }
 
 impl Shape {
@@ -125,6 +142,17 @@ impl Shape {
             Shape::Svg { file, width } => Shape::Svg {
                 file: file.clone(),
                 width: width * k,
+            },
+            Shape::Image {
+                file,
+                width,
+                height,
+                outline,
+            } => Shape::Image {
+                file: file.clone(),
+                width: width * k,
+                height: height.map(|h| h * k),
+                outline: *outline,
             },
         }
     }
@@ -223,6 +251,9 @@ pub enum ShapeError {
         /// Which hole.
         hole: usize,
     },
+    /// The image unit could not be read or outlined ([`image`]).
+    #[error(transparent)]
+    Image(#[from] image::ImageError),
     /// The SVG file could not be read.
     #[error("{}: cannot read the SVG file: {source}", path.display())]
     SvgIo {
@@ -403,6 +434,10 @@ pub fn polygons_in(
             }
             drawing.polygons
         }
+        Shape::Image { file, .. } => match height_image(shape, side)? {
+            Some(img) => img.outline(&side.folder.join(file))?,
+            None => Vec::new(),
+        },
     })
 }
 
@@ -500,7 +535,7 @@ pub fn rect(w: f64, h: f64, r: f64, tolerance: f64) -> Vec<DVec2> {
 
 /// A `points` shape: checked, outer made counter-clockwise and holes clockwise.
 fn points(outer: &[DVec2], holes: &[Vec<DVec2>]) -> Result<PolygonWithHoles, ShapeError> {
-    let oriented = |i: usize, r: &[DVec2], ccw: bool| {
+    let oriented = |i: usize, r: &[DVec2], ccw: bool| -> Result<Vec<DVec2>, ShapeError> {
         ring::check_simple(r).map_err(|source| ShapeError::Ring { ring: i, source })?;
         let mut r = ring::dedup(r);
         if (ring::signed_area(&r) > 0.0) != ccw {

@@ -59,6 +59,10 @@ pub struct ApplyArgs {
         value_parser = clap::value_parser!(u32).range(1..=255)
     )]
     texture_extruder: Option<u32>,
+    /// How far an image unit's surface may depart from the image's height, in millimetres;
+    /// smaller follows the image more closely with more triangles.
+    #[arg(long, value_name = "MM", default_value_t = RunOptions::DEFAULT.height_tolerance_mm, value_parser = positive_mm)]
+    height_tolerance: f64,
     #[command(flatten)]
     limits: LimitArgs,
 }
@@ -151,6 +155,7 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
         separate_volume: args.separate_volume,
         tolerance_mm: args.tolerance,
         texture_extruder: args.texture_extruder.and_then(std::num::NonZeroU32::new),
+        height_tolerance_mm: args.height_tolerance,
         ..RunOptions::DEFAULT
     });
     let outcome = match pipeline::run(&args.model, &hints_path, &options) {

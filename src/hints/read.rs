@@ -458,6 +458,7 @@ impl Reader<'_> {
             at: self.at(&child(p, key)),
             reason: reason.to_owned(),
         };
+        self.image_element(t, p)?;
         let n = t.demonstration.len();
         match t.pattern {
             Pattern::Stroke if t.stroke.is_none() => {
