@@ -530,7 +530,9 @@ fn two_daemons_on_one_folder_do_no_job_twice() {
         "a job ran twice: {started:?}\n{}",
         logs.iter()
             .flat_map(|l| l.lines())
-            .filter(|l| started.iter().any(|(job, n)| *n != 1 && l.contains(job.as_str())))
+            .filter(|l| started
+                .iter()
+                .any(|(job, n)| *n != 1 && l.contains(job.as_str())))
             .collect::<Vec<_>>()
             .join("\n")
     );

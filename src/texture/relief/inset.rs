@@ -98,7 +98,7 @@ const MIN_CORNERS: usize = 4;
 
 /// The rings of one inset with the corners dropped that lie within `tolerance` of the chord
 /// that replaces them, or the rings as they are when the simplified ones would
-/// meet each other or themselves, or a ring would keep fewer than [`MIN_CORNERS`] corners or
+/// meet each other or themselves, or a ring would keep fewer than four corners or
 /// turn over: simplified rings are always simple, apart and within `tolerance` of the
 /// originals.
 ///
