@@ -66,6 +66,17 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         );
         return Ok(Exit::Ok);
     }
+    let point = |p: &[f64; 3]| format!("[{:.2}, {:.2}, {:.2}]", p[0], p[1], p[2]);
+    for o in &s.report.objects {
+        outln!(
+            "object {}: {} triangles, box {} to {} in the file's frame (slicers re-centre a \
+             model on their bed: coordinates read in a slicer are not the file's)",
+            o.object,
+            o.triangles,
+            point(&o.min),
+            point(&o.max)
+        );
+    }
     for t in &s.report.textures {
         let p = &t.pattern;
         outln!(

@@ -337,6 +337,7 @@ impl Session {
                 }))
             },
         );
+        let objects_seen = super::suggest::extents(&loaded.objects);
         let hints_file = self.give_back(loaded);
         let textures = result?;
         let (charts_reused, charts_made) = (self.objects.iter())
@@ -351,6 +352,7 @@ impl Session {
                     path: self.hints_path.display().to_string(),
                     sha256: hints_file.hash.clone(),
                 },
+                objects: objects_seen,
                 textures,
                 warnings,
                 timings,

@@ -10,7 +10,7 @@ use super::overlap::FaceOrigin;
 use super::plan::{Plan, plan_texture};
 use super::report::{DroppedUnit, HintsSource, TextureReport, Timings, Tool};
 use super::stage::{Textured, imprint, make};
-use super::{PipelineError, RunOptions, each_texture, load_all, measure};
+use super::{ObjectJob, PipelineError, RunOptions, each_texture, load_all, measure};
 use crate::mesh::Vec3;
 use crate::render::{self, Image, View};
 use crate::shape::Placed;
@@ -37,12 +37,47 @@ pub struct SuggestReport {
     pub model: String,
     /// The hints file and its hash.
     pub hints: HintsSource,
+    /// Each textured object's extent in the file's frame, where the hints' points lie.
+    pub objects: Vec<ObjectExtent>,
     /// One entry per texture: pattern, region, chart and footprints.
     pub textures: Vec<TextureReport>,
     /// Printability warnings.
     pub warnings: Vec<String>,
     /// Seconds per stage.
     pub timings: Timings,
+}
+
+/// A textured object's bounding box in the model file's frame and length unit: the frame of
+/// the hints' points (slicers re-centre a model on their bed, so coordinates read in a slicer
+/// are not these).
+#[derive(Clone, Debug, Serialize)]
+pub struct ObjectExtent {
+    /// The object, as the report names it.
+    pub object: String,
+    /// Its triangles, welded, before any texture.
+    pub triangles: usize,
+    /// The box's lowest corner.
+    pub min: [f64; 3],
+    /// The box's highest corner.
+    pub max: [f64; 3],
+}
+
+/// The extents of the loaded objects, as read (before any texture).
+pub(super) fn extents(objects: &[ObjectJob]) -> Vec<ObjectExtent> {
+    objects
+        .iter()
+        .filter(|o| o.mesh.is_some())
+        .map(|o| {
+            let m = &o.target.mesh;
+            let b = m.bounds();
+            ObjectExtent {
+                object: o.target.label.clone(),
+                triangles: m.triangles.len(),
+                min: b.min.to_array(),
+                max: b.max.to_array(),
+            }
+        })
+        .collect()
 }
 
 /// A suggestion: the report and the preview of the first texture's object.
@@ -122,6 +157,7 @@ pub fn suggest(
         .as_ref()
         .expect("the textured object is loaded");
     let face_colors = colors[object].as_deref().unwrap_or(&[]);
+    let objects = extents(&loaded.objects);
     let preview = render::render(mesh, face_colors, &view_along(normal), width, height);
     Ok(Suggestion {
         report: SuggestReport {
@@ -131,6 +167,7 @@ pub fn suggest(
                 path: hints_path.display().to_string(),
                 sha256: loaded.hints_file.hash.clone(),
             },
+            objects,
             textures,
             warnings,
             timings,

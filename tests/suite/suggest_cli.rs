@@ -37,6 +37,26 @@ fn suggest_reports_the_plan_and_draws_the_region_and_units() {
     assert_eq!(t["pattern"]["units"], 2);
     assert_eq!(t["region"]["faces"], 96 * 16 * 2);
     assert_eq!(t["footprints"].as_array().unwrap().len(), 2);
+    // The object's box in the file's frame, where the hints' points lie.
+    let object = &report["objects"][0];
+    let (min, max) = (&object["min"], &object["max"]);
+    let r = common::CYLINDER_RADIUS;
+    assert!((min[0].as_f64().unwrap() + r).abs() < 1e-9, "{object}");
+    assert!((max[0].as_f64().unwrap() - r).abs() < 1e-9, "{object}");
+    assert!(
+        (max[2].as_f64().unwrap() - min[2].as_f64().unwrap() - common::CYLINDER_HEIGHT).abs()
+            < 1e-9
+    );
+    assert!(object["triangles"].as_u64().unwrap() >= 96 * 16 * 2);
+    let text = common::tabby().arg("suggest").arg(&model).output().unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    let first = text.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("object #1: ")
+            && first.contains("box [-15.00, ")
+            && first.contains("re-centre"),
+        "{text}"
+    );
     assert!(
         !dir.path().join("tube.textured.3mf").exists(),
         "no geometry written"
