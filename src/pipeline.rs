@@ -187,6 +187,8 @@ struct Before {
     volume: f64,
     /// Intersecting face pairs.
     crossings: usize,
+    /// Vertices whose faces form more than one fan (a pinched vertex), which Manifold splits.
+    pinched: usize,
 }
 
 impl ObjectJob {
@@ -240,6 +242,7 @@ fn weld_solid(target: &model::Target, model_path: &Path) -> Result<(Mesh, Before
     let before = Before {
         volume: check.volume,
         crossings: check.self_intersections.as_ref().map_or(0, |f| f.count),
+        pinched: check.non_manifold_vertices.count,
     };
     Ok((welded, before))
 }
@@ -380,7 +383,9 @@ struct MeshVerdict {
 /// by Manifold, with at most `crossings_allowed` intersecting face pairs (those of the input).
 /// When the `input` it was made from had none, only the faces not byte-identical to the
 /// input's are searched for intersections (against every face near them).
-fn verify_mesh(mesh: &Mesh, crossings_allowed: usize, input: Option<&Mesh>) -> MeshVerdict {
+fn verify_mesh(mesh: &Mesh, before: Option<&Before>, input: Option<&Mesh>) -> MeshVerdict {
+    let crossings_allowed = before.map_or(0, |b| b.crossings);
+    let pinched = before.map_or(0, |b| b.pinched);
     // Our search and Manifold's imports are independent: run them side by side.
     let (check, checkers) = rayon::join(
         || match input.filter(|_| crossings_allowed == 0) {
@@ -399,7 +404,17 @@ fn verify_mesh(mesh: &Mesh, crossings_allowed: usize, input: Option<&Mesh>) -> M
         ));
     }
     for c in &checkers {
-        errors.extend(c.failures.iter().map(|f| format!("{}: {f}", c.name)));
+        // Manifold splits the input's own pinched vertices too: only more is the texture's.
+        let own = |f: &&verify::Failure| {
+            matches!(f, verify::Failure::SplitVertices { input, manifold }
+                if manifold.saturating_sub(*input) <= pinched)
+        };
+        errors.extend(
+            c.failures
+                .iter()
+                .filter(|f| !own(f))
+                .map(|f| format!("{}: {f}", c.name)),
+        );
     }
     MeshVerdict {
         errors,
@@ -450,11 +465,11 @@ fn verify_objects(
             continue;
         };
         let label = &object.target.label;
-        let base = verify_mesh(mesh, before.crossings, Some(&object.target.mesh));
+        let base = verify_mesh(mesh, Some(&before), Some(&object.target.mesh));
         let texture = object
             .texture_part
             .as_ref()
-            .map(|m| verify_mesh(m, 0, None));
+            .map(|m| verify_mesh(m, None, None));
         let mut errors = base.errors.clone();
         if let Some(t) = &texture {
             for e in &mut errors {
@@ -472,6 +487,13 @@ fn verify_objects(
             warnings.push(format!(
                 "object {label}: the input already had {} intersecting face pairs",
                 before.crossings
+            ));
+        }
+        if before.pinched > 0 {
+            warnings.push(format!(
+                "object {label}: the input already had {} vertices where separate fans of \
+                 faces meet (pinched), which slicers may read as separate shells",
+                before.pinched
             ));
         }
         let both = std::iter::once(&base).chain(&texture);

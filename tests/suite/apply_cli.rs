@@ -556,3 +556,42 @@ fn the_chordal_tolerance_sets_the_triangles_per_dome_and_the_report_counts_them(
         "{coarse} {default} {fine}"
     );
 }
+
+#[test]
+fn a_models_own_pinched_vertex_is_not_blamed_on_the_texture() {
+    // Two cubes that share one corner: a vertex where two fans of faces meet, which Manifold
+    // splits on import (as in CGAL's cow). The texture, far from it, must still be accepted.
+    let dir = tempfile::tempdir().unwrap();
+    let mut mesh = primitives::cube(20.0);
+    mesh.append(&primitives::cube(20.0).transformed(|p| p + 20.0, false));
+    let model = dir.path().join("pinched.stl");
+    std::fs::write(&model, stl::write_binary(&mesh, "pinched")).unwrap();
+    write_hints(
+        &model,
+        &json!({
+            "version": 1,
+            "textures": [{
+                "element": { "shape": { "circle": { "diameter": 4 } }, "depth": 0.8 },
+                "demonstration": [{ "at": [0, 8, 8] }],
+                "pattern": "single",
+                "region": { "smooth": { "max_angle": 30 } }
+            }]
+        }),
+    );
+    let out = apply(&[&model]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(
+        &std::fs::read(dir.path().join("pinched.textured.report.json")).unwrap(),
+    )
+    .unwrap();
+    let warnings = report["warnings"].to_string();
+    assert!(
+        warnings.contains("1 vertices where separate fans"),
+        "{warnings}"
+    );
+    assert_eq!(report["verification"][0]["ok"], true);
+}
