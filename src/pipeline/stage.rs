@@ -259,8 +259,8 @@ fn holes(mesh: &Mesh, job: &TextureJob, plan: &Plan) -> Result<Textured, Pipelin
     })
 }
 
-/// Warnings about where units sit: on the face the part rests on (the lowest, downward face),
-/// or facing down by more than 45°, where their walls overhang.
+/// Warnings about where units sit: bumps on the face the part rests on (the lowest, downward
+/// face), or units facing down by more than 45°, where their walls overhang.
 fn printability(mesh: &Mesh, report: &TextureReport, job: &TextureJob, warnings: &mut Vec<String>) {
     let bvh = Bvh::new(mesh);
     let floor = mesh.bounds().min.z;
@@ -279,7 +279,9 @@ fn printability(mesh: &Mesh, report: &TextureReport, job: &TextureJob, warnings:
         }
     }
     let i = job.index;
-    if resting > 0 {
+    // A bump under the part lifts it off the bed; grooves or holes in the face it rests on
+    // print as its first layers' outline (as text set into a part's underside does).
+    if resting > 0 && job.texture.element.kind == Kind::Bump {
         warnings.push(format!(
             "texture {i}: {resting} unit(s) on the face the part rests on (z = {floor:.2}); turn the part or move them"
         ));

@@ -260,41 +260,6 @@ fn a_3mf_keeps_its_other_objects_and_the_named_one_is_textured() {
     assert!(textured.mesh.triangles.len() > 96 * 16 * 2 + 2 * 96);
 }
 
-#[test]
-fn units_on_the_face_the_part_rests_on_are_warned_about() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("plate.stl");
-    let plate = primitives::cube(1.0).transformed(|p| p * glam::DVec3::new(40.0, 40.0, 6.0), false);
-    std::fs::write(&path, stl::write_binary(&plate, "plate")).unwrap();
-    let hints = json!({
-        "version": 1,
-        "textures": [{
-            "element": { "shape": { "circle": { "diameter": 4 } }, "kind": "emboss", "depth": 0.6 },
-            "demonstration": [ { "at": [20, 20, 0] } ],
-            "pattern": "single",
-            "region": "auto"
-        }]
-    });
-    write_hints(&path, &hints);
-    let out = apply(&[&path]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: Value = serde_json::from_slice(
-        &std::fs::read(dir.path().join("plate.textured.report.json")).unwrap(),
-    )
-    .unwrap();
-    let warnings = report["warnings"].as_array().unwrap();
-    assert!(
-        warnings
-            .iter()
-            .any(|w| w.as_str().unwrap().contains("rests on")),
-        "{warnings:?}"
-    );
-}
-
 /// A unit demonstrated exactly on the seam of a periodic chart used to be refused as not
 /// fitting: its centre fell between the two copies of the seam edge by a rounding error.
 #[test]
@@ -594,4 +559,41 @@ fn a_models_own_pinched_vertex_is_not_blamed_on_the_texture() {
         "{warnings}"
     );
     assert_eq!(report["verification"][0]["ok"], true);
+}
+
+#[test]
+fn a_bump_on_the_face_the_part_rests_on_warns_and_an_emboss_there_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("block.stl");
+    std::fs::write(&model, stl::write_binary(&primitives::cube(20.0), "block")).unwrap();
+    for (kind, warns) in [("bump", true), ("emboss", false)] {
+        write_hints(
+            &model,
+            &json!({
+                "version": 1,
+                "textures": [{
+                    "element": { "shape": { "circle": { "diameter": 4 } }, "kind": kind, "depth": 0.6 },
+                    "demonstration": [{ "at": [10, 10, 0] }],
+                    "pattern": "single",
+                    "region": { "smooth": { "max_angle": 30 } }
+                }]
+            }),
+        );
+        let out = apply(&[&model]);
+        assert!(
+            out.status.success(),
+            "{kind}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join("block.textured.report.json")).unwrap(),
+        )
+        .unwrap();
+        let warnings = report["warnings"].to_string();
+        assert_eq!(
+            warnings.contains("on the face the part rests on"),
+            warns,
+            "{kind}: {warnings}"
+        );
+    }
 }
