@@ -21,7 +21,8 @@
 //! 4), `-- --only NAME` one mesh, `-- --timeout S` the limit in seconds, `-- --units 2` two
 //! units instead of three, `-- --profile flat` another profile than `dome`, `-- --tabby PATH`
 //! each run as `PATH apply --json` (a built binary, such as an earlier version's) instead of
-//! this program's library.
+//! this program's library; `-- --keep DIR` writes the models and hints into `DIR` and leaves
+//! them there.
 
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -436,10 +437,16 @@ fn main() {
             .clamp(1, 3),
         profile: flag("--profile").unwrap_or_else(|| "dome".to_owned()),
     };
-    let dir = tempfile::tempdir().expect("a temp folder");
+    let temporary = tempfile::tempdir().expect("a temp folder");
+    // `--keep DIR`: the models and hints are written there and left, to run `tabby` on them.
+    let kept = flag("--keep").map(PathBuf::from);
+    if let Some(k) = &kept {
+        std::fs::create_dir_all(k).expect("the --keep folder");
+    }
+    let dir = kept.as_deref().unwrap_or(temporary.path());
     let mut total: BTreeMap<String, usize> = BTreeMap::new();
     let mut count = 0;
-    for (name, model) in prepare(dir.path()) {
+    for (name, model) in prepare(dir) {
         if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
             continue;
         }
@@ -457,7 +464,7 @@ fn main() {
         let mut slowest = 0.0f64;
         for seed in 0..runs {
             let points = demonstration(&mesh, seed, 1.7 * size);
-            let hints_path = dir.path().join(format!("{name}-{seed}.tabby.json"));
+            let hints_path = dir.join(format!("{name}-{seed}.tabby.json"));
             std::fs::write(&hints_path, hints(size, &points, &demo)).expect("a temp file");
             let outcome = run_child(&model, &hints_path, limit, binary.as_deref());
             slowest = slowest.max(outcome.seconds);
