@@ -19,8 +19,10 @@
 //! Sliver faces (see the parent module) get weight [`SLIVER_WEIGHT`] on each side instead of
 //! cotangents and are left out of the energy and the flip check. When the cotangent Laplacian
 //! is not positive definite (an edge whose two opposite angles sum to more than π on a mesh far
-//! from Delaunay), its factorisation fails and every weight is raised to at least
-//! [`SLIVER_WEIGHT`] ([`Faces::make_weights_positive`]), which makes it so.
+//! from Delaunay, or layout parts that meet only at a vertex), its factorisation fails; then
+//! every weight is raised to at least [`SLIVER_WEIGHT`] ([`Faces::make_weights_positive`])
+//! and one unknown of each part that no term ties to the pinned one is pinned where the
+//! initial map puts it, which makes it so.
 
 use super::cut::Layout;
 use super::init::InitialMap;
@@ -116,9 +118,7 @@ impl Faces {
             area,
         }
     }
-}
 
-impl Faces {
     /// Every weight at least [`SLIVER_WEIGHT`]: the fallback when the cotangent Laplacian is
     /// not positive definite.
     pub fn make_weights_positive(&mut self) {
