@@ -54,6 +54,16 @@ impl Term {
 
 const FIXED: u32 = u32::MAX;
 
+/// Makes faer (which only this module calls) factor and solve on the calling thread. Its
+/// default, rayon-parallel triangular solves for two right-hand sides spend most of their time
+/// waking and parking threads: one ARAP iteration on a 100k-face chart took 143 ms with them
+/// and 23 ms without, on two cores (the factorisation 0.19 s and 0.13 s). faer reads this
+/// from a process-wide setting, so it is set once, to the same value, before any use.
+fn sequential_solves() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| faer::set_global_parallelism(faer::Par::Seq));
+}
+
 /// A factored least-squares problem.
 pub struct System {
     row: Vec<u32>,
@@ -93,6 +103,7 @@ impl System {
                 }
             }
         }
+        sequential_solves();
         let failed = |reason: String| ChartError::Solver { stage, reason };
         let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(rows, rows, &triplets)
             .map_err(|e| failed(format!("{e:?}")))?;
