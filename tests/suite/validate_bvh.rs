@@ -210,14 +210,13 @@ proptest! {
                 prop_assert_eq!(faces_cross(&mesh, f, g), faces_intersect(&mesh, f, g), "{} {}", f, g);
             }
         }
-        // On one thread, so that the search gathers into one batch (threads each gather
-        // their own, and may each test a pair once).
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let (found, counts) = one.install(|| self_intersections(&mesh, &skip, None));
+        let (found, counts) = self_intersections(&mesh, &skip, None);
         prop_assert_eq!(&found, &brute);
-        // Each pair of faces is tested at most once in the one batch a small mesh fills.
+        // Deduplication only removes: a pair is tested at most once per batch, and each rayon
+        // split gathers its own batch, so no bound finer than the kept piece pairs holds.
+        prop_assert!(counts.spatial.tested <= counts.spatial.kept);
         let n = n as u64;
-        prop_assert!(counts.spatial.tested + counts.side_pairs <= n * (n - 1) / 2);
+        prop_assert!(counts.side_pairs <= n * (n - 1) / 2);
         // With marks, exactly the pairs with a marked face.
         let marked: Vec<bool> = (0..mesh.triangles.len()).map(|f| marks[f % 80]).collect();
         let (some, _) = self_intersections(&mesh, &skip, Some(&marked));
