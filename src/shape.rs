@@ -445,25 +445,23 @@ pub fn polygons_in(
 /// `tolerance` of it on both sides ([`circle`]): the least `n` with `r · tan²(π / 2n)` at
 /// most `tolerance`.
 pub fn circle_segments(r: f64, tolerance: f64) -> usize {
-    if tolerance >= r {
-        return 8;
-    }
-    let n = (PI / (2.0 * (tolerance / r).sqrt().atan())).ceil();
-    if n.is_finite() {
-        (n as usize).clamp(8, MAX_ARC_SEGMENTS)
-    } else {
-        MAX_ARC_SEGMENTS
-    }
+    sides(r, tolerance, |x| 2.0 * x.sqrt().atan())
 }
 
 /// How many segments flatten a full circle of radius `r` as an inscribed polygon with sagitta
 /// `r · (1 − cos(π / n))` at most `tolerance` (the rounded corners of a rect, whose arcs must
 /// meet the straight sides).
 fn inscribed_segments(r: f64, tolerance: f64) -> usize {
+    sides(r, tolerance, |x| (1.0 - x).acos())
+}
+
+/// `π / angle(tolerance / r)` sides, rounded up, within `8..=MAX_ARC_SEGMENTS`: `angle` is
+/// the half-angle of a side whose error is the tolerance (8 sides when it is `r` or more).
+fn sides(r: f64, tolerance: f64, angle: impl Fn(f64) -> f64) -> usize {
     if tolerance >= r {
         return 8;
     }
-    let n = (PI / (1.0 - tolerance / r).acos()).ceil();
+    let n = (PI / angle(tolerance / r)).ceil();
     if n.is_finite() {
         (n as usize).clamp(8, MAX_ARC_SEGMENTS)
     } else {
@@ -531,6 +529,24 @@ pub fn rect(w: f64, h: f64, r: f64, tolerance: f64) -> Vec<DVec2> {
         out.pop();
     }
     out
+}
+
+/// `i_overlay`'s shapes (each its outer contour, then its holes) as polygons; a shape with no
+/// contour is left out.
+pub(crate) fn from_overlay(shapes: Vec<Vec<Vec<[f64; 2]>>>) -> Vec<PolygonWithHoles> {
+    shapes
+        .into_iter()
+        .filter_map(|shape| {
+            let mut rings = shape
+                .into_iter()
+                .map(|c| c.into_iter().map(|[x, y]| DVec2::new(x, y)).collect());
+            let outer: Vec<DVec2> = rings.next()?;
+            Some(PolygonWithHoles {
+                outer,
+                holes: rings.collect(),
+            })
+        })
+        .collect()
 }
 
 /// A `points` shape: checked, outer made counter-clockwise and holes clockwise.

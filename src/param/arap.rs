@@ -395,3 +395,20 @@ pub fn solve(
         iteration_seconds,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loose_parts_are_the_parts_not_tied_to_unknown_0() {
+        // Unknowns 0–2 form one triangle, 3–5 another that shares none of them (two fans
+        // meeting at a vertex, split in the layout); the period (unknown 6) ties nothing.
+        let edge = |i, j| Term::edge(i, j, 0, 6, 1.0);
+        let mut terms = vec![edge(0, 1), edge(1, 2), edge(2, 0), edge(3, 4), edge(4, 5)];
+        terms.push(Term::edge(5, 3, 1, 6, 1.0));
+        assert_eq!(loose_parts(&terms, 6), vec![3]);
+        terms.push(edge(2, 4));
+        assert!(loose_parts(&terms, 6).is_empty());
+    }
+}

@@ -420,19 +420,7 @@ impl HeightImage {
             }
         }
         let union = runs.simplify_shape(FillRule::NonZero);
-        let polygons: Vec<PolygonWithHoles> = union
-            .into_iter()
-            .filter_map(|shape| {
-                let mut rings = shape
-                    .into_iter()
-                    .map(|c| c.into_iter().map(|[x, y]| DVec2::new(x, y)).collect());
-                let outer: Vec<DVec2> = rings.next()?;
-                Some(PolygonWithHoles {
-                    outer,
-                    holes: rings.collect(),
-                })
-            })
-            .collect();
+        let polygons = super::from_overlay(union);
         let vertices: usize = polygons.iter().map(|p| p.vertices().count()).sum();
         if vertices > MAX_OUTLINE_VERTICES {
             return Err(ImageError::TooComplex {

@@ -318,19 +318,7 @@ fn fill(
         }
     }
     let union = resolved.simplify_shape(FillRule::NonZero);
-    Ok(union
-        .into_iter()
-        .filter_map(|shape| {
-            let mut rings = shape
-                .into_iter()
-                .map(|c| c.into_iter().map(|[x, y]| DVec2::new(x, y)).collect());
-            let outer: Vec<DVec2> = rings.next()?;
-            Some(PolygonWithHoles {
-                outer,
-                holes: rings.collect(),
-            })
-        })
-        .collect())
+    Ok(super::from_overlay(union))
 }
 
 /// When a shape counts as collapsed: once the drawing is `scale` times its size, none of its

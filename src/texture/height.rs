@@ -350,21 +350,7 @@ pub fn relief(
             }
         })
         .collect();
-    for (f, &s) in face_shape.iter().enumerate() {
-        if s != u32::MAX {
-            let area = 0.5 * base.face_cross(f).length();
-            let [a, b, c] = base.corners(f);
-            let shape = &mut shapes[s as usize];
-            shape.footprint_area += area;
-            shape.footprint_center += (a + b + c) * (area / 3.0);
-            shape.top_area += 0.5 * out.face_cross(f).length();
-        }
-    }
-    for shape in &mut shapes {
-        if shape.footprint_area > 0.0 {
-            shape.footprint_center /= shape.footprint_area;
-        }
-    }
+    super::relief::measure_patches(&mut shapes, &face_shape, &base, &out);
     let unit_of = |s: u32| -> u32 {
         union
             .get(s as usize)

@@ -435,21 +435,7 @@ pub fn relief(
             }
         })
         .collect();
-    for (f, &s) in face_shape_in.iter().enumerate() {
-        if s != u32::MAX {
-            let area = 0.5 * im.mesh.face_cross(f).length();
-            let [a, b, c] = im.mesh.corners(f);
-            let shape = &mut shapes[s as usize];
-            shape.footprint_area += area;
-            shape.footprint_center += (a + b + c) * (area / 3.0);
-            shape.top_area += 0.5 * out.face_cross(f).length();
-        }
-    }
-    for shape in &mut shapes {
-        if shape.footprint_area > 0.0 {
-            shape.footprint_center /= shape.footprint_area;
-        }
-    }
+    measure_patches(&mut shapes, &face_shape_in, &im.mesh, &out);
     if options.check_intersections {
         check_intersections(&out, &face_shape, &unit_of)?;
     }
@@ -463,6 +449,31 @@ pub fn relief(
         boundary_loops: im.boundary_loops,
         depth,
     })
+}
+
+/// Each patch's footprint area and area-weighted centre on `base`, and its moved area on
+/// `out`, from the patch of every face of `base` (`u32::MAX`: none).
+pub(crate) fn measure_patches(
+    shapes: &mut [ReliefShape],
+    face_shape: &[u32],
+    base: &Mesh,
+    out: &Mesh,
+) {
+    for (f, &s) in face_shape.iter().enumerate() {
+        if s != u32::MAX {
+            let area = 0.5 * base.face_cross(f).length();
+            let [a, b, c] = base.corners(f);
+            let shape = &mut shapes[s as usize];
+            shape.footprint_area += area;
+            shape.footprint_center += (a + b + c) * (area / 3.0);
+            shape.top_area += 0.5 * out.face_cross(f).length();
+        }
+    }
+    for shape in shapes {
+        if shape.footprint_area > 0.0 {
+            shape.footprint_center /= shape.footprint_area;
+        }
+    }
 }
 
 /// The profiled patch: every inside vertex off the boundary moves by `H(d) · n`.

@@ -543,16 +543,7 @@ fn a_models_own_pinched_vertex_is_not_blamed_on_the_texture() {
             }]
         }),
     );
-    let out = apply(&[&model]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: Value = serde_json::from_slice(
-        &std::fs::read(dir.path().join("pinched.textured.report.json")).unwrap(),
-    )
-    .unwrap();
+    let report = common::apply_report(&model, &dir.path().join("pinched.3mf"));
     let warnings = report["warnings"].to_string();
     assert!(
         warnings.contains("1 vertices where separate fans"),
@@ -579,16 +570,7 @@ fn a_bump_on_the_face_the_part_rests_on_warns_and_an_emboss_there_does_not() {
                 }]
             }),
         );
-        let out = apply(&[&model]);
-        assert!(
-            out.status.success(),
-            "{kind}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let report: Value = serde_json::from_slice(
-            &std::fs::read(dir.path().join("block.textured.report.json")).unwrap(),
-        )
-        .unwrap();
+        let report = common::apply_report(&model, &dir.path().join(format!("{kind}.3mf")));
         let warnings = report["warnings"].to_string();
         assert_eq!(
             warnings.contains("on the face the part rests on"),

@@ -21,6 +21,7 @@ use i_overlay::mesh::float::outline::offset::OutlineOffset;
 use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
 use rustc_hash::FxHashMap;
 
+use super::nearest::segment_distance;
 use crate::texture::union::ring_area2;
 
 /// Bisection steps for the inradius: its relative error is below 2^-16.
@@ -130,7 +131,7 @@ fn simplify(ring: &[DVec2], tolerance: f64) -> Vec<DVec2> {
     }
     let fits = |from: usize, to: usize| {
         let (a, b) = (ring[from % n], ring[to % n]);
-        (from + 1..to).all(|i| segment_distance(ring[i % n], a, b) <= tolerance)
+        (from + 1..to).all(|i| segment_distance(ring[i % n], &[a, b]) <= tolerance)
     };
     let mut out = vec![ring[0]];
     let mut at = 0;
@@ -145,17 +146,6 @@ fn simplify(ring: &[DVec2], tolerance: f64) -> Vec<DVec2> {
         at = next;
     }
     out
-}
-
-/// The distance from `p` to the segment `ab`.
-fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 {
-        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + ab * t)
 }
 
 /// Whether two sides of the closed rings meet, other than neighbours in one ring at their
@@ -328,7 +318,7 @@ mod tests {
         ring.iter()
             .map(|&p| {
                 (0..simple.len())
-                    .map(|i| segment_distance(p, simple[i], simple[(i + 1) % simple.len()]))
+                    .map(|i| segment_distance(p, &[simple[i], simple[(i + 1) % simple.len()]]))
                     .fold(f64::INFINITY, f64::min)
             })
             .fold(0.0, f64::max)

@@ -22,7 +22,7 @@ pub struct Nearest {
 }
 
 /// The distance from `p` to the segment `s`.
-fn segment_distance(p: DVec2, s: &[DVec2; 2]) -> f64 {
+pub(super) fn segment_distance(p: DVec2, s: &[DVec2; 2]) -> f64 {
     let d = s[1] - s[0];
     let len2 = d.length_squared();
     let t = if len2 > 0.0 {
