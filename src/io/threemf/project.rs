@@ -449,11 +449,7 @@ fn edit_config(
     let mut stack: Vec<(String, Option<String>)> = Vec::new();
     let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
     loop {
-        let before = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml::xml_error(part, text, reader.error_position(), e))?;
-        let after = reader.buffer_position() as usize;
+        let (event, before, after) = xml::spanned_event(&mut reader, part, text)?;
         match event {
             Event::DocType(_) => {
                 return Err(ThreeMfError::Doctype {

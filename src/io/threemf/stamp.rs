@@ -22,11 +22,7 @@ pub fn stamp(part: &str, text: &str, entries: &[(String, String)]) -> Result<Str
     let mut open_meta: Option<usize> = None;
     let prefix = format!("{METADATA_PREFIX}:");
     loop {
-        let before = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml::xml_error(part, text, reader.error_position(), e))?;
-        let after = reader.buffer_position() as usize;
+        let (event, before, after) = xml::spanned_event(&mut reader, part, text)?;
         match event {
             Event::Start(ref e) | Event::Empty(ref e) => {
                 let local = e.local_name();

@@ -81,6 +81,23 @@ pub fn reader(text: &str) -> NsReader<&[u8]> {
     r
 }
 
+/// The next event of `reader` over `text` (the part `part`), with the byte offsets where it
+/// starts and ends, for splicing edits into the text.
+///
+/// # Errors
+/// [`ThreeMfError::Xml`] where the XML is malformed.
+pub fn spanned_event<'a>(
+    reader: &mut NsReader<&'a [u8]>,
+    part: &str,
+    text: &str,
+) -> Result<(quick_xml::events::Event<'a>, usize, usize), ThreeMfError> {
+    let before = reader.buffer_position() as usize;
+    let event = reader
+        .read_event()
+        .map_err(|e| xml_error(part, text, reader.error_position(), e))?;
+    Ok((event, before, reader.buffer_position() as usize))
+}
+
 /// The error for a quick-xml failure at the reader's position.
 pub fn xml_error(part: &str, text: &str, at: u64, e: impl std::fmt::Display) -> ThreeMfError {
     ThreeMfError::Xml {

@@ -182,11 +182,7 @@ fn scan_element(
     let mut inside: Option<usize> = None;
     let mut components = Vec::new();
     loop {
-        let before = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml::xml_error(part, text, reader.error_position(), e))?;
-        let after = reader.buffer_position() as usize;
+        let (event, before, after) = xml::spanned_event(&mut reader, part, text)?;
         match (&event, inside) {
             (Event::Start(_), None) if before == start => inside = Some(1),
             (Event::Empty(_), None) if before == start => return Ok((after, components)),
@@ -378,11 +374,7 @@ fn for_each_part(
             .and_then(|a| a.value.trim().parse::<u32>().ok())
     };
     loop {
-        let before = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml::xml_error(BAMBU_CONFIG, text, reader.error_position(), e))?;
-        let after = reader.buffer_position() as usize;
+        let (event, before, after) = xml::spanned_event(&mut reader, BAMBU_CONFIG, text)?;
         match event {
             Event::Start(ref e) => {
                 depth += 1;

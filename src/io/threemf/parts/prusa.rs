@@ -24,11 +24,7 @@ pub(crate) fn split_volumes(
     let mut open: Option<(u32, usize, usize)> = None;
     let mut edits: Vec<(Range<usize>, String)> = Vec::new();
     loop {
-        let before = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml::xml_error(PRUSA_CONFIG, text, reader.error_position(), e))?;
-        let after = reader.buffer_position() as usize;
+        let (event, before, after) = xml::spanned_event(&mut reader, PRUSA_CONFIG, text)?;
         let local = |e: &quick_xml::events::BytesStart| e.local_name().as_ref().to_owned();
         let id_of = |e: &quick_xml::events::BytesStart| {
             e.attributes()
