@@ -7,6 +7,7 @@
 
 pub mod adjacency;
 pub mod bvh;
+pub mod geodesic;
 pub mod normals;
 pub mod primitives;
 pub mod validate;

@@ -127,6 +127,27 @@ impl Default for ChartOptions {
     }
 }
 
+/// Where each face of the mesh sits in a chart: `slot[face]` is its index in `chart.faces`.
+pub struct ChartIndex {
+    slot: Vec<Option<u32>>,
+}
+
+impl ChartIndex {
+    /// The index of `chart` over a mesh of `faces` faces.
+    pub fn new(chart: &Chart, faces: usize) -> ChartIndex {
+        let mut slot = vec![None; faces];
+        for (i, &f) in chart.faces.iter().enumerate() {
+            slot[f as usize] = Some(i as u32);
+        }
+        ChartIndex { slot }
+    }
+
+    /// The entry of `face` in the chart, if it is charted.
+    pub fn entry(&self, face: u32) -> Option<usize> {
+        self.slot[face as usize].map(|i| i as usize)
+    }
+}
+
 /// The topology of a region, as [`chart`] classified it before cutting.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

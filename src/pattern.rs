@@ -87,7 +87,7 @@ pub mod stroke;
 pub mod taper;
 
 pub use error::PatternError;
-pub use placed::placed;
+pub use placed::{outlines, placed, seam_copies};
 pub use report::{Layout, PatternReport, Ring};
 
 use crate::hints::Count;

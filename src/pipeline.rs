@@ -46,10 +46,12 @@ mod part;
 mod parts;
 mod plan;
 pub mod report;
+mod ring;
 pub mod session;
 mod stage;
 pub mod suggest;
 pub mod surface;
+mod true_size;
 
 pub use error::PipelineError;
 pub use suggest::{Suggestion, suggest};

@@ -17,6 +17,7 @@ mod suite {
     mod apply_separate;
     mod check_vs_trimesh;
     mod cli;
+    mod closed_shapes;
     mod confinement;
     mod convert_external;
     mod edit_browser;
@@ -52,6 +53,7 @@ mod suite {
     mod threemf_roundtrip;
     mod threemf_samples;
     mod threemf_write;
+    mod true_size;
     mod user_study;
     mod validate_bvh;
     mod validate_mesh;

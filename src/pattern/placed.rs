@@ -5,26 +5,40 @@ use crate::param::Chart;
 use crate::shape::{Placed, PolygonWithHoles};
 use glam::DVec2;
 
-/// The placed polygons the imprint takes; see the [pattern module](super). `unit` is the
-/// placement's index; on a periodic chart, copies shifted by whole periods are added wherever
-/// a unit's box meets the box of the chart's UV triangles.
+/// The placed polygons the imprint takes; see the [pattern module](super): [`outlines`] with
+/// their [`seam_copies`].
 pub fn placed(layout: &Layout, shape: &[PolygonWithHoles], chart: &Chart) -> Vec<Placed> {
+    seam_copies(outlines(layout, shape), chart)
+}
+
+/// Every placement's polygons in the chart, as the chart measures them: `shape` turned,
+/// scaled and moved to the placement's centre. `outlines(..)[k]` belongs to placement `k`.
+pub fn outlines(layout: &Layout, shape: &[PolygonWithHoles]) -> Vec<Vec<PolygonWithHoles>> {
+    (layout.placements.iter())
+        .map(|p| {
+            let r = DVec2::from_angle(p.rotation.to_radians()) * p.scale;
+            (shape.iter())
+                .map(|s| {
+                    let mut s = s.clone();
+                    s.map(|q| p.center + r.rotate(q));
+                    s
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The polygons of every unit (`units[k]` of unit `k`) as [`Placed`]s; on a periodic chart,
+/// copies shifted by whole periods are added wherever a unit's box meets the box of the
+/// chart's UV triangles.
+pub fn seam_copies(units: Vec<Vec<PolygonWithHoles>>, chart: &Chart) -> Vec<Placed> {
     let (lo, hi) = chart.corner_uv.iter().flatten().fold(
         (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
         |(l, h), p| (l.min(*p), h.max(*p)),
     );
     let period = chart.period.filter(|t| t.length() > 0.0 && t.is_finite());
     let mut out = Vec::new();
-    for (unit, p) in layout.placements.iter().enumerate() {
-        let r = DVec2::from_angle(p.rotation.to_radians()) * p.scale;
-        let polys: Vec<PolygonWithHoles> = shape
-            .iter()
-            .map(|s| {
-                let mut s = s.clone();
-                s.map(|q| p.center + r.rotate(q));
-                s
-            })
-            .collect();
+    for (unit, polys) in units.into_iter().enumerate() {
         let Some((plo, phi)) = crate::shape::bounds(&polys) else {
             continue;
         };

@@ -20,23 +20,25 @@
 //! or stroke point, the region, the chart or the pattern.
 
 use super::report::{TextureReport, Timings, UnitReport};
+use super::ring;
 use super::session::{ChartCache, Reuse};
 use super::stage::TextureJob;
-use super::surface::{self, ChartIndex};
+use super::surface::{self, ChartLocator};
+use super::true_size::{self, Surroundings};
 use super::{NOZZLE_MM, PipelineError, RunOptions};
 use crate::hints::{self, Location, Region, TexturePointer};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::{Bvh, ClosestPoint};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
-use crate::param::{self, Chart, ChartOptions};
+use crate::param::{self, Chart, ChartIndex, ChartOptions};
 use crate::pattern::{self, Demonstrated, Layout, PatternError, PatternInput, PatternOptions};
 use crate::region::{self, RegionReport};
 use crate::shape::Placed;
 use crate::shape::image::HeightImage;
 use crate::shape::{self, PolygonWithHoles};
 use crate::texture::height::{ImageUnits, UnitFrame};
-use crate::vocab::{RegionMethod, Vocabulary};
+use crate::vocab::{Pattern, RegionMethod, Vocabulary};
 use glam::{DAffine3, DVec2};
 use std::sync::Arc;
 use std::time::Instant;
@@ -92,6 +94,7 @@ pub fn plan_texture_reusing(
         selected.faces.len()
     ));
     let charted = chart(mesh, job, &unit, selected, charts, timings)?;
+    let charted = round_a_closed_shape(mesh, job, &unit, charted, timings)?;
     let arranged = arrange(mesh, job, &unit, &charted, warnings)?;
     Ok(Plan::new(job, charted, arranged, unit.image))
 }
@@ -368,6 +371,21 @@ pub fn chart(
         source,
     })?;
     timings.chart += t.elapsed().as_secs_f64();
+    map_into(mesh, job, unit, selected, chart)
+}
+
+/// The demonstration (and the stroke) mapped into `chart`, the chart of `selected`.
+///
+/// # Errors
+/// [`PipelineError::Point`] for a demonstrated or stroke point outside the region.
+fn map_into(
+    mesh: &Mesh,
+    job: &TextureJob,
+    unit: &Unit,
+    selected: Selected,
+    chart: Chart,
+) -> Result<Charted, PipelineError> {
+    let points = &selected.projected.points;
     let index = ChartIndex::new(&chart, mesh.triangles.len());
     let mut uv = Vec::with_capacity(points.len());
     for (k, p) in points.iter().enumerate() {
@@ -399,6 +417,104 @@ pub fn chart(
         stroke,
     })
 }
+
+/// A line of two units that its chart does not wrap, made a whole ring where the surface's
+/// geodesic through them closes ([`ring`]): the region becomes the band along it, charted with
+/// a period. Anything else is returned as it came.
+///
+/// # Errors
+/// [`PipelineError::Point`] as [`chart`] (the band holds both units, so only in theory).
+fn round_a_closed_shape(
+    mesh: &Mesh,
+    job: &TextureJob,
+    unit: &Unit,
+    charted: Charted,
+    timings: &mut Timings,
+) -> Result<Charted, PipelineError> {
+    let texture = job.texture;
+    let line_of_two = texture.demonstration.len() == 2
+        && matches!(texture.pattern, Pattern::Auto | Pattern::Line)
+        && texture.stroke.is_none()
+        && texture.count.is_none();
+    if !line_of_two {
+        return Ok(charted);
+    }
+    // A line wraps a periodic chart when it runs more round it than across it (as
+    // `pattern::lattice` decides); one across it (round a torus' tube chart, along the tube)
+    // does not.
+    let wraps = charted.chart.period.is_some_and(|t| {
+        let a = charted.uv[1].1 - charted.uv[0].1;
+        let a = a - t * (a.dot(t) / t.length_squared()).round();
+        a.dot(t.normalize()).abs() >= a.perp_dot(t.normalize()).abs()
+    });
+    if wraps {
+        return Ok(charted);
+    }
+    let t = Instant::now();
+    let selected = &charted.selected;
+    let (adjacency, points) = (&selected.projected.adjacency, &selected.projected.points);
+    let member = {
+        let mut m = vec![false; mesh.triangles.len()];
+        for &f in &selected.faces {
+            m[f as usize] = true;
+        }
+        m
+    };
+    let auto = matches!(texture.region, Region::Auto { .. });
+    let stay = |g: u32| auto || member[g as usize];
+    let largest_scale = (texture.demonstration.iter())
+        .map(|d| d.scale)
+        .fold(0.0, f64::max);
+    let half_width = RING_BAND_MARGIN * 0.5 * (unit.hi - unit.lo).length() * largest_scale;
+    let extent = mesh.bounds().diagonal();
+    let Some(band) = ring::band(
+        mesh,
+        adjacency,
+        [&points[0], &points[1]],
+        half_width,
+        extent,
+        &stay,
+        auto,
+    ) else {
+        return Ok(charted);
+    };
+    // A band's borders are its faces' jagged edges, and off a surface of revolution's
+    // meridian they turn (a torus' tube circle: a band is wider on the outside than on the
+    // inside), so it is wrapped with a period unless it turns far more than a cone's side.
+    let chart_options = ChartOptions {
+        avoid: Some(points[0].point),
+        taper_angle: RING_TAPER,
+        ..ChartOptions::DEFAULT
+    };
+    let wrapped = param::chart(mesh, &band.faces, &chart_options)
+        .ok()
+        .filter(|c| c.period.is_some());
+    timings.chart += t.elapsed().as_secs_f64();
+    let Some(wrapped) = wrapped else {
+        return Ok(charted);
+    };
+    let method = format!(
+        "{} (a band along the closed geodesic through units 0 and 1, {:.2} mm round)",
+        selected.report.method,
+        band.length / job.per_mm
+    );
+    let report = region::report(mesh, adjacency, &band.faces, method);
+    let Charted { selected, .. } = charted;
+    let selected = Selected {
+        projected: selected.projected,
+        faces: band.faces,
+        report,
+    };
+    map_into(mesh, job, unit, selected, wrapped)
+}
+
+/// How much a ring band's borders may turn (radians of total geodesic curvature) and still be
+/// wrapped with a period ([`ChartOptions::taper_angle`]).
+const RING_TAPER: f64 = 0.5;
+
+/// The ring band's half-width, in units of the unit's half-diagonal: room for the unit turned
+/// any way, and for the path's drift where it comes back past the first unit.
+const RING_BAND_MARGIN: f64 = 3.0;
 
 /// Stage 5: every unit placed.
 pub struct Arranged {
@@ -460,7 +576,33 @@ pub fn arrange(
             narrowest / job.per_mm
         ));
     }
-    let placed = pattern::placed(&layout, &unit.shape, chart);
+    let outlines = pattern::outlines(&layout, &unit.shape);
+    let outlines = match unit.image {
+        // An image unit's heights follow its frame in the chart; its outline must too.
+        Some(_) => outlines,
+        None => {
+            let (laid, kept) = true_size::lay(
+                Surroundings {
+                    mesh,
+                    adjacency: &charted.selected.projected.adjacency,
+                    chart,
+                    index: &ChartIndex::new(chart, mesh.triangles.len()),
+                    locator: &ChartLocator::new(chart),
+                },
+                &layout,
+                outlines,
+            );
+            if kept > 0 {
+                warnings.push(format!(
+                    "texture {}: {kept} of {} units are laid by the region's chart, not at their true size: their surroundings fold when unfolded (a bend tighter than the unit) or a cut of the chart runs through them",
+                    job.index,
+                    layout.placements.len()
+                ));
+            }
+            laid
+        }
+    };
+    let placed = pattern::seam_copies(outlines, chart);
     Ok(Arranged { layout, placed })
 }
 

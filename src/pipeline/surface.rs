@@ -1,30 +1,146 @@
 //! From points in space to points in a chart: projection onto the surface, UV by barycentric
-//! coordinates, and tangent directions mapped into UV.
+//! coordinates, tangent directions mapped into UV, and UV points located in the chart.
+//!
+//! [`ChartLocator`] buckets the chart's triangles into a uniform grid over their UV box
+//! (`crate::cells`); a UV point is looked up in its cell, and in the cells of its copies one
+//! and two periods away on a periodic chart. A point a hair outside every triangle (an outline
+//! vertex on the region's border) takes the triangle of its cell it is least outside of, with
+//! the weights clamped; a point in no triangle's cell is not located. Building is O(t) for t
+//! chart triangles, about two per cell; a query is O(1) expected.
 
 use crate::mesh::bvh::{Bvh, ClosestPoint};
 use crate::mesh::{Mesh, Vec3};
 use crate::param::Chart;
 use glam::DVec2;
 
-/// Where each face of the mesh sits in a chart: `slot[face]` is its index in `chart.faces`.
-pub struct ChartIndex {
-    slot: Vec<Option<u32>>,
+/// The largest grid side of a [`ChartLocator`], in cells.
+const MAX_CELLS: usize = 1024;
+/// How far outside a triangle (in barycentric weight) a point may be and still be located.
+const OUTSIDE: f64 = 0.05;
+
+/// A chart's triangles in a grid, for locating UV points.
+pub struct ChartLocator {
+    lo: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
 }
 
-impl ChartIndex {
-    /// The index of `chart` over a mesh of `faces` faces.
-    pub fn new(chart: &Chart, faces: usize) -> ChartIndex {
-        let mut slot = vec![None; faces];
-        for (i, &f) in chart.faces.iter().enumerate() {
-            slot[f as usize] = Some(i as u32);
-        }
-        ChartIndex { slot }
+/// Where a UV point lies in a chart.
+#[derive(Clone, Copy, Debug)]
+pub struct Located {
+    /// The chart entry whose triangle holds it.
+    pub entry: usize,
+    /// Its barycentric weights in that triangle (clamped into it when a hair outside).
+    pub weights: [f64; 3],
+    /// The whole number of periods by which the triangle's UV lies from the point: the point
+    /// plus `shift` is in the triangle. Zero on a chart without a period.
+    pub shift: DVec2,
+}
+
+impl ChartLocator {
+    /// The grid of `chart`'s triangles.
+    pub fn new(chart: &Chart) -> ChartLocator {
+        let corners = chart.corner_uv.iter().flatten();
+        let lo = corners.clone().fold(DVec2::INFINITY, |a, &b| a.min(b));
+        let hi = corners.fold(DVec2::NEG_INFINITY, |a, &b| a.max(b));
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let n = chart.corner_uv.len().max(1) as f64;
+        let cell = ((size.x * size.y / n).sqrt() * 1.5)
+            .max(size.max_element() / MAX_CELLS as f64)
+            .max(f64::MIN_POSITIVE);
+        let side = |s: f64| ((s / cell).ceil() as usize).clamp(1, MAX_CELLS);
+        let (nx, ny) = (side(size.x), side(size.y));
+        let mut locator = ChartLocator {
+            lo,
+            cell,
+            nx,
+            ny,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        let ranges: Vec<Option<[usize; 4]>> = (chart.corner_uv.iter())
+            .map(|q| {
+                let a = q[0].min(q[1]).min(q[2]);
+                let b = q[0].max(q[1]).max(q[2]);
+                let (x0, y0) = locator.cell_of(a)?;
+                let (x1, y1) = locator.cell_of(b)?;
+                Some([x0, x1, y0, y1])
+            })
+            .collect();
+        (locator.start, locator.items) = crate::cells::bucket(nx, ny, &ranges);
+        locator
     }
 
-    /// The entry of `face` in the chart, if it is charted.
-    pub fn entry(&self, face: u32) -> Option<usize> {
-        self.slot[face as usize].map(|i| i as usize)
+    /// The cell of `p`, clamped into the grid; `None` for a non-finite point.
+    fn cell_of(&self, p: DVec2) -> Option<(usize, usize)> {
+        let c = (p - self.lo) / self.cell;
+        if !c.is_finite() {
+            return None;
+        }
+        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
+        Some((clamp(c.x, self.nx), clamp(c.y, self.ny)))
     }
+
+    /// Where `uv` lies in `chart` (the chart this grid was made of).
+    pub fn locate(&self, chart: &Chart, uv: DVec2) -> Option<Located> {
+        let period = chart.period.unwrap_or(DVec2::ZERO);
+        let shifts = [0.0, -1.0, 1.0, -2.0, 2.0].map(|k| period * k);
+        let mut best: Option<(f64, usize, [f64; 3], DVec2)> = None;
+        for (i, &shift) in shifts.iter().enumerate() {
+            if i > 0 && period == DVec2::ZERO {
+                break;
+            }
+            let c = uv + shift;
+            let inside_grid = (c - self.lo).cmpge(DVec2::ZERO).all()
+                && (c - self.lo)
+                    .cmple(DVec2::new(self.nx as f64, self.ny as f64) * self.cell)
+                    .all();
+            let Some((x, y)) = self.cell_of(c).filter(|_| inside_grid) else {
+                continue;
+            };
+            let cell = y * self.nx + x;
+            let items = &self.items[self.start[cell] as usize..self.start[cell + 1] as usize];
+            for &entry in items {
+                let Some(w) = weights(&chart.corner_uv[entry as usize], c) else {
+                    continue;
+                };
+                let least = w[0].min(w[1]).min(w[2]);
+                if best.is_none_or(|(b, ..)| least > b) {
+                    best = Some((least, entry as usize, w, shift));
+                }
+            }
+            if best.is_some_and(|(b, ..)| b >= 0.0) {
+                break;
+            }
+        }
+        let (least, entry, w, shift) = best.filter(|(b, ..)| *b > -OUTSIDE)?;
+        let weights = if least < 0.0 {
+            let w = w.map(|x| x.max(0.0));
+            let sum: f64 = w.iter().sum();
+            w.map(|x| x / sum)
+        } else {
+            w
+        };
+        Some(Located {
+            entry,
+            weights,
+            shift,
+        })
+    }
+}
+
+/// The barycentric weights of `p` in the UV triangle `q`; `None` for a degenerate one.
+pub fn weights(q: &[DVec2; 3], p: DVec2) -> Option<[f64; 3]> {
+    let area = (q[1] - q[0]).perp_dot(q[2] - q[0]);
+    if area == 0.0 {
+        return None;
+    }
+    let w1 = (p - q[0]).perp_dot(q[2] - q[0]) / area;
+    let w2 = (q[1] - q[0]).perp_dot(p - q[0]) / area;
+    Some([1.0 - w1 - w2, w1, w2])
 }
 
 /// The closest surface point to `p`, which exists for any mesh with a face.
@@ -78,7 +194,7 @@ pub fn default_axis(mesh: &Mesh, chart: &Chart, entry: usize) -> DVec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::param::{ChartOptions, chart};
+    use crate::param::{ChartIndex, ChartOptions, chart};
 
     #[test]
     fn uv_directions_follow_a_flat_chart() {

@@ -261,6 +261,36 @@ pub fn assert_valid_3mf(outputs: &[PathBuf]) {
     }
 }
 
+/// PrusaSlicer's gallery shape `name`, or `None` (after saying so) where it is not installed.
+pub fn prusa_shape(name: &str) -> Option<PathBuf> {
+    let path = Path::new("/usr/share/PrusaSlicer/shapes").join(format!("{name}.stl"));
+    if path.is_file() {
+        Some(path)
+    } else {
+        missing(&format!("PrusaSlicer's {name}.stl"))
+    }
+}
+
+/// Runs `tabby apply` on a copy of PrusaSlicer's gallery shape `name` with hints of one
+/// `texture` (in millimetres), checks the output with [`assert_valid_3mf`], and returns the
+/// texture's report; `None` (after saying so) where the shape is not installed.
+pub fn textured_gallery_shape(name: &str, texture: serde_json::Value) -> Option<serde_json::Value> {
+    let shape = prusa_shape(name)?;
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join(format!("{name}.stl"));
+    std::fs::copy(&shape, &model).unwrap();
+    let hints = serde_json::json!({ "version": 1, "units": "mm", "textures": [texture] });
+    std::fs::write(
+        dir.path().join(format!("{name}.tabby.json")),
+        serde_json::to_vec_pretty(&hints).unwrap(),
+    )
+    .unwrap();
+    let output = dir.path().join(format!("{name}.3mf"));
+    let report = apply_report(&model, &output);
+    assert_valid_3mf(&[output]);
+    Some(report["textures"][0].clone())
+}
+
 /// A flat grid of `nx` × `ny` squares of side `h` in the z = 0 plane from the origin, two
 /// triangles each, counter-clockwise seen from +z.
 pub fn flat_grid(nx: u32, ny: u32, h: f64) -> tabby::mesh::Mesh {

@@ -6,7 +6,8 @@
 //!
 //! Each result must pass our validator and, where installed (always in CI), lib3mf's strict
 //! reader, `prusa-slicer --info` and trimesh. Fidelity is pinned per surface: every footprint's
-//! area on the surface within ±5% of the unit's 2D area, neighbouring centres within ±5% of the
+//! area on the surface within ±2% of the unit's 2D area (each unit is laid by a map of its own
+//! surroundings, not by the region's chart), neighbouring centres within ±5% of the
 //! demonstrated spacing, walls normal to the surface within ±10°, and the volume change within
 //! ±5% of Σ area × depth where the surface is gently curved.
 
@@ -270,7 +271,7 @@ fn check_fidelity(surface: &Surface, kind: &str, run: &Run, input_volume: f64) {
         let a = f["area"].as_f64().unwrap();
         total_area += a;
         assert!(
-            (a / area - 1.0).abs() < 0.05,
+            (a / area - 1.0).abs() < 0.02,
             "{label}: footprint area {a:.4} vs unit area {area:.4}"
         );
     }
@@ -475,7 +476,7 @@ fn holes_through_the_lamp() {
     let area = unit_area(3.0);
     for f in report["textures"][0]["footprints"].as_array().unwrap() {
         let a = f["area"].as_f64().unwrap();
-        assert!((a / area - 1.0).abs() < 0.05, "hole area {a} vs {area}");
+        assert!((a / area - 1.0).abs() < 0.02, "hole area {a} vs {area}");
     }
     let result = weld(
         &io::read_path(&output).unwrap().merged(),

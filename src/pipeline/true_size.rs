@@ -1,0 +1,687 @@
+//! Every unit at its true size: each unit's outline laid on the surface by a map local to it,
+//! not by the region's chart.
+//!
+//! The layout chart places each unit's centre and turns it. But a chart of a curved region
+//! stretches (a whole sphere's by tens of percent between its middle and its rim), so a
+//! polygon placed in it at its own size lands on the surface too large or too small. Instead,
+//! the faces around each unit are unfolded into a plane of their own ([`UnitMap`]), the
+//! polygon is placed in that plane, and it is carried into the chart through the two maps.
+//! Both maps are affine on each face, so a polygon whose edges are split where they cross the
+//! faces' sides is carried exactly: the footprint on the surface is the polygon laid on the
+//! unfolded faces.
+//!
+//! # Steps, for one unit
+//!
+//! 1. **Centre**: the placement's centre is located in the chart ([`ChartLocator`]): a face and
+//!    barycentric weights, so a 3D point on that face.
+//! 2. **Align**: the centre face is laid flat in its own plane, turned by the rotation part (the
+//!    polar decomposition) of the chart's differential on it and moved so that the centre is
+//!    the placement's centre. A polygon placed around the centre as the chart places it keeps
+//!    its orientation, and its size becomes its size on the surface.
+//! 3. **Unfold**: faces are taken nearest first (by the distance from the centre to their flat
+//!    triangle), each across a side it shares with a face already laid: its third corner is
+//!    placed from the corner's position relative to that side in 3D, on the far side. A corner
+//!    laid already keeps its place, so the map is continuous. This is an isometry wherever the
+//!    surface is developable (a plate, a faceted cylinder or cone, a fold between faces); where
+//!    it is curved, the faces laid last absorb the curvature enclosed, as in the discrete
+//!    exponential map. A side is crossed only where the chart is continuous across it (a
+//!    seam of a periodic chart is, with the UV shifted by the period), so growth stops at the
+//!    region's border and at the chart's cuts; it stops beyond the unit's reach.
+//! 4. **Carry**: each ring edge is split at the flat sides it crosses, and each point is mapped
+//!    through the face that holds it; a point beyond the laid faces (a unit cut by the region's
+//!    border) through the nearest laid face, extended.
+//!
+//! A unit whose surroundings cannot be unfolded keeps the chart's polygon ([`lay`] counts
+//! them): a laid face turned over or stretched to under half or over twice its area (a unit
+//! wrapped round a bend tighter than itself), two laid faces whose chart UVs disagree on their
+//! shared side (a cut of the chart through the unit), or more than [`MAX_FACES`] faces within
+//! reach.
+//!
+//! # Complexity
+//!
+//! Per unit, O(f log f) for the f faces within its reach, plus O(n + c) for outlines of n
+//! vertices crossing c sides. Units are independent and laid in parallel.
+//!
+//! # References
+//!
+//! - R. Schmidt, C. Grimm, B. Wyvill, "Interactive decal compositing with discrete exponential
+//!   maps", ACM SIGGRAPH 2006 (local maps around a point for placing decals on a surface).
+
+use super::surface::{ChartLocator, weights};
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::{Mesh, Vec3};
+use crate::param::{Chart, ChartIndex};
+use crate::pattern::Layout;
+use crate::shape::PolygonWithHoles;
+use glam::{DMat2, DVec2};
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// The most faces one unit's map may unfold; a unit needing more keeps the chart's polygon.
+pub const MAX_FACES: usize = 200_000;
+
+/// How far past the outline's farthest point (as a fraction of that distance) faces are
+/// unfolded, so that every outline point lies on a laid face.
+const REACH_MARGIN: f64 = 0.05;
+
+/// The chart and the mesh around the units.
+#[derive(Clone, Copy)]
+pub struct Surroundings<'a> {
+    pub mesh: &'a Mesh,
+    pub adjacency: &'a Adjacency,
+    pub chart: &'a Chart,
+    pub index: &'a ChartIndex,
+    pub locator: &'a ChartLocator,
+}
+
+/// Every placement's polygons (`outlines[k]` of placement `k`, placed around its centre in the
+/// chart as [`crate::pattern::outlines`] places them) laid at their true size, and the number
+/// of placements that kept the chart's polygons because their surroundings could not be
+/// unfolded.
+pub fn lay(
+    around: Surroundings,
+    layout: &Layout,
+    outlines: Vec<Vec<PolygonWithHoles>>,
+) -> (Vec<Vec<PolygonWithHoles>>, usize) {
+    let laid: Vec<(Vec<PolygonWithHoles>, bool)> = (layout.placements.par_iter())
+        .zip(outlines.into_par_iter())
+        .map(|(p, polys)| {
+            let reach = (polys.iter())
+                .flat_map(|poly| poly.outer.iter().chain(poly.holes.iter().flatten()))
+                .map(|q| q.distance(p.center))
+                .fold(0.0, f64::max);
+            match UnitMap::new(around, p.center, reach * (1.0 + REACH_MARGIN)) {
+                Some(map) => (polys.iter().map(|poly| map.carry(poly)).collect(), true),
+                None => (polys, false),
+            }
+        })
+        .collect();
+    let kept = laid.iter().filter(|(_, ok)| !ok).count();
+    (laid.into_iter().map(|(polys, _)| polys).collect(), kept)
+}
+
+/// One face laid flat: its corners in the unit's plane and in the chart (shifted by whole
+/// periods to agree with its neighbours'), in the order of `mesh.triangles[face]`.
+#[derive(Clone, Copy, Debug)]
+struct Laid {
+    flat: [DVec2; 3],
+    uv: [DVec2; 3],
+}
+
+/// The map of one unit's surroundings: faces laid flat around its centre, each with its chart
+/// UV; see the [module documentation](self).
+pub struct UnitMap {
+    faces: Vec<Laid>,
+    grid: FlatGrid,
+}
+
+/// A face waiting to be laid, nearest first.
+struct Candidate {
+    distance: f64,
+    entry: usize,
+    /// The UV shift that makes the face agree with the face it was reached from.
+    shift: DVec2,
+}
+
+impl PartialEq for Candidate {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Candidate {}
+impl PartialOrd for Candidate {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Candidate {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.distance.total_cmp(&self.distance)
+    }
+}
+
+impl UnitMap {
+    /// The map around the chart point `center`, unfolded out to `reach` (in the chart's
+    /// measure, which the unfolded plane shares near the centre); `None` where the surroundings
+    /// cannot be unfolded (see the [module documentation](self)).
+    pub fn new(around: Surroundings, center: DVec2, reach: f64) -> Option<UnitMap> {
+        let Surroundings {
+            mesh,
+            adjacency,
+            chart,
+            index,
+            locator,
+        } = around;
+        let at = locator.locate(chart, center)?;
+        let first_face = chart.faces[at.entry];
+        let corners = mesh.corners(first_face as usize);
+        let [w0, w1, w2] = at.weights;
+        let point = corners[0] * w0 + corners[1] * w1 + corners[2] * w2;
+        let uv0 = chart.corner_uv[at.entry].map(|q| q - at.shift);
+        let flat0 = align(corners, point, uv0, center)?;
+        let mut flat: FxHashMap<u32, DVec2> = FxHashMap::default();
+        let mut laid_entry: FxHashMap<usize, usize> = FxHashMap::default();
+        let mut faces: Vec<Laid> = Vec::new();
+        let mut heap = BinaryHeap::new();
+        heap.push(Candidate {
+            distance: 0.0,
+            entry: at.entry,
+            shift: at.shift,
+        });
+        let mut first = Some(flat0);
+        while let Some(Candidate {
+            distance,
+            entry,
+            shift,
+        }) = heap.pop()
+        {
+            if distance > reach {
+                break;
+            }
+            if laid_entry.contains_key(&entry) {
+                continue;
+            }
+            let face = chart.faces[entry];
+            let tri = mesh.triangles[face as usize];
+            let uv = chart.corner_uv[entry].map(|q| q - shift);
+            let flat_tri = match first.take() {
+                Some(f) => f,
+                None => place(mesh, tri, &flat)?,
+            };
+            if !well_laid(mesh.corners(face as usize), flat_tri) {
+                return None;
+            }
+            for (k, &v) in tri.iter().enumerate() {
+                flat.entry(v).or_insert(flat_tri[k]);
+            }
+            laid_entry.insert(entry, faces.len());
+            faces.push(Laid { flat: flat_tri, uv });
+            if faces.len() > MAX_FACES {
+                return None;
+            }
+            for side in 0..3 {
+                let Some(next) = adjacency.neighbour(face, side) else {
+                    continue;
+                };
+                let Some(next_entry) = index.entry(next) else {
+                    continue;
+                };
+                let (a, b) = (tri[side], tri[(side + 1) % 3]);
+                let (ua, ub) = (uv[side], uv[(side + 1) % 3]);
+                let next_uv = chart.corner_uv[next_entry];
+                let next_tri = mesh.triangles[next as usize];
+                if let Some(&j) = laid_entry.get(&next_entry) {
+                    // Laid already: the chart must agree with it on this side, or a cut (or
+                    // a wrap round the surface) runs through the unit and its polygon would
+                    // tear.
+                    let other = &faces[j];
+                    let at = |v: u32| next_tri.iter().position(|&w| w == v).map(|k| other.uv[k]);
+                    let tolerance = 1e-4 * ua.distance(ub);
+                    let agrees =
+                        |v: u32, u: DVec2| at(v).is_some_and(|q| q.distance(u) <= tolerance);
+                    if !(agrees(a, ua) && agrees(b, ub)) {
+                        return None;
+                    }
+                    continue;
+                }
+                let Some(next_shift) = continuation(chart, next_tri, next_uv, [(a, ua), (b, ub)])
+                else {
+                    continue;
+                };
+                let distance = match place(mesh, next_tri, &flat) {
+                    Some(t) => triangle_distance(center, t),
+                    None => distance,
+                };
+                heap.push(Candidate {
+                    distance,
+                    entry: next_entry,
+                    shift: next_shift,
+                });
+            }
+        }
+        let grid = FlatGrid::new(&faces);
+        Some(UnitMap { faces, grid })
+    }
+
+    /// `poly`, placed in this unit's plane, carried into the chart.
+    pub fn carry(&self, poly: &PolygonWithHoles) -> PolygonWithHoles {
+        PolygonWithHoles {
+            outer: self.carry_ring(&poly.outer),
+            holes: poly.holes.iter().map(|h| self.carry_ring(h)).collect(),
+        }
+    }
+
+    /// A closed ring carried into the chart, split where it crosses the laid faces' sides.
+    fn carry_ring(&self, ring: &[DVec2]) -> Vec<DVec2> {
+        let mut out = Vec::with_capacity(ring.len() * 2);
+        for (i, &a) in ring.iter().enumerate() {
+            let b = ring[(i + 1) % ring.len()];
+            let mut cuts: Vec<(f64, usize)> = Vec::new();
+            for face in self.grid.near_segment(a, b) {
+                if let Some((t0, t1)) = clip(a, b, &self.faces[face].flat) {
+                    cuts.push((t0, face));
+                    cuts.push((t1, face));
+                }
+            }
+            cuts.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let mut breaks: Vec<f64> = vec![0.0];
+            for &(t, _) in &cuts {
+                if t > breaks.last().copied().unwrap_or(0.0) + 1e-12 && t < 1.0 - 1e-12 {
+                    breaks.push(t);
+                }
+            }
+            for (k, &t) in breaks.iter().enumerate() {
+                let next = breaks.get(k + 1).copied().unwrap_or(1.0);
+                let middle = a.lerp(b, 0.5 * (t + next));
+                let holder = (cuts.iter())
+                    .filter(|&&(_, f)| contains(&self.faces[f].flat, middle))
+                    .map(|&(_, f)| f)
+                    .next()
+                    .unwrap_or_else(|| self.nearest(middle));
+                out.push(self.through(holder, a.lerp(b, t)));
+            }
+        }
+        out
+    }
+
+    /// `p` mapped through laid face `face`'s affine map (extended beyond the face).
+    fn through(&self, face: usize, p: DVec2) -> DVec2 {
+        let laid = &self.faces[face];
+        match weights(&laid.flat, p) {
+            Some([w0, w1, w2]) => laid.uv[0] * w0 + laid.uv[1] * w1 + laid.uv[2] * w2,
+            None => laid.uv[0],
+        }
+    }
+
+    /// The laid face nearest to `p`.
+    fn nearest(&self, p: DVec2) -> usize {
+        (0..self.faces.len())
+            .min_by(|&i, &j| {
+                let d = |f: usize| triangle_distance(p, self.faces[f].flat);
+                d(i).total_cmp(&d(j))
+            })
+            .unwrap_or(0)
+    }
+}
+
+/// The centre face laid flat: its corners in its own plane around `point`, turned by the
+/// rotation part of the chart's map on it and moved so that `point` is at `center`. `None` for
+/// a degenerate face.
+fn align(corners: [Vec3; 3], point: Vec3, uv: [DVec2; 3], center: DVec2) -> Option<[DVec2; 3]> {
+    let e1 = (corners[1] - corners[0]).normalize_or_zero();
+    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+    let e2 = n.cross(e1).normalize_or_zero();
+    if e1 == Vec3::ZERO || e2 == Vec3::ZERO {
+        return None;
+    }
+    let local = corners.map(|c| DVec2::new((c - point).dot(e1), (c - point).dot(e2)));
+    let flat_edges = DMat2::from_cols(local[1] - local[0], local[2] - local[0]);
+    let uv_edges = DMat2::from_cols(uv[1] - uv[0], uv[2] - uv[0]);
+    if flat_edges.determinant() == 0.0 {
+        return None;
+    }
+    let j = uv_edges * flat_edges.inverse();
+    // The rotation nearest to J = [[a, b], [c, d]] (columns x_axis, y_axis) turns by
+    // atan2(c − b, a + d).
+    let angle = (j.x_axis.y - j.y_axis.x).atan2(j.x_axis.x + j.y_axis.y);
+    let turn = DVec2::from_angle(angle);
+    Some(local.map(|q| center + turn.rotate(q)))
+}
+
+/// The flat triangle of a face whose corners `tri` are laid or about to be: a corner not yet
+/// in `flat` is unfolded across the side of the other two; `None` when fewer than two are laid.
+fn place(mesh: &Mesh, tri: [u32; 3], flat: &FxHashMap<u32, DVec2>) -> Option<[DVec2; 3]> {
+    let known = tri.map(|v| flat.get(&v).copied());
+    let missing: Vec<usize> = (0..3).filter(|&k| known[k].is_none()).collect();
+    match missing.as_slice() {
+        [] => Some(known.map(|q| q.unwrap_or_default())),
+        [k] => {
+            let k = *k;
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let (pi, pj, pk) = (
+                mesh.positions[tri[i] as usize],
+                mesh.positions[tri[j] as usize],
+                mesh.positions[tri[k] as usize],
+            );
+            let (fi, fj) = (known[i]?, known[j]?);
+            let edge = pj - pi;
+            let len2 = edge.length_squared();
+            if len2 == 0.0 {
+                return None;
+            }
+            let t = (pk - pi).dot(edge) / len2;
+            let h = (pk - pi - edge * t).length() / len2.sqrt();
+            // Corners i, j, k run counter-clockwise, so k lies left of i → j.
+            let e = fj - fi;
+            let mut out = [DVec2::ZERO; 3];
+            out[i] = fi;
+            out[j] = fj;
+            out[k] = fi + e * t + e.perp() * h;
+            Some(out)
+        }
+        _ => None,
+    }
+}
+
+/// Whether a face laid flat as `flat` keeps its orientation and between half and twice its
+/// area.
+fn well_laid(corners: [Vec3; 3], flat: [DVec2; 3]) -> bool {
+    let area = (corners[1] - corners[0])
+        .cross(corners[2] - corners[0])
+        .length();
+    let flat_area = (flat[1] - flat[0]).perp_dot(flat[2] - flat[0]);
+    area > 0.0 && flat_area > 0.5 * area && flat_area < 2.0 * area
+}
+
+/// The UV shift that carries the face `tri` (chart corners `uv`) onto the laid side whose two
+/// vertices have the laid UVs `side`: a whole number of periods on a periodic chart, zero
+/// otherwise; `None` when the chart is not continuous across that side (a cut).
+fn continuation(
+    chart: &Chart,
+    tri: [u32; 3],
+    uv: [DVec2; 3],
+    side: [(u32, DVec2); 2],
+) -> Option<DVec2> {
+    let at = |v: u32| tri.iter().position(|&w| w == v).map(|k| uv[k]);
+    let (ga, gb) = (at(side[0].0)?, at(side[1].0)?);
+    let (ua, ub) = (side[0].1, side[1].1);
+    let shift = match chart.period.filter(|t| t.length_squared() > 0.0) {
+        Some(t) => t * ((ga - ua).dot(t) / t.length_squared()).round(),
+        None => DVec2::ZERO,
+    };
+    let tolerance = 1e-4 * ua.distance(ub);
+    ((ga - shift).distance(ua) <= tolerance && (gb - shift).distance(ub) <= tolerance)
+        .then_some(shift)
+}
+
+/// The distance from `p` to the triangle `t` (zero inside).
+fn triangle_distance(p: DVec2, t: [DVec2; 3]) -> f64 {
+    if contains(&t, p) {
+        return 0.0;
+    }
+    (0..3)
+        .map(|k| {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let e = b - a;
+            let s = ((p - a).dot(e) / e.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            p.distance(a + e * s)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether the counter-clockwise triangle `t` holds `p` (its sides included, to rounding).
+fn contains(t: &[DVec2; 3], p: DVec2) -> bool {
+    weights(t, p).is_some_and(|w| w.iter().all(|&x| x >= -1e-12))
+}
+
+/// The part `[t0, t1]` of the segment `a → b` (t in 0..=1) inside the counter-clockwise
+/// triangle `t`, if any.
+fn clip(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        let (p, q) = (t[k], t[(k + 1) % 3]);
+        let e = q - p;
+        // Left of p → q is inside: s(t) = e × (x(t) − p) ≥ 0.
+        let s0 = e.perp_dot(a - p);
+        let s1 = e.perp_dot(b - p);
+        if s0 < 0.0 && s1 < 0.0 {
+            return None;
+        }
+        if s0 < 0.0 {
+            t0 = t0.max(s0 / (s0 - s1));
+        } else if s1 < 0.0 {
+            t1 = t1.min(s0 / (s0 - s1));
+        }
+    }
+    (t0 <= t1).then_some((t0, t1))
+}
+
+/// The laid faces' flat triangles in a uniform grid, for the faces near a segment.
+struct FlatGrid {
+    lo: DVec2,
+    inv_cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl FlatGrid {
+    fn new(faces: &[Laid]) -> FlatGrid {
+        let corners = faces.iter().flat_map(|f| f.flat);
+        let lo = corners.clone().fold(DVec2::INFINITY, |a, b| a.min(b));
+        let hi = corners.fold(DVec2::NEG_INFINITY, |a, b| a.max(b));
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let n = faces.len().max(1) as f64;
+        let cell = (size.x * size.y / n).sqrt().max(size.max_element() / 256.0);
+        let side = |s: f64| ((s / cell).ceil() as usize).clamp(1, 256);
+        let (nx, ny) = (side(size.x), side(size.y));
+        let mut grid = FlatGrid {
+            lo,
+            inv_cell: 1.0 / cell,
+            nx,
+            ny,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        let ranges: Vec<Option<[usize; 4]>> = (faces.iter())
+            .map(|f| {
+                let (a, b) = (
+                    f.flat[0].min(f.flat[1]).min(f.flat[2]),
+                    f.flat[0].max(f.flat[1]).max(f.flat[2]),
+                );
+                let (x0, y0) = grid.cell_of(a)?;
+                let (x1, y1) = grid.cell_of(b)?;
+                Some([x0, x1, y0, y1])
+            })
+            .collect();
+        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
+        grid
+    }
+
+    fn cell_of(&self, p: DVec2) -> Option<(usize, usize)> {
+        let c = (p - self.lo) * self.inv_cell;
+        if !c.is_finite() {
+            return None;
+        }
+        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
+        Some((clamp(c.x, self.nx), clamp(c.y, self.ny)))
+    }
+
+    /// The faces whose boxes share a cell with the box of `a → b`, each once.
+    fn near_segment(&self, a: DVec2, b: DVec2) -> Vec<usize> {
+        let (Some((x0, y0)), Some((x1, y1))) = (self.cell_of(a.min(b)), self.cell_of(a.max(b)))
+        else {
+            return Vec::new();
+        };
+        let mut out: Vec<usize> = Vec::new();
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let c = y * self.nx + x;
+                out.extend(
+                    self.items[self.start[c] as usize..self.start[c + 1] as usize]
+                        .iter()
+                        .map(|&f| f as usize),
+                );
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::param::{ChartOptions, chart};
+
+    /// A whole sphere of radius 20 (an icosphere: no poles) charted as one closed region, and
+    /// its surroundings.
+    struct Sphere {
+        mesh: Mesh,
+        adjacency: Adjacency,
+        chart: Chart,
+        index: ChartIndex,
+        locator: ChartLocator,
+    }
+
+    impl Sphere {
+        fn new() -> Sphere {
+            let mesh = crate::mesh::primitives::icosphere(20.0, 4);
+            let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+            let chart = chart(&mesh, &faces, &ChartOptions::DEFAULT).unwrap();
+            Sphere {
+                adjacency: Adjacency::new(&mesh),
+                index: ChartIndex::new(&chart, mesh.triangles.len()),
+                locator: ChartLocator::new(&chart),
+                mesh,
+                chart,
+            }
+        }
+
+        fn around(&self) -> Surroundings<'_> {
+            Surroundings {
+                mesh: &self.mesh,
+                adjacency: &self.adjacency,
+                chart: &self.chart,
+                index: &self.index,
+                locator: &self.locator,
+            }
+        }
+
+        /// The surface point of a chart point.
+        fn lift(&self, uv: DVec2) -> Vec3 {
+            let at = self.locator.locate(&self.chart, uv).unwrap();
+            let [a, b, c] = self.mesh.corners(self.chart.faces[at.entry] as usize);
+            let [w0, w1, w2] = at.weights;
+            a * w0 + b * w1 + c * w2
+        }
+    }
+
+    /// A square of side `side` around `center`, counter-clockwise.
+    fn square(center: DVec2, side: f64) -> PolygonWithHoles {
+        let h = side / 2.0;
+        PolygonWithHoles::new(
+            [(-h, -h), (h, -h), (h, h), (-h, h)]
+                .map(|(x, y)| center + DVec2::new(x, y))
+                .to_vec(),
+        )
+    }
+
+    /// The area of a ring lifted to the surface, as a fan from its lifted centre.
+    fn surface_area(points: &[Vec3], center: Vec3) -> f64 {
+        (0..points.len())
+            .map(|i| {
+                let (a, b) = (points[i], points[(i + 1) % points.len()]);
+                (a - center).cross(b - center).length() / 2.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn a_square_keeps_its_size_and_corners_where_the_chart_stretches() {
+        let sphere = Sphere::new();
+        let chart_area = |entry: usize| {
+            let [a, b, c] = sphere.chart.corner_uv[entry];
+            (b - a).perp_dot(c - a) / 2.0
+        };
+        let surface_area_of = |entry: usize| {
+            let [a, b, c] = sphere.mesh.corners(sphere.chart.faces[entry] as usize);
+            (b - a).cross(c - a).length() / 2.0
+        };
+        // The most shrunk and the most stretched faces of the chart whose surroundings
+        // unfold (faces by a cut of the chart do not).
+        let ratio = |e: usize| chart_area(e) / surface_area_of(e);
+        let mut entries: Vec<usize> = (0..sphere.chart.faces.len()).collect();
+        entries.sort_by(|&i, &j| ratio(i).total_cmp(&ratio(j)));
+        let side = 3.0;
+        let center_of = |e: usize| {
+            let [a, b, c] = sphere.chart.corner_uv[e];
+            (a + b + c) / 3.0
+        };
+        // Faces whose square unfolds and lies wholly inside the chart (not across its cut).
+        let unfolds = |e: &usize| {
+            UnitMap::new(sphere.around(), center_of(*e), side).is_some_and(|map| {
+                let carried = map.carry(&square(center_of(*e), side)).outer;
+                (carried.iter()).all(|&q| sphere.locator.locate(&sphere.chart, q).is_some())
+            })
+        };
+        let lo = *entries.iter().find(|e| unfolds(e)).unwrap();
+        let hi = *entries.iter().rev().find(|e| unfolds(e)).unwrap();
+        assert!(
+            ratio(hi) / ratio(lo) > 1.2,
+            "the chart must stretch for the test to mean something: {} .. {}",
+            ratio(lo),
+            ratio(hi)
+        );
+        for entry in [lo, hi] {
+            let center = center_of(entry);
+            let map = UnitMap::new(sphere.around(), center, side).unwrap();
+            let poly = square(center, side);
+            let carried = map.carry(&poly).outer;
+            let corners: Vec<DVec2> = (poly.outer.iter())
+                .map(|&q| map.carry(&PolygonWithHoles::new(vec![q])).outer[0])
+                .collect();
+            let lifted: Vec<Vec3> = carried.iter().map(|&q| sphere.lift(q)).collect();
+            let area = surface_area(&lifted, sphere.lift(center));
+            assert!(
+                (area / (side * side) - 1.0).abs() < 0.02,
+                "entry {entry} (chart scale {:.3}): area {area:.4} of {}",
+                ratio(entry),
+                side * side
+            );
+            for corner in corners {
+                let k = (carried.iter())
+                    .position(|q| q.distance(corner) < 1e-9)
+                    .expect("every corner is kept");
+                let n = carried.len();
+                let p = lifted[k];
+                let (before, after) = (lifted[(k + n - 1) % n] - p, lifted[(k + 1) % n] - p);
+                let angle = before.angle_between(after).to_degrees();
+                assert!(
+                    (angle - 90.0).abs() < 2.0,
+                    "entry {entry}: a corner of {angle:.2}°"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_flat_chart_carries_a_polygon_unchanged_but_split_at_sides() {
+        let mesh = crate::mesh::primitives::grid_box(8, Vec3::new(20.0, 20.0, 2.0));
+        let top: Vec<u32> = (0..mesh.triangles.len() as u32)
+            .filter(|&f| mesh.face_cross(f as usize).normalize().z > 0.99)
+            .collect();
+        let chart = chart(&mesh, &top, &ChartOptions::DEFAULT).unwrap();
+        let adjacency = Adjacency::new(&mesh);
+        let index = ChartIndex::new(&chart, mesh.triangles.len());
+        let locator = ChartLocator::new(&chart);
+        let around = Surroundings {
+            mesh: &mesh,
+            adjacency: &adjacency,
+            chart: &chart,
+            index: &index,
+            locator: &locator,
+        };
+        let [a, b, c] = chart.corner_uv[top.len() / 2];
+        let center = (a + b + c) / 3.0;
+        let map = UnitMap::new(around, center, 6.0).unwrap();
+        let poly = square(center, 6.0);
+        let carried = map.carry(&poly).outer;
+        // Cells are 2.5 mm: each side of 6 mm crosses grid lines and diagonals.
+        assert!(carried.len() > 8, "{}", carried.len());
+        let area = crate::shape::ring::signed_area(&carried);
+        // The chart of a flat face is rigid to ARAP's tolerance.
+        assert!((area - 36.0).abs() < 1e-6, "{area}");
+        for q in &carried {
+            let d = *q - center;
+            assert!(
+                (d.x.abs() - 3.0).abs() < 1e-6 || (d.y.abs() - 3.0).abs() < 1e-6,
+                "{d} is on the square's outline"
+            );
+        }
+    }
+}
