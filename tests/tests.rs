@@ -39,6 +39,7 @@ mod suite {
     mod slicer_bambu;
     mod slicer_extruder;
     mod slicer_project;
+    mod slicer_prusa_parts;
     mod suggest_cli;
     mod texture_extrude;
     mod texture_fidelity;

@@ -178,13 +178,12 @@ pub fn encode(
                                 extruder: texture_extruder,
                             },
                         ];
-                        let placed =
-                            package
-                                .replace_with_parts(id, &parts, &settings)
-                                .map_err(|e| PipelineError::SeparateVolume {
-                                    at: None,
-                                    message: format!("object {}: {e}", object.target.label),
-                                })?;
+                        let placed = package
+                            .replace_part_with_parts(id, part.unwrap_or(0), &parts, &settings)
+                            .map_err(|e| PipelineError::SeparateVolume {
+                                at: None,
+                                message: format!("object {}: {e}", object.target.label),
+                            })?;
                         object.placement = Some(placed);
                     }
                     None => match part {

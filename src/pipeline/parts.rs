@@ -58,8 +58,11 @@ pub fn place(
             PartsPlacement::Components { ids } | PartsPlacement::BambuParts { ids } => {
                 part.object_id = ids.get(i).copied();
             }
-            PartsPlacement::PrusaVolumes { triangles } => {
-                part.prusa_volume = Some(i);
+            PartsPlacement::PrusaVolumes {
+                first_volume,
+                triangles,
+            } => {
+                part.prusa_volume = Some(first_volume + i);
                 part.triangle_range = triangles.get(i).copied();
             }
         }

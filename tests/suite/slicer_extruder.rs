@@ -17,13 +17,13 @@ use tabby::mesh::Mesh;
 
 const PRUSA_CONFIG: &str = "Metadata/Slic3r_PE_model.config";
 
-fn config(file: &Path) -> String {
+pub(crate) fn config(file: &Path) -> String {
     let package = threemf::read(&std::fs::read(file).unwrap()).unwrap();
     String::from_utf8(package.entry(PRUSA_CONFIG).unwrap().to_vec()).unwrap()
 }
 
 /// The byte ranges of the `<volume>` elements of a PrusaSlicer config.
-fn volumes(config: &str) -> Vec<Range<usize>> {
+pub(crate) fn volumes(config: &str) -> Vec<Range<usize>> {
     let mut out = Vec::new();
     let mut from = 0;
     while let Some(start) = config[from..].find("<volume ").map(|i| i + from) {
@@ -35,12 +35,12 @@ fn volumes(config: &str) -> Vec<Range<usize>> {
 }
 
 /// The value of the volume metadata `key` in a `<volume>` element's text.
-fn volume_value<'a>(volume: &'a str, key: &str) -> Option<&'a str> {
+pub(crate) fn volume_value<'a>(volume: &'a str, key: &str) -> Option<&'a str> {
     quoted_after(volume, &format!("key=\"{key}\" value=\""))
 }
 
 /// The text between `prefix` (which ends with a quote) and the next quote.
-fn quoted_after<'a>(text: &'a str, prefix: &str) -> Option<&'a str> {
+pub(crate) fn quoted_after<'a>(text: &'a str, prefix: &str) -> Option<&'a str> {
     let at = text.find(prefix)? + prefix.len();
     Some(&text[at..at + text[at..].find('"')?])
 }

@@ -162,7 +162,7 @@ fn prusa_project_with_a_replaced_mesh() {
 }
 
 #[test]
-fn prusa_object_with_several_volumes_is_refused() {
+fn prusa_object_with_several_volumes_replaces_one_volume_and_moves_the_others_ranges() {
     let Some(prusa) = common::program("prusa-slicer") else {
         return;
     };
@@ -203,7 +203,29 @@ fn prusa_object_with_several_volumes_is_refused() {
         .replace_mesh(id, &primitives::cube(5.0))
         .unwrap_err();
     assert!(matches!(e, ThreeMfError::CannotReplace { .. }), "{e}");
-    assert!(package.parts_layout(id).is_err());
+    assert!(e.to_string().contains("say which one"), "{e}");
+    assert_eq!(package.parts_layout(id).unwrap(), PartsLayout::PrusaVolumes);
+    // One volume replaced: the modifier's six triangles follow the new part's twelve.
+    let modifier = package.slicer_parts(id).unwrap()[1].mesh.clone();
+    let small = primitives::cube(5.0);
+    package.replace_part_mesh(id, 0, &small).unwrap();
+    let back = threemf::read(&package.write().unwrap()).unwrap();
+    let parts = back.slicer_parts(id).unwrap();
+    assert_eq!(parts[0].mesh, small);
+    assert_eq!(parts[1].kind, PartKind::Modifier);
+    assert_eq!(parts[1].mesh, modifier);
+    assert_eq!(
+        package.slicer_parts(id).unwrap()[1].mesh,
+        modifier,
+        "before writing too"
+    );
+    let config =
+        std::str::from_utf8(back.entry("Metadata/Slic3r_PE_model.config").unwrap()).unwrap();
+    assert!(
+        config.contains("<volume firstid=\"0\" lastid=\"11\">")
+            && config.contains("<volume firstid=\"12\" lastid=\"17\">"),
+        "{config}"
+    );
 }
 
 const CT: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
@@ -578,6 +600,7 @@ fn a_prusa_object_written_as_parts_becomes_two_volumes() {
     assert_eq!(
         placed,
         PartsPlacement::PrusaVolumes {
+            first_volume: 0,
             triangles: vec![[0, 11], [12, 23]]
         }
     );

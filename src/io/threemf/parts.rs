@@ -44,12 +44,14 @@ use std::ops::Range;
 pub(crate) mod bambu;
 mod list;
 mod prusa;
+mod volumes;
 
 pub use list::{ObjectPart, PartKind};
 
 use bambu::BambuSeparation;
 pub(crate) use prusa::split_volumes;
 use prusa::{PrusaVolume, prusa_volume_ranges};
+pub(crate) use volumes::{VolumeEdit, mesh_text};
 
 /// How [`Package::replace_with_parts`] writes an object's parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,6 +99,9 @@ pub enum PartsPlacement {
     },
     /// The first and last triangle of each part's volume in the object's mesh.
     PrusaVolumes {
+        /// The index of the first part's volume among the object's volumes; the others
+        /// follow it.
+        first_volume: usize,
         /// One range per part.
         triangles: Vec<[usize; 2]>,
     },
@@ -122,8 +127,8 @@ pub(crate) struct NewObject {
 /// A part written as a PrusaSlicer volume: its name, first and last triangle, extruder.
 #[derive(Clone, Debug)]
 pub(crate) struct Volume {
-    /// Its name.
-    pub name: String,
+    /// Its name; `None` keeps the one of the volume it was made from.
+    pub name: Option<String>,
     /// Its first triangle in the object's mesh.
     pub first: usize,
     /// Its last triangle.
@@ -137,8 +142,9 @@ pub(crate) struct Volume {
 pub(crate) enum Separation {
     /// New mesh objects, placed by the object's components.
     Components(Vec<NewObject>),
-    /// Volumes of the object's joined mesh (kept in `replaced`).
-    PrusaVolumes(Vec<Volume>),
+    /// A volume of a PrusaSlicer object replaced by volumes (the object's joined mesh kept in
+    /// `replaced`).
+    PrusaVolumes(VolumeEdit),
     /// OrcaSlicer / Bambu Studio parts beside the base (whose mesh is kept in `replaced`).
     BambuParts(BambuSeparation),
 }
@@ -150,7 +156,8 @@ impl Package {
     ///
     /// # Errors
     /// [`ThreeMfError::CannotReplace`] when there is no such object, when its geometry lives in
-    /// components, or when it is a PrusaSlicer object without exactly one volume.
+    /// components without OrcaSlicer / Bambu Studio parts, or when it is a PrusaSlicer object
+    /// whose volumes do not cover its triangles in order.
     pub fn parts_layout(&self, object_id: u32) -> Result<PartsLayout, ThreeMfError> {
         let cannot = |reason: String| ThreeMfError::CannotReplace {
             object: object_id,
@@ -166,13 +173,11 @@ impl Package {
         let Some(config) = self.entry(PRUSA_CONFIG) else {
             return Ok(PartsLayout::Components);
         };
-        match super::project::prusa_volumes(config, object_id)? {
-            1 => Ok(PartsLayout::PrusaVolumes),
-            0 => Err(cannot(format!("{PRUSA_CONFIG} lists no volume of it"))),
-            n => Err(cannot(format!(
-                "its PrusaSlicer object has {n} volumes; which new triangle is whose is unknown"
-            ))),
-        }
+        let Content::Mesh(mesh, _) = &def.content else {
+            return Err(cannot("its geometry lives in components".into()));
+        };
+        volumes::volumes_of(config, object_id, mesh.triangles.len())?.map_err(cannot)?;
+        Ok(PartsLayout::PrusaVolumes)
     }
 
     /// Replaces the geometry of object `object_id` of the start part by `parts` (each given
@@ -193,8 +198,9 @@ impl Package {
 
     /// [`Package::replace_with_parts`] for the object's part `part` (an index into
     /// [`Package::slicer_parts`]): the first of `parts` replaces it, the others go beside it,
-    /// and every other part of the object stays as it was. Only an OrcaSlicer / Bambu Studio
-    /// object can have several parts here; every other object has one, part 0.
+    /// and every other part of the object stays as it was. An OrcaSlicer / Bambu Studio
+    /// object or a PrusaSlicer object of several volumes can have several parts here; any
+    /// other object has one, part 0.
     ///
     /// # Errors
     /// Those of [`Package::parts_layout`]; [`ThreeMfError::UnwritableMesh`] for a part that is
@@ -225,7 +231,7 @@ impl Package {
                  export the model as a project from the slicer first",
             ));
         }
-        if layout != PartsLayout::BambuParts && part != 0 {
+        if layout == PartsLayout::Components && part != 0 {
             return Err(cannot("it has one part, part 0"));
         }
         let setting = |k: usize| settings.get(k).copied().unwrap_or_default();
@@ -255,24 +261,20 @@ impl Package {
                 Ok(PartsPlacement::Components { ids })
             }
             PartsLayout::PrusaVolumes => {
-                let mut joined = Mesh::default();
-                let mut volumes = Vec::with_capacity(parts.len());
-                for (k, p) in parts.iter().enumerate() {
-                    let first = joined.triangles.len();
-                    joined.append(&p.mesh);
-                    volumes.push(Volume {
-                        name: p.name.clone().unwrap_or_else(|| format!("part {}", k + 1)),
-                        first,
-                        last: joined.triangles.len() - 1,
-                        extruder: setting(k).extruder,
-                    });
-                }
-                let triangles = volumes.iter().map(|v| [v.first, v.last]).collect();
-                self.replaced.insert(key.clone(), joined);
-                self.replaced_roots.insert(object_id, key);
-                self.separated
-                    .insert(object_id, Separation::PrusaVolumes(volumes));
-                Ok(PartsPlacement::PrusaVolumes { triangles })
+                let volume_settings = parts
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| {
+                        let name = p.name.clone().unwrap_or_else(|| format!("part {}", k + 1));
+                        (Some(name), setting(k).extruder)
+                    })
+                    .collect();
+                let meshes = parts.iter().map(|p| p.mesh.clone()).collect();
+                let triangles = self.edit_volumes(object_id, part, meshes, volume_settings)?;
+                Ok(PartsPlacement::PrusaVolumes {
+                    first_volume: part,
+                    triangles,
+                })
             }
             PartsLayout::BambuParts => self.add_bambu_parts(object_id, part, parts, settings),
         }
@@ -300,16 +302,24 @@ impl Package {
         taken.max(made) + 1
     }
 
+    /// The volumes PrusaSlicer's config gives object `id` (none without the config), as
+    /// they will be written: after the edit of its volumes, if there is one.
+    pub(crate) fn prusa_volumes(&self, id: u32) -> Vec<PrusaVolume> {
+        match (self.separated.get(&id), self.entry(PRUSA_CONFIG)) {
+            (Some(Separation::PrusaVolumes(edit)), _) => edit.volumes_after(),
+            (_, Some(config)) => prusa_volume_ranges(config, id).unwrap_or_default(),
+            _ => Vec::new(),
+        }
+    }
+
     /// Object `id` of the start part as the parts a slicer sees: each mesh object under it,
     /// or, for a mesh object that PrusaSlicer's config splits into several volumes, each
     /// volume's triangles. Each is in the object's frame and the start part's unit, with its
     /// own name and (for mesh objects) id. `None` if there is no such object.
     pub fn object_parts(&self, id: u32) -> Option<Vec<Object>> {
         let parts = flatten::object_parts(self, id)?;
-        let volumes = match (&parts[..], self.entry(PRUSA_CONFIG)) {
-            ([one], Some(config)) if one.id == Some(id) => {
-                prusa_volume_ranges(config, id).unwrap_or_default()
-            }
+        let volumes = match &parts[..] {
+            [one] if one.id == Some(id) => self.prusa_volumes(id),
             _ => Vec::new(),
         };
         if volumes.len() < 2 {
@@ -366,8 +376,8 @@ pub(crate) fn indent_at(text: &str, at: usize) -> &str {
 /// What the `<metadata>` children of a part's settings become (PrusaSlicer's `<volume>`,
 /// Bambu Studio's `<part>`).
 pub(crate) struct Settings<'a> {
-    /// The part's name (metadata `name`).
-    pub name: &'a str,
+    /// The part's name (metadata `name`), or `None` to keep the one it has.
+    pub name: Option<&'a str>,
     /// Its extruder (metadata `extruder`), when set.
     pub extruder: Option<NonZeroU32>,
     /// Whether the settings are a copy for a new part: the `source_*` metadata, which tie a
@@ -382,7 +392,10 @@ pub(crate) struct Settings<'a> {
 /// metadata set to the part's name and its `extruder` metadata to the part's extruder when it
 /// has one (each added when missing), and the `source_*` metadata dropped from a copy.
 pub(crate) fn settings_body(body: &str, settings: &Settings, indent: &str) -> String {
-    let mut wanted: Vec<(&str, String)> = vec![("name", xml::escape(settings.name))];
+    let mut wanted: Vec<(&str, String)> = Vec::new();
+    if let Some(name) = settings.name {
+        wanted.push(("name", xml::escape(name)));
+    }
     if let Some(e) = settings.extruder {
         wanted.push(("extruder", e.to_string()));
     }

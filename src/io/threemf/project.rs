@@ -10,8 +10,9 @@
 //!
 //! Slicer metadata that counts the replaced mesh's triangles is updated:
 //! - PrusaSlicer, `Metadata/Slic3r_PE_model.config`: `<object id>` → `<volume firstid lastid>`
-//!   ranges into the object's triangles. An object with one volume gets `0..n-1`; an object
-//!   with several volumes is refused (which new triangle belongs to which volume is unknown).
+//!   ranges into the object's triangles. An object with one volume gets `0..n-1`; in an
+//!   object of several volumes one volume is replaced and the others keep their triangles'
+//!   text, each range moved to where its triangles now are (`parts::volumes`).
 //! - OrcaSlicer / Bambu Studio, `Metadata/model_settings.config`: the object's
 //!   `<metadata face_count>` and its part's `<mesh_stat face_count>`.
 //!
@@ -22,7 +23,7 @@
 use super::flatten;
 use super::model::Content;
 use super::parts::bambu::{self, BAMBU_CONFIG};
-use super::parts::{NewObject, Separation, Volume, components_edits, split_volumes};
+use super::parts::{NewObject, Separation, Volume, components_edits, mesh_text, split_volumes};
 use super::stamp;
 use super::writer::{self, entry_options};
 use super::xml;
@@ -45,15 +46,18 @@ impl Package {
     ///
     /// # Errors
     /// [`ThreeMfError::CannotReplace`] when the object does not exist, holds no mesh or more
-    /// than one, sits under a singular transform, or is a PrusaSlicer object of several volumes;
+    /// than one, sits under a singular transform, or is a PrusaSlicer object of several
+    /// volumes (see [`Package::replace_part_mesh`]);
     /// [`ThreeMfError::UnwritableMesh`] when `mesh` is not a valid 3MF mesh.
     pub fn replace_mesh(&mut self, object_id: u32, mesh: &Mesh) -> Result<(), ThreeMfError> {
         self.replace_leaf(object_id, None, mesh)
     }
 
     /// [`Package::replace_mesh`] for part `part` (an index into [`Package::slicer_parts`]) of
-    /// an object made of several mesh objects (an OrcaSlicer / Bambu Studio object of several
-    /// parts): that part's mesh object is replaced, every other part stays as it was.
+    /// an object made of parts: an OrcaSlicer / Bambu Studio object of several mesh objects
+    /// (that part's mesh object is replaced), or a PrusaSlicer object of several volumes (that
+    /// volume's triangles are replaced, and every volume's triangle range in
+    /// `Metadata/Slic3r_PE_model.config` follows). Every other part stays as it was.
     ///
     /// # Errors
     /// Those of [`Package::replace_mesh`], and [`ThreeMfError::CannotReplace`] when there is
@@ -112,9 +116,13 @@ impl Package {
         {
             let volumes = prusa_volumes(config, key.1)?;
             if volumes > 1 {
-                return Err(cannot(format!(
-                    "its PrusaSlicer object has {volumes} volumes; which new triangle is whose is unknown"
-                )));
+                let Some(k) = part else {
+                    return Err(cannot(format!(
+                        "its PrusaSlicer object has {volumes} volumes; say which one is replaced"
+                    )));
+                };
+                self.edit_volumes(object_id, k, vec![mesh.clone()], vec![(None, None)])?;
+                return Ok(());
             }
         }
         let inverse = to_frame.inverse();
@@ -199,17 +207,25 @@ impl Package {
             let mut edits: Vec<(std::ops::Range<usize>, Vec<u8>)> = meshes
                 .iter()
                 .filter_map(|&(id, mesh)| match &model.object(id)?.content {
-                    Content::Mesh(_, span) => {
+                    Content::Mesh(old, span) => {
+                        if part == self.start
+                            && let Some(Separation::PrusaVolumes(edit)) = self.separated.get(&id)
+                        {
+                            return Some(
+                                mesh_text(part, text, span.clone(), old, edit)
+                                    .map(|m| (span.clone(), m)),
+                            );
+                        }
                         let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
                         let indent: String = text[line_start..span.start]
                             .chars()
                             .take_while(|c| c.is_whitespace())
                             .collect();
-                        Some((span.clone(), writer::mesh_xml(mesh, 1.0, &indent)))
+                        Some(Ok((span.clone(), writer::mesh_xml(mesh, 1.0, &indent))))
                     }
                     Content::Components(_) => None,
                 })
-                .collect();
+                .collect::<Result<_, _>>()?;
             if part == self.start {
                 for &(id, parts) in &components {
                     if let Some(def) = model.object(id) {
@@ -274,11 +290,11 @@ impl Package {
                     None => Vec::new(),
                 }
             })?;
-            let volumes: Vec<(u32, &[Volume])> = self
+            let volumes: Vec<(u32, Vec<Vec<Volume>>)> = self
                 .separated
                 .iter()
                 .filter_map(|(&id, s)| match s {
-                    Separation::PrusaVolumes(v) => Some((id, v.as_slice())),
+                    Separation::PrusaVolumes(edit) => Some((id, edit.plan())),
                     _ => None,
                 })
                 .collect();

@@ -31,7 +31,7 @@ use crate::mesh::Mesh;
 use std::fmt::Write as _;
 use std::io::Write as _;
 
-mod mesh;
+pub(crate) mod mesh;
 
 /// The namespace of tabby's own metadata names.
 pub const METADATA_NAMESPACE: &str = "urn:tabby:3mf:2026";

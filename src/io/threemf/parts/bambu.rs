@@ -450,7 +450,7 @@ pub(crate) fn config_with_parts(
     for (k, p) in s.parts.iter().enumerate() {
         let tag = set_attribute(&open_tag, "id", &p.id.to_string()).unwrap_or(open_tag.clone());
         let settings = Settings {
-            name: &p.name,
+            name: Some(&p.name),
             extruder: p.extruder,
             copy: p.mesh.is_some(),
             type_attribute: "",

@@ -15,10 +15,8 @@
 //! Each part's mesh is in the object's own frame and the start part's unit.
 
 use super::bambu::{self, BAMBU_CONFIG};
-use super::prusa::prusa_volume_ranges;
 use crate::io::threemf::Package;
 use crate::io::threemf::model::Content;
-use crate::io::threemf::project::PRUSA_CONFIG;
 use crate::mesh::Mesh;
 
 /// What a part is to the slicer.
@@ -100,9 +98,9 @@ impl Package {
             }
             _ => Vec::new(),
         };
-        let prusa = match (&def.content, self.entry(PRUSA_CONFIG)) {
-            (Content::Mesh(..), Some(config)) if parts.len() > 1 => prusa_volume_ranges(config, id)
-                .unwrap_or_default()
+        let prusa: Vec<Option<String>> = match &def.content {
+            Content::Mesh(..) if parts.len() > 1 => self
+                .prusa_volumes(id)
                 .into_iter()
                 .map(|v| v.volume_type)
                 .collect(),

@@ -9,58 +9,61 @@ use crate::io::threemf::xml;
 use quick_xml::events::Event;
 use std::ops::Range;
 
-/// PrusaSlicer's model config with the one `<volume>` of each object in `objects` (its id
-/// and its parts' names, first and last triangles) made into one volume per part.
+/// PrusaSlicer's model config with the volumes of each object in `objects` rewritten: its
+/// id, and for each of its `<volume>` elements in turn the volumes it becomes (their names,
+/// first and last triangles, extruders). A volume element past the plan stays as it was.
 pub(crate) fn split_volumes(
     config: &[u8],
-    objects: &[(u32, &[Volume])],
+    objects: &[(u32, Vec<Vec<Volume>>)],
 ) -> Result<Vec<u8>, ThreeMfError> {
     let xt = xml::utf8(PRUSA_CONFIG, config)?;
     let text = xt.text;
     let mut reader = xml::reader(text);
-    let mut object: Option<u32> = None;
+    // The object being read, its plan, and how many of its volumes came before.
+    let mut object: Option<(&[Vec<Volume>], usize)> = None;
     let mut depth = 0usize;
-    // The volume being read: its object, where it starts, and its depth.
-    let mut open: Option<(u32, usize, usize)> = None;
+    // The volume being read: what it becomes, where it starts, and its depth.
+    let mut open: Option<(&[Volume], usize, usize)> = None;
     let mut edits: Vec<(Range<usize>, String)> = Vec::new();
     loop {
         let (event, before, after) = xml::spanned_event(&mut reader, PRUSA_CONFIG, text)?;
         let local = |e: &quick_xml::events::BytesStart| e.local_name().as_ref().to_owned();
-        let id_of = |e: &quick_xml::events::BytesStart| {
-            e.attributes()
+        let planned = |e: &quick_xml::events::BytesStart| {
+            let id = e
+                .attributes()
                 .flatten()
                 .find(|a| a.key.as_ref() == "id")
-                .and_then(|a| a.value.trim().parse::<u32>().ok())
+                .and_then(|a| a.value.trim().parse::<u32>().ok())?;
+            objects
+                .iter()
+                .find(|(o, _)| *o == id)
+                .map(|(_, plan)| (plan.as_slice(), 0))
         };
         match event {
             Event::Start(ref e) => {
                 depth += 1;
                 if local(e) == "object" {
-                    object = id_of(e);
+                    object = planned(e);
                 } else if local(e) == "volume"
-                    && let Some(id) = object
                     && open.is_none()
-                    && objects.iter().any(|(o, _)| *o == id)
+                    && let Some(parts) = next_volume(&mut object)
                 {
-                    open = Some((id, before, depth));
+                    open = Some((parts, before, depth));
                 }
             }
             Event::Empty(ref e) => {
                 if local(e) == "volume"
-                    && let Some(id) = object
                     && open.is_none()
-                    && let Some((_, parts)) = objects.iter().find(|(o, _)| *o == id)
+                    && let Some(parts) = next_volume(&mut object)
                 {
                     edits.push((before..after, volumes_text(text, before..after, parts)));
                 }
             }
             Event::End(ref e) => {
-                if let Some((id, start, d)) = open
+                if let Some((parts, start, d)) = open
                     && d == depth
                 {
-                    if let Some((_, parts)) = objects.iter().find(|(o, _)| *o == id) {
-                        edits.push((start..after, volumes_text(text, start..after, parts)));
-                    }
+                    edits.push((start..after, volumes_text(text, start..after, parts)));
                     open = None;
                 }
                 if e.local_name().as_ref() == "object" {
@@ -73,6 +76,14 @@ pub(crate) fn split_volumes(
         }
     }
     Ok(xml::splice(config, &xt, edits))
+}
+
+/// What the next volume of the object being read (its plan, and how many of its volumes came
+/// before) becomes, if the plan says.
+fn next_volume<'p>(object: &mut Option<(&'p [Vec<Volume>], usize)>) -> Option<&'p [Volume]> {
+    let (plan, seen) = object.as_mut()?;
+    *seen += 1;
+    plan.get(*seen - 1).map(Vec::as_slice)
 }
 
 /// A volume of a PrusaSlicer object, as its config gives it.
@@ -174,7 +185,7 @@ fn volumes_text(text: &str, range: Range<usize>, parts: &[Volume]) -> String {
             }
         }
         let settings = Settings {
-            name: &part.name,
+            name: part.name.as_deref(),
             extruder: part.extruder,
             copy: k > 0,
             type_attribute: "type=\"volume\" ",
@@ -192,7 +203,7 @@ mod tests {
 
     fn volume(name: &str, first: usize, last: usize) -> Volume {
         Volume {
-            name: name.to_owned(),
+            name: Some(name.to_owned()),
             first,
             last,
             extruder: None,
@@ -206,7 +217,7 @@ mod tests {
                       <metadata type=\"volume\" key=\"source_file\" value=\"cube.stl\"/>\n  \
                       </volume>\n </object>\n</config>\n";
         let parts = [volume("cube base", 0, 9), volume("cube texture", 10, 19)];
-        let out = split_volumes(config.as_bytes(), &[(1, &parts)]).unwrap();
+        let out = split_volumes(config.as_bytes(), &[(1, vec![parts.to_vec()])]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert_eq!(
             out,
@@ -224,7 +235,7 @@ mod tests {
         let config = "<config><object id=\"2\"><volume firstid=\"0\" lastid=\"3\">\
                       <mesh edges_fixed=\"0\"/></volume></object></config>";
         let parts = [volume("a", 0, 1), volume("b", 2, 3)];
-        let out = split_volumes(config.as_bytes(), &[(2, &parts)]).unwrap();
+        let out = split_volumes(config.as_bytes(), &[(2, vec![parts.to_vec()])]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert!(out.contains("<volume firstid=\"2\" lastid=\"3\">\n <metadata type=\"volume\" key=\"name\" value=\"b\"/><mesh"), "{out}");
         assert_eq!(out.matches("<volume ").count(), 2);
@@ -238,7 +249,7 @@ mod tests {
                       </volume>\n </object>\n</config>\n";
         let mut parts = [volume("base", 0, 9), volume("texture", 10, 19)];
         parts[1].extruder = NonZeroU32::new(2);
-        let out = split_volumes(config.as_bytes(), &[(1, &parts)]).unwrap();
+        let out = split_volumes(config.as_bytes(), &[(1, vec![parts.to_vec()])]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert_eq!(
             out,
@@ -257,7 +268,7 @@ mod tests {
         let config = "<config>\n <object id=\"4\">\n  <volume firstid=\"0\" lastid=\"3\"/>\n </object>\n</config>";
         let mut parts = [volume("a", 0, 1), volume("b", 2, 3)];
         parts[1].extruder = NonZeroU32::new(5);
-        let out = split_volumes(config.as_bytes(), &[(4, &parts)]).unwrap();
+        let out = split_volumes(config.as_bytes(), &[(4, vec![parts.to_vec()])]).unwrap();
         let out = String::from_utf8(out).unwrap();
         assert_eq!(
             out,

@@ -83,35 +83,47 @@ fn format_task(mesh: &Mesh, scale: f64, ind: &[u8], task: Task) -> Vec<u8> {
         Task::Vertices(i) => {
             let chunk = &mesh.positions[i * CHUNK..((i + 1) * CHUNK).min(mesh.positions.len())];
             let mut out = Vec::with_capacity(chunk.len() * (ind.len() + 64));
-            let mut floats = zmij::Buffer::new();
-            for p in chunk {
-                out.extend_from_slice(ind);
-                out.extend_from_slice(b"  <vertex x=\"");
-                push_f64(&mut out, &mut floats, p.x * scale);
-                out.extend_from_slice(b"\" y=\"");
-                push_f64(&mut out, &mut floats, p.y * scale);
-                out.extend_from_slice(b"\" z=\"");
-                push_f64(&mut out, &mut floats, p.z * scale);
-                out.extend_from_slice(b"\"/>\n");
-            }
+            push_vertices(&mut out, chunk, scale, ind);
             out
         }
         Task::Triangles(i) => {
             let chunk = &mesh.triangles[i * CHUNK..((i + 1) * CHUNK).min(mesh.triangles.len())];
             let mut out = Vec::with_capacity(chunk.len() * (ind.len() + 48));
-            let mut ints = itoa::Buffer::new();
-            for &[a, b, c] in chunk {
-                out.extend_from_slice(ind);
-                out.extend_from_slice(b"  <triangle v1=\"");
-                out.extend_from_slice(ints.format(a).as_bytes());
-                out.extend_from_slice(b"\" v2=\"");
-                out.extend_from_slice(ints.format(b).as_bytes());
-                out.extend_from_slice(b"\" v3=\"");
-                out.extend_from_slice(ints.format(c).as_bytes());
-                out.extend_from_slice(b"\"/>\n");
-            }
+            push_triangles(&mut out, chunk, 0, ind);
             out
         }
+    }
+}
+
+/// Appends one `<vertex>` line per position (multiplied by `scale`), each indented by `ind`
+/// and two spaces.
+pub fn push_vertices(out: &mut Vec<u8>, positions: &[crate::mesh::Vec3], scale: f64, ind: &[u8]) {
+    let mut floats = zmij::Buffer::new();
+    for p in positions {
+        out.extend_from_slice(ind);
+        out.extend_from_slice(b"  <vertex x=\"");
+        push_f64(out, &mut floats, p.x * scale);
+        out.extend_from_slice(b"\" y=\"");
+        push_f64(out, &mut floats, p.y * scale);
+        out.extend_from_slice(b"\" z=\"");
+        push_f64(out, &mut floats, p.z * scale);
+        out.extend_from_slice(b"\"/>\n");
+    }
+}
+
+/// Appends one `<triangle>` line per triangle, its indices raised by `offset`, each indented
+/// by `ind` and two spaces.
+pub fn push_triangles(out: &mut Vec<u8>, triangles: &[[u32; 3]], offset: u32, ind: &[u8]) {
+    let mut ints = itoa::Buffer::new();
+    for &[a, b, c] in triangles {
+        out.extend_from_slice(ind);
+        out.extend_from_slice(b"  <triangle v1=\"");
+        out.extend_from_slice(ints.format(a + offset).as_bytes());
+        out.extend_from_slice(b"\" v2=\"");
+        out.extend_from_slice(ints.format(b + offset).as_bytes());
+        out.extend_from_slice(b"\" v3=\"");
+        out.extend_from_slice(ints.format(c + offset).as_bytes());
+        out.extend_from_slice(b"\"/>\n");
     }
 }
 
