@@ -14,6 +14,7 @@ mod suite {
     mod apply_cli;
     mod apply_dropped;
     mod apply_patterns;
+    mod apply_points;
     mod apply_separate;
     mod check_vs_trimesh;
     mod cli;

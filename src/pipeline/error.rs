@@ -4,6 +4,8 @@ use crate::failure::{ErrorKind, ErrorRecord, Exit};
 use crate::hints::{HintsError, Location};
 use crate::io::ReadError;
 use crate::io::threemf::ThreeMfError;
+use crate::mesh::bvh::{ClosestPoint, closest_point_on_triangle};
+use crate::mesh::{Mesh, Vec3};
 use crate::param::ChartError;
 use crate::pattern::PatternError;
 use crate::region::RegionError;
@@ -45,6 +47,14 @@ pub enum PipelineError {
         /// The point in the hints.
         at: Location,
         /// What is wrong.
+        message: String,
+    },
+    /// A demonstrated or stroke point lies on the surface, but outside the texture's region.
+    #[error("{at}: {message}")]
+    OutsideRegion {
+        /// The point in the hints.
+        at: Location,
+        /// Where it landed, and how far from the region ([`outside_region`]).
         message: String,
     },
     /// The region cannot be selected.
@@ -171,7 +181,7 @@ impl PipelineError {
             PipelineError::Hints(_) => ErrorKind::Hints,
             PipelineError::Object { .. } => ErrorKind::Object,
             PipelineError::NotSolid { .. } => ErrorKind::NotSolid,
-            PipelineError::Point { .. } => ErrorKind::Point,
+            PipelineError::Point { .. } | PipelineError::OutsideRegion { .. } => ErrorKind::Point,
             PipelineError::Region { .. } => ErrorKind::Region,
             PipelineError::Chart { .. } => ErrorKind::Chart,
             PipelineError::Shape { .. } => ErrorKind::Shape,
@@ -206,6 +216,7 @@ impl PipelineError {
             PipelineError::Hints(e) => e.location(),
             PipelineError::Object { at, .. }
             | PipelineError::Point { at, .. }
+            | PipelineError::OutsideRegion { at, .. }
             | PipelineError::Region { at, .. }
             | PipelineError::Chart { at, .. }
             | PipelineError::Shape { at, .. }
@@ -227,6 +238,9 @@ impl PipelineError {
             PipelineError::Point { .. } => {
                 Some("put demonstrated points on (or just above) the surface to texture")
             }
+            PipelineError::OutsideRegion { .. } => Some(
+                "move the point onto the region (`tabby suggest --png` draws it), or choose a region that holds it",
+            ),
             PipelineError::Chart { .. } => Some(
                 "choose a smaller region, e.g. {\"within\": {\"center\": [...], \"radius\": r}}",
             ),
@@ -242,4 +256,81 @@ impl PipelineError {
             _ => None,
         }
     }
+}
+
+/// The error for `what` (e.g. "demonstrated unit 1") at `at`, which landed at `hit` on `mesh`
+/// outside `region` (its faces): where it landed in millimetres (`per_mm` model units to the
+/// millimetre), which way that surface faces, and how far it is from the region's nearest
+/// point. A surface facing away from the region's there is the far side of a wall (a point
+/// inside a thin wall lands on its nearer side); any other is beside the region.
+///
+/// Complexity: linear in the region's faces (it runs once, on the way out).
+pub fn outside_region(
+    at: Location,
+    what: &str,
+    mesh: &Mesh,
+    hit: &ClosestPoint,
+    region: &[u32],
+    per_mm: f64,
+) -> PipelineError {
+    let mm = |p: Vec3| {
+        let p = p / per_mm;
+        format!("[{:.1}, {:.1}, {:.1}] mm", p.x, p.y, p.z)
+    };
+    let normal = |f: u32| mesh.face_cross(f as usize).normalize_or_zero();
+    let nearest = region
+        .iter()
+        .map(|&f| {
+            let [a, b, c] = mesh.corners(f as usize);
+            (f, closest_point_on_triangle(hit.point, a, b, c).0)
+        })
+        .min_by(|x, y| {
+            let d = |q: Vec3| q.distance_squared(hit.point);
+            d(x.1).total_cmp(&d(y.1))
+        });
+    let facing = facing(normal(hit.face));
+    let message = match nearest {
+        None => format!(
+            "{what} lands at {} on a surface facing {facing}, and the region is empty",
+            mm(hit.point)
+        ),
+        Some((f, q)) => {
+            let gap = q.distance(hit.point) / per_mm;
+            if normal(hit.face).dot(normal(f)) < -0.5 {
+                format!(
+                    "{what} lands at {} on a surface facing {facing}, the other side of the wall \
+                     from the region: {gap:.1} mm through it from the region's nearest point {}, \
+                     so it is outside the region",
+                    mm(hit.point),
+                    mm(q)
+                )
+            } else {
+                format!(
+                    "{what} lands at {} on a surface facing {facing} beside the region, \
+                     {gap:.1} mm from the region's nearest point {}, so it is outside the region",
+                    mm(hit.point),
+                    mm(q)
+                )
+            }
+        }
+    };
+    PipelineError::OutsideRegion { at, message }
+}
+
+/// The axis direction nearest `n` (`+z`, `-x`, …), or "no direction" for a zero vector.
+fn facing(n: Vec3) -> &'static str {
+    let axes = [
+        (Vec3::X, "+x"),
+        (Vec3::NEG_X, "-x"),
+        (Vec3::Y, "+y"),
+        (Vec3::NEG_Y, "-y"),
+        (Vec3::Z, "+z"),
+        (Vec3::NEG_Z, "-z"),
+    ];
+    if n == Vec3::ZERO {
+        return "no direction";
+    }
+    axes.iter()
+        .max_by(|a, b| n.dot(a.0).total_cmp(&n.dot(b.0)))
+        .map_or("no direction", |a| a.1)
 }

@@ -153,7 +153,7 @@ pub fn same_part(
 }
 
 /// Refuses, before any work, a part of `target` that its package cannot write back alone (a
-/// PrusaSlicer object of several volumes).
+/// PrusaSlicer object whose volumes do not cover its triangles in order, say).
 pub fn check_writable(
     source: &Source,
     target: &Target,

@@ -19,6 +19,7 @@
 //! [`PipelineError`] at the hints value at fault: the shape, the space, a demonstrated point
 //! or stroke point, the region, the chart or the pattern.
 
+use super::error::outside_region;
 use super::report::{TextureReport, Timings, UnitReport};
 use super::session::{ChartCache, Reuse};
 use super::stage::TextureJob;
@@ -195,11 +196,20 @@ pub fn project(
         };
         let limit = options.max_offset_units * unit.size() * scale;
         if p.distance > limit {
+            let mm = |q: Vec3| {
+                let q = q / job.per_mm;
+                format!("[{:.1}, {:.1}, {:.1}] mm", q.x, q.y, q.z)
+            };
             return Err(PipelineError::Point {
                 at: job.at(TexturePointer::UnitAt(k)),
                 message: format!(
-                    "demonstrated unit {} is {:.3} from the surface, more than {} unit sizes ({:.3}); the nearest surface point is [{:.3}, {:.3}, {:.3}]",
-                    k, p.distance, options.max_offset_units, limit, p.point.x, p.point.y, p.point.z
+                    "demonstrated unit {k} at {} is {:.1} mm from the surface, more than {} unit \
+                     sizes ({:.1} mm); the nearest surface point is {}",
+                    mm(unit.object_point(d.at)),
+                    p.distance / job.per_mm,
+                    options.max_offset_units,
+                    limit / job.per_mm,
+                    mm(p.point)
                 ),
             });
         }
@@ -372,13 +382,10 @@ pub fn chart(
     let mut uv = Vec::with_capacity(points.len());
     for (k, p) in points.iter().enumerate() {
         let Some(entry) = index.entry(p.face) else {
-            return Err(PipelineError::Point {
-                at: job.at(TexturePointer::UnitAt(k)),
-                message: format!(
-                    "demonstrated unit {} lies on face {}, outside the region",
-                    k, p.face
-                ),
-            });
+            let at = job.at(TexturePointer::UnitAt(k));
+            let what = format!("demonstrated unit {k}");
+            let faces = &selected.faces;
+            return Err(outside_region(at, &what, mesh, p, faces, job.per_mm));
         };
         uv.push((entry, surface::uv_of(&chart, entry, p)));
     }
@@ -387,7 +394,8 @@ pub fn chart(
         Some(points) => {
             let points: Vec<Vec3> = points.iter().map(|&p| unit.object_point(p)).collect();
             let bvh = &selected.projected.bvh;
-            Some(stroke_uv(mesh, bvh, &chart, &index, &points, &|p| {
+            let on = (&selected.faces[..], job.per_mm);
+            Some(stroke_uv(mesh, bvh, &chart, &index, &points, on, &|p| {
                 job.at(p)
             })?)
         }
@@ -577,13 +585,15 @@ fn to_object_frame(
     Ok(inverse)
 }
 
-/// A stroke's points projected to the surface and mapped into the chart.
+/// A stroke's points projected to the surface and mapped into the chart (`region`: the
+/// region's faces and the model units per millimetre, for the error of a point outside it).
 fn stroke_uv(
     mesh: &Mesh,
     bvh: &Bvh,
     chart: &Chart,
     index: &ChartIndex,
     points: &[crate::mesh::Vec3],
+    region: (&[u32], f64),
     at: &dyn Fn(TexturePointer) -> Location,
 ) -> Result<Vec<glam::DVec2>, PipelineError> {
     let mut out = Vec::with_capacity(points.len());
@@ -592,13 +602,9 @@ fn stroke_uv(
             unreachable!("a validated solid has faces")
         };
         let Some(entry) = index.entry(c.face) else {
-            return Err(PipelineError::Point {
-                at: at(TexturePointer::StrokePoint(k)),
-                message: format!(
-                    "stroke point {} lies on face {}, outside the region",
-                    k, c.face
-                ),
-            });
+            let what = format!("stroke point {k}");
+            let here = at(TexturePointer::StrokePoint(k));
+            return Err(outside_region(here, &what, mesh, &c, region.0, region.1));
         };
         out.push(surface::uv_of(chart, entry, &c));
     }

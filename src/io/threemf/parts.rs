@@ -9,8 +9,10 @@
 //!   store the parts of one object, and what core readers such as lib3mf see as one object.
 //! - **PrusaSlicer volumes**: in a PrusaSlicer project (a start part with
 //!   `Metadata/Slic3r_PE_model.config`) the object stays one mesh holding every part's
-//!   triangles in turn, and its one `<volume>` in the config becomes one `<volume>` per part
-//!   with its `firstid`/`lastid` and its `name`. The first keeps every other setting of the old
+//!   triangles in turn, and the `<volume>` replaced (its only one, or the one chosen of an
+//!   object of several, [`volumes`]) becomes one `<volume>` per part with its
+//!   `firstid`/`lastid` and its `name`; the object's other volumes keep their triangles and
+//!   settings, their ranges moved. The first keeps every other setting of the old
 //!   volume; the others copy them too (its matrix, type and extruder) except the `source_*`
 //!   entries, which tie a volume to the file it was loaded from. PrusaSlicer (2.5) reads a
 //!   components object as separate objects, each dropped to the bed on its own, so in its
