@@ -30,7 +30,9 @@
 //!    renames the report and, last, the 3MF into place, so a 3MF's presence means the job is
 //!    done. A failure writes only `OUT/NAME.error.json` (and removes an older output of that
 //!    name); the inputs move to `IN/failed/`. Done inputs move to `IN/done/`, stay, or are
-//!    deleted ([`DoneAction`]). A ledger of content hashes (`IN/.tabby-watch/ledger/`) makes a
+//!    deleted ([`DoneAction`]); the side files a sidecar names (SVG and PNG units, found in
+//!    `IN` beside it) go with them unless another sidecar in `IN` still names them
+//!    ([`sides`]). A ledger of content hashes (`IN/.tabby-watch/ledger/`) makes a
 //!    job whose output exists and whose inputs did not change a no-op.
 //! 7. **Trouble.** An environment failure (a full disk, no permission) puts the model back and
 //!    retries it after [`WatchOptions::retry_after`]. A crash mid-job leaves a claim that the
@@ -59,6 +61,7 @@ mod events;
 mod files;
 mod job;
 mod ledger;
+mod sides;
 mod status;
 
 pub use daemon::run;

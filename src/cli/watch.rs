@@ -42,7 +42,7 @@ pub struct WatchArgs {
     /// Memory cap of one job in MiB (address space); 0 for none.
     #[arg(long, value_name = "MIB", default_value_t = 8192)]
     memory_limit: u64,
-    /// What becomes of a done job's inputs.
+    /// What becomes of a done job's inputs (its model, its sidecar and the SVG or PNG units the sidecar names, unless another sidecar in IN names them too).
     #[arg(long, value_enum, default_value_t = Done::Move)]
     done: Done,
     /// Re-scan every SECONDS instead of using inotify (network shares). Default interval: 1.

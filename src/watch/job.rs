@@ -4,7 +4,8 @@
 //! The child writes into `OUT/.tabby-staging/CLAIM/`; on success the report and then the 3MF
 //! are renamed into `OUT` (one filesystem, so each rename is atomic) and the folder is synced.
 //! On failure `OUT/NAME.error.json` is written atomically, an older output of that name is
-//! removed, and the inputs move to `IN/failed/`. An environment failure (exit code 3, or our
+//! removed, and the inputs move to `IN/failed/`. The side files the sidecar names go with it
+//! ([`super::sides`]). An environment failure (exit code 3, or our
 //! own I/O error, such as an error file that a full disk refuses) puts the model back for a
 //! later retry instead. The child's stderr comes back through a pipe, so a full `OUT` cannot
 //! swallow what it says (`tests/suite/watch_full_disk.rs` runs all this on a full tmpfs).
@@ -14,7 +15,8 @@
 
 use super::claim::Claim;
 use super::ledger::{Inputs, Ledger};
-use super::{DoneAction, Folders, Runner, STAGING_DIR};
+use super::sides::{self, SideFate};
+use super::{DoneAction, FOLDER_HINTS, Folders, Runner, STAGING_DIR};
 use crate::failure::{ErrorKind, ErrorRecord, Exit};
 use crate::io::atomic;
 use serde_json::{Value, json};
@@ -524,15 +526,26 @@ fn finish_done(claim: Claim, hints: &HintsSource, ctx: &JobContext) {
         tracing::warn!(model = model_name, "finishing the inputs: {e}");
     }
     if let HintsSource::Sidecar(sidecar) = hints {
-        let result = match ctx.done {
-            DoneAction::Move => fs::rename(sidecar, done.join(file_name(sidecar))),
-            DoneAction::Keep => Ok(()),
-            DoneAction::Delete => fs::remove_file(sidecar),
+        let side_files = sides::named(sidecar);
+        let (result, fate) = match ctx.done {
+            DoneAction::Move => (
+                fs::rename(sidecar, done.join(file_name(sidecar))),
+                SideFate::MoveTo(&done),
+            ),
+            DoneAction::Keep => (Ok(()), SideFate::Keep),
+            DoneAction::Delete => (fs::remove_file(sidecar), SideFate::Delete),
         };
         if let Err(e) = result {
             tracing::warn!(sidecar = %sidecar.display(), "finishing the sidecar: {e}");
         }
+        finish_sides(ctx, &side_files, fate);
     }
+}
+
+/// Sends a finished job's side files after its sidecar ([`sides::finish`]).
+fn finish_sides(ctx: &JobContext, side_files: &[PathBuf], fate: SideFate) {
+    let input = &ctx.folders.input;
+    sides::finish(input, &input.join(FOLDER_HINTS), side_files, fate);
 }
 
 /// Writes the error file, removes an older output, moves the inputs to `IN/failed/`.
@@ -573,10 +586,12 @@ fn fail(
     if let Err(e) = claim.finish_move(&failed.join(&model_name)) {
         tracing::warn!(model = model_name, "moving to failed/: {e}");
     }
-    if let HintsSource::Sidecar(sidecar) = hints
-        && let Err(e) = fs::rename(sidecar, failed.join(file_name(sidecar)))
-    {
-        tracing::warn!(sidecar = %sidecar.display(), "moving to failed/: {e}");
+    if let HintsSource::Sidecar(sidecar) = hints {
+        let side_files = sides::named(sidecar);
+        if let Err(e) = fs::rename(sidecar, failed.join(file_name(sidecar))) {
+            tracing::warn!(sidecar = %sidecar.display(), "moving to failed/: {e}");
+        }
+        finish_sides(ctx, &side_files, SideFate::MoveTo(&failed));
     }
     Outcome::Failed(kind)
 }

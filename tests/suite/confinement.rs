@@ -447,3 +447,52 @@ fn the_daemon_status_lists_what_it_refuses() {
             .is_symlink()
     );
 }
+
+#[test]
+fn the_daemon_takes_side_files_from_in_and_moves_them_with_their_job() {
+    let folder = Folder::new();
+    let input = folder.input();
+    fs::create_dir(input.join("art")).expect("art");
+    fs::write(input.join("art/leaf.svg"), CIRCLE_SVG).expect("svg");
+    folder.hints("art/leaf.svg");
+    // Two more jobs share unit.svg; one fails (its sidecar asks for a second SVG that is not
+    // there), one is done.
+    let model = fs::read(folder.model()).expect("stl");
+    for name in ["one", "two"] {
+        fs::write(input.join(format!("{name}.stl")), &model).expect("stl");
+    }
+    fs::write(
+        input.join("one.tabby.json"),
+        svg_hints("unit.svg").to_string(),
+    )
+    .expect("hints");
+    let mut missing = svg_hints("unit.svg");
+    let mut second = missing["textures"][0].clone();
+    second["element"]["shape"]["svg"]["file"] = "gone.svg".into();
+    missing["textures"]
+        .as_array_mut()
+        .expect("textures")
+        .push(second);
+    fs::write(input.join("two.tabby.json"), missing.to_string()).expect("hints");
+
+    let out = run(watch(&input, &["--once"]));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "one job failed: {}",
+        stderr(&out)
+    );
+    assert!(input.join("out/tube.3mf").is_file() && input.join("out/one.3mf").is_file());
+    assert!(input.join("out/two.error.json").is_file());
+    // The tube's SVG went with it, under its own folder; unit.svg went with the last of the
+    // two jobs that named it, and nothing is left in IN.
+    assert!(input.join("done/art/leaf.svg").is_file());
+    assert!(!input.join("art/leaf.svg").exists());
+    let unit_went = [input.join("done/unit.svg"), input.join("failed/unit.svg")]
+        .iter()
+        .filter(|p| p.is_file())
+        .count();
+    assert_eq!(unit_went, 1, "{}", stderr(&out));
+    assert!(!input.join("unit.svg").exists());
+    assert!(input.join("failed/two.tabby.json").is_file());
+}
