@@ -145,7 +145,7 @@ fn a_point_far_from_the_surface_is_an_error_with_its_location() {
         err["error"]["message"]
             .as_str()
             .unwrap()
-            .contains("demonstrated unit 1 is"),
+            .contains("demonstrated unit 1 at [0.0, 60.0, 20.0] mm is 45.0 mm from the surface"),
         "{err}"
     );
     assert!(!dir.path().join("tube.textured.3mf").exists());
