@@ -32,7 +32,7 @@
 //!    name); the inputs move to `IN/failed/`. Done inputs move to `IN/done/`, stay, or are
 //!    deleted ([`DoneAction`]); the side files a sidecar names (SVG and PNG units, found in
 //!    `IN` beside it) go with them unless another sidecar in `IN` still names them
-//!    ([`sides`]). A ledger of content hashes (`IN/.tabby-watch/ledger/`) makes a
+//!    (`watch::sides`). A ledger of content hashes (`IN/.tabby-watch/ledger/`) makes a
 //!    job whose output exists and whose inputs did not change a no-op.
 //! 7. **Trouble.** An environment failure (a full disk, no permission) puts the model back and
 //!    retries it after [`WatchOptions::retry_after`]. A crash mid-job leaves a claim that the

@@ -54,7 +54,7 @@ pub enum PipelineError {
     OutsideRegion {
         /// The point in the hints.
         at: Location,
-        /// Where it landed, and how far from the region ([`outside_region`]).
+        /// Where it landed, which way that surface faces, and how far from the region.
         message: String,
     },
     /// The region cannot be selected.

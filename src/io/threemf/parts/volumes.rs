@@ -264,13 +264,16 @@ fn renumbered(triangles: &[[u32; 3]], vertices: usize) -> (Vec<u32>, Vec<[u32; 3
     (used, triangles)
 }
 
+/// Byte ranges of elements in a part's text, in order.
+type Spans = Vec<Range<usize>>;
+
 /// The byte ranges, in `text`, of the `<vertex>` and `<triangle>` elements of the `<mesh>`
 /// element at `span`.
 fn element_ranges(
     part: &str,
     text: &str,
     span: Range<usize>,
-) -> Result<(Vec<Range<usize>>, Vec<Range<usize>>), ThreeMfError> {
+) -> Result<(Spans, Spans), ThreeMfError> {
     let element = &text[span.clone()];
     let mut reader = xml::reader(element);
     let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
