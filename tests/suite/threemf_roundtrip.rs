@@ -211,7 +211,13 @@ fn prusa_object_with_several_volumes_replaces_one_volume_and_moves_the_others_ra
     package.replace_part_mesh(id, 0, &small).unwrap();
     let back = threemf::read(&package.write().unwrap()).unwrap();
     let parts = back.slicer_parts(id).unwrap();
-    assert_eq!(parts[0].mesh, small);
+    // A volume's vertices are numbered as its triangles first use them.
+    let corners = |m: &Mesh| {
+        (0..m.triangles.len())
+            .map(|t| m.corners(t))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(corners(&parts[0].mesh), corners(&small));
     assert_eq!(parts[1].kind, PartKind::Modifier);
     assert_eq!(parts[1].mesh, modifier);
     assert_eq!(
