@@ -14,6 +14,7 @@ mod suite {
     mod apply_cli;
     mod apply_dropped;
     mod apply_patterns;
+    mod apply_points;
     mod apply_separate;
     mod check_vs_trimesh;
     mod cli;
@@ -40,6 +41,7 @@ mod suite {
     mod slicer_bambu;
     mod slicer_extruder;
     mod slicer_project;
+    mod slicer_prusa_parts;
     mod suggest_cli;
     mod texture_extrude;
     mod texture_fidelity;
