@@ -5,10 +5,11 @@
 //! 0.6 mm deep, at the default tolerance of 0.02 mm (or the one given).
 //!
 //! Prints the wall time, the peak resident memory of this process (`getrusage`), the triangle
-//! counts in and out, the units made and the per-stage timings of the report.
+//! counts in and out, the units made and the per-stage timings of the report; `--refine-only`
+//! leaves out the simplification (`RunOptions::height_simplify`), to measure what it saves.
 //!
 //! ```sh
-//! cargo run --release --features manifold-cpp --example height_bench [-- TOLERANCE_MM]
+//! cargo run --release --features manifold-cpp --example height_bench [-- TOLERANCE_MM] [--refine-only]
 //! ```
 
 use std::f64::consts::TAU;
@@ -23,7 +24,13 @@ const AROUND: u32 = 10;
 const UP: u32 = 4;
 
 fn main() {
-    let tolerance: f64 = match std::env::args().nth(1).map(|t| t.parse()) {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let simplify = !args.iter().any(|a| a == "--refine-only");
+    let tolerance: f64 = match args
+        .iter()
+        .find(|a| !a.starts_with("--"))
+        .map(|t| t.parse())
+    {
         None => RunOptions::DEFAULT.height_tolerance_mm,
         Some(Ok(t)) if t > 0.0 => t,
         Some(_) => {
@@ -66,6 +73,7 @@ fn main() {
     std::fs::write(&hints_path, hints.to_string()).expect("write hints");
     let options = RunOptions {
         height_tolerance_mm: tolerance,
+        height_simplify: simplify,
         ..RunOptions::DEFAULT
     };
     let start = Instant::now();
@@ -89,7 +97,14 @@ fn main() {
     println!(
         "  image       dots.png 128 × 128, tiles {tile_width:.3} × {tile_height:.3} mm, depth 0.6 mm"
     );
-    println!("  tolerance   {tolerance} mm");
+    println!(
+        "  tolerance   {tolerance} mm, {}",
+        if simplify {
+            "refined and simplified"
+        } else {
+            "refined only"
+        }
+    );
     println!("  units       {units} ({dropped} dropped)");
     println!(
         "  time        {seconds:.3} s (region {:.3}, chart {:.3}, texture {:.3}, verify {:.3}, write {:.3})",

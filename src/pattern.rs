@@ -14,6 +14,10 @@
 //!   line, the pattern is a line, and the report says why.
 //! - `stroke`: units along the stroke by arc length, at the spacing `|a|` ([`stroke`]).
 //! - `scatter`: blue noise at the spacing `|a|`, deterministic from the seed ([`scatter`]).
+//! - `fill`: the tiles of an image over the whole region: the lattice of the shape's box (the
+//!   image's rectangle) from the first unit, turned by its rotation, or with one side from the
+//!   first unit to the second; every tile that overlaps the region is kept whatever `edge`
+//!   says (`fill`).
 //! - `auto`: a stroke → stroke; one unit → single; two → line; three → grid (or a line, as
 //!   above); four or more → single.
 //!
@@ -77,6 +81,7 @@
 mod choose;
 pub mod domain;
 mod error;
+mod fill;
 mod generator;
 mod keep;
 pub mod lattice;
@@ -228,6 +233,7 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         Pattern::Grid => lattice::line_or_grid(&cx, true)?,
         Pattern::Stroke => stroke::along(&cx, stroke.as_deref().unwrap_or_default())?,
         Pattern::Scatter => scatter::scatter(&cx)?,
+        Pattern::Fill => fill::tiles(&cx)?,
     };
     made.report.apply(&mut report);
     keep::finish(input, &domain, made.candidates, report)

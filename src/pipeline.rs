@@ -105,6 +105,12 @@ pub struct RunOptions<'a> {
     /// How far an image unit's surface may depart from the image's bilinear height, in
     /// millimetres ([`crate::texture::height`]). Default: 0.02.
     pub height_tolerance_mm: f64,
+    /// Whether an image unit's refined faces are collapsed back where the image allows
+    /// ([`crate::texture::height::HeightOptions::simplify`]). Default: true.
+    pub height_simplify: bool,
+    /// The width over which an image fill fades to zero height at its region's border, in
+    /// millimetres ([`crate::texture::height::FillOptions::fade`]). Default: 1.0.
+    pub fill_fade_mm: f64,
 }
 
 impl RunOptions<'_> {
@@ -118,6 +124,8 @@ impl RunOptions<'_> {
         allow_outside: false,
         limits: FileLimits::DEFAULT,
         height_tolerance_mm: 0.02,
+        height_simplify: true,
+        fill_fade_mm: 1.0,
     };
 }
 

@@ -109,6 +109,8 @@ pub enum Pattern {
     Stroke,
     /// A blue-noise fill at the demonstrated spacing.
     Scatter,
+    /// An image element tiled over the whole region ([`crate::texture::height`]'s fill).
+    Fill,
 }
 
 impl Vocabulary for Pattern {
@@ -119,6 +121,7 @@ impl Vocabulary for Pattern {
         (Pattern::Grid, "grid"),
         (Pattern::Stroke, "stroke"),
         (Pattern::Scatter, "scatter"),
+        (Pattern::Fill, "fill"),
     ];
 }
 

@@ -96,7 +96,7 @@ pub fn choose(input: &PatternInput, has_stroke: bool) -> Result<Choice, PatternE
         asked => asked,
     };
     let needed = match kind {
-        Pattern::Single => 1,
+        Pattern::Single | Pattern::Fill => 1,
         Pattern::Grid => 3,
         _ => 2,
     };

@@ -15,7 +15,8 @@ pub(super) fn finish(
     mut report: PatternReport,
 ) -> Result<Layout, PatternError> {
     let marks = mark_demonstrated(input, domain, &mut candidates, &mut report);
-    let whole = input.edge == Edge::Whole;
+    // A fill covers the region: its tiles at the border are clipped, whatever `edge` says.
+    let whole = input.edge == Edge::Whole && input.pattern != Pattern::Fill;
     let verdicts: Vec<(bool, bool)> = candidates
         .par_iter()
         .map(|c| {

@@ -127,6 +127,8 @@ impl Unit {
             .map_err(shape_error)?
             .map(Arc::new);
         let shape = match (&image, &texture.element.shape) {
+            // A fill's units are its tiles: the image's whole rectangle.
+            (Some(img), _) if texture.pattern == crate::vocab::Pattern::Fill => vec![img.tile()],
             (Some(img), shape::Shape::Image { file, .. }) => img
                 .outline(&job.side_files.folder.join(file))
                 .map_err(|e| shape_error(e.into()))?,

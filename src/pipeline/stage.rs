@@ -12,12 +12,13 @@ use crate::io::file::SideFiles;
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::ValidateOptions;
-use crate::texture::height::{self, HeightOptions};
+use crate::texture::height::{self, FillOptions, HeightOptions, ImageFill, ImageUnits};
 use crate::texture::hole::{self, HoleError, HoleOptions};
 use crate::texture::relief::{ReliefError, ReliefOptions, ReliefShape};
 use crate::texture::{self, Imprint, ImprintOptions, UvRegion};
 use crate::verify::VerifyOptions;
-use crate::vocab::Kind;
+use crate::vocab::{Kind, Pattern};
+use glam::DVec2;
 use std::time::Instant;
 
 /// One texture's inputs.
@@ -139,18 +140,25 @@ fn raise(
     let height_options = HeightOptions {
         depth: sign * element.depth,
         tolerance: options.height_tolerance_mm * job.per_mm,
+        simplify: options.height_simplify,
         ..HeightOptions::DEFAULT
     };
-    let (relief, dropped) = make_dropping(
-        &plan.placed,
-        &rule(job, plan),
-        |placed| match &plan.image {
-            Some(units) => height::relief(mesh, &region, placed, units, &height_options),
-            None => texture::relief(mesh, &region, placed, &relief_options),
-        },
-        |e| relief_unit(e).into_iter().collect(),
-    )
-    .map_err(|source| relief_error(source, job.index, &at))?;
+    let made = match (&plan.image, job.texture.pattern) {
+        (Some(units), Pattern::Fill) => {
+            image_fill(mesh, &region, plan, units, &height_options, job, options)
+                .map(|relief| (relief, Vec::new()))
+        }
+        _ => make_dropping(
+            &plan.placed,
+            &rule(job, plan),
+            |placed| match &plan.image {
+                Some(units) => height::relief(mesh, &region, placed, units, &height_options),
+                None => texture::relief(mesh, &region, placed, &relief_options),
+            },
+            |e| relief_unit(e).into_iter().collect(),
+        ),
+    };
+    let (relief, dropped) = made.map_err(|source| relief_error(source, job.index, &at))?;
     let mut report = plan.report.clone();
     report.footprints = merged_footprints(&relief.shapes);
     report.dropped = dropped::report(mesh, &plan.chart, &plan.report.units, dropped);
@@ -186,6 +194,38 @@ fn raise(
             mine: parts.footprint,
         }),
     })
+}
+
+/// An image fill ([`height::fill`]): the plan's tiles' lattice (the pattern's snapped steps
+/// from the first tile's centre) over the whole region, faded over
+/// [`RunOptions::fill_fade_mm`] at its border.
+fn image_fill(
+    mesh: &Mesh,
+    region: &UvRegion,
+    plan: &Plan,
+    units: &ImageUnits,
+    options: &HeightOptions,
+    job: &TextureJob,
+    run: &RunOptions,
+) -> Result<crate::texture::Relief, ReliefError> {
+    let steps = &plan.report.pattern.steps;
+    let (Some(first), [a, b]) = (units.frames.first(), steps.as_slice()) else {
+        return Err(ReliefError::from(height::HeightError::Option {
+            what: "tile lattice",
+            value: steps.len() as f64,
+        }));
+    };
+    let fill = ImageFill {
+        image: units.image.clone(),
+        origin: first.center,
+        steps: [DVec2::from_array(*a), DVec2::from_array(*b)],
+        period: units.period,
+    };
+    let fill_options = FillOptions {
+        fade: run.fill_fade_mm * job.per_mm,
+    };
+    let tiles = (0..units.frames.len() as u32).collect();
+    height::fill(mesh, region, &fill, tiles, options, &fill_options)
 }
 
 /// One footprint per set of units: a unit across a periodic chart's seam is imprinted as two

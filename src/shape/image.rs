@@ -359,6 +359,48 @@ impl HeightImage {
         top * (1.0 - fv) + bottom * fv
     }
 
+    /// The image's rectangle around its centre, counter-clockwise: a tile of a fill.
+    pub fn tile(&self) -> PolygonWithHoles {
+        let h = self.size / 2.0;
+        PolygonWithHoles {
+            outer: vec![
+                DVec2::new(-h.x, -h.y),
+                DVec2::new(h.x, -h.y),
+                DVec2::new(h.x, h.y),
+                DVec2::new(-h.x, h.y),
+            ],
+            holes: Vec::new(),
+        }
+    }
+
+    /// The height in `[0, 1]` at `p` (the unit's frame) of the image repeated without gaps
+    /// (a tile of a fill): bilinear between pixel centres, the pixels of the first column
+    /// and row following the last ones, so the tiles meet without a seam.
+    pub fn sample_tiled(&self, p: DVec2) -> f64 {
+        let s = self.pixel();
+        let u = (p.x + self.size.x / 2.0) / s.x - 0.5;
+        let v = (self.size.y / 2.0 - p.y) / s.y - 0.5;
+        if !(u.is_finite() && v.is_finite()) {
+            return 0.0;
+        }
+        let (c, r) = (
+            i64::from(self.pixels.columns.max(1)),
+            i64::from(self.pixels.rows.max(1)),
+        );
+        let (i, j) = (u.floor(), v.floor());
+        let (fu, fv) = (u - i, v - j);
+        // Whole periods of the image away from the first tile, within i64 range.
+        let wrap = |x: f64, n: i64| (x % n as f64) as i64;
+        let (i, j) = (wrap(i, c), wrap(j, r));
+        let at = |i: i64, j: i64| {
+            let (i, j) = (i.rem_euclid(c), j.rem_euclid(r));
+            self.pixels.heights[(j * c + i) as usize]
+        };
+        let top = at(i, j) * (1.0 - fu) + at(i + 1, j) * fu;
+        let bottom = at(i, j + 1) * (1.0 - fu) + at(i + 1, j + 1) * fu;
+        top * (1.0 - fv) + bottom * fv
+    }
+
     /// Whether pixel `(i, j)` belongs to the unit (never outside the image).
     fn masked(&self, i: i64, j: i64) -> bool {
         let (c, r) = (i64::from(self.pixels.columns), i64::from(self.pixels.rows));

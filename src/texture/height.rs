@@ -16,12 +16,17 @@
 //!    loop is split in the outside face too, at a vertex that stays on the surface (`H` is
 //!    zero all along the loop). No face whose sides are all shorter than a quarter pixel
 //!    ([`HeightOptions::min_edge_pixels`]) is split.
-//! 3. Every vertex of the patch off the boundary loops moves to `p + H(uv) · n(p)`; vertices
+//! 3. `simplify` (unless [`HeightOptions::simplify`] is off): edge collapses take back the
+//!    splits the image does not need (propagation paths, grading, nearly flat areas), each
+//!    kept only if every new face still passes step 2's test, is no worse a sliver than the
+//!    faces it replaces and does not flip; only vertices off the boundary loops whose faces
+//!    are all inside and on one input face move, so the border and the faces outside stay.
+//! 4. Every vertex of the patch off the boundary loops moves to `p + H(uv) · n(p)`; vertices
 //!    on a loop stay (`H = 0` there). The topology is the refined imprint's, so the result is
 //!    closed and oriented whenever the input is; a face outside the units is the imprint's
 //!    own or a half of one on its own plane, and faces no unit touches are the input's, byte
 //!    for byte.
-//! 4. The moved faces are tested for self-intersections, as a relief's are.
+//! 5. The moved faces are tested for self-intersections, as a relief's are.
 //!
 //! On a periodic chart a unit is evaluated at the copy of `p` nearest to it (shifted by whole
 //! periods), so the two sides of a seam get the same height.
@@ -42,10 +47,15 @@
 //! [`ReliefError`]: the imprint's, [`HeightError`] for bad options or a refinement that would
 //! exceed [`HeightOptions::max_faces`], [`ReliefError::SelfIntersection`].
 
+mod fill;
 mod refine;
+mod simplify;
+
+pub use fill::{FillOptions, ImageFill, fill};
+use refine::Refined;
 
 use super::extrude::{ExtrudeError, blend, region_normals};
-use super::imprint::{ImprintOptions, UvRegion, boundary_loops, imprint_rings};
+use super::imprint::{Imprint, ImprintOptions, UvRegion, boundary_loops, imprint_rings};
 use super::relief::nearest::Nearest;
 use super::relief::{Relief, ReliefError, ReliefShape, check_intersections};
 use super::union::union_shapes;
@@ -62,6 +72,46 @@ use thiserror::Error;
 /// more is split without testing.
 pub const MAX_SAMPLES_PER_SIDE: usize = 48;
 
+/// A height field over the chart, the surface the refinement and the simplification follow.
+pub(crate) trait Field: Sync {
+    /// `H(p)` in model units.
+    fn height(&self, p: DVec2) -> f64;
+    /// The smallest pixel side the field shows, in UV: the scale of its detail.
+    fn pixel(&self) -> f64;
+}
+
+/// Whether the face with corners at `uv`, heights `z` there, departs from `field` by more than
+/// `tolerance` between them, sampled on a barycentric lattice at most `spacing` apart: `None`
+/// when that would take more than [`MAX_SAMPLES_PER_SIDE`] samples along a side.
+fn departure(
+    field: &dyn Field,
+    uv: [DVec2; 3],
+    z: [f64; 3],
+    spacing: f64,
+    tolerance: f64,
+) -> Option<bool> {
+    let longest = (0..3)
+        .map(|k| uv[k].distance(uv[(k + 1) % 3]))
+        .fold(0.0, f64::max);
+    let n = (longest / spacing).ceil().max(2.0);
+    if !(n <= MAX_SAMPLES_PER_SIDE as f64) {
+        return None;
+    }
+    let n = n as usize;
+    for i in 0..=n {
+        for j in 0..=n - i {
+            let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
+            let c = 1.0 - a - b;
+            let p = uv[0] * a + uv[1] * b + uv[2] * c;
+            let linear = z[0] * a + z[1] * b + z[2] * c;
+            if (field.height(p) - linear).abs() > tolerance {
+                return Some(true);
+            }
+        }
+    }
+    Some(false)
+}
+
 /// How an image relief is made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeightOptions {
@@ -75,6 +125,9 @@ pub struct HeightOptions {
     pub min_edge_pixels: f64,
     /// The most faces the refined mesh may have. Default: 8 000 000.
     pub max_faces: usize,
+    /// Whether to collapse the refined faces back where the image is flat enough
+    /// (step 3 of the [module documentation](self)). Default: true.
+    pub simplify: bool,
     /// Whether to test the moved faces for self-intersections. Default: true.
     pub check_intersections: bool,
     /// How the imprint snaps. Default: [`ImprintOptions::DEFAULT`].
@@ -88,6 +141,7 @@ impl HeightOptions {
         tolerance: 0.02,
         min_edge_pixels: 0.25,
         max_faces: 8_000_000,
+        simplify: true,
         check_intersections: true,
         imprint: ImprintOptions::DEFAULT,
     };
@@ -238,9 +292,15 @@ impl<'a> HeightField<'a> {
             pixel,
         }
     }
+}
+
+impl Field for HeightField<'_> {
+    fn pixel(&self) -> f64 {
+        self.pixel
+    }
 
     /// `H(p)`: `depth` times the largest sample of the units around `p`.
-    pub fn height(&self, p: DVec2) -> f64 {
+    fn height(&self, p: DVec2) -> f64 {
         let mut best = 0.0f64;
         let mut look = |q: DVec2| {
             let c = (q - self.lo) / self.cell;
@@ -280,21 +340,7 @@ pub fn relief(
     units: &ImageUnits,
     options: &HeightOptions,
 ) -> Result<Relief, ReliefError> {
-    let positive = |what: &'static str, value: f64| {
-        if value.is_finite() && value > 0.0 {
-            Ok(())
-        } else {
-            Err(HeightError::Option { what, value })
-        }
-    };
-    if !options.depth.is_finite() {
-        return Err(ExtrudeError::NonFiniteDepth {
-            depth: options.depth,
-        }
-        .into());
-    }
-    positive("tolerance", options.tolerance)?;
-    positive("minimum edge", options.min_edge_pixels)?;
+    check_options(options)?;
     let union = union_shapes(placed)?;
     let rings = union
         .iter()
@@ -302,27 +348,8 @@ pub fn relief(
         .collect();
     let im = imprint_rings(mesh, region, rings, &options.imprint)?;
     let field = HeightField::new(units, placed, options.depth);
-    let normals = region_normals(&im);
-    let blends: Vec<Vec3> = (0..im.mesh.positions.len() as u32)
-        .map(|v| blend(&im, &normals, v))
-        .collect();
-    let refined = refine::refine(&im, blends, &field, options)?;
-    let base = Mesh::new(refined.positions.clone(), refined.triangles.clone());
-    let positions: Vec<Vec3> = (0..refined.positions.len())
-        .into_par_iter()
-        .map(|v| {
-            let p = refined.positions[v];
-            if refined.pinned[v] || refined.height[v] == 0.0 {
-                return Ok(p);
-            }
-            let n = refined.normal[v].normalize_or_zero();
-            if n == Vec3::ZERO {
-                return Err(ExtrudeError::NoNormal { vertex: v as u32 });
-            }
-            Ok(p + refined.height[v] * n)
-        })
-        .collect::<Result<_, _>>()?;
-    let out = Mesh::new(positions, refined.triangles.clone());
+    let refined = refined(&im, &field, options)?;
+    let (base, out) = displace(&refined)?;
     let nearest = Nearest::new(union.iter().map(|s| s.rings.as_slice()));
     let face_shape: Vec<u32> = (0..refined.triangles.len())
         .into_par_iter()
@@ -333,7 +360,7 @@ pub fn relief(
             _ => u32::MAX,
         })
         .collect();
-    let mut shapes: Vec<ReliefShape> = union
+    let shapes: Vec<ReliefShape> = union
         .iter()
         .map(|shape| {
             let mut units: Vec<u32> = shape.units.iter().map(|&u| placed[u].unit).collect();
@@ -350,15 +377,98 @@ pub fn relief(
             }
         })
         .collect();
-    super::relief::measure_patches(&mut shapes, &face_shape, &base, &out);
     let unit_of = |s: u32| -> u32 {
         union
             .get(s as usize)
             .and_then(|shape| shape.units.first())
             .map_or(0, |&u| placed[u].unit)
     };
+    finish(refined, (base, out), shapes, face_shape, &unit_of, options)
+}
+
+/// Checks the options every height relief takes.
+///
+/// # Errors
+/// [`HeightError::Option`], [`ExtrudeError::NonFiniteDepth`].
+fn check_options(options: &HeightOptions) -> Result<(), ReliefError> {
+    let positive = |what: &'static str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(HeightError::Option { what, value })
+        }
+    };
+    if !options.depth.is_finite() {
+        return Err(ExtrudeError::NonFiniteDepth {
+            depth: options.depth,
+        }
+        .into());
+    }
+    positive("tolerance", options.tolerance)?;
+    positive("minimum edge", options.min_edge_pixels)?;
+    Ok(())
+}
+
+/// Steps 2 and 3: the imprint's inside faces refined to follow `field`, then simplified.
+///
+/// # Errors
+/// [`HeightError::TooManyFaces`].
+fn refined(
+    im: &Imprint,
+    field: &dyn Field,
+    options: &HeightOptions,
+) -> Result<Refined, HeightError> {
+    let normals = region_normals(im);
+    let blends: Vec<Vec3> = (0..im.mesh.positions.len() as u32)
+        .map(|v| blend(im, &normals, v))
+        .collect();
+    let refined = refine::refine(im, blends, field, options)?;
+    Ok(if options.simplify {
+        simplify::simplify(refined, field, options.tolerance)
+    } else {
+        refined
+    })
+}
+
+/// Step 4: the refined mesh before (the base) and after its vertices move by their heights.
+///
+/// # Errors
+/// [`ExtrudeError::NoNormal`] for a vertex to move without a normal.
+fn displace(refined: &Refined) -> Result<(Mesh, Mesh), ReliefError> {
+    let base = Mesh::new(refined.positions.clone(), refined.triangles.clone());
+    let positions: Vec<Vec3> = (0..refined.positions.len())
+        .into_par_iter()
+        .map(|v| {
+            let p = refined.positions[v];
+            if refined.pinned[v] || refined.height[v] == 0.0 {
+                return Ok(p);
+            }
+            let n = refined.normal[v].normalize_or_zero();
+            if n == Vec3::ZERO {
+                return Err(ExtrudeError::NoNormal { vertex: v as u32 });
+            }
+            Ok(p + refined.height[v] * n)
+        })
+        .collect::<Result<_, ExtrudeError>>()?;
+    let out = Mesh::new(positions, refined.triangles.clone());
+    Ok((base, out))
+}
+
+/// Step 5 and the [`Relief`]: the patches measured, the moved faces tested.
+///
+/// # Errors
+/// [`ReliefError::SelfIntersection`].
+fn finish(
+    refined: Refined,
+    (base, out): (Mesh, Mesh),
+    mut shapes: Vec<ReliefShape>,
+    face_shape: Vec<u32>,
+    unit_of: &(impl Fn(u32) -> u32 + Sync),
+    options: &HeightOptions,
+) -> Result<Relief, ReliefError> {
+    super::relief::measure_patches(&mut shapes, &face_shape, &base, &out);
     if options.check_intersections {
-        check_intersections(&out, &face_shape, &unit_of)?;
+        check_intersections(&out, &face_shape, unit_of)?;
     }
     let loops = boundary_loops(&base, &Adjacency::new(&base), &refined.inside);
     Ok(Relief {

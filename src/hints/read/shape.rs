@@ -5,7 +5,7 @@ use super::{Reader, Result, child, present};
 use crate::hints::Texture;
 use crate::hints::{HintsError, MAX_RING_VERTICES, MAX_VERTICES};
 use crate::shape::{Shape, ring};
-use crate::vocab::{ImageOutline, Kind, Profile, Vocabulary};
+use crate::vocab::{ImageOutline, Kind, Pattern, Profile, Vocabulary};
 use glam::DVec2;
 use serde_json::Value;
 use std::path::PathBuf;
@@ -133,7 +133,36 @@ impl Reader<'_> {
 
     /// An image unit is raised or sunk by its gray levels: a hole or a profile is a conflict.
     pub(super) fn image_element(&self, t: &Texture, p: &str) -> Result<()> {
-        if let Shape::Image { .. } = t.element.shape {
+        let image = matches!(t.element.shape, Shape::Image { .. });
+        if t.pattern == Pattern::Fill && !image {
+            return Err(HintsError::Conflict {
+                at: self.at(&child(p, "pattern")),
+                reason: format!(
+                    "pattern \"{}\" tiles a height map over the region: it needs an \"image\" shape",
+                    Pattern::Fill
+                ),
+            });
+        }
+        if t.pattern == Pattern::Fill && t.count.is_some() {
+            return Err(HintsError::Conflict {
+                at: self.at(&child(p, "count")),
+                reason: format!(
+                    "pattern \"{}\" covers the whole region; remove \"count\"",
+                    Pattern::Fill
+                ),
+            });
+        }
+        if t.pattern == Pattern::Fill && t.demonstration.len() > 2 {
+            return Err(HintsError::Conflict {
+                at: self.at(&child(p, "demonstration")),
+                reason: format!(
+                    "pattern \"{}\" takes one demonstrated tile (its place) or two (also its size and angle), not {}",
+                    Pattern::Fill,
+                    t.demonstration.len()
+                ),
+            });
+        }
+        if image {
             let element = |key: &str| HintsError::Conflict {
                 at: self.at(&child(&child(p, "element"), key)),
                 reason: format!(

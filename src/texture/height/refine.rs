@@ -24,7 +24,7 @@
 //! The imprint is edge-manifold (every edge has at most two faces) and every inside face has
 //! its UV.
 
-use super::{HeightError, HeightField, HeightOptions, MAX_SAMPLES_PER_SIDE};
+use super::{Field, HeightError, HeightOptions, departure};
 use crate::mesh::Vec3;
 use crate::texture::imprint::Imprint;
 use glam::DVec2;
@@ -55,7 +55,7 @@ struct Refiner<'a> {
     out: Refined,
     /// The faces on each edge.
     edges: FxHashMap<(u32, u32), [u32; 2]>,
-    field: &'a HeightField<'a>,
+    field: &'a dyn Field,
     tolerance: f64,
     min_edge: f64,
     spacing: f64,
@@ -70,7 +70,7 @@ struct Refiner<'a> {
 pub(super) fn refine(
     im: &Imprint,
     normal: Vec<Vec3>,
-    field: &HeightField,
+    field: &dyn Field,
     options: &HeightOptions,
 ) -> Result<Refined, HeightError> {
     let nv = im.mesh.positions.len();
@@ -102,8 +102,8 @@ pub(super) fn refine(
             _ => 0.0,
         })
         .collect();
-    let pixel = if field.pixel.is_finite() {
-        field.pixel
+    let pixel = if field.pixel().is_finite() {
+        field.pixel()
     } else {
         1.0
     };
@@ -165,25 +165,9 @@ impl Refiner<'_> {
         if longest.is_nan() || longest <= self.min_edge {
             return false;
         }
-        let n = (longest / self.spacing).ceil().max(2.0);
-        if n > MAX_SAMPLES_PER_SIDE as f64 {
-            return true;
-        }
-        let n = n as usize;
         let t = self.out.triangles[f as usize];
         let z = t.map(|v| self.out.height[v as usize]);
-        for i in 0..=n {
-            for j in 0..=n - i {
-                let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
-                let c = 1.0 - a - b;
-                let p = uv[0] * a + uv[1] * b + uv[2] * c;
-                let linear = z[0] * a + z[1] * b + z[2] * c;
-                if (self.field.height(p) - linear).abs() > self.tolerance {
-                    return true;
-                }
-            }
-        }
-        false
+        departure(self.field, uv, z, self.spacing, self.tolerance).unwrap_or(true)
     }
 
     /// The length of edge `(a, b)` in 3D, with the edge as a tie-breaker.

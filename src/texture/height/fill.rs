@@ -1,0 +1,261 @@
+//! Image fills: one height map tiled over a whole region through its chart, faded to zero at
+//! the region's border.
+//!
+//! Notation: the tiles are the lattice `o + i·a + j·b` of the pattern (`fill`,
+//! [`crate::pattern`]): a tile's centre is a lattice point, the image's +X runs along `a` and
+//! its +Y along `b`, so the image at UV point `p` is read at
+//! `(s·width, r·height)` in its frame, where `p − o = s·a + r·b`. `d(p)` is the UV distance
+//! from `p` to the region's border, `w` the fade width.
+//!
+//! # Method
+//! 1. The region's faces are the patch: every face of the region is inside, its border (the
+//!    region's boundary loops) stays on the surface. No outline is imprinted.
+//! 2. The field is `H(p) = depth · f(d(p)/w) · I(p)` with `I` the image repeated without gaps
+//!    ([`HeightImage::sample_tiled`]: the bilinear interpolation wraps from the last pixel to
+//!    the first) and `f(t) = 3t² − 2t³` for `t < 1`, else 1: the height is zero on the border,
+//!    rises with a zero slope over the width `w` ([`FillOptions::fade`]) and is the image's
+//!    beyond it. So the border's vertices never move and the part stays one clean solid.
+//! 3. The patch is refined, simplified and displaced as an image unit's is (the
+//!    [height relief](super), steps 2–5).
+//!
+//! On a periodic chart (a cylinder's side) the pattern has snapped the lattice so that the
+//! period `T` is a whole number of tiles, `T = p·a + q·b`: then `I(p + T) = I(p)`, and the
+//! border distance is taken over the border's copies shifted by `−T`, 0 and `T`, so `H` is
+//! periodic and the two sides of the seam get the same height.
+//!
+//! # Complexity
+//! The border's segments are bucketed in a hashed grid of cell `w`; a distance query looks at
+//! one cell. Otherwise as the [height relief](super).
+//!
+//! # Errors
+//! [`ReliefError`]: the region's ([`super::super::imprint::ImprintError`]), the options'
+//! ([`super::HeightError`]), the refinement's and the self-intersection test's.
+
+use super::{Field, HeightOptions, check_options, displace, finish, refined};
+use crate::mesh::Mesh;
+use crate::mesh::adjacency::Adjacency;
+use crate::shape::image::HeightImage;
+use crate::texture::imprint::{UvRegion, boundary_loops, imprint_rings};
+use crate::texture::relief::{Relief, ReliefError, ReliefShape};
+use glam::{DMat2, DVec2};
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::sync::Arc;
+
+/// How a fill meets the region's border.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FillOptions {
+    /// The width over which the height rises from zero at the region's border to the image's
+    /// (model units). Default: 1.0 (millimetres in a 3MF).
+    pub fade: f64,
+}
+
+impl FillOptions {
+    /// The defaults, as documented on each field.
+    pub const DEFAULT: FillOptions = FillOptions { fade: 1.0 };
+}
+
+impl Default for FillOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// An image tiled over a region: the tile lattice in the chart.
+#[derive(Clone, Debug)]
+pub struct ImageFill {
+    /// The height map of one tile.
+    pub image: Arc<HeightImage>,
+    /// A tile's centre in UV.
+    pub origin: DVec2,
+    /// The lattice's steps `a` (along the image's +X) and `b` (along its +Y), in UV.
+    pub steps: [DVec2; 2],
+    /// The chart's period, if it is periodic.
+    pub period: Option<DVec2>,
+}
+
+/// The distance to the region's border, bucketed by cells of the fade width.
+struct BorderFade {
+    width: f64,
+    segments: Vec<[DVec2; 2]>,
+    cells: FxHashMap<(i64, i64), Vec<u32>>,
+}
+
+impl BorderFade {
+    /// The fade of `width` over the border `segments`, each also shifted by `±period`.
+    fn new(segments: &[[DVec2; 2]], period: Option<DVec2>, width: f64) -> BorderFade {
+        let shifts: Vec<DVec2> = match period {
+            Some(t) => vec![-t, DVec2::ZERO, t],
+            None => vec![DVec2::ZERO],
+        };
+        let all: Vec<[DVec2; 2]> = shifts
+            .iter()
+            .flat_map(|&d| segments.iter().map(move |s| [s[0] + d, s[1] + d]))
+            .collect();
+        let mut cells: FxHashMap<(i64, i64), Vec<u32>> = FxHashMap::default();
+        let cell = |x: f64| (x / width).floor() as i64;
+        for (k, s) in all.iter().enumerate() {
+            let (lo, hi) = (s[0].min(s[1]) - width, s[0].max(s[1]) + width);
+            for i in cell(lo.x)..=cell(hi.x) {
+                for j in cell(lo.y)..=cell(hi.y) {
+                    cells.entry((i, j)).or_default().push(k as u32);
+                }
+            }
+        }
+        BorderFade {
+            width,
+            segments: all,
+            cells,
+        }
+    }
+
+    /// `f(d(p)/w)`: 0 on the border, 1 at the width and beyond.
+    fn fade(&self, p: DVec2) -> f64 {
+        let key = (
+            (p.x / self.width).floor() as i64,
+            (p.y / self.width).floor() as i64,
+        );
+        let Some(list) = self.cells.get(&key) else {
+            return 1.0;
+        };
+        let d = list
+            .iter()
+            .map(|&k| {
+                let [a, b] = self.segments[k as usize];
+                let ab = b - a;
+                let t = if ab.length_squared() > 0.0 {
+                    ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                p.distance(a + t * ab)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let t = (d / self.width).min(1.0);
+        t * t * (3.0 - 2.0 * t)
+    }
+}
+
+/// The fill's height field; see the module docs.
+struct FillField<'a> {
+    image: &'a HeightImage,
+    depth: f64,
+    origin: DVec2,
+    /// Maps `p − o` to the lattice coordinates `(s, r)`.
+    to_lattice: DMat2,
+    pixel: f64,
+    fade: Option<BorderFade>,
+}
+
+impl Field for FillField<'_> {
+    fn height(&self, p: DVec2) -> f64 {
+        let fade = self.fade.as_ref().map_or(1.0, |f| f.fade(p));
+        if fade == 0.0 {
+            return 0.0;
+        }
+        let local = self.to_lattice * (p - self.origin) * self.image.size;
+        self.depth * fade * self.image.sample_tiled(local)
+    }
+
+    fn pixel(&self) -> f64 {
+        self.pixel
+    }
+}
+
+/// Raises or sinks `fill` over all of `region` of `mesh`; `units` are the tiles' placement ids
+/// (for the report). See the [module documentation](self).
+///
+/// # Errors
+/// See [`ReliefError`]; a degenerate lattice is [`super::HeightError::Option`].
+pub fn fill(
+    mesh: &Mesh,
+    region: &UvRegion,
+    fill: &ImageFill,
+    units: Vec<u32>,
+    options: &HeightOptions,
+    fill_options: &FillOptions,
+) -> Result<Relief, ReliefError> {
+    check_options(options)?;
+    let [a, b] = fill.steps;
+    let lattice = DMat2::from_cols(a, b);
+    let det = lattice.determinant();
+    if !(det.is_finite() && det.abs() > 0.0) {
+        return Err(super::HeightError::Option {
+            what: "tile area",
+            value: det,
+        }
+        .into());
+    }
+    if !(fill_options.fade.is_finite() && fill_options.fade > 0.0) {
+        return Err(super::HeightError::Option {
+            what: "fade width",
+            value: fill_options.fade,
+        }
+        .into());
+    }
+    let mut im = imprint_rings(mesh, region, Vec::new(), &options.imprint)?;
+    im.inside = im.in_region.clone();
+    im.level = im.inside.iter().map(|&i| u32::from(i)).collect();
+    im.boundary_loops = boundary_loops(&im.mesh, &Adjacency::new(&im.mesh), &im.inside);
+    let mut border: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for lp in &im.boundary_loops {
+        for k in 0..lp.len() {
+            border.insert((lp[k], lp[(k + 1) % lp.len()]));
+        }
+    }
+    let mut segments = Vec::new();
+    let mut uv_area = 0.0;
+    for (f, t) in im.mesh.triangles.iter().enumerate() {
+        let (true, Some(uv)) = (im.inside[f], im.face_uv[f]) else {
+            continue;
+        };
+        uv_area += 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
+        for k in 0..3 {
+            let (x, y) = (t[k], t[(k + 1) % 3]);
+            if border.contains(&(x, y)) || border.contains(&(y, x)) {
+                segments.push([uv[k], uv[(k + 1) % 3]]);
+            }
+        }
+    }
+    let image = fill.image.as_ref();
+    let columns = f64::from(image.pixels.columns.max(1));
+    let rows = f64::from(image.pixels.rows.max(1));
+    let field = FillField {
+        image,
+        depth: options.depth,
+        origin: fill.origin,
+        to_lattice: lattice.inverse(),
+        pixel: (a.length() / columns).min(b.length() / rows),
+        fade: (!segments.is_empty()).then(|| {
+            BorderFade::new(
+                &segments,
+                fill.period.filter(|t| t.is_finite() && t.length() > 0.0),
+                fill_options.fade,
+            )
+        }),
+    };
+    let refined = refined(&im, &field, options)?;
+    let (base, out) = displace(&refined)?;
+    let face_shape: Vec<u32> = refined
+        .inside
+        .iter()
+        .map(|&i| if i { 0 } else { u32::MAX })
+        .collect();
+    let first = units.first().copied().unwrap_or(0);
+    let shapes = vec![ReliefShape {
+        units,
+        uv_area,
+        inradius: 0.0,
+        rings: 0,
+        footprint_area: 0.0,
+        top_area: 0.0,
+        footprint_center: crate::mesh::Vec3::ZERO,
+    }];
+    finish(
+        refined,
+        (base, out),
+        shapes,
+        face_shape,
+        &|_| first,
+        options,
+    )
+}
