@@ -42,6 +42,7 @@ mod suite {
     mod suggest_cli;
     mod texture_extrude;
     mod texture_fidelity;
+    mod texture_fill;
     mod texture_height;
     mod texture_hole;
     mod texture_imprint;

@@ -7,12 +7,13 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// (example, its kind of texture, at least this many units)
-const EXAMPLES: [(&str, &str, u64); 5] = [
+const EXAMPLES: [(&str, &str, u64); 6] = [
     ("grip", "bump", 200),
     ("lampshade", "hole", 150),
     ("phone-case", "emboss", 100),
     ("turtle", "bump", 20),
     ("knurled-knob", "bump", 10),
+    ("brick-pot", "bump", 12),
 ];
 
 fn example(name: &str) -> PathBuf {

@@ -1,0 +1,199 @@
+//! Image fills: a height map tiled over a whole region. On a cylinder's periodic chart the
+//! tiles wrap without a seam (every vertex is moved by the image's height read on either side
+//! of the seam, to 1e-6); through the binary the result passes our checker, lib3mf, trimesh
+//! and PrusaSlicer; a fill of a shape that is not an image is exit 2.
+
+use crate::common;
+use glam::{DVec2, DVec3};
+use serde_json::json;
+use std::f64::consts::TAU;
+use std::path::Path;
+use std::sync::Arc;
+use tabby::mesh::{Mesh, primitives};
+use tabby::shape::heightmaps;
+use tabby::shape::image::{HeightImage, decode};
+use tabby::texture::UvRegion;
+use tabby::texture::height::{self, FillOptions, HeightOptions, ImageFill};
+use tabby::vocab::ImageOutline;
+
+const RADIUS: f64 = 10.0;
+const HEIGHT: f64 = 12.0;
+const AROUND: u32 = 7;
+const DEPTH: f64 = 0.5;
+const FADE: f64 = 1.5;
+
+/// The side of a closed cylinder with the periodic chart `(r·θ, z)`, `θ` unwrapped per face
+/// so that a face across θ = 0 lies on one side of the seam: its faces and corner UVs.
+fn side_chart(mesh: &Mesh) -> (Vec<u32>, Vec<[DVec2; 3]>) {
+    let mut faces = Vec::new();
+    let mut uvs = Vec::new();
+    for f in 0..mesh.triangles.len() {
+        let corners = mesh.corners(f);
+        let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+        if normal.z.abs() > 1e-9 * normal.length() {
+            continue;
+        }
+        let angle = |p: DVec3| p.y.atan2(p.x).rem_euclid(TAU);
+        let first = angle(corners[0]);
+        let uv = corners.map(|p| {
+            let mut a = angle(p);
+            if a - first > TAU / 2.0 {
+                a -= TAU;
+            } else if first - a > TAU / 2.0 {
+                a += TAU;
+            }
+            DVec2::new(RADIUS * a, p.z)
+        });
+        faces.push(f as u32);
+        uvs.push(uv);
+    }
+    (faces, uvs)
+}
+
+#[test]
+fn a_fill_around_a_cylinder_has_the_same_height_on_both_sides_of_the_seam() {
+    let mesh = primitives::cylinder(RADIUS, HEIGHT, 48, 2);
+    let (faces, uvs) = side_chart(&mesh);
+    let img = heightmaps::noise(32, 8, 2, 5);
+    let pixels = decode(&img.encode(), Path::new("noise.png")).expect("decodes");
+    let around = TAU * RADIUS;
+    let width = around / f64::from(AROUND);
+    let image = Arc::new(HeightImage::new(
+        pixels,
+        width,
+        Some(4.0),
+        ImageOutline::Rect,
+    ));
+    let period = DVec2::new(around, 0.0);
+    let origin = DVec2::new(0.3, 5.0);
+    let fill = ImageFill {
+        image: image.clone(),
+        origin,
+        steps: [DVec2::new(width, 0.0), DVec2::new(0.0, 4.0)],
+        period: Some(period),
+    };
+    let options = HeightOptions {
+        depth: DEPTH,
+        tolerance: 0.02,
+        ..HeightOptions::DEFAULT
+    };
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let relief = height::fill(
+        &mesh,
+        &region,
+        &fill,
+        vec![0],
+        &options,
+        &FillOptions { fade: FADE },
+    )
+    .expect("fill");
+    assert!(relief.mesh.triangles.len() > mesh.triangles.len());
+    // The image's height at UV `p`, faded towards the rims: what every vertex must be moved by.
+    let expected = |p: DVec2| {
+        let local = (p - origin) / DVec2::new(width, 4.0) * image.size;
+        let t = (p.y.min(HEIGHT - p.y) / FADE).clamp(0.0, 1.0);
+        DEPTH * t * t * (3.0 - 2.0 * t) * image.sample_tiled(local)
+    };
+    let mut seam_vertices = 0;
+    for (v, (out, base)) in relief
+        .mesh
+        .positions
+        .iter()
+        .zip(&relief.base.positions)
+        .enumerate()
+    {
+        let moved = out.distance(*base);
+        let a = base.y.atan2(base.x).rem_euclid(TAU);
+        let p = DVec2::new(RADIUS * a, base.z);
+        // The same point read on the seam's other side: one period over.
+        let (here, there) = (expected(p), expected(p + period));
+        assert!(
+            (here - there).abs() <= 1e-6 * DEPTH,
+            "vertex {v}: {here} vs {there} across the seam"
+        );
+        // The base lies on the facets, slightly inside the circle: the UV above is the
+        // facet's angle, exact at the facets' own vertices and on the seam's edge.
+        if a < 1e-9 || a > TAU - 1e-9 {
+            seam_vertices += 1;
+            assert!(
+                (moved - here).abs() <= 1e-6 * DEPTH,
+                "seam vertex {v}: moved {moved}, the image says {here}"
+            );
+        }
+    }
+    assert!(seam_vertices > 4, "{seam_vertices} vertices on the seam");
+}
+
+#[test]
+fn a_fill_on_a_cylinder_is_a_valid_solid_for_every_checker() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("dots.png"),
+        heightmaps::dots(64, 2).encode(),
+    )
+    .expect("png");
+    let model = common::write_cylinder(dir.path(), "cyl", 4);
+    let r = common::CYLINDER_RADIUS;
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": {
+                "shape": { "image": { "file": "dots.png", "width": 9 } },
+                "kind": "bump",
+                "depth": 0.5
+            },
+            "demonstration": [{ "at": [r, 0.0, 20.0] }],
+            "pattern": "fill",
+            "region": { "smooth": { "max_angle": 20 } }
+        }]
+    });
+    std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
+    let out = dir.path().join("cyl.3mf");
+    let report = common::apply_report(&model, &out);
+    let pattern = &report["textures"][0]["pattern"];
+    assert_eq!(pattern["pattern"], "fill");
+    // 2π·15 / 9 ≈ 10.5 tiles around, snapped to a whole number.
+    let around = pattern["units_around"].as_i64().expect("units around");
+    assert!((10..=11).contains(&around), "{around} tiles around");
+    let check = common::tabby()
+        .args(["check", "--strict"])
+        .arg(&out)
+        .output()
+        .expect("tabby check");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    common::assert_valid_3mf(&[out]);
+}
+
+#[test]
+fn a_fill_of_a_shape_that_is_not_an_image_is_exit_2_naming_the_pattern() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = common::write_cylinder(dir.path(), "cyl", 4);
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": { "shape": { "circle": { "diameter": 3 } }, "kind": "bump", "depth": 0.5 },
+            "demonstration": [{ "at": [common::CYLINDER_RADIUS, 0.0, 20.0] }],
+            "pattern": "fill"
+        }]
+    });
+    std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
+    let run = common::tabby()
+        .arg("apply")
+        .arg(&model)
+        .arg("--quiet")
+        .output()
+        .expect("tabby apply");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("/textures/0/pattern") && stderr.contains("\"image\""),
+        "{stderr}"
+    );
+}
