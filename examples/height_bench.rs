@@ -14,6 +14,9 @@
 
 use std::f64::consts::TAU;
 use std::time::Instant;
+
+#[path = "support/peak.rs"]
+mod peak;
 use tabby::mesh::primitives;
 use tabby::pipeline::{self, RunOptions};
 use tabby::shape::heightmaps;
@@ -112,21 +115,8 @@ fn main() {
     );
     println!(
         "  peak memory {:.1} MiB (resident, whole process)",
-        peak_resident_mib()
+        peak::peak_resident_mib()
     );
     println!("  triangles   {} in, {triangles} out", mesh.triangles.len());
     println!("  verified    {}", report.verification.iter().all(|v| v.ok));
-}
-
-/// The peak resident set of this process, in MiB (`ru_maxrss` is in KiB on Linux).
-fn peak_resident_mib() -> f64 {
-    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
-    // SAFETY: getrusage writes a whole rusage into the pointer it is given.
-    let ok = unsafe { libc::getrusage(libc::RUSAGE_SELF, usage.as_mut_ptr()) } == 0;
-    if !ok {
-        return f64::NAN;
-    }
-    // SAFETY: initialised by the successful call above.
-    let usage = unsafe { usage.assume_init() };
-    usage.ru_maxrss as f64 / 1024.0
 }

@@ -337,3 +337,77 @@ fn the_schema_describes_image_units() {
         "{text}"
     );
 }
+
+#[test]
+fn simplifying_keeps_the_border_and_the_faces_outside_and_the_tolerance_with_fewer_faces() {
+    let img = heightmaps::dots(64, 4);
+    let refined_only = HeightOptions {
+        depth: 0.8,
+        simplify: false,
+        ..HeightOptions::DEFAULT
+    };
+    let simplified = HeightOptions {
+        simplify: true,
+        ..refined_only
+    };
+    let (before, image) = plate_relief(&img, 12.0, ImageOutline::Auto, &refined_only);
+    let (after, _) = plate_relief(&img, 12.0, ImageOutline::Auto, &simplified);
+    let (n0, n1) = (before.mesh.triangles.len(), after.mesh.triangles.len());
+    assert!(n1 * 10 < n0 * 9, "{n0} faces refined, {n1} simplified");
+    // The faces outside the units and the boundary loops are the same, corner for corner.
+    let outside = |r: &Relief| {
+        let mut faces: Vec<[[u64; 3]; 3]> = r
+            .mesh
+            .triangles
+            .iter()
+            .zip(&r.base_inside)
+            .filter(|(_, inside)| !**inside)
+            .map(|(t, _)| t.map(|v| r.mesh.positions[v as usize].to_array().map(f64::to_bits)))
+            .collect();
+        faces.sort_unstable();
+        faces
+    };
+    assert_eq!(outside(&before), outside(&after));
+    let loops = |r: &Relief| {
+        let mut points: Vec<[u64; 3]> = r
+            .boundary_loops
+            .iter()
+            .flatten()
+            .map(|&v| r.mesh.positions[v as usize].to_array().map(f64::to_bits))
+            .collect();
+        points.sort_unstable();
+        points
+    };
+    assert_eq!(loops(&before), loops(&after));
+    // Still within the tolerance, and still a closed solid.
+    let mut worst: f64 = 0.0;
+    for j in 0..120 {
+        for i in 0..120 {
+            let p = CENTER + (DVec2::new(f64::from(i), f64::from(j)) / 119.0 - 0.5) * 13.0;
+            let want = simplified.depth * image.sample(p - CENTER);
+            worst = worst.max((surface_z(&after.mesh, p) - want).abs());
+        }
+    }
+    assert!(
+        worst <= 1.5 * simplified.tolerance,
+        "worst departure {worst}"
+    );
+    // The same open plate: its own border only, no edge or vertex made non-manifold, no
+    // edge turned, no face degenerate or repeated, no crossing.
+    let check = |r: &Relief| tabby::mesh::validate::validate(&r.mesh, &Default::default());
+    let (b, a) = (check(&before), check(&after));
+    assert_eq!(a.boundary_edges.count, b.boundary_edges.count);
+    for (what, count) in [
+        ("non-manifold edges", a.non_manifold_edges.count),
+        ("inconsistent edges", a.inconsistent_edges.count),
+        ("non-manifold vertices", a.non_manifold_vertices.count),
+        ("degenerate triangles", a.degenerate_triangles.count),
+        ("duplicate triangles", a.duplicate_triangles.count),
+        (
+            "self-intersections",
+            a.self_intersections.as_ref().map_or(0, |f| f.count),
+        ),
+    ] {
+        assert_eq!(count, 0, "{what}");
+    }
+}

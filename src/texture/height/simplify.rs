@@ -231,6 +231,18 @@ impl Simplifier<'_> {
                 return false;
             }
         }
+        // The edge between the opposite vertices is in both links when `v` has three faces
+        // and `w` already has a face on them: the collapse would repeat that face.
+        if star.len() == 3
+            && self.star[w as usize].iter().any(|&g| {
+                !shared.contains(&g)
+                    && opposite
+                        .iter()
+                        .all(|x| self.out.triangles[g as usize].contains(x))
+            })
+        {
+            return false;
+        }
         let worst = star
             .iter()
             .filter_map(|&f| self.out.face_uv[f as usize].map(quality))
