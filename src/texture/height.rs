@@ -47,7 +47,7 @@
 //! [`ReliefError`]: the imprint's, [`HeightError`] for bad options or a refinement that would
 //! exceed [`HeightOptions::max_faces`], [`ReliefError::SelfIntersection`].
 
-mod fill;
+pub mod fill;
 mod refine;
 mod simplify;
 
@@ -94,7 +94,7 @@ fn departure(
         .map(|k| uv[k].distance(uv[(k + 1) % 3]))
         .fold(0.0, f64::max);
     let n = (longest / spacing).ceil().max(2.0);
-    if !(n <= MAX_SAMPLES_PER_SIDE as f64) {
+    if n.is_nan() || n > MAX_SAMPLES_PER_SIDE as f64 {
         return None;
     }
     let n = n as usize;

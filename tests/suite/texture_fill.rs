@@ -116,7 +116,7 @@ fn a_fill_around_a_cylinder_has_the_same_height_on_both_sides_of_the_seam() {
         );
         // The base lies on the facets, slightly inside the circle: the UV above is the
         // facet's angle, exact at the facets' own vertices and on the seam's edge.
-        if a < 1e-9 || a > TAU - 1e-9 {
+        if !(1e-9..=TAU - 1e-9).contains(&a) {
             seam_vertices += 1;
             assert!(
                 (moved - here).abs() <= 1e-6 * DEPTH,
