@@ -158,17 +158,7 @@ fn a_fill_on_a_cylinder_is_a_valid_solid_for_every_checker() {
     // 2π·15 / 9 ≈ 10.5 tiles around, snapped to a whole number.
     let around = pattern["units_around"].as_i64().expect("units around");
     assert!((10..=11).contains(&around), "{around} tiles around");
-    let check = common::tabby()
-        .args(["check", "--strict"])
-        .arg(&out)
-        .output()
-        .expect("tabby check");
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stdout)
-    );
-    common::assert_valid_3mf(&[out]);
+    super::texture_height::assert_valid_for_every_checker(out);
 }
 
 #[test]

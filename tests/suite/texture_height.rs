@@ -222,6 +222,11 @@ fn a_ring_of_image_units_on_a_cylinder_is_a_valid_solid_for_every_checker() {
     let t = &report["textures"][0];
     let units = t["pattern"]["units"].as_u64().expect("units");
     assert!(units >= 18, "{units} units");
+    assert_valid_for_every_checker(out);
+}
+
+/// Asserts that `out` passes `tabby check --strict`, lib3mf, trimesh and PrusaSlicer.
+pub(crate) fn assert_valid_for_every_checker(out: std::path::PathBuf) {
     let check = common::tabby()
         .args(["check", "--strict"])
         .arg(&out)
