@@ -245,6 +245,11 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
         .iter()
         .map(|v| v.triangles)
         .sum();
+    let t = &outcome.report.timings;
+    println!(
+        "tabby's stages: region {:.2} s, chart {:.2} s, texture {:.2} s, verify {:.2} s, write {:.2} s",
+        t.region, t.chart, t.texture, t.verify, t.write
+    );
     Ok(Row {
         tool: "tabby (fill, 0.02 mm)".into(),
         seconds,
