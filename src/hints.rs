@@ -43,6 +43,7 @@
 
 mod error;
 mod locate;
+mod paint;
 mod pointer;
 mod read;
 mod schema;
@@ -51,6 +52,7 @@ pub use crate::shape::Shape;
 pub use crate::vocab::{Edge, Kind, Pattern, Profile};
 pub use error::{HintsError, Location};
 pub use locate::Position;
+pub use paint::{PaintRegion, PaintStroke};
 pub use pointer::TexturePointer;
 pub use schema::json_schema;
 
@@ -261,6 +263,8 @@ pub enum Region {
         /// Degrees in `[0, 180]`. Default: 30.
         max_angle: f64,
     },
+    /// Brush strokes included in and excluded from a base region ([`PaintRegion`]).
+    Paint(PaintRegion),
 }
 
 /// Parses and validates the text of a hints file; `path` is where it came from (for errors
@@ -355,15 +359,28 @@ impl Hints {
             if let Some(s) = &mut t.stroke {
                 s.iter_mut().for_each(|p| *p *= k);
             }
-            match &mut t.region {
-                Region::Auto { radius: Some(r) } => *r *= k,
-                Region::Within { center, radius } => {
-                    *center *= k;
-                    *radius *= k;
-                }
-                _ => {}
-            }
+            t.region.scale(k);
         }
         out
+    }
+}
+
+impl Region {
+    /// Every length and point multiplied by `k` (a unit conversion).
+    fn scale(&mut self, k: f64) {
+        match self {
+            Region::Auto { radius: Some(r) } => *r *= k,
+            Region::Within { center, radius } => {
+                *center *= k;
+                *radius *= k;
+            }
+            Region::Paint(paint) => {
+                paint.scale(k);
+                if let Some(base) = &mut paint.base {
+                    base.scale(k);
+                }
+            }
+            _ => {}
+        }
     }
 }

@@ -8,7 +8,9 @@
 //!   surface* (Dijkstra over faces, each entered at the nearest point of its edge), so the far
 //!   side of a thin wall is not included;
 //! - [`smooth`]: a flood fill from a seed face across edges whose dihedral angle (the angle
-//!   between the two faces' normals) stays under a limit.
+//!   between the two faces' normals) stays under a limit;
+//! - [`paint::paint`]: brush strokes on the surface, included and excluded, on top of another
+//!   method's faces.
 //!
 //! Every selector returns faces that are edge-connected to the seed (the chart needs one
 //! piece), in increasing index order, with a [`RegionReport`] of the method, the face count,
@@ -32,6 +34,7 @@ pub mod curvature;
 pub mod distortion;
 pub mod features;
 pub mod field;
+pub mod paint;
 
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
@@ -71,6 +74,9 @@ pub enum RegionError {
     /// Every listed face was a zero-area sliver that welding removed.
     #[error("every listed face has zero area; none is left to texture")]
     NothingLeft,
+    /// A painted region cannot be made.
+    #[error(transparent)]
+    Paint(#[from] paint::PaintError),
     /// The automatic region's field could not be solved (a degenerate mesh).
     #[error("the automatic region's harmonic field cannot be solved: {reason}")]
     Solver {

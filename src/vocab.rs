@@ -151,6 +151,8 @@ pub enum RegionMethod {
     Within,
     /// Faces grown across edges under a dihedral angle.
     Smooth,
+    /// Brush strokes included in and excluded from another method's faces.
+    Paint,
 }
 
 impl Vocabulary for RegionMethod {
@@ -160,6 +162,7 @@ impl Vocabulary for RegionMethod {
         (RegionMethod::Faces, "faces"),
         (RegionMethod::Within, "within"),
         (RegionMethod::Smooth, "smooth"),
+        (RegionMethod::Paint, "paint"),
     ];
 }
 

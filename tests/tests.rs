@@ -21,6 +21,7 @@ mod suite {
     mod convert_external;
     mod edit_browser;
     mod edit_page;
+    mod edit_paint;
     mod edit_server;
     mod examples;
     mod freecad_macro;

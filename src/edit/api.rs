@@ -23,6 +23,8 @@ use std::path::Path;
 const INDEX_HTML: &str = include_str!("web/index.html");
 /// The page's script.
 const EDITOR_JS: &str = include_str!("web/editor.js");
+/// The page's brush (painted regions).
+const PAINT_JS: &str = include_str!("web/paint.js");
 /// three.js, as the pinned package builds it (see `web/vendor/MANIFEST`).
 const THREE_MODULE: &str = include_str!("web/vendor/three.module.min.js");
 const THREE_CORE: &str = include_str!("web/vendor/three.core.min.js");
@@ -32,6 +34,7 @@ const ORBIT_CONTROLS: &str = include_str!("web/vendor/OrbitControls.js");
 const STATIC: &[(&str, &str, &str)] = &[
     ("", "text/html; charset=utf-8", INDEX_HTML),
     ("editor.js", "text/javascript; charset=utf-8", EDITOR_JS),
+    ("paint.js", "text/javascript; charset=utf-8", PAINT_JS),
     (
         "vendor/three.module.min.js",
         "text/javascript; charset=utf-8",

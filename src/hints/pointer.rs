@@ -2,6 +2,8 @@
 //! of one texture ([`TexturePointer`]) and this module alone spells its JSON pointer, so that
 //! the format's layout stays in `hints`.
 
+use crate::region::paint::PaintSide;
+
 /// A value of one texture of a hints file, that an error after reading may point at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TexturePointer {
@@ -35,6 +37,15 @@ pub enum TexturePointer {
     Region,
     /// `region/within/center`.
     WithinCenter,
+    /// `region/paint/SIDE/stroke/points/point`: a point of a painted region's brush stroke.
+    PaintPoint {
+        /// `include` or `exclude`.
+        side: PaintSide,
+        /// The stroke's index in its list, from 0.
+        stroke: usize,
+        /// The point's index in the stroke, from 0.
+        point: usize,
+    },
 }
 
 impl TexturePointer {
@@ -56,6 +67,11 @@ impl TexturePointer {
             TexturePointer::Count => "/count".to_owned(),
             TexturePointer::Region => "/region".to_owned(),
             TexturePointer::WithinCenter => "/region/within/center".to_owned(),
+            TexturePointer::PaintPoint {
+                side,
+                stroke,
+                point,
+            } => format!("/region/paint/{side}/{stroke}/points/{point}"),
         };
         format!("/textures/{texture}{tail}")
     }
@@ -79,6 +95,15 @@ mod tests {
         assert_eq!(
             TexturePointer::WithinCenter.pointer(0),
             "/textures/0/region/within/center"
+        );
+        assert_eq!(
+            TexturePointer::PaintPoint {
+                side: super::PaintSide::Exclude,
+                stroke: 1,
+                point: 4
+            }
+            .pointer(0),
+            "/textures/0/region/paint/exclude/1/points/4"
         );
     }
 }

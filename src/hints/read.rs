@@ -6,6 +6,7 @@ use super::*;
 use crate::vocab::RegionMethod;
 use serde_json::Map;
 
+mod paint;
 mod shape;
 
 type Result<T> = std::result::Result<T, HintsError>;
@@ -584,7 +585,7 @@ impl Reader<'_> {
         }
     }
 
-    fn region(&self, v: &Value, p: &str) -> Result<Region> {
+    pub(super) fn region(&self, v: &Value, p: &str) -> Result<Region> {
         use RegionMethod as M;
         if v.is_string() {
             let named = [M::Auto, M::All].map(|m| (m, m.name()));
@@ -593,7 +594,7 @@ impl Reader<'_> {
                 _ => Region::Auto { radius: None },
             });
         }
-        let choices = [M::Auto, M::Faces, M::Within, M::Smooth].map(M::name);
+        let choices = [M::Auto, M::Faces, M::Within, M::Smooth, M::Paint].map(M::name);
         let what = format!(
             "\"{}\", \"{}\", or an object such as {{\"{}\": {{...}}}}",
             M::Auto,
@@ -630,6 +631,7 @@ impl Reader<'_> {
                     radius: self.non_negative(r, &child(&bp, "radius"))?,
                 })
             }
+            Some(M::Paint) => self.paint(body, &bp).map(Region::Paint),
             _ => {
                 let m = self.object(body, &bp, "a smooth object", &["max_angle"])?;
                 let max_angle = match present(m, "max_angle") {

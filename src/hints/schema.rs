@@ -283,6 +283,29 @@ enum RegionDetailed {
         #[schemars(range(min = 0, max = 180))]
         max_angle: Option<f64>,
     },
+    /// Brush strokes on the surface: `(base ∪ include) \ exclude`, the piece holding the first
+    /// demonstrated unit. A face is painted when any part of it lies within a stroke's radius
+    /// (in 3D) of the stroke's path, reached along the surface from the path.
+    Paint {
+        /// The region the strokes modify, any but "paint". Default: none, only the included
+        /// faces (then at least one include stroke is required).
+        base: Option<Box<RegionFile>>,
+        /// Strokes whose faces join the region. Default: none.
+        include: Option<Vec<PaintStrokeFile>>,
+        /// Strokes whose faces leave the region. Default: none.
+        exclude: Option<Vec<PaintStrokeFile>>,
+    },
+}
+
+/// One brush stroke: the path of the brush's centre (in the texture's `space` and the file's
+/// `units`; points are projected to the nearest surface point) and its radius.
+#[derive(JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct PaintStrokeFile {
+    #[schemars(length(min = 1))]
+    points: Vec<[f64; 3]>,
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    radius: f64,
 }
 
 /// The JSON Schema (draft 2020-12) of hints v1.

@@ -245,6 +245,28 @@ pub fn select(
     unit: &Unit,
     projected: Projected,
 ) -> Result<Selected, PipelineError> {
+    let region = &job.texture.region;
+    let (faces, method, auto_report) = region_faces(mesh, job, options, unit, &projected, region)?;
+    let adjacency = &projected.adjacency;
+    let mut report = region::report(mesh, adjacency, &faces, method);
+    report.auto = auto_report;
+    Ok(Selected {
+        projected,
+        faces,
+        report,
+    })
+}
+
+/// The faces of `region` (the texture's, or a painted region's base), how they were found,
+/// and what `auto` found.
+fn region_faces(
+    mesh: &Mesh,
+    job: &TextureJob,
+    options: &RunOptions,
+    unit: &Unit,
+    projected: &Projected,
+    region: &Region,
+) -> Result<(Vec<u32>, String, Option<region::auto::AutoReport>), PipelineError> {
     let (adjacency, points) = (&projected.adjacency, &projected.points);
     let seed = points[0].face;
     let region_error = |source| PipelineError::Region {
@@ -252,7 +274,7 @@ pub fn select(
         source,
     };
     let mut auto_report = None;
-    let (faces, method) = match &job.texture.region {
+    let (faces, method) = match region {
         Region::All => (region::all(mesh), RegionMethod::All.name().to_owned()),
         Region::Faces(list) => {
             let welded = weld(job.original, &WeldOptions::DEFAULT);
@@ -261,8 +283,24 @@ pub fn select(
             (faces, RegionMethod::Faces.name().to_owned())
         }
         Region::Within { center, radius } => {
-            let faces = within(mesh, job, options, unit, &projected, *center, *radius)?;
+            let faces = within(mesh, job, options, unit, projected, *center, *radius)?;
             (faces, RegionMethod::Within.name().to_owned())
+        }
+        Region::Paint(paint) => {
+            let base = match &paint.base {
+                Some(base) => Some(region_faces(mesh, job, options, unit, projected, base)?),
+                None => None,
+            };
+            let faces = painted(job, options, unit, projected, paint, base.as_ref(), mesh)?;
+            let paint_name = RegionMethod::Paint.name();
+            let method = match base {
+                Some((_, base, found)) => {
+                    auto_report = found;
+                    format!("{paint_name} on {base}")
+                }
+                None => paint_name.to_owned(),
+            };
+            (faces, method)
         }
         Region::Smooth { max_angle } => (
             region::smooth(mesh, adjacency, seed, *max_angle),
@@ -290,13 +328,57 @@ pub fn select(
             (found.faces, method)
         }
     };
-    let mut report = region::report(mesh, adjacency, &faces, method);
-    report.auto = auto_report;
-    Ok(Selected {
-        projected,
-        faces,
-        report,
-    })
+    Ok((faces, method, auto_report))
+}
+
+/// A `paint` region: its strokes in the object's frame, on top of the base region's faces.
+fn painted(
+    job: &TextureJob,
+    options: &RunOptions,
+    unit: &Unit,
+    projected: &Projected,
+    paint: &hints::PaintRegion,
+    base: Option<&(Vec<u32>, String, Option<region::auto::AutoReport>)>,
+    mesh: &Mesh,
+) -> Result<Vec<u32>, PipelineError> {
+    use region::paint::{self, Brush, PaintError};
+    let brushes = |strokes: &[hints::PaintStroke]| -> Vec<Brush> {
+        (strokes.iter())
+            .map(|s| Brush {
+                points: s.points.iter().map(|&p| unit.object_point(p)).collect(),
+                radius: s.radius,
+            })
+            .collect()
+    };
+    let (include, exclude) = (brushes(&paint.include), brushes(&paint.exclude));
+    let input = paint::Paint {
+        base: base.map(|b| b.0.as_slice()),
+        include: &include,
+        exclude: &exclude,
+        reach: options.max_offset_units * unit.size(),
+    };
+    let (adjacency, bvh) = (&projected.adjacency, &projected.bvh);
+    paint::paint(mesh, adjacency, bvh, input, projected.points[0].face)
+        .map(|p| p.faces)
+        .map_err(|e| {
+            let at = match &e {
+                PaintError::OffSurface {
+                    side,
+                    stroke,
+                    point,
+                    ..
+                } => TexturePointer::PaintPoint {
+                    side: *side,
+                    stroke: *stroke,
+                    point: *point,
+                },
+                PaintError::FirstUnitOutside { .. } => TexturePointer::Region,
+            };
+            PipelineError::Region {
+                at: job.at(at),
+                source: e.into(),
+            }
+        })
 }
 
 /// A `within` region: the faces within `radius` of `center` on the surface, pinches filled.

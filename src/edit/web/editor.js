@@ -10,9 +10,12 @@
 //   idle()             -> Promise   resolves once the last edit's dropped units are known
 //   save()             -> Promise   as the Save button; resolves once written
 //   apply()            -> Promise   as the Apply button; resolves with the report
+//   screenOf([x, y, z]) -> [x, y]   the client pixel where a model-frame point is drawn
+//                                   (for driving the brush with real pointer events)
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { Brush, addStroke, clearPaint } from './paint.js';
 
 const statusLine = document.getElementById('status');
 const view = document.getElementById('view');
@@ -36,6 +39,8 @@ const sun = new THREE.DirectionalLight(0xffffff, 1.4);
 scene.add(sun);
 const overlay = new THREE.Group();
 scene.add(overlay);
+const strokes = new THREE.Group(); // the brush strokes of the hints (paint.js)
+scene.add(strokes);
 
 let frames = 0;
 function render() {
@@ -236,6 +241,19 @@ function placeUnit(point, k = 0) {
     selected = t.demonstration.length - 1;
   });
 }
+/** Turns (by `degrees`) or scales (by `factor`) the selected demonstrated unit, or the last. */
+function transformUnit(degrees, factor) {
+  const d = texture().demonstration;
+  if (!d.length) return Promise.resolve();
+  const k = selected ?? d.length - 1;
+  return edit((t) => {
+    const u = t.demonstration[k];
+    const rotation = round((u.rotation ?? 0) + degrees);
+    const scale = round((u.scale ?? 1) * factor);
+    if (rotation) u.rotation = rotation; else delete u.rotation;
+    if (scale !== 1) u.scale = scale; else delete u.scale;
+  });
+}
 function deleteUnit() {
   const d = texture().demonstration;
   if (!d.length) return Promise.resolve();
@@ -271,10 +289,27 @@ function demonstratedAt(world) {
   return best?.k ?? null;
 }
 
+// The brush: with a mode chosen, a drag on the model paints a stroke instead of turning the view.
+const brush = new Brush({ mode: document.getElementById('brush'), radius: document.getElementById('brush-radius') },
+  strokes, (side, points, radius) => edit((t) => addStroke(t, side,
+    points.map((p) => p.map((x) => round(x * pointScale))), radius)));
+/** The object the first texture is on (its index among the shown objects). */
+function textureObject() { return Math.max(0, shown.findIndex((s) => s.label === texture().object)); }
+function drawStrokes() {
+  if (shown.length) brush.draw(texture(), shown[textureObject()].group.matrix, pointScale);
+}
+
 let down = null; // where the pointer went down, and the unit it grabbed
 let dragging = false;
 renderer.domElement.addEventListener('pointerdown', (e) => {
   const hit = e.button === 0 ? pick(e) : null;
+  if (hit && brush.mode()) {
+    controls.enabled = false;
+    brush.down(hit, shown[hit.object].group.matrix);
+    drawStrokes();
+    render();
+    return;
+  }
   const k = hit ? demonstratedAt(hit.world) : null;
   down = { x: e.clientX, y: e.clientY, unit: k };
   if (k !== null) {
@@ -283,6 +318,13 @@ renderer.domElement.addEventListener('pointerdown', (e) => {
   }
 });
 renderer.domElement.addEventListener('pointermove', (e) => {
+  if (brush.stroke) {
+    if (brush.move(pick(e), pointScale)) {
+      drawStrokes();
+      render();
+    }
+    return;
+  }
   if (!down || down.unit === null) return;
   if (!dragging && Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4) {
     dragging = true;
@@ -292,6 +334,10 @@ renderer.domElement.addEventListener('pointermove', (e) => {
   if (hit) moveUnit(down.unit, hit.local);
 });
 window.addEventListener('pointerup', (e) => {
+  if (brush.up()) {
+    controls.enabled = true;
+    return;
+  }
   const was = down;
   down = null;
   controls.enabled = true;
@@ -308,6 +354,10 @@ window.addEventListener('keydown', (e) => {
   if (e.key === 'Delete' || e.key === 'Backspace') deleteUnit();
   else if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'z') (e.shiftKey ? redo : undo)();
   else if (e.key === 'f') fit();
+  else if (e.key === 'r' || e.key === 'R') transformUnit(e.key === 'r' ? 15 : -15, 1);
+  else if (e.key === '+' || e.key === '=') transformUnit(0, 1.25);
+  else if (e.key === '-') transformUnit(0, 0.8);
+  else if (e.key === 'Escape') document.getElementById('brush').value = '';
 });
 
 // ---- suggestions ----------------------------------------------------------------------------
@@ -324,6 +374,7 @@ let generation = 0; // edits so far
 /** Asks for a suggestion of the current hints; resolves once its plan is drawn. */
 function suggest() {
   hideResult();
+  drawStrokes();
   generation += 1;
   const mine = generation;
   const started = performance.now();
@@ -496,6 +547,10 @@ document.getElementById('fit').addEventListener('click', fit);
 document.getElementById('undo').addEventListener('click', undo);
 document.getElementById('redo').addEventListener('click', redo);
 document.getElementById('delete').addEventListener('click', deleteUnit);
+document.getElementById('clear-paint').addEventListener('click', () => edit(clearPaint));
+document.getElementById('brush-radius').addEventListener('input', (e) => {
+  document.getElementById('brush-radius-value').textContent = e.target.value;
+});
 document.getElementById('save').addEventListener('click', () => save().catch(() => {}));
 document.getElementById('apply').addEventListener('click', () => apply().catch(() => {}));
 
@@ -516,6 +571,12 @@ window.tabby = {
     geometry_latency_ms: last.geometry_latency_ms ?? null, server_seconds: last.seconds, frames,
   }),
   save, apply, undo, redo, fit,
+  /** The client pixel [x, y] where the model-frame point `p` of object `object` is drawn. */
+  screenOf: (p, object = 0) => {
+    const v = new THREE.Vector3(...p).applyMatrix4(shown[object].group.matrix).project(camera);
+    const r = renderer.domElement.getBoundingClientRect();
+    return [r.left + ((v.x + 1) / 2) * r.width, r.top + ((1 - v.y) / 2) * r.height];
+  },
   /** Resolves once the last edit's suggestion, geometry included, is drawn. */
   idle: () => settled.then(() => undefined),
   /** Renders `n` frames turning the view about the model; resolves with the mean frame time in ms. */
