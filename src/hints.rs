@@ -31,6 +31,10 @@
 //! - values must agree: `pattern: "stroke"` needs a `stroke`; `line` and `stroke` need two
 //!   demonstrated units and `grid` three; `count` is refused with `single`, and its two-number
 //!   form with `line`, `stroke` and `scatter`;
+//! - the `paint` region (`{"paint": {"base": REGION, "include": [STROKE, ...], "exclude":
+//!   [...]}}`, each stroke `{"points": [[x, y, z], ...], "radius": r}`) needs an include
+//!   stroke or a `base`, and its `base` is any region but `paint`; stroke points are in the
+//!   texture's `space`, like `at`;
 //! - a rect's `corner_radius` is at most half its shorter side; a star has at least 3 points;
 //!   every number's magnitude is at most [`MAX_MAGNITUDE`].
 //!

@@ -257,8 +257,10 @@ pub fn select(
     })
 }
 
-/// The faces of `region` (the texture's, or a painted region's base), how they were found,
-/// and what `auto` found.
+/// A region's faces, how they were found, and what `auto` found.
+type FoundRegion = (Vec<u32>, String, Option<region::auto::AutoReport>);
+
+/// The faces of `region` (the texture's, or a painted region's base).
 fn region_faces(
     mesh: &Mesh,
     job: &TextureJob,
@@ -266,7 +268,7 @@ fn region_faces(
     unit: &Unit,
     projected: &Projected,
     region: &Region,
-) -> Result<(Vec<u32>, String, Option<region::auto::AutoReport>), PipelineError> {
+) -> Result<FoundRegion, PipelineError> {
     let (adjacency, points) = (&projected.adjacency, &projected.points);
     let seed = points[0].face;
     let region_error = |source| PipelineError::Region {
@@ -338,7 +340,7 @@ fn painted(
     unit: &Unit,
     projected: &Projected,
     paint: &hints::PaintRegion,
-    base: Option<&(Vec<u32>, String, Option<region::auto::AutoReport>)>,
+    base: Option<&FoundRegion>,
     mesh: &Mesh,
 ) -> Result<Vec<u32>, PipelineError> {
     use region::paint::{self, Brush, PaintError};

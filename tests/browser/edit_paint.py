@@ -6,8 +6,10 @@ Places POINTS_JSON (model-frame points) through `window.tabby.placeAt`, then cho
 brush's `exclude` mode and RADIUS in the page's controls, and drags the mouse (W3C pointer
 actions through Selenium) along STROKE_JSON, a list of model-frame points turned into
 client pixels by `window.tabby.screenOf`. Then undoes and redoes the stroke, saves and applies.
+Before painting it presses `r` and `+` (turn and scale the last unit) and undoes both.
 Screenshots go to OUT_DIR. Prints one JSON object: the unit counts before, after, after undo
-and after redo, the page's state after the stroke, and what apply() answered.
+and after redo, the demonstration after the keys and after their undo, the page's state after
+the stroke, and what apply() answered.
 
 Needs what edit_grip.py needs; exits 3 when it is missing.
 """
@@ -74,6 +76,21 @@ def main():
                 raise RuntimeError(placed["error"])
         result["units_before"] = settled_state(driver)["units"]
         driver.save_screenshot(os.path.join(out, "paint-1-placed.png"))
+
+        # Keys turn and scale the selected (last placed) unit; undo takes both back.
+        from selenium.webdriver.common.action_chains import ActionChains
+
+        ActionChains(driver).send_keys("r").send_keys("+").perform()
+        call(
+            driver,
+            "new Promise((ok) => { (function wait() {"
+            " const d = window.tabby.state().hints.textures[0].demonstration;"
+            " if (d[d.length - 1].scale) ok(true); else setTimeout(wait, 20); })(); })",
+        )
+        result["turned"] = settled_state(driver)["hints"]["textures"][0]["demonstration"]
+        call(driver, "window.tabby.undo()")
+        call(driver, "window.tabby.undo()")
+        result["turned_undone"] = settled_state(driver)["hints"]["textures"][0]["demonstration"]
 
         driver.execute_script(
             "document.getElementById('brush').value = 'exclude';"

@@ -251,7 +251,19 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         page["units_after_redo"]
     );
 
-    // The stroke went into the hints as an exclude on the sidecar's region.
+    // `r` and `+` turned the last unit by 15° and scaled it by 1.25; undo took both back.
+    let last = &page["turned"][2];
+    assert_eq!(
+        (last["rotation"].as_f64(), last["scale"].as_f64()),
+        (Some(15.0), Some(1.25))
+    );
+    let undone = &page["turned_undone"][2];
+    assert!(
+        undone.get("rotation").is_none() && undone.get("scale").is_none(),
+        "{undone}"
+    );
+
+    // The stroke went into the hints as an exclude on the page's region.
     let saved: Value =
         serde_json::from_slice(&std::fs::read(model.with_extension("tabby.json")).unwrap())
             .unwrap();

@@ -131,18 +131,22 @@ fn an_excluded_band_has_no_unit_and_the_output_is_valid() {
 fn paint_on_a_base_region_and_its_errors_through_the_binary() {
     let dir = tempfile::tempdir().unwrap();
     let model = common::write_cylinder(dir.path(), "side", 40);
-    // A base: the smooth side, with a dab excluded far from the demonstration.
+    // A base: the smooth side (an annulus), cut open by a band down its far side.
     let mut hints = painted_hints(&[]);
     hints["textures"][0]["region"] = json!({ "paint": {
         "base": { "smooth": { "max_angle": 30 } },
-        "exclude": [{ "points": [on_side(180.0, 20.0)], "radius": 4 }]
+        "exclude": [{ "points": [on_side(180.0, 1.0), on_side(180.0, 39.0)], "radius": 3 }]
     } });
     let (_, report) = apply(dir.path(), &hints);
     let region = &report["textures"][0]["region"];
     assert_eq!(region["method"], "paint on smooth", "{region}");
+    // The band is about 6 mm of the side's 94 mm round, plus the faces it touches.
     let side_faces = 96 * 40 * 2;
     let faces = region["faces"].as_u64().unwrap();
-    assert!(faces < side_faces && faces > side_faces - 200, "{faces}");
+    assert!(
+        faces < side_faces * 95 / 100 && faces > side_faces * 85 / 100,
+        "{faces}"
+    );
 
     // A stroke point far off the surface is named by its pointer.
     hints["textures"][0]["region"]["paint"]["exclude"][0]["points"] =
@@ -206,14 +210,16 @@ fn the_paint_region_is_read_strictly() {
             "include",
         ),
         (
-            json!({ "paint": { "base": { "paint": { "include": [] } } } }),
+            json!({ "paint": { "base": { "paint": {
+                "include": [{ "points": [[0, 0, 0]], "radius": 1 }]
+            } } } }),
             "/textures/0/region/paint/base",
             "cannot be the base",
         ),
         (
             json!({ "paint": { "include": [{ "points": [], "radius": 1 }] } }),
             "/textures/0/region/paint/include/0/points",
-            "at least 1",
+            "expected 1 to",
         ),
         (
             json!({ "paint": { "include": [{ "points": [[0, 0, 0]], "radius": 0 }] } }),
