@@ -16,6 +16,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { Brush, addStroke, clearPaint } from './paint.js';
+import { decodeMesh } from './wire.js';
 
 const statusLine = document.getElementById('status');
 const view = document.getElementById('view');
@@ -58,32 +59,6 @@ function resize() {
 window.addEventListener('resize', resize);
 
 // ---- the model ----------------------------------------------------------------------------
-/** Reads GET mesh: the binary form documented in src/edit/wire.rs. */
-function decodeMesh(buffer) {
-  const words = new DataView(buffer);
-  const magic = new TextDecoder().decode(new Uint8Array(buffer, 0, 8));
-  if (magic !== 'TABBYMSH' || words.getUint32(8, true) !== 1) throw new Error('not a tabby mesh');
-  const count = words.getUint32(12, true);
-  let at = 16;
-  const objects = [];
-  for (let i = 0; i < count; i++) {
-    const v = words.getUint32(at, true);
-    const t = words.getUint32(at + 4, true);
-    const m = new Float32Array(buffer, at + 8, 12);
-    const labelLength = words.getUint32(at + 56, true);
-    const label = new TextDecoder().decode(new Uint8Array(buffer, at + 60, labelLength));
-    at += 60 + Math.ceil(labelLength / 4) * 4;
-    const positions = new Float32Array(buffer, at, 3 * v);
-    at += 12 * v;
-    const triangles = new Uint32Array(buffer, at, 3 * t);
-    at += 12 * t;
-    const matrix = new THREE.Matrix4().set(
-      m[0], m[3], m[6], m[9], m[1], m[4], m[7], m[10], m[2], m[5], m[8], m[11], 0, 0, 0, 1);
-    objects.push({ label, positions, triangles, matrix });
-  }
-  return objects;
-}
-
 const shown = []; // per object: { group, mesh, geometry, region }
 function addObjects(objects) {
   const box = new THREE.Box3();
@@ -291,8 +266,10 @@ function demonstratedAt(world) {
 
 // The brush: with a mode chosen, a drag on the model paints a stroke instead of turning the view.
 const brush = new Brush({ mode: document.getElementById('brush'), radius: document.getElementById('brush-radius') },
-  strokes, (side, points, radius) => edit((t) => addStroke(t, side,
-    points.map((p) => p.map((x) => round(x * pointScale))), radius)));
+  strokes, (side, points, radius, k) => edit((t) => {
+    if (shown.length > 1 && !shown[k].label.startsWith('#')) t.object = shown[k].label;
+    addStroke(t, side, points.map((p) => p.map((x) => round(x * pointScale))), radius);
+  }));
 /** The object the first texture is on (its index among the shown objects). */
 function textureObject() { return Math.max(0, shown.findIndex((s) => s.label === texture().object)); }
 function drawStrokes() {
@@ -303,6 +280,10 @@ let down = null; // where the pointer went down, and the unit it grabbed
 let dragging = false;
 renderer.domElement.addEventListener('pointerdown', (e) => {
   const hit = e.button === 0 ? pick(e) : null;
+  if (hit && brush.mode() && texture().demonstration.length && hit.object !== textureObject()) {
+    show(`the brush paints the region of the textured object, ${shown[textureObject()].label}`, true);
+    return;
+  }
   if (hit && brush.mode()) {
     controls.enabled = false;
     brush.down(hit, shown[hit.object].group.matrix);

@@ -40,8 +40,8 @@ export function strokesOf(t) {
 export class Brush {
   /**
    * `controls`: { mode: <select>, radius: <input> }; `group`: where strokes are drawn (in
-   * world coordinates); `finish(side, points, radius)`: called with a finished stroke's
-   * model-frame points.
+   * world coordinates); `finish(side, points, radius, object)`: called with a finished
+   * stroke's model-frame points and the index of the object it is on.
    */
   constructor(controls, group, finish) {
     this.controls = controls;
@@ -80,7 +80,7 @@ export class Brush {
     const s = this.stroke;
     this.stroke = null;
     if (!s) return false;
-    this.finish(s.side, s.points, this.radius());
+    this.finish(s.side, s.points, this.radius(), s.object);
     return true;
   }
 
