@@ -244,11 +244,14 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
     assert!(run.status.success(), "{stderr}");
     let page: Value = serde_json::from_slice(&run.stdout).unwrap();
     println!(
-        "brush: units {} before the stroke, {} after, {} after undo, {} after redo",
+        "brush: units {} before the stroke, {} after, {} after undo, {} after redo; from the \
+         stroke's release to the drawn plan {} ms, to the drawn dropped units {} ms",
         page["units_before"],
         page["units_after"],
         page["units_after_undo"],
-        page["units_after_redo"]
+        page["units_after_redo"],
+        page["state"]["latency_ms"],
+        page["state"]["geometry_latency_ms"]
     );
 
     // `r` and `+` turned the last unit by 15° and scaled it by 1.25; undo took both back.
