@@ -35,7 +35,8 @@
 //! | `GET /hints` | the sidecar's text (404 when there is none) |
 //! | `GET /result` | the last "Apply"'s 3MF read back, in the form of [`wire`] (404 before one), objects in the plate's frame |
 //! | `POST /suggest` | hints text in, a [`LiveSuggestion`](crate::pipeline::session::LiveSuggestion) out; `?plan` for the plan alone ([`Detail::Plan`](crate::pipeline::session::Detail)), without the geometry that tells the dropped units |
-//! | `POST /save` | hints text in; written as the sidecar (or into `--to-folder`, with the model) |
+//! | `POST /svg` | an SVG unit's text in, checked as `apply` checks one; kept aside as `part.unit.svg` until saved ([`uploads`]); `{"file"}` out |
+//! | `POST /save` | hints text in; written as the sidecar (or into `--to-folder`, with the model), after the uploaded SVG unit they name |
 //! | `POST /apply` | hints text in; saved as `/save` does, then applied: the 3MF and report beside the model; the report out |
 //!
 //! # Errors
@@ -45,6 +46,7 @@
 pub mod api;
 pub mod folders;
 pub mod guard;
+pub mod uploads;
 pub mod wire;
 
 use crate::pipeline::session::Session;
@@ -115,6 +117,7 @@ pub struct Editor {
     server: tiny_http::Server,
     addr: SocketAddr,
     options: EditOptions,
+    uploads: uploads::Uploads,
 }
 
 impl Editor {
@@ -140,6 +143,7 @@ impl Editor {
             })?;
         Ok(Editor {
             session,
+            uploads: uploads::Uploads::new(&folders),
             folders,
             token,
             server,
@@ -179,6 +183,7 @@ impl Editor {
             let context = api::Context {
                 session: &mut self.session,
                 folders: &self.folders,
+                uploads: &mut self.uploads,
                 max_body: self.options.max_body,
                 token: &self.token,
             };

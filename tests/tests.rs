@@ -23,6 +23,7 @@ mod suite {
     mod edit_page;
     mod edit_paint;
     mod edit_server;
+    mod edit_upload;
     mod examples;
     mod freecad_macro;
     mod hints_errors;

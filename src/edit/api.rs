@@ -8,6 +8,7 @@
 
 use super::folders::Folders;
 use super::guard::Guard;
+use super::uploads::{Refusal, Uploads};
 use super::wire;
 use crate::failure::{ErrorKind, ErrorRecord, Exit};
 use crate::hints;
@@ -61,6 +62,8 @@ pub struct Context<'a> {
     pub session: &'a mut Session,
     /// Where it may read and write.
     pub folders: &'a Folders,
+    /// The uploaded SVG unit.
+    pub uploads: &'a mut Uploads,
     /// The largest request body.
     pub max_body: u64,
     /// The token, for redirecting `/TOKEN` to `/TOKEN/`.
@@ -113,6 +116,13 @@ impl Failure {
         Failure {
             status,
             record: Box::new(ErrorRecord::new(kind, e.to_string())),
+        }
+    }
+
+    fn refused(r: Refusal) -> Failure {
+        Failure {
+            status: r.status,
+            record: Box::new(r.record),
         }
     }
 
@@ -235,20 +245,32 @@ fn route(
             } else {
                 Detail::Geometry
             };
-            let live = (c.session.suggest(&text, detail, &RunOptions::DEFAULT))
-                .map_err(|e| Failure::pipeline(&e))?;
+            let hints_path = (c.uploads.hints_path(c.folders, &text))
+                .unwrap_or_else(|| c.session.hints_path().to_owned());
+            let live = (c
+                .session
+                .suggest_as(&text, &hints_path, detail, &RunOptions::DEFAULT))
+            .map_err(|e| Failure::pipeline(&e))?;
             Ok(Reply::json(&live))
         }
         ("save", Post) => {
             let text = body(request, c.max_body)?;
-            let written = save(c.folders, &text)?;
+            let written = save(c.folders, c.uploads, &text)?;
             Ok(Reply::json(&serde_json::json!({ "written": written })))
         }
         ("apply", Post) => {
             let text = body(request, c.max_body)?;
-            apply(c.folders, &text)
+            apply(c.folders, c.uploads, &text)
         }
-        ("session" | "mesh" | "hints" | "result" | "suggest" | "save" | "apply", _) => {
+        ("svg", Post) => {
+            let text = body(request, c.max_body)?;
+            let tolerance = RunOptions::DEFAULT.tolerance_mm;
+            (c.uploads.add(c.folders, text.as_bytes(), tolerance)).map_err(Failure::refused)?;
+            Ok(Reply::json(
+                &serde_json::json!({ "file": c.uploads.file_name() }),
+            ))
+        }
+        ("session" | "mesh" | "hints" | "result" | "suggest" | "save" | "apply" | "svg", _) => {
             Err(Failure::usage(405, format!("/{rest}: wrong method")))
         }
         _ => Err(Failure::usage(404, format!("/{rest}: no such page"))),
@@ -340,14 +362,18 @@ fn write_in(folder: &Path, path: &Path, bytes: &[u8]) -> Result<std::path::PathB
 }
 
 /// Checks the hints `text` and writes it as the sidecar, or with `--to-folder` into that
-/// folder followed by a copy of the model (the watch daemon pairs them). Returns the paths
-/// written.
-fn save(folders: &Folders, text: &str) -> Result<Vec<String>, Failure> {
+/// folder followed by a copy of the model (the watch daemon pairs them); an uploaded SVG unit
+/// they name goes first. Returns the paths written.
+fn save(folders: &Folders, uploads: &mut Uploads, text: &str) -> Result<Vec<String>, Failure> {
     let sidecar = folders.sidecar();
     hints::parse(text, &sidecar).map_err(|e| Failure::pipeline(&e.into()))?;
+    let folder = folders.to_folder.as_ref().unwrap_or(&folders.model_folder);
+    let unit = (uploads.write_for(folders, folder, text)).map_err(Failure::refused)?;
+    let mut written: Vec<String> = unit.iter().map(|p| p.display().to_string()).collect();
     let Some(dir) = &folders.to_folder else {
-        let written = write_in(&folders.model_folder, &sidecar, text.as_bytes())?;
-        return Ok(vec![written.display().to_string()]);
+        let hints_written = write_in(&folders.model_folder, &sidecar, text.as_bytes())?;
+        written.push(hints_written.display().to_string());
+        return Ok(written);
     };
     let stem = folders.stem();
     let model_name = folders.model.file_name().unwrap_or_default();
@@ -359,18 +385,18 @@ fn save(folders: &Folders, text: &str) -> Result<Vec<String>, Failure> {
         text.as_bytes(),
     )?;
     let model_written = write_in(dir, &dir.join(model_name), &model)?;
-    Ok(vec![
-        hints_written.display().to_string(),
-        model_written.display().to_string(),
-    ])
+    written.extend([hints_written, model_written].map(|p| p.display().to_string()));
+    Ok(written)
 }
 
-/// Saves the hints as the sidecar beside the model, and applies them as `tabby apply` does:
+/// Saves the hints (and the uploaded SVG unit they name) beside the model, and applies them
+/// as `tabby apply` does:
 /// the report, then the 3MF, beside the model, each atomically (a report is removed again if
 /// the 3MF cannot be written).
-fn apply(folders: &Folders, text: &str) -> Result<Reply, Failure> {
+fn apply(folders: &Folders, uploads: &mut Uploads, text: &str) -> Result<Reply, Failure> {
     let sidecar = folders.sidecar();
     hints::parse(text, &sidecar).map_err(|e| Failure::pipeline(&e.into()))?;
+    (uploads.write_for(folders, &folders.model_folder, text)).map_err(Failure::refused)?;
     write_in(&folders.model_folder, &sidecar, text.as_bytes())?;
     let outcome = pipeline::run(&folders.model, &sidecar, &RunOptions::DEFAULT)
         .map_err(|e| Failure::pipeline(&e))?;

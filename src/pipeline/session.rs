@@ -286,12 +286,29 @@ impl Session {
         detail: Detail,
         options: &RunOptions,
     ) -> Result<LiveSuggestion, PipelineError> {
+        let hints_path = self.hints_path.clone();
+        self.suggest_as(text, &hints_path, detail, options)
+    }
+
+    /// As [`Session::suggest`], with the hints read as if they were the file `hints_path`:
+    /// their errors name it and their side files (SVG units) are found beside it (the editor
+    /// reads an uploaded unit from where it waits before it is saved).
+    ///
+    /// # Errors
+    /// See the [module documentation](self).
+    pub fn suggest_as(
+        &mut self,
+        text: &str,
+        hints_path: &Path,
+        detail: Detail,
+        options: &RunOptions,
+    ) -> Result<LiveSuggestion, PipelineError> {
         let started = Instant::now();
         let options = &RunOptions {
             separate_volume: false,
             ..*options
         };
-        let mut loaded = self.lend(text)?;
+        let mut loaded = self.lend(text, hints_path)?;
         let mut timings = Timings::default();
         let mut warnings = Vec::new();
         let mut live = Vec::new();
@@ -299,7 +316,7 @@ impl Session {
         let objects = &mut self.objects;
         let result = each_texture(
             &mut loaded,
-            &self.hints_path,
+            hints_path,
             options,
             &mut timings,
             &mut warnings,
@@ -349,7 +366,7 @@ impl Session {
                 tool: Tool::THIS,
                 model: self.model_path.display().to_string(),
                 hints: HintsSource {
-                    path: self.hints_path.display().to_string(),
+                    path: hints_path.display().to_string(),
                     sha256: hints_file.hash.clone(),
                 },
                 objects: objects_seen,
@@ -368,13 +385,13 @@ impl Session {
 
     /// Parses the hints `text`, validates the objects they texture (once per object), and
     /// lends the model and its objects to a run.
-    fn lend(&mut self, text: &str) -> Result<Loaded, PipelineError> {
-        let hints_file = hints::parse(text, &self.hints_path)?;
+    fn lend(&mut self, text: &str, hints_path: &Path) -> Result<Loaded, PipelineError> {
+        let hints_file = hints::parse(text, hints_path)?;
         let unit = hints_file.model_unit(self.format, self.stored_unit)?;
         let hints = hints_file.in_unit(unit);
         let located = HintsText {
             text,
-            path: &self.hints_path,
+            path: hints_path,
         };
         let mut assignment = Vec::with_capacity(hints.textures.len());
         for (i, t) in hints.textures.iter().enumerate() {
