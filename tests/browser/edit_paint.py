@@ -1,12 +1,13 @@
 """Paints an exclude stroke on a model in the page of `tabby edit` with real pointer events.
 
-Usage: edit_paint.py URL OUT_DIR POINTS_JSON STROKE_JSON RADIUS
+Usage: edit_paint.py URL OUT_DIR POINTS_JSON STROKE_JSON RADIUS SVG_FILE
 
 Places POINTS_JSON (model-frame points) through `window.tabby.placeAt`, then chooses the
 brush's `exclude` mode and RADIUS in the page's controls, and drags the mouse (W3C pointer
 actions through Selenium) along STROKE_JSON, a list of model-frame points turned into
 client pixels by `window.tabby.screenOf`. Then undoes and redoes the stroke, saves and applies.
-Before painting it presses `r` and `+` (turn and scale the last unit) and undoes both.
+Before painting it presses `r` and `+` (turn and scale the last unit) and undoes both; after
+applying it uploads SVG_FILE as the unit through `window.tabby.uploadSvg` and saves again.
 Screenshots go to OUT_DIR. Prints one JSON object: the unit counts before, after, after undo
 and after redo, the demonstration after the keys and after their undo, the page's state after
 the stroke, and what apply() answered.
@@ -64,6 +65,8 @@ def drag(driver, pixels):
 def main():
     url, out = sys.argv[1], sys.argv[2]
     points, stroke, radius = json.loads(sys.argv[3]), json.loads(sys.argv[4]), sys.argv[5]
+    with open(sys.argv[6], encoding="utf-8") as f:
+        svg = f.read()
     driver = browser()
     result = {}
     try:
@@ -134,6 +137,17 @@ def main():
             "region": report["textures"][0]["region"]["method"],
         }
         driver.save_screenshot(os.path.join(out, "paint-3-applied.png"))
+
+        uploaded = call(driver, f"window.tabby.uploadSvg({json.dumps(svg)})")
+        if "error" in uploaded:
+            raise RuntimeError(uploaded["error"])
+        state = settled_state(driver)
+        result["svg_state"] = {"hints": state["hints"], "units": state["units"]}
+        saved = call(driver, "window.tabby.save()")
+        if "error" in saved:
+            raise RuntimeError(saved["error"])
+        result["svg_saved"] = saved["ok"]["written"]
+        driver.save_screenshot(os.path.join(out, "paint-4-svg.png"))
     finally:
         driver.quit()
     print(json.dumps(result))

@@ -227,6 +227,13 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
     ];
     let band: Vec<[f64; 3]> = (-18..=-2).map(|k| on_side(5.0 * k as f64, 24.0)).collect();
     let radius = 3.0;
+    // A star, uploaded as the unit at the end.
+    let svg = dir.path().join("star.svg");
+    std::fs::write(
+        &svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 20 20"><path d="M10 0 L12.9 6 L19.5 6.9 L14.7 11.5 L15.9 18.1 L10 15 L4.1 18.1 L5.3 11.5 L0.5 6.9 L7.1 6 Z"/></svg>"#,
+    )
+    .unwrap();
     let run = std::process::Command::new(python)
         .arg(root().join("tests/browser/edit_paint.py"))
         .arg(&editor.url)
@@ -234,6 +241,7 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         .arg(serde_json::json!(units).to_string())
         .arg(serde_json::json!(band).to_string())
         .arg(radius.to_string())
+        .arg(&svg)
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
@@ -267,11 +275,10 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
     );
 
     // The stroke went into the hints as an exclude on the page's region.
-    let saved: Value =
-        serde_json::from_slice(&std::fs::read(model.with_extension("tabby.json")).unwrap())
-            .unwrap();
-    assert_eq!(saved, page["state"]["hints"]);
-    let paint = &saved["textures"][0]["region"]["paint"];
+    let painted = &page["state"]["hints"];
+    let painted_path = dir.path().join("painted.tabby.json");
+    std::fs::write(&painted_path, painted.to_string()).unwrap();
+    let paint = &painted["textures"][0]["region"]["paint"];
     assert_eq!(paint["base"], "auto", "{paint}");
     let strokes = paint["exclude"].as_array().unwrap();
     assert_eq!(strokes.len(), 1, "{paint}");
@@ -299,7 +306,8 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
     assert_eq!(page["region_after_undo"], "auto");
     assert_eq!(page["units_after_redo"].as_u64(), Some(after));
     let out = common::tabby()
-        .args(["suggest", "--json"])
+        .args(["suggest", "--json", "--hints"])
+        .arg(&painted_path)
         .arg(&model)
         .output()
         .unwrap();
@@ -338,10 +346,47 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         String::from_utf8_lossy(&check.stdout)
     );
     common::assert_valid_3mf(std::slice::from_ref(&textured));
+
+    // The uploaded star: saved beside the sidecar as side.unit.svg, and what `tabby suggest`
+    // makes of the saved hints is what the page showed.
+    let svg_hints = &page["svg_state"]["hints"];
+    let saved: Value =
+        serde_json::from_slice(&std::fs::read(model.with_extension("tabby.json")).unwrap())
+            .unwrap();
+    assert_eq!(&saved, svg_hints);
+    assert_eq!(
+        svg_hints["textures"][0]["element"]["shape"]["svg"]["file"],
+        "side.unit.svg"
+    );
+    let written = page["svg_saved"].as_array().unwrap();
+    assert!(
+        written[0].as_str().unwrap().ends_with("side.unit.svg"),
+        "{written:?}"
+    );
+    assert_eq!(
+        std::fs::read(model.with_file_name("side.unit.svg")).unwrap(),
+        std::fs::read(&svg).unwrap()
+    );
+    let out = common::tabby()
+        .args(["suggest", "--json"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        suggested["textures"][0]["pattern"]["units"],
+        page["svg_state"]["units"]
+    );
     for shot in [
         "paint-1-placed.png",
         "paint-2-excluded.png",
         "paint-3-applied.png",
+        "paint-4-svg.png",
     ] {
         let bytes = std::fs::read(shots.join(shot)).unwrap();
         assert!(bytes.starts_with(b"\x89PNG"), "{shot}");

@@ -10,6 +10,7 @@
 //   idle()             -> Promise   resolves once the last edit's dropped units are known
 //   save()             -> Promise   as the Save button; resolves once written
 //   apply()            -> Promise   as the Apply button; resolves with the report
+//   uploadSvg(text)    -> Promise   an SVG unit uploaded, as the shape picker's "SVG file…"
 //   screenOf([x, y, z]) -> [x, y]   the client pixel where a model-frame point is drawn
 //                                   (for driving the brush with real pointer events)
 
@@ -17,6 +18,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { Brush, addStroke, clearPaint } from './paint.js';
 import { decodeMesh } from './wire.js';
+import { pickerOf, shapeOf, uploadSvg } from './shape.js';
 
 const statusLine = document.getElementById('status');
 const view = document.getElementById('view');
@@ -171,31 +173,37 @@ function redo() {
 const inputs = Object.fromEntries(['shape', 'size', 'kind', 'depth', 'profile', 'pattern']
   .map((id) => [id, document.getElementById(id)]));
 
-function shapeOf(name, size) {
-  switch (name) {
-    case 'rect': return { rect: { width: size, height: size * 0.6 } };
-    case 'polygon': return { polygon: { sides: 6, diameter: size } };
-    case 'star': return { star: { points: 5, outer: size, inner: size / 2 } };
-    default: return { circle: { diameter: size } };
-  }
-}
 function syncControls() {
   const e = texture().element;
-  const [name, params] = Object.entries(e.shape)[0];
-  if (['circle', 'rect', 'polygon', 'star'].includes(name)) {
-    inputs.shape.value = name;
-    inputs.size.value = params.diameter ?? params.width ?? params.outer;
-  }
+  const picked = pickerOf(e.shape);
+  if (picked) [inputs.shape.value, inputs.size.value] = [picked.name, picked.size];
   inputs.kind.value = e.kind ?? 'bump';
   inputs.depth.value = e.depth ?? 1;
   inputs.profile.value = e.profile ?? 'flat';
   inputs.pattern.value = typeof texture().pattern === 'string' ? texture().pattern : 'auto';
 }
+// An SVG unit: the uploaded file (the picker asks for one the first time).
+const svgPicker = document.getElementById('svg-file');
+const svgOf = () => texture().element.shape.svg?.file ?? svgPicker.dataset.uploaded;
 for (const id of ['shape', 'size']) {
-  inputs[id].addEventListener('change', () => edit((t) => {
-    t.element.shape = shapeOf(inputs.shape.value, Number(inputs.size.value));
-  }));
+  inputs[id].addEventListener('change', () => {
+    if (inputs.shape.value === 'svg' && !svgOf()) return svgPicker.click();
+    return edit((t) => { t.element.shape = shapeOf(inputs.shape.value, Number(inputs.size.value), svgOf()); });
+  });
 }
+/** Uploads an SVG's text and makes it the unit; resolves once suggested. */
+async function useSvg(text) {
+  const file = await uploadSvg(text).catch((e) => { show(e.message, true); syncControls(); throw e; });
+  svgPicker.dataset.uploaded = file;
+  inputs.shape.value = 'svg';
+  return edit((t) => { t.element.shape = shapeOf('svg', Number(inputs.size.value), file); });
+}
+svgPicker.addEventListener('cancel', syncControls);
+svgPicker.addEventListener('change', async () => {
+  const chosen = svgPicker.files[0];
+  svgPicker.value = '';
+  if (chosen) useSvg(await chosen.text()).catch(() => {});
+});
 for (const id of ['kind', 'depth', 'profile']) {
   inputs[id].addEventListener('change', () => edit((t) => {
     t.element[id] = id === 'depth' ? Number(inputs.depth.value) : inputs[id].value;
@@ -552,6 +560,8 @@ window.tabby = {
     geometry_latency_ms: last.geometry_latency_ms ?? null, server_seconds: last.seconds, frames,
   }),
   save, apply, undo, redo, fit,
+  /** The text of an SVG file uploaded as the unit, as the picker's "SVG file…" does. */
+  uploadSvg: (text) => useSvg(text),
   /** The client pixel [x, y] where the model-frame point `p` of object `object` is drawn. */
   screenOf: (p, object = 0) => {
     const v = new THREE.Vector3(...p).applyMatrix4(shown[object].group.matrix).project(camera);
