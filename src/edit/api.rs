@@ -125,7 +125,7 @@ impl Failure {
     fn refused(r: Refusal) -> Failure {
         Failure {
             status: r.status,
-            record: Box::new(r.record),
+            record: r.record,
         }
     }
 

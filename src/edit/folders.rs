@@ -3,7 +3,8 @@
 //! The model's folder holds the model, its sidecar hints and the outputs of "Apply"; the
 //! `--to-folder` (a watch folder) receives the model and its hints on "Save". Every file the
 //! editor writes is named after the model (`part.tabby.json`, `part.textured.3mf`,
-//! `part.textured.report.json`, `DIR/part.stl`), never by a request, so a request cannot
+//! `part.textured.report.json`, `DIR/part.stl`, an uploaded `part.unit.svg` and the folder
+//! `.part.tabby-edit/` it waits in), never by a request, so a request cannot
 //! name a path at all. What remains is a link: a name in the folder that is a symbolic link
 //! leading out of it is refused for reading and for writing ([`Folders::inside`]), although
 //! the atomic write would only replace the link.

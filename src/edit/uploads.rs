@@ -35,7 +35,7 @@ pub struct Refusal {
     /// 413 too large, 400 not an SVG unit, 403 a link out of the folder, 500 the disk.
     pub status: u16,
     /// What was wrong, as `tabby apply --json` would say it.
-    pub record: ErrorRecord,
+    pub record: Box<ErrorRecord>,
 }
 
 /// The uploaded SVG unit of one model, if any.
@@ -155,7 +155,7 @@ impl Uploads {
 fn refusal(status: u16, kind: ErrorKind, message: String) -> Refusal {
     Refusal {
         status,
-        record: ErrorRecord::new(kind, message),
+        record: Box::new(ErrorRecord::new(kind, message)),
     }
 }
 

@@ -275,8 +275,8 @@ fn stroke_points_off_the_surface_are_named() {
         &b,
         Paint {
             base: None,
-            include: &[good.clone()],
-            exclude: &[good, bad],
+            include: std::slice::from_ref(&good),
+            exclude: &[good.clone(), bad],
             reach: 0.5,
         },
         0,
