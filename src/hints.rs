@@ -31,6 +31,10 @@
 //! - values must agree: `pattern: "stroke"` needs a `stroke`; `line` and `stroke` need two
 //!   demonstrated units and `grid` three; `count` is refused with `single`, and its two-number
 //!   form with `line`, `stroke` and `scatter`;
+//! - the `paint` region (`{"paint": {"base": REGION, "include": [STROKE, ...], "exclude":
+//!   [...]}}`, each stroke `{"points": [[x, y, z], ...], "radius": r}`) needs an include
+//!   stroke or a `base`, and its `base` is any region but `paint`; stroke points are in the
+//!   texture's `space`, like `at`;
 //! - a rect's `corner_radius` is at most half its shorter side; a star has at least 3 points;
 //!   every number's magnitude is at most [`MAX_MAGNITUDE`].
 //!
@@ -43,6 +47,7 @@
 
 mod error;
 mod locate;
+mod paint;
 mod pointer;
 mod read;
 mod schema;
@@ -51,6 +56,7 @@ pub use crate::shape::Shape;
 pub use crate::vocab::{Edge, Kind, Pattern, Profile};
 pub use error::{HintsError, Location};
 pub use locate::Position;
+pub use paint::{PaintRegion, PaintStroke};
 pub use pointer::TexturePointer;
 pub use schema::json_schema;
 
@@ -261,6 +267,8 @@ pub enum Region {
         /// Degrees in `[0, 180]`. Default: 30.
         max_angle: f64,
     },
+    /// Brush strokes included in and excluded from a base region ([`PaintRegion`]).
+    Paint(PaintRegion),
 }
 
 /// Parses and validates the text of a hints file; `path` is where it came from (for errors
@@ -355,15 +363,28 @@ impl Hints {
             if let Some(s) = &mut t.stroke {
                 s.iter_mut().for_each(|p| *p *= k);
             }
-            match &mut t.region {
-                Region::Auto { radius: Some(r) } => *r *= k,
-                Region::Within { center, radius } => {
-                    *center *= k;
-                    *radius *= k;
-                }
-                _ => {}
-            }
+            t.region.scale(k);
         }
         out
+    }
+}
+
+impl Region {
+    /// Every length and point multiplied by `k` (a unit conversion).
+    fn scale(&mut self, k: f64) {
+        match self {
+            Region::Auto { radius: Some(r) } => *r *= k,
+            Region::Within { center, radius } => {
+                *center *= k;
+                *radius *= k;
+            }
+            Region::Paint(paint) => {
+                paint.scale(k);
+                if let Some(base) = &mut paint.base {
+                    base.scale(k);
+                }
+            }
+            _ => {}
+        }
     }
 }

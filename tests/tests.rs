@@ -23,7 +23,9 @@ mod suite {
     mod convert_external;
     mod edit_browser;
     mod edit_page;
+    mod edit_paint;
     mod edit_server;
+    mod edit_upload;
     mod examples;
     mod freecad_macro;
     mod hints_errors;
