@@ -20,7 +20,8 @@
 //!
 //! Run with `cargo run --release --example scale`; `-- --quick` for models about 16 times
 //! smaller; `-- --only NAME` for one model (`sliver-cylinder`, `icosphere`, `scan`, `tube`);
-//! `-- --keep DIR` to write the models and hints into `DIR` and leave them there.
+//! `-- --keep DIR` to write the models and hints into `DIR` and leave them there;
+//! `-- --check-only` for the check alone (the self-intersection search's figures).
 
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -185,11 +186,15 @@ fn check_job(path: &Path) -> Result<Value, String> {
             "components": t.components.as_secs_f64(),
             "faces": t.faces.as_secs_f64(),
             "side_pairs": t.side_pairs.as_secs_f64(),
+            "patches": t.patches.as_secs_f64(),
             "bvh": t.bvh.as_secs_f64(),
             "search": t.self_intersections.as_secs_f64(),
         },
         "counts": {
             "pieces": c.pieces,
+            "patches": c.patches,
+            "patch_faces": c.patch_faces,
+            "failed_patches": c.failed_patches,
             "side_pairs": c.side_pairs,
             "piece_pairs": c.spatial.piece_pairs,
             "kept": c.spatial.kept,
@@ -292,15 +297,21 @@ fn phases(v: &Value) -> String {
         .unwrap_or_default()
 }
 
-/// Runs the jobs on one written case and prints what they measured.
+/// Runs the jobs on one written case and prints what they measured; with `check_only`, only
+/// the check.
 fn measure(
     name: &str,
     triangles: usize,
-    model: &Path,
-    hints: &Path,
+    (model, hints): (&Path, &Path),
     dir: &Path,
+    check_only: bool,
 ) -> Result<(), String> {
     let s = |p: &Path| p.to_string_lossy().into_owned();
+    if check_only {
+        println!("\n{name} ({triangles} triangles)");
+        print_check(&child(&["check", &s(model)])?);
+        return Ok(());
+    }
     let floor = child(&["convert", &s(model), &s(&dir.join("floor.3mf"))])?;
     println!("\n{name} ({triangles} triangles)");
     println!(
@@ -374,6 +385,7 @@ fn main() -> Result<(), String> {
         return Ok(());
     }
     let quick = args.iter().any(|a| a == "--quick");
+    let check_only = args.iter().any(|a| a == "--check-only");
     let only = args
         .iter()
         .position(|a| a == "--only")
@@ -398,7 +410,7 @@ fn main() -> Result<(), String> {
         let triangles = case.mesh.triangles.len();
         let (model, hints) = write_case(dir, &case)?;
         drop(case.mesh);
-        measure(case.name, triangles, &model, &hints, dir)?;
+        measure(case.name, triangles, (&model, &hints), dir, check_only)?;
     }
     if only.is_none_or(|o| o == "sliver-cylinder") {
         scaling(quick, dir)?;

@@ -47,6 +47,7 @@
 pub mod apart;
 pub mod changed;
 pub mod intersect;
+pub mod patches;
 pub mod search;
 pub mod topology;
 
@@ -127,6 +128,8 @@ pub struct PhaseTimes {
     pub faces: Duration,
     /// The pairs of faces on a shared side, from the adjacency ([`search::side_pairs`]).
     pub side_pairs: Duration,
+    /// Growing and certifying the patches whose pairs the search skips ([`patches`]).
+    pub patches: Duration,
     /// Building the [`SplitBvh`] over the faces' pieces.
     pub bvh: Duration,
     /// The self-intersection search on the built tree ([`search::spatial_pairs`]).
@@ -140,6 +143,7 @@ impl PhaseTimes {
             + self.components
             + self.faces
             + self.side_pairs
+            + self.patches
             + self.bvh
             + self.self_intersections
     }
@@ -370,13 +374,20 @@ fn validate_marked(
         let (pairs, tested) = search::side_pairs(mesh, &adj, &degenerate, changed);
         counts.side_pairs = tested;
         times.side_pairs = clock.elapsed();
-        pairs
+        let clock = Instant::now();
+        let found = patches::patches(mesh, &adj, &degenerate, &patches::PatchOptions::DEFAULT);
+        counts.patches = found.count;
+        counts.patch_faces = found.faces;
+        counts.failed_patches = found.failed;
+        times.patches = clock.elapsed();
+        (pairs, found.patch)
     });
     drop(adj);
 
-    let self_intersections = side_pairs.map(|mut pairs| {
+    let self_intersections = side_pairs.map(|(mut pairs, patch)| {
         let clock = Instant::now();
-        let tree = SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT);
+        let tree =
+            SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT).with_groups(patch);
         counts.pieces = tree.pieces();
         times.bvh = clock.elapsed();
         let clock = Instant::now();

@@ -85,7 +85,8 @@ impl Default for SplitOptions {
 }
 
 /// A [`Bvh`] over the pieces of a mesh's triangles, with an optional mark per triangle that
-/// restricts the pair search to pairs with a marked member.
+/// restricts the pair search to pairs with a marked member, and an optional group per
+/// triangle that excludes the pairs within one group.
 #[derive(Clone, Debug, Default)]
 pub struct SplitBvh {
     tree: Bvh,
@@ -93,7 +94,14 @@ pub struct SplitBvh {
     marked_below: Vec<bool>,
     /// Per triangle, whether it is marked; empty when every triangle is.
     marked: Vec<bool>,
+    /// Per triangle, its group; empty when every triangle is alone.
+    group: Vec<u32>,
+    /// Per node, the group of every triangle below it, or [`MIXED`]; empty without groups.
+    group_below: Vec<u32>,
 }
+
+/// The value of a node's group when the triangles below it are not all in one group.
+const MIXED: u32 = u32::MAX;
 
 /// A convex polygon of at most [`MAX_CORNERS`] corners: a triangle clipped by planes.
 #[derive(Clone, Copy)]
@@ -291,7 +299,8 @@ pub struct PairSearch {
 /// The work of one [`SplitBvh::search`], for benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PairCounts {
-    /// Pairs of pieces of distinct triangles with overlapping boxes (with a marked member).
+    /// Pairs of pieces of distinct triangles with overlapping boxes (with a marked member,
+    /// in different groups).
     pub piece_pairs: u64,
     /// Of those, the ones the filter kept.
     pub kept: u64,
@@ -378,7 +387,18 @@ impl SplitBvh {
             tree,
             marked_below,
             marked,
+            group: Vec::new(),
+            group_below: Vec::new(),
         }
+    }
+
+    /// The same tree, with the search skipping every pair of triangles in one group: `group`
+    /// has one value per triangle of the mesh, each below [`u32::MAX`], and triangles with the
+    /// same value are never paired. Whole pairs of subtrees within one group are skipped.
+    pub fn with_groups(mut self, group: Vec<u32>) -> SplitBvh {
+        self.group_below = groups_below(&self.tree, &group);
+        self.group = group;
+        self
     }
 
     /// How many pieces the tree holds.
@@ -398,7 +418,15 @@ impl SplitBvh {
         test: impl Fn(u32, u32) -> bool + Sync,
     ) -> PairSearch {
         let tree = &self.tree;
-        let enter = |a: u32, b: u32| self.marked_below[a as usize] || self.marked_below[b as usize];
+        let one_group = |a: u32, b: u32| {
+            !self.group_below.is_empty() && {
+                let g = self.group_below[a as usize];
+                g != MIXED && g == self.group_below[b as usize]
+            }
+        };
+        let enter = |a: u32, b: u32| {
+            (self.marked_below[a as usize] || self.marked_below[b as usize]) && !one_group(a, b)
+        };
         let (mut pairs, counts) = tree
             .pair_tasks(&enter)
             .into_par_iter()
@@ -438,6 +466,9 @@ impl SplitBvh {
     ) {
         let tree = &self.tree;
         let is_marked = |f: u32| self.marked.is_empty() || self.marked[f as usize];
+        let same_group = |s: u32, t: u32| {
+            !self.group.is_empty() && self.group[s as usize] == self.group[t as usize]
+        };
         let (na, nb) = (&tree.nodes[a as usize], &tree.nodes[b as usize]);
         for i in tree.leaf(na) {
             let others = if a == b {
@@ -450,6 +481,7 @@ impl SplitBvh {
                 if s == t
                     || !tree.boxes[i].overlaps(&tree.boxes[j])
                     || !(is_marked(s) || is_marked(t))
+                    || same_group(s, t)
                 {
                     continue;
                 }
@@ -498,6 +530,24 @@ fn marks_below(tree: &Bvh, marked: &[bool]) -> Vec<bool> {
                 .any(|slot| marked[tree.order[slot] as usize])
         } else {
             below[n + 1] || below[node.first as usize]
+        };
+    }
+    below
+}
+
+/// Per node of `tree`, the group of every triangle below it, or [`MIXED`] (one backward pass,
+/// as in [`marks_below`]).
+fn groups_below(tree: &Bvh, group: &[u32]) -> Vec<u32> {
+    let mut below = vec![MIXED; tree.nodes.len()];
+    for n in (0..tree.nodes.len()).rev() {
+        let node: &Node = &tree.nodes[n];
+        below[n] = if node.is_leaf() {
+            let mut of = tree.leaf(node).map(|slot| group[tree.order[slot] as usize]);
+            let first = of.next().unwrap_or(MIXED);
+            if of.all(|g| g == first) { first } else { MIXED }
+        } else {
+            let (l, r) = (below[n + 1], below[node.first as usize]);
+            if l == r { l } else { MIXED }
         };
     }
     below

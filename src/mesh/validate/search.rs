@@ -50,6 +50,7 @@
 
 use super::apart::{segment_apart, triangles_apart};
 use super::intersect::faces_intersect;
+use super::patches::{PatchOptions, patches};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::split::{
     PairCounts, SplitBvh, SplitOptions, segment_may_meet_box, triangle_may_meet_box,
@@ -62,6 +63,12 @@ use rayon::prelude::*;
 pub struct SearchCounts {
     /// Pieces in the tree.
     pub pieces: usize,
+    /// Certified patches of two or more faces ([`super::patches`]), whose pairs are skipped.
+    pub patches: usize,
+    /// Faces in those patches.
+    pub patch_faces: usize,
+    /// Grown patches that failed the certificate.
+    pub failed_patches: usize,
     /// Pairs of faces on a shared side, decided from the adjacency.
     pub side_pairs: u64,
     /// The spatial search over the pieces.
@@ -182,13 +189,17 @@ pub fn self_intersections(
 ) -> (Vec<[u32; 2]>, SearchCounts) {
     let adj = Adjacency::new(mesh);
     let (mut pairs, side_pairs) = side_pairs(mesh, &adj, skip, marked);
+    let found = patches(mesh, &adj, skip, &PatchOptions::DEFAULT);
     drop(adj);
-    let tree = SplitBvh::new(mesh, skip, marked, &SplitOptions::DEFAULT);
+    let tree = SplitBvh::new(mesh, skip, marked, &SplitOptions::DEFAULT).with_groups(found.patch);
     let (more, spatial) = spatial_pairs(mesh, &tree);
     pairs.extend(more);
     pairs.sort_unstable();
     let counts = SearchCounts {
         pieces: tree.pieces(),
+        patches: found.count,
+        patch_faces: found.faces,
+        failed_patches: found.failed,
         side_pairs,
         spatial,
     };

@@ -1,0 +1,512 @@
+//! Patches of a mesh that provably do not intersect themselves: whole regions whose face pairs
+//! the self-intersection search never has to look at.
+//!
+//! On a fine mesh almost every pair of faces near each other lies in one smooth stretch of the
+//! surface, and a diagonal fan of slivers (a cylinder's cap) packs hundreds of them into every
+//! box however the boxes are cut. This module finds regions that are graphs over a coordinate
+//! plane and proves that no two of their faces meet beyond what they share, so that
+//! [`crate::mesh::bvh::split::SplitBvh::search`] can skip every pair inside one region, subtree
+//! by subtree.
+//!
+//! # The certificate
+//!
+//! Take a set `P` of faces and a coordinate axis `k` with a sign. Project along `k` (drop
+//! coordinate `k`; the projection of a coordinate is exact). If
+//!
+//! 1. every face of `P` projects to a triangle of exactly positive orientation (the sign of its
+//!    normal's `k` component, an exact `orient2d`), and
+//! 2. the directed sides of the faces of `P` that no face of `P` runs the other way form one
+//!    cycle whose projection is a simple polygon (no two of its sides meet, but consecutive
+//!    ones at their common corner),
+//!
+//! then the projection is one-to-one on the union of `P`, so no two faces of `P` meet beyond
+//! their shared corners and sides. Why: for any point `y` of the plane off the projected
+//! sides, the number of faces of `P` whose projection holds `y` is the winding number around
+//! `y` of the boundary chain of `P` (each positive triangle winds once around its inside, and
+//! sides run both ways cancel), which for a simple polygon is 0 or 1. So the projected faces'
+//! insides are disjoint; two faces that met at a point of neither's inside would make a corner
+//! or a side of the boundary touch another one, which 2 excludes. This is the argument by which
+//! a locally orientation-preserving piecewise-linear map with a simple boundary is one-to-one
+//! (Floater), used as Volino and Magnenat-Thalmann use the normal cone and the contour of a
+//! patch to skip its self-collision test; here both conditions are decided exactly, so skipping
+//! is never an approximation. Pairs on a side still reach [`super::search::side_pairs`], which
+//! decides them from the adjacency, and the search still tests every pair of faces from
+//! different patches.
+//!
+//! # Method
+//!
+//! 1. Faces are taken in index order; each face not yet in a patch seeds one. The seed's axis
+//!    is its normal's largest component, with that component's sign.
+//! 2. The patch grows breadth-first across consistently oriented manifold edges to faces that
+//!    project positively along the axis and whose normal is within the cone
+//!    [`PatchOptions::min_cosine`] of it, up to the seed's budget of faces (unbounded at first).
+//! 3. All patches grown in a round are checked in parallel: the boundary cycle is traced from
+//!    the adjacency, and its projected sides are bucketed in a grid of cells about twice
+//!    their mean length (sorted by cell), and each pair that shares a cell is tested with exact
+//!    `orient2d` signs.
+//! 4. The faces of a patch that fails are freed, with a budget of half its size, and seed
+//!    patches again in the next round; a face whose budget falls below
+//!    [`PatchOptions::min_faces`] stays a patch of its own.
+//!
+//! # References
+//!
+//! - M. S. Floater, "One-to-one piecewise linear mappings over triangulations", Mathematics of
+//!   Computation 72(242), 2003.
+//! - P. Volino, N. Magnenat-Thalmann, "Efficient self-collision detection on smoothly
+//!   discretized surface animations using geometrical shape regularity", Computer Graphics
+//!   Forum 13(3), 1994.
+//!
+//! # Complexity
+//!
+//! A round grows each free face into one patch (`O(F)`) and checks a patch of `B` boundary
+//! sides in `O(B log B)` (a sort of its grid cells; a crowded cell or a grid that needs more
+//! than a fixed multiple of `B` cells fails the patch instead). A face's budget halves at every
+//! failure, so a face is grown at most `log₂ F` times: `O(F log F)` at worst, and one round on
+//! a smooth surface. Memory: 12 bytes per face, and per patch its faces and boundary.
+
+use crate::mesh::adjacency::Adjacency;
+use crate::mesh::{Mesh, Vec3};
+use rayon::prelude::*;
+use robust::Coord;
+
+/// How [`patches`] grows its patches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PatchOptions {
+    /// The least cosine between a face's normal and its patch's axis: patches stay within a
+    /// cone about the axis, where projections are well shaped. Default: 0.25 (about 75°).
+    pub min_cosine: f64,
+    /// Patches smaller than this are not grown: their faces stay alone. Default: 4.
+    pub min_faces: usize,
+}
+
+impl PatchOptions {
+    /// The documented defaults.
+    pub const DEFAULT: PatchOptions = PatchOptions {
+        min_cosine: 0.25,
+        min_faces: 4,
+    };
+}
+
+impl Default for PatchOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// What [`patches`] found.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Patches {
+    /// Per face, its patch: faces with the same value lie in one certified patch (a face alone,
+    /// a skipped face included, has a value no other face has). Values are below the number of
+    /// faces.
+    pub patch: Vec<u32>,
+    /// How many certified patches of two or more faces there are.
+    pub count: usize,
+    /// How many faces lie in them.
+    pub faces: usize,
+    /// How many grown patches failed the certificate (and were grown again smaller).
+    pub failed: usize,
+}
+
+/// A coordinate axis and a sign: the direction a patch is projected along.
+#[derive(Clone, Copy, Debug)]
+struct Axis {
+    k: usize,
+    positive: bool,
+}
+
+impl Axis {
+    /// The axis of `normal`'s largest component, with its sign.
+    fn of(normal: Vec3) -> Axis {
+        let a = normal.abs();
+        let k = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        Axis {
+            k,
+            positive: normal[k] > 0.0,
+        }
+    }
+
+    /// The projection of `p` to the plane across the axis, keeping coordinates `k + 1` and
+    /// `k + 2` in that order, so that a face's projected orientation has the sign of its
+    /// normal's component `k`.
+    fn project(&self, p: Vec3) -> Coord<f64> {
+        Coord {
+            x: p[(self.k + 1) % 3],
+            y: p[(self.k + 2) % 3],
+        }
+    }
+
+    /// Whether face `f` belongs in a patch along this axis: its projection has exactly the
+    /// axis's orientation, and its normal lies in the cone of `min_cosine`.
+    fn admits(&self, mesh: &Mesh, f: usize, min_cosine: f64) -> bool {
+        let [a, b, c] = mesh.corners(f);
+        let n = (b - a).cross(c - a);
+        let along = if self.positive { n[self.k] } else { -n[self.k] };
+        if !(along >= min_cosine * n.length()) {
+            return false;
+        }
+        let o = robust::orient2d(self.project(a), self.project(b), self.project(c));
+        if self.positive { o > 0.0 } else { o < 0.0 }
+    }
+}
+
+/// The state of a face while patches grow.
+const FREE: u32 = u32::MAX;
+
+/// One grown patch: its seed's axis and its faces in the order they were reached.
+struct Grown {
+    axis: Axis,
+    faces: Vec<u32>,
+}
+
+/// Grows a patch from `seed` breadth-first over free faces, at most `budget` faces, marking
+/// them with `id` in `owner`.
+fn grow(
+    mesh: &Mesh,
+    adj: &Adjacency,
+    seed: u32,
+    budget: usize,
+    id: u32,
+    owner: &mut [u32],
+    options: &PatchOptions,
+) -> Grown {
+    let axis = Axis::of(mesh.face_cross(seed as usize));
+    let mut faces = vec![seed];
+    owner[seed as usize] = id;
+    let mut next = 0;
+    while next < faces.len() && faces.len() < budget {
+        let f = faces[next];
+        next += 1;
+        let edges = adj.face_edges(f);
+        for (k, g) in adj.neighbours(f).into_iter().enumerate() {
+            if faces.len() >= budget {
+                break;
+            }
+            if g == crate::mesh::adjacency::NO_FACE
+                || owner[g as usize] != FREE
+                || !adj.is_consistent(edges[k])
+                || !axis.admits(mesh, g as usize, options.min_cosine)
+            {
+                continue;
+            }
+            owner[g as usize] = id;
+            faces.push(g);
+        }
+    }
+    Grown { axis, faces }
+}
+
+/// The directed boundary sides `[from, to]` of the faces of `p`, all marked `id` in `owner`:
+/// the sides whose consistent manifold neighbour is not in the patch.
+fn boundary(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) -> Vec<[u32; 2]> {
+    let mut sides = Vec::new();
+    for &f in &p.faces {
+        let t = mesh.triangles[f as usize];
+        let edges = adj.face_edges(f);
+        for (k, g) in adj.neighbours(f).into_iter().enumerate() {
+            let inside = g != crate::mesh::adjacency::NO_FACE
+                && owner[g as usize] == id
+                && adj.is_consistent(edges[k]);
+            if !inside {
+                sides.push([t[k], t[(k + 1) % 3]]);
+            }
+        }
+    }
+    sides
+}
+
+/// The boundary sides in cycle order, if they form exactly one cycle of three or more sides.
+fn one_cycle(mut sides: Vec<[u32; 2]>) -> Option<Vec<[u32; 2]>> {
+    if sides.len() < 3 {
+        return None;
+    }
+    sides.sort_unstable();
+    if sides.windows(2).any(|w| w[0][0] == w[1][0]) {
+        return None;
+    }
+    let mut cycle = Vec::with_capacity(sides.len());
+    let mut at = 0;
+    for _ in 0..sides.len() {
+        let side = sides[at];
+        cycle.push(side);
+        at = sides.binary_search_by_key(&side[1], |s| s[0]).ok()?;
+        if at == 0 {
+            break;
+        }
+    }
+    (at == 0 && cycle.len() == sides.len()).then_some(cycle)
+}
+
+fn orient(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>) -> f64 {
+    robust::orient2d(a, b, c)
+}
+
+/// Whether `c`, collinear with `a` and `b`, lies on the closed segment `ab`.
+fn within(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>) -> bool {
+    a.x.min(b.x) <= c.x && c.x <= a.x.max(b.x) && a.y.min(b.y) <= c.y && c.y <= a.y.max(b.y)
+}
+
+/// Whether the closed segments `pq` and `rs` meet (exact).
+fn segments_meet(p: Coord<f64>, q: Coord<f64>, r: Coord<f64>, s: Coord<f64>) -> bool {
+    let (d1, d2) = (orient(r, s, p), orient(r, s, q));
+    let (d3, d4) = (orient(p, q, r), orient(p, q, s));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    (d1 == 0.0 && within(r, s, p))
+        || (d2 == 0.0 && within(r, s, q))
+        || (d3 == 0.0 && within(p, q, r))
+        || (d4 == 0.0 && within(p, q, s))
+}
+
+/// Whether consecutive sides `ab` and `bc` meet beyond `b`: only when they fold back along
+/// one line.
+fn fold_back(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>) -> bool {
+    orient(a, b, c) == 0.0 && (within(a, b, c) || within(b, c, a))
+}
+
+/// The most grid cells, per side, that a boundary may need before its patch fails.
+const CELLS_PER_SIDE: usize = 16;
+
+/// The most sides one grid cell may hold before its patch fails (their pairs are tested).
+const CROWDED: usize = 256;
+
+/// Whether the polygon of `points` (closed, in order) is simple: see step 3 of the
+/// [module documentation](self).
+fn is_simple(points: &[Coord<f64>]) -> bool {
+    let n = points.len();
+    let side = |i: usize| (points[i], points[(i + 1) % n]);
+    let mean = (0..n)
+        .map(|i| {
+            let (p, q) = side(i);
+            (p.x - q.x).abs().max((p.y - q.y).abs())
+        })
+        .sum::<f64>()
+        / n as f64;
+    let (lo_x, lo_y) = points
+        .iter()
+        .fold((f64::INFINITY, f64::INFINITY), |(x, y), p| {
+            (x.min(p.x), y.min(p.y))
+        });
+    if !(mean > 0.0 && mean.is_finite()) {
+        return false;
+    }
+    // The cells a side's box covers, by a monotone function of its coordinates, so that two
+    // sides with a common point share a cell.
+    let range = |a: f64, b: f64, lo: f64, cell: f64| {
+        let at = |x: f64| ((x - lo) / cell).floor() as u64;
+        (at(a.min(b)), at(a.max(b)))
+    };
+    let cells_at = |cell: f64| -> usize {
+        (0..n)
+            .map(|i| {
+                let (p, q) = side(i);
+                let (x0, x1) = range(p.x, q.x, lo_x, cell);
+                let (y0, y1) = range(p.y, q.y, lo_y, cell);
+                ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize
+            })
+            .sum()
+    };
+    let Some(cell) = (0..8)
+        .map(|doublings| 2.0 * mean * f64::from(1u32 << doublings))
+        .find(|&cell| cells_at(cell) <= CELLS_PER_SIDE * n + 64)
+    else {
+        return false;
+    };
+    let mut entries: Vec<(u64, u32)> = Vec::with_capacity(cells_at(cell));
+    for i in 0..n {
+        let (p, q) = side(i);
+        let (x0, x1) = range(p.x, q.x, lo_x, cell);
+        let (y0, y1) = range(p.y, q.y, lo_y, cell);
+        for x in x0..=x1 {
+            for y in y0..=y1 {
+                entries.push((x << 32 | (y & 0xffff_ffff), i as u32));
+            }
+        }
+    }
+    entries.sort_unstable();
+    let mut start = 0;
+    while start < entries.len() {
+        let key = entries[start].0;
+        let end = start + entries[start..].partition_point(|e| e.0 == key);
+        if end - start > CROWDED {
+            return false;
+        }
+        for a in start..end {
+            for b in a + 1..end {
+                let (i, j) = (entries[a].1 as usize, entries[b].1 as usize);
+                let ((p, q), (r, s)) = (side(i), side(j));
+                let meet = if j == (i + 1) % n {
+                    fold_back(p, q, s)
+                } else if i == (j + 1) % n {
+                    fold_back(r, s, q)
+                } else {
+                    segments_meet(p, q, r, s)
+                };
+                if meet {
+                    return false;
+                }
+            }
+        }
+        start = end;
+    }
+    true
+}
+
+/// Whether patch `p` (marked `id` in `owner`) passes the certificate of the
+/// [module documentation](self). Its faces were admitted by [`Axis::admits`].
+fn certified(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) -> bool {
+    let Some(cycle) = one_cycle(boundary(mesh, adj, p, id, owner)) else {
+        return false;
+    };
+    let points: Vec<Coord<f64>> = cycle
+        .iter()
+        .map(|s| p.axis.project(mesh.positions[s[0] as usize]))
+        .collect();
+    is_simple(&points)
+}
+
+/// The certified patches of `mesh`'s faces without `skip`: see the
+/// [module documentation](self).
+pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptions) -> Patches {
+    let faces = mesh.triangles.len();
+    let mut owner = vec![FREE; faces];
+    let mut budget = vec![u32::MAX; faces];
+    let mut result = Patches {
+        patch: vec![0; faces],
+        ..Patches::default()
+    };
+    // Skipped faces, and faces whose budget is spent, are patches of their own, named by
+    // themselves: a grown patch is named by its seed, which no other patch holds.
+    for f in 0..faces {
+        if skip[f] {
+            owner[f] = f as u32;
+        }
+    }
+    loop {
+        let mut round = Vec::new();
+        for seed in 0..faces as u32 {
+            if owner[seed as usize] != FREE {
+                continue;
+            }
+            let b = budget[seed as usize] as usize;
+            let axis = Axis::of(mesh.face_cross(seed as usize));
+            if b < options.min_faces || !axis.admits(mesh, seed as usize, options.min_cosine) {
+                owner[seed as usize] = seed;
+                continue;
+            }
+            round.push(grow(mesh, adj, seed, b, seed, &mut owner, options));
+        }
+        if round.is_empty() {
+            break;
+        }
+        let verdicts: Vec<bool> = round
+            .par_iter()
+            .map(|p| p.faces.len() == 1 || certified(mesh, adj, p, p.faces[0], &owner))
+            .collect();
+        for (p, ok) in round.iter().zip(verdicts) {
+            if ok {
+                if p.faces.len() > 1 {
+                    result.count += 1;
+                    result.faces += p.faces.len();
+                }
+                continue;
+            }
+            result.failed += 1;
+            let half = (p.faces.len() / 2) as u32;
+            for &f in &p.faces {
+                owner[f as usize] = FREE;
+                budget[f as usize] = half;
+            }
+        }
+    }
+    result.patch = owner;
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives;
+    use crate::mesh::validate::intersect::faces_intersect;
+
+    fn c(x: f64, y: f64) -> Coord<f64> {
+        Coord { x, y }
+    }
+
+    #[test]
+    fn simple_polygons_pass_and_touching_or_folded_ones_fail() {
+        let square = [c(0.0, 0.0), c(1.0, 0.0), c(1.0, 1.0), c(0.0, 1.0)];
+        assert!(is_simple(&square));
+        // Collinear consecutive sides going on are fine; folding back is not.
+        let on = [c(0.0, 0.0), c(0.5, 0.0), c(1.0, 0.0), c(1.0, 1.0)];
+        assert!(is_simple(&on));
+        let back = [c(0.0, 0.0), c(1.0, 0.0), c(0.5, 0.0), c(0.5, 1.0)];
+        assert!(!is_simple(&back));
+        // A bow tie crosses; a polygon visiting one point twice touches itself.
+        let bow = [c(0.0, 0.0), c(1.0, 1.0), c(1.0, 0.0), c(0.0, 1.0)];
+        assert!(!is_simple(&bow));
+        let twice = [
+            c(0.0, 0.0),
+            c(1.0, 0.0),
+            c(0.5, 0.5),
+            c(1.0, 1.0),
+            c(0.0, 1.0),
+            c(0.5, 0.5),
+        ];
+        assert!(!is_simple(&twice));
+    }
+
+    #[test]
+    fn a_cylinder_is_cut_into_few_patches_and_a_doubled_sheet_is_not_one() {
+        let mesh = primitives::subdivide(&primitives::cylinder(2.0, 6.0, 64, 1), 1);
+        let adj = Adjacency::new(&mesh);
+        let skip = vec![false; mesh.triangles.len()];
+        let p = patches(&mesh, &adj, &skip, &PatchOptions::DEFAULT);
+        assert_eq!(p.faces, mesh.triangles.len());
+        assert!(p.count <= 8, "{} patches", p.count);
+        assert!(p.patch.iter().all(|&x| (x as usize) < mesh.triangles.len()));
+        // A strip of squares wound twice around a circle in one plane: every face projects
+        // positively, but the boundary crosses itself, so it is not one patch.
+        let n = 24u32;
+        let mut positions = Vec::new();
+        for i in 0..n {
+            let a = 4.0 * std::f64::consts::PI * i as f64 / n as f64;
+            let r = 1.0 + 0.02 * i as f64;
+            positions.push(Vec3::new(r * a.cos(), r * a.sin(), 0.0));
+            positions.push(Vec3::new(1.3 * r * a.cos(), 1.3 * r * a.sin(), 0.0));
+        }
+        let mut triangles = Vec::new();
+        for i in 0..n - 1 {
+            let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+            triangles.push([a, b, d]);
+            triangles.push([a, d, c]);
+        }
+        let spiral = Mesh::new(positions, triangles);
+        let adj = Adjacency::new(&spiral);
+        let skip = vec![false; spiral.triangles.len()];
+        let p = patches(&spiral, &adj, &skip, &PatchOptions::DEFAULT);
+        assert!(p.failed > 0);
+        // Faces a turn apart overlap, but no two faces of one patch meet beyond what they share.
+        let n = spiral.triangles.len() as u32;
+        let mut overlapping = 0;
+        for f in 0..n {
+            for g in f + 1..n {
+                let meet = faces_intersect(&spiral, f, g);
+                overlapping += meet as usize;
+                if p.patch[f as usize] == p.patch[g as usize] {
+                    assert!(!meet, "faces {f} and {g} meet in one patch");
+                }
+            }
+        }
+        assert!(overlapping > 0);
+    }
+}
