@@ -318,6 +318,9 @@ impl PairCounts {
     }
 }
 
+/// How many triangles one task of [`SplitBvh::new`] cuts.
+const CHUNK: usize = 1 << 12;
+
 /// The most triangle pairs a thread gathers before it deduplicates and tests them: 2 MB.
 pub const BATCH: usize = 1 << 18;
 
@@ -362,24 +365,29 @@ impl SplitBvh {
             })
             .reduce(|| (0.0, 0), |x, y| (x.0 + y.0, x.1 + y.1));
         let floor = options.min_piece * (area / count.max(1) as f64).sqrt();
-        let (ids, boxes) = kept()
-            .fold(
-                || (Vec::new(), Vec::new()),
-                |(mut ids, mut boxes): (Vec<u32>, Vec<Box32>), t| {
+        // Pieces by chunks of triangles, gathered with one copy: growing and appending vectors
+        // of pieces cost more than cutting them.
+        let chunks: Vec<(Vec<u32>, Vec<Box32>)> = (0..mesh.triangles.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (mut ids, mut boxes) = (Vec::new(), Vec::new());
+                for t in c * CHUNK..((c + 1) * CHUNK).min(mesh.triangles.len()) {
+                    if skip[t] {
+                        continue;
+                    }
                     let before = boxes.len();
                     pieces(mesh.corners(t), floor, options, &mut boxes);
                     ids.extend(std::iter::repeat_n(t as u32, boxes.len() - before));
-                    (ids, boxes)
-                },
-            )
-            .reduce(
-                || (Vec::new(), Vec::new()),
-                |(mut i, mut b), (mut j, mut c)| {
-                    i.append(&mut j);
-                    b.append(&mut c);
-                    (i, b)
-                },
-            );
+                }
+                (ids, boxes)
+            })
+            .collect();
+        let total = chunks.iter().map(|c| c.0.len()).sum();
+        let (mut ids, mut boxes) = (Vec::with_capacity(total), Vec::with_capacity(total));
+        for (i, b) in chunks {
+            ids.extend(i);
+            boxes.extend(b);
+        }
         let tree = Bvh::over_items(Some(ids), boxes);
         let marked: Vec<bool> = marked.map_or_else(Vec::new, <[bool]>::to_vec);
         let marked_below = marks_below(&tree, &marked);

@@ -40,12 +40,20 @@
 //! 2. The patch grows breadth-first across consistently oriented manifold edges to faces that
 //!    project positively along the axis and whose normal is within the cone
 //!    [`PatchOptions::min_cosine`] of it, up to the seed's budget of faces (unbounded at first).
+//!    Then it is filled in: free faces with two or more sides on it that project positively
+//!    join it; one ring of free faces across its sides joins it in a cone of half that cosine
+//!    (a vertex pushed off the surface, as on a scan, tilts its whole fan past the cone, a hole
+//!    that no face of it fills alone); and the first fill runs again.
 //! 3. All patches grown in a round are checked in parallel: the boundary cycle is traced from
 //!    the adjacency, and its projected sides are bucketed in a grid of cells about twice
 //!    their mean length (sorted by cell), and each pair that shares a cell is tested with exact
 //!    `orient2d` signs.
-//! 4. The faces of a patch that fails are freed, with a budget of half its size, and seed
-//!    patches again in the next round; a face whose budget falls below
+//! 4. A patch whose boundary touches itself at a vertex, or that has holes, is mended: the free
+//!    faces around those vertices that it admits in the wider cone join it, or, where some face
+//!    around a vertex stays out, the patch's own faces around it leave it; and it is checked
+//!    again in the next round (at most [`MENDS`] times). The faces of a patch that fails are
+//!    freed, with a budget of half its size, and seed patches again in the next round; a face
+//!    whose budget falls below
 //!    [`PatchOptions::min_faces`] stays a patch of its own.
 //!
 //! # References
@@ -64,7 +72,7 @@
 //! failure, so a face is grown at most `log₂ F` times: `O(F log F)` at worst, and one round on
 //! a smooth surface. Memory: 12 bytes per face, and per patch its faces and boundary.
 
-use crate::mesh::adjacency::Adjacency;
+use crate::mesh::adjacency::{Adjacency, NO_FACE};
 use crate::mesh::{Mesh, Vec3};
 use rayon::prelude::*;
 use robust::Coord;
@@ -73,7 +81,8 @@ use robust::Coord;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PatchOptions {
     /// The least cosine between a face's normal and its patch's axis: patches stay within a
-    /// cone about the axis, where projections are well shaped. Default: 0.25 (about 75°).
+    /// cone about the axis, where projections are well shaped (every normal is within 55° of
+    /// some axis). Default: 0.5 (60°).
     pub min_cosine: f64,
     /// Patches smaller than this are not grown: their faces stay alone. Default: 4.
     pub min_faces: usize,
@@ -82,7 +91,7 @@ pub struct PatchOptions {
 impl PatchOptions {
     /// The documented defaults.
     pub const DEFAULT: PatchOptions = PatchOptions {
-        min_cosine: 0.25,
+        min_cosine: 0.5,
         min_faces: 4,
     };
 }
@@ -145,12 +154,14 @@ impl Axis {
     /// Whether face `f` belongs in a patch along this axis: its projection has exactly the
     /// axis's orientation, and its normal lies in the cone of `min_cosine`.
     fn admits(&self, mesh: &Mesh, f: usize, min_cosine: f64) -> bool {
-        let [a, b, c] = mesh.corners(f);
-        let n = (b - a).cross(c - a);
+        let n = mesh.face_cross(f);
         let along = if self.positive { n[self.k] } else { -n[self.k] };
-        if !(along >= min_cosine * n.length()) {
-            return false;
-        }
+        along >= min_cosine * n.length() && self.projects_positively(mesh, f)
+    }
+
+    /// Whether face `f`'s projection has exactly the axis's orientation.
+    fn projects_positively(&self, mesh: &Mesh, f: usize) -> bool {
+        let [a, b, c] = mesh.corners(f);
         let o = robust::orient2d(self.project(a), self.project(b), self.project(c));
         if self.positive { o > 0.0 } else { o < 0.0 }
     }
@@ -166,7 +177,9 @@ struct Grown {
 }
 
 /// Grows a patch from `seed` breadth-first over free faces, at most `budget` faces, marking
-/// them with `id` in `owner`.
+/// them with `id` in `owner`; then fills it in with free faces that have two or more sides on
+/// it and project positively (a face whose normal leaves the cone inside the patch would
+/// otherwise leave a hole, and a patch with a hole fails the certificate).
 fn grow(
     mesh: &Mesh,
     adj: &Adjacency,
@@ -177,28 +190,68 @@ fn grow(
     options: &PatchOptions,
 ) -> Grown {
     let axis = Axis::of(mesh.face_cross(seed as usize));
+    // The faces across the consistent manifold sides of `f`.
+    let across = |f: u32| {
+        let edges = adj.face_edges(f);
+        let neighbours = adj.neighbours(f);
+        (0..3)
+            .filter(move |&k| neighbours[k] != NO_FACE && adj.is_consistent(edges[k]))
+            .map(move |k| neighbours[k])
+    };
     let mut faces = vec![seed];
     owner[seed as usize] = id;
     let mut next = 0;
     while next < faces.len() && faces.len() < budget {
         let f = faces[next];
         next += 1;
-        let edges = adj.face_edges(f);
-        for (k, g) in adj.neighbours(f).into_iter().enumerate() {
+        for g in across(f) {
             if faces.len() >= budget {
                 break;
             }
-            if g == crate::mesh::adjacency::NO_FACE
-                || owner[g as usize] != FREE
-                || !adj.is_consistent(edges[k])
-                || !axis.admits(mesh, g as usize, options.min_cosine)
+            if owner[g as usize] == FREE && axis.admits(mesh, g as usize, options.min_cosine) {
+                owner[g as usize] = id;
+                faces.push(g);
+            }
+        }
+    }
+    let fill = |faces: &mut Vec<u32>, owner: &mut [u32], mut candidates: Vec<u32>| {
+        while let Some(g) = candidates.pop() {
+            if faces.len() >= budget {
+                break;
+            }
+            if owner[g as usize] != FREE
+                || across(g).filter(|&h| owner[h as usize] == id).count() < 2
+                || !axis.projects_positively(mesh, g as usize)
             {
                 continue;
             }
             owner[g as usize] = id;
             faces.push(g);
+            candidates.extend(across(g).filter(|&h| owner[h as usize] == FREE));
+        }
+    };
+    let candidates: Vec<u32> = faces.iter().flat_map(|&f| across(f)).collect();
+    fill(&mut faces, owner, candidates);
+    // One ring more, in a cone of half the cosine: a vertex pushed out tilts all its faces
+    // together, and a fan just past the cone is a hole that no face of it can fill alone.
+    let ring: Vec<u32> = faces
+        .iter()
+        .flat_map(|&f| across(f))
+        .filter(|&g| owner[g as usize] == FREE)
+        .collect();
+    let mut added = Vec::new();
+    for g in ring {
+        if faces.len() >= budget {
+            break;
+        }
+        if owner[g as usize] == FREE && axis.admits(mesh, g as usize, 0.5 * options.min_cosine) {
+            owner[g as usize] = id;
+            faces.push(g);
+            added.push(g);
         }
     }
+    let candidates: Vec<u32> = added.iter().flat_map(|&f| across(f)).collect();
+    fill(&mut faces, owner, candidates);
     Grown { axis, faces }
 }
 
@@ -210,9 +263,7 @@ fn boundary(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) -> 
         let t = mesh.triangles[f as usize];
         let edges = adj.face_edges(f);
         for (k, g) in adj.neighbours(f).into_iter().enumerate() {
-            let inside = g != crate::mesh::adjacency::NO_FACE
-                && owner[g as usize] == id
-                && adj.is_consistent(edges[k]);
+            let inside = g != NO_FACE && owner[g as usize] == id && adj.is_consistent(edges[k]);
             if !inside {
                 sides.push([t[k], t[(k + 1) % 3]]);
             }
@@ -221,26 +272,55 @@ fn boundary(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) -> 
     sides
 }
 
-/// The boundary sides in cycle order, if they form exactly one cycle of three or more sides.
-fn one_cycle(mut sides: Vec<[u32; 2]>) -> Option<Vec<[u32; 2]>> {
+/// The boundary sides in cycle order if they form exactly one cycle of three or more sides;
+/// else the vertices where they go wrong: those with two sides leaving them, or the corners of
+/// every cycle but the longest.
+fn one_cycle(mut sides: Vec<[u32; 2]>) -> Result<Vec<[u32; 2]>, Vec<u32>> {
     if sides.len() < 3 {
-        return None;
+        return Err(Vec::new());
     }
     sides.sort_unstable();
-    if sides.windows(2).any(|w| w[0][0] == w[1][0]) {
-        return None;
+    let pinches: Vec<u32> = sides
+        .windows(2)
+        .filter(|w| w[0][0] == w[1][0])
+        .map(|w| w[0][0])
+        .collect();
+    if !pinches.is_empty() {
+        return Err(pinches);
     }
-    let mut cycle = Vec::with_capacity(sides.len());
-    let mut at = 0;
-    for _ in 0..sides.len() {
-        let side = sides[at];
-        cycle.push(side);
-        at = sides.binary_search_by_key(&side[1], |s| s[0]).ok()?;
-        if at == 0 {
-            break;
+    let mut seen = vec![false; sides.len()];
+    let mut cycles: Vec<Vec<[u32; 2]>> = Vec::new();
+    for start in 0..sides.len() {
+        if seen[start] {
+            continue;
         }
+        let mut cycle = Vec::new();
+        let mut at = start;
+        while !seen[at] {
+            seen[at] = true;
+            cycle.push(sides[at]);
+            let Ok(next) = sides.binary_search_by_key(&sides[at][1], |s| s[0]) else {
+                return Err(vec![sides[at][1]]);
+            };
+            at = next;
+        }
+        if at != start {
+            return Err(vec![sides[at][0]]);
+        }
+        cycles.push(cycle);
     }
-    (at == 0 && cycle.len() == sides.len()).then_some(cycle)
+    if cycles.len() == 1 {
+        return Ok(cycles.swap_remove(0));
+    }
+    let longest = (0..cycles.len())
+        .max_by_key(|&c| cycles[c].len())
+        .unwrap_or(0);
+    Err(cycles
+        .iter()
+        .enumerate()
+        .filter(|&(c, _)| c != longest)
+        .flat_map(|(_, cycle)| cycle.iter().map(|s| s[0]))
+        .collect())
 }
 
 fn orient(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>) -> f64 {
@@ -361,17 +441,80 @@ fn is_simple(points: &[Coord<f64>]) -> bool {
     true
 }
 
+/// What the certificate says of a patch.
+enum Verdict {
+    /// The patch is one-to-one in its projection.
+    Certified,
+    /// Its boundary is not one cycle: it touches itself, or the patch has holes, at these
+    /// vertices, where free faces may mend it.
+    Mend(Vec<u32>),
+    /// It fails.
+    Failed,
+}
+
 /// Whether patch `p` (marked `id` in `owner`) passes the certificate of the
 /// [module documentation](self). Its faces were admitted by [`Axis::admits`].
-fn certified(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) -> bool {
-    let Some(cycle) = one_cycle(boundary(mesh, adj, p, id, owner)) else {
-        return false;
+fn certified(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) -> Verdict {
+    let cycle = match one_cycle(boundary(mesh, adj, p, id, owner)) {
+        Ok(cycle) => cycle,
+        Err(at) if !at.is_empty() => return Verdict::Mend(at),
+        Err(_) => return Verdict::Failed,
     };
     let points: Vec<Coord<f64>> = cycle
         .iter()
         .map(|s| p.axis.project(mesh.positions[s[0] as usize]))
         .collect();
-    is_simple(&points)
+    if is_simple(&points) {
+        Verdict::Certified
+    } else {
+        Verdict::Failed
+    }
+}
+
+/// How many times a patch is mended before it fails.
+const MENDS: u8 = 3;
+
+/// Mends patch `p` (marked `id`) at `vertices`: adds the free faces around each that it admits
+/// in a cone of half its cosine, within `budget`; where that leaves a face around the vertex
+/// outside the patch, frees the patch's faces around it instead (but the seed). Returns
+/// whether the patch changed.
+fn mend(
+    mesh: &Mesh,
+    adj: &Adjacency,
+    p: &mut Grown,
+    vertices: &[u32],
+    (id, budget): (u32, usize),
+    owner: &mut [u32],
+    options: &PatchOptions,
+) -> bool {
+    let seed = p.faces[0];
+    let mut changed = false;
+    let mut freed = false;
+    for &v in vertices {
+        let around = adj.vertex_faces(v);
+        for &f in around {
+            if p.faces.len() < budget
+                && owner[f as usize] == FREE
+                && p.axis.admits(mesh, f as usize, 0.5 * options.min_cosine)
+            {
+                owner[f as usize] = id;
+                p.faces.push(f);
+                changed = true;
+            }
+        }
+        if around.iter().any(|&f| owner[f as usize] != id) {
+            for &f in around {
+                if f != seed && owner[f as usize] == id {
+                    owner[f as usize] = FREE;
+                    freed = true;
+                }
+            }
+        }
+    }
+    if freed {
+        p.faces.retain(|&f| owner[f as usize] == id);
+    }
+    changed || freed
 }
 
 /// The certified patches of `mesh`'s faces without `skip`: see the
@@ -391,8 +534,9 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
             owner[f] = f as u32;
         }
     }
+    let mut mended: Vec<(Grown, u8)> = Vec::new();
     loop {
-        let mut round = Vec::new();
+        let mut round = std::mem::take(&mut mended);
         for seed in 0..faces as u32 {
             if owner[seed as usize] != FREE {
                 continue;
@@ -403,28 +547,46 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
                 owner[seed as usize] = seed;
                 continue;
             }
-            round.push(grow(mesh, adj, seed, b, seed, &mut owner, options));
+            round.push((grow(mesh, adj, seed, b, seed, &mut owner, options), 0));
         }
         if round.is_empty() {
             break;
         }
-        let verdicts: Vec<bool> = round
+        let verdicts: Vec<Verdict> = round
             .par_iter()
-            .map(|p| p.faces.len() == 1 || certified(mesh, adj, p, p.faces[0], &owner))
-            .collect();
-        for (p, ok) in round.iter().zip(verdicts) {
-            if ok {
-                if p.faces.len() > 1 {
-                    result.count += 1;
-                    result.faces += p.faces.len();
+            .map(|(p, _)| {
+                if p.faces.len() == 1 {
+                    Verdict::Certified
+                } else {
+                    certified(mesh, adj, p, p.faces[0], &owner)
                 }
-                continue;
+            })
+            .collect();
+        for ((mut p, mends), verdict) in round.into_iter().zip(verdicts) {
+            let seed = p.faces[0];
+            let limit = budget[seed as usize] as usize;
+            match verdict {
+                Verdict::Certified => {
+                    if p.faces.len() > 1 {
+                        result.count += 1;
+                        result.faces += p.faces.len();
+                    }
+                    continue;
+                }
+                Verdict::Mend(at)
+                    if mends < MENDS
+                        && mend(mesh, adj, &mut p, &at, (seed, limit), &mut owner, options) =>
+                {
+                    mended.push((p, mends + 1));
+                    continue;
+                }
+                _ => {}
             }
             result.failed += 1;
-            let half = (p.faces.len() / 2) as u32;
+            let half = (p.faces.len().min(limit) / 2) as u32;
             for &f in &p.faces {
                 owner[f as usize] = FREE;
-                budget[f as usize] = half;
+                budget[f as usize] = budget[f as usize].min(half);
             }
         }
     }
