@@ -35,7 +35,9 @@
 //! faces on a shared side from the adjacency, one test per edge, and the others from the pairs
 //! of pieces whose boxes overlap ([`SplitBvh`], which cuts slivers lying diagonally in their
 //! boxes so that their candidates stay few): a pair sharing a vertex only where a far side
-//! may pass, a pair sharing nothing where both may, each then decided once by an exact test.
+//! may pass, a pair sharing nothing where both may, each then decided once by an exact test;
+//! pairs within one certified patch ([`patches`], a region that is one-to-one in a projection)
+//! are skipped.
 //! [`validate_changed`] pays the search only for the changed faces and the faces near them.
 //! See `examples/validate_bench.rs` and `examples/scale.rs` for measurements.
 //!

@@ -2,11 +2,13 @@
 //! symmetries, on random triangle soups.
 
 use proptest::prelude::*;
+use tabby::mesh::adjacency::Adjacency;
 use tabby::mesh::bvh::split::{
     SplitBvh, SplitOptions, segment_may_meet_box, triangle_may_meet_box,
 };
 use tabby::mesh::bvh::{Bvh, closest_point_on_triangle};
 use tabby::mesh::validate::intersect::{faces_intersect, is_degenerate, triangles_meet};
+use tabby::mesh::validate::patches::{PatchOptions, patches};
 use tabby::mesh::validate::search::{faces_cross, self_intersections};
 use tabby::mesh::{Aabb, Mesh, Vec3};
 
@@ -107,6 +109,58 @@ fn folded_sheet() -> impl Strategy<Value = Mesh> {
             }
             Mesh::new(positions, triangles)
         })
+}
+
+/// A strip of quads wound `turns` times around the z axis, widening as it goes, rising by
+/// `rise` per turn (0: flat, so that its turns overlap in one plane), with every vertex
+/// jittered: its projection along z overlaps itself, whether or not it meets itself.
+fn wound_strip() -> impl Strategy<Value = Mesh> {
+    (
+        6u32..40,
+        0.5..2.6f64,
+        prop_oneof![Just(0.0), 0.0..0.3f64],
+        prop::collection::vec(point(0.02), 80),
+    )
+        .prop_map(|(steps, turns, rise, jitter)| {
+            let mut positions = Vec::new();
+            for i in 0..=steps {
+                let t = i as f64 / steps as f64;
+                let a = std::f64::consts::TAU * turns * t;
+                let r = 1.0 + 0.3 * t;
+                let z = rise * turns * t;
+                for (k, radius) in [r, 1.4 * r].into_iter().enumerate() {
+                    let d = jitter[(2 * i as usize + k) % 80];
+                    positions.push(Vec3::new(radius * a.cos(), radius * a.sin(), z) + d);
+                }
+            }
+            let mut triangles = Vec::new();
+            for i in 0..steps {
+                let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+                triangles.push([a, b, d]);
+                triangles.push([a, d, c]);
+            }
+            Mesh::new(positions, triangles)
+        })
+}
+
+/// No two faces of one patch meet beyond what they share.
+fn assert_patches_hold_no_crossing(mesh: &Mesh) -> Result<(), TestCaseError> {
+    let skip = degenerate(mesh);
+    let found = patches(mesh, &Adjacency::new(mesh), &skip, &PatchOptions::DEFAULT);
+    let n = mesh.triangles.len();
+    for f in 0..n {
+        for g in f + 1..n {
+            if found.patch[f] == found.patch[g] && !skip[f] && !skip[g] {
+                prop_assert!(
+                    !faces_intersect(mesh, f as u32, g as u32),
+                    "{} {} in one patch",
+                    f,
+                    g
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Every pair of non-degenerate faces that intersect, by testing all pairs.
@@ -225,6 +279,16 @@ proptest! {
             .filter(|&[f, g]| marked[f as usize] || marked[g as usize])
             .collect();
         prop_assert_eq!(some, want);
+    }
+
+    #[test]
+    fn no_patch_holds_two_faces_that_meet(sheet in folded_sheet(), strip in wound_strip()) {
+        assert_patches_hold_no_crossing(&sheet)?;
+        assert_patches_hold_no_crossing(&strip)?;
+        // And the search with patches finds what brute force finds.
+        let skip = degenerate(&strip);
+        let (found, _) = self_intersections(&strip, &skip, None);
+        prop_assert_eq!(found, brute_force(&strip, &skip));
     }
 
     #[test]

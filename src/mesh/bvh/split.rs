@@ -33,6 +33,10 @@
 //!    triangle pairs that pass in a bounded batch per thread. A full batch is sorted and
 //!    deduplicated, so each pair of triangles is handed to the caller's exact test once per
 //!    batch however many of their pieces meet, and only the pairs that pass it are kept.
+//! 4. With groups ([`SplitBvh::with_groups`]: the validator's certified patches, whose faces
+//!    provably do not meet), pairs of pieces of one group are skipped, and so is every pair of
+//!    nodes whose pieces all belong to one group: a smooth stretch of fine slivers, where
+//!    every piece box meets dozens of others, costs nothing but its tree.
 //!
 //! # References
 //!

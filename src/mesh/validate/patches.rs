@@ -52,9 +52,9 @@
 //!    faces around those vertices that it admits in the wider cone join it, or, where some face
 //!    around a vertex stays out, the patch's own faces around it leave it; and it is checked
 //!    again in the next round (at most [`MENDS`] times). The faces of a patch that fails are
-//!    freed, with a budget of half its size, and seed patches again in the next round; a face
-//!    whose budget falls below
-//!    [`PatchOptions::min_faces`] stays a patch of its own.
+//!    freed, with a budget of a quarter of its size, and seed patches again in the next round;
+//!    a face still free after [`ROUNDS`] rounds, or whose budget falls below
+//!    [`PatchOptions::min_faces`], stays a patch of its own.
 //!
 //! # References
 //!
@@ -68,9 +68,9 @@
 //!
 //! A round grows each free face into one patch (`O(F)`) and checks a patch of `B` boundary
 //! sides in `O(B log B)` (a sort of its grid cells; a crowded cell or a grid that needs more
-//! than a fixed multiple of `B` cells fails the patch instead). A face's budget halves at every
-//! failure, so a face is grown at most `log₂ F` times: `O(F log F)` at worst, and one round on
-//! a smooth surface. Memory: 12 bytes per face, and per patch its faces and boundary.
+//! than a fixed multiple of `B` cells fails the patch instead). Later rounds look only at the
+//! faces that failed or mended patches let go, and there are at most [`ROUNDS`]: `O(F)`, and
+//! one round on a smooth surface. Memory: 12 bytes per face, and per patch its faces and boundary.
 
 use crate::mesh::adjacency::{Adjacency, NO_FACE};
 use crate::mesh::{Mesh, Vec3};
@@ -472,19 +472,22 @@ fn certified(mesh: &Mesh, adj: &Adjacency, p: &Grown, id: u32, owner: &[u32]) ->
 }
 
 /// How many times a patch is mended before it fails.
-const MENDS: u8 = 3;
+const MENDS: u8 = 2;
+
+/// How many rounds of growing and checking run; the faces still free after them stay alone.
+const ROUNDS: usize = 6;
 
 /// Mends patch `p` (marked `id`) at `vertices`: adds the free faces around each that it admits
 /// in a cone of half its cosine, within `budget`; where that leaves a face around the vertex
-/// outside the patch, frees the patch's faces around it instead (but the seed). Returns
-/// whether the patch changed.
+/// outside the patch, frees the patch's faces around it instead (but the seed), onto `free`.
+/// Returns whether the patch changed.
 fn mend(
     mesh: &Mesh,
     adj: &Adjacency,
     p: &mut Grown,
     vertices: &[u32],
     (id, budget): (u32, usize),
-    owner: &mut [u32],
+    (owner, free): (&mut [u32], &mut Vec<u32>),
     options: &PatchOptions,
 ) -> bool {
     let seed = p.faces[0];
@@ -506,6 +509,7 @@ fn mend(
             for &f in around {
                 if f != seed && owner[f as usize] == id {
                     owner[f as usize] = FREE;
+                    free.push(f);
                     freed = true;
                 }
             }
@@ -535,15 +539,22 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
         }
     }
     let mut mended: Vec<(Grown, u8)> = Vec::new();
-    loop {
+    // The faces that may be free: all at first, then those a failed or mended patch let go.
+    let mut free: Vec<u32> = (0..faces as u32).collect();
+    for rounds_left in (0..ROUNDS).rev() {
         let mut round = std::mem::take(&mut mended);
-        for seed in 0..faces as u32 {
+        free.sort_unstable();
+        free.dedup();
+        for seed in std::mem::take(&mut free) {
             if owner[seed as usize] != FREE {
                 continue;
             }
             let b = budget[seed as usize] as usize;
             let axis = Axis::of(mesh.face_cross(seed as usize));
-            if b < options.min_faces || !axis.admits(mesh, seed as usize, options.min_cosine) {
+            if rounds_left == 0
+                || b < options.min_faces
+                || !axis.admits(mesh, seed as usize, options.min_cosine)
+            {
                 owner[seed as usize] = seed;
                 continue;
             }
@@ -575,7 +586,17 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
                 }
                 Verdict::Mend(at)
                     if mends < MENDS
-                        && mend(mesh, adj, &mut p, &at, (seed, limit), &mut owner, options) =>
+                        && rounds_left > 1
+                        && mend(
+                            mesh,
+                            adj,
+                            &mut p,
+                            &at,
+                            (seed, limit),
+                            &mut owner,
+                            options,
+                            &mut free,
+                        ) =>
                 {
                     mended.push((p, mends + 1));
                     continue;
@@ -583,11 +604,12 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
                 _ => {}
             }
             result.failed += 1;
-            let half = (p.faces.len().min(limit) / 2) as u32;
+            let quarter = (p.faces.len().min(limit) / 4) as u32;
             for &f in &p.faces {
                 owner[f as usize] = FREE;
-                budget[f as usize] = budget[f as usize].min(half);
+                budget[f as usize] = budget[f as usize].min(quarter);
             }
+            free.extend(&p.faces);
         }
     }
     result.patch = owner;

@@ -27,7 +27,8 @@
 //!    where every piece box holds `a`, the far sides are away from `a` and almost every pair
 //!    is dropped here, before any exact test.
 //! 3. **Pairs sharing nothing** meet at a point in some `X` that both triangles meet: kept when
-//!    both may meet `X`.
+//!    both may meet `X`. Pairs of faces in one certified patch ([`super::patches`]) meet in
+//!    neither way and are skipped before any box test, whole subtrees at a time.
 //! 4. Kept pairs are deduplicated in batches and decided once each ([`faces_cross`]): first
 //!    by a floating-point certificate that the two triangles are apart (for a shared vertex:
 //!    that each far side is apart from the other triangle), whose error bound makes it exact
