@@ -593,9 +593,8 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
                             &mut p,
                             &at,
                             (seed, limit),
-                            &mut owner,
+                            (&mut owner, &mut free),
                             options,
-                            &mut free,
                         ) =>
                 {
                     mended.push((p, mends + 1));
