@@ -375,10 +375,14 @@ impl SplitBvh {
             .into_par_iter()
             .map(|c| {
                 let (mut ids, mut boxes) = (Vec::new(), Vec::new());
-                for t in c * CHUNK..((c + 1) * CHUNK).min(mesh.triangles.len()) {
-                    if skip[t] {
-                        continue;
-                    }
+                let end = ((c + 1) * CHUNK).min(mesh.triangles.len());
+                for (t, _) in skip
+                    .iter()
+                    .enumerate()
+                    .take(end)
+                    .skip(c * CHUNK)
+                    .filter(|s| !*s.1)
+                {
                     let before = boxes.len();
                     pieces(mesh.corners(t), floor, options, &mut boxes);
                     ids.extend(std::iter::repeat_n(t as u32, boxes.len() - before));

@@ -51,9 +51,9 @@
 //! 4. A patch whose boundary touches itself at a vertex, or that has holes, is mended: the free
 //!    faces around those vertices that it admits in the wider cone join it, or, where some face
 //!    around a vertex stays out, the patch's own faces around it leave it; and it is checked
-//!    again in the next round (at most [`MENDS`] times). The faces of a patch that fails are
+//!    again in the next round (at most twice). The faces of a patch that fails are
 //!    freed, with a budget of a quarter of its size, and seed patches again in the next round;
-//!    a face still free after [`ROUNDS`] rounds, or whose budget falls below
+//!    a face still free after six rounds, or whose budget falls below
 //!    [`PatchOptions::min_faces`], stays a patch of its own.
 //!
 //! # References
@@ -69,7 +69,7 @@
 //! A round grows each free face into one patch (`O(F)`) and checks a patch of `B` boundary
 //! sides in `O(B log B)` (a sort of its grid cells; a crowded cell or a grid that needs more
 //! than a fixed multiple of `B` cells fails the patch instead). Later rounds look only at the
-//! faces that failed or mended patches let go, and there are at most [`ROUNDS`]: `O(F)`, and
+//! faces that failed or mended patches let go, and there are at most six: `O(F)`, and
 //! one round on a smooth surface. Memory: 12 bytes per face, and per patch its faces and boundary.
 
 use crate::mesh::adjacency::{Adjacency, NO_FACE};
