@@ -95,6 +95,7 @@ fn main() {
             ("adjacency + edge checks", t.adjacency),
             ("fans + components", t.components),
             ("degenerate + duplicates", t.faces),
+            ("patches (certified)", t.patches),
             ("bvh build", t.bvh),
             ("self-intersection search", t.self_intersections),
             ("total", t.total()),
