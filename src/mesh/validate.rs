@@ -37,7 +37,7 @@
 //! boxes so that their candidates stay few): a pair sharing a vertex only where a far side
 //! may pass, a pair sharing nothing where both may, each then decided once by an exact test;
 //! pairs within one certified patch ([`patches`], a region that is one-to-one in a projection)
-//! are skipped.
+//! are skipped where the faces were cut into more than [`PATCH_PIECES_PER_FACE`] pieces each.
 //! [`validate_changed`] pays the search only for the changed faces and the faces near them.
 //! See `examples/validate_bench.rs` and `examples/scale.rs` for measurements.
 //!
@@ -50,6 +50,10 @@ pub mod apart;
 pub mod changed;
 pub mod intersect;
 pub mod patches;
+
+/// Above this many split pieces per face (long slivers), the search first grows patches and
+/// skips the pairs within each.
+pub const PATCH_PIECES_PER_FACE: usize = 2;
 pub mod search;
 pub mod topology;
 
@@ -376,22 +380,25 @@ fn validate_marked(
         let (pairs, tested) = search::side_pairs(mesh, &adj, &degenerate, changed);
         counts.side_pairs = tested;
         times.side_pairs = clock.elapsed();
-        let clock = Instant::now();
-        let found = patches::patches(mesh, &adj, &degenerate, &patches::PatchOptions::DEFAULT);
-        counts.patches = found.count;
-        counts.patch_faces = found.faces;
-        counts.failed_patches = found.failed;
-        times.patches = clock.elapsed();
-        (pairs, found.patch)
+        pairs
     });
-    drop(adj);
 
-    let self_intersections = side_pairs.map(|(mut pairs, patch)| {
+    let self_intersections = side_pairs.map(|mut pairs| {
         let clock = Instant::now();
-        let tree =
-            SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT).with_groups(patch);
+        let mut tree = SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT);
         counts.pieces = tree.pieces();
         times.bvh = clock.elapsed();
+        // Patches pay where long slivers were cut into many pieces each (a fine CAD export);
+        // on well-shaped faces growing them costs more than the pairs they save.
+        if tree.pieces() > PATCH_PIECES_PER_FACE * mesh.triangles.len() {
+            let clock = Instant::now();
+            let found = patches::patches(mesh, &adj, &degenerate, &patches::PatchOptions::DEFAULT);
+            counts.patches = found.count;
+            counts.patch_faces = found.faces;
+            counts.failed_patches = found.failed;
+            tree = tree.with_groups(found.patch);
+            times.patches = clock.elapsed();
+        }
         let clock = Instant::now();
         let (more, spatial) = search::spatial_pairs(mesh, &tree);
         counts.spatial = spatial;
@@ -400,6 +407,7 @@ fn validate_marked(
         times.self_intersections = clock.elapsed();
         Findings::collect(pairs, limit)
     });
+    drop(adj);
 
     let faces_checked = match (options.self_intersections, changed) {
         (false, _) => 0,
