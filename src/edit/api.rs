@@ -24,12 +24,6 @@ use std::path::Path;
 const INDEX_HTML: &str = include_str!("web/index.html");
 /// The page's script.
 const EDITOR_JS: &str = include_str!("web/editor.js");
-/// The page's brush (painted regions).
-const PAINT_JS: &str = include_str!("web/paint.js");
-/// The page's reader of the binary mesh.
-const WIRE_JS: &str = include_str!("web/wire.js");
-/// The page's unit shapes and SVG upload.
-const SHAPE_JS: &str = include_str!("web/shape.js");
 /// three.js, as the pinned package builds it (see `web/vendor/MANIFEST`).
 const THREE_MODULE: &str = include_str!("web/vendor/three.module.min.js");
 const THREE_CORE: &str = include_str!("web/vendor/three.core.min.js");
@@ -39,9 +33,6 @@ const ORBIT_CONTROLS: &str = include_str!("web/vendor/OrbitControls.js");
 const STATIC: &[(&str, &str, &str)] = &[
     ("", "text/html; charset=utf-8", INDEX_HTML),
     ("editor.js", "text/javascript; charset=utf-8", EDITOR_JS),
-    ("paint.js", "text/javascript; charset=utf-8", PAINT_JS),
-    ("wire.js", "text/javascript; charset=utf-8", WIRE_JS),
-    ("shape.js", "text/javascript; charset=utf-8", SHAPE_JS),
     (
         "vendor/three.module.min.js",
         "text/javascript; charset=utf-8",
