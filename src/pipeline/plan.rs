@@ -20,6 +20,10 @@
 //! or stroke point, the region, the chart or the pattern.
 
 use super::error::outside_region;
+mod select;
+
+pub use select::{Selected, select};
+
 use super::report::{TextureReport, Timings, UnitReport};
 use super::ring;
 use super::session::{ChartCache, Reuse};
@@ -27,19 +31,16 @@ use super::stage::TextureJob;
 use super::surface::{self, ChartLocator};
 use super::true_size::{self, Surroundings};
 use super::{NOZZLE_MM, PipelineError, RunOptions};
-use crate::hints::{self, Location, Region, TexturePointer};
+use crate::hints::{self, Location, TexturePointer};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::{Bvh, ClosestPoint};
-use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
 use crate::param::{self, Chart, ChartIndex, ChartOptions};
 use crate::pattern::{self, Demonstrated, Layout, PatternError, PatternInput, PatternOptions};
-use crate::region::{self, RegionReport};
 use crate::shape::Placed;
 use crate::shape::image::HeightImage;
 use crate::shape::{self, PolygonWithHoles};
 use crate::texture::height::{ImageUnits, UnitFrame};
-use crate::vocab::{Pattern, RegionMethod, Vocabulary};
 use glam::{DAffine3, DVec2};
 use std::sync::Arc;
 use std::time::Instant;
@@ -95,7 +96,7 @@ pub fn plan_texture_reusing(
         selected.faces.len()
     ));
     let charted = chart(mesh, job, &unit, selected, charts, timings)?;
-    let charted = round_a_closed_shape(mesh, job, &unit, charted, timings)?;
+    let charted = ring::round_a_closed_shape(mesh, job, &unit, charted, timings)?;
     let arranged = arrange(mesh, job, &unit, &charted, warnings)?;
     Ok(Plan::new(job, charted, arranged, unit.image))
 }
@@ -238,193 +239,6 @@ pub fn project(
     })
 }
 
-/// Stage 3: the region.
-pub struct Selected {
-    /// The demonstration on the surface.
-    pub projected: Projected,
-    /// The region's faces.
-    pub faces: Vec<u32>,
-    /// How it was found.
-    pub report: RegionReport,
-}
-
-/// Selects the region by the hints' method.
-///
-/// # Errors
-/// [`PipelineError::Region`] for a region that cannot be found, [`PipelineError::Point`] for
-/// a `within` centre too far from the surface.
-pub fn select(
-    mesh: &Mesh,
-    job: &TextureJob,
-    options: &RunOptions,
-    unit: &Unit,
-    projected: Projected,
-) -> Result<Selected, PipelineError> {
-    let region = &job.texture.region;
-    let (faces, method, auto_report) = region_faces(mesh, job, options, unit, &projected, region)?;
-    let adjacency = &projected.adjacency;
-    let mut report = region::report(mesh, adjacency, &faces, method);
-    report.auto = auto_report;
-    Ok(Selected {
-        projected,
-        faces,
-        report,
-    })
-}
-
-/// A region's faces, how they were found, and what `auto` found.
-type FoundRegion = (Vec<u32>, String, Option<region::auto::AutoReport>);
-
-/// The faces of `region` (the texture's, or a painted region's base).
-fn region_faces(
-    mesh: &Mesh,
-    job: &TextureJob,
-    options: &RunOptions,
-    unit: &Unit,
-    projected: &Projected,
-    region: &Region,
-) -> Result<FoundRegion, PipelineError> {
-    let (adjacency, points) = (&projected.adjacency, &projected.points);
-    let seed = points[0].face;
-    let region_error = |source| PipelineError::Region {
-        at: job.at(TexturePointer::Region),
-        source,
-    };
-    let mut auto_report = None;
-    let (faces, method) = match region {
-        Region::All => (region::all(mesh), RegionMethod::All.name().to_owned()),
-        Region::Faces(list) => {
-            let welded = weld(job.original, &WeldOptions::DEFAULT);
-            let faces =
-                region::faces(list, &welded.face_origin, job.file_faces).map_err(region_error)?;
-            (faces, RegionMethod::Faces.name().to_owned())
-        }
-        Region::Within { center, radius } => {
-            let faces = within(mesh, job, options, unit, projected, *center, *radius)?;
-            (faces, RegionMethod::Within.name().to_owned())
-        }
-        Region::Paint(paint) => {
-            let base = match &paint.base {
-                Some(base) => Some(region_faces(mesh, job, options, unit, projected, base)?),
-                None => None,
-            };
-            let faces = painted(job, options, unit, projected, paint, base.as_ref(), mesh)?;
-            let paint_name = RegionMethod::Paint.name();
-            let method = match base {
-                Some((_, base, found)) => {
-                    auto_report = found;
-                    format!("{paint_name} on {base}")
-                }
-                None => paint_name.to_owned(),
-            };
-            (faces, method)
-        }
-        Region::Smooth { max_angle } => (
-            region::smooth(mesh, adjacency, seed, *max_angle),
-            RegionMethod::Smooth.name().to_owned(),
-        ),
-        Region::Auto { radius } => {
-            let radius = radius.unwrap_or_else(|| {
-                region::auto::default_radius(
-                    &points.iter().map(|p| p.point).collect::<Vec<_>>(),
-                    unit.size(),
-                )
-            });
-            let reach = 0.5 * (unit.hi - unit.lo).length();
-            let units: Vec<_> = (points.iter().zip(&job.texture.demonstration))
-                .map(|(p, d)| region::auto::DemonstratedUnit {
-                    face: p.face,
-                    point: p.point,
-                    reach: reach * d.scale,
-                })
-                .collect();
-            let found =
-                region::auto::auto_for(mesh, adjacency, &units, radius).map_err(region_error)?;
-            let method = found.report.describe();
-            auto_report = Some(found.report);
-            (found.faces, method)
-        }
-    };
-    Ok((faces, method, auto_report))
-}
-
-/// A `paint` region: its strokes in the object's frame, on top of the base region's faces.
-fn painted(
-    job: &TextureJob,
-    options: &RunOptions,
-    unit: &Unit,
-    projected: &Projected,
-    paint: &hints::PaintRegion,
-    base: Option<&FoundRegion>,
-    mesh: &Mesh,
-) -> Result<Vec<u32>, PipelineError> {
-    use region::paint::{self, Brush, PaintError};
-    let brushes = |strokes: &[hints::PaintStroke]| -> Vec<Brush> {
-        (strokes.iter())
-            .map(|s| Brush {
-                points: s.points.iter().map(|&p| unit.object_point(p)).collect(),
-                radius: s.radius,
-            })
-            .collect()
-    };
-    let (include, exclude) = (brushes(&paint.include), brushes(&paint.exclude));
-    let input = paint::Paint {
-        base: base.map(|b| b.0.as_slice()),
-        include: &include,
-        exclude: &exclude,
-        reach: options.max_offset_units * unit.size(),
-    };
-    let (adjacency, bvh) = (&projected.adjacency, &projected.bvh);
-    paint::paint(mesh, adjacency, bvh, input, projected.points[0].face)
-        .map(|p| p.faces)
-        .map_err(|e| {
-            let at = match &e {
-                PaintError::OffSurface {
-                    side,
-                    stroke,
-                    point,
-                    ..
-                } => TexturePointer::PaintPoint {
-                    side: *side,
-                    stroke: *stroke,
-                    point: *point,
-                },
-                PaintError::FirstUnitOutside { .. } => TexturePointer::Region,
-            };
-            PipelineError::Region {
-                at: job.at(at),
-                source: e.into(),
-            }
-        })
-}
-
-/// A `within` region: the faces within `radius` of `center` on the surface, pinches filled.
-fn within(
-    mesh: &Mesh,
-    job: &TextureJob,
-    options: &RunOptions,
-    unit: &Unit,
-    projected: &Projected,
-    center: Vec3,
-    radius: f64,
-) -> Result<Vec<u32>, PipelineError> {
-    let Some(c) = surface::project(&projected.bvh, mesh, unit.object_point(center)) else {
-        unreachable!("a validated solid has faces")
-    };
-    if c.distance > radius + options.max_offset_units * unit.size() {
-        return Err(PipelineError::Point {
-            at: job.at(TexturePointer::WithinCenter),
-            message: format!(
-                "the region's centre is {:.3} from the surface, farther than its radius",
-                c.distance
-            ),
-        });
-    }
-    let adjacency = &projected.adjacency;
-    let faces = region::within(mesh, adjacency, c.face, c.point, radius);
-    Ok(region::fill_pinches(mesh, adjacency, &faces))
-}
-
 /// Stage 4: the region charted, the demonstration (and the stroke) in it.
 pub struct Charted {
     /// The region.
@@ -474,7 +288,7 @@ pub fn chart(
 ///
 /// # Errors
 /// [`PipelineError::Point`] for a demonstrated or stroke point outside the region.
-fn map_into(
+pub(super) fn map_into(
     mesh: &Mesh,
     job: &TextureJob,
     unit: &Unit,
@@ -511,104 +325,6 @@ fn map_into(
         stroke,
     })
 }
-
-/// A line of two units that its chart does not wrap, made a whole ring where the surface's
-/// geodesic through them closes ([`ring`]): the region becomes the band along it, charted with
-/// a period. Anything else is returned as it came.
-///
-/// # Errors
-/// [`PipelineError::Point`] as [`chart`] (the band holds both units, so only in theory).
-fn round_a_closed_shape(
-    mesh: &Mesh,
-    job: &TextureJob,
-    unit: &Unit,
-    charted: Charted,
-    timings: &mut Timings,
-) -> Result<Charted, PipelineError> {
-    let texture = job.texture;
-    let line_of_two = texture.demonstration.len() == 2
-        && matches!(texture.pattern, Pattern::Auto | Pattern::Line)
-        && texture.stroke.is_none()
-        && texture.count.is_none();
-    if !line_of_two {
-        return Ok(charted);
-    }
-    // A line wraps a periodic chart when it runs more round it than across it (as
-    // `pattern::lattice` decides); one across it (round a torus' tube chart, along the tube)
-    // does not.
-    let wraps = charted.chart.period.is_some_and(|t| {
-        let a = charted.uv[1].1 - charted.uv[0].1;
-        let a = a - t * (a.dot(t) / t.length_squared()).round();
-        a.dot(t.normalize()).abs() >= a.perp_dot(t.normalize()).abs()
-    });
-    if wraps {
-        return Ok(charted);
-    }
-    let t = Instant::now();
-    let selected = &charted.selected;
-    let (adjacency, points) = (&selected.projected.adjacency, &selected.projected.points);
-    let member = {
-        let mut m = vec![false; mesh.triangles.len()];
-        for &f in &selected.faces {
-            m[f as usize] = true;
-        }
-        m
-    };
-    let auto = matches!(texture.region, Region::Auto { .. });
-    let stay = |g: u32| auto || member[g as usize];
-    let largest_scale = (texture.demonstration.iter())
-        .map(|d| d.scale)
-        .fold(0.0, f64::max);
-    let half_width = RING_BAND_MARGIN * 0.5 * (unit.hi - unit.lo).length() * largest_scale;
-    let extent = mesh.bounds().diagonal();
-    let Some(band) = ring::band(
-        mesh,
-        adjacency,
-        [&points[0], &points[1]],
-        half_width,
-        extent,
-        &stay,
-        auto,
-    ) else {
-        return Ok(charted);
-    };
-    // A band's borders are its faces' jagged edges, and off a surface of revolution's
-    // meridian they turn (a torus' tube circle: a band is wider on the outside than on the
-    // inside), so it is wrapped with a period unless it turns far more than a cone's side.
-    let chart_options = ChartOptions {
-        avoid: Some(points[0].point),
-        taper_angle: RING_TAPER,
-        ..ChartOptions::DEFAULT
-    };
-    let wrapped = param::chart(mesh, &band.faces, &chart_options)
-        .ok()
-        .filter(|c| c.period.is_some());
-    timings.chart += t.elapsed().as_secs_f64();
-    let Some(wrapped) = wrapped else {
-        return Ok(charted);
-    };
-    let method = format!(
-        "{} (a band along the closed geodesic through units 0 and 1, {:.2} mm round)",
-        selected.report.method,
-        band.length / job.per_mm
-    );
-    let report = region::report(mesh, adjacency, &band.faces, method);
-    let Charted { selected, .. } = charted;
-    let selected = Selected {
-        projected: selected.projected,
-        faces: band.faces,
-        report,
-    };
-    map_into(mesh, job, unit, selected, wrapped)
-}
-
-/// How much a ring band's borders may turn (radians of total geodesic curvature) and still be
-/// wrapped with a period ([`ChartOptions::taper_angle`]).
-const RING_TAPER: f64 = 0.5;
-
-/// The ring band's half-width, in units of the unit's half-diagonal: room for the unit turned
-/// any way, and for the path's drift where it comes back past the first unit.
-const RING_BAND_MARGIN: f64 = 3.0;
 
 /// Stage 5: every unit placed.
 pub struct Arranged {

@@ -23,11 +23,20 @@
 //! O(k) for the k faces the path crosses, one trace per aim (at most [`AIM_STEPS`]) and one
 //! round, plus O(b) for the b faces of the band.
 
+use super::PipelineError;
+use super::plan::{Charted, Selected, Unit, map_into};
+use super::report::Timings;
+use super::stage::TextureJob;
+use crate::hints::Region;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::ClosestPoint;
 use crate::mesh::geodesic::{self, Stop, Trace};
 use crate::mesh::{Mesh, Vec3};
+use crate::param::{self, ChartOptions};
+use crate::region;
+use crate::vocab::Pattern;
 use std::collections::VecDeque;
+use std::time::Instant;
 
 /// How many shots aim the geodesic at the second unit.
 pub const AIM_STEPS: usize = 6;
@@ -41,6 +50,104 @@ const THROUGH: f64 = 0.1;
 /// How far the path may come back past the first unit (a fraction of the spacing) and still
 /// close.
 const CLOSING: f64 = 0.6;
+
+/// A line of two units that its chart does not wrap, made a whole ring where the surface's
+/// geodesic through them closes ([`band`]): the region becomes the band along it, charted with
+/// a period. Anything else is returned as it came.
+///
+/// # Errors
+/// [`PipelineError::Point`] as [`super::plan::chart`] (the band holds both units, so only in theory).
+pub(super) fn round_a_closed_shape(
+    mesh: &Mesh,
+    job: &TextureJob,
+    unit: &Unit,
+    charted: Charted,
+    timings: &mut Timings,
+) -> Result<Charted, PipelineError> {
+    let texture = job.texture;
+    let line_of_two = texture.demonstration.len() == 2
+        && matches!(texture.pattern, Pattern::Auto | Pattern::Line)
+        && texture.stroke.is_none()
+        && texture.count.is_none();
+    if !line_of_two {
+        return Ok(charted);
+    }
+    // A line wraps a periodic chart when it runs more round it than across it (as
+    // `pattern::lattice` decides); one across it (round a torus' tube chart, along the tube)
+    // does not.
+    let wraps = charted.chart.period.is_some_and(|t| {
+        let a = charted.uv[1].1 - charted.uv[0].1;
+        let a = a - t * (a.dot(t) / t.length_squared()).round();
+        a.dot(t.normalize()).abs() >= a.perp_dot(t.normalize()).abs()
+    });
+    if wraps {
+        return Ok(charted);
+    }
+    let t = Instant::now();
+    let selected = &charted.selected;
+    let (adjacency, points) = (&selected.projected.adjacency, &selected.projected.points);
+    let member = {
+        let mut m = vec![false; mesh.triangles.len()];
+        for &f in &selected.faces {
+            m[f as usize] = true;
+        }
+        m
+    };
+    let auto = matches!(texture.region, Region::Auto { .. });
+    let stay = |g: u32| auto || member[g as usize];
+    let largest_scale = (texture.demonstration.iter())
+        .map(|d| d.scale)
+        .fold(0.0, f64::max);
+    let half_width = RING_BAND_MARGIN * 0.5 * (unit.hi - unit.lo).length() * largest_scale;
+    let extent = mesh.bounds().diagonal();
+    let Some(band) = band(
+        mesh,
+        adjacency,
+        [&points[0], &points[1]],
+        half_width,
+        extent,
+        &stay,
+        auto,
+    ) else {
+        return Ok(charted);
+    };
+    // A band's borders are its faces' jagged edges, and off a surface of revolution's
+    // meridian they turn (a torus' tube circle: a band is wider on the outside than on the
+    // inside), so it is wrapped with a period unless it turns far more than a cone's side.
+    let chart_options = ChartOptions {
+        avoid: Some(points[0].point),
+        taper_angle: RING_TAPER,
+        ..ChartOptions::DEFAULT
+    };
+    let wrapped = param::chart(mesh, &band.faces, &chart_options)
+        .ok()
+        .filter(|c| c.period.is_some());
+    timings.chart += t.elapsed().as_secs_f64();
+    let Some(wrapped) = wrapped else {
+        return Ok(charted);
+    };
+    let method = format!(
+        "{} (a band along the closed geodesic through units 0 and 1, {:.2} mm round)",
+        selected.report.method,
+        band.length / job.per_mm
+    );
+    let report = region::report(mesh, adjacency, &band.faces, method);
+    let Charted { selected, .. } = charted;
+    let selected = Selected {
+        projected: selected.projected,
+        faces: band.faces,
+        report,
+    };
+    map_into(mesh, job, unit, selected, wrapped)
+}
+
+/// How much a ring band's borders may turn (radians of total geodesic curvature) and still be
+/// wrapped with a period ([`ChartOptions::taper_angle`]).
+const RING_TAPER: f64 = 0.5;
+
+/// The ring band's half-width, in units of the unit's half-diagonal: room for the unit turned
+/// any way, and for the path's drift where it comes back past the first unit.
+const RING_BAND_MARGIN: f64 = 3.0;
 
 /// A closed geodesic through two units and the faces along it.
 #[derive(Clone, Debug)]

@@ -18,14 +18,95 @@ const MAX_CELLS: usize = 1024;
 /// How far outside a triangle (in barycentric weight) a point may be and still be located.
 const OUTSIDE: f64 = 0.05;
 
-/// A chart's triangles in a grid, for locating UV points.
-pub struct ChartLocator {
+/// UV triangles bucketed into a uniform grid over their box, about `1 / fill` triangles
+/// per cell and at most [`MAX_CELLS`] cells a side.
+pub struct TriangleGrid {
     lo: DVec2,
     cell: f64,
     nx: usize,
     ny: usize,
     start: Vec<u32>,
     items: Vec<u32>,
+}
+
+impl TriangleGrid {
+    /// The grid of `triangles` (item `i` is `triangles[i]`), cells `spread` times the side of
+    /// a square of the mean triangle's share of the box.
+    pub fn new(triangles: &[[DVec2; 3]], spread: f64) -> TriangleGrid {
+        let corners = triangles.iter().flatten();
+        let lo = corners.clone().fold(DVec2::INFINITY, |a, &b| a.min(b));
+        let hi = corners.fold(DVec2::NEG_INFINITY, |a, &b| a.max(b));
+        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+        let n = triangles.len().max(1) as f64;
+        let cell = ((size.x * size.y / n).sqrt() * spread)
+            .max(size.max_element() / MAX_CELLS as f64)
+            .max(f64::MIN_POSITIVE);
+        let side = |s: f64| ((s / cell).ceil() as usize).clamp(1, MAX_CELLS);
+        let (nx, ny) = (side(size.x), side(size.y));
+        let mut grid = TriangleGrid {
+            lo,
+            cell,
+            nx,
+            ny,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        let ranges: Vec<Option<[usize; 4]>> = (triangles.iter())
+            .map(|q| {
+                let (x0, y0) = grid.cell_of(q[0].min(q[1]).min(q[2]))?;
+                let (x1, y1) = grid.cell_of(q[0].max(q[1]).max(q[2]))?;
+                Some([x0, x1, y0, y1])
+            })
+            .collect();
+        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
+        grid
+    }
+
+    /// The cell of `p`, clamped into the grid; `None` for a non-finite point.
+    fn cell_of(&self, p: DVec2) -> Option<(usize, usize)> {
+        let c = (p - self.lo) / self.cell;
+        if !c.is_finite() {
+            return None;
+        }
+        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
+        Some((clamp(c.x, self.nx), clamp(c.y, self.ny)))
+    }
+
+    /// The triangles whose boxes meet the cell of `p`; none for a point outside the grid.
+    pub fn at(&self, p: DVec2) -> &[u32] {
+        let from_lo = p - self.lo;
+        let inside = from_lo.cmpge(DVec2::ZERO).all()
+            && from_lo
+                .cmple(DVec2::new(self.nx as f64, self.ny as f64) * self.cell)
+                .all();
+        match self.cell_of(p).filter(|_| inside) {
+            Some((x, y)) => self.cell_items(y * self.nx + x),
+            None => &[],
+        }
+    }
+
+    /// The triangles whose boxes share a cell with the box `[a, b]`, each once.
+    pub fn near_box(&self, a: DVec2, b: DVec2) -> Vec<u32> {
+        let (Some((x0, y0)), Some((x1, y1))) = (self.cell_of(a), self.cell_of(b)) else {
+            return Vec::new();
+        };
+        let mut out: Vec<u32> = (y0..=y1)
+            .flat_map(|y| (x0..=x1).map(move |x| y * self.nx + x))
+            .flat_map(|c| self.cell_items(c).iter().copied())
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    fn cell_items(&self, c: usize) -> &[u32] {
+        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+}
+
+/// A chart's triangles in a grid, for locating UV points.
+pub struct ChartLocator {
+    grid: TriangleGrid,
 }
 
 /// Where a UV point lies in a chart.
@@ -43,45 +124,9 @@ pub struct Located {
 impl ChartLocator {
     /// The grid of `chart`'s triangles.
     pub fn new(chart: &Chart) -> ChartLocator {
-        let corners = chart.corner_uv.iter().flatten();
-        let lo = corners.clone().fold(DVec2::INFINITY, |a, &b| a.min(b));
-        let hi = corners.fold(DVec2::NEG_INFINITY, |a, &b| a.max(b));
-        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
-        let n = chart.corner_uv.len().max(1) as f64;
-        let cell = ((size.x * size.y / n).sqrt() * 1.5)
-            .max(size.max_element() / MAX_CELLS as f64)
-            .max(f64::MIN_POSITIVE);
-        let side = |s: f64| ((s / cell).ceil() as usize).clamp(1, MAX_CELLS);
-        let (nx, ny) = (side(size.x), side(size.y));
-        let mut locator = ChartLocator {
-            lo,
-            cell,
-            nx,
-            ny,
-            start: Vec::new(),
-            items: Vec::new(),
-        };
-        let ranges: Vec<Option<[usize; 4]>> = (chart.corner_uv.iter())
-            .map(|q| {
-                let a = q[0].min(q[1]).min(q[2]);
-                let b = q[0].max(q[1]).max(q[2]);
-                let (x0, y0) = locator.cell_of(a)?;
-                let (x1, y1) = locator.cell_of(b)?;
-                Some([x0, x1, y0, y1])
-            })
-            .collect();
-        (locator.start, locator.items) = crate::cells::bucket(nx, ny, &ranges);
-        locator
-    }
-
-    /// The cell of `p`, clamped into the grid; `None` for a non-finite point.
-    fn cell_of(&self, p: DVec2) -> Option<(usize, usize)> {
-        let c = (p - self.lo) / self.cell;
-        if !c.is_finite() {
-            return None;
+        ChartLocator {
+            grid: TriangleGrid::new(&chart.corner_uv, 1.5),
         }
-        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
-        Some((clamp(c.x, self.nx), clamp(c.y, self.ny)))
     }
 
     /// Where `uv` lies in `chart` (the chart this grid was made of).
@@ -94,15 +139,7 @@ impl ChartLocator {
                 break;
             }
             let c = uv + shift;
-            let inside_grid = (c - self.lo).cmpge(DVec2::ZERO).all()
-                && (c - self.lo)
-                    .cmple(DVec2::new(self.nx as f64, self.ny as f64) * self.cell)
-                    .all();
-            let Some((x, y)) = self.cell_of(c).filter(|_| inside_grid) else {
-                continue;
-            };
-            let cell = y * self.nx + x;
-            let items = &self.items[self.start[cell] as usize..self.start[cell + 1] as usize];
+            let items = self.grid.at(c);
             for &entry in items {
                 let Some(w) = weights(&chart.corner_uv[entry as usize], c) else {
                     continue;

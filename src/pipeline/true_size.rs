@@ -47,7 +47,7 @@
 //! - R. Schmidt, C. Grimm, B. Wyvill, "Interactive decal compositing with discrete exponential
 //!   maps", ACM SIGGRAPH 2006 (local maps around a point for placing decals on a surface).
 
-use super::surface::{ChartLocator, weights};
+use super::surface::{ChartLocator, TriangleGrid, weights};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
 use crate::param::{Chart, ChartIndex};
@@ -114,7 +114,7 @@ struct Laid {
 /// UV; see the [module documentation](self).
 pub struct UnitMap {
     faces: Vec<Laid>,
-    grid: FlatGrid,
+    grid: TriangleGrid,
 }
 
 /// A face waiting to be laid, nearest first.
@@ -241,7 +241,8 @@ impl UnitMap {
                 });
             }
         }
-        let grid = FlatGrid::new(&faces);
+        let triangles: Vec<[DVec2; 3]> = faces.iter().map(|f| f.flat).collect();
+        let grid = TriangleGrid::new(&triangles, 1.0);
         Some(UnitMap { faces, grid })
     }
 
@@ -259,7 +260,8 @@ impl UnitMap {
         for (i, &a) in ring.iter().enumerate() {
             let b = ring[(i + 1) % ring.len()];
             let mut cuts: Vec<(f64, usize)> = Vec::new();
-            for face in self.grid.near_segment(a, b) {
+            for face in self.grid.near_box(a.min(b), a.max(b)) {
+                let face = face as usize;
                 if let Some((t0, t1)) = clip(a, b, &self.faces[face].flat) {
                     cuts.push((t0, face));
                     cuts.push((t1, face));
@@ -436,81 +438,6 @@ fn clip(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> Option<(f64, f64)> {
         }
     }
     (t0 <= t1).then_some((t0, t1))
-}
-
-/// The laid faces' flat triangles in a uniform grid, for the faces near a segment.
-struct FlatGrid {
-    lo: DVec2,
-    inv_cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl FlatGrid {
-    fn new(faces: &[Laid]) -> FlatGrid {
-        let corners = faces.iter().flat_map(|f| f.flat);
-        let lo = corners.clone().fold(DVec2::INFINITY, |a, b| a.min(b));
-        let hi = corners.fold(DVec2::NEG_INFINITY, |a, b| a.max(b));
-        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
-        let n = faces.len().max(1) as f64;
-        let cell = (size.x * size.y / n).sqrt().max(size.max_element() / 256.0);
-        let side = |s: f64| ((s / cell).ceil() as usize).clamp(1, 256);
-        let (nx, ny) = (side(size.x), side(size.y));
-        let mut grid = FlatGrid {
-            lo,
-            inv_cell: 1.0 / cell,
-            nx,
-            ny,
-            start: Vec::new(),
-            items: Vec::new(),
-        };
-        let ranges: Vec<Option<[usize; 4]>> = (faces.iter())
-            .map(|f| {
-                let (a, b) = (
-                    f.flat[0].min(f.flat[1]).min(f.flat[2]),
-                    f.flat[0].max(f.flat[1]).max(f.flat[2]),
-                );
-                let (x0, y0) = grid.cell_of(a)?;
-                let (x1, y1) = grid.cell_of(b)?;
-                Some([x0, x1, y0, y1])
-            })
-            .collect();
-        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
-        grid
-    }
-
-    fn cell_of(&self, p: DVec2) -> Option<(usize, usize)> {
-        let c = (p - self.lo) * self.inv_cell;
-        if !c.is_finite() {
-            return None;
-        }
-        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
-        Some((clamp(c.x, self.nx), clamp(c.y, self.ny)))
-    }
-
-    /// The faces whose boxes share a cell with the box of `a → b`, each once.
-    fn near_segment(&self, a: DVec2, b: DVec2) -> Vec<usize> {
-        let (Some((x0, y0)), Some((x1, y1))) = (self.cell_of(a.min(b)), self.cell_of(a.max(b)))
-        else {
-            return Vec::new();
-        };
-        let mut out: Vec<usize> = Vec::new();
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let c = y * self.nx + x;
-                out.extend(
-                    self.items[self.start[c] as usize..self.start[c + 1] as usize]
-                        .iter()
-                        .map(|&f| f as usize),
-                );
-            }
-        }
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
 }
 
 #[cfg(test)]
