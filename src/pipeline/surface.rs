@@ -18,8 +18,7 @@ const MAX_CELLS: usize = 1024;
 /// How far outside a triangle (in barycentric weight) a point may be and still be located.
 const OUTSIDE: f64 = 0.05;
 
-/// UV triangles bucketed into a uniform grid over their box, about `1 / fill` triangles
-/// per cell and at most [`MAX_CELLS`] cells a side.
+/// UV triangles bucketed into a uniform grid over their box, at most 1024 cells a side.
 pub struct TriangleGrid {
     lo: DVec2,
     cell: f64,
