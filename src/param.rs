@@ -8,8 +8,9 @@
 //! # Pipeline
 //!
 //! 1. **Topology** ([`region`]): the region becomes a local mesh; edges with more than two
-//!    region faces, edges two faces traverse the same way and vertices whose faces form more
-//!    than one fan are errors. Its boundary loops and Euler characteristic χ = V − E + F
+//!    region faces and edges two faces traverse the same way are errors. A vertex whose faces
+//!    form more than one fan (the region touches itself there) gets one copy per fan, which
+//!    opens the region at that point. Its boundary loops and Euler characteristic χ = V − E + F
 //!    classify it as a [`TopologyKind`]: a disk (one loop, χ = 1), an annulus (two loops,
 //!    χ = 0), closed (no loop, genus 0), a sphere with three or more holes, or a surface with
 //!    handles (genus above 0, any number of loops).

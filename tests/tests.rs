@@ -34,6 +34,7 @@ mod suite {
     mod param_errors;
     mod pattern_errors;
     mod pattern_infer;
+    mod random_demos;
     mod readers_mutation;
     mod readers_paper;
     mod region_auto;

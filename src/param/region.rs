@@ -166,7 +166,14 @@ impl Region {
         check_edges(&adjacency, &vertices, region)?;
         check_connected(&adjacency, region)?;
         let (class, classes) = corner_classes(&sub, &adjacency, |_| false);
-        check_fans(&sub, &vertices, &class, classes)?;
+        let (vertices, sub, adjacency, class, classes) = if classes == vertices.len() {
+            (vertices, sub, adjacency, class, classes)
+        } else {
+            let (vertices, sub) = split_fans(&sub, &vertices, &class, classes);
+            let adjacency = Adjacency::new(&sub);
+            let (class, classes) = corner_classes(&sub, &adjacency, |_| false);
+            (vertices, sub, adjacency, class, classes)
+        };
         let sliver: Vec<bool> = (0..sub.triangles.len())
             .map(|f| quality(sub.corners(f)) < super::SLIVER_QUALITY)
             .collect();
@@ -271,30 +278,22 @@ fn check_edges(adjacency: &Adjacency, vertices: &[u32], region: &[u32]) -> Resul
     Ok(())
 }
 
-/// Checks that every vertex has one fan of faces (one corner class).
-fn check_fans(
-    sub: &Mesh,
-    vertices: &[u32],
-    class: &[u32],
-    classes: usize,
-) -> Result<(), ChartError> {
-    if classes != vertices.len() {
-        let mut fans = vec![0usize; vertices.len()];
-        let mut counted = vec![false; classes];
-        for (c, &k) in class.iter().enumerate() {
-            if !counted[k as usize] {
-                counted[k as usize] = true;
-                fans[sub.triangles[c / 3][c % 3] as usize] += 1;
-            }
-        }
-        if let Some((v, &n)) = fans.iter().enumerate().find(|(_, n)| **n > 1) {
-            return Err(ChartError::NonManifoldVertex {
-                vertex: vertices[v],
-                fans: n,
-            });
-        }
+/// The local mesh with one vertex per corner class: a vertex where separate fans of region
+/// faces meet (the region touches itself at a point) becomes one vertex per fan, all standing
+/// for the same mesh vertex. This opens the region at that point, as a cut does along edges;
+/// no edge changes, since two fans share none.
+fn split_fans(sub: &Mesh, vertices: &[u32], class: &[u32], classes: usize) -> (Vec<u32>, Mesh) {
+    let mut split = vec![0u32; classes];
+    let mut positions = vec![Vec3::ZERO; classes];
+    for (c, &k) in class.iter().enumerate() {
+        let v = sub.triangles[c / 3][c % 3] as usize;
+        split[k as usize] = vertices[v];
+        positions[k as usize] = sub.positions[v];
     }
-    Ok(())
+    let triangles = (0..sub.triangles.len())
+        .map(|f| [0, 1, 2].map(|k| class[3 * f + k]))
+        .collect();
+    (split, Mesh::new(positions, triangles))
 }
 
 /// The boundary loops as loops of local vertices.

@@ -106,6 +106,9 @@ pub struct Domain {
     triangles: Vec<[DVec2; 3]>,
     triangle_grid: Grid,
     border: Vec<[DVec2; 2]>,
+    /// For each border edge, whether it is a side of an edge the chart cut open (the region
+    /// goes on beyond it, elsewhere in the chart) rather than of the region's own border.
+    cut_side: Vec<bool>,
     border_grid: Grid,
     /// The UV box of `D`.
     pub lo: DVec2,
@@ -142,14 +145,16 @@ impl Domain {
             .copied()
             .filter(|e| chart.period.is_none() || !seam.contains(e))
             .collect();
-        let mut border = Vec::new();
+        let (mut border, mut cut_side) = (Vec::new(), Vec::new());
         for (&f, q) in chart.faces.iter().zip(&chart.corner_uv) {
             let t = mesh.triangles[f as usize];
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 let e = [a.min(b), a.max(b)];
-                if uses.get(&e) == Some(&1) || cut.contains(&e) {
+                let open = uses.get(&e) == Some(&1);
+                if open || cut.contains(&e) {
                     border.push([q[k], q[(k + 1) % 3]]);
+                    cut_side.push(!open);
                 }
             }
         }
@@ -176,6 +181,7 @@ impl Domain {
             triangles,
             triangle_grid,
             border,
+            cut_side,
             border_grid,
             lo,
             hi,
@@ -265,14 +271,15 @@ impl Domain {
     }
 
     /// Whether a border edge meets the ring `r` (shifted by `-k·T`), or a border vertex lies
-    /// inside it.
-    fn ring_meets_border(&self, r: &[DVec2]) -> bool {
+    /// inside it; with `cuts` false, the sides of cut edges do not count.
+    fn ring_meets_border(&self, r: &[DVec2], cuts: bool) -> bool {
+        let counts = |e: u32| cuts || !self.cut_side[e as usize];
         let n = r.len();
         for i in 0..n {
             let (a, b) = (r[i], r[(i + 1) % n]);
             let hit = self.border_grid.query(a.min(b), a.max(b), |e| {
                 let [c, d] = self.border[e as usize];
-                ring::segments_intersect(a, b, c, d)
+                counts(e) && ring::segments_intersect(a, b, c, d)
             });
             if hit {
                 return true;
@@ -281,19 +288,19 @@ impl Domain {
         let (lo, hi) = bbox(r.iter().copied());
         self.border_grid.query(lo, hi, |e| {
             let c = self.border[e as usize][0];
-            c.cmpge(lo).all() && c.cmple(hi).all() && ring::point_inside(c, r)
+            counts(e) && c.cmpge(lo).all() && c.cmple(hi).all() && ring::point_inside(c, r)
         })
     }
 
-    fn meets_border(&self, r: &[DVec2]) -> bool {
+    fn meets_border(&self, r: &[DVec2], cuts: bool) -> bool {
         let (a, b) = self.along_range(r);
         self.shifts(a, b).any(|k| {
             let o = self.offset(k);
             if o == DVec2::ZERO {
-                self.ring_meets_border(r)
+                self.ring_meets_border(r, cuts)
             } else {
                 let shifted: Vec<DVec2> = r.iter().map(|&p| p - o).collect();
-                self.ring_meets_border(&shifted)
+                self.ring_meets_border(&shifted, cuts)
             }
         })
     }
@@ -303,14 +310,21 @@ impl Domain {
     pub fn fits(&self, rings: &[Vec<DVec2>]) -> bool {
         rings
             .iter()
-            .all(|r| !r.is_empty() && self.contains(r[0]) && !self.meets_border(r))
+            .all(|r| !r.is_empty() && self.contains(r[0]) && !self.meets_border(r, true))
+    }
+
+    /// Whether rings around a point `center` of the domain meet none of the region's own
+    /// border: they may cross edges the chart cut open, where the region goes on (a unit laid
+    /// at its true size is carried to both sides of such a cut).
+    pub fn fits_across_cuts(&self, center: DVec2, rings: &[Vec<DVec2>]) -> bool {
+        self.contains(center) && rings.iter().all(|r| !self.meets_border(r, false))
     }
 
     /// Whether some ring overlaps the domain.
     pub fn overlaps(&self, rings: &[Vec<DVec2>]) -> bool {
         rings
             .iter()
-            .any(|r| r.iter().any(|&p| self.contains(p)) || self.meets_border(r))
+            .any(|r| r.iter().any(|&p| self.contains(p)) || self.meets_border(r, true))
     }
 
     /// The number of border edges (for the report).

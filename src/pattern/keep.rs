@@ -17,13 +17,17 @@ pub(super) fn finish(
     let marks = mark_demonstrated(input, domain, &mut candidates, &mut report);
     // A fill covers the region: its tiles at the border are clipped, whatever `edge` says.
     let whole = input.edge == Edge::Whole && input.pattern != Pattern::Fill;
-    let verdicts: Vec<(bool, bool)> = candidates
-        .par_iter()
-        .map(|c| {
+    // A demonstrated unit may cross an edge that the chart cut open: it is laid on both sides
+    // at its true size. A generated one may not, since the lattice does not go on across a
+    // cut, and the units on its far side would overlap it.
+    let verdicts: Vec<(bool, bool)> = (candidates.par_iter().zip(&marks))
+        .map(|(c, mark)| {
             let centre_in = domain.contains(c.centre);
             let rings = || footprint(input.shape, c.centre, c.rotation, c.scale);
             let keep = if whole {
-                centre_in && domain.fits(&rings())
+                centre_in
+                    && (domain.fits(&rings())
+                        || mark.is_some() && domain.fits_across_cuts(c.centre, &rings()))
             } else {
                 centre_in || domain.overlaps(&rings())
             };

@@ -15,7 +15,7 @@ use crate::mesh::validate::ValidateOptions;
 use crate::texture::height::{self, FillOptions, HeightOptions, ImageFill, ImageUnits};
 use crate::texture::hole::{self, HoleError, HoleOptions};
 use crate::texture::relief::{ReliefError, ReliefOptions, ReliefShape};
-use crate::texture::{self, Imprint, ImprintOptions, UvRegion};
+use crate::texture::{self, Imprint, ImprintError, ImprintOptions, UvRegion};
 use crate::verify::VerifyOptions;
 use crate::vocab::{Kind, Pattern};
 use glam::DVec2;
@@ -155,10 +155,13 @@ fn raise(
                 Some(units) => height::relief(mesh, &region, placed, units, &height_options),
                 None => texture::relief(mesh, &region, placed, &relief_options),
             },
-            |e| relief_unit(e).into_iter().collect(),
+            |e| relief_units(e).to_vec(),
         ),
     };
-    let (relief, dropped) = made.map_err(|source| relief_error(source, job.index, &at))?;
+    let (relief, dropped) = made.map_err(|source| {
+        let named = relief_units(&source).to_vec();
+        unit_error(&named, source.to_string(), TexturePointer::Depth, job, plan)
+    })?;
     let mut report = plan.report.clone();
     report.footprints = merged_footprints(&relief.shapes);
     report.dropped = dropped::report(mesh, &plan.chart, &plan.report.units, dropped);
@@ -278,7 +281,10 @@ fn holes(mesh: &Mesh, job: &TextureJob, plan: &Plan) -> Result<Textured, Pipelin
         |placed| hole::cut_holes(mesh, &region, placed, &options),
         |e| hole_units(e).to_vec(),
     )
-    .map_err(|source| hole_error(source, job.index, &|p| job.at(p)))?;
+    .map_err(|source| {
+        let named = hole_units(&source).to_vec();
+        unit_error(&named, source.to_string(), TexturePointer::Kind, job, plan)
+    })?;
     let mut report = plan.report.clone();
     report.dropped = dropped::report(mesh, &plan.chart, &plan.report.units, dropped);
     report.footprints = holes
@@ -341,13 +347,14 @@ fn units(units: &[u32]) -> Vec<usize> {
     out
 }
 
-/// The unit (placement) a relief error names, if it names one.
-fn relief_unit(e: &ReliefError) -> Option<u32> {
+/// The units (placements) a relief error names.
+fn relief_units(e: &ReliefError) -> &[u32] {
     match e {
         ReliefError::BorderWall { unit, .. } | ReliefError::SelfIntersection { unit, .. } => {
-            Some(*unit)
+            std::slice::from_ref(unit)
         }
-        _ => None,
+        ReliefError::Imprint(ImprintError::SeamMismatch { units, .. }) => units,
+        _ => &[],
     }
 }
 
@@ -357,46 +364,38 @@ fn hole_units(e: &HoleError) -> &[u32] {
         HoleError::NoNormal { units, .. }
         | HoleError::NoInnerWall { units, .. }
         | HoleError::FarSurface { units, .. }
-        | HoleError::BadCutter { units, .. } => units,
+        | HoleError::BadCutter { units, .. }
+        | HoleError::Imprint(ImprintError::SeamMismatch { units, .. }) => units,
         _ => &[],
     }
 }
 
-/// A relief error, naming the unit (placement) at fault when there is one.
-fn relief_error(
-    source: ReliefError,
-    texture: usize,
-    at: &dyn Fn(TexturePointer) -> Location,
+/// The error of the first of the units (placements) `named`, pointing at `option`, or of
+/// the whole texture when none is named. A demonstrated unit is named as such (and by its
+/// number in the pattern too, where that differs).
+fn unit_error(
+    named: &[u32],
+    message: String,
+    option: TexturePointer,
+    job: &TextureJob,
+    plan: &Plan,
 ) -> PipelineError {
-    match relief_unit(&source) {
-        Some(unit) => PipelineError::Unit {
-            at: at(TexturePointer::Depth),
-            unit: unit as usize,
-            message: source.to_string(),
-        },
-        None => PipelineError::Texture {
-            texture,
-            message: source.to_string(),
-        },
-    }
-}
-
-/// A hole error, naming the first unit at fault when there is one.
-fn hole_error(
-    source: HoleError,
-    texture: usize,
-    at: &dyn Fn(TexturePointer) -> Location,
-) -> PipelineError {
-    match units(hole_units(&source)).first() {
-        Some(&unit) => PipelineError::Unit {
-            at: at(TexturePointer::Kind),
-            unit,
-            message: source.to_string(),
-        },
-        None => PipelineError::Texture {
-            texture,
-            message: source.to_string(),
-        },
+    let Some(&unit) = named.first() else {
+        return PipelineError::Texture {
+            texture: job.index,
+            message,
+        };
+    };
+    let unit = unit as usize;
+    let message = match plan.report.units.get(unit).and_then(|u| u.demonstrated) {
+        Some(k) if k == unit => format!("demonstrated unit {k}: {message}"),
+        Some(k) => format!("demonstrated unit {k} is unit {unit} of the pattern: {message}"),
+        None => message,
+    };
+    PipelineError::Unit {
+        at: job.at(option),
+        unit,
+        message,
     }
 }
 

@@ -93,7 +93,10 @@ pub fn lay(
                 .map(|q| q.distance(p.center))
                 .fold(0.0, f64::max);
             match UnitMap::new(around, p.center, reach * (1.0 + REACH_MARGIN)) {
-                Some(map) => (polys.iter().map(|poly| map.carry(poly)).collect(), true),
+                Some(map) => (
+                    polys.iter().flat_map(|poly| map.carry(poly)).collect(),
+                    true,
+                ),
                 None => (polys, false),
             }
         })
@@ -108,6 +111,9 @@ pub fn lay(
 struct Laid {
     flat: [DVec2; 3],
     uv: [DVec2; 3],
+    /// The sheet of the chart the face was laid in: faces reached from one another across
+    /// sides where the chart is continuous share one; see [`UnitMap::carry`].
+    sheet: usize,
 }
 
 /// The map of one unit's surroundings: faces laid flat around its centre, each with its chart
@@ -115,6 +121,8 @@ struct Laid {
 pub struct UnitMap {
     faces: Vec<Laid>,
     grid: TriangleGrid,
+    /// How many sheets the faces were laid in (sheet 0 holds the centre).
+    sheets: usize,
 }
 
 /// A face waiting to be laid, nearest first.
@@ -123,6 +131,8 @@ struct Candidate {
     entry: usize,
     /// The UV shift that makes the face agree with the face it was reached from.
     shift: DVec2,
+    /// The sheet it was reached in (a new one across a cut of the chart).
+    sheet: usize,
 }
 
 impl PartialEq for Candidate {
@@ -169,12 +179,18 @@ impl UnitMap {
             distance: 0.0,
             entry: at.entry,
             shift: at.shift,
+            sheet: 0,
         });
+        let mut sheets = Sheets::default();
+        sheets.add();
+        // Pairs of laid faces whose chart UVs disagree on a side they share.
+        let mut torn: Vec<(usize, usize)> = Vec::new();
         let mut first = Some(flat0);
         while let Some(Candidate {
             distance,
             entry,
             shift,
+            sheet,
         }) = heap.pop()
         {
             if distance > reach {
@@ -196,8 +212,13 @@ impl UnitMap {
             for (k, &v) in tri.iter().enumerate() {
                 flat.entry(v).or_insert(flat_tri[k]);
             }
-            laid_entry.insert(entry, faces.len());
-            faces.push(Laid { flat: flat_tri, uv });
+            let this = faces.len();
+            laid_entry.insert(entry, this);
+            faces.push(Laid {
+                flat: flat_tri,
+                uv,
+                sheet,
+            });
             if faces.len() > MAX_FACES {
                 return None;
             }
@@ -213,23 +234,26 @@ impl UnitMap {
                 let next_uv = chart.corner_uv[next_entry];
                 let next_tri = mesh.triangles[next as usize];
                 if let Some(&j) = laid_entry.get(&next_entry) {
-                    // Laid already: the chart must agree with it on this side, or a cut (or
-                    // a wrap round the surface) runs through the unit and its polygon would
-                    // tear.
+                    // Laid already: where the chart agrees with it on this side, the two
+                    // sheets are one; where it does not, a cut runs between them.
                     let other = &faces[j];
                     let at = |v: u32| next_tri.iter().position(|&w| w == v).map(|k| other.uv[k]);
                     let tolerance = 1e-4 * ua.distance(ub);
                     let agrees =
                         |v: u32, u: DVec2| at(v).is_some_and(|q| q.distance(u) <= tolerance);
-                    if !(agrees(a, ua) && agrees(b, ub)) {
-                        return None;
+                    if agrees(a, ua) && agrees(b, ub) {
+                        sheets.join(sheet, other.sheet);
+                    } else {
+                        torn.push((this, j));
                     }
                     continue;
                 }
-                let Some(next_shift) = continuation(chart, next_tri, next_uv, [(a, ua), (b, ub)])
-                else {
-                    continue;
-                };
+                // Across a cut of the chart the face starts a sheet of its own, in its own UV.
+                let (next_shift, next_sheet) =
+                    match continuation(chart, next_tri, next_uv, [(a, ua), (b, ub)]) {
+                        Some(shift) => (shift, sheet),
+                        None => (DVec2::ZERO, sheets.add()),
+                    };
                 let distance = match place(mesh, next_tri, &flat) {
                     Some(t) => triangle_distance(center, t),
                     None => distance,
@@ -238,25 +262,64 @@ impl UnitMap {
                     distance,
                     entry: next_entry,
                     shift: next_shift,
+                    sheet: next_sheet,
                 });
             }
         }
+        // A cut that ends inside the unit (or a wrap round the surface) tears one sheet: its
+        // polygon cannot be carried whole into either side.
+        if (torn.iter()).any(|&(i, j)| sheets.root(faces[i].sheet) == sheets.root(faces[j].sheet)) {
+            return None;
+        }
+        let mut numbers: FxHashMap<usize, usize> = FxHashMap::default();
+        for laid in &mut faces {
+            let root = sheets.root(laid.sheet);
+            let next = numbers.len();
+            laid.sheet = *numbers.entry(root).or_insert(next);
+        }
         let triangles: Vec<[DVec2; 3]> = faces.iter().map(|f| f.flat).collect();
         let grid = TriangleGrid::new(&triangles, 1.0);
-        Some(UnitMap { faces, grid })
+        Some(UnitMap {
+            faces,
+            grid,
+            sheets: numbers.len(),
+        })
     }
 
-    /// `poly`, placed in this unit's plane, carried into the chart.
-    pub fn carry(&self, poly: &PolygonWithHoles) -> PolygonWithHoles {
-        PolygonWithHoles {
-            outer: self.carry_ring(&poly.outer),
-            holes: poly.holes.iter().map(|h| self.carry_ring(h)).collect(),
+    /// `poly`, placed in this unit's plane, carried into the chart: one copy for each sheet
+    /// of the chart that it lies on, the centre's first.
+    ///
+    /// A unit that a cut of the chart runs through lies on two sheets, each in a UV of its
+    /// own. Each copy is carried through the faces of its sheet where it lies on them, and
+    /// through the nearest face of its sheet, extended, where it lies beyond (across the
+    /// cut, outside the chart). Both copies cross the faces' sides along the cut at the same
+    /// points, so the imprint sees each crossing from both sides, as it does at a seam.
+    pub fn carry(&self, poly: &PolygonWithHoles) -> Vec<PolygonWithHoles> {
+        let mut lies_on = vec![false; self.sheets];
+        lies_on[0] = true;
+        for ring in std::iter::once(&poly.outer).chain(&poly.holes) {
+            for piece in self.pieces(ring).into_iter().flatten() {
+                if let Some(face) = piece.holder {
+                    lies_on[self.faces[face].sheet] = true;
+                }
+            }
         }
+        (0..self.sheets)
+            .filter(|&s| lies_on[s])
+            .map(|sheet| PolygonWithHoles {
+                outer: self.carry_ring(&poly.outer, sheet),
+                holes: (poly.holes.iter())
+                    .map(|h| self.carry_ring(h, sheet))
+                    .collect(),
+            })
+            .collect()
     }
 
-    /// A closed ring carried into the chart, split where it crosses the laid faces' sides.
-    fn carry_ring(&self, ring: &[DVec2]) -> Vec<DVec2> {
-        let mut out = Vec::with_capacity(ring.len() * 2);
+    /// Each edge of a closed ring split where it crosses the laid faces' sides: its pieces'
+    /// starting points and middles, with the laid face that holds each piece (`None` beyond
+    /// them).
+    fn pieces(&self, ring: &[DVec2]) -> Vec<Vec<Piece>> {
+        let mut out = Vec::with_capacity(ring.len());
         for (i, &a) in ring.iter().enumerate() {
             let b = ring[(i + 1) % ring.len()];
             let mut cuts: Vec<(f64, usize)> = Vec::new();
@@ -274,18 +337,36 @@ impl UnitMap {
                     breaks.push(t);
                 }
             }
-            for (k, &t) in breaks.iter().enumerate() {
-                let next = breaks.get(k + 1).copied().unwrap_or(1.0);
-                let middle = a.lerp(b, 0.5 * (t + next));
-                let holder = (cuts.iter())
-                    .filter(|&&(_, f)| contains(&self.faces[f].flat, middle))
-                    .map(|&(_, f)| f)
-                    .next()
-                    .unwrap_or_else(|| self.nearest(middle));
-                out.push(self.through(holder, a.lerp(b, t)));
-            }
+            let edge = (breaks.iter().enumerate())
+                .map(|(k, &t)| {
+                    let next = breaks.get(k + 1).copied().unwrap_or(1.0);
+                    let middle = a.lerp(b, 0.5 * (t + next));
+                    let holder = (cuts.iter())
+                        .find(|&&(_, f)| contains(&self.faces[f].flat, middle))
+                        .map(|&(_, f)| f);
+                    Piece {
+                        start: a.lerp(b, t),
+                        middle,
+                        holder,
+                    }
+                })
+                .collect();
+            out.push(edge);
         }
         out
+    }
+
+    /// A closed ring carried into the chart through the faces of `sheet`, split where it
+    /// crosses the laid faces' sides.
+    fn carry_ring(&self, ring: &[DVec2], sheet: usize) -> Vec<DVec2> {
+        (self.pieces(ring).into_iter().flatten())
+            .map(|piece| {
+                let face = (piece.holder)
+                    .filter(|&f| self.faces[f].sheet == sheet)
+                    .unwrap_or_else(|| self.nearest(piece.middle, sheet));
+                self.through(face, piece.start)
+            })
+            .collect()
     }
 
     /// `p` mapped through laid face `face`'s affine map (extended beyond the face).
@@ -297,14 +378,53 @@ impl UnitMap {
         }
     }
 
-    /// The laid face nearest to `p`.
-    fn nearest(&self, p: DVec2) -> usize {
+    /// The laid face of `sheet` nearest to `p`.
+    fn nearest(&self, p: DVec2, sheet: usize) -> usize {
         (0..self.faces.len())
+            .filter(|&f| self.faces[f].sheet == sheet)
             .min_by(|&i, &j| {
                 let d = |f: usize| triangle_distance(p, self.faces[f].flat);
                 d(i).total_cmp(&d(j))
             })
             .unwrap_or(0)
+    }
+}
+
+/// A piece of a ring's edge between two crossings of laid faces' sides.
+struct Piece {
+    start: DVec2,
+    middle: DVec2,
+    /// The laid face that holds it, if any.
+    holder: Option<usize>,
+}
+
+/// The sheets of a unit's map, joined where they meet across a side on which the chart is
+/// continuous (a union–find of sheet numbers).
+#[derive(Default)]
+struct Sheets {
+    parent: Vec<usize>,
+}
+
+impl Sheets {
+    /// A new sheet's number.
+    fn add(&mut self) -> usize {
+        self.parent.push(self.parent.len());
+        self.parent.len() - 1
+    }
+
+    /// The number that stands for `sheet` and every sheet joined to it.
+    fn root(&self, mut sheet: usize) -> usize {
+        while self.parent[sheet] != sheet {
+            sheet = self.parent[sheet];
+        }
+        sheet
+    }
+
+    /// Makes `a` and `b` one sheet; the lower root stands for both, so sheet 0 stays the
+    /// centre's.
+    fn join(&mut self, a: usize, b: usize) {
+        let (a, b) = (self.root(a), self.root(b));
+        self.parent[a.max(b)] = a.min(b);
     }
 }
 
@@ -441,174 +561,4 @@ fn clip(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> Option<(f64, f64)> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::param::{ChartOptions, chart};
-
-    /// A whole sphere of radius 20 (an icosphere: no poles) charted as one closed region, and
-    /// its surroundings.
-    struct Sphere {
-        mesh: Mesh,
-        adjacency: Adjacency,
-        chart: Chart,
-        index: ChartIndex,
-        locator: ChartLocator,
-    }
-
-    impl Sphere {
-        fn new() -> Sphere {
-            let mesh = crate::mesh::primitives::icosphere(20.0, 4);
-            let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
-            let chart = chart(&mesh, &faces, &ChartOptions::DEFAULT).unwrap();
-            Sphere {
-                adjacency: Adjacency::new(&mesh),
-                index: ChartIndex::new(&chart, mesh.triangles.len()),
-                locator: ChartLocator::new(&chart),
-                mesh,
-                chart,
-            }
-        }
-
-        fn around(&self) -> Surroundings<'_> {
-            Surroundings {
-                mesh: &self.mesh,
-                adjacency: &self.adjacency,
-                chart: &self.chart,
-                index: &self.index,
-                locator: &self.locator,
-            }
-        }
-
-        /// The surface point of a chart point.
-        fn lift(&self, uv: DVec2) -> Vec3 {
-            let at = self.locator.locate(&self.chart, uv).unwrap();
-            let [a, b, c] = self.mesh.corners(self.chart.faces[at.entry] as usize);
-            let [w0, w1, w2] = at.weights;
-            a * w0 + b * w1 + c * w2
-        }
-    }
-
-    /// A square of side `side` around `center`, counter-clockwise.
-    fn square(center: DVec2, side: f64) -> PolygonWithHoles {
-        let h = side / 2.0;
-        PolygonWithHoles::new(
-            [(-h, -h), (h, -h), (h, h), (-h, h)]
-                .map(|(x, y)| center + DVec2::new(x, y))
-                .to_vec(),
-        )
-    }
-
-    /// The area of a ring lifted to the surface, as a fan from its lifted centre.
-    fn surface_area(points: &[Vec3], center: Vec3) -> f64 {
-        (0..points.len())
-            .map(|i| {
-                let (a, b) = (points[i], points[(i + 1) % points.len()]);
-                (a - center).cross(b - center).length() / 2.0
-            })
-            .sum()
-    }
-
-    #[test]
-    fn a_square_keeps_its_size_and_corners_where_the_chart_stretches() {
-        let sphere = Sphere::new();
-        let chart_area = |entry: usize| {
-            let [a, b, c] = sphere.chart.corner_uv[entry];
-            (b - a).perp_dot(c - a) / 2.0
-        };
-        let surface_area_of = |entry: usize| {
-            let [a, b, c] = sphere.mesh.corners(sphere.chart.faces[entry] as usize);
-            (b - a).cross(c - a).length() / 2.0
-        };
-        // The most shrunk and the most stretched faces of the chart whose surroundings
-        // unfold (faces by a cut of the chart do not).
-        let ratio = |e: usize| chart_area(e) / surface_area_of(e);
-        let mut entries: Vec<usize> = (0..sphere.chart.faces.len()).collect();
-        entries.sort_by(|&i, &j| ratio(i).total_cmp(&ratio(j)));
-        let side = 3.0;
-        let center_of = |e: usize| {
-            let [a, b, c] = sphere.chart.corner_uv[e];
-            (a + b + c) / 3.0
-        };
-        // Faces whose square unfolds and lies wholly inside the chart (not across its cut).
-        let unfolds = |e: &usize| {
-            UnitMap::new(sphere.around(), center_of(*e), side).is_some_and(|map| {
-                let carried = map.carry(&square(center_of(*e), side)).outer;
-                (carried.iter()).all(|&q| sphere.locator.locate(&sphere.chart, q).is_some())
-            })
-        };
-        let lo = *entries.iter().find(|e| unfolds(e)).unwrap();
-        let hi = *entries.iter().rev().find(|e| unfolds(e)).unwrap();
-        assert!(
-            ratio(hi) / ratio(lo) > 1.2,
-            "the chart must stretch for the test to mean something: {} .. {}",
-            ratio(lo),
-            ratio(hi)
-        );
-        for entry in [lo, hi] {
-            let center = center_of(entry);
-            let map = UnitMap::new(sphere.around(), center, side).unwrap();
-            let poly = square(center, side);
-            let carried = map.carry(&poly).outer;
-            let corners: Vec<DVec2> = (poly.outer.iter())
-                .map(|&q| map.carry(&PolygonWithHoles::new(vec![q])).outer[0])
-                .collect();
-            let lifted: Vec<Vec3> = carried.iter().map(|&q| sphere.lift(q)).collect();
-            let area = surface_area(&lifted, sphere.lift(center));
-            assert!(
-                (area / (side * side) - 1.0).abs() < 0.02,
-                "entry {entry} (chart scale {:.3}): area {area:.4} of {}",
-                ratio(entry),
-                side * side
-            );
-            for corner in corners {
-                let k = (carried.iter())
-                    .position(|q| q.distance(corner) < 1e-9)
-                    .expect("every corner is kept");
-                let n = carried.len();
-                let p = lifted[k];
-                let (before, after) = (lifted[(k + n - 1) % n] - p, lifted[(k + 1) % n] - p);
-                let angle = before.angle_between(after).to_degrees();
-                assert!(
-                    (angle - 90.0).abs() < 2.0,
-                    "entry {entry}: a corner of {angle:.2}°"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn a_flat_chart_carries_a_polygon_unchanged_but_split_at_sides() {
-        let mesh = crate::mesh::primitives::grid_box(8, Vec3::new(20.0, 20.0, 2.0));
-        let top: Vec<u32> = (0..mesh.triangles.len() as u32)
-            .filter(|&f| mesh.face_cross(f as usize).normalize().z > 0.99)
-            .collect();
-        let chart = chart(&mesh, &top, &ChartOptions::DEFAULT).unwrap();
-        let adjacency = Adjacency::new(&mesh);
-        let index = ChartIndex::new(&chart, mesh.triangles.len());
-        let locator = ChartLocator::new(&chart);
-        let around = Surroundings {
-            mesh: &mesh,
-            adjacency: &adjacency,
-            chart: &chart,
-            index: &index,
-            locator: &locator,
-        };
-        let [a, b, c] = chart.corner_uv[top.len() / 2];
-        let center = (a + b + c) / 3.0;
-        let map = UnitMap::new(around, center, 6.0).unwrap();
-        let poly = square(center, 6.0);
-        let carried = map.carry(&poly).outer;
-        // Cells are 2.5 mm: each side of 6 mm crosses grid lines and diagonals.
-        assert!(carried.len() > 8, "{}", carried.len());
-        let area = crate::shape::ring::signed_area(&carried);
-        // The chart of a flat face is rigid to ARAP's tolerance.
-        assert!((area - 36.0).abs() < 1e-6, "{area}");
-        for q in &carried {
-            let d = *q - center;
-            assert!(
-                (d.x.abs() - 3.0).abs() < 1e-6 || (d.y.abs() - 3.0).abs() < 1e-6,
-                "{d} is on the square's outline"
-            );
-        }
-    }
-}
+mod tests;

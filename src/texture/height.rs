@@ -55,7 +55,9 @@ pub use fill::{FillOptions, ImageFill, fill};
 use refine::Refined;
 
 use super::extrude::{ExtrudeError, blend, region_normals};
-use super::imprint::{Imprint, ImprintOptions, UvRegion, boundary_loops, imprint_rings};
+use super::imprint::{
+    Imprint, ImprintOptions, UvRegion, boundary_loops, imprint_rings, naming_units,
+};
 use super::relief::nearest::Nearest;
 use super::relief::{Relief, ReliefError, ReliefShape, check_intersections};
 use super::union::union_shapes;
@@ -346,7 +348,8 @@ pub fn relief(
         .iter()
         .flat_map(|s| s.rings.iter().map(|r| (r.clone(), 1)))
         .collect();
-    let im = imprint_rings(mesh, region, rings, &options.imprint)?;
+    let im = imprint_rings(mesh, region, rings, &options.imprint)
+        .map_err(|e| naming_units(e, mesh, region, placed))?;
     let field = HeightField::new(units, placed, options.depth);
     let refined = refined(&im, &field, options)?;
     let (base, out) = displace(&refined)?;

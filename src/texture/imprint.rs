@@ -228,7 +228,18 @@ pub enum ImprintError {
     /// the caller placed a unit on one side without its shifted copy on the other.
     #[error(
         "mesh edge {edge:?} has {first} unit crossings seen from face {first_face} but {other} \
-         from face {other_face} (a unit crosses a seam without its shifted copy?)"
+         from face {other_face} ({})",
+        match units.as_slice() {
+            [] => "a unit crosses a seam without its shifted copy?".to_owned(),
+            [unit] => format!(
+                "unit {unit} crosses a cut of the region's chart there, and its surroundings \
+                 cannot be laid flat on both sides of it"
+            ),
+            units => format!(
+                "units {units:?} cross a cut of the region's chart there, and their \
+                 surroundings cannot be laid flat on both sides of it"
+            ),
+        }
     )]
     SeamMismatch {
         /// The edge's vertices.
@@ -241,6 +252,8 @@ pub enum ImprintError {
         other_face: u32,
         /// How many it saw.
         other: usize,
+        /// The units ([`Placed::unit`]) whose polygons cross the edge in either face's UV.
+        units: Vec<u32>,
     },
 }
 
@@ -369,5 +382,69 @@ pub fn imprint_nested(
         union::check_ring(units.len() + i, ring)?;
         rings.push((ring.clone(), *level));
     }
-    imprint_rings(mesh, region, rings, options)
+    imprint_rings(mesh, region, rings, options).map_err(|e| naming_units(e, mesh, region, units))
+}
+
+/// `error`, with the units a [`ImprintError::SeamMismatch`] is about filled in: those of
+/// `units` (the polygons the rings were made from) that cross its edge.
+pub(crate) fn naming_units(
+    error: ImprintError,
+    mesh: &Mesh,
+    region: &UvRegion,
+    units: &[Placed],
+) -> ImprintError {
+    match error {
+        ImprintError::SeamMismatch {
+            edge,
+            first_face,
+            first,
+            other_face,
+            other,
+            ..
+        } => ImprintError::SeamMismatch {
+            units: units_across(mesh, region, units, edge, [first_face, other_face]),
+            edge,
+            first_face,
+            first,
+            other_face,
+            other,
+        },
+        e => e,
+    }
+}
+
+/// The units whose polygons cross mesh edge `edge` as one of `faces` (region faces) sees it
+/// in UV, in ascending order.
+fn units_across(
+    mesh: &Mesh,
+    region: &UvRegion,
+    units: &[Placed],
+    edge: [u32; 2],
+    faces: [u32; 2],
+) -> Vec<u32> {
+    let sides: Vec<[DVec2; 2]> = (faces.iter())
+        .filter_map(|&f| {
+            let entry = region.faces.iter().position(|&g| g == f)?;
+            let tri = mesh.triangles[f as usize];
+            let uv = |v: u32| {
+                tri.iter()
+                    .position(|&w| w == v)
+                    .map(|k| region.corner_uv[entry][k])
+            };
+            Some([uv(edge[0])?, uv(edge[1])?])
+        })
+        .collect();
+    let crosses = |ring: &[DVec2]| {
+        (0..ring.len()).any(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            (sides.iter()).any(|&[c, d]| crate::shape::ring::segments_intersect(a, b, c, d))
+        })
+    };
+    let mut out: Vec<u32> = (units.iter())
+        .filter(|p| crosses(&p.outer) || p.holes.iter().any(|h| crosses(h)))
+        .map(|p| p.unit)
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }

@@ -72,7 +72,9 @@ pub mod inset;
 pub(crate) mod nearest;
 
 use super::extrude::{ExtrudeError, ExtrudeOptions, blended, extrude, region_normals};
-use super::imprint::{Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings};
+use super::imprint::{
+    Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings, naming_units,
+};
 use super::union::{UnionShape, union_shapes};
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
@@ -377,7 +379,8 @@ pub fn relief(
             }
         }
     }
-    let mut im = imprint_rings(mesh, region, rings, &options.imprint)?;
+    let mut im = imprint_rings(mesh, region, rings, &options.imprint)
+        .map_err(|e| naming_units(e, mesh, region, placed))?;
     if options.profile != Profile::Flat {
         chord::split_chords(&mut im, mesh);
     }

@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod bambu;
+pub mod demos;
 pub mod editor;
 mod requirements;
 pub mod slicer;

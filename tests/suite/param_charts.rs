@@ -407,3 +407,46 @@ fn a_grid_with_a_zero_area_sliver_still_charts() {
     assert!(c.corner_uv.iter().flatten().all(|p| p.is_finite()));
     assert!(c.report.angle_error_degrees.max < 1e-4, "{:#?}", c.report);
 }
+
+#[test]
+fn a_vertex_where_two_fans_meet_is_opened_there() {
+    // Two squares that meet only at vertex 0, joined far from it by a bridge of three
+    // triangles, so that the region is edge-connected but vertex 0 has two fans.
+    let mesh = Mesh::new(
+        vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(2.0, -1.0, 1.0),
+        ],
+        vec![
+            [0, 1, 2],
+            [0, 2, 3],
+            [0, 4, 5],
+            [0, 5, 6],
+            [2, 1, 7],
+            [7, 1, 6],
+            [6, 5, 7],
+        ],
+    );
+    let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+    let chart = chart(&mesh, &faces, &ChartOptions::DEFAULT).expect("the region is charted");
+    assert_eq!(chart.faces.len(), faces.len());
+    // Vertex 0 has one place in the chart per fan: faces 0 and 2 lie in different fans.
+    let uv_of_vertex_0 = |f: usize| {
+        let k = mesh.triangles[f].iter().position(|&v| v == 0).unwrap();
+        chart.corner_uv[f][k]
+    };
+    assert!(
+        uv_of_vertex_0(0).distance(uv_of_vertex_0(2)) > 0.1,
+        "{} vs {}",
+        uv_of_vertex_0(0),
+        uv_of_vertex_0(2)
+    );
+    assert_eq!(uv_of_vertex_0(0), uv_of_vertex_0(1));
+    assert!(chart.corner_uv.iter().flatten().all(|q| q.is_finite()));
+}

@@ -83,37 +83,6 @@ fn non_manifold_edge() {
 }
 
 #[test]
-fn non_manifold_vertex() {
-    // Two squares that meet only at vertex 0, joined far from it by a bridge of three
-    // triangles, so that the region is edge-connected but vertex 0 has two fans.
-    let mesh = Mesh::new(
-        vec![
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-            Vec3::new(-1.0, 0.0, 0.0),
-            Vec3::new(-1.0, -1.0, 0.0),
-            Vec3::new(0.0, -1.0, 0.0),
-            Vec3::new(2.0, -1.0, 1.0),
-        ],
-        vec![
-            [0, 1, 2],
-            [0, 2, 3],
-            [0, 4, 5],
-            [0, 5, 6],
-            [2, 1, 7],
-            [7, 1, 6],
-            [6, 5, 7],
-        ],
-    );
-    assert_eq!(
-        run(&mesh, &all(&mesh)),
-        ChartError::NonManifoldVertex { vertex: 0, fans: 2 }
-    );
-}
-
-#[test]
 fn inconsistent_winding() {
     let mut mesh = grid(1);
     // Triangle 0 is [0, 1, 3] and runs 3 -> 0; [0, 2, 3] runs 3 -> 0 as well.

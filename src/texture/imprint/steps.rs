@@ -251,6 +251,7 @@ fn check_seams(
                     first: ts.len(),
                     other_face: g,
                     other: seen,
+                    units: Vec::new(),
                 });
             }
         }
