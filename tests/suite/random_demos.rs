@@ -128,7 +128,7 @@ fn random_demonstrations_on_real_meshes_are_textured_or_name_their_unit() {
             Outcome::Refused(m) => {
                 eprintln!("{run}: refused: {m}");
                 // The message's words after its location, numbers masked.
-                let words = m.rsplit("): ").next().unwrap_or(m);
+                let words = m.split_once("): ").map_or(m.as_str(), |(_, w)| w);
                 let masked: Vec<&str> = (words.split_whitespace().take(6))
                     .map(|w| {
                         if w.contains(|c: char| c.is_ascii_digit()) {
