@@ -42,6 +42,7 @@ mod suite {
     mod shape_svg;
     mod slicer_bambu;
     mod slicer_extruder;
+    mod slicer_orca;
     mod slicer_project;
     mod slicer_prusa_parts;
     mod suggest_cli;

@@ -1,7 +1,9 @@
 //! `tabby check FILE...`: is each model a printable solid?
 //!
 //! Each object is welded, then validated; a 3MF object made of several parts (mesh objects
-//! placed by components, or PrusaSlicer volumes) is checked part by part. A file passes when every object is closed,
+//! placed by components, or PrusaSlicer volumes) is checked part by part, its model parts
+//! only: a modifier, a negative volume or a support blocker or enforcer is not printed, so it
+//! is listed and neither validated nor counted in the volume. A file passes when every object is closed,
 //! edge-manifold, consistently oriented and of positive volume; non-manifold vertices,
 //! self-intersections, degenerate and duplicate faces are warnings, which fail it only with
 //! `--strict`.
@@ -10,6 +12,7 @@ use super::{CliError, Exit};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use tabby::io::threemf::PartKind;
 use tabby::io::{self, Format, Unit, threemf};
 use tabby::mesh::validate::{Findings, ValidateOptions, ValidationReport, validate};
 use tabby::mesh::weld::{WeldOptions, weld};
@@ -63,6 +66,28 @@ struct FileReport {
     /// How many objects the file holds; `objects` lists each part of an object made of parts.
     object_count: usize,
     objects: Vec<ObjectReport>,
+    /// The parts of objects made of parts that are not printed (modifiers, negative volumes,
+    /// support blockers and enforcers): not checked.
+    not_printed: Vec<NotPrinted>,
+}
+
+/// A part that the slicer does not print.
+#[derive(Serialize)]
+struct NotPrinted {
+    /// `object / part`.
+    name: String,
+    /// Its OrcaSlicer / Bambu Studio `subtype` (`modifier_part`, `negative_part`, …).
+    kind: &'static str,
+}
+
+/// What [`read_parts`] finds in a file.
+struct Parts {
+    /// Each object, or each model part of an object made of parts.
+    model: io::Model,
+    /// How many objects the file holds.
+    object_count: usize,
+    /// The parts that are not printed.
+    not_printed: Vec<NotPrinted>,
 }
 
 #[derive(Serialize)]
@@ -88,9 +113,10 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
     let mut files = Vec::new();
     for path in &args.files {
         let report = match read_parts(path) {
-            Ok((model, object_count)) => FileReport {
-                object_count,
-                ..check_model(path, model, &options, args.strict)
+            Ok(parts) => FileReport {
+                object_count: parts.object_count,
+                not_printed: parts.not_printed,
+                ..check_model(path, parts.model, &options, args.strict)
             },
             Err(e) => {
                 let code = CliError::from(e);
@@ -125,14 +151,15 @@ pub fn run(args: &CheckArgs) -> Result<Exit, CliError> {
 }
 
 /// The model at `path`, with each 3MF object that a slicer sees as several parts (mesh
-/// objects placed by components, or PrusaSlicer volumes) given as those parts, named
-/// `object / part`: a slicer prints the union of an object's parts, and each must be a solid.
-/// Also returns how many objects there are.
-fn read_parts(path: &Path) -> Result<(io::Model, usize), io::ReadError> {
+/// objects placed by components, or PrusaSlicer volumes) given as its model parts, named
+/// `object / part`: a slicer prints the union of an object's model parts, and each must be a
+/// solid. The parts it does not print are listed apart.
+fn read_parts(path: &Path) -> Result<Parts, io::ReadError> {
     if Format::from_path(path) != Some(Format::ThreeMf) {
-        return io::read_path(path).map(|m| {
-            let n = m.objects.len();
-            (m, n)
+        return io::read_path(path).map(|model| Parts {
+            object_count: model.objects.len(),
+            model,
+            not_printed: Vec::new(),
         });
     }
     let bytes = io::read_bytes(path, io::file::FileLimits::DEFAULT.model)?;
@@ -143,9 +170,10 @@ fn read_parts(path: &Path) -> Result<(io::Model, usize), io::ReadError> {
     let mut model = package.to_model();
     let objects = std::mem::take(&mut model.objects);
     let object_count = objects.len();
+    let mut not_printed = Vec::new();
     for o in objects {
         let parts =
-            o.id.and_then(|id| package.object_parts(id))
+            o.id.and_then(|id| package.slicer_parts(id))
                 .filter(|p| p.len() > 1);
         let Some(parts) = parts else {
             model.objects.push(o);
@@ -154,16 +182,29 @@ fn read_parts(path: &Path) -> Result<(io::Model, usize), io::ReadError> {
         let object = o.name.clone().or(o.id.map(|id| format!("#{id}")));
         for (k, p) in parts.into_iter().enumerate() {
             let part = p.name.clone().unwrap_or_else(|| format!("part {}", k + 1));
+            let name = match &object {
+                Some(o) => format!("{o} / {part}"),
+                None => part,
+            };
+            if p.kind != PartKind::Model {
+                not_printed.push(NotPrinted {
+                    name,
+                    kind: p.kind.spelling(),
+                });
+                continue;
+            }
             model.objects.push(io::Object {
-                name: Some(match &object {
-                    Some(o) => format!("{o} / {part}"),
-                    None => part,
-                }),
-                ..p
+                name: Some(name),
+                id: None,
+                mesh: p.mesh,
             });
         }
     }
-    Ok((model, object_count))
+    Ok(Parts {
+        model,
+        object_count,
+        not_printed,
+    })
 }
 
 fn check_model(
@@ -264,6 +305,9 @@ fn print_summary(r: &FileReport) {
                 describe_components(&o.validation)
             );
         }
+    }
+    for p in &r.not_printed {
+        outln!("  {}: {}, not printed, not checked", p.name, p.kind);
     }
     for e in &r.errors {
         outln!("  error: {e}");

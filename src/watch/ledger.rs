@@ -1,5 +1,6 @@
-//! The ledger of done jobs: for each job name, the content hashes of the model and hints
-//! that made its output. A job whose output exists and whose inputs hash the same is not
+//! The ledger of done jobs: for each job name, the content hashes of the model, the hints and
+//! the side files the hints name (SVG and PNG units, [`super::sides::named`]) that made its
+//! output. A job whose output exists and whose inputs hash the same is not
 //! redone (so kept inputs are not processed again, and a re-dropped file is a no-op).
 //!
 //! Entries live in `IN/.tabby-watch/ledger/NAME.json`, written atomically after the outputs
@@ -12,6 +13,7 @@
 use crate::io::atomic;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The inputs of one job, by content.
@@ -21,14 +23,34 @@ pub struct Inputs {
     pub model: String,
     /// SHA-256 of the hints file, lowercase hex.
     pub hints: String,
+    /// SHA-256 of each side file the hints name, by its path relative to the hints file's
+    /// folder; [`MISSING`] for one that cannot be read. Absent in entries written before side
+    /// files were hashed, which then never match a job that names one.
+    #[serde(default)]
+    pub sides: BTreeMap<String, String>,
 }
 
+/// The hash recorded for a side file that cannot be read.
+pub const MISSING: &str = "missing";
+
 impl Inputs {
-    /// Hashes the two files.
+    /// Hashes the model, the hints and each side file the hints name (looked up beside the
+    /// hints file), so that a unit changed under the same name makes the job run again.
     pub fn of(model: &Path, hints: &Path) -> std::io::Result<Inputs> {
+        let hints_bytes = std::fs::read(hints)?;
+        let folder = hints.parent().unwrap_or(Path::new(""));
+        let sides = super::sides::named(hints)
+            .into_iter()
+            .map(|relative| {
+                let hash = std::fs::read(folder.join(&relative))
+                    .map_or_else(|_| MISSING.to_owned(), |b| sha256(&b));
+                (relative.to_string_lossy().into_owned(), hash)
+            })
+            .collect();
         Ok(Inputs {
             model: sha256(&std::fs::read(model)?),
-            hints: sha256(&std::fs::read(hints)?),
+            hints: sha256(&hints_bytes),
+            sides,
         })
     }
 }
@@ -98,5 +120,23 @@ mod tests {
         assert_ne!(Inputs::of(&m, &h).unwrap(), inputs);
         ledger.remove("m");
         assert_eq!(ledger.get("m"), None);
+    }
+
+    #[test]
+    fn a_side_file_the_hints_name_is_hashed_and_an_old_entry_still_reads() {
+        let dir = tempfile::tempdir().unwrap();
+        let (m, h) = (dir.path().join("m.stl"), dir.path().join("m.tabby.json"));
+        std::fs::write(&m, b"abc").unwrap();
+        let hints = r#"{"version": 1, "textures": [{"element": {"shape": {"svg": {"file": "leaf.svg", "width": 5}}, "kind": "bump", "depth": 1}, "demonstration": [{"at": [0, 0, 0]}]}]}"#;
+        std::fs::write(&h, hints).unwrap();
+        let without = Inputs::of(&m, &h).unwrap();
+        assert_eq!(without.sides["leaf.svg"], MISSING);
+        std::fs::write(dir.path().join("leaf.svg"), b"<svg/>").unwrap();
+        let first = Inputs::of(&m, &h).unwrap();
+        assert_ne!(first.sides["leaf.svg"], MISSING);
+        std::fs::write(dir.path().join("leaf.svg"), b"<svg></svg>").unwrap();
+        assert_ne!(Inputs::of(&m, &h).unwrap(), first);
+        let old: Inputs = serde_json::from_str(r#"{"model": "a", "hints": "b"}"#).unwrap();
+        assert!(old.sides.is_empty());
     }
 }

@@ -153,7 +153,8 @@ fn a_bambu_object_gets_its_texture_as_a_normal_part_printed_by_its_own_extruder(
     let new_object = element(&now, "<object id=\"5\"", "</object>");
     assert!(new_object.contains("type=\"model\""), "{new_object}");
     assert!(
-        new_object.contains("p:UUID=\"") && !new_object.contains("00000001-0001-4c03"),
+        new_object.contains("p:UUID=\"")
+            && !new_object.contains("00010000-81cb-4c03-9d28-80fed5dfa1dc"),
         "a UUID of its own: {new_object}"
     );
     let (was, now) = (entry_text(&project, CONFIG), entry_text(&output, CONFIG));

@@ -273,6 +273,26 @@ fn kept_inputs_are_not_redone_until_they_change() {
 }
 
 #[test]
+fn a_side_file_changed_under_the_same_name_makes_the_job_run_again() {
+    let s = setup();
+    s.drop_model("leafy", "ok", false);
+    let hints = r#"{"version": 1, "textures": [{"element": {"shape": {"svg": {"file": "leaf.svg", "width": 5}}, "kind": "bump", "depth": 1}, "demonstration": [{"at": [0, 0, 0]}]}]}"#;
+    fs::write(s.input.join("leafy.tabby.json"), hints).unwrap();
+    fs::write(s.input.join("leaf.svg"), "<svg/>").unwrap();
+    let keep = WatchOptions {
+        done: DoneAction::Keep,
+        ..options()
+    };
+    assert_eq!(s.run(&keep).done, 1);
+    let again = s.run(&keep);
+    assert_eq!((again.done, again.skipped), (0, 1), "same model, hints and SVG");
+    fs::write(s.input.join("leaf.svg"), "<svg><!-- another leaf --></svg>").unwrap();
+    let changed = s.run(&keep);
+    assert_eq!((changed.done, changed.skipped), (1, 0), "the SVG changed");
+    assert_eq!(s.runs().len(), 2);
+}
+
+#[test]
 fn deleted_inputs_are_gone_and_hidden_or_partial_files_are_ignored() {
     let s = setup();
     s.drop_model("gone", "ok", true);

@@ -160,8 +160,17 @@ fn unit_scale(package: &Package, part: &str) -> f64 {
 }
 
 /// Appends object (`part`, `id`) to `out`, mapped by `to_frame`. Objects of type `other` under
-/// its components (a slicer's modifiers and negative volumes) are not printed, and left out.
-fn append(package: &Package, part: &str, id: u32, to_frame: DAffine3, out: &mut Mesh) {
+/// its components (a slicer's modifiers and negative volumes) are not printed, and left out,
+/// as are the mesh objects in `skip` (those OrcaSlicer's config says are not printed, which it
+/// writes as `type="model"`).
+fn append(
+    package: &Package,
+    part: &str,
+    id: u32,
+    to_frame: DAffine3,
+    skip: &[u32],
+    out: &mut Mesh,
+) {
     let Some(o) = package.models[part].object(id) else {
         return;
     };
@@ -175,10 +184,10 @@ fn append(package: &Package, part: &str, id: u32, to_frame: DAffine3, out: &mut 
             for c in cs {
                 let (tp, frame) = component_frame(package, part, c, to_frame);
                 let kind = package.models.get(tp).and_then(|m| m.object(c.object));
-                if kind.is_some_and(|o| o.kind == ObjectType::Other) {
+                if kind.is_some_and(|o| o.kind == ObjectType::Other) || skip.contains(&c.object) {
                     continue;
                 }
-                append(package, tp, c.object, frame, out);
+                append(package, tp, c.object, frame, skip, out);
             }
         }
     }
@@ -197,9 +206,21 @@ pub fn to_model(package: &Package) -> Model {
         };
         let scale = DAffine3::from_scale(glam::DVec3::splat(unit_scale(package, tp)));
         let mut mesh = Mesh::default();
-        append(package, tp, item.object, item.transform * scale, &mut mesh);
+        let skip = not_printed(package, tp, item.object);
+        append(
+            package,
+            tp,
+            item.object,
+            item.transform * scale,
+            &skip,
+            &mut mesh,
+        );
+        let config_name = || {
+            let config = package.entry(super::parts::bambu::BAMBU_CONFIG)?;
+            super::parts::bambu::object_name(config, item.object)
+        };
         objects.push(Object {
-            name: o.name.clone(),
+            name: o.name.clone().or_else(config_name),
             id: Some(item.object),
             mesh,
         });
@@ -215,14 +236,26 @@ pub fn to_model(package: &Package) -> Model {
 pub fn object_mesh(package: &Package, id: u32) -> Option<Mesh> {
     package.models.get(&package.start)?.object(id)?;
     let mut mesh = Mesh::default();
+    let skip = not_printed(package, &package.start, id);
     append(
         package,
         &package.start.clone(),
         id,
         DAffine3::IDENTITY,
+        &skip,
         &mut mesh,
     );
     Some(mesh)
+}
+
+/// The mesh objects under object (`part`, `id`) that the slicer's config says are not
+/// printed; only an object of the start part has them.
+fn not_printed(package: &Package, part: &str, id: u32) -> Vec<u32> {
+    if part == package.start {
+        super::parts::bambu::not_printed(package, id)
+    } else {
+        Vec::new()
+    }
 }
 
 /// The mesh objects under object (`part`, `id`), each with the map from its frame into the
@@ -263,7 +296,7 @@ pub fn object_parts(package: &Package, id: u32) -> Option<Vec<Object>> {
             continue;
         };
         let mut mesh = Mesh::default();
-        append(package, &part, leaf, to_frame, &mut mesh);
+        append(package, &part, leaf, to_frame, &[], &mut mesh);
         out.push(Object {
             name: o.name.clone(),
             id: Some(leaf),

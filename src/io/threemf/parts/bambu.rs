@@ -355,6 +355,62 @@ pub(crate) fn part_settings(config: &[u8], id: u32) -> Result<Vec<PartSetting>, 
     Ok(out)
 }
 
+/// The ids of the mesh objects that Bambu Studio's config lists as parts of object `id` that
+/// are not printed (modifiers, negative volumes, support blockers and enforcers). OrcaSlicer
+/// writes every mesh object as `type="model"` (core §3.4.3.1), so only the config tells them
+/// apart; empty when the package has no such config or it cannot be read.
+pub(crate) fn not_printed(package: &Package, id: u32) -> Vec<u32> {
+    let Some(config) = package.entry(BAMBU_CONFIG) else {
+        return Vec::new();
+    };
+    part_settings(config, id)
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|s| super::PartKind::from_spelling(Some(&s.subtype)) != super::PartKind::Model)
+        .map(|s| s.id)
+        .collect()
+}
+
+/// The name Bambu Studio's config gives object `id` (its `<object>`'s own metadata `name`,
+/// not a part's): OrcaSlicer and Bambu Studio name objects there, not in the model.
+pub(crate) fn object_name(config: &[u8], id: u32) -> Option<String> {
+    let xt = xml::utf8(BAMBU_CONFIG, config).ok()?;
+    let text = xt.text;
+    let mut reader = xml::reader(text);
+    let mut depth = 0usize;
+    let mut in_object: Option<usize> = None;
+    loop {
+        let (event, before, after) = xml::spanned_event(&mut reader, BAMBU_CONFIG, text).ok()?;
+        match event {
+            Event::Start(ref e) => {
+                depth += 1;
+                let id_here = attribute_value(&text[before..after], "id")
+                    .and_then(|v| v.trim().parse::<u32>().ok());
+                if e.local_name().as_ref() == "object" && in_object.is_none() && id_here == Some(id)
+                {
+                    in_object = Some(depth);
+                }
+            }
+            Event::Empty(ref e)
+                if in_object == Some(depth) && e.local_name().as_ref() == "metadata" =>
+            {
+                let tag = &text[before..after];
+                if attribute_value(tag, "key").as_deref() == Some("name") {
+                    return attribute_value(tag, "value");
+                }
+            }
+            Event::End(_) => {
+                if in_object == Some(depth) {
+                    return None;
+                }
+                depth = depth.saturating_sub(1);
+            }
+            Event::Eof => return None,
+            _ => {}
+        }
+    }
+}
+
 /// Calls `found(part id, element range)` for each `<part>` of object `id` in the config.
 fn for_each_part(
     config: &[u8],
@@ -538,5 +594,7 @@ mod tests {
         );
         assert_eq!(config_parts(config.as_bytes(), 2).unwrap(), vec![1]);
         assert!(config_parts(config.as_bytes(), 1).unwrap().is_empty());
+        assert_eq!(object_name(config.as_bytes(), 2).as_deref(), Some("cube"));
+        assert_eq!(object_name(config.as_bytes(), 1), None);
     }
 }
