@@ -47,6 +47,9 @@ pub enum Writer {
     /// OrcaSlicer's newest: object files `3D/Objects/NAME_K.model`, every mesh object
     /// `type="model"`.
     Orca,
+    /// As [`Writer::Orca`], with the `printable="1" auto_drop="0"` attributes on build items
+    /// that the exporter writes and lib3mf's strict reader refuses.
+    OrcaExact,
 }
 
 /// One object of a package: its parts, on the plate at `at`.
@@ -83,7 +86,7 @@ pub fn ids(objects: &[Object]) -> Vec<(Vec<u32>, u32)> {
 pub fn object_file(writer: Writer, name: &str, k: usize) -> String {
     match writer {
         Writer::Bambu => format!("3D/Objects/object_{k}.model"),
-        Writer::Orca => format!("3D/Objects/{name}_{k}.model"),
+        Writer::Orca | Writer::OrcaExact => format!("3D/Objects/{name}_{k}.model"),
     }
 }
 
@@ -194,8 +197,12 @@ pub fn package(objects: &[Object], writer: Writer) -> Vec<u8> {
             );
         }
         resources += "   </components>\n  </object>\n";
+        let flags = match writer {
+            Writer::OrcaExact => " printable=\"1\" auto_drop=\"0\"",
+            Writer::Bambu | Writer::Orca => "",
+        };
         items += &format!(
-            "  <item objectid=\"{object}\" p:UUID=\"{}\" transform=\"1 0 0 0 1 0 0 0 1 {} {} {}\"/>\n",
+            "  <item objectid=\"{object}\" p:UUID=\"{}\" transform=\"1 0 0 0 1 0 0 0 1 {} {} {}\"{flags}/>\n",
             uuid(*object, ITEM_UUID),
             o.at.x,
             o.at.y,

@@ -40,6 +40,10 @@ fn element<'a>(text: &'a str, start: &str, end: &str) -> &'a str {
 /// The two-object project in `dir/desk.3mf`, and the meshes of the tube, the modifier, the
 /// negative volume and the cap.
 fn orca_project(dir: &Path) -> (PathBuf, [Mesh; 4]) {
+    orca_project_by(dir, bambu::Writer::Orca)
+}
+
+fn orca_project_by(dir: &Path, writer: bambu::Writer) -> (PathBuf, [Mesh; 4]) {
     let meshes = [
         primitives::cylinder(15.0, 40.0, 96, 16),
         primitives::cube(10.0),
@@ -86,7 +90,7 @@ fn orca_project(dir: &Path) -> (PathBuf, [Mesh; 4]) {
     assert_eq!(bambu::ids(&objects)[0].1, GRIP);
     assert_eq!(bambu::ids(&objects)[1].1, CAP);
     let path = dir.join("desk.3mf");
-    std::fs::write(&path, bambu::package(&objects, bambu::Writer::Orca)).unwrap();
+    std::fs::write(&path, bambu::package(&objects, writer)).unwrap();
     (path, meshes)
 }
 
@@ -261,4 +265,31 @@ fn the_newest_orca_layout_is_textured_in_place() {
     if let Some(v) = common::lib3mf_strict(&[output.clone()]) {
         assert_eq!(v[0].error, None, "{:?}", v[0].warnings);
     }
+}
+
+#[test]
+fn the_build_item_flags_orca_writes_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let (project, _) = orca_project_by(dir.path(), bambu::Writer::OrcaExact);
+    let text = check_text(&project);
+    assert!(text.contains(": 2 objects, "), "{text}");
+    assert!(text.contains("grip / tube: "), "{text}");
+    let mut t = texture("bump", "flat", 12.0);
+    t["object"] = Value::from("grip");
+    write_hints(&project, vec![t]);
+    let output = dir.path().join("out.3mf");
+    let out = common::tabby()
+        .args(["apply", "--json", "--separate-volume"])
+        .arg(&project)
+        .arg("-o")
+        .arg(&output)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let root = entry_text(&output, "3D/3dmodel.model");
+    assert!(root.contains(" printable=\"1\" auto_drop=\"0\""), "kept: {root}");
 }
