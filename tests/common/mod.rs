@@ -366,3 +366,13 @@ pub fn torus(big: f64, small: f64, n: u32, m: u32) -> tabby::mesh::Mesh {
     }
     tabby::mesh::Mesh::new(positions, triangles)
 }
+
+/// The volume a `tabby check` summary line gives (`…, volume 1234.5 mm³`).
+pub fn check_volume(summary: &str) -> f64 {
+    summary
+        .split("volume ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no volume in {summary}"))
+}

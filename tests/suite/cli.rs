@@ -160,7 +160,7 @@ fn a_closed_stdout_is_a_quiet_exit_0() {
     std::fs::create_dir(&watched).unwrap();
     let grip = common::root().join("examples/grip/grip.stl");
     let output = dir.path().join("grip.3mf");
-    let runs: [(&str, Vec<std::ffi::OsString>); 5] = [
+    let runs: [(&str, Vec<std::ffi::OsString>); 6] = [
         ("schema", vec!["schema".into()]),
         ("check", vec!["check".into(), cube.clone().into()]),
         (
@@ -171,6 +171,7 @@ fn a_closed_stdout_is_a_quiet_exit_0() {
             "watch --status",
             vec!["watch".into(), watched.into(), "--status".into()],
         ),
+        ("suggest", vec!["suggest".into(), grip.clone().into()]),
         (
             "apply --json",
             vec![
@@ -215,4 +216,64 @@ fn each_help_lists_its_own_exit_codes() {
     assert_eq!(help("check"), ["0", "1", "2", "3"]);
     assert_eq!(help("apply"), ["0", "1", "2", "3"]);
     assert_eq!(help("watch"), ["0", "1", "2", "3"]);
+    assert_eq!(help("suggest"), ["0", "1", "2", "3"]);
+    assert_eq!(help("convert"), ["0", "1", "2", "3"]);
+    assert_eq!(help("scad"), ["0", "1", "2", "3"]);
+    assert_eq!(help("edit"), ["0", "2", "3"], "a server has no result to fail");
+}
+
+/// `tabby apply nope.stl` in a folder without it: the model is what is missing, not its hints.
+#[test]
+fn applying_a_missing_model_names_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = common::tabby()
+        .current_dir(dir.path())
+        .args(["apply", "nope.stl"])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("nope.stl: no such model file"), "{stderr}");
+    assert!(!stderr.contains("tabby.json"), "not the hints: {stderr}");
+    let json = common::tabby()
+        .current_dir(dir.path())
+        .args(["apply", "--json", "nope.stl"])
+        .output()
+        .unwrap();
+    let record: Value = serde_json::from_slice(&json.stderr).unwrap();
+    assert_eq!(record["error"]["kind"], "usage", "{record}");
+    assert!(record["error"]["message"].as_str().unwrap().contains("nope.stl"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
+}
+
+/// The README's hints section names every shape and every pattern the schema has, each
+/// spelled as in a hints file.
+#[test]
+fn the_readme_hints_section_lists_every_shape_and_pattern() {
+    let schema = common::tabby().arg("schema").output().unwrap();
+    let schema: Value = serde_json::from_slice(&schema.stdout).unwrap();
+    let defs = &schema["$defs"];
+    let shapes: Vec<&str> = defs["ShapeFile"]["oneOf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["required"][0].as_str().unwrap())
+        .collect();
+    let patterns: Vec<&str> = defs["PatternName"]["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(shapes.len() >= 7 && patterns.len() >= 7, "{shapes:?} {patterns:?}");
+    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    let start = readme.find("\n## Hints\n").expect("a Hints section");
+    let rest = &readme[start + 1..];
+    let section = &rest[..rest[3..].find("\n## ").map_or(rest.len(), |i| i + 3)];
+    for name in shapes.iter().chain(&patterns) {
+        assert!(
+            section.contains(&format!("`{name}`")),
+            "the README's hints section does not name `{name}`"
+        );
+    }
 }

@@ -116,12 +116,7 @@ fn the_newest_orca_layout_is_textured_as_a_part_and_written_back() {
     let text = check_text(&project);
     assert!(text.contains(": 2 objects, "), "{text}");
     let printed = volume(&meshes[0]) + volume(&meshes[3]);
-    let said: f64 = text
-        .split("volume ")
-        .nth(1)
-        .and_then(|t| t.split(' ').next())
-        .and_then(|v| v.parse().ok())
-        .unwrap_or_else(|| panic!("no volume in {text}"));
+    let said = common::check_volume(&text);
     assert!(
         (said - printed).abs() < 0.01,
         "only the tube and the cap count ({printed:.6}; the modifier alone is 1000 mm³): {text}"

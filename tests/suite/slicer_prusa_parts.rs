@@ -342,6 +342,23 @@ fn a_prusa_tube_with_a_modifier_and_a_negative_volume_is_textured_and_keeps_them
     assert!(parts[0].mesh.triangles.len() > before.triangles.len());
     assert!(tube.volume > validate(&before, &ValidateOptions::DEFAULT).volume);
     assert_kept(&project, &output, &[1, 2], &[1, 2]);
+    // `tabby check` checks the tube only: the modifier and the negative volume are not
+    // printed, and their volume does not count.
+    let check = common::tabby().arg("check").arg(&output).output().unwrap();
+    let text = String::from_utf8_lossy(&check.stdout);
+    assert!(check.status.success(), "{text}");
+    assert!(text.contains(": 1 object, "), "{text}");
+    assert!(
+        (common::check_volume(&text) - tube.volume).abs() < 0.01,
+        "the tube's volume, {}: {text}",
+        tube.volume
+    );
+    for (name, kind) in [("infill modifier", "modifier_part"), ("hole", "negative_part")] {
+        assert!(
+            text.contains(&format!("{name}: {kind}, not printed, not checked")),
+            "{text}"
+        );
+    }
     // The tube's volume changes only its last triangle.
     let (ca, cb) = (config(&project), config(&output));
     assert_eq!(
