@@ -65,6 +65,7 @@
 mod flatten;
 mod model;
 mod opc;
+mod paint;
 mod parts;
 mod project;
 mod stamp;

@@ -53,7 +53,7 @@ pub use list::{ObjectPart, PartKind};
 use bambu::BambuSeparation;
 pub(crate) use prusa::split_volumes;
 use prusa::{PrusaVolume, prusa_volume_ranges};
-pub(crate) use volumes::{VolumeEdit, mesh_text};
+pub(crate) use volumes::{VolumeEdit, element_ranges, mesh_text};
 
 /// How [`Package::replace_with_parts`] writes an object's parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -452,7 +452,7 @@ pub(crate) fn attribute_value(tag: &str, name: &str) -> Option<String> {
 }
 
 /// `tag` without its unprefixed attribute `name`, and that attribute's text (` name="…"`).
-fn take_attribute(tag: &str, name: &str) -> (String, Option<String>) {
+pub(crate) fn take_attribute(tag: &str, name: &str) -> (String, Option<String>) {
     let Some((i, value)) = super::project::find_attribute(tag, name) else {
         return (tag.to_owned(), None);
     };

@@ -23,7 +23,10 @@
 use super::flatten;
 use super::model::Content;
 use super::parts::bambu::{self, BAMBU_CONFIG};
-use super::parts::{NewObject, Separation, Volume, components_edits, mesh_text, split_volumes};
+use super::paint::{self, Paint};
+use super::parts::{
+    NewObject, Separation, Volume, components_edits, element_ranges, mesh_text, split_volumes,
+};
 use super::stamp;
 use super::writer::{self, entry_options};
 use super::xml;
@@ -221,7 +224,19 @@ impl Package {
                             .chars()
                             .take_while(|c| c.is_whitespace())
                             .collect();
-                        Some(Ok((span.clone(), writer::mesh_xml(mesh, 1.0, &indent))))
+                        // The faces that are the old mesh's own keep their paint.
+                        let paint = match element_ranges(part, text, span.clone()) {
+                            Ok((_, triangle_at)) => {
+                                Paint::of(text, &triangle_at, old, 0..old.triangles.len())
+                            }
+                            Err(e) => return Some(Err(e)),
+                        };
+                        let written = if paint.is_empty() {
+                            writer::mesh_xml(mesh, 1.0, &indent)
+                        } else {
+                            paint::mesh_xml(mesh, &indent, &paint)
+                        };
+                        Some(Ok((span.clone(), written)))
                     }
                     Content::Components(_) => None,
                 })

@@ -22,7 +22,8 @@
 //!    (those its triangles use, in file order) are copied byte for byte and its triangles
 //!    copied with only `v1`, `v2` and `v3` renumbered, so that their other attributes
 //!    (PrusaSlicer's painted supports, seams and colours) stay; the new parts are written as
-//!    new lines in the writer's format.
+//!    new lines in the writer's format, their faces that are the replaced volume's own with
+//!    its paint ([`crate::io::threemf::paint`]).
 //! 4. The config is rewritten by [`super::prusa::split_volumes`] with the plan: a kept volume
 //!    changes only its `firstid` and `lastid`.
 //!
@@ -40,7 +41,8 @@ use super::prusa::{PrusaVolume, prusa_volume_ranges};
 use super::{Separation, Volume};
 use crate::io::threemf::model::Content;
 use crate::io::threemf::project::{PRUSA_CONFIG, set_attribute};
-use crate::io::threemf::writer::mesh::{push_triangles, push_vertices};
+use crate::io::threemf::paint::{self, Paint};
+use crate::io::threemf::writer::mesh::push_vertices;
 use crate::io::threemf::xml;
 use crate::io::threemf::{Package, ThreeMfError};
 use crate::mesh::Mesh;
@@ -269,7 +271,7 @@ type Spans = Vec<Range<usize>>;
 
 /// The byte ranges, in `text`, of the `<vertex>` and `<triangle>` elements of the `<mesh>`
 /// element at `span`.
-fn element_ranges(
+pub(crate) fn element_ranges(
     part: &str,
     text: &str,
     span: Range<usize>,
@@ -326,9 +328,19 @@ pub(crate) fn mesh_text(
             } else {
                 vec![volume_mesh(mesh, v.first..v.last + 1)]
             };
+            // The replaced volume's faces that are its own keep their paint.
+            let paint = match (j == edit.volume, copied) {
+                (true, true) => Paint::of(
+                    text,
+                    &triangle_at[v.first..=v.last],
+                    mesh,
+                    v.first..v.last + 1,
+                ),
+                _ => Paint::default(),
+            };
             for p in &written {
                 push_vertices(&mut vertices, &p.positions, 1.0, ind);
-                push_triangles(&mut triangles, &p.triangles, count, ind);
+                paint::push_triangles(&mut triangles, p, count, ind, &paint);
                 count += p.positions.len() as u32;
             }
             continue;
