@@ -36,6 +36,8 @@ pub struct Part<'a> {
     pub offset: DVec3,
     /// Its extruder, when set.
     pub extruder: Option<u32>,
+    /// Paint on every one of its triangles (`paint_color="4"`), when set.
+    pub paint: Option<&'a str>,
 }
 
 /// Which exporter's layout a package follows.
@@ -130,8 +132,9 @@ fn object_model(writer: Writer, k: u32, parts: &[Part], ids: &[u32]) -> String {
             );
         }
         sub += "    </vertices>\n    <triangles>\n";
+        let paint = p.paint.map_or(String::new(), |a| format!(" {a}"));
         for [a, b, c] in &p.mesh.triangles {
-            sub += &format!("     <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"/>\n");
+            sub += &format!("     <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"{paint}/>\n");
         }
         sub += "    </triangles>\n   </mesh>\n  </object>\n";
     }

@@ -32,6 +32,7 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
             mesh: &tube,
             offset: DVec3::ZERO,
             extruder: None,
+            paint: None,
         },
         bambu::Part {
             name: "infill modifier",
@@ -39,6 +40,7 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
             mesh: &modifier,
             offset: DVec3::new(-5.0, -5.0, 30.0),
             extruder: Some(3),
+            paint: None,
         },
         bambu::Part {
             name: "negative",
@@ -46,6 +48,7 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
             mesh: &negative,
             offset: DVec3::new(-2.0, -2.0, 2.0),
             extruder: None,
+            paint: None,
         },
     ];
     let meshes = vec![tube.clone(), modifier.clone(), negative.clone()];
@@ -215,6 +218,7 @@ fn the_hints_name_the_part_and_a_wrong_one_is_an_error_listing_the_parts() {
         mesh: &cap,
         offset: DVec3::new(-3.0, -3.0, 40.0),
         extruder: None,
+        paint: None,
     };
     let (project, _) = grip_project(dir.path(), &[second]);
     let output = dir.path().join("out.3mf");

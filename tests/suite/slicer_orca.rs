@@ -44,6 +44,15 @@ fn orca_project(dir: &Path) -> (PathBuf, [Mesh; 4]) {
 }
 
 fn orca_project_by(dir: &Path, writer: bambu::Writer) -> (PathBuf, [Mesh; 4]) {
+    orca_project_painted(dir, writer, None)
+}
+
+/// The project with the tube's every face painted with `paint`, when given.
+fn orca_project_painted(
+    dir: &Path,
+    writer: bambu::Writer,
+    paint: Option<&str>,
+) -> (PathBuf, [Mesh; 4]) {
     let meshes = [
         primitives::cylinder(15.0, 40.0, 96, 16),
         primitives::cube(10.0),
@@ -56,9 +65,13 @@ fn orca_project_by(dir: &Path, writer: bambu::Writer) -> (PathBuf, [Mesh; 4]) {
         mesh,
         offset,
         extruder,
+        paint: None,
     };
     let grip = [
-        part("tube", "normal_part", &meshes[0], DVec3::ZERO, None),
+        bambu::Part {
+            paint,
+            ..part("tube", "normal_part", &meshes[0], DVec3::ZERO, None)
+        },
         part(
             "infill modifier",
             "modifier_part",
@@ -287,4 +300,79 @@ fn the_build_item_flags_orca_writes_are_read() {
     );
     let root = entry_text(&output, "3D/3dmodel.model");
     assert!(root.contains(" printable=\"1\" auto_drop=\"0\""), "kept: {root}");
+}
+
+/// The corners of each `<triangle>` of `object` in `text` (a model file), in order, and
+/// whether it carries `paint`.
+fn triangles_of(text: &str, object: &str, paint: &str) -> Vec<([[u64; 3]; 3], bool)> {
+    let element = element(text, object, "</object>");
+    let number = |tag: &str, name: &str| -> String {
+        let start = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        tag[start..start + tag[start..].find('"').unwrap()].to_owned()
+    };
+    let vertices: Vec<[u64; 3]> = element
+        .split("<vertex ")
+        .skip(1)
+        .map(|t| {
+            let tag = format!(" {t}");
+            ["x", "y", "z"].map(|c| number(&tag, c).parse::<f64>().unwrap().to_bits())
+        })
+        .collect();
+    element
+        .split("<triangle ")
+        .skip(1)
+        .map(|t| {
+            let tag = &t[..t.find("/>").unwrap()];
+            let tag = format!(" {tag}");
+            let corners = ["v1", "v2", "v3"].map(|v| vertices[number(&tag, v).parse::<usize>().unwrap()]);
+            (corners, tag.contains(paint))
+        })
+        .collect()
+}
+
+#[test]
+fn the_paint_of_faces_the_texture_left_alone_is_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let paint = "paint_color=\"8\"";
+    let (project, _) = orca_project_painted(dir.path(), bambu::Writer::Orca, Some(paint));
+    let mut t = texture("bump", "flat", 12.0);
+    t["object"] = Value::from("grip");
+    write_hints(&project, vec![t]);
+    let output = dir.path().join("out.3mf");
+    let out = common::tabby()
+        .args(["apply", "--json", "--separate-volume"])
+        .arg(&project)
+        .arg("-o")
+        .arg(&output)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = bambu::object_file(bambu::Writer::Orca, "grip", 1);
+    let was = triangles_of(&entry_text(&project, &file), "<object id=\"1\"", paint);
+    let now = triangles_of(&entry_text(&output, &file), "<object id=\"1\"", paint);
+    assert!(was.iter().all(|(_, painted)| *painted));
+    let old: std::collections::HashSet<[[u64; 3]; 3]> = was.iter().map(|(c, _)| *c).collect();
+    // A face is painted exactly when it is one of the input's, corners in the same order.
+    for (corners, painted) in &now {
+        assert_eq!(*painted, old.contains(corners), "{corners:?}");
+    }
+    let kept = now.iter().filter(|(_, p)| *p).count();
+    assert!(
+        kept > was.len() * 9 / 10 && kept < was.len(),
+        "three bumps cut a few faces of {}: {kept} kept",
+        was.len()
+    );
+    // The texture part is new: none of its faces is painted.
+    let texture_part = triangles_of(&entry_text(&output, &file), "<object id=\"7\"", paint);
+    assert!(!texture_part.is_empty() && texture_part.iter().all(|(_, p)| !p));
+    // lib3mf's strict reader refuses OrcaSlicer's paint attributes (they have no namespace),
+    // in the input as in the output: it says the same of both.
+    if let Some(v) = common::lib3mf_strict(&[project.clone(), output.clone()]) {
+        assert!(v[0].error.is_some(), "the input's paint");
+        assert_eq!(v[0].error, v[1].error);
+    }
 }
