@@ -153,7 +153,13 @@ fn execute_in(
     }
     let staged = Outputs::new(staging, name);
     let started = Instant::now();
-    let (end, stderr) = match run_child(ctx, &claim.model, &hints_path, &staged.model, &staged.report) {
+    let (end, stderr) = match run_child(
+        ctx,
+        &claim.model,
+        &hints_path,
+        &staged.model,
+        &staged.report,
+    ) {
         Ok(ended) => ended,
         Err(e) => return retry(name, claim, format!("starting the job: {e}"), ctx),
     };

@@ -180,7 +180,10 @@ pub fn package(objects: &[Object], writer: Writer) -> Vec<u8> {
     for (k, (o, (part_ids, object))) in objects.iter().zip(&numbers).enumerate() {
         let backup = k as u32 + 1;
         let file = object_file(writer, o.name, k + 1);
-        files.push((file.clone(), object_model(writer, backup, o.parts, part_ids)));
+        files.push((
+            file.clone(),
+            object_model(writer, backup, o.parts, part_ids),
+        ));
         rels += &format!(
             " <Relationship Target=\"/{file}\" Id=\"rel-{}\" Type=\"http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel\"/>\n",
             k + 1

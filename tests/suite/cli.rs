@@ -219,7 +219,11 @@ fn each_help_lists_its_own_exit_codes() {
     assert_eq!(help("suggest"), ["0", "1", "2", "3"]);
     assert_eq!(help("convert"), ["0", "1", "2", "3"]);
     assert_eq!(help("scad"), ["0", "1", "2", "3"]);
-    assert_eq!(help("edit"), ["0", "2", "3"], "a server has no result to fail");
+    assert_eq!(
+        help("edit"),
+        ["0", "2", "3"],
+        "a server has no result to fail"
+    );
 }
 
 /// `tabby apply nope.stl` in a folder without it: the model is what is missing, not its hints.
@@ -242,8 +246,17 @@ fn applying_a_missing_model_names_the_model() {
         .unwrap();
     let record: Value = serde_json::from_slice(&json.stderr).unwrap();
     assert_eq!(record["error"]["kind"], "usage", "{record}");
-    assert!(record["error"]["message"].as_str().unwrap().contains("nope.stl"));
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
+    assert!(
+        record["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("nope.stl")
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "nothing written"
+    );
 }
 
 /// The README's hints section names every shape and every pattern the schema has, each
@@ -265,7 +278,10 @@ fn the_readme_hints_section_lists_every_shape_and_pattern() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    assert!(shapes.len() >= 7 && patterns.len() >= 7, "{shapes:?} {patterns:?}");
+    assert!(
+        shapes.len() >= 7 && patterns.len() >= 7,
+        "{shapes:?} {patterns:?}"
+    );
     let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
     let start = readme.find("\n## Hints\n").expect("a Hints section");
     let rest = &readme[start + 1..];

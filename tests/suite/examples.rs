@@ -49,7 +49,11 @@ fn every_example_applies_and_its_output_is_valid() {
         assert_eq!(t["kind"], kind, "{name}");
         // The README's own examples run without warnings (in the report or on stderr).
         assert_eq!(report["warnings"], serde_json::json!([]), "{name}");
-        assert!(out.stderr.is_empty(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.stderr.is_empty(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let units = t["pattern"]["units"].as_u64().unwrap();
         assert!(units >= at_least, "{name}: {units} units");
         let check = common::tabby()

@@ -109,7 +109,11 @@ fn orca_project_painted(
 
 fn check_text(file: &Path) -> String {
     let out = common::tabby().arg("check").arg(file).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 
@@ -198,8 +202,14 @@ fn the_newest_orca_layout_is_textured_as_a_part_and_written_back() {
 
     // The bytes: the cap's file is untouched; in the grip's, the new mesh object is
     // `type="model"` as OrcaSlicer writes every one, and the other parts are as they were.
-    assert_eq!(entry_text(&project, &cap_file), entry_text(&output, &cap_file));
-    let (was, now) = (entry_text(&project, &grip_file), entry_text(&output, &grip_file));
+    assert_eq!(
+        entry_text(&project, &cap_file),
+        entry_text(&output, &cap_file)
+    );
+    let (was, now) = (
+        entry_text(&project, &grip_file),
+        entry_text(&output, &grip_file),
+    );
     for id in [2, 3] {
         let start = format!("<object id=\"{id}\"");
         assert_eq!(
@@ -299,7 +309,10 @@ fn the_build_item_flags_orca_writes_are_read() {
         String::from_utf8_lossy(&out.stderr)
     );
     let root = entry_text(&output, "3D/3dmodel.model");
-    assert!(root.contains(" printable=\"1\" auto_drop=\"0\""), "kept: {root}");
+    assert!(
+        root.contains(" printable=\"1\" auto_drop=\"0\""),
+        "kept: {root}"
+    );
 }
 
 /// The corners of each `<triangle>` of `object` in `text` (a model file), in order, and
@@ -324,7 +337,8 @@ fn triangles_of(text: &str, object: &str, paint: &str) -> Vec<([[u64; 3]; 3], bo
         .map(|t| {
             let tag = &t[..t.find("/>").unwrap()];
             let tag = format!(" {tag}");
-            let corners = ["v1", "v2", "v3"].map(|v| vertices[number(&tag, v).parse::<usize>().unwrap()]);
+            let corners =
+                ["v1", "v2", "v3"].map(|v| vertices[number(&tag, v).parse::<usize>().unwrap()]);
             (corners, tag.contains(paint))
         })
         .collect()

@@ -353,7 +353,10 @@ fn a_prusa_tube_with_a_modifier_and_a_negative_volume_is_textured_and_keeps_them
         "the tube's volume, {}: {text}",
         tube.volume
     );
-    for (name, kind) in [("infill modifier", "modifier_part"), ("hole", "negative_part")] {
+    for (name, kind) in [
+        ("infill modifier", "modifier_part"),
+        ("hole", "negative_part"),
+    ] {
         assert!(
             text.contains(&format!("{name}: {kind}, not printed, not checked")),
             "{text}"

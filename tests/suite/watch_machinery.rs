@@ -285,7 +285,11 @@ fn a_side_file_changed_under_the_same_name_makes_the_job_run_again() {
     };
     assert_eq!(s.run(&keep).done, 1);
     let again = s.run(&keep);
-    assert_eq!((again.done, again.skipped), (0, 1), "same model, hints and SVG");
+    assert_eq!(
+        (again.done, again.skipped),
+        (0, 1),
+        "same model, hints and SVG"
+    );
     fs::write(s.input.join("leaf.svg"), "<svg><!-- another leaf --></svg>").unwrap();
     let changed = s.run(&keep);
     assert_eq!((changed.done, changed.skipped), (1, 0), "the SVG changed");

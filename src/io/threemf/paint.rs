@@ -127,7 +127,13 @@ fn extra_attributes(element: &str) -> Option<String> {
 
 /// Appends one `<triangle>` line per triangle of `mesh`, its indices raised by `offset`,
 /// indented by `ind` and two spaces, with the paint of the old triangle it is, if any.
-pub(crate) fn push_triangles(out: &mut Vec<u8>, mesh: &Mesh, offset: u32, ind: &[u8], paint: &Paint) {
+pub(crate) fn push_triangles(
+    out: &mut Vec<u8>,
+    mesh: &Mesh,
+    offset: u32,
+    ind: &[u8],
+    paint: &Paint,
+) {
     let mut ints = itoa::Buffer::new();
     for &[a, b, c] in &mesh.triangles {
         out.extend_from_slice(ind);

@@ -22,8 +22,8 @@
 
 use super::flatten;
 use super::model::Content;
-use super::parts::bambu::{self, BAMBU_CONFIG};
 use super::paint::{self, Paint};
+use super::parts::bambu::{self, BAMBU_CONFIG};
 use super::parts::{
     NewObject, Separation, Volume, components_edits, element_ranges, mesh_text, split_volumes,
 };

@@ -301,4 +301,3 @@ mod tests {
         assert!(e.message.contains("boom"));
     }
 }
-

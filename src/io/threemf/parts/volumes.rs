@@ -40,8 +40,8 @@
 use super::prusa::{PrusaVolume, prusa_volume_ranges};
 use super::{Separation, Volume};
 use crate::io::threemf::model::Content;
-use crate::io::threemf::project::{PRUSA_CONFIG, set_attribute};
 use crate::io::threemf::paint::{self, Paint};
+use crate::io::threemf::project::{PRUSA_CONFIG, set_attribute};
 use crate::io::threemf::writer::mesh::push_vertices;
 use crate::io::threemf::xml;
 use crate::io::threemf::{Package, ThreeMfError};
