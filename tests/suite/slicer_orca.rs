@@ -280,7 +280,7 @@ fn the_newest_orca_layout_is_textured_in_place() {
     }
     let text = check_text(&output);
     assert!(text.contains(": 2 objects, "), "{text}");
-    if let Some(v) = common::lib3mf_strict(&[output.clone()]) {
+    if let Some(v) = common::lib3mf_strict(std::slice::from_ref(&output)) {
         assert_eq!(v[0].error, None, "{:?}", v[0].warnings);
     }
 }
