@@ -445,6 +445,25 @@ mod tests {
         assert_eq!(edit.joined(&both).triangles.len(), 12);
         let joined = edit.joined(&both);
         assert_eq!(volume_mesh(&joined, 8..12), b);
+
+        // A new part that keeps the replaced volume's own faces keeps their paint too.
+        let mut grown = a.clone();
+        grown.append(&tetra(-6.0));
+        let edit = VolumeEdit {
+            parts: vec![grown],
+            ..edit
+        };
+        let span = 2..2 + element.len();
+        let out = String::from_utf8(mesh_text("/m", &text, span, &both, &edit).unwrap()).unwrap();
+        assert_eq!(out.matches("paint=").count(), 8, "{out}");
+        assert!(
+            out.contains("    <triangle v1=\"0\" v2=\"2\" v3=\"1\" paint=\"4\"/>\n"),
+            "{out}"
+        );
+        assert!(
+            out.contains("    <triangle v1=\"4\" v2=\"6\" v3=\"5\"/>\n"),
+            "the new faces are unpainted: {out}"
+        );
     }
 
     #[test]
