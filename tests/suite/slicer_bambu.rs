@@ -32,6 +32,7 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
             mesh: &tube,
             offset: DVec3::ZERO,
             extruder: None,
+            paint: None,
         },
         bambu::Part {
             name: "infill modifier",
@@ -39,6 +40,7 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
             mesh: &modifier,
             offset: DVec3::new(-5.0, -5.0, 30.0),
             extruder: Some(3),
+            paint: None,
         },
         bambu::Part {
             name: "negative",
@@ -46,6 +48,7 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
             mesh: &negative,
             offset: DVec3::new(-2.0, -2.0, 2.0),
             extruder: None,
+            paint: None,
         },
     ];
     let meshes = vec![tube.clone(), modifier.clone(), negative.clone()];
@@ -153,7 +156,8 @@ fn a_bambu_object_gets_its_texture_as_a_normal_part_printed_by_its_own_extruder(
     let new_object = element(&now, "<object id=\"5\"", "</object>");
     assert!(new_object.contains("type=\"model\""), "{new_object}");
     assert!(
-        new_object.contains("p:UUID=\"") && !new_object.contains("00000001-0001-4c03"),
+        new_object.contains("p:UUID=\"")
+            && !new_object.contains("00010000-81cb-4c03-9d28-80fed5dfa1dc"),
         "a UUID of its own: {new_object}"
     );
     let (was, now) = (entry_text(&project, CONFIG), entry_text(&output, CONFIG));
@@ -214,6 +218,7 @@ fn the_hints_name_the_part_and_a_wrong_one_is_an_error_listing_the_parts() {
         mesh: &cap,
         offset: DVec3::new(-3.0, -3.0, 40.0),
         extruder: None,
+        paint: None,
     };
     let (project, _) = grip_project(dir.path(), &[second]);
     let output = dir.path().join("out.3mf");
