@@ -100,6 +100,10 @@ pub enum Shape {
         height: Option<f64>,
         /// Which pixels make the outline. Default: [`ImageOutline::Auto`].
         outline: ImageOutline,
+        /// For `pattern: fill` only: the width over which the fill's height fades to zero at
+        /// the region's border, > 0. Default (`None`): the run's
+        /// ([`crate::pipeline::RunOptions::fill_fade_mm`], 1 mm).
+        fade: Option<f64>,
     },
 }
 
@@ -148,11 +152,13 @@ impl Shape {
                 width,
                 height,
                 outline,
+                fade,
             } => Shape::Image {
                 file: file.clone(),
                 width: width * k,
                 height: height.map(|h| h * k),
                 outline: *outline,
+                fade: fade.map(|f| f * k),
             },
         }
     }

@@ -223,6 +223,11 @@ enum ShapeFile {
         height: Option<f64>,
         /// Which pixels make the outline. Default: "auto".
         outline: Option<OutlineName>,
+        /// With `"pattern": "fill"` only: the width over which the height fades from zero at
+        /// the region's border to the image's (a smoothstep), so the border never moves.
+        /// Default: 1 mm.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        fade: Option<f64>,
     },
 }
 

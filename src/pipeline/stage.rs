@@ -197,8 +197,8 @@ fn raise(
 }
 
 /// An image fill ([`height::fill`]): the plan's tiles' lattice (the pattern's snapped steps
-/// from the first tile's centre) over the whole region, faded over
-/// [`RunOptions::fill_fade_mm`] at its border.
+/// from the first tile's centre) over the whole region, faded at its border over the image's
+/// `fade` (in the model's unit), else [`RunOptions::fill_fade_mm`].
 fn image_fill(
     mesh: &Mesh,
     region: &UvRegion,
@@ -221,9 +221,11 @@ fn image_fill(
         steps: [DVec2::from_array(*a), DVec2::from_array(*b)],
         period: units.period,
     };
-    let fill_options = FillOptions {
-        fade: run.fill_fade_mm * job.per_mm,
+    let fade = match &job.texture.element.shape {
+        crate::shape::Shape::Image { fade: Some(f), .. } => *f,
+        _ => run.fill_fade_mm * job.per_mm,
     };
+    let fill_options = FillOptions { fade };
     let tiles = (0..units.frames.len() as u32).collect();
     height::fill(mesh, region, &fill, tiles, options, &fill_options)
 }

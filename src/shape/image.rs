@@ -187,6 +187,7 @@ pub fn height_image(shape: &Shape, side: &SideFiles) -> Result<Option<HeightImag
         width,
         height,
         outline,
+        ..
     } = shape
     else {
         return Ok(None);

@@ -48,6 +48,7 @@
 //! exceed [`HeightOptions::max_faces`], [`ReliefError::SelfIntersection`].
 
 pub mod fill;
+mod range;
 mod refine;
 mod simplify;
 
@@ -78,11 +79,23 @@ pub(crate) trait Field: Sync {
     fn height(&self, p: DVec2) -> f64;
     /// The smallest pixel side the field shows, in UV: the scale of its detail.
     fn pixel(&self) -> f64;
+    /// A range `[lo, hi]` that holds `H` all over the UV triangle `uv` (it may be wider than
+    /// `H`'s own range there, never narrower), or `None` when it is not known.
+    fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]>;
+}
+
+/// `depth · [lo, hi]` as an ordered range (a negative depth turns it round).
+fn scaled_range(depth: f64, [lo, hi]: [f64; 2]) -> [f64; 2] {
+    let (a, b) = (depth * lo, depth * hi);
+    [a.min(b), a.max(b)]
 }
 
 /// Whether the face with corners at `uv`, heights `z` there, departs from `field` by more than
-/// `tolerance` between them, sampled on a barycentric lattice at most `spacing` apart: `None`
-/// when that would take more than [`MAX_SAMPLES_PER_SIDE`] samples along a side.
+/// `tolerance` between them. First by the field's range over the face ([`Field::range`]): the
+/// face's own heights lie between its corners', so when `H` stays within the tolerance of all
+/// of them the face passes without a sample (a flat area of the image stops at once). Else
+/// sampled on a barycentric lattice at most `spacing` apart: `None` when that would take more
+/// than [`MAX_SAMPLES_PER_SIDE`] samples along a side.
 fn departure(
     field: &dyn Field,
     uv: [DVec2; 3],
@@ -90,6 +103,12 @@ fn departure(
     spacing: f64,
     tolerance: f64,
 ) -> Option<bool> {
+    if let Some([lo, hi]) = field.range(uv) {
+        let (z_lo, z_hi) = (z[0].min(z[1]).min(z[2]), z[0].max(z[1]).max(z[2]));
+        if (hi - z_lo).max(z_hi - lo) <= tolerance {
+            return Some(false);
+        }
+    }
     let longest = (0..3)
         .map(|k| uv[k].distance(uv[(k + 1) % 3]))
         .fold(0.0, f64::max);
@@ -217,6 +236,8 @@ pub struct HeightField<'a> {
     reach: f64,
     /// The smallest placed pixel side, in UV.
     pub pixel: f64,
+    /// The image's min/max pyramid, for [`Field::range`].
+    pyramid: range::RangePyramid,
 }
 
 impl<'a> HeightField<'a> {
@@ -290,9 +311,31 @@ impl<'a> HeightField<'a> {
             items,
             reach,
             pixel,
+            pyramid: range::RangePyramid::new(image),
         }
     }
+
+    /// The cells of the grid that the UV box `lo..=hi` overlaps, as column and row ranges;
+    /// `None` past [`MAX_RANGE_CELLS`] cells.
+    fn cells(&self, lo: DVec2, hi: DVec2) -> Option<([usize; 2], [usize; 2])> {
+        let (a, b) = ((lo - self.lo) / self.cell, (hi - self.lo) / self.cell);
+        if !(a.is_finite() && b.is_finite()) {
+            return None;
+        }
+        let clamp = |x: f64, n: usize| (x.floor().max(0.0) as usize).min(n - 1);
+        if b.x < 0.0 || b.y < 0.0 || a.x >= self.nx as f64 || a.y >= self.ny as f64 {
+            return Some(([1, 0], [1, 0]));
+        }
+        let (x, y) = (
+            [clamp(a.x, self.nx), clamp(b.x, self.nx)],
+            [clamp(a.y, self.ny), clamp(b.y, self.ny)],
+        );
+        ((x[1] - x[0] + 1) * (y[1] - y[0] + 1) <= MAX_RANGE_CELLS).then_some((x, y))
+    }
 }
+
+/// The most grid cells a range query of [`HeightField`] looks at; a larger face has no range.
+const MAX_RANGE_CELLS: usize = 64;
 
 impl Field for HeightField<'_> {
     fn pixel(&self) -> f64 {
@@ -325,6 +368,42 @@ impl Field for HeightField<'_> {
             None => look(p),
         }
         self.depth * best
+    }
+
+    /// The greatest of the ranges of the units that may reach the face (`H` is their
+    /// greatest sample, and 0 where none reaches), each from the pyramid over the face's box
+    /// in that unit's pixels.
+    fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
+        let mut best = [0.0f64, 0.0f64];
+        let mut look = |shift: DVec2| -> Option<()> {
+            let corners = uv.map(|q| q - shift);
+            let lo = corners[0].min(corners[1]).min(corners[2]);
+            let hi = corners[0].max(corners[1]).max(corners[2]);
+            let (xs, ys) = self.cells(lo, hi)?;
+            for y in ys[0]..=ys[1] {
+                for x in xs[0]..=xs[1] {
+                    let cell = y * self.nx + x;
+                    for &u in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
+                    {
+                        let (center, inverse) = self.units[u as usize];
+                        let local = corners.map(|q| inverse.rotate(q - center));
+                        let (a, b) = range::pixel_box(self.image, &local);
+                        let [l, h] = self.pyramid.range(self.image, a, b, false)?;
+                        best = [best[0].max(l), best[1].max(h)];
+                    }
+                }
+            }
+            Some(())
+        };
+        match self.period {
+            Some(t) => {
+                for k in -2..=2 {
+                    look(f64::from(k) * t)?;
+                }
+            }
+            None => look(DVec2::ZERO)?,
+        }
+        Some(scaled_range(self.depth, best))
     }
 }
 

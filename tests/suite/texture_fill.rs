@@ -1,7 +1,10 @@
 //! Image fills: a height map tiled over a whole region. On a cylinder's periodic chart the
 //! tiles wrap without a seam (every vertex is moved by the image's height read on either side
 //! of the seam, to 1e-6); through the binary the result passes our checker, lib3mf, trimesh
-//! and PrusaSlicer; a fill of a shape that is not an image is exit 2.
+//! and PrusaSlicer; on a plate, two demonstrated points give the tiles' direction and width
+//! and an element's rotation turns them (every top vertex raised by the image read in that
+//! frame, to 1e-4 of the depth, faded over the hints' `fade`); a fill of a shape that is not an image, or a
+//! `fade` on an image that is not filled, is exit 2.
 
 use crate::common;
 use glam::{DVec2, DVec3};
@@ -184,6 +187,158 @@ fn a_fill_of_a_shape_that_is_not_an_image_is_exit_2_naming_the_pattern() {
     assert_eq!(run.status.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("/textures/0/pattern") && stderr.contains("\"image\""),
+        "{stderr}"
+    );
+}
+
+/// The box the plate fills are made on: 40 × 30 × 5 mm, each side an 8 × 8 grid.
+const PLATE: [f64; 3] = [40.0, 30.0, 5.0];
+/// The fade width the plate fills' hints give (not the default of 1 mm).
+const PLATE_FADE: f64 = 2.5;
+
+/// Fills the top of the plate with a 16-bit noise image through the binary, the texture's
+/// `element` and `demonstration` as given, and checks every vertex of the top against the
+/// image read in the tile frame `origin`, `axis` (unit, the image's +X), `width` (a tile's
+/// width): each is raised by `depth · f(d / fade) · I`, with `d` its distance to the top's
+/// edges, to 1e-4 of the depth: the plate's chart is ARAP's iterative solution, off the
+/// isometry by some 1e-6 mm, which the image's slope (a few depths per mm) turns into up to
+/// 2e-5 of the depth; a tile turned by a degree or a width off by 1% moves vertices by about
+/// 1e-2 of it. So the tiles' place, direction and size and the
+/// fade width are those asked for.
+fn assert_plate_fill_follows(
+    element_extra: serde_json::Value,
+    demonstration: serde_json::Value,
+    (origin, axis, width): (DVec2, DVec2, f64),
+) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let img = heightmaps::noise(24, 6, 2, 3);
+    std::fs::write(dir.path().join("noise.png"), img.encode()).expect("png");
+    let box_mesh = primitives::grid_box(8, DVec3::from_array(PLATE));
+    let model = dir.path().join("plate.stl");
+    std::fs::write(&model, tabby::io::stl::write_binary(&box_mesh, "plate")).expect("stl");
+    let image_width = 6.0;
+    let mut element = json!({
+        "shape": { "image": { "file": "noise.png", "width": image_width, "fade": PLATE_FADE } },
+        "kind": "bump",
+        "depth": DEPTH
+    });
+    if let (Some(e), Some(extra)) = (element.as_object_mut(), element_extra.as_object()) {
+        e.extend(extra.clone());
+    }
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": element,
+            "demonstration": demonstration,
+            "pattern": "fill",
+            "region": { "smooth": { "max_angle": 30 } }
+        }]
+    });
+    std::fs::write(dir.path().join("plate.tabby.json"), hints.to_string()).expect("hints");
+    let out = dir.path().join("plate.3mf");
+    let report = common::apply_report(&model, &out);
+    assert_eq!(report["textures"][0]["pattern"]["pattern"], "fill");
+    let pixels = decode(&img.encode(), Path::new("noise.png")).expect("decodes");
+    let image = HeightImage::new(pixels, image_width, None, ImageOutline::Rect);
+    let y_axis = axis.perp();
+    let expected = |p: DVec2| {
+        let local = DVec2::new((p - origin).dot(axis), (p - origin).dot(y_axis));
+        let d =
+            p.x.min(PLATE[0] - p.x)
+                .min(p.y)
+                .min(PLATE[1] - p.y)
+                .max(0.0);
+        let t = (d / PLATE_FADE).min(1.0);
+        DEPTH * t * t * (3.0 - 2.0 * t) * image.sample_tiled(local * image_width / width)
+    };
+    let textured = tabby::io::read_path(&out).expect("reads the output");
+    let mut top = 0;
+    let mut raised = 0;
+    for q in textured.objects.iter().flat_map(|o| &o.mesh.positions) {
+        if q.z < PLATE[2] - 1e-9 {
+            continue;
+        }
+        let p = q.truncate();
+        let want = expected(p);
+        assert!(
+            (q.z - PLATE[2] - want).abs() <= 1e-4 * DEPTH,
+            "top vertex at {p}: raised {}, the image in the demonstrated frame says {want}",
+            q.z - PLATE[2]
+        );
+        top += 1;
+        raised += usize::from(want > 0.05 * DEPTH);
+    }
+    assert!(
+        top > 200 && raised > top / 4,
+        "{top} top vertices, {raised} raised"
+    );
+}
+
+#[test]
+fn a_two_point_fill_takes_the_tiles_direction_and_width_from_the_points_and_fades_as_the_hints_say()
+{
+    // The second point 8 mm from the first at 30° to +x: the tiles are 8 mm wide (not the
+    // image's 6), their columns along that direction.
+    let angle = 30f64.to_radians();
+    let (first, step) = (
+        DVec2::new(14.0, 11.0),
+        8.0 * DVec2::new(angle.cos(), angle.sin()),
+    );
+    let second = first + step;
+    assert_plate_fill_follows(
+        json!({}),
+        json!([
+            { "at": [first.x, first.y, PLATE[2]] },
+            { "at": [second.x, second.y, PLATE[2]] }
+        ]),
+        (first, step.normalize(), 8.0),
+    );
+}
+
+#[test]
+fn a_rotated_fill_turns_its_tiles_by_the_elements_rotation() {
+    // One point and "rotation": 40: the tiles keep the image's width, their columns 40°
+    // counter-clockwise (seen from above) from the first axis, +x on the top.
+    let angle = 40f64.to_radians();
+    let first = DVec2::new(17.0, 13.0);
+    assert_plate_fill_follows(
+        json!({ "rotation": 40 }),
+        json!([{ "at": [first.x, first.y, PLATE[2]] }]),
+        (first, DVec2::new(angle.cos(), angle.sin()), 6.0),
+    );
+}
+
+#[test]
+fn a_fade_on_an_image_that_is_not_a_fill_is_exit_2_naming_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("dots.png"),
+        heightmaps::dots(64, 2).encode(),
+    )
+    .expect("png");
+    let model = common::write_cylinder(dir.path(), "cyl", 4);
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": {
+                "shape": { "image": { "file": "dots.png", "width": 9, "fade": 2 } },
+                "kind": "bump",
+                "depth": 0.5
+            },
+            "demonstration": [{ "at": [common::CYLINDER_RADIUS, 0.0, 20.0] }]
+        }]
+    });
+    std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
+    let run = common::tabby()
+        .arg("apply")
+        .arg(&model)
+        .arg("--quiet")
+        .output()
+        .expect("tabby apply");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("/textures/0/element/shape/image/fade") && stderr.contains("\"fill\""),
         "{stderr}"
     );
 }

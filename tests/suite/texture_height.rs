@@ -338,7 +338,7 @@ fn the_schema_describes_image_units() {
     let schema: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let text = schema.to_string();
     assert!(
-        text.contains("\"image\"") && text.contains("\"rect\""),
+        text.contains("\"image\"") && text.contains("\"rect\"") && text.contains("\"fade\""),
         "{text}"
     );
 }

@@ -106,7 +106,7 @@ impl Reader<'_> {
     }
 
     fn image(&self, body: &Value, bp: &str) -> Result<Shape> {
-        let keys = ["file", "width", "height", "outline"];
+        let keys = ["file", "width", "height", "outline", "fade"];
         let m = self.object(body, bp, "an image object", &keys)?;
         let field = |key: &str| child(bp, key);
         let f = self.required(m, bp, "file", "the PNG file, relative to this file")?;
@@ -123,11 +123,16 @@ impl Reader<'_> {
             Some(o) => self.name::<ImageOutline>(o, &field("outline"))?,
             None => ImageOutline::default(),
         };
+        let fade = match present(m, "fade") {
+            Some(f) => Some(self.positive(f, &field("fade"))?),
+            None => None,
+        };
         Ok(Shape::Image {
             file: PathBuf::from(file),
             width: self.positive(w, &field("width"))?,
             height,
             outline,
+            fade,
         })
     }
 
@@ -139,6 +144,20 @@ impl Reader<'_> {
                 at: self.at(&child(p, "pattern")),
                 reason: format!(
                     "pattern \"{}\" tiles a height map over the region: it needs an \"image\" shape",
+                    Pattern::Fill
+                ),
+            });
+        }
+        if t.pattern != Pattern::Fill
+            && matches!(t.element.shape, Shape::Image { fade: Some(_), .. })
+        {
+            return Err(HintsError::Conflict {
+                at: self.at(&child(
+                    &child(&child(&child(p, "element"), "shape"), "image"),
+                    "fade",
+                )),
+                reason: format!(
+                    "\"fade\" is the width over which a fill meets its region's border; it needs pattern \"{}\"",
                     Pattern::Fill
                 ),
             });

@@ -31,7 +31,8 @@
 //! [`ReliefError`]: the region's ([`super::super::imprint::ImprintError`]), the options'
 //! ([`super::HeightError`]), the refinement's and the self-intersection test's.
 
-use super::{Field, HeightOptions, check_options, displace, finish, refined};
+use super::range::{RangePyramid, pixel_box};
+use super::{Field, HeightOptions, check_options, displace, finish, refined, scaled_range};
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::shape::image::HeightImage;
@@ -108,17 +109,50 @@ impl BorderFade {
         }
     }
 
-    /// `f(d(p)/w)`: 0 on the border, 1 at the width and beyond.
-    fn fade(&self, p: DVec2) -> f64 {
-        let key = (
+    /// The cell of `p`.
+    fn key(&self, p: DVec2) -> (i64, i64) {
+        (
             (p.x / self.width).floor() as i64,
             (p.y / self.width).floor() as i64,
-        );
-        let Some(list) = self.cells.get(&key) else {
-            return 1.0;
+        )
+    }
+
+    /// `f(d(p)/w)`: 0 on the border, 1 at the width and beyond.
+    fn fade(&self, p: DVec2) -> f64 {
+        smoothstep(self.distance(p) / self.width)
+    }
+
+    /// A range of the fade over the UV triangle `uv`: `[1, 1]` when no cell its box overlaps
+    /// holds a segment (every point of it is farther than the width from the border), else
+    /// from the distance at its centroid `c`, `d(c) ± r` with `r` the centroid's farthest
+    /// corner (the distance is 1-Lipschitz).
+    fn range(&self, uv: [DVec2; 3]) -> [f64; 2] {
+        let lo = uv[0].min(uv[1]).min(uv[2]);
+        let hi = uv[0].max(uv[1]).max(uv[2]);
+        let (a, b) = (self.key(lo), self.key(hi));
+        let cells = (b.0 - a.0 + 1).saturating_mul(b.1 - a.1 + 1);
+        if (1..=64).contains(&cells) {
+            let empty = (a.0..=b.0).all(|i| (a.1..=b.1).all(|j| !self.cells.contains_key(&(i, j))));
+            if empty {
+                return [1.0, 1.0];
+            }
+        }
+        let c = (uv[0] + uv[1] + uv[2]) / 3.0;
+        let r = uv.iter().map(|q| q.distance(c)).fold(0.0, f64::max);
+        let d = self.distance(c);
+        let upper = if d < self.width { d + r } else { f64::INFINITY };
+        [
+            smoothstep((d - r) / self.width),
+            smoothstep(upper / self.width),
+        ]
+    }
+
+    /// `d(p)` where it is under the width, else the width (the border is farther).
+    fn distance(&self, p: DVec2) -> f64 {
+        let Some(list) = self.cells.get(&self.key(p)) else {
+            return self.width;
         };
-        let d = list
-            .iter()
+        list.iter()
             .map(|&k| {
                 let [a, b] = self.segments[k as usize];
                 let ab = b - a;
@@ -129,15 +163,20 @@ impl BorderFade {
                 };
                 p.distance(a + t * ab)
             })
-            .fold(f64::INFINITY, f64::min);
-        let t = (d / self.width).min(1.0);
-        t * t * (3.0 - 2.0 * t)
+            .fold(self.width, f64::min)
     }
+}
+
+/// `f(t) = 3t² − 2t³` on `[0, 1]`, 0 below and 1 above (NaN is 0).
+fn smoothstep(t: f64) -> f64 {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    t * t * (3.0 - 2.0 * t)
 }
 
 /// The fill's height field; see the module docs.
 struct FillField<'a> {
     image: &'a HeightImage,
+    pyramid: RangePyramid,
     depth: f64,
     origin: DVec2,
     /// Maps `p − o` to the lattice coordinates `(s, r)`.
@@ -158,6 +197,15 @@ impl Field for FillField<'_> {
 
     fn pixel(&self) -> f64 {
         self.pixel
+    }
+
+    /// The fade's range times the image's over the face's box in the tiled image's pixels.
+    fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
+        let local = uv.map(|p| self.to_lattice * (p - self.origin) * self.image.size);
+        let (a, b) = pixel_box(self.image, &local);
+        let [i_lo, i_hi] = self.pyramid.range(self.image, a, b, true)?;
+        let [f_lo, f_hi] = self.fade.as_ref().map_or([1.0, 1.0], |f| f.range(uv));
+        Some(scaled_range(self.depth, [f_lo * i_lo, f_hi * i_hi]))
     }
 }
 
@@ -221,6 +269,7 @@ pub fn fill(
     let rows = f64::from(image.pixels.rows.max(1));
     let field = FillField {
         image,
+        pyramid: RangePyramid::new(image),
         depth: options.depth,
         origin: fill.origin,
         to_lattice: lattice.inverse(),
