@@ -6,6 +6,11 @@
 //! 8-bit RGB image: signature, `IHDR`, one zlib-compressed `IDAT` with filter 0 on every row,
 //! and `IEND`, each chunk with its CRC-32 (ISO 3309, as the PNG specification asks).
 //!
+//! A height map's relief is shaded twice over: by the light, as every face is, and by its
+//! colour, [`blend`]ed from the surface's colour at height zero to the unit colour at the full
+//! depth by each face's mean height over the face of the mesh it stands on
+//! ([`height_fractions`]).
+//!
 //! # Complexity
 //!
 //! O(triangles + covered pixels).
@@ -124,6 +129,48 @@ pub fn render(mesh: &Mesh, face_colors: &[[u8; 3]], view: &View, width: u32, hei
     }
 }
 
+/// `low` blended into `high` by `t` (clamped to `[0, 1]`; NaN is 0).
+pub fn blend(low: [u8; 3], high: [u8; 3], t: f64) -> [u8; 3] {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    let mix = |a: u8, b: u8| (f64::from(a) + (f64::from(b) - f64::from(a)) * t).round() as u8;
+    [
+        mix(low[0], high[0]),
+        mix(low[1], high[1]),
+        mix(low[2], high[2]),
+    ]
+}
+
+/// Per face of `raised` (a relief made on `base`), its mean height over the plane of the face
+/// of `base` it stands on (`origin[f]`), as a fraction of `depth`: `None` for a face with no
+/// such face (`u32::MAX`, or out of range) or a depth that is not positive.
+///
+/// Vertices of a relief move along blended normals that stay within a few degrees of their
+/// face's on the meshes a texture goes on, so the distance to the plane is the height the map
+/// gave them to within that angle's cosine.
+pub fn height_fractions(
+    raised: &Mesh,
+    base: &Mesh,
+    origin: &[u32],
+    depth: f64,
+) -> Vec<Option<f64>> {
+    (0..raised.triangles.len())
+        .map(|f| {
+            let o = *origin.get(f)? as usize;
+            if o >= base.triangles.len() || !(depth.is_finite() && depth > 0.0) {
+                return None;
+            }
+            let n = base.face_cross(o).normalize_or_zero();
+            if n == Vec3::ZERO {
+                return None;
+            }
+            let on = base.positions[base.triangles[o][0] as usize];
+            let corners = raised.corners(f);
+            let mean = corners.iter().map(|p| (*p - on).dot(n)).sum::<f64>() / 3.0;
+            Some(mean.abs() / depth)
+        })
+        .collect()
+}
+
 impl Image {
     /// The image as a PNG file.
     pub fn to_png(&self) -> Vec<u8> {
@@ -180,6 +227,32 @@ mod tests {
         );
         // Facing the light: full red.
         assert_eq!(img.pixels[50 * 100 + 50], [255, 0, 0]);
+    }
+
+    #[test]
+    fn heights_over_the_base_faces_are_fractions_of_the_depth() {
+        let base = cube(10.0);
+        let mut raised = base.clone();
+        // Raise the whole cube's top (z = 10) by 0.25: its two faces stand on themselves.
+        for p in &mut raised.positions {
+            if p.z > 9.0 {
+                p.z += 0.25;
+            }
+        }
+        let origin: Vec<u32> = (0..12).collect();
+        let fractions = height_fractions(&raised, &base, &origin, 0.5);
+        for (f, t) in raised.triangles.iter().zip(&fractions) {
+            let top = f.iter().all(|&v| raised.positions[v as usize].z > 9.0);
+            if top {
+                assert!((t.expect("a height") - 0.5).abs() < 1e-12, "{t:?}");
+            }
+        }
+        assert_eq!(
+            height_fractions(&raised, &base, &[u32::MAX; 12], 0.5)[0],
+            None
+        );
+        assert_eq!(blend([0, 0, 0], [200, 100, 50], 0.5), [100, 50, 25]);
+        assert_eq!(blend([0, 0, 0], [200, 100, 50], f64::NAN), [0, 0, 0]);
     }
 
     #[test]

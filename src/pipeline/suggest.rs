@@ -5,13 +5,16 @@
 //! To tell which units `apply` would drop (see `pipeline::dropped`), each texture's geometry is
 //! made once as `apply` makes it (without verification); a dropped unit is drawn outlined in
 //! [`DROPPED_COLOR`]: its faces along its boundary in that colour, the rest in the region's.
+//! A height map (image units or a fill) is previewed as that made geometry: its relief lit,
+//! and each of its faces coloured from the region's colour at height zero to [`UNIT_COLOR`] at
+//! the element's depth ([`render::height_fractions`]).
 
 use super::overlap::FaceOrigin;
 use super::plan::{Plan, plan_texture};
 use super::report::{DroppedUnit, HintsSource, TextureReport, Timings, Tool};
 use super::stage::{Textured, imprint, make};
 use super::{ObjectJob, PipelineError, RunOptions, each_texture, load_all, measure};
-use crate::mesh::Vec3;
+use crate::mesh::{Mesh, Vec3};
 use crate::render::{self, Image, View};
 use crate::shape::Placed;
 use crate::shape::ring::point_inside;
@@ -124,12 +127,23 @@ pub fn suggest(
         &mut warnings,
         &mut |mesh, job, timings, warnings| {
             let plan = plan_texture(&mesh, job, options, timings, warnings)?;
-            let dropped = make(&mesh, job, &plan, options)?.report.dropped;
+            let made = make(&mesh, job, &plan, options)?;
+            let dropped = made.report.dropped.clone();
             let imprinted = imprint(&mesh, &plan, job.index)?;
             let old = colors[job.object]
                 .take()
                 .expect("every loaded object has colours");
-            colors[job.object] = Some(recolored(&imprinted, &old, &left_out(&plan, &dropped)));
+            // A height map is shown as made, its relief shaded by its heights.
+            let relief = match (&plan.image, made.faces) {
+                (Some(_), Some(faces)) => Some((made.mesh, faces)),
+                _ => None,
+            };
+            colors[job.object] = Some(match &relief {
+                Some((raised, faces)) => {
+                    height_colored(&mesh, raised, faces, &plan, &old, job.texture.element.depth)
+                }
+                None => recolored(&imprinted, &old, &left_out(&plan, &dropped)),
+            });
             if look.is_none() {
                 let n = mesh
                     .face_cross(plan.first.face as usize)
@@ -139,12 +153,15 @@ pub fn suggest(
             let mut report = plan.report;
             report.footprints = measure::footprints(&imprinted);
             report.dropped = dropped;
-            let faces = FaceOrigin {
-                origin: imprinted.face_origin,
-                mine: imprinted.inside,
-            };
+            let (mesh, faces) = relief.unwrap_or((
+                imprinted.mesh,
+                FaceOrigin {
+                    origin: imprinted.face_origin,
+                    mine: imprinted.inside,
+                },
+            ));
             Ok(Textured {
-                mesh: imprinted.mesh,
+                mesh,
                 report,
                 part: None,
                 faces: Some(faces),
@@ -218,6 +235,36 @@ fn recolored(imprinted: &Imprint, old: &[[u8; 3]], dropped: &[&Placed]) -> Vec<[
                 REGION_COLOR
             } else {
                 old[imprinted.face_origin[f] as usize]
+            }
+        })
+        .collect()
+}
+
+/// The colours of a height map's relief `raised`, made on `mesh` by `plan`: its own faces from
+/// the region's colour (height 0) to [`UNIT_COLOR`] (the full `depth`), the region's other
+/// faces in the region's colour, and elsewhere the colour of the face each comes from (`old`).
+fn height_colored(
+    mesh: &Mesh,
+    raised: &Mesh,
+    faces: &FaceOrigin,
+    plan: &Plan,
+    old: &[[u8; 3]],
+    depth: f64,
+) -> Vec<[u8; 3]> {
+    let mut in_region = vec![false; mesh.triangles.len()];
+    for &f in &plan.chart.faces {
+        if let Some(slot) = in_region.get_mut(f as usize) {
+            *slot = true;
+        }
+    }
+    let heights = render::height_fractions(raised, mesh, &faces.origin, depth);
+    (0..raised.triangles.len())
+        .map(|f| {
+            let origin = faces.origin[f] as usize;
+            match heights[f] {
+                Some(t) if faces.mine[f] => render::blend(REGION_COLOR, UNIT_COLOR, t),
+                _ if in_region.get(origin).copied().unwrap_or(false) => REGION_COLOR,
+                _ => old.get(origin).copied().unwrap_or(MODEL_COLOR),
             }
         })
         .collect()

@@ -390,8 +390,15 @@ impl HeightImage {
         );
         let (i, j) = (u.floor(), v.floor());
         let (fu, fv) = (u - i, v - j);
-        // Whole periods of the image away from the first tile, within i64 range.
-        let wrap = |x: f64, n: i64| (x % n as f64) as i64;
+        // Whole periods of the image away from the first tile, within i64 range (`%` on
+        // floats only where the integer part would not fit).
+        let wrap = |x: f64, n: i64| {
+            if x.abs() < 1e15 {
+                (x as i64).rem_euclid(n)
+            } else {
+                (x % n as f64) as i64
+            }
+        };
         let (i, j) = (wrap(i, c), wrap(j, r));
         let at = |i: i64, j: i64| {
             let (i, j) = (i.rem_euclid(c), j.rem_euclid(r));

@@ -82,6 +82,11 @@ pub(crate) trait Field: Sync {
     /// A range `[lo, hi]` that holds `H` all over the UV triangle `uv` (it may be wider than
     /// `H`'s own range there, never narrower), or `None` when it is not known.
     fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]>;
+    /// A cheaper field equal to this one all over the UV triangle `uv`, if there is one (a
+    /// fill's image without its fade, far from the border). Default: none.
+    fn unfaded(&self, _uv: [DVec2; 3]) -> Option<&dyn Field> {
+        None
+    }
 }
 
 /// `depth · [lo, hi]` as an ordered range (a negative depth turns it round).
@@ -116,6 +121,7 @@ fn departure(
     if n.is_nan() || n > MAX_SAMPLES_PER_SIDE as f64 {
         return None;
     }
+    let field = field.unfaded(uv).unwrap_or(field);
     let n = n as usize;
     for i in 0..=n {
         for j in 0..=n - i {

@@ -342,3 +342,67 @@ fn a_fade_on_an_image_that_is_not_a_fill_is_exit_2_naming_it() {
         "{stderr}"
     );
 }
+
+/// The share of the region's pixels in a `tabby suggest` preview of a fill of `image` around
+/// the test cylinder whose colour is not a shade of the region's tint (nor the background's
+/// or the bare model's): the pixels the height map colours.
+fn height_shaded_share(image: &heightmaps::GrayImage) -> f64 {
+    use tabby::pipeline::suggest::{MODEL_COLOR, REGION_COLOR};
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("tile.png"), image.encode()).expect("png");
+    let model = common::write_cylinder(dir.path(), "cyl", 4);
+    let r = common::CYLINDER_RADIUS;
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": {
+                "shape": { "image": { "file": "tile.png", "width": 9 } },
+                "kind": "bump",
+                "depth": 0.8
+            },
+            "demonstration": [{ "at": [r, 0.0, 20.0] }],
+            "pattern": "fill",
+            "region": { "smooth": { "max_angle": 20 } }
+        }]
+    });
+    let hints_path = dir.path().join("cyl.tabby.json");
+    std::fs::write(&hints_path, hints.to_string()).expect("hints");
+    let suggestion = tabby::pipeline::suggest(
+        &model,
+        &hints_path,
+        &tabby::pipeline::RunOptions::DEFAULT,
+        200,
+        200,
+    )
+    .expect("suggests");
+    let shade_of = |p: [u8; 3], c: [u8; 3]| {
+        let ratios = [0, 1, 2].map(|k| f64::from(p[k]) / f64::from(c[k]));
+        let (lo, hi) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+        hi - lo < 0.04
+    };
+    let (mut region, mut shaded) = (0usize, 0usize);
+    for &p in &suggestion.preview.pixels {
+        if p == tabby::render::BACKGROUND || shade_of(p, MODEL_COLOR) {
+            continue;
+        }
+        region += 1;
+        shaded += usize::from(!shade_of(p, REGION_COLOR));
+    }
+    assert!(
+        region > 2000,
+        "{region} pixels of the region in the preview"
+    );
+    shaded as f64 / region as f64
+}
+
+#[test]
+fn suggest_shades_a_fills_height_map_on_its_preview() {
+    // Dots of full height on black: the dots are drawn in the unit's colour, the rest in the
+    // region's; a black image leaves the whole region in the region's tint.
+    let dots = height_shaded_share(&heightmaps::dots(64, 2));
+    let flat = height_shaded_share(&heightmaps::GrayImage::from_fn(16, 16, 8, |_, _| 0.0));
+    assert!(flat < 0.01, "{flat} of a flat fill's region shaded");
+    assert!(dots > 0.15, "only {dots} of the dots' region shaded");
+}

@@ -173,8 +173,8 @@ fn smoothstep(t: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// The fill's height field; see the module docs.
-struct FillField<'a> {
+/// The image tiled over the chart, `depth · I(p)`, without the fade.
+struct TiledImage<'a> {
     image: &'a HeightImage,
     pyramid: RangePyramid,
     depth: f64,
@@ -182,6 +182,38 @@ struct FillField<'a> {
     /// Maps `p − o` to the lattice coordinates `(s, r)`.
     to_lattice: DMat2,
     pixel: f64,
+}
+
+impl TiledImage<'_> {
+    /// `p` in the image's frame.
+    fn local(&self, p: DVec2) -> DVec2 {
+        self.to_lattice * (p - self.origin) * self.image.size
+    }
+
+    /// The image's range (in `[0, 1]`) over the UV triangle `uv`.
+    fn image_range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
+        let (a, b) = pixel_box(self.image, &uv.map(|p| self.local(p)));
+        self.pyramid.range(self.image, a, b, true)
+    }
+}
+
+impl Field for TiledImage<'_> {
+    fn height(&self, p: DVec2) -> f64 {
+        self.depth * self.image.sample_tiled(self.local(p))
+    }
+
+    fn pixel(&self) -> f64 {
+        self.pixel
+    }
+
+    fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
+        Some(scaled_range(self.depth, self.image_range(uv)?))
+    }
+}
+
+/// The fill's height field, the tiled image faded at the border; see the module docs.
+struct FillField<'a> {
+    tiled: TiledImage<'a>,
     fade: Option<BorderFade>,
 }
 
@@ -191,21 +223,26 @@ impl Field for FillField<'_> {
         if fade == 0.0 {
             return 0.0;
         }
-        let local = self.to_lattice * (p - self.origin) * self.image.size;
-        self.depth * fade * self.image.sample_tiled(local)
+        fade * self.tiled.height(p)
     }
 
     fn pixel(&self) -> f64 {
-        self.pixel
+        self.tiled.pixel
     }
 
     /// The fade's range times the image's over the face's box in the tiled image's pixels.
     fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
-        let local = uv.map(|p| self.to_lattice * (p - self.origin) * self.image.size);
-        let (a, b) = pixel_box(self.image, &local);
-        let [i_lo, i_hi] = self.pyramid.range(self.image, a, b, true)?;
+        let [i_lo, i_hi] = self.tiled.image_range(uv)?;
         let [f_lo, f_hi] = self.fade.as_ref().map_or([1.0, 1.0], |f| f.range(uv));
-        Some(scaled_range(self.depth, [f_lo * i_lo, f_hi * i_hi]))
+        Some(scaled_range(self.tiled.depth, [f_lo * i_lo, f_hi * i_hi]))
+    }
+
+    /// The tiled image alone over a face that lies wholly beyond the fade's width.
+    fn unfaded(&self, uv: [DVec2; 3]) -> Option<&dyn Field> {
+        match &self.fade {
+            Some(f) if f.range(uv) != [1.0, 1.0] => None,
+            _ => Some(&self.tiled),
+        }
     }
 }
 
@@ -268,12 +305,14 @@ pub fn fill(
     let columns = f64::from(image.pixels.columns.max(1));
     let rows = f64::from(image.pixels.rows.max(1));
     let field = FillField {
-        image,
-        pyramid: RangePyramid::new(image),
-        depth: options.depth,
-        origin: fill.origin,
-        to_lattice: lattice.inverse(),
-        pixel: (a.length() / columns).min(b.length() / rows),
+        tiled: TiledImage {
+            image,
+            pyramid: RangePyramid::new(image),
+            depth: options.depth,
+            origin: fill.origin,
+            to_lattice: lattice.inverse(),
+            pixel: (a.length() / columns).min(b.length() / rows),
+        },
         fade: (!segments.is_empty()).then(|| {
             BorderFade::new(
                 &segments,
