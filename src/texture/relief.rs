@@ -367,9 +367,10 @@ pub fn relief(
         rings.extend(shape.rings.iter().map(|r| (r.clone(), 1)));
     }
     if options.profile != Profile::Flat {
-        let mut cache = InsetCache::default();
-        for (s, shape) in union.iter().enumerate() {
-            let (r, insets) = cache.insets(&shape.rings, |r| schedule(options, r));
+        let shapes: Vec<&[Vec<DVec2>]> = union.iter().map(|s| s.rings.as_slice()).collect();
+        let all = InsetCache::default()
+            .insets_all(&shapes, options.tolerance / 8.0, |r| schedule(options, r));
+        for (s, (r, insets)) in all.into_iter().enumerate() {
             inradius[s] = r;
             ring_count[s] = insets.len() as u32;
             for (k, (_, inset)) in insets.into_iter().enumerate() {

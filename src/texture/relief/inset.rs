@@ -19,6 +19,7 @@
 use glam::DVec2;
 use i_overlay::mesh::float::outline::offset::OutlineOffset;
 use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 use super::nearest::segment_distance;
@@ -64,13 +65,27 @@ pub fn shape_area(shape: &[Vec<DVec2>]) -> f64 {
     shape.iter().map(|r| ring_area2(r)).sum::<f64>() / 2.0
 }
 
-/// The inradius of `shape`, by bisection on the inset vanishing.
+/// The inradius of `shape`, by bisection on the inset vanishing, to within
+/// `sqrt(area / π) · 2^-BISECTION_STEPS`.
+///
+/// The bracket starts from a lower bound, the distance from the outer ring's area centroid to
+/// the boundary when the centroid lies inside (a disc of that radius fits), and its first test
+/// is just above that bound: for the convex and nearly convex shapes of most units the
+/// centroid is the centre of the largest disc, and two offsets settle what would take
+/// [`BISECTION_STEPS`].
 pub fn inradius(shape: &[Vec<DVec2>]) -> f64 {
-    let (mut lo, mut hi) = (
-        0.0,
-        (shape_area(shape).max(0.0) / std::f64::consts::PI).sqrt(),
-    );
-    for _ in 0..BISECTION_STEPS {
+    let upper = (shape_area(shape).max(0.0) / std::f64::consts::PI).sqrt();
+    let precision = upper * 0.5f64.powi(BISECTION_STEPS as i32);
+    let (mut lo, mut hi) = (centroid_clearance(shape).min(upper), upper);
+    let first = lo + precision;
+    if first < hi {
+        if inset(shape, first).is_empty() {
+            hi = first;
+        } else {
+            lo = first;
+        }
+    }
+    while hi - lo > precision {
         let mid = 0.5 * (lo + hi);
         if inset(shape, mid).is_empty() {
             hi = mid;
@@ -79,6 +94,31 @@ pub fn inradius(shape: &[Vec<DVec2>]) -> f64 {
         }
     }
     0.5 * (lo + hi)
+}
+
+/// The distance from the outer ring's area centroid to the nearest side of `shape` when the
+/// centroid lies inside it (even-odd over every ring), else 0.
+fn centroid_clearance(shape: &[Vec<DVec2>]) -> f64 {
+    let Some(outer) = shape.first() else {
+        return 0.0;
+    };
+    let c = crate::texture::union::centroid(outer);
+    let sides = || {
+        shape
+            .iter()
+            .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
+    };
+    let crossings = sides()
+        .filter(|[a, b]| {
+            (a.y > c.y) != (b.y > c.y) && c.x < a.x + (c.y - a.y) / (b.y - a.y) * (b.x - a.x)
+        })
+        .count();
+    if !c.is_finite() || crossings % 2 == 0 {
+        return 0.0;
+    }
+    sides()
+        .map(|s| segment_distance(c, &s))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Insets at given distances: (distance, rings) for each distance whose inset is not empty.
@@ -210,46 +250,95 @@ fn key(shape: &[Vec<DVec2>]) -> Vec<[i64; 2]> {
 }
 
 impl InsetCache {
-    /// The inradius of `shape` and its insets at the steps `schedule(inradius)` (ascending;
-    /// those whose inset is empty are left out), each ring simplified to its step's tolerance,
-    /// translated to the shape's position.
-    pub fn insets(
+    /// For each of `shapes`, its inradius and its insets at the steps `schedule(inradius)`
+    /// (ascending; those whose inset is empty are left out), each ring simplified to its
+    /// step's tolerance, translated to the shape's position. Distinct shapes are computed in
+    /// parallel, each once.
+    ///
+    /// The offsets are taken of the shape simplified by `δ`, a quarter of the smallest step
+    /// tolerance and at most `presimplify` (the same greedy chord walk as [`simplify_rings`],
+    /// kept whole when it would not be simple), and every ring is then simplified by its
+    /// step's tolerance less `δ`: a ring still lies within its step's tolerance of the true
+    /// inset, so rings stay apart and inside the shape, while the corners that a unit gains
+    /// where it was split at face sides (nearly in line) cost no offset work. The inradius is
+    /// that of the shape simplified by `presimplify`, within `presimplify` of the true one.
+    pub fn insets_all<F>(
         &mut self,
-        shape: &[Vec<DVec2>],
-        schedule: impl Fn(f64) -> Vec<Step>,
-    ) -> (f64, Insets) {
-        let o = shape[0][0];
-        let entry = self.entries.entry(key(shape)).or_insert_with(|| {
-            let local: Vec<Vec<DVec2>> = shape
-                .iter()
-                .map(|r| r.iter().map(|p| *p - o).collect())
-                .collect();
-            let inradius = inradius(&local);
-            let insets = schedule(inradius)
-                .into_iter()
-                .map(|step| {
-                    let rings = simplify_rings(&inset(&local, step.d), step.tolerance);
-                    (step.d, rings)
-                })
-                .filter(|(_, rings): &(f64, Vec<Vec<DVec2>>)| !rings.is_empty())
-                .collect();
-            Entry { inradius, insets }
-        });
-        let moved = entry
-            .insets
-            .iter()
-            .map(|(d, rings)| {
-                (
-                    *d,
-                    rings
-                        .iter()
-                        .map(|r| r.iter().map(|p| *p + o).collect())
-                        .collect(),
-                )
-            })
+        shapes: &[&[Vec<DVec2>]],
+        presimplify: f64,
+        schedule: F,
+    ) -> Vec<(f64, Insets)>
+    where
+        F: Fn(f64) -> Vec<Step> + Sync,
+    {
+        let keys: Vec<Vec<[i64; 2]>> = shapes.par_iter().map(|s| key(s)).collect();
+        let mut missing: Vec<usize> = Vec::new();
+        let mut seen: FxHashMap<&[[i64; 2]], ()> = FxHashMap::default();
+        for (i, k) in keys.iter().enumerate() {
+            if !self.entries.contains_key(k) && seen.insert(k, ()).is_none() {
+                missing.push(i);
+            }
+        }
+        let made: Vec<Entry> = missing
+            .par_iter()
+            .map(|&i| entry(shapes[i], presimplify, &schedule))
             .collect();
-        (entry.inradius, moved)
+        for (&i, e) in missing.iter().zip(made) {
+            self.entries.insert(keys[i].clone(), e);
+        }
+        shapes
+            .iter()
+            .zip(&keys)
+            .map(|(shape, k)| {
+                let o = shape[0][0];
+                let entry = &self.entries[k];
+                let moved = entry
+                    .insets
+                    .iter()
+                    .map(|(d, rings)| {
+                        (
+                            *d,
+                            rings
+                                .iter()
+                                .map(|r| r.iter().map(|p| *p + o).collect())
+                                .collect(),
+                        )
+                    })
+                    .collect();
+                (entry.inradius, moved)
+            })
+            .collect()
     }
+}
+
+/// One shape's entry, relative to its first point: see [`InsetCache::insets_all`].
+fn entry(shape: &[Vec<DVec2>], presimplify: f64, schedule: &impl Fn(f64) -> Vec<Step>) -> Entry {
+    let o = shape[0][0];
+    let local: Vec<Vec<DVec2>> = shape
+        .iter()
+        .map(|r| r.iter().map(|p| *p - o).collect())
+        .collect();
+    let coarse = simplify_rings(&local, presimplify);
+    let inradius = inradius(&coarse);
+    let steps = schedule(inradius);
+    let delta = steps
+        .iter()
+        .map(|s| 0.25 * s.tolerance)
+        .fold(presimplify, f64::min);
+    let simple = if delta < presimplify {
+        simplify_rings(&local, delta)
+    } else {
+        coarse
+    };
+    let insets = steps
+        .into_iter()
+        .map(|step| {
+            let rings = simplify_rings(&inset(&simple, step.d), step.tolerance - delta);
+            (step.d, rings)
+        })
+        .filter(|(_, rings)| !rings.is_empty())
+        .collect();
+    Entry { inradius, insets }
 }
 
 #[cfg(test)]
@@ -291,6 +380,123 @@ mod tests {
         assert!((r - 1.0).abs() < 0.01, "{r}");
     }
 
+    /// The inradius by plain bisection from zero, as it was found before the bracket.
+    fn bisected(shape: &[Vec<DVec2>]) -> f64 {
+        let (mut lo, mut hi) = (0.0, (shape_area(shape) / std::f64::consts::PI).sqrt());
+        for _ in 0..BISECTION_STEPS + 4 {
+            let mid = 0.5 * (lo + hi);
+            if inset(shape, mid).is_empty() {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn the_bracketed_inradius_is_the_bisected_one_also_where_the_centroid_is_off_centre_or_outside()
+    {
+        let p = |x: f64, y: f64| DVec2::new(x, y);
+        // An L (centroid inside but off the largest disc), a C (centroid outside), a star.
+        let l_shape = vec![
+            p(0.0, 0.0),
+            p(6.0, 0.0),
+            p(6.0, 1.0),
+            p(1.0, 1.0),
+            p(1.0, 5.0),
+            p(0.0, 5.0),
+        ];
+        let c_shape = vec![
+            p(0.0, 0.0),
+            p(5.0, 0.0),
+            p(5.0, 1.5),
+            p(1.5, 1.5),
+            p(1.5, 3.5),
+            p(5.0, 3.5),
+            p(5.0, 5.0),
+            p(0.0, 5.0),
+        ];
+        let star: Vec<DVec2> = (0..10)
+            .map(|i| {
+                let r = if i % 2 == 0 { 2.0 } else { 0.9 };
+                p(3.0, -1.0) + r * DVec2::from_angle(TAU * i as f64 / 10.0)
+            })
+            .collect();
+        let mut hole = circle(DVec2::ZERO, 1.0, 40);
+        hole.reverse();
+        let shapes = [
+            vec![l_shape],
+            vec![c_shape],
+            vec![star],
+            vec![circle(DVec2::new(2.0, 1.0), 1.0, 36)],
+            vec![circle(DVec2::ZERO, 3.0, 64), hole],
+        ];
+        for shape in &shapes {
+            let precision = (shape_area(shape) / std::f64::consts::PI).sqrt()
+                * 0.5f64.powi(BISECTION_STEPS as i32);
+            let (fast, slow) = (inradius(shape), bisected(shape));
+            assert!((fast - slow).abs() <= precision, "{fast} vs {slow}");
+        }
+    }
+
+    #[test]
+    fn corners_nearly_in_line_cost_no_offset_and_the_insets_stay_within_their_tolerance() {
+        // A 24-gon whose every side is split into eight pieces, each split point moved off the
+        // side by 1e-5 (as a unit split at face sides and carried through per-face maps is).
+        let coarse = circle(DVec2::new(4.0, -3.0), 1.0, 24);
+        let mut split = Vec::new();
+        for i in 0..24 {
+            let (a, b) = (coarse[i], coarse[(i + 1) % 24]);
+            let normal = (b - a).perp().normalize();
+            for k in 0..8 {
+                let t = k as f64 / 8.0;
+                let wobble = if k == 0 {
+                    0.0
+                } else {
+                    1e-5 * (k as f64 - 4.0) / 4.0
+                };
+                split.push(a.lerp(b, t) + wobble * normal);
+            }
+        }
+        let steps = |r: f64| {
+            (1..=4)
+                .map(|k| Step {
+                    d: r * k as f64 / 5.0,
+                    tolerance: 0.004,
+                })
+                .collect::<Vec<_>>()
+        };
+        let presimplify = 0.001;
+        let (coarse, split) = (vec![coarse], vec![split]);
+        let out = InsetCache::default().insets_all(
+            &[coarse.as_slice(), split.as_slice()],
+            presimplify,
+            steps,
+        );
+        let (r_coarse, insets_coarse) = &out[0];
+        let (r_split, insets_split) = &out[1];
+        assert!(
+            (r_coarse - r_split).abs() <= presimplify + 1e-4,
+            "{r_coarse} {r_split}"
+        );
+        assert_eq!(insets_coarse.len(), insets_split.len());
+        for ((d, a), (e, b)) in insets_coarse.iter().zip(insets_split) {
+            assert!((d - e).abs() <= presimplify + 1e-4);
+            assert_eq!((a.len(), b.len()), (1, 1));
+            // Every corner of either ring lies within a step tolerance (and the difference in
+            // inradius) of the other ring, and the split ring has no more corners.
+            assert!(departure(&a[0], &b[0]) <= 0.004 + presimplify + 1e-4);
+            assert!(departure(&b[0], &a[0]) <= 0.004 + presimplify + 1e-4);
+            assert!(
+                b[0].len() <= a[0].len() + 2,
+                "{} vs {}",
+                b[0].len(),
+                a[0].len()
+            );
+        }
+    }
+
     #[test]
     fn translated_copies_share_one_entry() {
         let mut cache = InsetCache::default();
@@ -302,8 +508,8 @@ mod tests {
                 tolerance: 0.0,
             }]
         };
-        let (ra, ia) = cache.insets(&a, schedule);
-        let (rb, ib) = cache.insets(&b, schedule);
+        let out = cache.insets_all(&[&a, &b], 0.0, schedule);
+        let [(ra, ia), (rb, ib)] = [&out[0], &out[1]];
         assert_eq!(cache.entries.len(), 1);
         assert_eq!(ra, rb);
         assert!((ra - 1.5 * (TAU / 96.0).cos()).abs() < 2e-3, "{ra}");
