@@ -4,8 +4,12 @@
 //! Insets come from `i_overlay`'s outline offset with a negative offset (64-bit integer
 //! engine): convex corners stay sharp, reflex corners and holes get round joins, so the inset
 //! is the level set `dist(p, boundary) = d` up to the arc chords. The inradius is found by
-//! bisection on "the inset is not empty", between 0 and `sqrt(area / π)` (no disc of larger
-//! radius fits in the area).
+//! bisection on "the inset is not empty", between a lower bound (the clearance of the outer
+//! ring's centroid, when it lies inside) and `sqrt(area / π)` (no disc of larger radius fits
+//! in the area), testing just above the lower bound first. Offsets are taken of the shape with
+//! its corners that lie nearly in line dropped (within a fraction of the rings' tolerance;
+//! a unit split at every side of long thin faces has hundreds of them), which bounds their
+//! cost by the shape's outline rather than by the mesh under it.
 //!
 //! Shapes repeat by translation in a pattern, so [`InsetCache`] keys a shape by its
 //! coordinates relative to its first point (quantized to 1e-9 of its size) and computes each
@@ -13,8 +17,9 @@
 //!
 //! # Complexity
 //!
-//! One offset is O(m log m) in the shape's vertex count; the inradius takes
-//! [`BISECTION_STEPS`] offsets.
+//! One offset is O(m log m) in the shape's vertex count; the inradius takes two offsets when
+//! the centroid is the centre of the largest disc and at most [`BISECTION_STEPS`] + 1
+//! otherwise. Distinct shapes run in parallel.
 
 use glam::DVec2;
 use i_overlay::mesh::float::outline::offset::OutlineOffset;
@@ -330,6 +335,10 @@ fn entry(shape: &[Vec<DVec2>], presimplify: f64, schedule: &impl Fn(f64) -> Vec<
     } else {
         coarse
     };
+    // A shape that lost no corner is offset as it is, and its rings may use all their
+    // tolerance.
+    let same = |a: &[Vec<DVec2>]| a.iter().zip(&local).all(|(x, y)| x.len() == y.len());
+    let delta = if same(&simple) { 0.0 } else { delta };
     let insets = steps
         .into_iter()
         .map(|step| {
