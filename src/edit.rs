@@ -1,6 +1,7 @@
 //! `tabby edit`: the paper's demonstrate-and-suggest loop in a local web page.
 //!
-//! A small synchronous HTTP server (tiny_http) holds one [`Session`] (the model loaded once,
+//! A small synchronous HTTP server ([`http`]: a thread per connection reads requests, one
+//! consumer answers them) holds one [`Session`] (the model loaded once,
 //! its welded meshes, BVHs and region charts kept between requests) and serves a page that
 //! draws the model and sends edits of the demonstration. The page computes nothing of the
 //! pipeline: every suggestion comes from [`Session::suggest`], the code of `tabby suggest`,
@@ -10,7 +11,7 @@
 //! 1. [`Editor::bind`] loads the model, binds the address (127.0.0.1 on a free port by
 //!    default) and draws a random token of 128 bits from the system's random source.
 //! 2. [`Editor::serve`] answers one request at a time (an "Apply" holds the others until it
-//!    is done; the page sends one request at a time anyway). Every request passes [`guard`] first:
+//!    is done), while [`http`] reads every connection's requests as they arrive. Every request passes [`guard`] first:
 //!    it must carry the token (the first segment of its path), its `Host` must name
 //!    this server, and an `Origin`, when sent, must be this server's own; else 403. Request
 //!    bodies are read up to [`EditOptions::max_body`] (413 beyond).
@@ -46,6 +47,7 @@
 pub mod api;
 pub mod folders;
 pub mod guard;
+pub mod http;
 pub mod uploads;
 pub mod wire;
 
@@ -114,7 +116,7 @@ pub struct Editor {
     session: Session,
     folders: Folders,
     token: String,
-    server: tiny_http::Server,
+    server: http::Server,
     addr: SocketAddr,
     options: EditOptions,
     uploads: uploads::Uploads,
@@ -130,17 +132,16 @@ impl Editor {
         let session = Session::open(model, &RunOptions::DEFAULT)
             .map_err(|e| EditError::Model(Box::new(e)))?;
         let token = guard::random_token().map_err(EditError::Random)?;
-        let server = tiny_http::Server::http(options.listen).map_err(|e| EditError::Bind {
-            addr: options.listen,
-            message: e.to_string(),
-        })?;
-        let addr = server
-            .server_addr()
-            .to_ip()
-            .ok_or_else(|| EditError::Bind {
+        let http_options = http::HttpOptions {
+            max_body: options.max_body,
+            ..http::HttpOptions::DEFAULT
+        };
+        let server =
+            http::Server::bind(options.listen, http_options).map_err(|e| EditError::Bind {
                 addr: options.listen,
-                message: "the server did not bind an IP address".into(),
+                message: e.to_string(),
             })?;
+        let addr = server.addr();
         Ok(Editor {
             session,
             uploads: uploads::Uploads::new(&folders),
@@ -179,7 +180,7 @@ impl Editor {
             token: &self.token,
             addr: self.addr,
         };
-        for request in self.server.incoming_requests() {
+        for exchange in self.server.incoming() {
             let context = api::Context {
                 session: &mut self.session,
                 folders: &self.folders,
@@ -187,7 +188,8 @@ impl Editor {
                 max_body: self.options.max_body,
                 token: &self.token,
             };
-            api::answer(request, &guard, context);
+            let response = api::answer(&exchange.request, &guard, context);
+            exchange.respond(response);
         }
     }
 }

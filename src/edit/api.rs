@@ -8,6 +8,7 @@
 
 use super::folders::Folders;
 use super::guard::Guard;
+use super::http::{Body, Request, Response};
 use super::uploads::{Refusal, Uploads};
 use super::wire;
 use crate::failure::{ErrorKind, ErrorRecord, Exit};
@@ -17,13 +18,18 @@ use crate::io::file::{self, FileError, FileLimits};
 use crate::pipeline::session::{Detail, Session};
 use crate::pipeline::{self, PipelineError, RunOptions};
 use serde::Serialize;
-use std::io::Read;
 use std::path::Path;
 
 /// The page.
 const INDEX_HTML: &str = include_str!("web/index.html");
 /// The page's script.
 const EDITOR_JS: &str = include_str!("web/editor.js");
+/// The page's brush (painted regions).
+const PAINT_JS: &str = include_str!("web/paint.js");
+/// The page's reader of the binary mesh.
+const WIRE_JS: &str = include_str!("web/wire.js");
+/// The page's unit shapes and SVG upload.
+const SHAPE_JS: &str = include_str!("web/shape.js");
 /// three.js, as the pinned package builds it (see `web/vendor/MANIFEST`).
 const THREE_MODULE: &str = include_str!("web/vendor/three.module.min.js");
 const THREE_CORE: &str = include_str!("web/vendor/three.core.min.js");
@@ -33,6 +39,9 @@ const ORBIT_CONTROLS: &str = include_str!("web/vendor/OrbitControls.js");
 const STATIC: &[(&str, &str, &str)] = &[
     ("", "text/html; charset=utf-8", INDEX_HTML),
     ("editor.js", "text/javascript; charset=utf-8", EDITOR_JS),
+    ("paint.js", "text/javascript; charset=utf-8", PAINT_JS),
+    ("wire.js", "text/javascript; charset=utf-8", WIRE_JS),
+    ("shape.js", "text/javascript; charset=utf-8", SHAPE_JS),
     (
         "vendor/three.module.min.js",
         "text/javascript; charset=utf-8",
@@ -142,20 +151,14 @@ fn status_of(exit: Exit) -> u16 {
 }
 
 /// Checks, routes and answers one request.
-pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) {
-    let header = |name: &'static str| {
-        (request.headers().iter())
-            .find(|h| h.field.equiv(name))
-            .map(|h| h.value.as_str().to_owned())
-    };
-    let (host, origin) = (header("Host"), header("Origin"));
-    let url = request.url().to_owned();
+pub fn answer(request: &Request, guard: &Guard, context: Context) -> Response {
+    let url = request.target.as_str();
     let path = url.split(['?', '#']).next().unwrap_or_default();
     let (token, rest) = match path.trim_start_matches('/').split_once('/') {
         Some((token, rest)) => (Some(token), Some(rest)),
         None => (Some(path.trim_start_matches('/')), None),
     };
-    let reply = match guard.check(token, host.as_deref(), origin.as_deref()) {
+    let reply = match guard.check(token, request.header("Host"), request.header("Origin")) {
         Err(refusal) => Err(Failure::usage(403, refusal.to_string())),
         Ok(()) => match rest {
             None => Ok(Reply {
@@ -165,7 +168,7 @@ pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) 
             }),
             Some(rest) => {
                 let query = url.split_once('?').map_or("", |(_, q)| q);
-                route(&mut request, rest, query, context)
+                route(request, rest, query, context)
             }
         },
     };
@@ -178,8 +181,7 @@ pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) 
                 .expect("records serialize"),
         ),
     };
-    let mut response = tiny_http::Response::from_data(body.clone()).with_status_code(status);
-    let headers: [(&str, &str); 6] = [
+    let mut headers: Vec<(&'static str, String)> = [
         ("Content-Type", content_type),
         ("Cache-Control", "no-store"),
         ("Referrer-Policy", "no-referrer"),
@@ -189,33 +191,25 @@ pub fn answer(mut request: tiny_http::Request, guard: &Guard, context: Context) 
             "Content-Security-Policy",
             "default-src 'self'; script-src 'self' 'unsafe-inline'; style-src 'self' 'unsafe-inline'; img-src 'self' data:",
         ),
-    ];
-    for (name, value) in headers {
-        if let Ok(h) = tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()) {
-            response.add_header(h);
-        }
+    ]
+    .map(|(name, value)| (name, value.to_owned()))
+    .into();
+    if status == 308 {
+        headers.push(("Location", String::from_utf8_lossy(&body).into_owned()));
     }
-    if status == 308
-        && let Ok(h) = tiny_http::Header::from_bytes(&b"Location"[..], &body[..])
-    {
-        response.add_header(h);
+    Response {
+        status,
+        headers,
+        body,
     }
-    // A client that went away is not the server's failure.
-    let _ = request.respond(response);
 }
 
 /// Runs the route `rest` (the path after the token).
-fn route(
-    request: &mut tiny_http::Request,
-    rest: &str,
-    query: &str,
-    c: Context,
-) -> Result<Reply, Failure> {
-    use tiny_http::Method::{Get, Post};
-    let method = request.method().clone();
+fn route(request: &Request, rest: &str, query: &str, c: Context) -> Result<Reply, Failure> {
+    let method = request.method.as_str();
     if let Some((_, content_type, text)) = STATIC.iter().find(|(p, _, _)| *p == rest) {
         return match method {
-            Get => Ok(Reply {
+            "GET" => Ok(Reply {
                 status: 200,
                 content_type,
                 body: text.as_bytes().to_vec(),
@@ -224,15 +218,15 @@ fn route(
         };
     }
     match (rest, method) {
-        ("session", Get) => Ok(session_info(c.session, c.folders)),
-        ("mesh", Get) => Ok(Reply {
+        ("session", "GET") => Ok(session_info(c.session, c.folders)),
+        ("mesh", "GET") => Ok(Reply {
             status: 200,
             content_type: "application/octet-stream",
             body: wire::encode(c.session.objects()),
         }),
-        ("hints", Get) => read_hints(c.folders),
-        ("result", Get) => read_result(c.folders),
-        ("suggest", Post) => {
+        ("hints", "GET") => read_hints(c.folders),
+        ("result", "GET") => read_result(c.folders),
+        ("suggest", "POST") => {
             let text = body(request, c.max_body)?;
             let detail = if query.split('&').any(|q| q == "plan") {
                 Detail::Plan
@@ -247,16 +241,16 @@ fn route(
             .map_err(|e| Failure::pipeline(&e))?;
             Ok(Reply::json(&live))
         }
-        ("save", Post) => {
+        ("save", "POST") => {
             let text = body(request, c.max_body)?;
             let written = save(c.folders, c.uploads, &text)?;
             Ok(Reply::json(&serde_json::json!({ "written": written })))
         }
-        ("apply", Post) => {
+        ("apply", "POST") => {
             let text = body(request, c.max_body)?;
             apply(c.folders, c.uploads, &text)
         }
-        ("svg", Post) => {
+        ("svg", "POST") => {
             let text = body(request, c.max_body)?;
             let tolerance = RunOptions::DEFAULT.tolerance_mm;
             (c.uploads.add(c.folders, text.as_bytes(), tolerance)).map_err(Failure::refused)?;
@@ -271,20 +265,16 @@ fn route(
     }
 }
 
-/// A request's body as text, at most `limit` bytes.
-fn body(request: &mut tiny_http::Request, limit: u64) -> Result<String, Failure> {
-    let too_large = || Failure::usage(413, format!("the request is larger than {limit} bytes"));
-    if request.body_length().is_some_and(|n| n as u64 > limit) {
-        return Err(too_large());
+/// A request's body as text (the server read it if it was within the limit).
+fn body(request: &Request, limit: u64) -> Result<String, Failure> {
+    match &request.body {
+        Body::TooLarge { declared } => Err(Failure::usage(
+            413,
+            format!("the request ({declared} bytes) is larger than {limit} bytes"),
+        )),
+        Body::Read(bytes) => String::from_utf8(bytes.clone())
+            .map_err(|_| Failure::usage(400, "the request is not UTF-8 text")),
     }
-    let mut bytes = Vec::new();
-    (request.as_reader().take(limit + 1))
-        .read_to_end(&mut bytes)
-        .map_err(|e| Failure::usage(400, format!("the request cannot be read: {e}")))?;
-    if bytes.len() as u64 > limit {
-        return Err(too_large());
-    }
-    String::from_utf8(bytes).map_err(|_| Failure::usage(400, "the request is not UTF-8 text"))
 }
 
 /// What the page needs to know about the model.

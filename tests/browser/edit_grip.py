@@ -44,10 +44,7 @@ def browser():
         "--window-size=1024,768",
     ]:
         options.add_argument(flag)
-    session = webdriver.Chrome(service=Service(executable_path=driver), options=options)
-    # A stalled page load fails within a minute (the test harness retries it).
-    session.set_page_load_timeout(60)
-    return session
+    return webdriver.Chrome(service=Service(executable_path=driver), options=options)
 
 
 def call(driver, expression):

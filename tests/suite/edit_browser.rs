@@ -180,3 +180,215 @@ fn the_page_shows_a_100k_triangle_model_and_times_its_frames() {
         page["triangles"], page["load_ms"], page["orbit_frame_ms"]
     );
 }
+
+/// The distance from `p` to the polyline `points`, in 3D.
+fn from_polyline(p: glam::DVec3, points: &[glam::DVec3]) -> f64 {
+    let segments: Vec<(glam::DVec3, glam::DVec3)> = match points {
+        [only] => vec![(*only, *only)],
+        _ => points.windows(2).map(|w| (w[0], w[1])).collect(),
+    };
+    (segments.into_iter())
+        .map(|(a, b)| {
+            let d = b - a;
+            let t = if d.length_squared() > 0.0 {
+                ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (a + d * t - p).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
+    let (Some(_), Some(_)) = (common::program("chromium"), common::program("chromedriver")) else {
+        return;
+    };
+    let Some(python) = common::python_with(&["selenium"]) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    // The grip's facets run its whole height (a stroke would take a whole facet): a cylinder
+    // of 1 mm bands instead (96 slices, radius 15, height 40).
+    let model = common::write_cylinder(dir.path(), "side", 40);
+    let shots = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("edit_browser");
+    std::fs::create_dir_all(&shots).unwrap();
+    let editor = EditorProcess::start(&model, &[], &dir.path().join("edit-stderr.txt"));
+    let on_side = |degrees: f64, z: f64| {
+        let phi = degrees.to_radians();
+        [15.0 * phi.cos(), 15.0 * phi.sin(), z]
+    };
+    // Three units on the side the page's view faces, and a band across the grid they make.
+    let units = [
+        on_side(-45.0, 10.0),
+        on_side(-45.0, 15.0),
+        on_side(-26.0, 10.0),
+    ];
+    let band: Vec<[f64; 3]> = (-18..=-2).map(|k| on_side(5.0 * k as f64, 24.0)).collect();
+    let radius = 3.0;
+    // A star, uploaded as the unit at the end.
+    let svg = dir.path().join("star.svg");
+    std::fs::write(
+        &svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 20 20"><path d="M10 0 L12.9 6 L19.5 6.9 L14.7 11.5 L15.9 18.1 L10 15 L4.1 18.1 L5.3 11.5 L0.5 6.9 L7.1 6 Z"/></svg>"#,
+    )
+    .unwrap();
+    let run = std::process::Command::new(python)
+        .arg(root().join("tests/browser/edit_paint.py"))
+        .arg(&editor.url)
+        .arg(&shots)
+        .arg(serde_json::json!(units).to_string())
+        .arg(serde_json::json!(band).to_string())
+        .arg(radius.to_string())
+        .arg(&svg)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    if run.status.code() == Some(3) {
+        common::missing::<()>(&format!("the browser test's tools ({})", stderr.trim()));
+        return;
+    }
+    assert!(run.status.success(), "{stderr}");
+    let page: Value = serde_json::from_slice(&run.stdout).unwrap();
+    println!(
+        "brush: units {} before the stroke, {} after, {} after undo, {} after redo; from the \
+         stroke's release to the drawn plan {} ms, to the drawn dropped units {} ms",
+        page["units_before"],
+        page["units_after"],
+        page["units_after_undo"],
+        page["units_after_redo"],
+        page["state"]["latency_ms"],
+        page["state"]["geometry_latency_ms"]
+    );
+
+    // `r` and `+` turned the last unit by 15° and scaled it by 1.25; undo took both back.
+    let last = &page["turned"][2];
+    assert_eq!(
+        (last["rotation"].as_f64(), last["scale"].as_f64()),
+        (Some(15.0), Some(1.25))
+    );
+    let undone = &page["turned_undone"][2];
+    assert!(
+        undone.get("rotation").is_none() && undone.get("scale").is_none(),
+        "{undone}"
+    );
+
+    // The stroke went into the hints as an exclude on the page's region.
+    let painted = &page["state"]["hints"];
+    let painted_path = dir.path().join("painted.tabby.json");
+    std::fs::write(&painted_path, painted.to_string()).unwrap();
+    let paint = &painted["textures"][0]["region"]["paint"];
+    assert_eq!(paint["base"], "auto", "{paint}");
+    let strokes = paint["exclude"].as_array().unwrap();
+    assert_eq!(strokes.len(), 1, "{paint}");
+    assert_eq!(strokes[0]["radius"].as_f64(), Some(radius));
+    let stroke: Vec<glam::DVec3> = (strokes[0]["points"].as_array().unwrap().iter())
+        .map(|p| glam::DVec3::from(serde_json::from_value::<[f64; 3]>(p.clone()).unwrap()))
+        .collect();
+    assert!(stroke.len() >= 3, "the drag left {} points", stroke.len());
+    for p in &stroke {
+        // Each point is where the pointer hit the outer wall, near the band drawn.
+        assert!((p.truncate().length() - 15.0).abs() < 0.05, "{p}");
+        assert!((p.z - 24.0).abs() < 1.0, "{p}");
+    }
+
+    // Fewer units, as many again after undo, and `tabby suggest` agrees with the page.
+    let (before, after) = (
+        page["units_before"].as_u64().unwrap(),
+        page["units_after"].as_u64().unwrap(),
+    );
+    assert!(
+        after < before,
+        "{after} units after the stroke, {before} before"
+    );
+    assert_eq!(page["units_after_undo"].as_u64(), Some(before));
+    assert_eq!(page["region_after_undo"], "auto");
+    assert_eq!(page["units_after_redo"].as_u64(), Some(after));
+    let out = common::tabby()
+        .args(["suggest", "--json", "--hints"])
+        .arg(&painted_path)
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        suggested["textures"][0]["pattern"]["units"].as_u64(),
+        Some(after)
+    );
+
+    // Applied: no bump left within the brush of the stroke, and the 3MF is sound.
+    assert_eq!(page["applied"]["ok"], true);
+    assert_eq!(page["applied"]["units"].as_u64(), Some(after));
+    let textured = model.with_extension("textured.3mf");
+    let mesh = tabby::io::read_path(&textured).unwrap().merged();
+    let raised: Vec<glam::DVec3> = (mesh.positions.iter().copied())
+        .filter(|p| p.z > 0.5 && p.z < 39.5 && p.truncate().length() > 15.3)
+        .collect();
+    assert!(!raised.is_empty());
+    for p in &raised {
+        let d = from_polyline(*p, &stroke);
+        assert!(d > radius, "a bump's vertex at {p} is {d} from the stroke");
+    }
+    let check = common::tabby()
+        .arg("check")
+        .arg(&textured)
+        .output()
+        .unwrap();
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    common::assert_valid_3mf(std::slice::from_ref(&textured));
+
+    // The uploaded star: saved beside the sidecar as side.unit.svg, and what `tabby suggest`
+    // makes of the saved hints is what the page showed.
+    let svg_hints = &page["svg_state"]["hints"];
+    let saved: Value =
+        serde_json::from_slice(&std::fs::read(model.with_extension("tabby.json")).unwrap())
+            .unwrap();
+    assert_eq!(&saved, svg_hints);
+    assert_eq!(
+        svg_hints["textures"][0]["element"]["shape"]["svg"]["file"],
+        "side.unit.svg"
+    );
+    let written = page["svg_saved"].as_array().unwrap();
+    assert!(
+        written[0].as_str().unwrap().ends_with("side.unit.svg"),
+        "{written:?}"
+    );
+    assert_eq!(
+        std::fs::read(model.with_file_name("side.unit.svg")).unwrap(),
+        std::fs::read(&svg).unwrap()
+    );
+    let out = common::tabby()
+        .args(["suggest", "--json"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        suggested["textures"][0]["pattern"]["units"],
+        page["svg_state"]["units"]
+    );
+    for shot in [
+        "paint-1-placed.png",
+        "paint-2-excluded.png",
+        "paint-3-applied.png",
+        "paint-4-svg.png",
+    ] {
+        let bytes = std::fs::read(shots.join(shot)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
+    }
+}

@@ -59,7 +59,7 @@ fn the_shipped_three_js_is_the_pinned_packages() {
 
 #[test]
 fn the_page_loads_nothing_from_elsewhere() {
-    for page in ["index.html", "editor.js"] {
+    for page in ["index.html", "editor.js", "paint.js", "wire.js", "shape.js"] {
         let text = std::fs::read_to_string(web().join(page)).unwrap();
         for far in ["http://", "https://", "//cdn", "unpkg", "jsdelivr"] {
             assert!(!text.contains(far), "{page} names {far:?}");

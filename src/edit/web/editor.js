@@ -10,9 +10,15 @@
 //   idle()             -> Promise   resolves once the last edit's dropped units are known
 //   save()             -> Promise   as the Save button; resolves once written
 //   apply()            -> Promise   as the Apply button; resolves with the report
+//   uploadSvg(text)    -> Promise   an SVG unit uploaded, as the shape picker's "SVG file…"
+//   screenOf([x, y, z]) -> [x, y]   the client pixel where a model-frame point is drawn
+//                                   (for driving the brush with real pointer events)
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { Brush, addStroke, clearPaint } from './paint.js';
+import { decodeMesh } from './wire.js';
+import { pickerOf, shapeOf, uploadSvg } from './shape.js';
 
 const statusLine = document.getElementById('status');
 const view = document.getElementById('view');
@@ -36,6 +42,8 @@ const sun = new THREE.DirectionalLight(0xffffff, 1.4);
 scene.add(sun);
 const overlay = new THREE.Group();
 scene.add(overlay);
+const strokes = new THREE.Group(); // the brush strokes of the hints (paint.js)
+scene.add(strokes);
 
 let frames = 0;
 function render() {
@@ -53,32 +61,6 @@ function resize() {
 window.addEventListener('resize', resize);
 
 // ---- the model ----------------------------------------------------------------------------
-/** Reads GET mesh: the binary form documented in src/edit/wire.rs. */
-function decodeMesh(buffer) {
-  const words = new DataView(buffer);
-  const magic = new TextDecoder().decode(new Uint8Array(buffer, 0, 8));
-  if (magic !== 'TABBYMSH' || words.getUint32(8, true) !== 1) throw new Error('not a tabby mesh');
-  const count = words.getUint32(12, true);
-  let at = 16;
-  const objects = [];
-  for (let i = 0; i < count; i++) {
-    const v = words.getUint32(at, true);
-    const t = words.getUint32(at + 4, true);
-    const m = new Float32Array(buffer, at + 8, 12);
-    const labelLength = words.getUint32(at + 56, true);
-    const label = new TextDecoder().decode(new Uint8Array(buffer, at + 60, labelLength));
-    at += 60 + Math.ceil(labelLength / 4) * 4;
-    const positions = new Float32Array(buffer, at, 3 * v);
-    at += 12 * v;
-    const triangles = new Uint32Array(buffer, at, 3 * t);
-    at += 12 * t;
-    const matrix = new THREE.Matrix4().set(
-      m[0], m[3], m[6], m[9], m[1], m[4], m[7], m[10], m[2], m[5], m[8], m[11], 0, 0, 0, 1);
-    objects.push({ label, positions, triangles, matrix });
-  }
-  return objects;
-}
-
 const shown = []; // per object: { group, mesh, geometry, region }
 function addObjects(objects) {
   const box = new THREE.Box3();
@@ -191,31 +173,37 @@ function redo() {
 const inputs = Object.fromEntries(['shape', 'size', 'kind', 'depth', 'profile', 'pattern']
   .map((id) => [id, document.getElementById(id)]));
 
-function shapeOf(name, size) {
-  switch (name) {
-    case 'rect': return { rect: { width: size, height: size * 0.6 } };
-    case 'polygon': return { polygon: { sides: 6, diameter: size } };
-    case 'star': return { star: { points: 5, outer: size, inner: size / 2 } };
-    default: return { circle: { diameter: size } };
-  }
-}
 function syncControls() {
   const e = texture().element;
-  const [name, params] = Object.entries(e.shape)[0];
-  if (['circle', 'rect', 'polygon', 'star'].includes(name)) {
-    inputs.shape.value = name;
-    inputs.size.value = params.diameter ?? params.width ?? params.outer;
-  }
+  const picked = pickerOf(e.shape);
+  if (picked) [inputs.shape.value, inputs.size.value] = [picked.name, picked.size];
   inputs.kind.value = e.kind ?? 'bump';
   inputs.depth.value = e.depth ?? 1;
   inputs.profile.value = e.profile ?? 'flat';
   inputs.pattern.value = typeof texture().pattern === 'string' ? texture().pattern : 'auto';
 }
+// An SVG unit: the uploaded file (the picker asks for one the first time).
+const svgPicker = document.getElementById('svg-file');
+const svgOf = () => texture().element.shape.svg?.file ?? svgPicker.dataset.uploaded;
 for (const id of ['shape', 'size']) {
-  inputs[id].addEventListener('change', () => edit((t) => {
-    t.element.shape = shapeOf(inputs.shape.value, Number(inputs.size.value));
-  }));
+  inputs[id].addEventListener('change', () => {
+    if (inputs.shape.value === 'svg' && !svgOf()) return svgPicker.click();
+    return edit((t) => { t.element.shape = shapeOf(inputs.shape.value, Number(inputs.size.value), svgOf()); });
+  });
 }
+/** Uploads an SVG's text and makes it the unit; resolves once suggested. */
+async function useSvg(text) {
+  const file = await uploadSvg(text).catch((e) => { show(e.message, true); syncControls(); throw e; });
+  svgPicker.dataset.uploaded = file;
+  inputs.shape.value = 'svg';
+  return edit((t) => { t.element.shape = shapeOf('svg', Number(inputs.size.value), file); });
+}
+svgPicker.addEventListener('cancel', syncControls);
+svgPicker.addEventListener('change', async () => {
+  const chosen = svgPicker.files[0];
+  svgPicker.value = '';
+  if (chosen) useSvg(await chosen.text()).catch(() => {});
+});
 for (const id of ['kind', 'depth', 'profile']) {
   inputs[id].addEventListener('change', () => edit((t) => {
     t.element[id] = id === 'depth' ? Number(inputs.depth.value) : inputs[id].value;
@@ -234,6 +222,19 @@ function placeUnit(point, k = 0) {
     if (shown.length > 1 && !shown[k].label.startsWith('#')) t.object = shown[k].label;
     t.demonstration.push({ at: point.map((x) => round(x * pointScale)) });
     selected = t.demonstration.length - 1;
+  });
+}
+/** Turns (by `degrees`) or scales (by `factor`) the selected demonstrated unit, or the last. */
+function transformUnit(degrees, factor) {
+  const d = texture().demonstration;
+  if (!d.length) return Promise.resolve();
+  const k = selected ?? d.length - 1;
+  return edit((t) => {
+    const u = t.demonstration[k];
+    const rotation = round((u.rotation ?? 0) + degrees);
+    const scale = round((u.scale ?? 1) * factor);
+    if (rotation) u.rotation = rotation; else delete u.rotation;
+    if (scale !== 1) u.scale = scale; else delete u.scale;
   });
 }
 function deleteUnit() {
@@ -271,10 +272,33 @@ function demonstratedAt(world) {
   return best?.k ?? null;
 }
 
+// The brush: with a mode chosen, a drag on the model paints a stroke instead of turning the view.
+const brush = new Brush({ mode: document.getElementById('brush'), radius: document.getElementById('brush-radius') },
+  strokes, (side, points, radius, k) => edit((t) => {
+    if (shown.length > 1 && !shown[k].label.startsWith('#')) t.object = shown[k].label;
+    addStroke(t, side, points.map((p) => p.map((x) => round(x * pointScale))), radius);
+  }));
+/** The object the first texture is on (its index among the shown objects). */
+function textureObject() { return Math.max(0, shown.findIndex((s) => s.label === texture().object)); }
+function drawStrokes() {
+  if (shown.length) brush.draw(texture(), shown[textureObject()].group.matrix, pointScale);
+}
+
 let down = null; // where the pointer went down, and the unit it grabbed
 let dragging = false;
 renderer.domElement.addEventListener('pointerdown', (e) => {
   const hit = e.button === 0 ? pick(e) : null;
+  if (hit && brush.mode() && texture().demonstration.length && hit.object !== textureObject()) {
+    show(`the brush paints the region of the textured object, ${shown[textureObject()].label}`, true);
+    return;
+  }
+  if (hit && brush.mode()) {
+    controls.enabled = false;
+    brush.down(hit, shown[hit.object].group.matrix);
+    drawStrokes();
+    render();
+    return;
+  }
   const k = hit ? demonstratedAt(hit.world) : null;
   down = { x: e.clientX, y: e.clientY, unit: k };
   if (k !== null) {
@@ -283,6 +307,13 @@ renderer.domElement.addEventListener('pointerdown', (e) => {
   }
 });
 renderer.domElement.addEventListener('pointermove', (e) => {
+  if (brush.stroke) {
+    if (brush.move(pick(e), pointScale)) {
+      drawStrokes();
+      render();
+    }
+    return;
+  }
   if (!down || down.unit === null) return;
   if (!dragging && Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4) {
     dragging = true;
@@ -292,6 +323,10 @@ renderer.domElement.addEventListener('pointermove', (e) => {
   if (hit) moveUnit(down.unit, hit.local);
 });
 window.addEventListener('pointerup', (e) => {
+  if (brush.up()) {
+    controls.enabled = true;
+    return;
+  }
   const was = down;
   down = null;
   controls.enabled = true;
@@ -308,6 +343,10 @@ window.addEventListener('keydown', (e) => {
   if (e.key === 'Delete' || e.key === 'Backspace') deleteUnit();
   else if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'z') (e.shiftKey ? redo : undo)();
   else if (e.key === 'f') fit();
+  else if (e.key === 'r' || e.key === 'R') transformUnit(e.key === 'r' ? 15 : -15, 1);
+  else if (e.key === '+' || e.key === '=') transformUnit(0, 1.25);
+  else if (e.key === '-') transformUnit(0, 0.8);
+  else if (e.key === 'Escape') document.getElementById('brush').value = '';
 });
 
 // ---- suggestions ----------------------------------------------------------------------------
@@ -324,6 +363,7 @@ let generation = 0; // edits so far
 /** Asks for a suggestion of the current hints; resolves once its plan is drawn. */
 function suggest() {
   hideResult();
+  drawStrokes();
   generation += 1;
   const mine = generation;
   const started = performance.now();
@@ -496,6 +536,10 @@ document.getElementById('fit').addEventListener('click', fit);
 document.getElementById('undo').addEventListener('click', undo);
 document.getElementById('redo').addEventListener('click', redo);
 document.getElementById('delete').addEventListener('click', deleteUnit);
+document.getElementById('clear-paint').addEventListener('click', () => edit(clearPaint));
+document.getElementById('brush-radius').addEventListener('input', (e) => {
+  document.getElementById('brush-radius-value').textContent = e.target.value;
+});
 document.getElementById('save').addEventListener('click', () => save().catch(() => {}));
 document.getElementById('apply').addEventListener('click', () => apply().catch(() => {}));
 
@@ -516,6 +560,14 @@ window.tabby = {
     geometry_latency_ms: last.geometry_latency_ms ?? null, server_seconds: last.seconds, frames,
   }),
   save, apply, undo, redo, fit,
+  /** The text of an SVG file uploaded as the unit, as the picker's "SVG file…" does. */
+  uploadSvg: (text) => useSvg(text),
+  /** The client pixel [x, y] where the model-frame point `p` of object `object` is drawn. */
+  screenOf: (p, object = 0) => {
+    const v = new THREE.Vector3(...p).applyMatrix4(shown[object].group.matrix).project(camera);
+    const r = renderer.domElement.getBoundingClientRect();
+    return [r.left + ((v.x + 1) / 2) * r.width, r.top + ((1 - v.y) / 2) * r.height];
+  },
   /** Resolves once the last edit's suggestion, geometry included, is drawn. */
   idle: () => settled.then(() => undefined),
   /** Renders `n` frames turning the view about the model; resolves with the mean frame time in ms. */
