@@ -56,7 +56,7 @@ mod true_size;
 pub use error::PipelineError;
 pub use suggest::{Suggestion, suggest};
 
-use crate::hints::{self, Location, Region, TexturePointer};
+use crate::hints::{self, Location, TexturePointer};
 use crate::io::file::{FileLimits, SideFiles};
 use crate::io::threemf::PartsPlacement;
 use crate::io::{Format, ReadError};
@@ -336,10 +336,12 @@ fn each_texture(
             .mesh
             .take()
             .expect("every assigned object was loaded");
-        if object.footprints.textured() && matches!(texture.region, Region::Faces(_)) {
+        if object.footprints.textured() && texture.region.names_file_faces() {
             return Err(PipelineError::Unsupported {
                 at: located.at(i, TexturePointer::Region),
-                message: "a `faces` region is only valid for the first texture on an object".into(),
+                message: "a `faces` region (or a `paint` region on a `faces` base) is only valid \
+                          for the first texture on an object"
+                    .into(),
             });
         }
         let target = &object.target;

@@ -22,6 +22,7 @@ mod suite {
     mod confinement;
     mod convert_external;
     mod edit_browser;
+    mod edit_connections;
     mod edit_page;
     mod edit_paint;
     mod edit_server;

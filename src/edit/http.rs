@@ -102,6 +102,9 @@ pub struct Request {
     pub headers: Vec<(String, String)>,
     /// The body.
     pub body: Body,
+    /// Whether the client keeps the connection open after this request (HTTP/1.1 unless it
+    /// sends `Connection: close`; HTTP/1.0 only with `Connection: keep-alive`).
+    pub keep_alive: bool,
 }
 
 impl Request {
@@ -226,6 +229,7 @@ fn serve_connection(stream: TcpStream, sender: &mpsc::Sender<Exchange>, options:
             Ok(None) | Err(Malformed::Io) => return,
             Err(Malformed::Request { status, message }) => {
                 let _ = write_response(&mut writer, &plain(status, &message), false);
+                close(&mut reader, MALFORMED_DRAIN);
                 return;
             }
         };
@@ -233,7 +237,7 @@ fn serve_connection(stream: TcpStream, sender: &mpsc::Sender<Exchange>, options:
             Body::TooLarge { declared } => Some(declared),
             Body::Read(_) => None,
         };
-        let keep_alive = unread.is_none() && wants_keep_alive(&request);
+        let keep_alive = unread.is_none() && request.keep_alive;
         let (answer, answered) = mpsc::sync_channel(1);
         if sender.send(Exchange { request, answer }).is_err() {
             return;
@@ -242,29 +246,30 @@ fn serve_connection(stream: TcpStream, sender: &mpsc::Sender<Exchange>, options:
             return;
         };
         if write_response(&mut writer, &response, keep_alive).is_err() || !keep_alive {
-            if let Some(declared) = unread {
-                drain(&mut reader, declared);
-            }
-            let _ = writer.shutdown(Shutdown::Both);
+            close(&mut reader, unread.unwrap_or(0));
             return;
         }
     }
 }
 
-/// Reads and discards the unread body of a refused request, up to 16 MiB, so that closing
-/// the connection does not reset it before the client has read the answer.
-fn drain(reader: &mut BufReader<TcpStream>, declared: u64) {
-    let _ = reader.get_ref().shutdown(Shutdown::Write);
-    let _ = std::io::copy(
-        &mut reader.take(declared.min(16 << 20)),
-        &mut std::io::sink(),
-    );
-}
+/// How much of a malformed request's rest is read and discarded before its connection
+/// closes.
+const MALFORMED_DRAIN: u64 = 64 << 10;
 
-/// Whether the client keeps the connection open after this request.
-fn wants_keep_alive(request: &Request) -> bool {
-    let connection = request.header("Connection").unwrap_or_default();
-    !(connection.split(',')).any(|t| t.trim().eq_ignore_ascii_case("close"))
+/// Ends the connection after its last answer: stops writing, then reads and discards up to
+/// `unread` bytes the client may still send (a refused body, the rest of a malformed head;
+/// at most 16 MiB, waiting at most 2 s for each read), so that closing does not reset the
+/// connection before the client has read the answer.
+fn close(reader: &mut BufReader<TcpStream>, unread: u64) {
+    let stream = reader.get_ref();
+    let _ = stream.shutdown(Shutdown::Write);
+    if unread > 0
+        && stream
+            .set_read_timeout(Some(Duration::from_secs(2)))
+            .is_ok()
+    {
+        let _ = std::io::copy(&mut reader.take(unread.min(16 << 20)), &mut std::io::sink());
+    }
 }
 
 /// What is wrong with a request.
@@ -336,6 +341,7 @@ fn read_request(
         target: target.to_owned(),
         headers,
         body: Body::Read(Vec::new()),
+        keep_alive: false,
     };
     if request.header("Transfer-Encoding").is_some() {
         return Err(Malformed::Request {
@@ -360,13 +366,13 @@ fn read_request(
         }
         request.body = Body::Read(bytes);
     }
-    if version == "HTTP/1.0"
-        && !request
-            .header("Connection")
-            .is_some_and(|c| c.eq_ignore_ascii_case("keep-alive"))
-    {
-        request.headers.push(("Connection".into(), "close".into()));
-    }
+    let connection = request.header("Connection").unwrap_or_default();
+    let says = |token: &str| (connection.split(',')).any(|t| t.trim().eq_ignore_ascii_case(token));
+    request.keep_alive = if version == "HTTP/1.0" {
+        says("keep-alive")
+    } else {
+        !says("close")
+    };
     Ok(Some(request))
 }
 

@@ -48,3 +48,16 @@ impl PaintRegion {
         }
     }
 }
+
+impl Region {
+    /// Whether the region names faces by their index in the model file (`faces`, or a
+    /// `paint` region on a `faces` base). Such indices mean something only to the first
+    /// texture on an object: a texture before it changes the object's triangles.
+    pub fn names_file_faces(&self) -> bool {
+        match self {
+            Region::Faces(_) => true,
+            Region::Paint(paint) => (paint.base.as_deref()).is_some_and(Region::names_file_faces),
+            _ => false,
+        }
+    }
+}

@@ -44,7 +44,10 @@ def browser():
         "--window-size=1024,768",
     ]:
         options.add_argument(flag)
-    return webdriver.Chrome(service=Service(executable_path=driver), options=options)
+    session = webdriver.Chrome(service=Service(executable_path=driver), options=options)
+    # A page load that stalls fails the test within a minute instead of hanging it.
+    session.set_page_load_timeout(60)
+    return session
 
 
 def call(driver, expression):

@@ -1,30 +1,68 @@
 //! `tabby edit` in a real browser: headless Chromium (software WebGL, SwiftShader) driven by
-//! Selenium through `tests/browser/edit_grip.py`, on the grip example without its hints.
+//! Selenium through the scripts in `tests/browser/` ([`drive_page`] starts the editor and a
+//! script against it).
 //!
-//! The page places the grip's three demonstrated units through `window.tabby.placeAt`, moves
+//! On the grip example without its hints (`edit_grip.py`), the page places the grip's three demonstrated units through `window.tabby.placeAt`, moves
 //! the third with `window.tabby.moveTo`, saves and applies; the saved sidecar must give `tabby suggest` the unit count the page
 //! showed, and the applied 3MF must pass `tabby check`, lib3mf's strict reader and trimesh.
 //! Screenshots of each step are kept in `target/tmp/edit_browser/`; the edit-to-suggestion
-//! latencies and orbit frame times the page measured are printed (not asserted).
+//! latencies and orbit frame times the page measured are printed (not asserted). On a
+//! cylinder (`edit_paint.py`), the keys turn and scale a unit, the brush paints an exclude
+//! band with real pointer events and the units under it go (in the page, in `tabby suggest`
+//! and in the applied 3MF), and an SVG unit is uploaded and saved; `measure_view.py` times a
+//! 100k-triangle model's load and orbit frames.
 
 use crate::common::editor::EditorProcess;
 use crate::common::{self, root};
 use serde_json::Value;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+
+/// Where the screenshots go.
+fn shots() -> PathBuf {
+    let shots = Path::new(env!("CARGO_TARGET_TMPDIR")).join("edit_browser");
+    std::fs::create_dir_all(&shots).unwrap();
+    shots
+}
+
+/// Starts `tabby edit MODEL` and runs `tests/browser/SCRIPT URL ARGS...` against it (the
+/// page in headless Chromium through Selenium); returns the JSON object the script printed.
+/// `None` (said as a skip) when Chromium, its driver or Selenium is missing.
+fn drive_page(model: &Path, script: &str, args: &[OsString]) -> Option<Value> {
+    common::program("chromium")?;
+    common::program("chromedriver")?;
+    let python = common::python_with(&["selenium"])?;
+    let stderr_file = model.with_extension("edit-stderr.txt");
+    let editor = EditorProcess::start(model, &[], &stderr_file);
+    let run = std::process::Command::new(python)
+        .arg(root().join("tests/browser").join(script))
+        .arg(&editor.url)
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    if run.status.code() == Some(3) {
+        return common::missing(&format!("the browser test's tools ({})", stderr.trim()));
+    }
+    assert!(
+        run.status.success(),
+        "{script}: {stderr}\nthe editor said: {}",
+        std::fs::read_to_string(&stderr_file).unwrap_or_default()
+    );
+    Some(serde_json::from_slice(&run.stdout).unwrap())
+}
+
+/// Arguments from anything printable or a path.
+fn args<const N: usize>(values: [&dyn AsRef<std::ffi::OsStr>; N]) -> Vec<OsString> {
+    values.iter().map(|v| v.as_ref().to_owned()).collect()
+}
 
 #[test]
 fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
-    let (Some(_), Some(_)) = (common::program("chromium"), common::program("chromedriver")) else {
-        return;
-    };
-    let Some(python) = common::python_with(&["selenium"]) else {
-        return;
-    };
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("grip.stl");
     std::fs::copy(root().join("examples/grip/grip.stl"), &model).unwrap();
-    let shots = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("edit_browser");
-    std::fs::create_dir_all(&shots).unwrap();
-    let editor = EditorProcess::start(&model, &[], &dir.path().join("edit-stderr.txt"));
+    let shots = shots();
 
     // The grip's own demonstration (examples/grip/grip.tabby.json): on its outer wall.
     let example: Value = serde_json::from_slice(
@@ -39,21 +77,17 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
     // Then the third unit dragged a little further round the grip (radius 16, see grip.scad).
     let angle: f64 = 0.45;
     let moved_to = [16.0 * angle.cos(), 16.0 * angle.sin(), 19.0];
-    let run = std::process::Command::new(python)
-        .arg(root().join("tests/browser/edit_grip.py"))
-        .arg(&editor.url)
-        .arg(&shots)
-        .arg(Value::from(points.clone()).to_string())
-        .arg(serde_json::json!([2, moved_to]).to_string())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    if run.status.code() == Some(3) {
-        common::missing::<()>(&format!("the browser test's tools ({})", stderr.trim()));
+    let (points_arg, move_arg) = (
+        Value::from(points.clone()).to_string(),
+        serde_json::json!([2, moved_to]).to_string(),
+    );
+    let Some(page) = drive_page(
+        &model,
+        "edit_grip.py",
+        &args([&shots, &points_arg, &move_arg]),
+    ) else {
         return;
-    }
-    assert!(run.status.success(), "{stderr}");
-    let page: Value = serde_json::from_slice(&run.stdout).unwrap();
+    };
     println!(
         "browser: {}; edit-to-suggestion latency per placement (ms, to the drawn plan and to the drawn dropped units): {}; after the move: {}; orbit frame (ms): {}",
         page["renderer"], page["latencies_ms"], page["move_latency_ms"], page["orbit_frame_ms"]
@@ -148,29 +182,13 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
 
 #[test]
 fn the_page_shows_a_100k_triangle_model_and_times_its_frames() {
-    let (Some(_), Some(_)) = (common::program("chromium"), common::program("chromedriver")) else {
-        return;
-    };
-    let Some(python) = common::python_with(&["selenium"]) else {
-        return;
-    };
     let dir = tempfile::tempdir().unwrap();
     let mesh = tabby::mesh::primitives::cylinder(15.0, 40.0, 400, 125);
     let model = dir.path().join("cylinder.stl");
     std::fs::write(&model, tabby::io::stl::write_binary(&mesh, "cylinder")).unwrap();
-    let editor = EditorProcess::start(&model, &[], &dir.path().join("edit-stderr.txt"));
-    let run = std::process::Command::new(python)
-        .arg(root().join("tests/browser/measure_view.py"))
-        .arg(&editor.url)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    if run.status.code() == Some(3) {
-        common::missing::<()>(&format!("the browser test's tools ({})", stderr.trim()));
+    let Some(page) = drive_page(&model, "measure_view.py", &[]) else {
         return;
-    }
-    assert!(run.status.success(), "{stderr}");
-    let page: Value = serde_json::from_slice(&run.stdout).unwrap();
+    };
     assert_eq!(
         page["triangles"].as_u64(),
         Some(mesh.triangles.len() as u64)
@@ -202,19 +220,11 @@ fn from_polyline(p: glam::DVec3, points: &[glam::DVec3]) -> f64 {
 
 #[test]
 fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
-    let (Some(_), Some(_)) = (common::program("chromium"), common::program("chromedriver")) else {
-        return;
-    };
-    let Some(python) = common::python_with(&["selenium"]) else {
-        return;
-    };
     let dir = tempfile::tempdir().unwrap();
     // The grip's facets run its whole height (a stroke would take a whole facet): a cylinder
     // of 1 mm bands instead (96 slices, radius 15, height 40).
     let model = common::write_cylinder(dir.path(), "side", 40);
-    let shots = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("edit_browser");
-    std::fs::create_dir_all(&shots).unwrap();
-    let editor = EditorProcess::start(&model, &[], &dir.path().join("edit-stderr.txt"));
+    let shots = shots();
     let on_side = |degrees: f64, z: f64| {
         let phi = degrees.to_radians();
         [15.0 * phi.cos(), 15.0 * phi.sin(), z]
@@ -234,23 +244,18 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 20 20"><path d="M10 0 L12.9 6 L19.5 6.9 L14.7 11.5 L15.9 18.1 L10 15 L4.1 18.1 L5.3 11.5 L0.5 6.9 L7.1 6 Z"/></svg>"#,
     )
     .unwrap();
-    let run = std::process::Command::new(python)
-        .arg(root().join("tests/browser/edit_paint.py"))
-        .arg(&editor.url)
-        .arg(&shots)
-        .arg(serde_json::json!(units).to_string())
-        .arg(serde_json::json!(band).to_string())
-        .arg(radius.to_string())
-        .arg(&svg)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    if run.status.code() == Some(3) {
-        common::missing::<()>(&format!("the browser test's tools ({})", stderr.trim()));
+    let (units_arg, band_arg, radius_arg) = (
+        serde_json::json!(units).to_string(),
+        serde_json::json!(band).to_string(),
+        radius.to_string(),
+    );
+    let Some(page) = drive_page(
+        &model,
+        "edit_paint.py",
+        &args([&shots, &units_arg, &band_arg, &radius_arg, &svg]),
+    ) else {
         return;
-    }
-    assert!(run.status.success(), "{stderr}");
-    let page: Value = serde_json::from_slice(&run.stdout).unwrap();
+    };
     println!(
         "brush: units {} before the stroke, {} after, {} after undo, {} after redo; from the \
          stroke's release to the drawn plan {} ms, to the drawn dropped units {} ms",

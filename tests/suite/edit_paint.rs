@@ -260,3 +260,66 @@ fn the_schema_documents_the_paint_region() {
         assert!(schema.contains(words), "{words} is not in the schema");
     }
 }
+
+#[test]
+fn faces_as_a_paint_base_are_refused_on_a_second_texture_as_plain_faces_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::write_cylinder(dir.path(), "side", 40);
+    // A first texture on the painted side, then a second on faces given by file index.
+    let mut hints = painted_hints(&[band()]);
+    let mut second = hints["textures"][0].clone();
+    for (k, at) in [
+        on_side(180.0, 10.0),
+        on_side(180.0, 14.5),
+        on_side(197.0, 10.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        second["demonstration"][k]["at"] = json!(at);
+    }
+    let sidecar = tabby::hints::sidecar_path(&model);
+    // The side's faces from 135° to 225° (the cylinder's triangles run slice by slice: its
+    // 80 side faces, then one of each cap), a disc round the second texture's units.
+    let faces: Vec<u32> = (0..96 * 82)
+        .filter(|i| i % 82 < 80 && (36..60).contains(&(i / 82)))
+        .collect();
+    for (region, what) in [
+        (json!({ "faces": faces }), "plain"),
+        (
+            json!({ "paint": { "base": { "faces": faces }, "exclude": [
+                { "points": [on_side(135.0, 30.0)], "radius": 2 }
+            ] } }),
+            "paint on faces",
+        ),
+    ] {
+        second["region"] = region;
+        hints["textures"] = json!([hints["textures"][0].clone(), second.clone()]);
+        std::fs::write(&sidecar, serde_json::to_string_pretty(&hints).unwrap()).unwrap();
+        let out = common::tabby()
+            .args(["apply", "--json"])
+            .arg(&model)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{what}");
+        let stderr: Value = serde_json::from_slice(&out.stderr)
+            .unwrap_or_else(|e| panic!("{what}: {e}: {}", String::from_utf8_lossy(&out.stderr)));
+        let record = &stderr["error"];
+        assert_eq!(record["kind"], "unsupported", "{what}: {record}");
+        assert_eq!(record["pointer"], "/textures/1/region", "{what}: {record}");
+        assert!(
+            (record["message"].as_str().unwrap()).contains("only valid for the first texture"),
+            "{what}: {record}"
+        );
+        assert!(!dir.path().join("side.textured.3mf").exists(), "{what}");
+    }
+    // As the first texture, faces are a paint base like any other.
+    hints["textures"] = json!([second]);
+    std::fs::write(&sidecar, serde_json::to_string_pretty(&hints).unwrap()).unwrap();
+    let (_, report) = apply(dir.path(), &hints);
+    assert_eq!(
+        report["textures"][0]["region"]["method"], "paint on faces",
+        "{}",
+        report["textures"][0]["region"]
+    );
+}
