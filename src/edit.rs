@@ -1,9 +1,9 @@
 //! `tabby edit`: the paper's demonstrate-and-suggest loop in a local web page.
 //!
 //! A small synchronous HTTP server ([`http`]: a thread per connection reads requests, one
-//! consumer answers them) holds one [`Session`] (the model loaded once,
-//! its welded meshes, BVHs and region charts kept between requests) and serves a page that
-//! draws the model and sends edits of the demonstration. The page computes nothing of the
+//! consumer answers them) holds one [`Session`] (the model loaded once, its welded meshes,
+//! BVHs and region charts kept between requests) and serves a page that draws the model and
+//! sends edits of the demonstration. The page computes nothing of the
 //! pipeline: every suggestion comes from [`Session::suggest`], the code of `tabby suggest`,
 //! and "Apply" runs [`crate::pipeline::run`], the code of `tabby apply`.
 //!
@@ -11,10 +11,11 @@
 //! 1. [`Editor::bind`] loads the model, binds the address (127.0.0.1 on a free port by
 //!    default) and draws a random token of 128 bits from the system's random source.
 //! 2. [`Editor::serve`] answers one request at a time (an "Apply" holds the others until it
-//!    is done), while [`http`] reads every connection's requests as they arrive. Every request passes [`guard`] first:
-//!    it must carry the token (the first segment of its path), its `Host` must name
-//!    this server, and an `Origin`, when sent, must be this server's own; else 403. Request
-//!    bodies are read up to [`EditOptions::max_body`] (413 beyond).
+//!    is done), while [`http`] reads every connection's requests as they arrive. Every
+//!    request passes [`guard`] first: it must carry the token (the first segment of its
+//!    path), its `Host` must name this server, and an `Origin`, when sent, must be this
+//!    server's own; else 403. Request bodies are read up to [`EditOptions::max_body`] (413
+//!    beyond).
 //! 3. The routes ([`api`]) read and write only the model's folder and the `--to-folder`
 //!    ([`folders`]): the files they touch are named after the model, never by the request;
 //!    a sidecar that is a link leading out of its folder is refused, and side files (SVG
