@@ -45,7 +45,7 @@ def browser():
     ]:
         options.add_argument(flag)
     session = webdriver.Chrome(service=Service(executable_path=driver), options=options)
-    # A stalled page load fails within a minute (the test harness retries it).
+    # A page load that stalls fails the test within a minute instead of hanging it.
     session.set_page_load_timeout(60)
     return session
 
