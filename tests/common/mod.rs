@@ -88,12 +88,18 @@ pub fn tabby() -> Command {
 /// Runs `tabby apply MODEL -o OUT --quiet` with the model's sidecar, asserts that it succeeds,
 /// and returns the report written beside `out` (`NAME.report.json`).
 pub fn apply_report(model: &Path, out: &Path) -> serde_json::Value {
+    apply_ok(model, out, &["--quiet"])
+}
+
+/// Runs `tabby apply FLAGS MODEL -o OUT`, asserts that it succeeds, and returns the report
+/// written beside `out` (`NAME.report.json`).
+pub fn apply_ok(model: &Path, out: &Path, flags: &[&str]) -> serde_json::Value {
     let run = tabby()
         .arg("apply")
+        .args(flags)
         .arg(model)
         .arg("-o")
         .arg(out)
-        .arg("--quiet")
         .output()
         .expect("run tabby apply");
     assert!(

@@ -6,7 +6,7 @@
 //! and lib3mf read the result back. The hints' `part` names the part to texture; a part that
 //! does not exist or is not a model part is an error that lists the parts.
 
-use super::apply_separate::{report, texture, write_hints};
+use super::apply_separate::{texture, write_hints};
 use crate::common::{self, bambu};
 
 use glam::DVec3;
@@ -85,25 +85,11 @@ fn a_bambu_object_gets_its_texture_as_a_normal_part_printed_by_its_own_extruder(
     let (project, meshes) = grip_project(dir.path(), &[]);
     write_hints(&project, vec![texture("bump", "flat", 12.0)]);
     let output = dir.path().join("textured.3mf");
-    let out = common::tabby()
-        .args([
-            "apply",
-            "--json",
-            "--separate-volume",
-            "--texture-extruder",
-            "2",
-        ])
-        .arg(&project)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let r = common::apply_ok(
+        &project,
+        &output,
+        &["--json", "--separate-volume", "--texture-extruder", "2"],
     );
-    let r = report(&output);
     let v = &r["verification"][0];
     assert_eq!(v["layout"], "bambu_parts");
     let parts = v["parts"].as_array().unwrap();

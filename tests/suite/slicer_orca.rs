@@ -8,7 +8,7 @@
 //! keep their bytes; our reader and lib3mf read it back, and `tabby check` checks the model
 //! parts only.
 
-use super::apply_separate::{report, texture, write_hints};
+use super::apply_separate::{texture, write_hints};
 use crate::common::{self, bambu};
 
 use glam::DVec3;
@@ -151,25 +151,11 @@ fn the_newest_orca_layout_is_textured_as_a_part_and_written_back() {
     t["object"] = Value::from("grip");
     write_hints(&project, vec![t]);
     let output = dir.path().join("desk.textured.3mf");
-    let out = common::tabby()
-        .args([
-            "apply",
-            "--json",
-            "--separate-volume",
-            "--texture-extruder",
-            "2",
-        ])
-        .arg(&project)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let r = common::apply_ok(
+        &project,
+        &output,
+        &["--json", "--separate-volume", "--texture-extruder", "2"],
     );
-    let r = report(&output);
     let v = &r["verification"][0];
     assert_eq!(v["layout"], "bambu_parts");
     let parts = v["parts"].as_array().unwrap();
@@ -254,18 +240,7 @@ fn the_newest_orca_layout_is_textured_in_place() {
     t["object"] = Value::from("grip");
     write_hints(&project, vec![t]);
     let output = dir.path().join("out.3mf");
-    let out = common::tabby()
-        .args(["apply", "--json"])
-        .arg(&project)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::apply_ok(&project, &output, &["--json"]);
     let package = threemf::read(&std::fs::read(&output).unwrap()).unwrap();
     let before = threemf::read(&std::fs::read(&project).unwrap()).unwrap();
     let (got, was) = (
@@ -296,18 +271,7 @@ fn the_build_item_flags_orca_writes_are_read() {
     t["object"] = Value::from("grip");
     write_hints(&project, vec![t]);
     let output = dir.path().join("out.3mf");
-    let out = common::tabby()
-        .args(["apply", "--json", "--separate-volume"])
-        .arg(&project)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::apply_ok(&project, &output, &["--json", "--separate-volume"]);
     let root = entry_text(&output, "3D/3dmodel.model");
     assert!(
         root.contains(" printable=\"1\" auto_drop=\"0\""),
@@ -353,18 +317,7 @@ fn the_paint_of_faces_the_texture_left_alone_is_kept() {
     t["object"] = Value::from("grip");
     write_hints(&project, vec![t]);
     let output = dir.path().join("out.3mf");
-    let out = common::tabby()
-        .args(["apply", "--json", "--separate-volume"])
-        .arg(&project)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::apply_ok(&project, &output, &["--json", "--separate-volume"]);
     let file = bambu::object_file(bambu::Writer::Orca, "grip", 1);
     let was = triangles_of(&entry_text(&project, &file), "<object id=\"1\"", paint);
     let now = triangles_of(&entry_text(&output, &file), "<object id=\"1\"", paint);
