@@ -111,6 +111,39 @@ pub fn apply_ok(model: &Path, out: &Path, flags: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&report).expect("the report is JSON")
 }
 
+/// Asserts that `tabby check FILE` passes and that the file is valid for every other checker
+/// ([`assert_valid_3mf`]).
+pub fn assert_checked(file: &Path) {
+    let check = tabby()
+        .arg("check")
+        .arg(file)
+        .output()
+        .expect("run tabby check");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    assert_valid_3mf(std::slice::from_ref(&file.to_path_buf()));
+}
+
+/// Runs `tabby suggest --json MODEL` (with `--hints HINTS` when given), asserts that it
+/// succeeds, and returns its report.
+pub fn suggest_json(model: &Path, hints: Option<&Path>) -> serde_json::Value {
+    let mut command = tabby();
+    command.args(["suggest", "--json"]);
+    if let Some(hints) = hints {
+        command.arg("--hints").arg(hints);
+    }
+    let out = command.arg(model).output().expect("run tabby suggest");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("the report is JSON")
+}
+
 /// What lib3mf's strict reader says of one file.
 #[derive(Debug)]
 pub struct Lib3mfVerdict {

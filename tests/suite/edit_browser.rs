@@ -108,17 +108,7 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
     assert_eq!(placed, expected);
 
     // `tabby suggest` on the saved sidecar: the unit count the page showed.
-    let out = common::tabby()
-        .args(["suggest", "--json"])
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let suggested = common::suggest_json(&model, None);
     let units = suggested["textures"][0]["pattern"]["units"]
         .as_u64()
         .unwrap();
@@ -158,17 +148,7 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
     assert_eq!(page["applied"]["ok"], true);
     assert_eq!(page["applied"]["units"].as_u64(), Some(units));
     let textured = model.with_extension("textured.3mf");
-    let check = common::tabby()
-        .arg("check")
-        .arg(&textured)
-        .output()
-        .unwrap();
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stdout)
-    );
-    common::assert_valid_3mf(std::slice::from_ref(&textured));
+    common::assert_checked(&textured);
     for shot in [
         "edit-0-loaded.png",
         "edit-3-placed.png",
@@ -310,18 +290,7 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
     assert_eq!(page["units_after_undo"].as_u64(), Some(before));
     assert_eq!(page["region_after_undo"], "auto");
     assert_eq!(page["units_after_redo"].as_u64(), Some(after));
-    let out = common::tabby()
-        .args(["suggest", "--json", "--hints"])
-        .arg(&painted_path)
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let suggested = common::suggest_json(&model, Some(&painted_path));
     assert_eq!(
         suggested["textures"][0]["pattern"]["units"].as_u64(),
         Some(after)
@@ -340,17 +309,7 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         let d = from_polyline(*p, &stroke);
         assert!(d > radius, "a bump's vertex at {p} is {d} from the stroke");
     }
-    let check = common::tabby()
-        .arg("check")
-        .arg(&textured)
-        .output()
-        .unwrap();
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stdout)
-    );
-    common::assert_valid_3mf(std::slice::from_ref(&textured));
+    common::assert_checked(&textured);
 
     // The uploaded star: saved beside the sidecar as side.unit.svg, and what `tabby suggest`
     // makes of the saved hints is what the page showed.
@@ -372,17 +331,7 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         std::fs::read(model.with_file_name("side.unit.svg")).unwrap(),
         std::fs::read(&svg).unwrap()
     );
-    let out = common::tabby()
-        .args(["suggest", "--json"])
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let suggested = common::suggest_json(&model, None);
     assert_eq!(
         suggested["textures"][0]["pattern"]["units"],
         page["svg_state"]["units"]

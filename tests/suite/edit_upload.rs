@@ -79,17 +79,7 @@ fn an_uploaded_svg_waits_aside_until_save_writes_it_beside_the_sidecar() {
         r.json()["report"]["textures"][0]["pattern"]["units"].as_u64(),
         Some(units)
     );
-    let out = common::tabby()
-        .args(["suggest", "--json"])
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let suggested: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let suggested = common::suggest_json(&model, None);
     assert_eq!(
         suggested["textures"][0]["pattern"]["units"].as_u64(),
         Some(units)
