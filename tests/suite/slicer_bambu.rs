@@ -59,13 +59,14 @@ fn grip_project(dir: &Path, extra: &[bambu::Part]) -> (PathBuf, Vec<Mesh>) {
     (path, meshes)
 }
 
-fn entry_text(file: &Path, name: &str) -> String {
+/// The text of the package entry `name` of the 3MF `file`.
+pub(crate) fn entry_text(file: &Path, name: &str) -> String {
     let package = threemf::read(&std::fs::read(file).unwrap()).unwrap();
     String::from_utf8(package.entry(name).unwrap().to_vec()).unwrap()
 }
 
 /// The text of the element that starts with `start` in `text`, through `end`.
-fn element<'a>(text: &'a str, start: &str, end: &str) -> &'a str {
+pub(crate) fn element<'a>(text: &'a str, start: &str, end: &str) -> &'a str {
     let i = text
         .find(start)
         .unwrap_or_else(|| panic!("no {start} in {text}"));

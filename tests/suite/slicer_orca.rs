@@ -9,6 +9,7 @@
 //! parts only.
 
 use super::apply_separate::{texture, write_hints};
+use super::slicer_bambu::{element, entry_text};
 use crate::common::{self, bambu};
 
 use glam::DVec3;
@@ -23,19 +24,6 @@ const CONFIG: &str = "Metadata/model_settings.config";
 /// The grip's id (after its three parts) and the cap's (after its one part, id 5).
 const GRIP: u32 = 4;
 const CAP: u32 = 6;
-
-fn entry_text(file: &Path, name: &str) -> String {
-    let package = threemf::read(&std::fs::read(file).unwrap()).unwrap();
-    String::from_utf8(package.entry(name).unwrap().to_vec()).unwrap()
-}
-
-fn element<'a>(text: &'a str, start: &str, end: &str) -> &'a str {
-    let i = text
-        .find(start)
-        .unwrap_or_else(|| panic!("no {start} in {text}"));
-    let j = text[i..].find(end).unwrap() + i + end.len();
-    &text[i..j]
-}
 
 /// The two-object project in `dir/desk.3mf`, and the meshes of the tube, the modifier, the
 /// negative volume and the cap.

@@ -10,7 +10,7 @@ use crate::common;
 use glam::{DVec2, DVec3};
 use serde_json::json;
 use std::f64::consts::TAU;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tabby::mesh::{Mesh, primitives};
 use tabby::shape::heightmaps;
@@ -51,6 +51,27 @@ fn side_chart(mesh: &Mesh) -> (Vec<u32>, Vec<[DVec2; 3]>) {
         uvs.push(uv);
     }
     (faces, uvs)
+}
+
+/// A cylinder in `dir` (`cyl.stl`) and the hints of a fill of its side by the image `file`,
+/// 9 mm wide, raised by `depth`.
+fn cylinder_fill(dir: &Path, file: &str, depth: f64) -> (PathBuf, serde_json::Value) {
+    let model = common::write_cylinder(dir, "cyl", 4);
+    let r = common::CYLINDER_RADIUS;
+    let hints = json!({
+        "version": 1,
+        "textures": [{
+            "element": {
+                "shape": { "image": { "file": file, "width": 9 } },
+                "kind": "bump",
+                "depth": depth
+            },
+            "demonstration": [{ "at": [r, 0.0, 20.0] }],
+            "pattern": "fill",
+            "region": { "smooth": { "max_angle": 20 } }
+        }]
+    });
+    (model, hints)
 }
 
 #[test]
@@ -138,21 +159,7 @@ fn a_fill_on_a_cylinder_is_a_valid_solid_for_every_checker() {
         heightmaps::dots(64, 2).encode(),
     )
     .expect("png");
-    let model = common::write_cylinder(dir.path(), "cyl", 4);
-    let r = common::CYLINDER_RADIUS;
-    let hints = json!({
-        "version": 1,
-        "textures": [{
-            "element": {
-                "shape": { "image": { "file": "dots.png", "width": 9 } },
-                "kind": "bump",
-                "depth": 0.5
-            },
-            "demonstration": [{ "at": [r, 0.0, 20.0] }],
-            "pattern": "fill",
-            "region": { "smooth": { "max_angle": 20 } }
-        }]
-    });
+    let (model, hints) = cylinder_fill(dir.path(), "dots.png", 0.5);
     std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
     let out = dir.path().join("cyl.3mf");
     let report = common::apply_report(&model, &out);
@@ -350,21 +357,7 @@ fn height_shaded_share(image: &heightmaps::GrayImage) -> f64 {
     use tabby::pipeline::suggest::{MODEL_COLOR, REGION_COLOR};
     let dir = tempfile::tempdir().expect("temp dir");
     std::fs::write(dir.path().join("tile.png"), image.encode()).expect("png");
-    let model = common::write_cylinder(dir.path(), "cyl", 4);
-    let r = common::CYLINDER_RADIUS;
-    let hints = json!({
-        "version": 1,
-        "textures": [{
-            "element": {
-                "shape": { "image": { "file": "tile.png", "width": 9 } },
-                "kind": "bump",
-                "depth": 0.8
-            },
-            "demonstration": [{ "at": [r, 0.0, 20.0] }],
-            "pattern": "fill",
-            "region": { "smooth": { "max_angle": 20 } }
-        }]
-    });
+    let (model, hints) = cylinder_fill(dir.path(), "tile.png", 0.8);
     let hints_path = dir.path().join("cyl.tabby.json");
     std::fs::write(&hints_path, hints.to_string()).expect("hints");
     let suggestion = tabby::pipeline::suggest(
