@@ -8,6 +8,7 @@
 //! the weights clamped; a point in no triangle's cell is not located. Building is O(t) for t
 //! chart triangles, about two per cell; a query is O(1) expected.
 
+use crate::cells::Grid;
 use crate::mesh::bvh::{Bvh, ClosestPoint};
 use crate::mesh::{Mesh, Vec3};
 use crate::param::Chart;
@@ -20,12 +21,7 @@ const OUTSIDE: f64 = 0.05;
 
 /// UV triangles bucketed into a uniform grid over their box, at most 1024 cells a side.
 pub struct TriangleGrid {
-    lo: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    grid: Grid,
 }
 
 impl TriangleGrid {
@@ -37,69 +33,31 @@ impl TriangleGrid {
         let hi = corners.fold(DVec2::NEG_INFINITY, |a, &b| a.max(b));
         let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
         let n = triangles.len().max(1) as f64;
-        let cell = ((size.x * size.y / n).sqrt() * spread)
-            .max(size.max_element() / MAX_CELLS as f64)
-            .max(f64::MIN_POSITIVE);
-        let side = |s: f64| ((s / cell).ceil() as usize).clamp(1, MAX_CELLS);
-        let (nx, ny) = (side(size.x), side(size.y));
-        let mut grid = TriangleGrid {
-            lo,
-            cell,
-            nx,
-            ny,
-            start: Vec::new(),
-            items: Vec::new(),
-        };
-        let ranges: Vec<Option<[usize; 4]>> = (triangles.iter())
-            .map(|q| {
-                let (x0, y0) = grid.cell_of(q[0].min(q[1]).min(q[2]))?;
-                let (x1, y1) = grid.cell_of(q[0].max(q[1]).max(q[2]))?;
-                Some([x0, x1, y0, y1])
-            })
-            .collect();
-        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
-        grid
-    }
-
-    /// The cell of `p`, clamped into the grid; `None` for a non-finite point.
-    fn cell_of(&self, p: DVec2) -> Option<(usize, usize)> {
-        let c = (p - self.lo) / self.cell;
-        if !c.is_finite() {
-            return None;
+        let cell = (size.x * size.y / n).sqrt() * spread;
+        let boxes =
+            (triangles.iter()).map(|q| (q[0].min(q[1]).min(q[2]), q[0].max(q[1]).max(q[2])));
+        TriangleGrid {
+            grid: Grid::new(lo, hi, cell, MAX_CELLS, boxes),
         }
-        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
-        Some((clamp(c.x, self.nx), clamp(c.y, self.ny)))
     }
 
     /// The triangles whose boxes meet the cell of `p`; none for a point outside the grid.
     pub fn at(&self, p: DVec2) -> &[u32] {
-        let from_lo = p - self.lo;
-        let inside = from_lo.cmpge(DVec2::ZERO).all()
-            && from_lo
-                .cmple(DVec2::new(self.nx as f64, self.ny as f64) * self.cell)
-                .all();
-        match self.cell_of(p).filter(|_| inside) {
-            Some((x, y)) => self.cell_items(y * self.nx + x),
+        match self.grid.cell_within(p) {
+            Some((x, y)) => self.grid.items(x, y),
             None => &[],
         }
     }
 
     /// The triangles whose boxes share a cell with the box `[a, b]`, each once.
     pub fn near_box(&self, a: DVec2, b: DVec2) -> Vec<u32> {
-        let (Some((x0, y0)), Some((x1, y1))) = (self.cell_of(a), self.cell_of(b)) else {
+        let Some(range) = self.grid.range(a, b) else {
             return Vec::new();
         };
-        let mut out: Vec<u32> = (y0..=y1)
-            .flat_map(|y| (x0..=x1).map(move |x| y * self.nx + x))
-            .flat_map(|c| self.cell_items(c).iter().copied())
-            .collect();
+        let mut out: Vec<u32> = self.grid.items_in(range).collect();
         out.sort_unstable();
         out.dedup();
         out
-    }
-
-    fn cell_items(&self, c: usize) -> &[u32] {
-        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
     }
 }
 

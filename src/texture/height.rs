@@ -62,6 +62,7 @@ use super::imprint::{
 use super::relief::nearest::Nearest;
 use super::relief::{Relief, ReliefError, ReliefShape, check_intersections};
 use super::union::union_shapes;
+use crate::cells::Grid;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
@@ -234,12 +235,8 @@ pub struct HeightField<'a> {
     /// number (`rotate` by it maps UV offsets into the image's frame).
     units: Vec<(DVec2, DVec2)>,
     period: Option<DVec2>,
-    lo: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    /// The units, each in the cells its reach meets.
+    grid: Grid,
     /// Half the image's diagonal, the most a unit reaches from its centre at scale 1.
     reach: f64,
     /// The smallest placed pixel side, in UV.
@@ -287,36 +284,15 @@ impl<'a> HeightField<'a> {
             .copied()
             .fold(0.0, f64::max)
             .max(f64::MIN_POSITIVE);
-        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
-        let cell = largest.max(size.max_element() / 1024.0);
-        let nx = ((size.x / cell).ceil() as usize).clamp(1, 1024);
-        let ny = ((size.y / cell).ceil() as usize).clamp(1, 1024);
-        let index = |x: f64, n: usize| ((x / cell).floor().max(0.0) as usize).min(n - 1);
-        let ranges: Vec<Option<[usize; 4]>> = list
-            .iter()
-            .zip(&radii)
-            .map(|((c, _), r)| {
-                let (a, b) = (*c - DVec2::splat(*r) - lo, *c + DVec2::splat(*r) - lo);
-                Some([
-                    index(a.x, nx),
-                    index(b.x, nx),
-                    index(a.y, ny),
-                    index(b.y, ny),
-                ])
-            })
-            .collect();
-        let (start, items) = crate::cells::bucket(nx, ny, &ranges);
+        let boxes = (list.iter().zip(&radii))
+            .map(|((c, _), r)| (*c - DVec2::splat(*r), *c + DVec2::splat(*r)));
+        let grid = Grid::new(lo, hi, largest, 1024, boxes);
         HeightField {
             image,
             depth,
             units: list,
             period: units.period.filter(|t| t.is_finite() && t.length() > 0.0),
-            lo,
-            cell,
-            nx,
-            ny,
-            start,
-            items,
+            grid,
             reach,
             pixel,
             pyramid: range::RangePyramid::new(image),
@@ -326,19 +302,13 @@ impl<'a> HeightField<'a> {
     /// The cells of the grid that the UV box `lo..=hi` overlaps, as column and row ranges;
     /// `None` past [`MAX_RANGE_CELLS`] cells.
     fn cells(&self, lo: DVec2, hi: DVec2) -> Option<([usize; 2], [usize; 2])> {
-        let (a, b) = ((lo - self.lo) / self.cell, (hi - self.lo) / self.cell);
-        if !(a.is_finite() && b.is_finite()) {
+        if !(lo.is_finite() && hi.is_finite()) {
             return None;
         }
-        let clamp = |x: f64, n: usize| (x.floor().max(0.0) as usize).min(n - 1);
-        if b.x < 0.0 || b.y < 0.0 || a.x >= self.nx as f64 || a.y >= self.ny as f64 {
+        let Some([x0, x1, y0, y1]) = self.grid.range(lo, hi) else {
             return Some(([1, 0], [1, 0]));
-        }
-        let (x, y) = (
-            [clamp(a.x, self.nx), clamp(b.x, self.nx)],
-            [clamp(a.y, self.ny), clamp(b.y, self.ny)],
-        );
-        ((x[1] - x[0] + 1) * (y[1] - y[0] + 1) <= MAX_RANGE_CELLS).then_some((x, y))
+        };
+        ((x1 - x0 + 1) * (y1 - y0 + 1) <= MAX_RANGE_CELLS).then_some(([x0, x1], [y0, y1]))
     }
 }
 
@@ -354,16 +324,10 @@ impl Field for HeightField<'_> {
     fn height(&self, p: DVec2) -> f64 {
         let mut best = 0.0f64;
         let mut look = |q: DVec2| {
-            let c = (q - self.lo) / self.cell;
-            if !(c.x >= 0.0 && c.y >= 0.0) {
+            let Some((x, y)) = self.grid.cell_within(q) else {
                 return;
-            }
-            let (x, y) = (c.x as usize, c.y as usize);
-            if x >= self.nx || y >= self.ny {
-                return;
-            }
-            let cell = y * self.nx + x;
-            for &u in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
+            };
+            for &u in self.grid.items(x, y) {
                 let (center, inverse) = self.units[u as usize];
                 let local = inverse.rotate(q - center);
                 if local.length() <= self.reach {
@@ -390,9 +354,7 @@ impl Field for HeightField<'_> {
             let (xs, ys) = self.cells(lo, hi)?;
             for y in ys[0]..=ys[1] {
                 for x in xs[0]..=xs[1] {
-                    let cell = y * self.nx + x;
-                    for &u in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
-                    {
+                    for &u in self.grid.items(x, y) {
                         let (center, inverse) = self.units[u as usize];
                         let local = corners.map(|q| inverse.rotate(q - center));
                         let (a, b) = range::pixel_box(self.image, &local);

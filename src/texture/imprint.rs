@@ -278,69 +278,25 @@ pub(crate) struct SegmentSet {
 }
 
 /// A uniform grid of segment ids over a UV box.
-struct Grid {
-    lo: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
+struct Grid(crate::cells::Grid);
 
 impl Grid {
-    fn range(&self, lo: DVec2, hi: DVec2) -> Option<[usize; 4]> {
-        let f = |x: f64, n: usize| ((x / self.cell).floor().max(0.0) as usize).min(n - 1);
-        let a = lo - self.lo;
-        let b = hi - self.lo;
-        if b.x < 0.0 || b.y < 0.0 {
-            return None;
-        }
-        let (x0, y0) = (f(a.x, self.nx), f(a.y, self.ny));
-        let (x1, y1) = (f(b.x, self.nx), f(b.y, self.ny));
-        if a.x > self.cell * self.nx as f64 || a.y > self.cell * self.ny as f64 {
-            return None;
-        }
-        Some([x0, x1, y0, y1])
-    }
-
+    /// The segments of `set` over `[lo, hi]`, in about `cells` cells (at most 4096 a side).
     fn new(set: &SegmentSet, lo: DVec2, hi: DVec2, cells: usize) -> Grid {
         let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
-        let cell = ((size.x * size.y / cells.max(1) as f64).sqrt())
-            .max(size.x.max(size.y) / 4096.0)
-            .max(f64::MIN_POSITIVE);
-        let nx = ((size.x / cell).ceil() as usize).clamp(1, 4096);
-        let ny = ((size.y / cell).ceil() as usize).clamp(1, 4096);
-        let mut grid = Grid {
-            lo,
-            cell,
-            nx,
-            ny,
-            start: vec![0; nx * ny + 1],
-            items: Vec::new(),
-        };
-        let boxes: Vec<Option<[usize; 4]>> = set
-            .segments
-            .iter()
-            .map(|&[a, b]| {
-                let (p, q) = (set.points[a as usize], set.points[b as usize]);
-                grid.range(p.min(q), p.max(q))
-            })
-            .collect();
-        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &boxes);
-        grid
+        let cell = (size.x * size.y / cells.max(1) as f64).sqrt();
+        let boxes = set.segments.iter().map(|&[a, b]| {
+            let (p, q) = (set.points[a as usize], set.points[b as usize]);
+            (p.min(q), p.max(q))
+        });
+        Grid(crate::cells::Grid::new(lo, hi, cell, 4096, boxes))
     }
 
+    /// The segments whose boxes share a cell with the box `[lo, hi]`, each once, into `out`.
     fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
         out.clear();
-        if let Some(r) = self.range(lo, hi) {
-            for y in r[2]..=r[3] {
-                for x in r[0]..=r[1] {
-                    let c = y * self.nx + x;
-                    out.extend_from_slice(
-                        &self.items[self.start[c] as usize..self.start[c + 1] as usize],
-                    );
-                }
-            }
+        if let Some(range) = self.0.range(lo, hi) {
+            out.extend(self.0.items_in(range));
         }
         out.sort_unstable();
         out.dedup();

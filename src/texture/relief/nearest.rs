@@ -6,17 +6,13 @@
 //! Building is linear in the segments (times the cells each covers); a query visits the cells
 //! within the distance found, about a constant number for points near a boundary.
 
+use crate::cells::Grid;
 use glam::DVec2;
 
 /// Boundary segments of shapes, bucketed in a grid.
 #[derive(Debug)]
 pub struct Nearest {
-    lo: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    grid: Grid,
     segments: Vec<[DVec2; 2]>,
     shape: Vec<u32>,
 }
@@ -57,62 +53,35 @@ impl Nearest {
             lo = DVec2::ZERO;
             hi = DVec2::ONE;
         }
-        let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
         // About two segment lengths per cell, at most 2048 cells a side.
         let mean = total / segments.len().max(1) as f64;
-        let cell = (2.0 * mean)
-            .max(size.x.max(size.y) / 2048.0)
-            .max(f64::MIN_POSITIVE);
-        let nx = ((size.x / cell).ceil() as usize).clamp(1, 2048);
-        let ny = ((size.y / cell).ceil() as usize).clamp(1, 2048);
-        let mut grid = Nearest {
-            lo,
-            cell,
-            nx,
-            ny,
-            start: vec![0; nx * ny + 1],
-            items: Vec::new(),
+        let boxes = segments.iter().map(|s| (s[0].min(s[1]), s[0].max(s[1])));
+        Nearest {
+            grid: Grid::new(lo, hi, 2.0 * mean, 2048, boxes),
             segments,
             shape,
-        };
-        let ranges: Vec<Option<[usize; 4]>> = grid
-            .segments
-            .iter()
-            .map(|s| {
-                let (a, b) = (grid.cell_of(s[0].min(s[1])), grid.cell_of(s[0].max(s[1])));
-                Some([a.0, b.0, a.1, b.1])
-            })
-            .collect();
-        (grid.start, grid.items) = crate::cells::bucket(nx, ny, &ranges);
-        grid
-    }
-
-    fn cell_of(&self, p: DVec2) -> (usize, usize) {
-        let q = (p - self.lo) / self.cell;
-        let f = |x: f64, n: usize| (x.floor().max(0.0) as usize).min(n - 1);
-        (f(q.x, self.nx), f(q.y, self.ny))
+        }
     }
 
     /// The distance from `p` to the nearest boundary segment and that segment's shape, or
-    /// `None` when there is no segment.
+    /// `None` when there is no segment (or `p` is not finite).
     pub fn nearest(&self, p: DVec2) -> Option<(f64, u32)> {
         if self.segments.is_empty() {
             return None;
         }
-        let (cx, cy) = self.cell_of(p);
+        let (cx, cy) = self.grid.cell_of(p)?;
+        let (nx, ny) = self.grid.sides();
         let mut best: Option<(f64, u32)> = None;
-        let reach = self.nx.max(self.ny);
-        for r in 0..=reach {
-            let (x0, x1) = (cx.saturating_sub(r), (cx + r).min(self.nx - 1));
-            let (y0, y1) = (cy.saturating_sub(r), (cy + r).min(self.ny - 1));
+        for r in 0..=nx.max(ny) {
+            let (x0, x1) = (cx.saturating_sub(r), (cx + r).min(nx - 1));
+            let (y0, y1) = (cy.saturating_sub(r), (cy + r).min(ny - 1));
             for y in y0..=y1 {
                 for x in x0..=x1 {
                     // Only the cells on the ring's rim are new.
                     if x.abs_diff(cx) != r && y.abs_diff(cy) != r {
                         continue;
                     }
-                    let c = y * self.nx + x;
-                    for &s in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                    for &s in self.grid.items(x, y) {
                         let d = segment_distance(p, &self.segments[s as usize]);
                         if best.is_none_or(|(b, _)| d < b) {
                             best = Some((d, self.shape[s as usize]));
@@ -122,7 +91,7 @@ impl Nearest {
             }
             // Every cell of the next ring is at least r cells away from p's cell.
             if let Some((b, _)) = best
-                && b <= r as f64 * self.cell
+                && b <= r as f64 * self.grid.cell()
             {
                 break;
             }
