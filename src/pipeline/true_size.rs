@@ -295,30 +295,28 @@ impl UnitMap {
     /// cut, outside the chart). Both copies cross the faces' sides along the cut at the same
     /// points, so the imprint sees each crossing from both sides, as it does at a seam.
     pub fn carry(&self, poly: &PolygonWithHoles) -> Vec<PolygonWithHoles> {
+        let outer = self.pieces(&poly.outer);
+        let holes: Vec<Vec<Piece>> = poly.holes.iter().map(|h| self.pieces(h)).collect();
         let mut lies_on = vec![false; self.sheets];
         lies_on[0] = true;
-        for ring in std::iter::once(&poly.outer).chain(&poly.holes) {
-            for piece in self.pieces(ring).into_iter().flatten() {
-                if let Some(face) = piece.holder {
-                    lies_on[self.faces[face].sheet] = true;
-                }
+        for piece in outer.iter().chain(holes.iter().flatten()) {
+            if let Some(face) = piece.holder {
+                lies_on[self.faces[face].sheet] = true;
             }
         }
         (0..self.sheets)
             .filter(|&s| lies_on[s])
             .map(|sheet| PolygonWithHoles {
-                outer: self.carry_ring(&poly.outer, sheet),
-                holes: (poly.holes.iter())
-                    .map(|h| self.carry_ring(h, sheet))
-                    .collect(),
+                outer: self.carry_ring(&outer, sheet),
+                holes: holes.iter().map(|h| self.carry_ring(h, sheet)).collect(),
             })
             .collect()
     }
 
-    /// Each edge of a closed ring split where it crosses the laid faces' sides: its pieces'
-    /// starting points and middles, with the laid face that holds each piece (`None` beyond
+    /// A closed ring's edges split where they cross the laid faces' sides, in order: each
+    /// piece's starting point and middle, with the laid face that holds it (`None` beyond
     /// them).
-    fn pieces(&self, ring: &[DVec2]) -> Vec<Vec<Piece>> {
+    fn pieces(&self, ring: &[DVec2]) -> Vec<Piece> {
         let mut out = Vec::with_capacity(ring.len());
         for (i, &a) in ring.iter().enumerate() {
             let b = ring[(i + 1) % ring.len()];
@@ -337,29 +335,26 @@ impl UnitMap {
                     breaks.push(t);
                 }
             }
-            let edge = (breaks.iter().enumerate())
-                .map(|(k, &t)| {
-                    let next = breaks.get(k + 1).copied().unwrap_or(1.0);
-                    let middle = a.lerp(b, 0.5 * (t + next));
-                    let holder = (cuts.iter())
-                        .find(|&&(_, f)| contains(&self.faces[f].flat, middle))
-                        .map(|&(_, f)| f);
-                    Piece {
-                        start: a.lerp(b, t),
-                        middle,
-                        holder,
-                    }
-                })
-                .collect();
-            out.push(edge);
+            out.extend((breaks.iter().enumerate()).map(|(k, &t)| {
+                let next = breaks.get(k + 1).copied().unwrap_or(1.0);
+                let middle = a.lerp(b, 0.5 * (t + next));
+                let holder = (cuts.iter())
+                    .find(|&&(_, f)| contains(&self.faces[f].flat, middle))
+                    .map(|&(_, f)| f);
+                Piece {
+                    start: a.lerp(b, t),
+                    middle,
+                    holder,
+                }
+            }));
         }
         out
     }
 
-    /// A closed ring carried into the chart through the faces of `sheet`, split where it
-    /// crosses the laid faces' sides.
-    fn carry_ring(&self, ring: &[DVec2], sheet: usize) -> Vec<DVec2> {
-        (self.pieces(ring).into_iter().flatten())
+    /// A closed ring, as its [`UnitMap::pieces`], carried into the chart through the faces of
+    /// `sheet`.
+    fn carry_ring(&self, pieces: &[Piece], sheet: usize) -> Vec<DVec2> {
+        (pieces.iter())
             .map(|piece| {
                 let face = (piece.holder)
                     .filter(|&f| self.faces[f].sheet == sheet)

@@ -74,6 +74,21 @@ fn cylinder_fill(dir: &Path, file: &str, depth: f64) -> (PathBuf, serde_json::Va
     (model, hints)
 }
 
+/// Runs `tabby apply` on `model` with `hints` as its sidecar, asserts that it exits with 2 (bad
+/// input), and returns what it wrote on stderr.
+fn refused(model: &Path, hints: &serde_json::Value) -> String {
+    std::fs::write(tabby::hints::sidecar_path(model), hints.to_string()).expect("hints");
+    let run = common::tabby()
+        .arg("apply")
+        .arg(model)
+        .arg("--quiet")
+        .output()
+        .expect("tabby apply");
+    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    stderr
+}
+
 #[test]
 fn a_fill_around_a_cylinder_has_the_same_height_on_both_sides_of_the_seam() {
     let mesh = primitives::cylinder(RADIUS, HEIGHT, 48, 2);
@@ -183,15 +198,7 @@ fn a_fill_of_a_shape_that_is_not_an_image_is_exit_2_naming_the_pattern() {
             "pattern": "fill"
         }]
     });
-    std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
-    let run = common::tabby()
-        .arg("apply")
-        .arg(&model)
-        .arg("--quiet")
-        .output()
-        .expect("tabby apply");
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    let stderr = refused(&model, &hints);
     assert!(
         stderr.contains("/textures/0/pattern") && stderr.contains("\"image\""),
         "{stderr}"
@@ -335,15 +342,7 @@ fn a_fade_on_an_image_that_is_not_a_fill_is_exit_2_naming_it() {
             "demonstration": [{ "at": [common::CYLINDER_RADIUS, 0.0, 20.0] }]
         }]
     });
-    std::fs::write(dir.path().join("cyl.tabby.json"), hints.to_string()).expect("hints");
-    let run = common::tabby()
-        .arg("apply")
-        .arg(&model)
-        .arg("--quiet")
-        .output()
-        .expect("tabby apply");
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    let stderr = refused(&model, &hints);
     assert!(
         stderr.contains("/textures/0/element/shape/image/fade") && stderr.contains("\"fill\""),
         "{stderr}"

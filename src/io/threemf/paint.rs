@@ -134,22 +134,10 @@ pub(crate) fn push_triangles(
     ind: &[u8],
     paint: &Paint,
 ) {
-    let mut ints = itoa::Buffer::new();
-    for &[a, b, c] in &mesh.triangles {
-        out.extend_from_slice(ind);
-        out.extend_from_slice(b"  <triangle v1=\"");
-        out.extend_from_slice(ints.format(a + offset).as_bytes());
-        out.extend_from_slice(b"\" v2=\"");
-        out.extend_from_slice(ints.format(b + offset).as_bytes());
-        out.extend_from_slice(b"\" v3=\"");
-        out.extend_from_slice(ints.format(c + offset).as_bytes());
-        out.push(b'"');
-        let corners = [a, b, c].map(|v| mesh.positions[v as usize]);
-        if let Some(extra) = paint.get(corners) {
-            out.extend_from_slice(extra.as_bytes());
-        }
-        out.extend_from_slice(b"/>\n");
-    }
+    super::writer::mesh::push_triangles_with(out, &mesh.triangles, offset, ind, |f| {
+        let [a, b, c] = mesh.triangles[f];
+        paint.get([a, b, c].map(|v| mesh.positions[v as usize]))
+    });
 }
 
 /// `<mesh>…</mesh>` for `mesh`, indented by `indent`, with the paint of its faces that are
@@ -160,22 +148,7 @@ pub(crate) fn mesh_xml(mesh: &Mesh, indent: &str, paint: &Paint) -> Vec<u8> {
     super::writer::mesh::push_vertices(&mut vertices, &mesh.positions, 1.0, ind);
     let mut triangles = Vec::new();
     push_triangles(&mut triangles, mesh, 0, ind, paint);
-    [
-        b"<mesh>\n",
-        ind,
-        b" <vertices>\n",
-        &vertices,
-        ind,
-        b" </vertices>\n",
-        ind,
-        b" <triangles>\n",
-        &triangles,
-        ind,
-        b" </triangles>\n",
-        ind,
-        b"</mesh>",
-    ]
-    .concat()
+    super::writer::mesh::mesh_element(ind, &vertices, &triangles)
 }
 
 #[cfg(test)]

@@ -363,22 +363,9 @@ pub(crate) fn mesh_text(
         }
         count += used.len() as u32;
     }
-    Ok([
-        b"<mesh>\n",
-        ind,
-        b" <vertices>\n",
-        &vertices,
-        ind,
-        b" </vertices>\n",
-        ind,
-        b" <triangles>\n",
-        &triangles,
-        ind,
-        b" </triangles>\n",
-        ind,
-        b"</mesh>",
-    ]
-    .concat())
+    Ok(super::super::writer::mesh::mesh_element(
+        ind, &vertices, &triangles,
+    ))
 }
 
 #[cfg(test)]

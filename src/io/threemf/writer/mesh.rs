@@ -114,8 +114,20 @@ pub fn push_vertices(out: &mut Vec<u8>, positions: &[crate::mesh::Vec3], scale: 
 /// Appends one `<triangle>` line per triangle, its indices raised by `offset`, each indented
 /// by `ind` and two spaces.
 pub fn push_triangles(out: &mut Vec<u8>, triangles: &[[u32; 3]], offset: u32, ind: &[u8]) {
+    push_triangles_with(out, triangles, offset, ind, |_| None);
+}
+
+/// As [`push_triangles`], with `extra(i)` (attributes, each with its leading space) written
+/// into the element of triangle `i` where it gives some.
+pub fn push_triangles_with<'a>(
+    out: &mut Vec<u8>,
+    triangles: &[[u32; 3]],
+    offset: u32,
+    ind: &[u8],
+    extra: impl Fn(usize) -> Option<&'a str>,
+) {
     let mut ints = itoa::Buffer::new();
-    for &[a, b, c] in triangles {
+    for (i, &[a, b, c]) in triangles.iter().enumerate() {
         out.extend_from_slice(ind);
         out.extend_from_slice(b"  <triangle v1=\"");
         out.extend_from_slice(ints.format(a + offset).as_bytes());
@@ -123,8 +135,33 @@ pub fn push_triangles(out: &mut Vec<u8>, triangles: &[[u32; 3]], offset: u32, in
         out.extend_from_slice(ints.format(b + offset).as_bytes());
         out.extend_from_slice(b"\" v3=\"");
         out.extend_from_slice(ints.format(c + offset).as_bytes());
-        out.extend_from_slice(b"\"/>\n");
+        out.push(b'"');
+        if let Some(extra) = extra(i) {
+            out.extend_from_slice(extra.as_bytes());
+        }
+        out.extend_from_slice(b"/>\n");
     }
+}
+
+/// `<mesh>…</mesh>` around the `<vertex>` lines `vertices` and the `<triangle>` lines
+/// `triangles`, indented by `ind`.
+pub fn mesh_element(ind: &[u8], vertices: &[u8], triangles: &[u8]) -> Vec<u8> {
+    [
+        b"<mesh>\n",
+        ind,
+        b" <vertices>\n",
+        vertices,
+        ind,
+        b" </vertices>\n",
+        ind,
+        b" <triangles>\n",
+        triangles,
+        ind,
+        b" </triangles>\n",
+        ind,
+        b"</mesh>",
+    ]
+    .concat()
 }
 
 /// `<mesh>…</mesh>` for `mesh` as one buffer (see [`write_mesh`]).
