@@ -40,6 +40,7 @@ pub(crate) mod cells;
 pub mod edit;
 pub mod failure;
 pub mod hints;
+pub mod index;
 pub mod io;
 pub mod mesh;
 pub mod param;

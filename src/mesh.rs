@@ -153,6 +153,25 @@ impl Mesh {
         }
     }
 
+    /// The faces `faces` (indices into `triangles`) as a mesh of their own, in that order, with
+    /// the vertices they use in order of first use; and per vertex of that mesh, its vertex
+    /// here. Linear in the faces, plus one table of this mesh's vertex count.
+    pub fn sub_mesh(&self, faces: impl IntoIterator<Item = usize>) -> (Mesh, Vec<u32>) {
+        let mut local: Vec<Option<u32>> = vec![None; self.positions.len()];
+        let mut vertices = Vec::new();
+        let mut sub = Mesh::default();
+        for face in faces {
+            sub.triangles.push(self.triangles[face].map(|v| {
+                *local[v as usize].get_or_insert_with(|| {
+                    vertices.push(v);
+                    sub.positions.push(self.positions[v as usize]);
+                    (vertices.len() - 1) as u32
+                })
+            }));
+        }
+        (sub, vertices)
+    }
+
     /// Appends `other`, keeping its vertices apart from ours.
     pub fn append(&mut self, other: &Mesh) {
         let base = self.positions.len() as u32;

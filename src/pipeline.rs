@@ -57,6 +57,7 @@ pub use error::PipelineError;
 pub use suggest::{Suggestion, suggest};
 
 use crate::hints::{self, Location, TexturePointer};
+use crate::index::OptIndex;
 use crate::io::file::{FileLimits, SideFiles};
 use crate::io::threemf::PartsPlacement;
 use crate::io::{Format, ReadError};
@@ -345,7 +346,7 @@ fn each_texture(
             });
         }
         let target = &object.target;
-        let owner = object.footprints.owner().map(<[u32]>::to_vec);
+        let owner = object.footprints.owner().map(<[OptIndex]>::to_vec);
         let job = TextureJob {
             index: i,
             object: loaded.assignment[i],

@@ -15,6 +15,7 @@
 //!
 //! O(triangles + covered pixels).
 
+use crate::index::OptIndex;
 use crate::mesh::{Mesh, Vec3};
 use flate2::Compression;
 use flate2::write::ZlibEncoder;
@@ -142,7 +143,7 @@ pub fn blend(low: [u8; 3], high: [u8; 3], t: f64) -> [u8; 3] {
 
 /// Per face of `raised` (a relief made on `base`), its mean height over the plane of the face
 /// of `base` it stands on (`origin[f]`), as a fraction of `depth`: `None` for a face with no
-/// such face (`u32::MAX`, or out of range) or a depth that is not positive.
+/// such face (none, or out of range) or a depth that is not positive.
 ///
 /// Vertices of a relief move along blended normals that stay within a few degrees of their
 /// face's on the meshes a texture goes on, so the distance to the plane is the height the map
@@ -150,12 +151,12 @@ pub fn blend(low: [u8; 3], high: [u8; 3], t: f64) -> [u8; 3] {
 pub fn height_fractions(
     raised: &Mesh,
     base: &Mesh,
-    origin: &[u32],
+    origin: &[OptIndex],
     depth: f64,
 ) -> Vec<Option<f64>> {
     (0..raised.triangles.len())
         .map(|f| {
-            let o = *origin.get(f)? as usize;
+            let o = origin.get(f)?.index()?;
             if o >= base.triangles.len() || !(depth.is_finite() && depth > 0.0) {
                 return None;
             }
@@ -239,7 +240,7 @@ mod tests {
                 p.z += 0.25;
             }
         }
-        let origin: Vec<u32> = (0..12).collect();
+        let origin: Vec<OptIndex> = (0..12).map(OptIndex::some).collect();
         let fractions = height_fractions(&raised, &base, &origin, 0.5);
         for (f, t) in raised.triangles.iter().zip(&fractions) {
             let top = f.iter().all(|&v| raised.positions[v as usize].z > 9.0);
@@ -248,7 +249,7 @@ mod tests {
             }
         }
         assert_eq!(
-            height_fractions(&raised, &base, &[u32::MAX; 12], 0.5)[0],
+            height_fractions(&raised, &base, &[OptIndex::NONE; 12], 0.5)[0],
             None
         );
         assert_eq!(blend([0, 0, 0], [200, 100, 50], 0.5), [100, 50, 25]);

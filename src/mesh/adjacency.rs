@@ -43,7 +43,7 @@
 use super::Mesh;
 
 /// The value of [`Adjacency::neighbour`]'s slots that hold no face.
-pub const NO_FACE: u32 = u32::MAX;
+pub const NO_FACE: u32 = crate::index::NONE_RAW;
 
 /// The largest number of triangles an [`Adjacency`] can index: 2²⁹, about 537 million, which
 /// would be more than 6 GB of triangle indices alone.

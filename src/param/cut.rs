@@ -148,7 +148,7 @@ impl Graph {
     fn search(&self, sources: &[u32], target: impl Fn(u32) -> bool) -> Search {
         let n = self.start.len() - 1;
         let mut dist = vec![f64::INFINITY; n];
-        let mut pred = vec![u32::MAX; n];
+        let mut pred = vec![None; n];
         let mut heap = BinaryHeap::new();
         for &s in sources {
             dist[s as usize] = 0.0;
@@ -169,7 +169,7 @@ impl Graph {
                 let dw = d + len;
                 if dw < dist[w as usize] {
                     dist[w as usize] = dw;
-                    pred[w as usize] = v;
+                    pred[w as usize] = Some(v);
                     heap.push(Item(dw, w));
                 }
             }
@@ -184,7 +184,7 @@ impl Graph {
 
 struct Search {
     dist: Vec<f64>,
-    pred: Vec<u32>,
+    pred: Vec<Option<u32>>,
     reached: Option<u32>,
 }
 
@@ -193,8 +193,8 @@ impl Search {
     fn path_to(&self, end: u32) -> Vec<u32> {
         let mut path = vec![end];
         let mut v = end;
-        while self.pred[v as usize] != u32::MAX {
-            v = self.pred[v as usize];
+        while let Some(p) = self.pred[v as usize] {
+            v = p;
             path.push(v);
         }
         path.reverse();
@@ -262,7 +262,7 @@ fn cut_handles(
         .unwrap_or(0);
     let mut tree = vec![false; adjacency.edge_count()];
     let mut dist = vec![f64::INFINITY; faces];
-    let mut parent = vec![u32::MAX; faces];
+    let mut parent: Vec<Option<u32>> = vec![None; faces];
     let mut heap = BinaryHeap::new();
     dist[root] = 0.0;
     heap.push(Item(0.0, root as u32));
@@ -270,8 +270,8 @@ fn cut_handles(
         if d > dist[f as usize] {
             continue;
         }
-        if parent[f as usize] != u32::MAX {
-            tree[parent[f as usize] as usize] = true;
+        if let Some(edge) = parent[f as usize] {
+            tree[edge as usize] = true;
         }
         for k in 0..3 {
             let Some(g) = adjacency.neighbour(f, k) else {
@@ -280,7 +280,7 @@ fn cut_handles(
             let nd = d + centroid(f as usize).distance(centroid(g as usize));
             if nd < dist[g as usize] {
                 dist[g as usize] = nd;
-                parent[g as usize] = adjacency.face_edges(f)[k];
+                parent[g as usize] = Some(adjacency.face_edges(f)[k]);
                 heap.push(Item(nd, g));
             }
         }

@@ -8,6 +8,7 @@
 //! factored once with faer's sparse Cholesky and solved for any targets.
 
 use super::ChartError;
+use crate::index::OptIndex;
 use faer::prelude::*;
 use faer::sparse::linalg::solvers::Llt;
 use faer::sparse::{SparseColMat, Triplet};
@@ -52,8 +53,6 @@ impl Term {
     }
 }
 
-const FIXED: u32 = u32::MAX;
-
 /// Makes faer (which only this module calls) factor and solve on the calling thread. Its
 /// default, rayon-parallel triangular solves for two right-hand sides spend most of their time
 /// waking and parking threads: one ARAP iteration on a 100k-face chart took 143 ms with them
@@ -66,7 +65,8 @@ fn sequential_solves() {
 
 /// A factored least-squares problem.
 pub struct System {
-    row: Vec<u32>,
+    /// Per variable, its row among the free ones; none for a fixed variable.
+    row: Vec<OptIndex>,
     rows: usize,
     llt: Llt<usize, f64>,
 }
@@ -80,25 +80,29 @@ impl System {
         terms: &[Term],
         stage: &'static str,
     ) -> Result<System, ChartError> {
-        let mut row = vec![FIXED; vars];
-        let mut rows = 0usize;
-        for v in 0..vars {
-            if !fixed[v] {
-                row[v] = rows as u32;
+        let mut rows = 0u32;
+        let row: Vec<OptIndex> = fixed[..vars]
+            .iter()
+            .map(|&fixed| {
+                if fixed {
+                    return OptIndex::NONE;
+                }
                 rows += 1;
-            }
-        }
+                OptIndex::some(rows - 1)
+            })
+            .collect();
+        let rows = rows as usize;
         let mut triplets = Vec::with_capacity(terms.len() * 6);
         for t in terms {
             for (p, a) in t.entries() {
-                let rp = row[p as usize];
-                if rp == FIXED {
+                let Some(rp) = row[p as usize].index() else {
                     continue;
-                }
+                };
                 for (q, b) in t.entries() {
-                    let rq = row[q as usize];
-                    if rq != FIXED && rq <= rp {
-                        triplets.push(Triplet::new(rp as usize, rq as usize, t.w * a * b));
+                    if let Some(rq) = row[q as usize].index()
+                        && rq <= rp
+                    {
+                        triplets.push(Triplet::new(rp, rq, t.w * a * b));
                     }
                 }
             }
@@ -120,16 +124,15 @@ impl System {
         for (t, c) in terms.iter().zip(targets) {
             let mut c = *c;
             for (v, a) in t.entries() {
-                if self.row[v as usize] == FIXED {
+                if self.row[v as usize].is_none() {
                     c[0] -= a * values[v as usize][0];
                     c[1] -= a * values[v as usize][1];
                 }
             }
             for (v, a) in t.entries() {
-                let r = self.row[v as usize];
-                if r != FIXED {
-                    b[(r as usize, 0)] += t.w * a * c[0];
-                    b[(r as usize, 1)] += t.w * a * c[1];
+                if let Some(r) = self.row[v as usize].index() {
+                    b[(r, 0)] += t.w * a * c[0];
+                    b[(r, 1)] += t.w * a * c[1];
                 }
             }
         }
@@ -147,9 +150,9 @@ impl System {
         let mut x = self.rhs(terms, targets, values);
         self.llt.solve_in_place(x.as_mut());
         (0..self.row.len())
-            .map(|v| match self.row[v] {
-                FIXED => values[v],
-                r => [x[(r as usize, 0)], x[(r as usize, 1)]],
+            .map(|v| match self.row[v].index() {
+                None => values[v],
+                Some(r) => [x[(r, 0)], x[(r, 1)]],
             })
             .collect()
     }
@@ -162,16 +165,15 @@ impl System {
         for t in terms {
             let mut free = [0.0; 2];
             for (v, a) in t.entries() {
-                if self.row[v as usize] != FIXED {
+                if self.row[v as usize].is_some() {
                     free[0] += a * solution[v as usize][0];
                     free[1] += a * solution[v as usize][1];
                 }
             }
             for (v, a) in t.entries() {
-                let r = self.row[v as usize];
-                if r != FIXED {
-                    ax[(r as usize, 0)] += t.w * a * free[0];
-                    ax[(r as usize, 1)] += t.w * a * free[1];
+                if let Some(r) = self.row[v as usize].index() {
+                    ax[(r, 0)] += t.w * a * free[0];
+                    ax[(r, 1)] += t.w * a * free[1];
                 }
             }
         }

@@ -79,16 +79,16 @@ pub fn corner_classes(
             }
         }
     }
-    let mut class = vec![u32::MAX; corners];
+    let mut of_root: Vec<Option<u32>> = vec![None; corners];
     let mut count = 0u32;
-    for c in 0..corners as u32 {
-        let root = sets.find(c);
-        if class[root as usize] == u32::MAX {
-            class[root as usize] = count;
-            count += 1;
-        }
-        class[c as usize] = class[root as usize];
-    }
+    let class = (0..corners as u32)
+        .map(|c| {
+            *of_root[sets.find(c) as usize].get_or_insert_with(|| {
+                count += 1;
+                count - 1
+            })
+        })
+        .collect();
     (class, count as usize)
 }
 
@@ -102,7 +102,7 @@ pub fn boundary_loops(
     classes: usize,
     cut: impl Fn(u32) -> bool,
 ) -> Option<Vec<Vec<u32>>> {
-    let mut next = vec![u32::MAX; classes];
+    let mut next: Vec<Option<u32>> = vec![None; classes];
     let mut open = 0usize;
     for e in 0..adjacency.edge_count() as u32 {
         if adjacency.edge_valence(e) != 1 && !cut(e) {
@@ -112,10 +112,9 @@ pub fn boundary_loops(
             let (f, k) = (s.face() as usize, s.side());
             let from = class[3 * f + k];
             let to = class[3 * f + (k + 1) % 3];
-            if next[from as usize] != u32::MAX {
+            if next[from as usize].replace(to).is_some() {
                 return None;
             }
-            next[from as usize] = to;
             open += 1;
         }
     }
@@ -123,7 +122,7 @@ pub fn boundary_loops(
     let mut loops = Vec::new();
     let mut walked = 0usize;
     for start in 0..classes as u32 {
-        if next[start as usize] == u32::MAX || seen[start as usize] {
+        if next[start as usize].is_none() || seen[start as usize] {
             continue;
         }
         let mut ring = Vec::new();
@@ -131,10 +130,7 @@ pub fn boundary_loops(
         while !seen[c as usize] {
             seen[c as usize] = true;
             ring.push(c);
-            c = next[c as usize];
-            if c == u32::MAX {
-                return None;
-            }
+            c = next[c as usize]?;
         }
         if c != start {
             return None;
@@ -232,25 +228,8 @@ fn check_faces(mesh: &Mesh, region: &[u32]) -> Result<(), ChartError> {
 /// The region as a mesh of its own: its vertices (mesh vertices in order of first use) and the
 /// local mesh.
 fn local_mesh(mesh: &Mesh, region: &[u32]) -> (Vec<u32>, Mesh) {
-    let mut local = vec![u32::MAX; mesh.positions.len()];
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::with_capacity(region.len());
-    for &face in region {
-        triangles.push(mesh.triangles[face as usize].map(|v| {
-            let slot = &mut local[v as usize];
-            if *slot == u32::MAX {
-                *slot = vertices.len() as u32;
-                vertices.push(v);
-            }
-            *slot
-        }));
-    }
-    drop(local);
-    let positions = vertices
-        .iter()
-        .map(|&v| mesh.positions[v as usize])
-        .collect();
-    (vertices, Mesh::new(positions, triangles))
+    let (local, vertices) = mesh.sub_mesh(region.iter().map(|&f| f as usize));
+    (vertices, local)
 }
 
 /// Checks that every edge of the local mesh has at most two faces, consistently wound.
@@ -356,23 +335,23 @@ impl Region {
 /// Breadth-first search across manifold edges from the first face.
 fn check_connected(adjacency: &Adjacency, region: &[u32]) -> Result<(), ChartError> {
     let n = adjacency.face_count();
-    let mut component = vec![u32::MAX; n];
+    let mut component: Vec<Option<u32>> = vec![None; n];
     let mut components = 0u32;
     let mut stray = None;
     let mut queue = Vec::new();
     for start in 0..n {
-        if component[start] != u32::MAX {
+        if component[start].is_some() {
             continue;
         }
         if components == 1 && stray.is_none() {
             stray = Some(start);
         }
-        component[start] = components;
+        component[start] = Some(components);
         queue.push(start as u32);
         while let Some(f) = queue.pop() {
             for g in adjacency.neighbours(f) {
-                if g != crate::mesh::adjacency::NO_FACE && component[g as usize] == u32::MAX {
-                    component[g as usize] = components;
+                if g != crate::mesh::adjacency::NO_FACE && component[g as usize].is_none() {
+                    component[g as usize] = Some(components);
                     queue.push(g);
                 }
             }

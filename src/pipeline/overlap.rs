@@ -11,23 +11,21 @@
 use super::PipelineError;
 use super::stage::TextureJob;
 use crate::hints::TexturePointer;
-
-/// No texture.
-pub const NONE: u32 = u32::MAX;
+use crate::index::OptIndex;
 
 /// One object's: per face of its current mesh, the texture it belongs to.
 #[derive(Clone, Debug, Default)]
 pub struct Footprints {
     /// `None` before the first texture on the object, or after a hole.
-    owner: Option<Vec<u32>>,
+    owner: Option<Vec<OptIndex>>,
     /// Whether a texture has been applied to the object.
     textured: bool,
 }
 
 /// Where the faces of a texture's output mesh come from.
 pub struct FaceOrigin {
-    /// Per face: the face of the mesh before it is part of, or `u32::MAX` for a new face.
-    pub origin: Vec<u32>,
+    /// Per face: the face of the mesh before it is part of, or none for a new face.
+    pub origin: Vec<OptIndex>,
     /// Per face: whether it is the texture's own.
     pub mine: Vec<bool>,
 }
@@ -38,9 +36,9 @@ impl Footprints {
         self.textured
     }
 
-    /// Per face of the object's current mesh, the texture it belongs to (`u32::MAX` for none),
-    /// or `None` when nothing is attributed.
-    pub fn owner(&self) -> Option<&[u32]> {
+    /// Per face of the object's current mesh, the texture it belongs to (if any), or `None`
+    /// when nothing is attributed.
+    pub fn owner(&self) -> Option<&[OptIndex]> {
         self.owner.as_deref()
     }
 
@@ -63,15 +61,15 @@ impl Footprints {
             // After a hole nothing is attributed any more.
             return Ok(());
         }
-        let earlier = |o: u32| match (&before, o) {
-            (Some(list), o) if o != NONE => list[o as usize],
-            _ => NONE,
+        let earlier = |o: OptIndex| match (&before, o.index()) {
+            (Some(list), Some(o)) => list[o],
+            _ => OptIndex::NONE,
         };
         let mut owner = Vec::with_capacity(faces.origin.len());
         for (&o, &mine) in faces.origin.iter().zip(&faces.mine) {
             let old = earlier(o);
             if mine {
-                if old != NONE {
+                if let Some(old) = old.get() {
                     return Err(PipelineError::Overlap {
                         at: job.located.at(job.index, TexturePointer::Demonstration),
                         message: format!(
@@ -80,7 +78,7 @@ impl Footprints {
                         ),
                     });
                 }
-                owner.push(job.index as u32);
+                owner.push(OptIndex::some(job.index as u32));
             } else {
                 owner.push(old);
             }

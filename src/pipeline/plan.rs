@@ -219,8 +219,10 @@ pub fn project(
                 ),
             });
         }
-        if let Some(&earlier) = job.owner.and_then(|o| o.get(p.face as usize))
-            && earlier != super::overlap::NONE
+        if let Some(earlier) = job
+            .owner
+            .and_then(|o| o.get(p.face as usize))
+            .and_then(|o| o.get())
         {
             return Err(PipelineError::Overlap {
                 at: job.at(TexturePointer::UnitAt(k)),

@@ -8,6 +8,7 @@ use super::report::{TextureReport, Timings};
 use super::surface;
 use super::{HintsText, PipelineError, RunOptions};
 use crate::hints::{self, Location, TexturePointer};
+use crate::index::OptIndex;
 use crate::io::file::SideFiles;
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
@@ -41,7 +42,7 @@ pub struct TextureJob<'a> {
     /// The build items that place the object, for `"space": "build"`.
     pub placements: &'a [glam::DAffine3],
     /// Per face of the mesh, the earlier texture it belongs to ([`super::overlap`]).
-    pub owner: Option<&'a [u32]>,
+    pub owner: Option<&'a [OptIndex]>,
     pub located: &'a HintsText<'a>,
 }
 
@@ -169,7 +170,7 @@ fn raise(
         let base = relief.base.triangles.len();
         let faces = FaceOrigin {
             origin: (0..relief.mesh.triangles.len())
-                .map(|f| relief.base_origin.get(f).copied().unwrap_or(u32::MAX))
+                .map(|f| relief.base_origin.get(f).copied().into())
                 .collect(),
             mine: (0..relief.mesh.triangles.len())
                 .map(|f| f >= base || relief.face_shape[f] != u32::MAX)
@@ -193,7 +194,7 @@ fn raise(
             mesh: parts.texture,
         }),
         faces: Some(FaceOrigin {
-            origin: parts.base_origin,
+            origin: parts.base_origin.into_iter().map(OptIndex::some).collect(),
             mine: parts.footprint,
         }),
     })

@@ -14,6 +14,7 @@ use super::plan::{Plan, plan_texture};
 use super::report::{DroppedUnit, HintsSource, TextureReport, Timings, Tool};
 use super::stage::{Textured, imprint, make};
 use super::{ObjectJob, PipelineError, RunOptions, each_texture, load_all, measure};
+use crate::index::OptIndex;
 use crate::mesh::{Mesh, Vec3};
 use crate::render::{self, Image, View};
 use crate::shape::Placed;
@@ -156,7 +157,11 @@ pub fn suggest(
             let (mesh, faces) = relief.unwrap_or((
                 imprinted.mesh,
                 FaceOrigin {
-                    origin: imprinted.face_origin,
+                    origin: imprinted
+                        .face_origin
+                        .into_iter()
+                        .map(OptIndex::some)
+                        .collect(),
                     mine: imprinted.inside,
                 },
             ));
@@ -260,7 +265,7 @@ fn height_colored(
     let heights = render::height_fractions(raised, mesh, &faces.origin, depth);
     (0..raised.triangles.len())
         .map(|f| {
-            let origin = faces.origin[f] as usize;
+            let origin = faces.origin[f].index().unwrap_or(usize::MAX);
             match heights[f] {
                 Some(t) if faces.mine[f] => render::blend(REGION_COLOR, UNIT_COLOR, t),
                 _ if in_region.get(origin).copied().unwrap_or(false) => REGION_COLOR,

@@ -42,20 +42,18 @@ pub fn solve_fields(
     groups: &[Vec<u32>],
 ) -> Result<Vec<Vec<f64>>, RegionError> {
     let faces = mesh.triangles.len();
-    // Kinds: 0 free, 1 the seed, 2 + k group k, u32::MAX outside the seed's piece.
-    const OUTSIDE: u32 = u32::MAX;
-    let mut kind = vec![OUTSIDE; faces];
+    let mut kind = vec![FaceKind::Outside; faces];
     for &f in piece {
-        kind[f as usize] = 0;
+        kind[f as usize] = FaceKind::Free;
     }
-    kind[seed as usize] = 1;
+    kind[seed as usize] = FaceKind::Seed;
     for (k, group) in groups.iter().enumerate() {
         for &f in group {
-            kind[f as usize] = 2 + k as u32;
+            kind[f as usize] = FaceKind::Group(k);
         }
     }
     let (cluster, clusters) = clusters(adjacency, strength, &kind, faces.div_ceil(CLUSTER_TARGET));
-    let mut cluster_kind = vec![0u32; clusters];
+    let mut cluster_kind = vec![FaceKind::Free; clusters];
     for f in 0..faces {
         cluster_kind[cluster[f] as usize] = kind[f];
     }
@@ -66,7 +64,7 @@ pub fn solve_fields(
         };
         let (f, g) = (a.face() as usize, b.face() as usize);
         let (cf, cg) = (cluster[f], cluster[g]);
-        if cf == cg || kind[f] == OUTSIDE {
+        if cf == cg || kind[f] == FaceKind::Outside {
             continue;
         }
         let length = features.length[e];
@@ -85,7 +83,7 @@ pub fn solve_fields(
         .into_iter()
         .map(|((a, b), w)| Term::edge(a, b, 0, 0, w + 1e-12))
         .collect();
-    let fixed: Vec<bool> = cluster_kind.iter().map(|&k| k != 0).collect();
+    let fixed: Vec<bool> = cluster_kind.iter().map(|&k| k != FaceKind::Free).collect();
     let system =
         System::new(clusters, &fixed, &terms, "region field").map_err(|e| RegionError::Solver {
             reason: e.to_string(),
@@ -93,9 +91,9 @@ pub fn solve_fields(
     let targets = vec![[0.0; 2]; terms.len()];
     let mut out = Vec::with_capacity(groups.len());
     for first in (0..groups.len()).step_by(2) {
-        let value = |k: u32, col: usize| match k {
-            OUTSIDE => 1.0,
-            k if k >= 2 && (k - 2) as usize == first + col => 1.0,
+        let value = |k: FaceKind, col: usize| match k {
+            FaceKind::Outside => 1.0,
+            FaceKind::Group(k) if k == first + col => 1.0,
             _ => 0.0,
         };
         let values: Vec<[f64; 2]> = cluster_kind
@@ -110,6 +108,20 @@ pub fn solve_fields(
     Ok(out)
 }
 
+/// What a face is to the field: fixed at 1 outside the seed's piece and in the group being
+/// solved for, at 0 on the seed and the other groups, free elsewhere.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum FaceKind {
+    /// Outside the seed's piece.
+    Outside,
+    /// In the piece, neither the seed nor a group's.
+    Free,
+    /// The seed face.
+    Seed,
+    /// A face of group `k`.
+    Group(usize),
+}
+
 /// Faces per cluster target: meshes up to this many faces are solved face by face.
 pub const CLUSTER_TARGET: usize = 10_000;
 
@@ -118,18 +130,18 @@ pub const CLUSTER_TARGET: usize = 10_000;
 fn clusters(
     adjacency: &Adjacency,
     strength: &[f64],
-    kind: &[u32],
+    kind: &[FaceKind],
     size: usize,
 ) -> (Vec<u32>, usize) {
     let faces = kind.len();
-    let mut cluster = vec![u32::MAX; faces];
+    let mut cluster: Vec<Option<u32>> = vec![None; faces];
     let mut count = 0u32;
     let mut queue = std::collections::VecDeque::new();
     for start in 0..faces {
-        if cluster[start] != u32::MAX {
+        if cluster[start].is_some() {
             continue;
         }
-        cluster[start] = count;
+        cluster[start] = Some(count);
         queue.clear();
         queue.push_back(start as u32);
         let mut taken = 1;
@@ -143,20 +155,20 @@ fn clusters(
                     break;
                 }
                 if g == crate::mesh::adjacency::NO_FACE
-                    || cluster[g as usize] != u32::MAX
+                    || cluster[g as usize].is_some()
                     || kind[g as usize] != kind[start]
                     || strength[edges[k] as usize] >= 1.0
                 {
                     continue;
                 }
-                cluster[g as usize] = count;
+                cluster[g as usize] = Some(count);
                 taken += 1;
                 queue.push_back(g);
             }
         }
         count += 1;
     }
-    (cluster, count as usize)
+    (cluster.into_iter().flatten().collect(), count as usize)
 }
 
 /// The best isoline of `field`: the level whose cut edges are most crease-like.
@@ -223,8 +235,14 @@ mod tests {
         let (m, a) = welded(&cylinder(10.0, 20.0, 64, 16));
         let f = Features::new(&m, &a);
         let strength: Vec<f64> = f.dihedral.iter().map(|d| d.abs() / 0.5).collect();
-        let kind: Vec<u32> = (0..m.triangles.len() as u32)
-            .map(|t| u32::from(centre(&m, t).x > 0.0))
+        let kind: Vec<FaceKind> = (0..m.triangles.len() as u32)
+            .map(|t| {
+                if centre(&m, t).x > 0.0 {
+                    FaceKind::Seed
+                } else {
+                    FaceKind::Free
+                }
+            })
             .collect();
         let (cluster, count) = clusters(&a, &strength, &kind, 7);
         let mut size = vec![0; count];

@@ -339,23 +339,10 @@ impl Package {
                     |PrusaVolume {
                          name, first, last, ..
                      }| {
-                        let mut index = vec![u32::MAX; mesh.positions.len()];
-                        let mut part = Mesh::default();
-                        for t in &mesh.triangles[first..=last] {
-                            let t = t.map(|v| {
-                                let slot = &mut index[v as usize];
-                                if *slot == u32::MAX {
-                                    *slot = part.positions.len() as u32;
-                                    part.positions.push(mesh.positions[v as usize]);
-                                }
-                                *slot
-                            });
-                            part.triangles.push(t);
-                        }
                         Object {
                             name,
                             id: None,
-                            mesh: part,
+                            mesh: mesh.sub_mesh(first..=last).0,
                         }
                     },
                 )

@@ -105,7 +105,7 @@ pub struct SplitBvh {
 }
 
 /// The value of a node's group when the triangles below it are not all in one group.
-const MIXED: u32 = u32::MAX;
+const MIXED: u32 = crate::index::NONE_RAW;
 
 /// A convex polygon of at most [`MAX_CORNERS`] corners: a triangle clipped by planes.
 #[derive(Clone, Copy)]

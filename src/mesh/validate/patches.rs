@@ -167,8 +167,8 @@ impl Axis {
     }
 }
 
-/// The state of a face while patches grow.
-const FREE: u32 = u32::MAX;
+/// The owner of a face that no patch has taken yet.
+const FREE: u32 = crate::index::NONE_RAW;
 
 /// One grown patch: its seed's axis and its faces in the order they were reached.
 struct Grown {

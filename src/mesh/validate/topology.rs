@@ -148,7 +148,7 @@ pub fn face_components(mesh: &Mesh, adj: &Adjacency) -> (Vec<u32>, usize) {
     }
     // Roots are the lowest face of each set, so numbering roots in face order numbers the
     // components by their first face.
-    let mut label = vec![u32::MAX; mesh.triangles.len()];
+    let mut label = vec![0; mesh.triangles.len()];
     let mut count = 0u32;
     for f in 0..mesh.triangles.len() as u32 {
         let root = sets.find(f);
@@ -167,7 +167,8 @@ pub fn components(mesh: &Mesh, adj: &Adjacency, fans: &[u32]) -> (Vec<u32>, Vec<
     let (label, count) = face_components(mesh, adj);
     let mut out: Vec<Component> = (0..count)
         .map(|_| Component {
-            first_face: u32::MAX,
+            // Lowered to the component's first face below (each component has one).
+            first_face: mesh.triangles.len() as u32,
             faces: 0,
             vertices: 0,
             edges: 0,
