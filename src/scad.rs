@@ -175,16 +175,7 @@ fn record(
         return Ok(());
     }
     if kind == "element" {
-        let mut element = Map::new();
-        element.insert("shape".into(), shape(v.get(1), file)?);
-        element.insert("kind".into(), json!(str_at(v, 2, "the kind")?));
-        element.insert("depth".into(), json!(num_at(v, 3, "the depth")?));
-        element.insert("profile".into(), json!(str_at(v, 4, "the profile")?));
-        element.insert("rotation".into(), json!(num_at(v, 5, "the rotation")?));
-        let mut texture = Map::new();
-        texture.insert("element".into(), Value::Object(element));
-        texture.insert("demonstration".into(), json!([]));
-        textures.push(texture);
+        textures.push(element_record(v, file)?);
         return Ok(());
     }
     let Some(texture) = textures.last_mut() else {
@@ -222,47 +213,20 @@ fn record(
         }
         "pattern" => {
             let name = str_at(v, 1, "the pattern")?;
-            match v.get(2) {
-                None | Some(Scad::Undef) => {
-                    texture.insert("pattern".into(), json!(name));
-                }
+            let count = match v.get(2) {
+                None | Some(Scad::Undef) => None,
                 Some(Scad::List(c)) => {
-                    let count = c
-                        .iter()
-                        .map(|n| match n {
-                            Scad::Num(n) if n.fract() == 0.0 && *n >= 1.0 => Ok(json!(*n as u64)),
-                            _ => Err("a count must be whole numbers ≥ 1".to_owned()),
-                        })
-                        .collect::<Result<Vec<_>, _>>()?;
-                    texture.insert("pattern".into(), json!(name));
-                    texture.insert("count".into(), Value::Array(count));
+                    Some(whole_numbers(c, 1.0, "a count must be whole numbers ≥ 1")?)
                 }
                 Some(_) => return Err("the count must be undef, [n] or [n, m]".into()),
+            };
+            texture.insert("pattern".into(), json!(name));
+            if let Some(count) = count {
+                texture.insert("count".into(), Value::Array(count));
             }
         }
         "region" => {
-            let region = match str_at(v, 1, "the region")? {
-                "within" => json!({ "within": {
-                    "center": point(v.get(2), "the region centre")?,
-                    "radius": num_at(v, 3, "the radius")?,
-                }}),
-                "smooth" => json!({ "smooth": { "max_angle": num_at(v, 2, "max_angle")? } }),
-                "faces" => {
-                    let Some(Scad::List(faces)) = v.get(2) else {
-                        return Err("faces must be a list of face indices".into());
-                    };
-                    let faces = faces
-                        .iter()
-                        .map(|f| match f {
-                            Scad::Num(n) if n.fract() == 0.0 && *n >= 0.0 => Ok(json!(*n as u64)),
-                            _ => Err("a face index must be a whole number ≥ 0".to_owned()),
-                        })
-                        .collect::<Result<Vec<_>, _>>()?;
-                    json!({ "faces": faces })
-                }
-                other => json!(other),
-            };
-            texture.insert("region".into(), region);
+            texture.insert("region".into(), region_record(v)?);
         }
         "edge" => {
             texture.insert("edge".into(), json!(str_at(v, 1, "the edge")?));
@@ -270,6 +234,49 @@ fn record(
         other => return Err(format!("unknown tabby record {other:?}")),
     }
     Ok(())
+}
+
+/// A new texture from an `element` record: its element, and no demonstration yet.
+fn element_record(v: &[Scad], file: &Path) -> Result<Map<String, Value>, String> {
+    let mut element = Map::new();
+    element.insert("shape".into(), shape(v.get(1), file)?);
+    element.insert("kind".into(), json!(str_at(v, 2, "the kind")?));
+    element.insert("depth".into(), json!(num_at(v, 3, "the depth")?));
+    element.insert("profile".into(), json!(str_at(v, 4, "the profile")?));
+    element.insert("rotation".into(), json!(num_at(v, 5, "the rotation")?));
+    let mut texture = Map::new();
+    texture.insert("element".into(), Value::Object(element));
+    texture.insert("demonstration".into(), json!([]));
+    Ok(texture)
+}
+
+/// The hints `region` of a `region` record.
+fn region_record(v: &[Scad]) -> Result<Value, String> {
+    Ok(match str_at(v, 1, "the region")? {
+        "within" => json!({ "within": {
+            "center": point(v.get(2), "the region centre")?,
+            "radius": num_at(v, 3, "the radius")?,
+        }}),
+        "smooth" => json!({ "smooth": { "max_angle": num_at(v, 2, "max_angle")? } }),
+        "faces" => {
+            let Some(Scad::List(faces)) = v.get(2) else {
+                return Err("faces must be a list of face indices".into());
+            };
+            let faces = whole_numbers(faces, 0.0, "a face index must be a whole number ≥ 0")?;
+            json!({ "faces": faces })
+        }
+        other => json!(other),
+    })
+}
+
+/// The numbers of `list` as JSON integers, each whole and at least `min`; else `error`.
+fn whole_numbers(list: &[Scad], min: f64, error: &str) -> Result<Vec<Value>, String> {
+    list.iter()
+        .map(|n| match n {
+            Scad::Num(n) if n.fract() == 0.0 && *n >= min => Ok(json!(*n as u64)),
+            _ => Err(error.to_owned()),
+        })
+        .collect()
 }
 
 /// The hints `shape` of a `tabby_circle(...)`-style list.

@@ -106,39 +106,8 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
     if let Err(e) = args.limits.limit_memory(args.json) {
         return fail(e);
     }
-    if !args.model.exists() {
-        return fail(CliError::bad_input(format!(
-            "{}: no such model file",
-            args.model.display()
-        )));
-    }
-    if output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        != Some("3mf".into())
-    {
-        return fail(CliError::bad_input(format!(
-            "{}: the output must be a .3mf file",
-            output.display()
-        )));
-    }
-    for written in [&output, &report_path] {
-        for input in [&args.model, &hints_path] {
-            if same_path(written, input) {
-                return fail(CliError::bad_input(format!(
-                    "{}: the output would overwrite the input {}",
-                    written.display(),
-                    input.display()
-                )));
-            }
-        }
-    }
-    if args.hints.is_none() && !hints_path.exists() {
-        return fail(CliError::bad_input(format!(
-            "{}: no hints file; write one beside the model (see `tabby schema`) or name it with --hints",
-            hints_path.display()
-        )));
+    if let Err(e) = check_paths(args, &hints_path, &output, &report_path) {
+        return fail(e);
     }
 
     let started = Instant::now();
@@ -178,31 +147,77 @@ pub fn run(args: &ApplyArgs) -> Result<Exit, CliError> {
         outln!("{}", String::from_utf8_lossy(&report));
     }
     if !quiet {
-        for w in &outcome.report.warnings {
-            eprintln!("tabby: warning: {w}");
-        }
-        let units: usize = outcome
-            .report
-            .textures
-            .iter()
-            .map(|t| t.pattern.units)
-            .sum();
-        let triangles: usize = outcome
-            .report
-            .verification
-            .iter()
-            .map(|v| v.triangles)
-            .sum();
-        eprintln!(
-            "tabby: wrote {} ({units} unit{}, {triangles} triangles, {}) and {} in {:.2} s",
-            output.display(),
-            if units == 1 { "" } else { "s" },
-            size(outcome.report.bytes),
-            report_path.display(),
-            started.elapsed().as_secs_f64()
-        );
+        summarise(&outcome.report, &output, &report_path, started);
     }
     Ok(Exit::Ok)
+}
+
+/// Refuses, before any work, a missing model or hints file and outputs that are not a 3MF or
+/// would overwrite an input.
+fn check_paths(
+    args: &ApplyArgs,
+    hints_path: &Path,
+    output: &Path,
+    report_path: &Path,
+) -> Result<(), CliError> {
+    if !args.model.exists() {
+        return Err(CliError::bad_input(format!(
+            "{}: no such model file",
+            args.model.display()
+        )));
+    }
+    if output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        != Some("3mf".into())
+    {
+        return Err(CliError::bad_input(format!(
+            "{}: the output must be a .3mf file",
+            output.display()
+        )));
+    }
+    for written in [output, report_path] {
+        for input in [args.model.as_path(), hints_path] {
+            if same_path(written, input) {
+                return Err(CliError::bad_input(format!(
+                    "{}: the output would overwrite the input {}",
+                    written.display(),
+                    input.display()
+                )));
+            }
+        }
+    }
+    if args.hints.is_none() && !hints_path.exists() {
+        return Err(CliError::bad_input(format!(
+            "{}: no hints file; write one beside the model (see `tabby schema`) or name it with --hints",
+            hints_path.display()
+        )));
+    }
+
+    Ok(())
+}
+
+/// Prints the warnings and one line of what was written, with units, triangles and size.
+fn summarise(
+    report: &pipeline::report::Report,
+    output: &Path,
+    report_path: &Path,
+    started: Instant,
+) {
+    for w in &report.warnings {
+        eprintln!("tabby: warning: {w}");
+    }
+    let units: usize = report.textures.iter().map(|t| t.pattern.units).sum();
+    let triangles: usize = report.verification.iter().map(|v| v.triangles).sum();
+    eprintln!(
+        "tabby: wrote {} ({units} unit{}, {triangles} triangles, {}) and {} in {:.2} s",
+        output.display(),
+        if units == 1 { "" } else { "s" },
+        size(report.bytes),
+        report_path.display(),
+        started.elapsed().as_secs_f64()
+    );
 }
 
 /// A file size as a person reads it: `512 bytes`, `48.3 kB`, `4.7 MB`.

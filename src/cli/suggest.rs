@@ -78,57 +78,7 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         );
     }
     for t in &s.report.textures {
-        let p = &t.pattern;
-        outln!(
-            "texture {}: {} {} unit{} ({:?} pattern) on object {}",
-            t.index,
-            p.units,
-            t.kind,
-            if p.units == 1 { "" } else { "s" },
-            p.pattern,
-            t.object
-        );
-        if let Some(reason) = &p.reason {
-            outln!("  why: {reason}");
-        }
-        if !p.spacing.is_empty() {
-            let axes: Vec<String> = p
-                .steps
-                .iter()
-                .map(|s| format!("[{:.3}, {:.3}]", s[0], s[1]))
-                .collect();
-            outln!(
-                "  axes {} (UV, mm), spacing {:?} mm, {} dropped at the border",
-                axes.join(" and "),
-                p.spacing
-                    .iter()
-                    .map(|s| (s * 1000.0).round() / 1000.0)
-                    .collect::<Vec<_>>(),
-                p.dropped_outside
-            );
-        }
-        if let Some(snap) = &p.snap {
-            outln!(
-                "  snapped by {:.2}% so that a whole number of units goes around",
-                snap.relative_change * 100.0
-            );
-        }
-        outln!(
-            "  region: {} — {} faces, {:.1} area, border {:.1}",
-            t.region.method,
-            t.region.faces,
-            t.region.area,
-            t.region.border_length
-        );
-        let c = &t.chart;
-        outln!(
-            "  chart: {:?}, scale {:.4}, angle error median {:.2}° p95 {:.2}°, area error p95 {:.2}%",
-            c.topology,
-            c.scale,
-            c.angle_error_degrees.median,
-            c.angle_error_degrees.p95,
-            c.area_error.p95 * 100.0
-        );
+        print_texture(t);
     }
     for w in &s.report.warnings {
         outln!("warning: {w}");
@@ -137,4 +87,60 @@ pub fn run(args: &SuggestArgs) -> Result<Exit, CliError> {
         outln!("preview: {}", png.display());
     }
     Ok(Exit::Ok)
+}
+
+/// Prints what a texture would be: its units and pattern, why, its axes and snap, its region
+/// and its chart.
+fn print_texture(t: &pipeline::report::TextureReport) {
+    let p = &t.pattern;
+    outln!(
+        "texture {}: {} {} unit{} ({:?} pattern) on object {}",
+        t.index,
+        p.units,
+        t.kind,
+        if p.units == 1 { "" } else { "s" },
+        p.pattern,
+        t.object
+    );
+    if let Some(reason) = &p.reason {
+        outln!("  why: {reason}");
+    }
+    if !p.spacing.is_empty() {
+        let axes: Vec<String> = p
+            .steps
+            .iter()
+            .map(|s| format!("[{:.3}, {:.3}]", s[0], s[1]))
+            .collect();
+        outln!(
+            "  axes {} (UV, mm), spacing {:?} mm, {} dropped at the border",
+            axes.join(" and "),
+            p.spacing
+                .iter()
+                .map(|s| (s * 1000.0).round() / 1000.0)
+                .collect::<Vec<_>>(),
+            p.dropped_outside
+        );
+    }
+    if let Some(snap) = &p.snap {
+        outln!(
+            "  snapped by {:.2}% so that a whole number of units goes around",
+            snap.relative_change * 100.0
+        );
+    }
+    outln!(
+        "  region: {} — {} faces, {:.1} area, border {:.1}",
+        t.region.method,
+        t.region.faces,
+        t.region.area,
+        t.region.border_length
+    );
+    let c = &t.chart;
+    outln!(
+        "  chart: {:?}, scale {:.4}, angle error median {:.2}° p95 {:.2}°, area error p95 {:.2}%",
+        c.topology,
+        c.scale,
+        c.angle_error_degrees.median,
+        c.angle_error_degrees.p95,
+        c.area_error.p95 * 100.0
+    );
 }

@@ -291,6 +291,72 @@ fn edge_list(pairs: &[[u32; 2]]) -> String {
         .join(", ")
 }
 
+/// The boundary, non-manifold and inconsistently wound edges, in that order.
+fn edge_findings(adj: &Adjacency, limit: usize) -> [Findings<[u32; 2]>; 3] {
+    let edges = adj.edges();
+    let valence = |e: usize| adj.edge_valence(e as u32);
+    let find = |keep: &dyn Fn(usize) -> bool| {
+        Findings::collect(
+            (0..edges.len()).filter(|&e| keep(e)).map(|e| edges[e]),
+            limit,
+        )
+    };
+    [
+        find(&|e| valence(e) == 1),
+        find(&|e| valence(e) > 2),
+        find(&|e| valence(e) == 2 && !adj.is_consistent(e as u32)),
+    ]
+}
+
+/// The self-intersection search of one mesh: what it needs, borrowed.
+struct Search<'a> {
+    mesh: &'a Mesh,
+    adj: &'a Adjacency,
+    degenerate: &'a [bool],
+    changed: Option<&'a [bool]>,
+}
+
+impl Search<'_> {
+    /// Every intersecting pair, sorted: pairs of faces around shared edges and vertices, then
+    /// pairs the split BVH finds (grouped into patches where long slivers were cut into many
+    /// pieces), timing each phase into `times` and counting into `counts`.
+    fn pairs(&self, times: &mut PhaseTimes, counts: &mut search::SearchCounts) -> Vec<[u32; 2]> {
+        let mesh = self.mesh;
+        let clock = Instant::now();
+        let (mut pairs, tested) = search::side_pairs(mesh, self.adj, self.degenerate, self.changed);
+        counts.side_pairs = tested;
+        times.side_pairs = clock.elapsed();
+
+        let clock = Instant::now();
+        let mut tree = SplitBvh::new(mesh, self.degenerate, self.changed, &SplitOptions::DEFAULT);
+        counts.pieces = tree.pieces();
+        times.bvh = clock.elapsed();
+        // Patches pay where long slivers were cut into many pieces each (a fine CAD export);
+        // on well-shaped faces growing them costs more than the pairs they save.
+        if tree.pieces() > PATCH_PIECES_PER_FACE * mesh.triangles.len() {
+            let clock = Instant::now();
+            let found = patches::patches(
+                mesh,
+                self.adj,
+                self.degenerate,
+                &patches::PatchOptions::DEFAULT,
+            );
+            counts.patches = found.count;
+            counts.patch_faces = found.faces;
+            counts.failed_patches = found.failed;
+            tree = tree.with_groups(found.patch);
+            times.patches = clock.elapsed();
+        }
+        let clock = Instant::now();
+        let (more, spatial) = search::spatial_pairs(mesh, &tree);
+        counts.spatial = spatial;
+        pairs.extend(more);
+        pairs.sort_unstable();
+        times.self_intersections = clock.elapsed();
+        pairs
+    }
+}
+
 /// Checks `mesh`; see the [module documentation](self) for what and how.
 pub fn validate(mesh: &Mesh, options: &ValidateOptions) -> ValidationReport {
     validate_marked(mesh, None, options)
@@ -323,26 +389,7 @@ fn validate_marked(
 
     let clock = Instant::now();
     let adj = Adjacency::new(mesh);
-    let edges = adj.edges();
-    let valence = |e: usize| adj.edge_valence(e as u32);
-    let boundary_edges = Findings::collect(
-        (0..edges.len())
-            .filter(|&e| valence(e) == 1)
-            .map(|e| edges[e]),
-        limit,
-    );
-    let non_manifold_edges = Findings::collect(
-        (0..edges.len())
-            .filter(|&e| valence(e) > 2)
-            .map(|e| edges[e]),
-        limit,
-    );
-    let inconsistent_edges = Findings::collect(
-        (0..edges.len())
-            .filter(|&e| valence(e) == 2 && !adj.is_consistent(e as u32))
-            .map(|e| edges[e]),
-        limit,
-    );
+    let [boundary_edges, non_manifold_edges, inconsistent_edges] = edge_findings(&adj, limit);
     times.adjacency = clock.elapsed();
 
     let clock = Instant::now();
@@ -375,37 +422,14 @@ fn validate_marked(
     times.faces = clock.elapsed();
     let edge_count = adj.edge_count();
     let mut counts = search::SearchCounts::default();
-    let side_pairs = options.self_intersections.then(|| {
-        let clock = Instant::now();
-        let (pairs, tested) = search::side_pairs(mesh, &adj, &degenerate, changed);
-        counts.side_pairs = tested;
-        times.side_pairs = clock.elapsed();
-        pairs
-    });
-
-    let self_intersections = side_pairs.map(|mut pairs| {
-        let clock = Instant::now();
-        let mut tree = SplitBvh::new(mesh, &degenerate, changed, &SplitOptions::DEFAULT);
-        counts.pieces = tree.pieces();
-        times.bvh = clock.elapsed();
-        // Patches pay where long slivers were cut into many pieces each (a fine CAD export);
-        // on well-shaped faces growing them costs more than the pairs they save.
-        if tree.pieces() > PATCH_PIECES_PER_FACE * mesh.triangles.len() {
-            let clock = Instant::now();
-            let found = patches::patches(mesh, &adj, &degenerate, &patches::PatchOptions::DEFAULT);
-            counts.patches = found.count;
-            counts.patch_faces = found.faces;
-            counts.failed_patches = found.failed;
-            tree = tree.with_groups(found.patch);
-            times.patches = clock.elapsed();
-        }
-        let clock = Instant::now();
-        let (more, spatial) = search::spatial_pairs(mesh, &tree);
-        counts.spatial = spatial;
-        pairs.extend(more);
-        pairs.sort_unstable();
-        times.self_intersections = clock.elapsed();
-        Findings::collect(pairs, limit)
+    let self_intersections = options.self_intersections.then(|| {
+        let search = Search {
+            mesh,
+            adj: &adj,
+            degenerate: &degenerate,
+            changed,
+        };
+        Findings::collect(search.pairs(&mut times, &mut counts), limit)
     });
     drop(adj);
 

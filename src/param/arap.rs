@@ -272,6 +272,49 @@ fn targets(faces: &Faces, r: &[DMat2], out: &mut Vec<[f64; 2]>) {
     }
 }
 
+/// The global step's terms over `vars` unknowns, which unknowns are pinned (unknown 0, at
+/// first), and their factored system.
+///
+/// Cotangents are negative at obtuse angles; where an edge's two sum below zero (a mesh far
+/// from Delaunay: long slivers beside short edges, as CAD exports have), the Laplacian need
+/// not be positive definite. When the first factorisation fails, every weight is made positive
+/// and one unknown is pinned in every part of the layout that no term ties to the first (parts
+/// that meet at a single vertex): then it is.
+fn factored(
+    faces: &mut Faces,
+    layout: &Layout,
+    vars: usize,
+) -> Result<(Vec<Term>, Vec<bool>, System), ChartError> {
+    let mut terms = terms(faces, layout);
+    let mut fixed = vec![false; vars];
+    fixed[0] = true;
+    if let Ok(system) = System::new(vars, &fixed, &terms, "ARAP") {
+        return Ok((terms, fixed, system));
+    }
+    faces.make_weights_positive();
+    terms = self::terms(faces, layout);
+    for v in loose_parts(&terms, layout.unknowns()) {
+        fixed[v] = true;
+    }
+    let system = System::new(vars, &fixed, &terms, "ARAP")?;
+    Ok((terms, fixed, system))
+}
+
+/// The initial map moved so that unknown 0 is at the origin, with its period and energy.
+fn initial_moved(
+    faces: &Faces,
+    layout: &Layout,
+    init: &InitialMap,
+    origin: DVec2,
+) -> (Vec<DVec2>, DVec2, f64) {
+    let mut u = init.uv.clone();
+    u.iter_mut().for_each(|p| *p -= origin);
+    let p = init.period.unwrap_or(DVec2::ZERO);
+    let r = local_step(faces, layout, &u, p);
+    let e = energy(faces, layout, &u, p, &r);
+    (u, p, e)
+}
+
 /// Runs ARAP from `init` on `layout`.
 pub fn solve(
     region: &Region,
@@ -283,25 +326,7 @@ pub fn solve(
     let mut faces = Faces::new(region);
     let m = layout.unknowns();
     let vars = m + layout.periodic as usize;
-    let mut terms = terms(&faces, layout);
-    let mut fixed = vec![false; vars];
-    fixed[0] = true;
-    let system = match System::new(vars, &fixed, &terms, "ARAP") {
-        Ok(system) => system,
-        Err(_) => {
-            // Cotangents are negative at obtuse angles; where an edge's two sum below zero
-            // (a mesh far from Delaunay: long slivers beside short edges, as CAD exports
-            // have), the Laplacian need not be positive definite. With every weight positive
-            // and one unknown pinned in every part of the layout that no term ties to the
-            // first (parts that meet at a single vertex), it is.
-            faces.make_weights_positive();
-            terms = self::terms(&faces, layout);
-            for v in loose_parts(&terms, m) {
-                fixed[v] = true;
-            }
-            System::new(vars, &fixed, &terms, "ARAP")?
-        }
-    };
+    let (terms, fixed, system) = factored(&mut faces, layout, vars)?;
     let factor_seconds = started.elapsed().as_secs_f64();
 
     let mut uv = init.uv.clone();
@@ -372,11 +397,7 @@ pub fn solve(
         (_, Some((g, p, e))) => (g, p, e, true),
         (_, None) => {
             // Not even the initial map is fold-free: return it as it is, as the least bad.
-            let mut u = init.uv.clone();
-            u.iter_mut().for_each(|p| *p -= origin);
-            let p = init.period.unwrap_or(DVec2::ZERO);
-            let rr = local_step(&faces, layout, &u, p);
-            let e = energy(&faces, layout, &u, p, &rr);
+            let (u, p, e) = initial_moved(&faces, layout, init, origin);
             (u, p, e, true)
         }
     };

@@ -55,32 +55,9 @@ pub fn run(
     options: &WatchOptions,
     control: &Control,
 ) -> Result<Summary, WatchError> {
-    let input = &folders.input;
-    if !input.is_dir() {
-        return Err(WatchError::NotAFolder {
-            path: input.clone(),
-        });
-    }
-    let output = &folders.output;
-    fs::create_dir_all(output).map_err(folder_error(output))?;
-    let same = fs::canonicalize(input).ok() == fs::canonicalize(output).ok();
-    if same {
-        return Err(WatchError::OutputIsInput {
-            path: output.clone(),
-        });
-    }
+    let (input, output) = (&folders.input, &folders.output);
     let state = folders.state();
-    let claims = state.join("claims");
-    for dir in [&claims, &state.join("ledger")] {
-        fs::create_dir_all(dir).map_err(folder_error(dir))?;
-    }
-    fs::read_dir(input).map_err(folder_error(input))?;
-    remove_dead_staging(output, &claims);
-    // Files a killed daemon was writing (ledger entries, error files); `StatusFile::create`
-    // removes its status.
-    for dir in [&state.join("ledger"), output] {
-        crate::io::atomic::remove_abandoned(dir);
-    }
+    let claims = prepare_folders(folders)?;
     let status_file = StatusFile::create(input)?;
     let (tx, rx) = mpsc::channel();
     let _watcher = match options.poll {
@@ -146,6 +123,37 @@ pub fn run(
         "stopped"
     );
     Ok(summary)
+}
+
+/// Checks the folders, makes the output and state folders, and clears what a killed daemon
+/// left there; returns the claims folder.
+fn prepare_folders(folders: &Folders) -> Result<PathBuf, WatchError> {
+    let (input, output) = (&folders.input, &folders.output);
+    if !input.is_dir() {
+        return Err(WatchError::NotAFolder {
+            path: input.clone(),
+        });
+    }
+    fs::create_dir_all(output).map_err(folder_error(output))?;
+    let same = fs::canonicalize(input).ok() == fs::canonicalize(output).ok();
+    if same {
+        return Err(WatchError::OutputIsInput {
+            path: output.clone(),
+        });
+    }
+    let state = folders.state();
+    let claims = state.join("claims");
+    for dir in [&claims, &state.join("ledger")] {
+        fs::create_dir_all(dir).map_err(folder_error(dir))?;
+    }
+    fs::read_dir(input).map_err(folder_error(input))?;
+    remove_dead_staging(output, &claims);
+    // Files a killed daemon was writing (ledger entries, error files); `StatusFile::create`
+    // removes its status.
+    for dir in [&state.join("ledger"), output] {
+        crate::io::atomic::remove_abandoned(dir);
+    }
+    Ok(claims)
 }
 
 struct Daemon<'a> {
@@ -368,31 +376,9 @@ impl Daemon<'_> {
             }
             let signature = Signature::of(&meta);
             if kind == Kind::Model {
-                if self.in_flight.contains(&path)
-                    || self.retry_at.get(&path).is_some_and(|t| *t > now)
-                    || self.known_done.get(&path) == Some(&signature)
-                {
-                    continue;
+                if let Some(settled) = self.observe_model(&path, signature, now, &mut waiting) {
+                    models.push((path, settled));
                 }
-                self.known_done.remove(&path);
-                self.retry_at.remove(&path);
-                match self.unfinished.get(&path) {
-                    // It changed: more of it arrived, so it may wait again.
-                    Some((held, _)) if *held != signature => {
-                        self.unfinished.remove(&path);
-                    }
-                    Some((_, since))
-                        if now.duration_since(*since) < self.options.unfinished_wait =>
-                    {
-                        waiting.push(job_name(&path));
-                        continue;
-                    }
-                    _ => {}
-                }
-                models.push((
-                    path.clone(),
-                    self.settler.observe(&path, signature, now, settle),
-                ));
             } else if self
                 .settler
                 .observe(&path, signature, now, settle)
@@ -408,8 +394,54 @@ impl Daemon<'_> {
             .retain(|p, _| models.iter().any(|(m, _)| m == p));
         models.sort();
         self.pending = waiting;
+        self.pair(models, &sidecars, now);
+    }
+
+    /// Looks at a model of the folder with `signature`: `None` when it is not to be looked at
+    /// now (in flight, waiting for a retry, done with these contents, or held as unfinished,
+    /// then pushed to `waiting`), else since when it has settled, if it has.
+    fn observe_model(
+        &mut self,
+        path: &Path,
+        signature: Signature,
+        now: Instant,
+        waiting: &mut Vec<String>,
+    ) -> Option<Option<Instant>> {
+        if self.in_flight.contains(path)
+            || self.retry_at.get(path).is_some_and(|t| *t > now)
+            || self.known_done.get(path) == Some(&signature)
+        {
+            return None;
+        }
+        self.known_done.remove(path);
+        self.retry_at.remove(path);
+        match self.unfinished.get(path) {
+            // It changed: more of it arrived, so it may wait again.
+            Some((held, _)) if *held != signature => {
+                self.unfinished.remove(path);
+            }
+            Some((_, since)) if now.duration_since(*since) < self.options.unfinished_wait => {
+                waiting.push(job_name(path));
+                return None;
+            }
+            _ => {}
+        }
+        Some(
+            self.settler
+                .observe(path, signature, now, self.options.settle),
+        )
+    }
+
+    /// Queues each settled model of `models` (sorted) with its hints: its settled sidecar, or
+    /// after the pairing grace the folder's default hints (or none); the others are pending.
+    fn pair(
+        &mut self,
+        models: Vec<(PathBuf, Option<Instant>)>,
+        sidecars: &HashSet<PathBuf>,
+        now: Instant,
+    ) {
         self.ready.clear();
-        let folder_hints = input.join(FOLDER_HINTS);
+        let folder_hints = self.folders.input.join(FOLDER_HINTS);
         for (model, settled) in models {
             if settled.is_none() {
                 self.settled_at.remove(&model);

@@ -122,24 +122,11 @@ fn execute_in(
     ctx: &JobContext,
     staging: &Path,
 ) -> Outcome {
-    let input = &ctx.folders.input;
-    let out = &ctx.folders.output;
-    let hints_path = match hints {
-        HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
-        HintsSource::Missing => {
-            let error = no_hints(name, &claim.original, input);
-            return fail(name, claim, hints, error, None, ctx);
-        }
-    };
-    let inputs = match Inputs::of(&claim.model, &hints_path) {
-        Ok(i) => i,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            let message = format!("{}: the hints file disappeared: {e}", hints_path.display());
-            let error = ErrorRecord::new(ErrorKind::NoHints, message)
-                .with_file(hints_path.display().to_string());
-            return fail(name, claim, hints, error, None, ctx);
-        }
-        Err(e) => return retry(name, claim, format!("reading the inputs: {e}"), ctx),
+    let (input, out) = (&ctx.folders.input, &ctx.folders.output);
+    let (hints_path, inputs) = match job_inputs(name, &claim, hints, input) {
+        Ok(found) => found,
+        Err(Early::Fail(error)) => return fail(name, claim, hints, error, None, ctx),
+        Err(Early::Retry(message)) => return retry(name, claim, message, ctx),
     };
     let outputs = Outputs::new(&ctx.folders.output, name);
     if ctx.ledger.get(name).as_ref() == Some(&inputs) && outputs.model.exists() {
@@ -207,27 +194,68 @@ fn execute_in(
             retry(name, claim, error.message, ctx)
         }
         code => {
-            let mut error = failure_record(
+            let error = failure_record(
                 status,
                 &stderr,
                 ctx,
                 &[(claim.dir(), input), (staging, out)],
             );
-            if error.kind == ErrorKind::Model {
-                if may_wait && changed_within(&claim.model, ctx.unfinished_wait) {
-                    return wait_for_rest(name, claim, &error.message);
-                }
-                if !may_wait {
-                    error = error.with_hint(format!(
-                        "the file had not changed for {} s: if it was being copied, the copy \
-                         stopped part-way; copy it again",
-                        ctx.unfinished_wait.as_secs_f64()
-                    ));
-                }
+            if error.kind != ErrorKind::Model {
+                return fail(name, claim, hints, error, code.map(|(c, _)| c), ctx);
             }
+            if may_wait && changed_within(&claim.model, ctx.unfinished_wait) {
+                return wait_for_rest(name, claim, &error.message);
+            }
+            let error = if may_wait {
+                error
+            } else {
+                unfinished(error, ctx)
+            };
             fail(name, claim, hints, error, code.map(|(c, _)| c), ctx)
         }
     }
+}
+
+/// What ends a job before its child runs.
+enum Early {
+    /// The job fails with this error.
+    Fail(ErrorRecord),
+    /// The job is put back, to be retried, for this reason.
+    Retry(String),
+}
+
+/// The job's hints file and what its inputs hash to.
+fn job_inputs(
+    name: &str,
+    claim: &Claim,
+    hints: &HintsSource,
+    input: &Path,
+) -> Result<(PathBuf, Inputs), Early> {
+    let hints_path = match hints {
+        HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
+        HintsSource::Missing => return Err(Early::Fail(no_hints(name, &claim.original, input))),
+    };
+    match Inputs::of(&claim.model, &hints_path) {
+        Ok(inputs) => Ok((hints_path, inputs)),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            let message = format!("{}: the hints file disappeared: {e}", hints_path.display());
+            Err(Early::Fail(
+                ErrorRecord::new(ErrorKind::NoHints, message)
+                    .with_file(hints_path.display().to_string()),
+            ))
+        }
+        Err(e) => Err(Early::Retry(format!("reading the inputs: {e}"))),
+    }
+}
+
+/// A model error of a file that has not changed for the wait: it says that a copy may have
+/// stopped part-way.
+fn unfinished(error: ErrorRecord, ctx: &JobContext) -> ErrorRecord {
+    error.with_hint(format!(
+        "the file had not changed for {} s: if it was being copied, the copy stopped part-way; \
+         copy it again",
+        ctx.unfinished_wait.as_secs_f64()
+    ))
 }
 
 /// The error of a model with neither a sidecar nor a folder default.

@@ -123,21 +123,7 @@ pub fn parse(
 ) -> Result<ModelPart, ThreeMfError> {
     let xt = xml::utf8(part, bytes)?;
     let text = xt.text;
-    let mut p = Parser {
-        part: part.to_owned(),
-        text,
-        out: ModelPart::default(),
-        seen_model: false,
-        seen_resources: false,
-        seen_build: false,
-        metadata_names: HashSet::new(),
-        group_names: HashSet::new(),
-        metadata_value: None,
-        object: None,
-        base_count: None,
-        warnings: Vec::new(),
-        ignorable: Vec::new(),
-    };
+    let mut p = Parser::new(part, text);
     let mut reader = xml::reader(text);
     let mut stack = vec![El::Document];
     loop {
@@ -164,30 +150,10 @@ pub fn parse(
                     p.close(el, after)?;
                 }
             }
-            Event::Text(t) => {
-                if let Some((_, value, _)) = &mut p.metadata_value
-                    && stack.last() == Some(&El::Metadata)
-                {
-                    value.push_str(&t.xml10_content());
-                }
-            }
-            Event::CData(t) => {
-                if let Some((_, value, _)) = &mut p.metadata_value
-                    && stack.last() == Some(&El::Metadata)
-                {
-                    value.push_str(&t.xml10_content());
-                }
-            }
+            Event::Text(t) => p.metadata_text(&stack, &t.xml10_content()),
+            Event::CData(t) => p.metadata_text(&stack, &t.xml10_content()),
             Event::GeneralRef(r) => {
-                let c = match r.resolve_char_ref() {
-                    Ok(Some(c)) => Some(c),
-                    Ok(None) => match xml::unescape(&format!("&{};", r.xml10_content())) {
-                        Some(s) => s.chars().next(),
-                        None => None,
-                    },
-                    Err(_) => None,
-                };
-                let Some(c) = c else {
+                let Some(c) = entity_char(&r) else {
                     return Err(xml::xml_error(
                         part,
                         text,
@@ -203,22 +169,69 @@ pub fn parse(
             Event::Comment(_) | Event::PI(_) => {}
         }
     }
-    if !p.seen_model {
-        return Err(ThreeMfError::MissingElement {
+    p.finish(warnings)
+}
+
+/// The character an entity or character reference stands for, if it is known.
+fn entity_char(r: &quick_xml::events::BytesRef<'_>) -> Option<char> {
+    match r.resolve_char_ref() {
+        Ok(Some(c)) => Some(c),
+        Ok(None) => xml::unescape(&format!("&{};", r.xml10_content()))?
+            .chars()
+            .next(),
+        Err(_) => None,
+    }
+}
+
+impl<'a> Parser<'a> {
+    /// A parser of model part `part`, whose text is `text`.
+    fn new(part: &str, text: &'a str) -> Parser<'a> {
+        Parser {
             part: part.to_owned(),
-            element: "model",
-            parent: "document",
-        });
+            text,
+            out: ModelPart::default(),
+            seen_model: false,
+            seen_resources: false,
+            seen_build: false,
+            metadata_names: HashSet::new(),
+            group_names: HashSet::new(),
+            metadata_value: None,
+            object: None,
+            base_count: None,
+            warnings: Vec::new(),
+            ignorable: Vec::new(),
+        }
     }
-    if !p.seen_resources {
-        return Err(p.missing("resources", "model"));
+
+    /// Text inside a `<metadata>` element is its value.
+    fn metadata_text(&mut self, stack: &[El], text: &str) {
+        if let Some((_, value, _)) = &mut self.metadata_value
+            && stack.last() == Some(&El::Metadata)
+        {
+            value.push_str(text);
+        }
     }
-    if !p.seen_build {
-        return Err(p.missing("build", "model"));
+
+    /// The parsed part, once the document has ended: its required elements must have been
+    /// seen and its properties must resolve. Warnings are appended to `warnings`.
+    fn finish(mut self, warnings: &mut Vec<String>) -> Result<ModelPart, ThreeMfError> {
+        if !self.seen_model {
+            return Err(ThreeMfError::MissingElement {
+                part: self.part.clone(),
+                element: "model",
+                parent: "document",
+            });
+        }
+        if !self.seen_resources {
+            return Err(self.missing("resources", "model"));
+        }
+        if !self.seen_build {
+            return Err(self.missing("build", "model"));
+        }
+        self.check_properties()?;
+        warnings.append(&mut self.warnings);
+        Ok(self.out)
     }
-    p.check_properties()?;
-    warnings.append(&mut p.warnings);
-    Ok(p.out)
 }
 
 impl Parser<'_> {
