@@ -44,21 +44,29 @@ pub struct View {
 /// The background colour.
 pub const BACKGROUND: [u8; 3] = [246, 246, 242];
 
+impl View {
+    /// The unit forward direction (−Z when it has none), the up direction made orthogonal to
+    /// it (any, when parallel), and right.
+    fn frame(&self) -> [Vec3; 3] {
+        let forward = self.forward.normalize_or_zero();
+        let forward = if forward == Vec3::ZERO {
+            Vec3::NEG_Z
+        } else {
+            forward
+        };
+        let mut up = self.up - forward * self.up.dot(forward);
+        if up.length_squared() < 1e-12 {
+            up = forward.any_orthonormal_vector();
+        }
+        let up = up.normalize();
+        [forward, up, forward.cross(up)]
+    }
+}
+
 /// Renders `mesh` with `face_colors[f]` for face `f`, fitted into a `width × height` image
 /// with a small margin.
 pub fn render(mesh: &Mesh, face_colors: &[[u8; 3]], view: &View, width: u32, height: u32) -> Image {
-    let forward = view.forward.normalize_or_zero();
-    let forward = if forward == Vec3::ZERO {
-        Vec3::NEG_Z
-    } else {
-        forward
-    };
-    let mut up = view.up - forward * view.up.dot(forward);
-    if up.length_squared() < 1e-12 {
-        up = forward.any_orthonormal_vector();
-    }
-    let up = up.normalize();
-    let right = forward.cross(up);
+    let [forward, up, right] = view.frame();
     let project = |p: Vec3| (p.dot(right), p.dot(up), p.dot(forward));
     let (mut lo, mut hi) = (
         (f64::INFINITY, f64::INFINITY),

@@ -291,6 +291,17 @@ fn edge_list(pairs: &[[u32; 2]]) -> String {
         .join(", ")
 }
 
+/// Per face, whether it is degenerate (collinear corners, exactly), in parallel.
+fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
+    (0..mesh.triangles.len())
+        .into_par_iter()
+        .map(|t| {
+            let [a, b, c] = mesh.corners(t);
+            intersect::is_degenerate(a, b, c)
+        })
+        .collect()
+}
+
 /// The boundary, non-manifold and inconsistently wound edges, in that order.
 fn edge_findings(adj: &Adjacency, limit: usize) -> [Findings<[u32; 2]>; 3] {
     let edges = adj.edges();
@@ -407,13 +418,7 @@ fn validate_marked(
     times.components = clock.elapsed();
 
     let clock = Instant::now();
-    let degenerate: Vec<bool> = (0..mesh.triangles.len())
-        .into_par_iter()
-        .map(|t| {
-            let [a, b, c] = mesh.corners(t);
-            intersect::is_degenerate(a, b, c)
-        })
-        .collect();
+    let degenerate = degenerate_faces(mesh);
     let degenerate_triangles = Findings::collect(
         (0..degenerate.len() as u32).filter(|&t| degenerate[t as usize]),
         limit,

@@ -300,19 +300,20 @@ fn factored(
     Ok((terms, fixed, system))
 }
 
-/// The initial map moved so that unknown 0 is at the origin, with its period and energy.
+/// The initial map moved by −`origin`, with its period, its local step's rotations and its
+/// energy.
 fn initial_moved(
     faces: &Faces,
     layout: &Layout,
     init: &InitialMap,
     origin: DVec2,
-) -> (Vec<DVec2>, DVec2, f64) {
+) -> (Vec<DVec2>, DVec2, Vec<DMat2>, f64) {
     let mut u = init.uv.clone();
     u.iter_mut().for_each(|p| *p -= origin);
     let p = init.period.unwrap_or(DVec2::ZERO);
     let r = local_step(faces, layout, &u, p);
     let e = energy(faces, layout, &u, p, &r);
-    (u, p, e)
+    (u, p, r, e)
 }
 
 /// Runs ARAP from `init` on `layout`.
@@ -329,16 +330,11 @@ pub fn solve(
     let (terms, fixed, system) = factored(&mut faces, layout, vars)?;
     let factor_seconds = started.elapsed().as_secs_f64();
 
-    let mut uv = init.uv.clone();
-    let mut period = init.period.unwrap_or(DVec2::ZERO);
     // Pin unknown 0 at the origin, where the initial map is moved to start.
-    let origin = uv[0];
-    uv.iter_mut().for_each(|p| *p -= origin);
+    let origin = init.uv[0];
+    let (mut uv, mut period, mut r, initial_energy) = initial_moved(&faces, layout, init, origin);
     let area: f64 = faces.area.iter().sum();
     let zero = 1e-20 * area.max(f64::MIN_POSITIVE);
-
-    let mut r = local_step(&faces, layout, &uv, period);
-    let initial_energy = energy(&faces, layout, &uv, period, &r);
     let mut good =
         (flipped(&faces, layout, &uv, period) == 0).then(|| (uv.clone(), period, initial_energy));
     let mut previous = initial_energy;
@@ -349,9 +345,10 @@ pub fn solve(
     let mut target = Vec::with_capacity(terms.len());
     // The pinned unknowns stay where the initial map puts them.
     let values: Vec<[f64; 2]> = (0..vars)
-        .map(|v| match uv.get(v) {
-            Some(p) if fixed[v] => [p.x, p.y],
-            _ => [0.0; 2],
+        .map(|v| {
+            uv.get(v)
+                .filter(|_| fixed[v])
+                .map_or([0.0; 2], |p| [p.x, p.y])
         })
         .collect();
     let loop_started = Instant::now();
@@ -397,7 +394,7 @@ pub fn solve(
         (_, Some((g, p, e))) => (g, p, e, true),
         (_, None) => {
             // Not even the initial map is fold-free: return it as it is, as the least bad.
-            let (u, p, e) = initial_moved(&faces, layout, init, origin);
+            let (u, p, _, e) = initial_moved(&faces, layout, init, origin);
             (u, p, e, true)
         }
     };

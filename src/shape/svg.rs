@@ -395,33 +395,15 @@ fn flatten(
                 push(&mut current, last, budget)?;
             }
             PathSegment::QuadTo(c, q) => {
-                let (c, q) = (p(c), p(q));
-                let d = (last - 2.0 * c + q).length();
-                let n = pieces((d / (4.0 * tolerance)).sqrt());
-                for k in 1..=n {
-                    let t = k as f64 / n as f64;
-                    let s = 1.0 - t;
-                    push(
-                        &mut current,
-                        last * s * s + c * 2.0 * s * t + q * t * t,
-                        budget,
-                    )?;
+                let q = p(q);
+                for b in quad_points(last, p(c), q, tolerance) {
+                    push(&mut current, b, budget)?;
                 }
                 last = q;
             }
             PathSegment::CubicTo(c1, c2, q) => {
-                let (c1, c2, q) = (p(c1), p(c2), p(q));
-                let d = (last - 2.0 * c1 + c2)
-                    .length()
-                    .max((c1 - 2.0 * c2 + q).length());
-                let n = pieces((0.75 * d / tolerance).sqrt());
-                for k in 1..=n {
-                    let t = k as f64 / n as f64;
-                    let s = 1.0 - t;
-                    let b = last * s * s * s
-                        + c1 * 3.0 * s * s * t
-                        + c2 * 3.0 * s * t * t
-                        + q * t * t * t;
+                let q = p(q);
+                for b in cubic_points(last, p(c1), p(c2), q, tolerance) {
                     push(&mut current, b, budget)?;
                 }
                 last = q;
@@ -434,6 +416,38 @@ fn flatten(
     }
     finish(&mut current, &mut contours);
     Some(FilledPath { contours, rule })
+}
+
+/// The points after `from` of the quadratic Bézier curve from `from` by `c` to `to`, in as
+/// many equal steps of the parameter as keep the chords within `tolerance` of the curve.
+fn quad_points(from: DVec2, c: DVec2, to: DVec2, tolerance: f64) -> impl Iterator<Item = DVec2> {
+    let d = (from - 2.0 * c + to).length();
+    let n = pieces((d / (4.0 * tolerance)).sqrt());
+    (1..=n).map(move |k| {
+        let t = k as f64 / n as f64;
+        let s = 1.0 - t;
+        from * s * s + c * 2.0 * s * t + to * t * t
+    })
+}
+
+/// The points after `from` of the cubic Bézier curve from `from` by `c1` and `c2` to `to`, as
+/// [`quad_points`] does.
+fn cubic_points(
+    from: DVec2,
+    c1: DVec2,
+    c2: DVec2,
+    to: DVec2,
+    tolerance: f64,
+) -> impl Iterator<Item = DVec2> {
+    let d = (from - 2.0 * c1 + c2)
+        .length()
+        .max((c1 - 2.0 * c2 + to).length());
+    let n = pieces((0.75 * d / tolerance).sqrt());
+    (1..=n).map(move |k| {
+        let t = k as f64 / n as f64;
+        let s = 1.0 - t;
+        from * s * s * s + c1 * 3.0 * s * s * t + c2 * 3.0 * s * t * t + to * t * t * t
+    })
 }
 
 /// A piece count from its real-valued bound: at least 1, at most [`MAX_PIECES`].

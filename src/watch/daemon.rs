@@ -208,14 +208,7 @@ impl Daemon<'_> {
             if level >= 1 && !draining {
                 draining = true;
                 dirty = true;
-                tracing::info!(
-                    running = self.running.len(),
-                    "draining: finishing the running jobs"
-                );
-                self.ready.clear();
-                for job in self.taken.drain(..) {
-                    let _ = job.claim.restore();
-                }
+                self.start_draining();
             }
             if draining && self.running.is_empty() {
                 break;
@@ -270,6 +263,19 @@ impl Daemon<'_> {
         }
         status.write(&self.status(true));
         self.summary.clone()
+    }
+
+    /// Stops taking jobs: what is queued is dropped and what is taken but not started is put
+    /// back; the running jobs finish.
+    fn start_draining(&mut self) {
+        tracing::info!(
+            running = self.running.len(),
+            "draining: finishing the running jobs"
+        );
+        self.ready.clear();
+        for job in self.taken.drain(..) {
+            let _ = job.claim.restore();
+        }
     }
 
     /// Handles a message; returns whether the folder should be scanned.
