@@ -6,8 +6,12 @@
 //! tile is 20 mm square (what BumpMesh's benchmark sets: half the model's largest side) and
 //! 0.5 mm deep (its amplitude). tabby fills the cylinder's side with the image
 //! (`"pattern": "fill"`, the default tolerance of 0.02 mm); BumpMesh displaces the whole
-//! surface subdivided to its refine length (0.2 mm unless given); BOSL2 makes its built-in
-//! texture of the same name (`dots` unless given) at the same tile size and depth.
+//! surface subdivided to its refine length (0.2 mm unless given); BOSL2 runs twice at the same
+//! tile size and depth: its built-in texture of the same name (`dots` unless given, a small
+//! tile mesh of its own, not the image), and like for like, the image itself as a BOSL2 height
+//! field (a 2D array of gray levels, `texture=` takes one), box-filtered down to
+//! `--bosl2-pixels N` pixels a side (64 unless given: BOSL2 makes two triangles per pixel of
+//! every tile, so the full image would be millions of triangles).
 //!
 //! Each tool runs as it does for a user: tabby in this process (`pipeline::run`, as
 //! `tabby apply`), the others as child processes, first (a child's peak memory from `wait4`
@@ -22,7 +26,8 @@
 //!
 //! ```sh
 //! cargo run --release --features manifold-cpp --example compare_bench -- \
-//!     [--bumpmesh DIR] [--bosl2 DIR] [--image PNG] [--refine MM] [--bosl2-texture NAME]
+//!     [--bumpmesh DIR] [--bosl2 DIR] [--image PNG] [--refine MM] [--bosl2-texture NAME] \
+//!     [--bosl2-pixels N]
 //! ```
 //!
 //! `--bumpmesh` is a checkout of BumpMesh with `three` and `fflate` installed beside it
@@ -60,6 +65,7 @@ struct Args {
     image: Option<PathBuf>,
     refine: f64,
     bosl2_texture: String,
+    bosl2_pixels: u32,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -69,6 +75,7 @@ fn parse_args() -> Result<Args, String> {
         image: None,
         refine: 0.2,
         bosl2_texture: "dots".into(),
+        bosl2_pixels: 64,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -78,6 +85,13 @@ fn parse_args() -> Result<Args, String> {
             "--bosl2" => args.bosl2 = Some(value()?.into()),
             "--image" => args.image = Some(value()?.into()),
             "--bosl2-texture" => args.bosl2_texture = value()?,
+            "--bosl2-pixels" => {
+                args.bosl2_pixels = value()?
+                    .parse()
+                    .ok()
+                    .filter(|n: &u32| (2..=1024).contains(n))
+                    .ok_or("--bosl2-pixels takes a whole number from 2 to 1024")?
+            }
             "--refine" => {
                 args.refine = value()?
                     .parse()
@@ -150,10 +164,16 @@ fn run(args: &Args) -> Result<(), String> {
         None => println!("BumpMesh skipped: no --bumpmesh DIR (or TABBY_BUMPMESH)"),
     }
     match &args.bosl2 {
-        Some(d) => match bosl2(d, dir.path(), &args.bosl2_texture) {
-            Ok(r) => others.push(r),
-            Err(e) => println!("OpenSCAD + BOSL2 skipped: {e}"),
-        },
+        Some(d) => {
+            let builtin = BoslTexture::Builtin(args.bosl2_texture.clone());
+            let field = BoslTexture::HeightField(box_filter(&gray, args.bosl2_pixels));
+            for texture in [builtin, field] {
+                match bosl2(d, dir.path(), &texture) {
+                    Ok(r) => others.push(r),
+                    Err(e) => println!("OpenSCAD + BOSL2 skipped: {e}"),
+                }
+            }
+        }
         None => println!("OpenSCAD + BOSL2 skipped: no --bosl2 DIR (or TABBY_BOSL2)"),
     }
     let mut rows = vec![tabby_fill(dir.path(), &model)?];
@@ -287,17 +307,75 @@ fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, 
     })
 }
 
+/// What BOSL2's `texture=` is given.
+enum BoslTexture {
+    /// One of its built-in textures, by name.
+    Builtin(String),
+    /// A height field: rows of gray levels in `[0, 1]`, the top row first.
+    HeightField(GrayImage),
+}
+
+/// `image` box-filtered to `side × side` pixels (each the mean of the pixels it covers).
+fn box_filter(image: &GrayImage, side: u32) -> GrayImage {
+    let (w, h) = (image.columns.max(1), image.rows.max(1));
+    let span = |k: u32, n: u32| {
+        let (a, b) = (k * n / side, ((k + 1) * n / side).max(k * n / side + 1));
+        a..b.min(n)
+    };
+    let mut gray = Vec::with_capacity((side * side) as usize);
+    for j in 0..side {
+        for i in 0..side {
+            let (mut sum, mut count) = (0u64, 0u64);
+            for y in span(j, h) {
+                for x in span(i, w) {
+                    sum += u64::from(image.gray[(y * w + x) as usize]);
+                    count += 1;
+                }
+            }
+            gray.push((sum / count.max(1)) as u16);
+        }
+    }
+    GrayImage {
+        columns: side,
+        rows: side,
+        bits: image.bits,
+        gray,
+        alpha: None,
+    }
+}
+
 /// OpenSCAD with BOSL2's textured cylinder of the same size.
-fn bosl2(lib: &Path, dir: &Path, texture: &str) -> Result<Row, String> {
+fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
     if !lib.join("BOSL2").join("std.scad").is_file() {
         return Err(format!("{} holds no BOSL2/std.scad", lib.display()));
     }
     let scad = dir.join("bosl2.scad");
     let stl = dir.join("bosl2.stl");
+    let (value, tool) = match texture {
+        BoslTexture::Builtin(name) => (format!("\"{name}\""), format!("OpenSCAD + BOSL2 ({name})")),
+        BoslTexture::HeightField(img) => {
+            let top = f64::from((1u32 << img.bits) - 1);
+            let rows: Vec<String> = img
+                .gray
+                .chunks(img.columns as usize)
+                .map(|row| {
+                    let levels: Vec<String> = row
+                        .iter()
+                        .map(|&g| format!("{:.4}", f64::from(g) / top))
+                        .collect();
+                    format!("[{}]", levels.join(","))
+                })
+                .collect();
+            (
+                format!("[{}]", rows.join(",\n")),
+                format!("OpenSCAD + BOSL2 (image {0}×{0})", img.columns),
+            )
+        }
+    };
     write(
         &scad,
         format!(
-            "include <BOSL2/std.scad>\ncyl(r={RADIUS}, h={HEIGHT}, texture=\"{texture}\", \
+            "include <BOSL2/std.scad>\ncyl(r={RADIUS}, h={HEIGHT}, texture={value}, \
              tex_size=[{TILE}, {TILE}], tex_depth={DEPTH}, $fn=48, anchor=BOT);\n"
         )
         .as_bytes(),
@@ -313,7 +391,7 @@ fn bosl2(lib: &Path, dir: &Path, texture: &str) -> Result<Row, String> {
         .map_err(|e| format!("no output: {e}"))?
         .len();
     Ok(Row {
-        tool: format!("OpenSCAD + BOSL2 ({texture})"),
+        tool,
         seconds,
         peak_mib,
         triangles: (size.saturating_sub(84) / 50) as usize,

@@ -10,8 +10,10 @@
 //!    outline of an image unit runs where its height is zero ([`crate::shape::image`]), so the
 //!    boundary loops stay where they are and only the patch inside them moves.
 //! 2. `refine`: every inside face whose linear interpolation of its corners' heights departs
-//!    from `H` by more than [`HeightOptions::tolerance`] (sampled on a barycentric lattice at
-//!    half the smallest placed pixel) is split by Rivara's longest-edge bisection, along the
+//!    from `H` by more than [`HeightOptions::tolerance`] (`departure`: exactly, from the pixel
+//!    centres inside the face and the points where its sides cross the pixel lattice, where
+//!    one image covers the face; else sampled on a barycentric lattice at half the smallest
+//!    placed pixel) is split by Rivara's longest-edge bisection, along the
 //!    longest-edge propagation path so that the mesh stays conforming. An edge on a boundary
 //!    loop is split in the outside face too, at a vertex that stays on the surface (`H` is
 //!    zero all along the loop). No face whose sides are all shorter than a quarter pixel
@@ -39,19 +41,23 @@
 //! CMU-CS-95-181, 1995 (refining a triangulation by the height field's error).
 //!
 //! # Complexity
-//! Each error test costs the samples of one face, O(face area / pixel area) capped at
-//! [`MAX_SAMPLES_PER_SIDE`]² (a larger face is split without sampling); the refinement makes
-//! O(output faces) such tests. Memory is linear in the output.
+//! Each error test costs O(face area / pixel area) lookups, capped at
+//! [`MAX_PIXELS_PER_SIDE`]² for the exact test and [`MAX_SAMPLES_PER_SIDE`]² samples for the
+//! sampled one (a larger face is split without a test); the refinement makes O(output faces)
+//! such tests. Memory is linear in the output.
 //!
 //! # Errors
 //! [`ReliefError`]: the imprint's, [`HeightError`] for bad options or a refinement that would
 //! exceed [`HeightOptions::max_faces`], [`ReliefError::SelfIntersection`].
 
+mod departure;
 pub mod fill;
 mod range;
 mod refine;
 mod simplify;
 
+use departure::PixelMap;
+pub use departure::{MAX_PIXELS_PER_SIDE, MAX_SAMPLES_PER_SIDE};
 pub use fill::{FillOptions, ImageFill, fill};
 use refine::Refined;
 
@@ -67,14 +73,10 @@ use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
 use crate::shape::image::HeightImage;
-use glam::DVec2;
+use glam::{DAffine2, DMat2, DVec2};
 use rayon::prelude::*;
 use std::sync::Arc;
 use thiserror::Error;
-
-/// The most samples along a face's longest side in one error test; a face that would need
-/// more is split without testing.
-pub const MAX_SAMPLES_PER_SIDE: usize = 48;
 
 /// A height field over the chart, the surface the refinement and the simplification follow.
 pub(crate) trait Field: Sync {
@@ -90,54 +92,17 @@ pub(crate) trait Field: Sync {
     fn unfaded(&self, _uv: [DVec2; 3]) -> Option<&dyn Field> {
         None
     }
+    /// The field over the UV triangle `uv` as one image's bilinear interpolation in an affine
+    /// frame, if it is that all over it (for the exact test of [`departure`]). Default: none.
+    fn pixels(&self, _uv: [DVec2; 3]) -> Option<PixelMap<'_>> {
+        None
+    }
 }
 
 /// `depth · [lo, hi]` as an ordered range (a negative depth turns it round).
 fn scaled_range(depth: f64, [lo, hi]: [f64; 2]) -> [f64; 2] {
     let (a, b) = (depth * lo, depth * hi);
     [a.min(b), a.max(b)]
-}
-
-/// Whether the face with corners at `uv`, heights `z` there, departs from `field` by more than
-/// `tolerance` between them. First by the field's range over the face ([`Field::range`]): the
-/// face's own heights lie between its corners', so when `H` stays within the tolerance of all
-/// of them the face passes without a sample (a flat area of the image stops at once). Else
-/// sampled on a barycentric lattice at most `spacing` apart: `None` when that would take more
-/// than [`MAX_SAMPLES_PER_SIDE`] samples along a side.
-fn departure(
-    field: &dyn Field,
-    uv: [DVec2; 3],
-    z: [f64; 3],
-    spacing: f64,
-    tolerance: f64,
-) -> Option<bool> {
-    if let Some([lo, hi]) = field.range(uv) {
-        let (z_lo, z_hi) = (z[0].min(z[1]).min(z[2]), z[0].max(z[1]).max(z[2]));
-        if (hi - z_lo).max(z_hi - lo) <= tolerance {
-            return Some(false);
-        }
-    }
-    let longest = (0..3)
-        .map(|k| uv[k].distance(uv[(k + 1) % 3]))
-        .fold(0.0, f64::max);
-    let n = (longest / spacing).ceil().max(2.0);
-    if n.is_nan() || n > MAX_SAMPLES_PER_SIDE as f64 {
-        return None;
-    }
-    let field = field.unfaded(uv).unwrap_or(field);
-    let n = n as usize;
-    for i in 0..=n {
-        for j in 0..=n - i {
-            let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
-            let c = 1.0 - a - b;
-            let p = uv[0] * a + uv[1] * b + uv[2] * c;
-            let linear = z[0] * a + z[1] * b + z[2] * c;
-            if (field.height(p) - linear).abs() > tolerance {
-                return Some(true);
-            }
-        }
-    }
-    Some(false)
 }
 
 /// How an image relief is made.
@@ -312,6 +277,19 @@ impl<'a> HeightField<'a> {
     }
 }
 
+impl HeightField<'_> {
+    /// Whether unit `u`'s image (the half pixel of zero height around it included) may meet
+    /// the UV triangle `corners`: their boxes in the unit's frame overlap.
+    fn may_reach(&self, u: u32, corners: [DVec2; 3]) -> bool {
+        let (center, inverse) = self.units[u as usize];
+        let local = corners.map(|q| inverse.rotate(q - center));
+        let lo = local[0].min(local[1]).min(local[2]);
+        let hi = local[0].max(local[1]).max(local[2]);
+        let half = 0.5 * (self.image.size + self.image.pixel());
+        lo.cmple(half).all() && hi.cmpge(-half).all()
+    }
+}
+
 /// The most grid cells a range query of [`HeightField`] looks at; a larger face has no range.
 const MAX_RANGE_CELLS: usize = 64;
 
@@ -374,6 +352,48 @@ impl Field for HeightField<'_> {
             None => look(DVec2::ZERO)?,
         }
         Some(scaled_range(self.depth, best))
+    }
+
+    /// The one unit that may reach the face, if only one does (at one periodic shift): the
+    /// field is then its image's interpolation in the unit's frame.
+    fn pixels(&self, uv: [DVec2; 3]) -> Option<PixelMap<'_>> {
+        let mut only: Option<(u32, DVec2)> = None;
+        let shifts: &[i32] = if self.period.is_some() {
+            &[-2, -1, 0, 1, 2]
+        } else {
+            &[0]
+        };
+        for &k in shifts {
+            let shift = self.period.map_or(DVec2::ZERO, |t| f64::from(k) * t);
+            let corners = uv.map(|q| q - shift);
+            let lo = corners[0].min(corners[1]).min(corners[2]);
+            let hi = corners[0].max(corners[1]).max(corners[2]);
+            let (xs, ys) = self.cells(lo, hi)?;
+            for y in ys[0]..=ys[1] {
+                for x in xs[0]..=xs[1] {
+                    for &u in self.grid.items(x, y) {
+                        if !self.may_reach(u, corners) {
+                            continue;
+                        }
+                        match only {
+                            Some(o) if o == (u, shift) => {}
+                            Some(_) => return None,
+                            None => only = Some((u, shift)),
+                        }
+                    }
+                }
+            }
+        }
+        let (u, shift) = only?;
+        let (center, r) = self.units[u as usize];
+        let rotation = DMat2::from_cols(DVec2::new(r.x, r.y), DVec2::new(-r.y, r.x));
+        let to_frame = DAffine2::from_mat2_translation(rotation, -(rotation * (shift + center)));
+        Some(PixelMap {
+            image: self.image,
+            to_pixel: range::to_pixels(self.image) * to_frame,
+            scale: self.depth,
+            tiled: false,
+        })
     }
 }
 

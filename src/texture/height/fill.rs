@@ -31,14 +31,16 @@
 //! [`ReliefError`]: the region's ([`super::super::imprint::ImprintError`]), the options'
 //! ([`super::HeightError`]), the refinement's and the self-intersection test's.
 
-use super::range::{RangePyramid, pixel_box};
-use super::{Field, HeightOptions, check_options, displace, finish, refined, scaled_range};
+use super::range::{RangePyramid, pixel_box, to_pixels};
+use super::{
+    Field, HeightOptions, PixelMap, check_options, displace, finish, refined, scaled_range,
+};
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::shape::image::HeightImage;
 use crate::texture::imprint::{UvRegion, boundary_loops, imprint_rings};
 use crate::texture::relief::{Relief, ReliefError, ReliefShape};
-use glam::{DMat2, DVec2};
+use glam::{DAffine2, DMat2, DVec2};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::sync::Arc;
 
@@ -208,6 +210,18 @@ impl Field for TiledImage<'_> {
 
     fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
         Some(scaled_range(self.depth, self.image_range(uv)?))
+    }
+
+    /// The tiled image everywhere: `p` maps to the image's frame by `size · L⁻¹ (p − o)`.
+    fn pixels(&self, _uv: [DVec2; 3]) -> Option<PixelMap<'_>> {
+        let m = DMat2::from_diagonal(self.image.size) * self.to_lattice;
+        Some(PixelMap {
+            image: self.image,
+            to_pixel: to_pixels(self.image)
+                * DAffine2::from_mat2_translation(m, -(m * self.origin)),
+            scale: self.depth,
+            tiled: true,
+        })
     }
 }
 

@@ -25,7 +25,7 @@
 //! O(log(box side)) to choose the level and at most 16 blocks per run.
 
 use crate::shape::image::HeightImage;
-use glam::DVec2;
+use glam::{DAffine2, DMat2, DVec2};
 
 /// A level of the pyramid: per block, its least and greatest height.
 struct Level {
@@ -192,6 +192,15 @@ pub(crate) fn pixel_coordinates(image: &HeightImage, p: DVec2) -> DVec2 {
     DVec2::new(
         (p.x + image.size.x / 2.0) / s.x - 0.5,
         (image.size.y / 2.0 - p.y) / s.y - 0.5,
+    )
+}
+
+/// [`pixel_coordinates`] as an affine map.
+pub(crate) fn to_pixels(image: &HeightImage) -> DAffine2 {
+    let s = image.pixel();
+    DAffine2::from_mat2_translation(
+        DMat2::from_diagonal(DVec2::new(1.0 / s.x, -1.0 / s.y)),
+        DVec2::new(image.size.x / (2.0 * s.x), image.size.y / (2.0 * s.y)) - 0.5,
     )
 }
 

@@ -24,7 +24,8 @@
 //! The imprint is edge-manifold (every edge has at most two faces) and every inside face has
 //! its UV.
 
-use super::{Field, HeightError, HeightOptions, departure};
+use super::departure::departure;
+use super::{Field, HeightError, HeightOptions};
 use crate::mesh::Vec3;
 use crate::texture::imprint::Imprint;
 use glam::DVec2;
@@ -129,8 +130,12 @@ pub(super) fn refine(
         .filter(|&f| im.inside[f as usize] && im.face_uv[f as usize].is_some())
         .rev()
         .collect();
+    // A face whose propagation path ended elsewhere is unchanged: it still needs its split,
+    // without a second test.
+    let mut known: Option<(u32, [u32; 3])> = None;
     while let Some(f) = queue.pop() {
-        if !r.needs_split(f) {
+        let unchanged = known == Some((f, r.out.triangles[f as usize]));
+        if !unchanged && !r.needs_split(f) {
             continue;
         }
         if r.out.triangles.len() + 4 > r.max_faces {
@@ -140,9 +145,11 @@ pub(super) fn refine(
             });
         }
         let before = r.out.triangles.len() as u32;
+        let corners = r.out.triangles[f as usize];
         r.split_along_path(f);
-        queue.push(f);
+        known = Some((f, corners));
         queue.extend(before..r.out.triangles.len() as u32);
+        queue.push(f);
     }
     Ok(r.out)
 }

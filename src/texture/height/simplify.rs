@@ -19,9 +19,11 @@
 //!    flips on the raised surface;
 //!
 //! and the link condition holds (the only vertices adjacent to both `v` and `w` are the two
-//! opposite the edge), so the mesh stays a closed 2-manifold. Passes over the vertices, each
+//! opposite the edge), so the mesh stays a closed 2-manifold. The tests are made in that
+//! order over the whole new star, the costly height test last. Passes over the vertices, each
 //! sorted by its shortest edge, repeat until one removes fewer than 1% of the vertices it
-//! tried, or after [`MAX_PASSES`].
+//! tried, or after [`MAX_PASSES`]; a pass after the first tries only the vertices whose star
+//! a collapse changed (the others would fail as they did).
 //!
 //! Faces outside the units, boundary loops and their vertices are never touched: a collapse
 //! only rewrites faces of an interior vertex's star, which are all inside. The compaction at
@@ -40,8 +42,9 @@
 //! [`MAX_SAMPLES_PER_SIDE`](super::MAX_SAMPLES_PER_SIDE)² (a larger face is refused); a pass sorts and tests every
 //! candidate once. Memory: one face list per vertex.
 
+use super::Field;
+use super::departure::departure;
 use super::refine::Refined;
-use super::{Field, departure};
 use crate::mesh::Vec3;
 use glam::DVec2;
 
@@ -71,6 +74,8 @@ struct Simplifier<'a> {
     star: Vec<Vec<u32>>,
     dead: Vec<bool>,
     removed: Vec<bool>,
+    /// Per vertex, whether its star changed since it was last tried.
+    changed: Vec<bool>,
     field: &'a dyn Field,
     tolerance: f64,
     spacing: f64,
@@ -91,6 +96,7 @@ pub(super) fn simplify(refined: Refined, field: &dyn Field, tolerance: f64) -> R
         1.0
     };
     let mut s = Simplifier {
+        changed: vec![true; nv],
         dead: vec![false; refined.triangles.len()],
         removed: vec![false; nv],
         out: refined,
@@ -100,10 +106,14 @@ pub(super) fn simplify(refined: Refined, field: &dyn Field, tolerance: f64) -> R
         spacing: 0.5 * pixel,
     };
     for _ in 0..MAX_PASSES {
+        // A vertex whose star has not changed since it last failed would fail again.
         let mut order: Vec<(f64, u32)> = (0..nv as u32)
-            .filter(|&v| s.movable(v).is_some())
+            .filter(|&v| s.changed[v as usize] && s.movable(v).is_some())
             .map(|v| (s.shortest(v), v))
             .collect();
+        for &(_, v) in &order {
+            s.changed[v as usize] = false;
+        }
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let tried = order.len();
         let mut done = 0;
@@ -248,6 +258,9 @@ impl Simplifier<'_> {
             .filter_map(|&f| self.out.face_uv[f as usize].map(quality))
             .fold(f64::INFINITY, f64::min);
         let floor = MIN_QUALITY.min(worst);
+        // The new faces, each with its UV, checked for shape and turn first: the height test
+        // is the costly one.
+        let mut new_faces: Vec<([u32; 3], [DVec2; 3])> = Vec::with_capacity(star.len());
         for &f in star {
             if shared.contains(&f) {
                 continue;
@@ -262,19 +275,17 @@ impl Simplifier<'_> {
             let mut moved = t;
             moved[k] = w;
             uv[k] = w_uv;
-            if quality(uv) < floor {
+            if quality(uv) < floor
+                || self.displaced_normal(moved).dot(self.displaced_normal(t)) <= 0.0
+            {
                 return false;
             }
-            let z = moved.map(|x| self.out.height[x as usize]);
-            match departure(self.field, uv, z, self.spacing, self.tolerance) {
-                Some(false) => {}
-                _ => return false,
-            }
-            if self.displaced_normal(moved).dot(self.displaced_normal(t)) <= 0.0 {
-                return false;
-            }
+            new_faces.push((moved, uv));
         }
-        true
+        new_faces.iter().all(|&(moved, uv)| {
+            let z = moved.map(|x| self.out.height[x as usize]);
+            departure(self.field, uv, z, self.spacing, self.tolerance) == Some(false)
+        })
     }
 
     /// Collapses `v` into `w` (the tests passed).
@@ -300,6 +311,11 @@ impl Simplifier<'_> {
             }
         }
         self.removed[v as usize] = true;
+        for &f in &self.star[w as usize] {
+            for x in self.out.triangles[f as usize] {
+                self.changed[x as usize] = true;
+            }
+        }
     }
 
     /// The mesh without the removed faces and vertices, in their order.
