@@ -16,8 +16,10 @@
 //! Each tool runs as it does for a user: tabby in this process (`pipeline::run`, as
 //! `tabby apply`), the others as child processes, first (a child's peak memory from `wait4`
 //! includes its parent's at the fork, so they run while this process is small). The table
-//! gives each one's wall time, its peak resident memory (`wait4`'s of each child, then
-//! `getrusage` of this process for tabby) and its output's triangles, then tabby's ratios. A tool
+//! gives each one's wall time, its processor time (user and system) and its peak resident
+//! memory (`wait4`'s of each child, then `getrusage` of this process for tabby) and its
+//! output's triangles, then tabby's ratios (the processor time is the steadier figure on a
+//! loaded machine). A tool
 //! whose folder is not given, or whose program is missing, is skipped with a line saying why.
 //!
 //! The image is `--image PNG` if given, else BumpMesh's `textures/dots.png` if its folder is
@@ -54,6 +56,7 @@ const DEPTH: f64 = 0.5;
 struct Row {
     tool: String,
     seconds: f64,
+    cpu_seconds: f64,
     peak_mib: f64,
     triangles: usize,
 }
@@ -180,21 +183,22 @@ fn run(args: &Args) -> Result<(), String> {
     rows.extend(others);
     println!();
     println!(
-        "{:<36} {:>10} {:>12} {:>12}",
-        "tool", "time (s)", "peak (MiB)", "triangles"
+        "{:<36} {:>10} {:>10} {:>12} {:>12}",
+        "tool", "time (s)", "cpu (s)", "peak (MiB)", "triangles"
     );
     for r in &rows {
         println!(
-            "{:<36} {:>10.2} {:>12.1} {:>12}",
-            r.tool, r.seconds, r.peak_mib, r.triangles
+            "{:<36} {:>10.2} {:>10.2} {:>12.1} {:>12}",
+            r.tool, r.seconds, r.cpu_seconds, r.peak_mib, r.triangles
         );
     }
     let ours = &rows[0];
     for r in &rows[1..] {
         println!(
-            "tabby vs {}: {:.1}× the speed, {:.2} of the peak memory, {:.2} of the triangles",
+            "tabby vs {}: {:.1}× the speed ({:.1}× by processor time), {:.2} of the peak memory, {:.2} of the triangles",
             r.tool,
             r.seconds / ours.seconds,
+            r.cpu_seconds / ours.cpu_seconds,
             ours.peak_mib / r.peak_mib,
             ours.triangles as f64 / r.triangles as f64
         );
@@ -255,10 +259,11 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
     });
     let hints_path = dir.join("cylinder.tabby.json");
     write(&hints_path, hints.to_string().as_bytes())?;
-    let start = Instant::now();
+    let (start, cpu_start) = (Instant::now(), peak::cpu_seconds());
     let outcome =
         pipeline::run(model, &hints_path, &RunOptions::DEFAULT).map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
+    let cpu_seconds = peak::cpu_seconds() - cpu_start;
     let triangles = outcome
         .report
         .verification
@@ -273,6 +278,7 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
     Ok(Row {
         tool: "tabby (fill, 0.02 mm)".into(),
         seconds,
+        cpu_seconds,
         peak_mib: peak::peak_resident_mib(),
         triangles,
     })
@@ -292,7 +298,7 @@ fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, 
         .arg(image)
         .arg(refine.to_string())
         .arg("2000000");
-    let (seconds, peak_mib, stdout) = timed(command, "node")?;
+    let (seconds, cpu_seconds, peak_mib, stdout) = timed(command, "node")?;
     let triangles = stdout
         .lines()
         .find_map(|l| l.strip_prefix("FINGERPRINT tris="))
@@ -302,6 +308,7 @@ fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, 
     Ok(Row {
         tool: format!("BumpMesh ({refine} mm)"),
         seconds,
+        cpu_seconds,
         peak_mib,
         triangles,
     })
@@ -386,21 +393,22 @@ fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
         .args(["--export-format", "binstl", "-o"])
         .arg(&stl)
         .arg(&scad);
-    let (seconds, peak_mib, _) = timed(command, "openscad")?;
+    let (seconds, cpu_seconds, peak_mib, _) = timed(command, "openscad")?;
     let size = std::fs::metadata(&stl)
         .map_err(|e| format!("no output: {e}"))?
         .len();
     Ok(Row {
         tool,
         seconds,
+        cpu_seconds,
         peak_mib,
         triangles: (size.saturating_sub(84) / 50) as usize,
     })
 }
 
-/// Runs `command` to its end: its wall time, its peak resident memory (`wait4`) and its
-/// standard output; an error if it cannot start or fails.
-fn timed(mut command: Command, name: &str) -> Result<(f64, f64, String), String> {
+/// Runs `command` to its end: its wall time, its processor time and peak resident memory
+/// (`wait4`) and its standard output; an error if it cannot start or fails.
+fn timed(mut command: Command, name: &str) -> Result<(f64, f64, f64, String), String> {
     let out = tempfile::NamedTempFile::new().map_err(|e| e.to_string())?;
     let stdout = out.reopen().map_err(|e| e.to_string())?;
     let start = Instant::now();
@@ -426,5 +434,10 @@ fn timed(mut command: Command, name: &str) -> Result<(f64, f64, String), String>
     // SAFETY: initialised by the successful call above.
     let usage = unsafe { usage.assume_init() };
     let text = std::fs::read_to_string(out.path()).map_err(|e| e.to_string())?;
-    Ok((seconds, usage.ru_maxrss as f64 / 1024.0, text))
+    Ok((
+        seconds,
+        peak::processor_seconds(&usage),
+        usage.ru_maxrss as f64 / 1024.0,
+        text,
+    ))
 }

@@ -4,9 +4,10 @@
 //! (`tabby::shape::heightmaps::dots`, 128 × 128 pixels, 4 × 4 dots) 10 around and 4 high,
 //! 0.6 mm deep, at the default tolerance of 0.02 mm (or the one given).
 //!
-//! Prints the wall time, the peak resident memory of this process (`getrusage`), the triangle
-//! counts in and out, the units made and the per-stage timings of the report; `--refine-only`
-//! leaves out the simplification (`RunOptions::height_simplify`), to measure what it saves.
+//! Prints the wall time, the processor time and the peak resident memory of this process
+//! (`getrusage`), the triangle counts in and out, the units made and the per-stage timings of
+//! the report; `--refine-only` leaves out the simplification (`RunOptions::height_simplify`),
+//! to measure what it saves.
 //!
 //! ```sh
 //! cargo run --release --features manifold-cpp --example height_bench [-- TOLERANCE_MM] [--refine-only]
@@ -79,7 +80,7 @@ fn main() {
         height_simplify: simplify,
         ..RunOptions::DEFAULT
     };
-    let start = Instant::now();
+    let (start, cpu_start) = (Instant::now(), peak::cpu_seconds());
     let outcome = match pipeline::run(&model, &hints_path, &options) {
         Ok(o) => o,
         Err(e) => {
@@ -88,6 +89,7 @@ fn main() {
         }
     };
     let seconds = start.elapsed().as_secs_f64();
+    let cpu_seconds = peak::cpu_seconds() - cpu_start;
     let report = &outcome.report;
     let units = report.textures[0].pattern.units;
     let dropped = report.textures[0].dropped.len();
@@ -113,6 +115,7 @@ fn main() {
         "  time        {seconds:.3} s (region {:.3}, chart {:.3}, texture {:.3}, verify {:.3}, write {:.3})",
         t.region, t.chart, t.texture, t.verify, t.write
     );
+    println!("  processor   {cpu_seconds:.3} s (user and system, all threads)");
     println!(
         "  peak memory {:.1} MiB (resident, whole process)",
         peak::peak_resident_mib()
