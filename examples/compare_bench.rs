@@ -6,14 +6,20 @@
 //! tile is 20 mm square (what BumpMesh's benchmark sets: half the model's largest side) and
 //! 0.5 mm deep (its amplitude). tabby fills the cylinder's side with the image
 //! (`"pattern": "fill"`, the default tolerance of 0.02 mm); BumpMesh displaces the whole
-//! surface subdivided to its refine length (0.2 mm unless given); BOSL2 makes its built-in
-//! texture of the same name (`dots` unless given) at the same tile size and depth.
+//! surface subdivided to its refine length (0.2 mm unless given); BOSL2 runs twice at the same
+//! tile size and depth: its built-in texture of the same name (`dots` unless given, a small
+//! tile mesh of its own, not the image), and like for like, the image itself as a BOSL2 height
+//! field (a 2D array of gray levels, `texture=` takes one), box-filtered down to
+//! `--bosl2-pixels N` pixels a side (64 unless given: BOSL2 makes two triangles per pixel of
+//! every tile, so the full image would be millions of triangles).
 //!
 //! Each tool runs as it does for a user: tabby in this process (`pipeline::run`, as
 //! `tabby apply`), the others as child processes, first (a child's peak memory from `wait4`
 //! includes its parent's at the fork, so they run while this process is small). The table
-//! gives each one's wall time, its peak resident memory (`wait4`'s of each child, then
-//! `getrusage` of this process for tabby) and its output's triangles, then tabby's ratios. A tool
+//! gives each one's wall time, its processor time (user and system) and its peak resident
+//! memory (`wait4`'s of each child, then `getrusage` of this process for tabby) and its
+//! output's triangles, then tabby's ratios (the processor time is the steadier figure on a
+//! loaded machine). A tool
 //! whose folder is not given, or whose program is missing, is skipped with a line saying why.
 //!
 //! The image is `--image PNG` if given, else BumpMesh's `textures/dots.png` if its folder is
@@ -22,7 +28,8 @@
 //!
 //! ```sh
 //! cargo run --release --features manifold-cpp --example compare_bench -- \
-//!     [--bumpmesh DIR] [--bosl2 DIR] [--image PNG] [--refine MM] [--bosl2-texture NAME]
+//!     [--bumpmesh DIR] [--bosl2 DIR] [--image PNG] [--refine MM] [--bosl2-texture NAME] \
+//!     [--bosl2-pixels N]
 //! ```
 //!
 //! `--bumpmesh` is a checkout of BumpMesh with `three` and `fflate` installed beside it
@@ -49,6 +56,7 @@ const DEPTH: f64 = 0.5;
 struct Row {
     tool: String,
     seconds: f64,
+    cpu_seconds: f64,
     peak_mib: f64,
     triangles: usize,
 }
@@ -60,6 +68,7 @@ struct Args {
     image: Option<PathBuf>,
     refine: f64,
     bosl2_texture: String,
+    bosl2_pixels: u32,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -69,6 +78,7 @@ fn parse_args() -> Result<Args, String> {
         image: None,
         refine: 0.2,
         bosl2_texture: "dots".into(),
+        bosl2_pixels: 64,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -78,6 +88,13 @@ fn parse_args() -> Result<Args, String> {
             "--bosl2" => args.bosl2 = Some(value()?.into()),
             "--image" => args.image = Some(value()?.into()),
             "--bosl2-texture" => args.bosl2_texture = value()?,
+            "--bosl2-pixels" => {
+                args.bosl2_pixels = value()?
+                    .parse()
+                    .ok()
+                    .filter(|n: &u32| (2..=1024).contains(n))
+                    .ok_or("--bosl2-pixels takes a whole number from 2 to 1024")?
+            }
             "--refine" => {
                 args.refine = value()?
                     .parse()
@@ -150,31 +167,38 @@ fn run(args: &Args) -> Result<(), String> {
         None => println!("BumpMesh skipped: no --bumpmesh DIR (or TABBY_BUMPMESH)"),
     }
     match &args.bosl2 {
-        Some(d) => match bosl2(d, dir.path(), &args.bosl2_texture) {
-            Ok(r) => others.push(r),
-            Err(e) => println!("OpenSCAD + BOSL2 skipped: {e}"),
-        },
+        Some(d) => {
+            let builtin = BoslTexture::Builtin(args.bosl2_texture.clone());
+            let field = BoslTexture::HeightField(box_filter(&gray, args.bosl2_pixels));
+            for texture in [builtin, field] {
+                match bosl2(d, dir.path(), &texture) {
+                    Ok(r) => others.push(r),
+                    Err(e) => println!("OpenSCAD + BOSL2 skipped: {e}"),
+                }
+            }
+        }
         None => println!("OpenSCAD + BOSL2 skipped: no --bosl2 DIR (or TABBY_BOSL2)"),
     }
     let mut rows = vec![tabby_fill(dir.path(), &model)?];
     rows.extend(others);
     println!();
     println!(
-        "{:<36} {:>10} {:>12} {:>12}",
-        "tool", "time (s)", "peak (MiB)", "triangles"
+        "{:<36} {:>10} {:>10} {:>12} {:>12}",
+        "tool", "time (s)", "cpu (s)", "peak (MiB)", "triangles"
     );
     for r in &rows {
         println!(
-            "{:<36} {:>10.2} {:>12.1} {:>12}",
-            r.tool, r.seconds, r.peak_mib, r.triangles
+            "{:<36} {:>10.2} {:>10.2} {:>12.1} {:>12}",
+            r.tool, r.seconds, r.cpu_seconds, r.peak_mib, r.triangles
         );
     }
     let ours = &rows[0];
     for r in &rows[1..] {
         println!(
-            "tabby vs {}: {:.1}× the speed, {:.2} of the peak memory, {:.2} of the triangles",
+            "tabby vs {}: {:.1}× the speed ({:.1}× by processor time), {:.2} of the peak memory, {:.2} of the triangles",
             r.tool,
             r.seconds / ours.seconds,
+            r.cpu_seconds / ours.cpu_seconds,
             ours.peak_mib / r.peak_mib,
             ours.triangles as f64 / r.triangles as f64
         );
@@ -235,10 +259,11 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
     });
     let hints_path = dir.join("cylinder.tabby.json");
     write(&hints_path, hints.to_string().as_bytes())?;
-    let start = Instant::now();
+    let (start, cpu_start) = (Instant::now(), peak::cpu_seconds());
     let outcome =
         pipeline::run(model, &hints_path, &RunOptions::DEFAULT).map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
+    let cpu_seconds = peak::cpu_seconds() - cpu_start;
     let triangles = outcome
         .report
         .verification
@@ -253,6 +278,7 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
     Ok(Row {
         tool: "tabby (fill, 0.02 mm)".into(),
         seconds,
+        cpu_seconds,
         peak_mib: peak::peak_resident_mib(),
         triangles,
     })
@@ -272,7 +298,7 @@ fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, 
         .arg(image)
         .arg(refine.to_string())
         .arg("2000000");
-    let (seconds, peak_mib, stdout) = timed(command, "node")?;
+    let (seconds, cpu_seconds, peak_mib, stdout) = timed(command, "node")?;
     let triangles = stdout
         .lines()
         .find_map(|l| l.strip_prefix("FINGERPRINT tris="))
@@ -282,22 +308,81 @@ fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, 
     Ok(Row {
         tool: format!("BumpMesh ({refine} mm)"),
         seconds,
+        cpu_seconds,
         peak_mib,
         triangles,
     })
 }
 
+/// What BOSL2's `texture=` is given.
+enum BoslTexture {
+    /// One of its built-in textures, by name.
+    Builtin(String),
+    /// A height field: rows of gray levels in `[0, 1]`, the top row first.
+    HeightField(GrayImage),
+}
+
+/// `image` box-filtered to `side × side` pixels (each the mean of the pixels it covers).
+fn box_filter(image: &GrayImage, side: u32) -> GrayImage {
+    let (w, h) = (image.columns.max(1), image.rows.max(1));
+    let span = |k: u32, n: u32| {
+        let (a, b) = (k * n / side, ((k + 1) * n / side).max(k * n / side + 1));
+        a..b.min(n)
+    };
+    let mut gray = Vec::with_capacity((side * side) as usize);
+    for j in 0..side {
+        for i in 0..side {
+            let (mut sum, mut count) = (0u64, 0u64);
+            for y in span(j, h) {
+                for x in span(i, w) {
+                    sum += u64::from(image.gray[(y * w + x) as usize]);
+                    count += 1;
+                }
+            }
+            gray.push((sum / count.max(1)) as u16);
+        }
+    }
+    GrayImage {
+        columns: side,
+        rows: side,
+        bits: image.bits,
+        gray,
+        alpha: None,
+    }
+}
+
 /// OpenSCAD with BOSL2's textured cylinder of the same size.
-fn bosl2(lib: &Path, dir: &Path, texture: &str) -> Result<Row, String> {
+fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
     if !lib.join("BOSL2").join("std.scad").is_file() {
         return Err(format!("{} holds no BOSL2/std.scad", lib.display()));
     }
     let scad = dir.join("bosl2.scad");
     let stl = dir.join("bosl2.stl");
+    let (value, tool) = match texture {
+        BoslTexture::Builtin(name) => (format!("\"{name}\""), format!("OpenSCAD + BOSL2 ({name})")),
+        BoslTexture::HeightField(img) => {
+            let top = f64::from((1u32 << img.bits) - 1);
+            let rows: Vec<String> = img
+                .gray
+                .chunks(img.columns as usize)
+                .map(|row| {
+                    let levels: Vec<String> = row
+                        .iter()
+                        .map(|&g| format!("{:.4}", f64::from(g) / top))
+                        .collect();
+                    format!("[{}]", levels.join(","))
+                })
+                .collect();
+            (
+                format!("[{}]", rows.join(",\n")),
+                format!("OpenSCAD + BOSL2 (image {0}×{0})", img.columns),
+            )
+        }
+    };
     write(
         &scad,
         format!(
-            "include <BOSL2/std.scad>\ncyl(r={RADIUS}, h={HEIGHT}, texture=\"{texture}\", \
+            "include <BOSL2/std.scad>\ncyl(r={RADIUS}, h={HEIGHT}, texture={value}, \
              tex_size=[{TILE}, {TILE}], tex_depth={DEPTH}, $fn=48, anchor=BOT);\n"
         )
         .as_bytes(),
@@ -308,21 +393,22 @@ fn bosl2(lib: &Path, dir: &Path, texture: &str) -> Result<Row, String> {
         .args(["--export-format", "binstl", "-o"])
         .arg(&stl)
         .arg(&scad);
-    let (seconds, peak_mib, _) = timed(command, "openscad")?;
+    let (seconds, cpu_seconds, peak_mib, _) = timed(command, "openscad")?;
     let size = std::fs::metadata(&stl)
         .map_err(|e| format!("no output: {e}"))?
         .len();
     Ok(Row {
-        tool: format!("OpenSCAD + BOSL2 ({texture})"),
+        tool,
         seconds,
+        cpu_seconds,
         peak_mib,
         triangles: (size.saturating_sub(84) / 50) as usize,
     })
 }
 
-/// Runs `command` to its end: its wall time, its peak resident memory (`wait4`) and its
-/// standard output; an error if it cannot start or fails.
-fn timed(mut command: Command, name: &str) -> Result<(f64, f64, String), String> {
+/// Runs `command` to its end: its wall time, its processor time and peak resident memory
+/// (`wait4`) and its standard output; an error if it cannot start or fails.
+fn timed(mut command: Command, name: &str) -> Result<(f64, f64, f64, String), String> {
     let out = tempfile::NamedTempFile::new().map_err(|e| e.to_string())?;
     let stdout = out.reopen().map_err(|e| e.to_string())?;
     let start = Instant::now();
@@ -348,5 +434,10 @@ fn timed(mut command: Command, name: &str) -> Result<(f64, f64, String), String>
     // SAFETY: initialised by the successful call above.
     let usage = unsafe { usage.assume_init() };
     let text = std::fs::read_to_string(out.path()).map_err(|e| e.to_string())?;
-    Ok((seconds, usage.ru_maxrss as f64 / 1024.0, text))
+    Ok((
+        seconds,
+        peak::processor_seconds(&usage),
+        usage.ru_maxrss as f64 / 1024.0,
+        text,
+    ))
 }
