@@ -1,8 +1,10 @@
 //! How long the editor takes from an edit to its suggestion, on a capped cylinder of about
 //! 100 000 triangles: the server's side of the loop (`pipeline::session::Session::suggest`,
-//! what `POST /suggest` runs), for a sequence of edits as a user makes them. Prints each
-//! edit's time, the report's region and chart times, and whether the chart came from the
-//! cache.
+//! what `POST /suggest` runs, and the binary answer `?wire` encodes), for a sequence of edits
+//! as a user makes them. Prints each edit's time, stage by stage (parsing, projection and
+//! region, chart, pattern, true-size maps, geometry, lifting to the surface, encoding), the
+//! answer's size in the binary form (with the region sent, and without it as when the page
+//! holds it) and as JSON, and whether the region and the chart came from the caches.
 //!
 //! Run with `cargo run --release --example edit_latency` (or without `--release` for the
 //! development build's figures). Pass a segment count to change the size (default 400:
@@ -10,6 +12,7 @@
 
 use serde_json::json;
 use std::time::Instant;
+use tabby::edit::wire::suggestion;
 use tabby::mesh::primitives;
 use tabby::pipeline::RunOptions;
 use tabby::pipeline::session::{Detail, Session};
@@ -95,40 +98,79 @@ fn main() {
                 json!("auto"),
             ),
         ),
+        (
+            "region auto, a deeper bump",
+            hints(
+                &[around(12.5, 0.0), around(16.0, 0.0), around(14.0, 0.3)],
+                1.0,
+                json!("auto"),
+            ),
+        ),
+        (
+            "region auto, radius 12 (a new region)",
+            hints(
+                &[around(12.5, 0.0), around(16.0, 0.0), around(14.0, 0.3)],
+                1.0,
+                json!({ "auto": { "radius": 12 } }),
+            ),
+        ),
     ];
-    println!("each edit: the plan alone (what the page draws first), then with the geometry");
+    println!(
+        "each edit: the plan alone (what the page draws first), then with the geometry; times in ms"
+    );
+    println!(
+        "{:40} {:8} {:>7} | {:>6} {:>6} {:>7} {:>7} {:>6} {:>7} {:>5} {:>6} | answer",
+        "edit",
+        "detail",
+        "total",
+        "parse",
+        "region",
+        "chart",
+        "pattern",
+        "true",
+        "geometry",
+        "lift",
+        "encode"
+    );
+    let mut previous = (0, 0);
     for (what, text) in edits {
         for detail in [Detail::Plan, Detail::Geometry] {
-            let (s, seconds, reused) = session_reused(&mut session, &text, detail);
-            let t = &s.report.textures[0];
+            let t = Instant::now();
+            let s = (session.suggest(&text, detail, &RunOptions::DEFAULT)).expect("a suggestion");
+            let seconds = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let binary = suggestion::encode(&s, &[]);
+            let encode = t.elapsed().as_secs_f64();
+            let held: Vec<String> = (s.textures.iter())
+                .filter_map(|t| t.region_faces.as_deref().map(suggestion::digest))
+                .collect();
+            let held: Vec<&str> = held.iter().map(String::as_str).collect();
+            let without_region = suggestion::encode(&s, &held).len();
+            let json = serde_json::to_vec(&s).expect("JSON").len();
+            let reused = (s.regions_reused > previous.0, s.charts_reused > previous.1);
+            previous = (s.regions_reused, s.charts_reused);
+            let (st, t) = (&s.stages, &s.report.textures[0]);
+            let ms = |x: f64| 1e3 * x;
             println!(
-                "{what:40} {detail:8?} {seconds:7.3} s  ({} units, {} dropped; region {:.3} s, chart {:.3} s, geometry {:.3} s{})",
+                "{what:40} {:8} {:7.1} | {:6.1} {:6.1} {:7.1} {:7.1} {:6.1} {:8.1} {:5.1} {:6.1} | {} units, {} dropped; {} kB binary ({} kB without the region), {} kB JSON{}{}",
+                format!("{detail:?}"),
+                ms(seconds),
+                ms(st.parse),
+                ms(st.region),
+                ms(st.chart),
+                ms(st.pattern),
+                ms(st.true_size),
+                ms(st.geometry),
+                ms(st.lift),
+                ms(encode),
                 t.pattern.units,
                 t.dropped.len(),
-                s.report.timings.region,
-                s.report.timings.chart,
-                s.report.timings.texture,
-                if reused { ", chart from the cache" } else { "" }
+                binary.len() / 1000,
+                without_region / 1000,
+                json / 1000,
+                if reused.0 { "; region kept" } else { "" },
+                if reused.1 { "; chart kept" } else { "" },
             );
         }
     }
-}
-
-/// One suggestion, its time, and whether it took its chart from the cache.
-fn session_reused(
-    session: &mut Session,
-    text: &str,
-    detail: Detail,
-) -> (tabby::pipeline::session::LiveSuggestion, f64, bool) {
-    let t = Instant::now();
-    let s = session
-        .suggest(text, detail, &RunOptions::DEFAULT)
-        .expect("a suggestion");
-    let seconds = t.elapsed().as_secs_f64();
-    thread_local!(static HITS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) });
-    let reused = HITS.with(|h| {
-        let before = h.replace(s.charts_reused);
-        s.charts_reused > before
-    });
-    (s, seconds, reused)
 }

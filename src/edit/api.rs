@@ -28,6 +28,10 @@ const EDITOR_JS: &str = include_str!("web/editor.js");
 const PAINT_JS: &str = include_str!("web/paint.js");
 /// The page's reader of the binary mesh.
 const WIRE_JS: &str = include_str!("web/wire.js");
+/// The page's reader and drawing of binary suggestions.
+const SUGGESTION_JS: &str = include_str!("web/suggestion.js");
+/// The page's rotate and scale handles.
+const HANDLES_JS: &str = include_str!("web/handles.js");
 /// The page's unit shapes and SVG upload.
 const SHAPE_JS: &str = include_str!("web/shape.js");
 /// three.js, as the pinned package builds it (see `web/vendor/MANIFEST`).
@@ -42,6 +46,12 @@ const STATIC: &[(&str, &str, &str)] = &[
     ("paint.js", "text/javascript; charset=utf-8", PAINT_JS),
     ("wire.js", "text/javascript; charset=utf-8", WIRE_JS),
     ("shape.js", "text/javascript; charset=utf-8", SHAPE_JS),
+    (
+        "suggestion.js",
+        "text/javascript; charset=utf-8",
+        SUGGESTION_JS,
+    ),
+    ("handles.js", "text/javascript; charset=utf-8", HANDLES_JS),
     (
         "vendor/three.module.min.js",
         "text/javascript; charset=utf-8",
@@ -78,6 +88,8 @@ struct Reply {
     status: u16,
     content_type: &'static str,
     body: Vec<u8>,
+    /// A `Server-Timing` header: where the server's time went.
+    timing: Option<String>,
 }
 
 impl Reply {
@@ -86,6 +98,7 @@ impl Reply {
             status: 200,
             content_type: "application/json",
             body: serde_json::to_vec(value).expect("replies serialize"),
+            timing: None,
         }
     }
 }
@@ -165,6 +178,7 @@ pub fn answer(request: &Request, guard: &Guard, context: Context) -> Response {
                 status: 308,
                 content_type: "text/plain",
                 body: format!("/{}/", context.token).into_bytes(),
+                timing: None,
             }),
             Some(rest) => {
                 let query = url.split_once('?').map_or("", |(_, q)| q);
@@ -172,13 +186,14 @@ pub fn answer(request: &Request, guard: &Guard, context: Context) -> Response {
             }
         },
     };
-    let (status, content_type, body) = match reply {
-        Ok(r) => (r.status, r.content_type, r.body),
+    let (status, content_type, body, timing) = match reply {
+        Ok(r) => (r.status, r.content_type, r.body, r.timing),
         Err(f) => (
             f.status,
             "application/json",
             serde_json::to_vec(&serde_json::json!({ "error": f.record }))
                 .expect("records serialize"),
+            None,
         ),
     };
     let mut headers: Vec<(&'static str, String)> = [
@@ -194,6 +209,9 @@ pub fn answer(request: &Request, guard: &Guard, context: Context) -> Response {
     ]
     .map(|(name, value)| (name, value.to_owned()))
     .into();
+    if let Some(timing) = timing {
+        headers.push(("Server-Timing", timing));
+    }
     if status == 308 {
         headers.push(("Location", String::from_utf8_lossy(&body).into_owned()));
     }
@@ -213,6 +231,7 @@ fn route(request: &Request, rest: &str, query: &str, c: Context) -> Result<Reply
                 status: 200,
                 content_type,
                 body: text.as_bytes().to_vec(),
+                timing: None,
             }),
             _ => Err(Failure::usage(405, format!("/{rest} is read with GET"))),
         };
@@ -223,24 +242,11 @@ fn route(request: &Request, rest: &str, query: &str, c: Context) -> Result<Reply
             status: 200,
             content_type: "application/octet-stream",
             body: wire::encode(c.session.objects()),
+            timing: None,
         }),
         ("hints", "GET") => read_hints(c.folders),
         ("result", "GET") => read_result(c.folders),
-        ("suggest", "POST") => {
-            let text = body(request, c.max_body)?;
-            let detail = if query.split('&').any(|q| q == "plan") {
-                Detail::Plan
-            } else {
-                Detail::Geometry
-            };
-            let hints_path = (c.uploads.hints_path(c.folders, &text))
-                .unwrap_or_else(|| c.session.hints_path().to_owned());
-            let live = (c
-                .session
-                .suggest_as(&text, &hints_path, detail, &RunOptions::DEFAULT))
-            .map_err(|e| Failure::pipeline(&e))?;
-            Ok(Reply::json(&live))
-        }
+        ("suggest", "POST") => suggest(request, query, c),
         ("save", "POST") => {
             let text = body(request, c.max_body)?;
             let written = save(c.folders, c.uploads, &text)?;
@@ -263,6 +269,45 @@ fn route(request: &Request, rest: &str, query: &str, c: Context) -> Result<Reply
         }
         _ => Err(Failure::usage(404, format!("/{rest}: no such page"))),
     }
+}
+
+/// `POST /suggest`: the suggestion for the hints in the body, the plan alone with `plan` in
+/// the query, as JSON, or with `wire` in [`wire::suggestion`]'s binary form (`have=D1,D2`
+/// names the regions the page holds). `Server-Timing` says how long the suggestion and its
+/// encoding took.
+fn suggest(request: &Request, query: &str, c: Context) -> Result<Reply, Failure> {
+    let text = body(request, c.max_body)?;
+    let flags: Vec<&str> = query.split('&').collect();
+    let detail = if flags.contains(&"plan") {
+        Detail::Plan
+    } else {
+        Detail::Geometry
+    };
+    let hints_path = (c.uploads.hints_path(c.folders, &text))
+        .unwrap_or_else(|| c.session.hints_path().to_owned());
+    let live = (c.session).suggest_as(&text, &hints_path, detail, &RunOptions::DEFAULT);
+    let live = live.map_err(|e| Failure::pipeline(&e))?;
+    let started = std::time::Instant::now();
+    let mut reply = if flags.contains(&"wire") {
+        let have: Vec<&str> = (flags.iter())
+            .filter_map(|f| f.strip_prefix("have="))
+            .flat_map(|list| list.split(','))
+            .collect();
+        Reply {
+            status: 200,
+            content_type: "application/octet-stream",
+            body: wire::suggestion::encode(&live, &have),
+            timing: None,
+        }
+    } else {
+        Reply::json(&live)
+    };
+    reply.timing = Some(format!(
+        "suggest;dur={:.1}, encode;dur={:.1}",
+        1e3 * live.seconds,
+        1e3 * started.elapsed().as_secs_f64()
+    ));
+    Ok(reply)
 }
 
 /// A request's body as text (the server read it if it was within the limit).
@@ -304,6 +349,7 @@ fn read_hints(folders: &Folders) -> Result<Reply, Failure> {
         status: 200,
         content_type: "application/json",
         body: text.into_bytes(),
+        timing: None,
     })
 }
 
@@ -330,6 +376,7 @@ fn read_result(folders: &Folders) -> Result<Reply, Failure> {
         status: 200,
         content_type: "application/octet-stream",
         body: wire::encode(shown),
+        timing: None,
     })
 }
 

@@ -25,6 +25,8 @@
 //! Every section starts on a multiple of 4 bytes, so the page takes `Float32Array` and
 //! `Uint32Array` views of the buffer as they are.
 
+pub mod suggestion;
+
 use crate::pipeline::session::ShownObject;
 
 /// The format's magic.

@@ -28,7 +28,7 @@ use super::report::{TextureReport, Timings, UnitReport};
 use super::ring;
 use super::session::{ChartCache, Reuse};
 use super::stage::TextureJob;
-use super::surface::{self, ChartLocator};
+use super::surface::{self, ChartLookup};
 use super::true_size::{self, Surroundings};
 use super::{NOZZLE_MM, PipelineError, RunOptions};
 use crate::hints::{self, Location, TexturePointer};
@@ -51,6 +51,8 @@ pub struct Plan {
     pub chart: Chart,
     /// The unit polygons in the chart, seam copies included; `unit` is the placement's index.
     pub placed: Vec<Placed>,
+    /// The chart's face index and UV grid.
+    pub lookup: Arc<ChartLookup>,
     /// The surface point of the first demonstrated unit.
     pub first: ClosestPoint,
     /// For an image unit, its height map and every unit's frame in the chart.
@@ -84,12 +86,12 @@ pub fn plan_texture_reusing(
     let unit = Unit::new(job, warnings)?;
     let t = Instant::now();
     (options.progress)("selecting the region");
-    let (surface, charts) = match reuse {
-        Some(r) => (Some((r.bvh, r.adjacency)), Some(r.charts)),
-        None => (None, None),
+    let (surface, charts, regions) = match reuse {
+        Some(r) => (Some((r.bvh, r.adjacency)), Some(r.charts), Some(r.regions)),
+        None => (None, None, None),
     };
     let projected = project(mesh, job, options, &unit, surface)?;
-    let selected = select(mesh, job, options, &unit, projected)?;
+    let selected = select(mesh, job, options, &unit, projected, regions)?;
     timings.region += t.elapsed().as_secs_f64();
     (options.progress)(&format!(
         "charting the region ({} faces)",
@@ -97,7 +99,7 @@ pub fn plan_texture_reusing(
     ));
     let charted = chart(mesh, job, &unit, selected, charts, timings)?;
     let charted = ring::round_a_closed_shape(mesh, job, &unit, charted, timings)?;
-    let arranged = arrange(mesh, job, &unit, &charted, warnings)?;
+    let arranged = arrange(mesh, job, &unit, &charted, timings, warnings)?;
     Ok(Plan::new(job, charted, arranged, unit.image))
 }
 
@@ -245,6 +247,8 @@ pub struct Charted {
     pub selected: Selected,
     /// Its chart.
     pub chart: Chart,
+    /// The chart's face index and UV grid.
+    pub lookup: Arc<ChartLookup>,
     /// Per demonstrated unit, its chart entry and UV.
     pub uv: Vec<(usize, DVec2)>,
     /// The stroke in UV.
@@ -272,19 +276,24 @@ pub fn chart(
         ..ChartOptions::DEFAULT
     };
     let make = || param::chart(mesh, &selected.faces, &chart_options);
-    let chart = match charts {
-        Some(cache) => cache.get_or_make(&selected.faces, points[0].point, make),
-        None => make(),
+    let faces = mesh.triangles.len();
+    let (chart, lookup) = match charts {
+        Some(cache) => cache.get_or_make(&selected.faces, points[0].point, faces, make),
+        None => make().map(|chart| {
+            let lookup = Arc::new(ChartLookup::new(&chart, faces));
+            (chart, lookup)
+        }),
     }
     .map_err(|source| PipelineError::Chart {
         at: job.at(TexturePointer::Region),
         source,
     })?;
     timings.chart += t.elapsed().as_secs_f64();
-    map_into(mesh, job, unit, selected, chart)
+    map_into(mesh, job, unit, selected, chart, lookup)
 }
 
-/// The demonstration (and the stroke) mapped into `chart`, the chart of `selected`.
+/// The demonstration (and the stroke) mapped into `chart`, the chart of `selected`, whose
+/// lookup is `lookup`.
 ///
 /// # Errors
 /// [`PipelineError::Point`] for a demonstrated or stroke point outside the region.
@@ -294,9 +303,10 @@ pub(super) fn map_into(
     unit: &Unit,
     selected: Selected,
     chart: Chart,
+    lookup: Arc<ChartLookup>,
 ) -> Result<Charted, PipelineError> {
     let points = &selected.projected.points;
-    let index = ChartIndex::new(&chart, mesh.triangles.len());
+    let index = &lookup.index;
     let mut uv = Vec::with_capacity(points.len());
     for (k, p) in points.iter().enumerate() {
         let Some(entry) = index.entry(p.face) else {
@@ -313,7 +323,7 @@ pub(super) fn map_into(
             let points: Vec<Vec3> = points.iter().map(|&p| unit.object_point(p)).collect();
             let bvh = &selected.projected.bvh;
             let on = (&selected.faces[..], job.per_mm);
-            Some(stroke_uv(mesh, bvh, &chart, &index, &points, on, &|p| {
+            Some(stroke_uv(mesh, bvh, &chart, index, &points, on, &|p| {
                 job.at(p)
             })?)
         }
@@ -321,6 +331,7 @@ pub(super) fn map_into(
     Ok(Charted {
         selected,
         chart,
+        lookup,
         uv,
         stroke,
     })
@@ -343,8 +354,10 @@ pub fn arrange(
     job: &TextureJob,
     unit: &Unit,
     charted: &Charted,
+    timings: &mut Timings,
     warnings: &mut Vec<String>,
 ) -> Result<Arranged, PipelineError> {
+    let t = Instant::now();
     let texture = job.texture;
     let element = &texture.element;
     let chart = &charted.chart;
@@ -387,6 +400,8 @@ pub fn arrange(
         ));
     }
     let outlines = pattern::outlines(&layout, &unit.shape);
+    timings.pattern += t.elapsed().as_secs_f64();
+    let t = Instant::now();
     let outlines = match unit.image {
         // An image unit's heights follow its frame in the chart; its outline must too.
         Some(_) => outlines,
@@ -396,8 +411,8 @@ pub fn arrange(
                     mesh,
                     adjacency: &charted.selected.projected.adjacency,
                     chart,
-                    index: &ChartIndex::new(chart, mesh.triangles.len()),
-                    locator: &ChartLocator::new(chart),
+                    index: &charted.lookup.index,
+                    locator: &charted.lookup.locator,
                 },
                 &layout,
                 outlines,
@@ -413,6 +428,7 @@ pub fn arrange(
         }
     };
     let placed = pattern::seam_copies(outlines, chart);
+    timings.true_size += t.elapsed().as_secs_f64();
     Ok(Arranged { layout, placed })
 }
 
@@ -444,7 +460,10 @@ impl Plan {
             })
             .collect();
         let Charted {
-            selected, chart, ..
+            selected,
+            chart,
+            lookup,
+            ..
         } = charted;
         let image = image.map(|image| ImageUnits {
             image,
@@ -476,6 +495,7 @@ impl Plan {
             dropped: Vec::new(),
         };
         Plan {
+            lookup,
             first: points[0],
             image,
             placed,

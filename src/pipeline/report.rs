@@ -187,6 +187,10 @@ pub struct Timings {
     pub region: f64,
     /// Charting (ARAP).
     pub chart: f64,
+    /// Placing the units in the chart (the pattern).
+    pub pattern: f64,
+    /// Laying each unit's outline at its true size (its own map of the surface).
+    pub true_size: f64,
     /// Imprint and extrusion.
     pub texture: f64,
     /// Verification.

@@ -27,6 +27,7 @@ use super::PipelineError;
 use super::plan::{Charted, Selected, Unit, map_into};
 use super::report::Timings;
 use super::stage::TextureJob;
+use super::surface::ChartLookup;
 use crate::hints::Region;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::ClosestPoint;
@@ -36,6 +37,7 @@ use crate::param::{self, ChartOptions};
 use crate::region;
 use crate::vocab::Pattern;
 use std::collections::VecDeque;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// How many shots aim the geodesic at the second unit.
@@ -138,7 +140,8 @@ pub(super) fn round_a_closed_shape(
         faces: band.faces,
         report,
     };
-    map_into(mesh, job, unit, selected, wrapped)
+    let lookup = Arc::new(ChartLookup::new(&wrapped, mesh.triangles.len()));
+    map_into(mesh, job, unit, selected, wrapped, lookup)
 }
 
 /// How much a ring band's borders may turn (radians of total geodesic curvature) and still be

@@ -36,7 +36,10 @@
 //! [`PipelineError`], as `tabby suggest` reports it: bad hints, an object that is not a solid,
 //! a point off the surface, a region, chart or pattern that cannot be made.
 
+pub mod cache;
 pub mod lift;
+
+pub use cache::{CHARTS_KEPT, ChartCache, FoundRegion, REGIONS_KEPT, RegionCache};
 
 use super::model::{self, Source, Target};
 use super::plan::plan_texture_reusing;
@@ -46,70 +49,14 @@ use super::suggest::SuggestReport;
 use super::{Before, HintsText, Loaded, ObjectJob, PipelineError, RunOptions, each_texture};
 use crate::hints;
 use crate::io::{Format, ReadError, Unit};
+use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::weld::{WeldOptions, weld};
-use crate::mesh::{Mesh, Vec3};
-use crate::param::{Chart, ChartError};
 use lift::ChartLift;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// How many charts a [`ChartCache`] keeps per object. Default of the cache: 4.
-pub const CHARTS_KEPT: usize = 4;
-
-/// The charts made of one mesh's regions, most recently used last.
-#[derive(Default)]
-pub struct ChartCache {
-    entries: Vec<ChartEntry>,
-    /// How many charts were found here rather than made.
-    pub hits: usize,
-    /// How many charts were made.
-    pub misses: usize,
-}
-
-struct ChartEntry {
-    faces: Vec<u32>,
-    /// The first demonstrated point, bit for bit: it decides where the chart is cut.
-    avoid: [u64; 3],
-    chart: Chart,
-}
-
-impl ChartCache {
-    /// The chart of the region `faces` charted away from `avoid`: a copy of the one kept, or
-    /// the one `make` makes, which is then kept (the least recently used one leaves beyond
-    /// [`CHARTS_KEPT`]).
-    ///
-    /// # Errors
-    /// What `make` returns; an error is not kept.
-    pub fn get_or_make(
-        &mut self,
-        faces: &[u32],
-        avoid: Vec3,
-        make: impl FnOnce() -> Result<Chart, ChartError>,
-    ) -> Result<Chart, ChartError> {
-        let avoid = avoid.to_array().map(f64::to_bits);
-        if let Some(k) = (self.entries.iter()).position(|e| e.avoid == avoid && e.faces == faces) {
-            let entry = self.entries.remove(k);
-            let chart = entry.chart.clone();
-            self.entries.push(entry);
-            self.hits += 1;
-            return Ok(chart);
-        }
-        let chart = make()?;
-        self.misses += 1;
-        if self.entries.len() == CHARTS_KEPT {
-            self.entries.remove(0);
-        }
-        self.entries.push(ChartEntry {
-            faces: faces.to_vec(),
-            avoid,
-            chart: chart.clone(),
-        });
-        Ok(chart)
-    }
-}
 
 /// How much of `apply` a suggestion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -129,6 +76,8 @@ pub struct Reuse<'a> {
     pub adjacency: &'a Adjacency,
     /// Its regions' charts.
     pub charts: &'a mut ChartCache,
+    /// Its regions.
+    pub regions: &'a mut RegionCache,
 }
 
 /// An object of the session's model: its welded mesh, and once a suggestion named it, what
@@ -144,6 +93,7 @@ struct Solid {
     bvh: Bvh,
     adjacency: Adjacency,
     charts: ChartCache,
+    regions: RegionCache,
 }
 
 /// An object as the editor shows it.
@@ -198,6 +148,25 @@ pub struct LiveUnit {
     pub dropped: bool,
 }
 
+/// Where a suggestion's time went, in seconds, stage by stage (summed over its textures).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct LiveStages {
+    /// Parsing the hints and lending the model (validating an object the first time).
+    pub parse: f64,
+    /// Projecting the demonstration and selecting the region (or finding it kept).
+    pub region: f64,
+    /// Charting the region (or finding the chart kept).
+    pub chart: f64,
+    /// Placing the units in the chart (the pattern).
+    pub pattern: f64,
+    /// Laying each unit at its true size by its own map of the surface.
+    pub true_size: f64,
+    /// Making the geometry ([`Detail::Geometry`] only).
+    pub geometry: f64,
+    /// Lifting every unit's centre and outline to the surface for drawing.
+    pub lift: f64,
+}
+
 /// A suggestion for the editor: the report `tabby suggest --json` prints, and each texture's
 /// units on the surface.
 #[derive(Clone, Debug, Serialize)]
@@ -215,6 +184,10 @@ pub struct LiveSuggestion {
     pub charts_reused: usize,
     /// Charts made over the session so far.
     pub charts_made: usize,
+    /// Regions taken from the cache over the session so far.
+    pub regions_reused: usize,
+    /// Where the suggestion's time went.
+    pub stages: LiveStages,
     /// The suggestion's own time, in seconds.
     pub seconds: f64,
 }
@@ -309,6 +282,8 @@ impl Session {
             ..*options
         };
         let mut loaded = self.lend(text, hints_path)?;
+        let parse_seconds = started.elapsed().as_secs_f64();
+        let mut lift_seconds = 0.0;
         let mut timings = Timings::default();
         let mut warnings = Vec::new();
         let mut live = Vec::new();
@@ -328,6 +303,7 @@ impl Session {
                         bvh: &s.bvh,
                         adjacency: &s.adjacency,
                         charts: &mut s.charts,
+                        regions: &mut s.regions,
                     });
                 let plan = plan_texture_reusing(&mesh, reuse, job, options, timings, warnings)?;
                 let made = match detail {
@@ -340,7 +316,9 @@ impl Session {
                     Detail::Plan => None,
                 };
                 let dropped = made.as_ref().map_or(&[][..], |m| &m.report.dropped[..]);
-                let units = ChartLift::new(&mesh, &plan.chart).units(&plan, dropped);
+                let t = Instant::now();
+                let units = ChartLift::new(&mesh, &plan.chart, &plan.lookup).units(&plan, dropped);
+                lift_seconds += t.elapsed().as_secs_f64();
                 live.push(LiveTexture {
                     object: job.object,
                     region_faces: shown.then(|| plan.chart.faces.clone()),
@@ -359,8 +337,23 @@ impl Session {
         let textures = result?;
         let (charts_reused, charts_made) = (self.objects.iter())
             .filter_map(|o| o.solid.as_ref())
-            .fold((0, 0), |(h, m), s| (h + s.charts.hits, m + s.charts.misses));
+            .fold((0, 0), |(h, m), s| {
+                (h + s.charts.hits(), m + s.charts.misses())
+            });
+        let regions_reused = (self.objects.iter())
+            .filter_map(|o| o.solid.as_ref())
+            .map(|s| s.regions.hits())
+            .sum();
         let unit = hints_file.model_unit(self.format, self.stored_unit)?;
+        let stages = LiveStages {
+            parse: parse_seconds,
+            region: timings.region,
+            chart: timings.chart,
+            pattern: timings.pattern,
+            true_size: timings.true_size,
+            geometry: timings.texture,
+            lift: lift_seconds,
+        };
         Ok(LiveSuggestion {
             report: SuggestReport {
                 tool: Tool::THIS,
@@ -379,6 +372,8 @@ impl Session {
             hints_per_model_unit: 1.0 / hints_file.scale_to(unit),
             charts_reused,
             charts_made,
+            regions_reused,
+            stages,
             seconds: started.elapsed().as_secs_f64(),
         })
     }
@@ -404,6 +399,7 @@ impl Session {
                         bvh: Bvh::new(&welded),
                         adjacency: Adjacency::new(&welded),
                         charts: ChartCache::default(),
+                        regions: RegionCache::default(),
                     }),
                     welded,
                 };
@@ -440,59 +436,5 @@ impl Session {
         self.source = Some(loaded.source);
         self.targets = loaded.objects.into_iter().map(|o| o.target).collect();
         loaded.hints_file
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::param::{ChartOptions, chart};
-
-    #[test]
-    fn the_chart_cache_keeps_the_recent_charts_by_region_and_first_point() {
-        let mesh = crate::mesh::primitives::grid_box(4, Vec3::new(10.0, 6.0, 2.0));
-        let top: Vec<u32> = (0..mesh.triangles.len() as u32)
-            .filter(|&f| mesh.face_cross(f as usize).normalize().z > 0.99)
-            .collect();
-        let make = |faces: &[u32]| {
-            let faces = faces.to_vec();
-            let mesh = &mesh;
-            move || chart(mesh, &faces, &ChartOptions::DEFAULT)
-        };
-        let mut cache = ChartCache::default();
-        let at = Vec3::new(1.0, 1.0, 2.0);
-        let first = cache.get_or_make(&top, at, make(&top)).unwrap();
-        let again = cache
-            .get_or_make(&top, at, || panic!("the chart is kept"))
-            .unwrap();
-        // (`vertex_uv` is NaN off the region, so the charts are compared by their faces.)
-        assert_eq!(
-            (&first.faces, &first.corner_uv),
-            (&again.faces, &again.corner_uv)
-        );
-        assert_eq!((cache.hits, cache.misses), (1, 1));
-        // Another first point, or another region, is another chart.
-        cache
-            .get_or_make(&top, Vec3::new(2.0, 1.0, 2.0), make(&top))
-            .unwrap();
-        let fewer = &top[..top.len() - 2];
-        cache.get_or_make(fewer, at, make(fewer)).unwrap();
-        assert_eq!((cache.hits, cache.misses), (1, 3));
-        // Beyond CHARTS_KEPT the least recently used leaves: `at` on `top` was used before
-        // the other two, so two more new ones push it out.
-        for k in 0..CHARTS_KEPT - 2 {
-            let p = Vec3::new(3.0 + k as f64, 1.0, 2.0);
-            cache.get_or_make(&top, p, make(&top)).unwrap();
-        }
-        cache
-            .get_or_make(fewer, at, || panic!("still kept"))
-            .unwrap();
-        let misses = cache.misses;
-        cache.get_or_make(&top, at, make(&top)).unwrap();
-        assert_eq!(cache.misses, misses + 1, "the least recently used left");
-        // A failed chart is not kept.
-        let err = cache.get_or_make(&[], at, make(&[]));
-        assert!(err.is_err());
-        assert!(cache.get_or_make(&[], at, make(&[])).is_err());
     }
 }

@@ -11,7 +11,7 @@
 use crate::cells::Grid;
 use crate::mesh::bvh::{Bvh, ClosestPoint};
 use crate::mesh::{Mesh, Vec3};
-use crate::param::Chart;
+use crate::param::{Chart, ChartIndex};
 use glam::DVec2;
 
 /// The largest grid side of a [`ChartLocator`], in cells.
@@ -123,6 +123,25 @@ impl ChartLocator {
             weights,
             shift,
         })
+    }
+}
+
+/// What locating points in a chart needs, made once per chart: the mesh face → chart entry
+/// index and the UV grid of its triangles.
+pub struct ChartLookup {
+    /// Each mesh face's entry in the chart.
+    pub index: ChartIndex,
+    /// The chart's triangles in a grid.
+    pub locator: ChartLocator,
+}
+
+impl ChartLookup {
+    /// The lookup of `chart`, a chart of a mesh of `faces` faces.
+    pub fn new(chart: &Chart, faces: usize) -> ChartLookup {
+        ChartLookup {
+            index: ChartIndex::new(chart, faces),
+            locator: ChartLocator::new(chart),
+        }
     }
 }
 

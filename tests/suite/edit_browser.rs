@@ -10,7 +10,8 @@
 //! cylinder (`edit_paint.py`), the keys turn and scale a unit, the brush paints an exclude
 //! band with real pointer events and the units under it go (in the page, in `tabby suggest`
 //! and in the applied 3MF), and an SVG unit is uploaded and saved; `measure_view.py` times a
-//! 100k-triangle model's load and orbit frames.
+//! 100k-triangle model's load, a unit moved on it (from the edit to the drawn pattern, stage by
+//! stage) and its orbit frames, and a 1M-triangle model's load and orbit frames.
 
 use crate::common::editor::EditorProcess;
 use crate::common::{self, root};
@@ -161,9 +162,74 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
 }
 
 #[test]
-fn the_page_shows_a_100k_triangle_model_and_times_its_frames() {
+fn a_unit_moved_on_a_100k_triangle_model_redraws_the_pattern_and_times_it() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = tabby::mesh::primitives::cylinder(15.0, 40.0, 400, 125);
+    let model = dir.path().join("cylinder.stl");
+    std::fs::write(&model, tabby::io::stl::write_binary(&mesh, "cylinder")).unwrap();
+    // The side of the cylinder, a `smooth` region from the first unit: moving a later unit
+    // keeps the region and its chart, so the page's latency is the plan's and the drawing's.
+    let around = |z: f64, degrees: f64| {
+        let phi = f64::to_radians(degrees);
+        [15.0 * phi.cos(), 15.0 * phi.sin(), z]
+    };
+    let hints = serde_json::json!({
+        "version": 1,
+        "textures": [{
+            "element": { "shape": { "circle": { "diameter": 3 } }, "kind": "bump", "depth": 0.6 },
+            "demonstration": [{ "at": around(12.0, -40.0) }],
+            "region": { "smooth": { "max_angle": 30 } },
+        }]
+    });
+    std::fs::write(model.with_extension("tabby.json"), hints.to_string()).unwrap();
+    let points = serde_json::json!([around(16.0, -40.0), around(14.0, -25.0)]).to_string();
+    let moves: Vec<Value> = [-24.0, -23.0, -22.0, -21.0]
+        .iter()
+        .map(|&d| serde_json::json!([2, around(14.0, d)]))
+        .collect();
+    let moves = Value::from(moves).to_string();
+    let Some(page) = drive_page(&model, "measure_view.py", &args([&points, &moves])) else {
+        return;
+    };
+    assert_eq!(
+        page["triangles"].as_u64(),
+        Some(mesh.triangles.len() as u64)
+    );
+    println!(
+        "{} triangles in headless Chromium (software WebGL): ready {} ms after navigation, orbit frame {} ms ({} ms with the units drawn)",
+        page["triangles"],
+        page["load_ms"],
+        page["orbit_frame_ms"],
+        page["orbit_frame_with_units_ms"]
+    );
+    let moved = page["moves"].as_array().unwrap();
+    assert_eq!(moved.len(), 4);
+    for m in moved {
+        println!(
+            "moved unit {}: {} units drawn {:.0} ms after the edit; stages (ms): {}",
+            m["unit"],
+            m["units"],
+            m["latency_ms"].as_f64().unwrap(),
+            m["stages"]
+        );
+        // Each move kept the region and the chart, and drew a lattice.
+        assert!(m["units"].as_u64().unwrap() > 50, "{m}");
+    }
+    // The last move's suggestion is what `tabby suggest` makes of the page's hints.
+    let state = &page["state"];
+    let moved_path = dir.path().join("moved.tabby.json");
+    std::fs::write(&moved_path, state["hints"].to_string()).unwrap();
+    let suggested = common::suggest_json(&model, Some(&moved_path));
+    assert_eq!(
+        suggested["textures"][0]["pattern"]["units"].as_u64(),
+        state["units"].as_u64()
+    );
+}
+
+#[test]
+fn the_page_shows_a_1m_triangle_model_and_times_its_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = tabby::mesh::primitives::cylinder(15.0, 40.0, 1264, 395);
     let model = dir.path().join("cylinder.stl");
     std::fs::write(&model, tabby::io::stl::write_binary(&mesh, "cylinder")).unwrap();
     let Some(page) = drive_page(&model, "measure_view.py", &[]) else {
@@ -341,6 +407,74 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         "paint-2-excluded.png",
         "paint-3-applied.png",
         "paint-4-svg.png",
+    ] {
+        let bytes = std::fs::read(shots.join(shot)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
+    }
+}
+
+#[test]
+fn the_handles_turn_and_scale_a_unit_and_save_writes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::write_cylinder(dir.path(), "side", 40);
+    let shots = shots();
+    let on_side = |degrees: f64, z: f64| {
+        let phi = degrees.to_radians();
+        [15.0 * phi.cos(), 15.0 * phi.sin(), z]
+    };
+    let units = serde_json::json!([
+        on_side(-45.0, 10.0),
+        on_side(-45.0, 16.0),
+        on_side(-26.0, 10.0)
+    ])
+    .to_string();
+    let (degrees, factor) = (90.0, 1.5);
+    let Some(page) = drive_page(
+        &model,
+        "edit_handles.py",
+        &args([
+            &shots,
+            &units,
+            &"1",
+            &degrees.to_string(),
+            &factor.to_string(),
+        ]),
+    ) else {
+        return;
+    };
+    // The drags turned unit 1 by about 90° and then scaled it by about 1.5 (the pointer lands
+    // on whole pixels), and changed nothing else.
+    let demonstration = |state: &Value| state["hints"]["textures"][0]["demonstration"].clone();
+    let turned = demonstration(&page["turned"]);
+    let rotation = turned[1]["rotation"].as_f64().unwrap();
+    assert!((rotation - degrees).abs() < 4.0, "{turned}");
+    assert!(turned[1].get("scale").is_none(), "{turned}");
+    let scaled = demonstration(&page["scaled"]);
+    assert_eq!(scaled[1]["rotation"].as_f64(), Some(rotation));
+    let scale = scaled[1]["scale"].as_f64().unwrap();
+    assert!((scale - factor).abs() < 0.1, "{scaled}");
+    for k in [0, 2] {
+        assert!(
+            scaled[k].get("rotation").is_none() && scaled[k].get("scale").is_none(),
+            "{scaled}"
+        );
+    }
+    // Save wrote those hints, and `tabby suggest` on them shows the page's units.
+    let saved: Value =
+        serde_json::from_slice(&std::fs::read(model.with_extension("tabby.json")).unwrap())
+            .unwrap();
+    assert_eq!(saved, page["scaled"]["hints"]);
+    let suggested = common::suggest_json(&model, None);
+    let report = &suggested["textures"][0];
+    assert_eq!(report["pattern"]["units"], page["scaled"]["units"]);
+    let unit = (report["units"].as_array().unwrap().iter())
+        .find(|u| u["demonstrated"] == 1)
+        .unwrap();
+    assert_eq!(unit["scale"].as_f64(), Some(scale), "{unit}");
+    for shot in [
+        "handles-1-selected.png",
+        "handles-2-turned.png",
+        "handles-3-scaled.png",
     ] {
         let bytes = std::fs::read(shots.join(shot)).unwrap();
         assert!(bytes.starts_with(b"\x89PNG"), "{shot}");

@@ -19,17 +19,18 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { Brush, addStroke, clearPaint } from './paint.js';
 import { decodeMesh } from './wire.js';
 import { pickerOf, shapeOf, uploadSvg } from './shape.js';
+import { SuggestionView, decodeSuggestion } from './suggestion.js';
+import { Handles } from './handles.js';
 
 const statusLine = document.getElementById('status');
 const view = document.getElementById('view');
 
-const COLORS = {
-  model: 0xc4c4be, region: 0x78aae6, unit: 0x3c3246, demonstrated: 0xd0206a,
-  dropped: 0xe66e1e, bed: 0x8a8a80,
-};
+const COLORS = { model: 0xc4c4be, region: 0x78aae6, bed: 0x8a8a80 };
 
 // ---- the scene ----------------------------------------------------------------------------
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// No multisampling, and Lambert shading: in software rendering (SwiftShader) both cut the cost
+// of a frame several times over; the region is drawn instead of (not over) its faces.
+const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio);
 view.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
@@ -44,6 +45,7 @@ const overlay = new THREE.Group();
 scene.add(overlay);
 const strokes = new THREE.Group(); // the brush strokes of the hints (paint.js)
 scene.add(strokes);
+const handles = new Handles(scene); // the selected unit's rotate and scale handles
 
 let frames = 0;
 function render() {
@@ -62,6 +64,7 @@ window.addEventListener('resize', resize);
 
 // ---- the model ----------------------------------------------------------------------------
 const shown = []; // per object: { group, mesh, geometry, region }
+const view3 = new SuggestionView(overlay, shown);
 function addObjects(objects) {
   const box = new THREE.Box3();
   for (const o of objects) {
@@ -70,10 +73,11 @@ function addObjects(objects) {
     geometry.setIndex(new THREE.BufferAttribute(o.triangles, 1));
     geometry.computeVertexNormals();
     geometry.computeBoundingBox();
-    const material = new THREE.MeshStandardMaterial({
-      color: COLORS.model, roughness: 0.85, flatShading: o.triangles.length < 600000,
+    const surface = (color) => new THREE.MeshLambertMaterial({
+      color, flatShading: o.triangles.length < 600000,
       polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
     });
+    const material = surface(COLORS.model);
     const mesh = new THREE.Mesh(geometry, material);
     const group = new THREE.Group();
     group.matrixAutoUpdate = false;
@@ -82,14 +86,14 @@ function addObjects(objects) {
     scene.add(group);
     group.updateMatrixWorld(true);
     box.union(geometry.boundingBox.clone().applyMatrix4(o.matrix));
-    const region = new THREE.Mesh(new THREE.BufferGeometry(), new THREE.MeshStandardMaterial({
-      color: COLORS.region, roughness: 0.8, transparent: true, opacity: 0.55, depthWrite: false,
-    }));
+    const region = new THREE.Mesh(new THREE.BufferGeometry(), surface(COLORS.region));
     region.geometry.setAttribute('position', geometry.getAttribute('position'));
     region.geometry.setAttribute('normal', geometry.getAttribute('normal'));
     region.visible = false;
     group.add(region);
-    shown.push({ label: o.label, group, mesh, geometry, region, triangles: o.triangles.length / 3 });
+    shown.push({
+      label: o.label, group, mesh, geometry, region, triangles: o.triangles.length / 3, all: geometry.index,
+    });
   }
   markBed(box);
   return box;
@@ -224,6 +228,13 @@ function placeUnit(point, k = 0) {
     selected = t.demonstration.length - 1;
   });
 }
+/** Sets demonstrated unit `u`'s rotation and scale, leaving out the defaults. */
+function setTransform(u, rotation, scale) {
+  rotation = round(rotation);
+  scale = round(scale);
+  if (rotation) u.rotation = rotation; else delete u.rotation;
+  if (scale !== 1) u.scale = scale; else delete u.scale;
+}
 /** Turns (by `degrees`) or scales (by `factor`) the selected demonstrated unit, or the last. */
 function transformUnit(degrees, factor) {
   const d = texture().demonstration;
@@ -231,11 +242,13 @@ function transformUnit(degrees, factor) {
   const k = selected ?? d.length - 1;
   return edit((t) => {
     const u = t.demonstration[k];
-    const rotation = round((u.rotation ?? 0) + degrees);
-    const scale = round((u.scale ?? 1) * factor);
-    if (rotation) u.rotation = rotation; else delete u.rotation;
-    if (scale !== 1) u.scale = scale; else delete u.scale;
+    setTransform(u, (u.rotation ?? 0) + degrees, (u.scale ?? 1) * factor);
   });
+}
+/** Shows the handles on the selected demonstrated unit as last drawn (none if none). */
+function showHandles() {
+  if (handles.drag) return;
+  handles.show(view3.marks.find((m) => m.k === selected) ?? null);
 }
 function deleteUnit() {
   const d = texture().demonstration;
@@ -252,20 +265,26 @@ function moveUnit(k, point) {
 }
 
 const raycaster = new THREE.Raycaster();
-/** The surface point under a pointer event: its object and model-frame point. */
-function pick(e) {
+/** Points the raycaster through a pointer event's pixel. */
+function aim(e) {
   const r = renderer.domElement.getBoundingClientRect();
   const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
   raycaster.setFromCamera(ndc, camera);
-  const hits = raycaster.intersectObjects(shown.map((s) => s.mesh), false);
+  return raycaster;
+}
+/** The surface point under a pointer event: its object and model-frame point. */
+function pick(e) {
+  aim(e);
+  const hits = raycaster.intersectObjects(shown.flatMap((s) => [s.mesh, s.region]), false)
+    .filter((h) => h.object.visible);
   if (!hits.length) return null;
-  const k = shown.findIndex((s) => s.mesh === hits[0].object);
+  const k = shown.findIndex((s) => s.mesh === hits[0].object || s.region === hits[0].object);
   return { object: k, world: hits[0].point, local: shown[k].group.worldToLocal(hits[0].point.clone()).toArray() };
 }
 /** The demonstrated unit drawn under a world point, if any (within its outline's reach). */
 function demonstratedAt(world) {
   let best = null;
-  for (const m of demonstratedMarks) {
+  for (const m of view3.marks) {
     const d = m.center.distanceTo(world);
     if (d <= m.reach && (!best || d < best.d)) best = { k: m.k, d };
   }
@@ -286,7 +305,16 @@ function drawStrokes() {
 
 let down = null; // where the pointer went down, and the unit it grabbed
 let dragging = false;
+let turning = null; // a handle's drag: the unit and its rotation and scale when grabbed
 renderer.domElement.addEventListener('pointerdown', (e) => {
+  if (e.button === 0 && handles.grab(aim(e))) {
+    const k = handles.unit.k;
+    const u = texture().demonstration[k];
+    controls.enabled = false;
+    remember();
+    turning = { k, rotation: u.rotation ?? 0, scale: u.scale ?? 1 };
+    return;
+  }
   const hit = e.button === 0 ? pick(e) : null;
   if (hit && brush.mode() && texture().demonstration.length && hit.object !== textureObject()) {
     show(`the brush paints the region of the textured object, ${shown[textureObject()].label}`, true);
@@ -307,6 +335,16 @@ renderer.domElement.addEventListener('pointerdown', (e) => {
   }
 });
 renderer.domElement.addEventListener('pointermove', (e) => {
+  if (turning) {
+    const swept = handles.move(aim(e));
+    if (swept) {
+      const u = texture().demonstration[turning.k];
+      setTransform(u, turning.rotation + swept.degrees, turning.scale * swept.factor);
+      suggest();
+    }
+    render();
+    return;
+  }
   if (brush.stroke) {
     if (brush.move(pick(e), pointScale)) {
       drawStrokes();
@@ -323,6 +361,14 @@ renderer.domElement.addEventListener('pointermove', (e) => {
   if (hit) moveUnit(down.unit, hit.local);
 });
 window.addEventListener('pointerup', (e) => {
+  if (turning) {
+    turning = null;
+    handles.release();
+    controls.enabled = true;
+    showHandles();
+    render();
+    return;
+  }
   if (brush.up()) {
     controls.enabled = true;
     return;
@@ -334,7 +380,12 @@ window.addEventListener('pointerup', (e) => {
     dragging = false;
     return;
   }
-  if (!was || was.unit !== null || Math.hypot(e.clientX - was.x, e.clientY - was.y) > 4) return;
+  if (was?.unit !== null && was?.unit !== undefined) {
+    showHandles();
+    render();
+    return;
+  }
+  if (!was || Math.hypot(e.clientX - was.x, e.clientY - was.y) > 4) return;
   const hit = pick(e);
   if (hit) placeUnit(hit.local, hit.object);
 });
@@ -383,20 +434,36 @@ async function ask(route, body, mine, started) {
       show('click on the surface to place the first unit');
       return false;
     }
-    const response = await fetch(route, { method: 'POST', body });
-    const answer = await response.json();
-    if (mine !== generation) return false;
+    const sent = performance.now();
+    const query = `${route.includes('?') ? '&' : '?'}wire&have=${view3.held().join(',')}`;
+    const response = await fetch(route + query, { method: 'POST', body });
     if (!response.ok) {
+      const failed = await response.json();
+      if (mine !== generation) return false;
       clearOverlay();
-      last = { ...empty, error: answer.error };
-      show(answer.error.message, true);
+      last = { ...empty, error: failed.error };
+      show(failed.error.message, true);
       return false;
     }
+    const buffer = await response.arrayBuffer();
+    const received = performance.now();
+    if (mine !== generation) return false;
+    const answer = decodeSuggestion(buffer);
+    const decoded = performance.now();
     pointScale = answer.hints_per_model_unit;
     draw(answer);
+    const drawn = performance.now();
     await new Promise((done) => requestAnimationFrame(() => { render(); done(); }));
     const report = answer.report.textures;
     const latency = performance.now() - started;
+    const server = Object.fromEntries((response.headers.get('Server-Timing') ?? '').split(',')
+      .map((m) => m.trim().match(/^(\w+);dur=([\d.]+)$/)).filter(Boolean).map((m) => [m[1], Number(m[2])]));
+    const stages = {
+      queued: sent - started, server: server.suggest ?? null, encode: server.encode ?? null,
+      transfer: received - sent - (server.suggest ?? 0) - (server.encode ?? 0), decode: decoded - received,
+      draw: drawn - decoded, render: performance.now() - drawn, bytes: buffer.byteLength,
+      server_stages: answer.stages,
+    };
     last = {
       units: report.reduce((n, t) => n + t.pattern.units, 0),
       region_faces: report.reduce((n, t) => n + t.region.faces, 0),
@@ -406,6 +473,8 @@ async function ask(route, body, mine, started) {
       latency_ms: answer.geometry ? last.latency_ms : latency,
       geometry_latency_ms: answer.geometry ? latency : null,
       seconds: answer.seconds,
+      stages: answer.geometry ? last.stages : stages,
+      geometry_stages: answer.geometry ? stages : null,
     };
     const t0 = report[0];
     show(`${last.units} units (${t0.pattern.pattern}), region ${t0.region.method}: ${last.region_faces} faces, `
@@ -425,55 +494,15 @@ function show(text, error = false) {
 }
 
 function clearOverlay() {
-  for (const child of [...overlay.children]) {
-    overlay.remove(child);
-    child.geometry?.dispose();
-  }
-  for (const s of shown) s.region.visible = false;
+  view3.clear();
+  showHandles();
   render();
 }
 
-let demonstratedMarks = []; // per demonstrated unit drawn: { k, center (world), reach }
-
 /** Draws a suggestion: the region tinted, each unit's outline, the demonstrated ones marked. */
 function draw(answer) {
-  clearOverlay();
-  demonstratedMarks = [];
-  const lift = 0.004 * modelBox.getSize(new THREE.Vector3()).length();
-  const groups = { unit: [], demonstrated: [], dropped: [] };
-  for (const t of answer.textures) {
-    const s = shown[t.object];
-    if (t.region_faces) {
-      const index = new Uint32Array(3 * t.region_faces.length);
-      const all = s.geometry.index.array;
-      t.region_faces.forEach((f, i) => index.set(all.subarray(3 * f, 3 * f + 3), 3 * i));
-      s.region.geometry.setIndex(new THREE.BufferAttribute(index, 1));
-      s.region.visible = true;
-    }
-    for (const u of t.units) {
-      const key = u.dropped ? 'dropped' : u.demonstrated !== null ? 'demonstrated' : 'unit';
-      const n = new THREE.Vector3(...u.normal).multiplyScalar(lift);
-      if (u.demonstrated !== null && t === answer.textures[0]) {
-        const center = new THREE.Vector3(...u.center).applyMatrix4(s.group.matrix);
-        const reach = Math.max(lift, ...u.outline.flat().map((p) => center.distanceTo(
-          new THREE.Vector3(...p).applyMatrix4(s.group.matrix))));
-        demonstratedMarks.push({ k: u.demonstrated, center, reach });
-      }
-      for (const piece of u.outline) {
-        for (let i = 0; i + 1 < piece.length; i++) {
-          const a = new THREE.Vector3(...piece[i]).add(n).applyMatrix4(s.group.matrix);
-          const b = new THREE.Vector3(...piece[i + 1]).add(n).applyMatrix4(s.group.matrix);
-          groups[key].push(a.x, a.y, a.z, b.x, b.y, b.z);
-        }
-      }
-    }
-  }
-  for (const [key, points] of Object.entries(groups)) {
-    if (!points.length) continue;
-    const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.Float32BufferAttribute(points, 3));
-    overlay.add(new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ color: COLORS[key] })));
-  }
+  view3.draw(answer, 0.004 * modelBox.getSize(new THREE.Vector3()).length());
+  showHandles();
 }
 
 // ---- saving and applying ------------------------------------------------------------------
@@ -500,7 +529,7 @@ function showResult(objects) {
     geometry.setAttribute('position', new THREE.BufferAttribute(o.positions, 3));
     geometry.setIndex(new THREE.BufferAttribute(o.triangles, 1));
     geometry.computeVertexNormals();
-    const mesh = new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({ color: 0xd8b46a, roughness: 0.6, flatShading: true }));
+    const mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ color: 0xd8b46a, flatShading: true }));
     mesh.matrixAutoUpdate = false;
     mesh.matrix.copy(o.matrix);
     result.add(mesh);
@@ -544,6 +573,13 @@ document.getElementById('save').addEventListener('click', () => save().catch(() 
 document.getElementById('apply').addEventListener('click', () => apply().catch(() => {}));
 
 // ---- the automation object ----------------------------------------------------------------
+/** The client pixel [x, y] where the world point `w` is drawn. */
+function pixelOf(w) {
+  const v = w.clone().project(camera);
+  const r = renderer.domElement.getBoundingClientRect();
+  return [r.left + ((v.x + 1) / 2) * r.width, r.top + ((1 - v.y) / 2) * r.height];
+}
+
 window.tabby = {
   /** A unit at the model-frame point `p` of the first object; resolves once suggested. */
   placeAt: (p, object = 0) => placeUnit(p, object),
@@ -558,16 +594,30 @@ window.tabby = {
     units: last.units, region_faces: last.region_faces, dropped: last.dropped,
     geometry: last.geometry, error: last.error, latency_ms: last.latency_ms,
     geometry_latency_ms: last.geometry_latency_ms ?? null, server_seconds: last.seconds, frames,
+    stages: last.stages ?? null, geometry_stages: last.geometry_stages ?? null,
   }),
   save, apply, undo, redo, fit,
   /** The text of an SVG file uploaded as the unit, as the picker's "SVG file…" does. */
   uploadSvg: (text) => useSvg(text),
   /** The client pixel [x, y] where the model-frame point `p` of object `object` is drawn. */
-  screenOf: (p, object = 0) => {
-    const v = new THREE.Vector3(...p).applyMatrix4(shown[object].group.matrix).project(camera);
-    const r = renderer.domElement.getBoundingClientRect();
-    return [r.left + ((v.x + 1) / 2) * r.width, r.top + ((1 - v.y) / 2) * r.height];
+  screenOf: (p, object = 0) => pixelOf(new THREE.Vector3(...p).applyMatrix4(shown[object].group.matrix)),
+  /** Selects demonstrated unit `k` (as clicking it would), showing its handles. */
+  select: (k) => {
+    selected = k;
+    showHandles();
+    render();
+    return handles.unit !== null;
   },
+  /**
+   * The selected unit's handles in client pixels: `rotate` and `scale` (the knobs), and where
+   * to drag them for a turn of `degrees` and a scale `factor`; null when none is shown.
+   */
+  handles: (degrees = 0, factor = 1) => (handles.unit ? {
+    unit: handles.unit.k,
+    rotate: pixelOf(handles.rotateKnob.position), scale: pixelOf(handles.scaleKnob.position),
+    rotate_to: pixelOf(handles.target('rotate', degrees)), scale_to: pixelOf(handles.target('scale', factor)),
+    rotate_path: [1, 2, 3, 4, 5, 6].map((i) => pixelOf(handles.target('rotate', (degrees * i) / 6))),
+  } : null),
   /** Resolves once the last edit's suggestion, geometry included, is drawn. */
   idle: () => settled.then(() => undefined),
   /** Renders `n` frames turning the view about the model; resolves with the mean frame time in ms. */

@@ -5,6 +5,7 @@ use super::{Projected, Unit};
 use crate::hints::{self, Region, TexturePointer};
 use crate::mesh::weld::{WeldOptions, weld};
 use crate::mesh::{Mesh, Vec3};
+use crate::pipeline::session::{FoundRegion, RegionCache};
 use crate::pipeline::stage::TextureJob;
 use crate::pipeline::surface;
 use crate::pipeline::{PipelineError, RunOptions};
@@ -21,7 +22,8 @@ pub struct Selected {
     pub report: RegionReport,
 }
 
-/// Selects the region by the hints' method.
+/// Selects the region by the hints' method, or takes it from `regions` when the inputs its
+/// method reads ([`region_key`]) are those of a region kept there.
 ///
 /// # Errors
 /// [`PipelineError::Region`] for a region that cannot be found, [`PipelineError::Point`] for
@@ -32,21 +34,90 @@ pub fn select(
     options: &RunOptions,
     unit: &Unit,
     projected: Projected,
+    regions: Option<&mut RegionCache>,
 ) -> Result<Selected, PipelineError> {
     let region = &job.texture.region;
-    let (faces, method, auto_report) = region_faces(mesh, job, options, unit, &projected, region)?;
-    let adjacency = &projected.adjacency;
-    let mut report = region::report(mesh, adjacency, &faces, method);
-    report.auto = auto_report;
+    let find = || {
+        let (faces, method, auto_report) =
+            region_faces(mesh, job, options, unit, &projected, region)?;
+        let mut report = region::report(mesh, &projected.adjacency, &faces, method);
+        report.auto = auto_report;
+        Ok::<_, PipelineError>(FoundRegion { faces, report })
+    };
+    let found = match regions {
+        Some(cache) => cache.get_or_select(region_key(job, options, unit, &projected), find)?,
+        None => find()?,
+    };
     Ok(Selected {
         projected,
-        faces,
-        report,
+        faces: found.faces,
+        report: found.report,
     })
 }
 
+/// Everything the texture's region method reads, bit for bit: the hints' region value, and
+/// per method the demonstrated faces and points, the unit's size and frame it uses. Two
+/// selections with equal keys on the same mesh find the same region.
+pub fn region_key(
+    job: &TextureJob,
+    options: &RunOptions,
+    unit: &Unit,
+    projected: &Projected,
+) -> Vec<u64> {
+    let region = &job.texture.region;
+    let mut key: Vec<u64> = format!("{region:?}").bytes().map(u64::from).collect();
+    key.push(u64::MAX);
+    let points = &projected.points;
+    let frame = || {
+        let m = unit.to_object.to_cols_array();
+        let sizes = [
+            unit.lo.x,
+            unit.lo.y,
+            unit.hi.x,
+            unit.hi.y,
+            options.max_offset_units,
+        ];
+        m.into_iter()
+            .chain(sizes)
+            .map(f64::to_bits)
+            .collect::<Vec<_>>()
+    };
+    let mut method = region;
+    loop {
+        match method {
+            Region::All | Region::Faces(_) => break,
+            Region::Smooth { .. } => {
+                key.push(u64::from(points[0].face));
+                break;
+            }
+            Region::Within { .. } => {
+                key.extend(frame());
+                break;
+            }
+            Region::Paint(paint) => {
+                key.extend(frame());
+                key.push(u64::from(points[0].face));
+                match &paint.base {
+                    Some(base) => method = base,
+                    None => break,
+                }
+            }
+            Region::Auto { .. } => {
+                key.extend(frame());
+                for (p, d) in points.iter().zip(&job.texture.demonstration) {
+                    key.push(u64::from(p.face));
+                    key.extend(p.point.to_array().map(f64::to_bits));
+                    key.push(d.scale.to_bits());
+                }
+                break;
+            }
+        }
+    }
+    key
+}
+
 /// A region's faces, how they were found, and what `auto` found.
-type FoundRegion = (Vec<u32>, String, Option<region::auto::AutoReport>);
+type Found = (Vec<u32>, String, Option<region::auto::AutoReport>);
 
 /// The faces of `region` (the texture's, or a painted region's base).
 fn region_faces(
@@ -56,7 +127,7 @@ fn region_faces(
     unit: &Unit,
     projected: &Projected,
     region: &Region,
-) -> Result<FoundRegion, PipelineError> {
+) -> Result<Found, PipelineError> {
     let (adjacency, points) = (&projected.adjacency, &projected.points);
     let seed = points[0].face;
     let region_error = |source| PipelineError::Region {
@@ -128,7 +199,7 @@ fn painted(
     unit: &Unit,
     projected: &Projected,
     paint: &hints::PaintRegion,
-    base: Option<&FoundRegion>,
+    base: Option<&Found>,
     mesh: &Mesh,
 ) -> Result<Vec<u32>, PipelineError> {
     use region::paint::{self, Brush, PaintError};

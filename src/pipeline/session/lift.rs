@@ -11,23 +11,23 @@ use super::super::report::DroppedUnit;
 use super::LiveUnit;
 use crate::mesh::{Mesh, Vec3};
 use crate::param::Chart;
-use crate::pipeline::surface::ChartLocator;
+use crate::pipeline::surface::{ChartLocator, ChartLookup};
 use glam::DVec2;
 
 /// A chart's triangles in a grid, for lifting UV points to the surface.
 pub struct ChartLift<'a> {
     mesh: &'a Mesh,
     chart: &'a Chart,
-    locator: ChartLocator,
+    locator: &'a ChartLocator,
 }
 
 impl<'a> ChartLift<'a> {
-    /// The grid of `chart`, a chart of `mesh`.
-    pub fn new(mesh: &'a Mesh, chart: &'a Chart) -> ChartLift<'a> {
+    /// Lifts from `chart`, a chart of `mesh`, through its lookup.
+    pub fn new(mesh: &'a Mesh, chart: &'a Chart, lookup: &'a ChartLookup) -> ChartLift<'a> {
         ChartLift {
             mesh,
             chart,
-            locator: ChartLocator::new(chart),
+            locator: &lookup.locator,
         }
     }
 
@@ -94,7 +94,8 @@ mod tests {
             .filter(|&f| mesh.face_cross(f as usize).normalize().z > 0.99)
             .collect();
         let c = chart(&mesh, &top, &ChartOptions::DEFAULT).unwrap();
-        let lift = ChartLift::new(&mesh, &c);
+        let lookup = ChartLookup::new(&c, mesh.triangles.len());
+        let lift = ChartLift::new(&mesh, &c, &lookup);
         for (entry, q) in c.corner_uv.iter().enumerate() {
             let centroid = (q[0] + q[1] + q[2]) / 3.0;
             let (p, n) = lift.point(centroid).unwrap();
