@@ -30,6 +30,8 @@ const PAINT_JS: &str = include_str!("web/paint.js");
 const WIRE_JS: &str = include_str!("web/wire.js");
 /// The page's reader and drawing of binary suggestions.
 const SUGGESTION_JS: &str = include_str!("web/suggestion.js");
+/// The page's model, bed and applied result.
+const VIEW_JS: &str = include_str!("web/view.js");
 /// The page's rotate and scale handles.
 const HANDLES_JS: &str = include_str!("web/handles.js");
 /// The page's unit shapes and SVG upload.
@@ -52,6 +54,7 @@ const STATIC: &[(&str, &str, &str)] = &[
         SUGGESTION_JS,
     ),
     ("handles.js", "text/javascript; charset=utf-8", HANDLES_JS),
+    ("view.js", "text/javascript; charset=utf-8", VIEW_JS),
     (
         "vendor/three.module.min.js",
         "text/javascript; charset=utf-8",

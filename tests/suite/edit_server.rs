@@ -389,3 +389,77 @@ fn the_editor_writes_only_its_folders() {
     );
     assert_eq!(again["hints"]["sha256"], report["hints"]["sha256"]);
 }
+
+/// A binary suggestion (`POST /suggest?wire`): its head's JSON and its data.
+fn wire_suggestion(body: &[u8]) -> (Value, &[u8]) {
+    assert_eq!(&body[..8], b"TABBYSUG");
+    let word = |at: usize| u32::from_le_bytes(body[at..at + 4].try_into().unwrap()) as usize;
+    assert_eq!(word(8), 1, "version");
+    let length = word(12);
+    let head = serde_json::from_slice(&body[16..16 + length]).unwrap();
+    (head, &body[16 + length.next_multiple_of(4)..])
+}
+
+#[test]
+fn a_binary_suggestion_holds_the_json_ones_units_and_leaves_out_a_held_region() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = grip_in(dir.path());
+    let editor = start(&model, &[]);
+    let hints = std::fs::read(model.with_extension("tabby.json")).unwrap();
+    let json = editor.post("suggest?plan", &hints).json();
+    let reply = editor.post("suggest?plan&wire", &hints);
+    assert_eq!(reply.status, 200, "{}", reply.text());
+    let (head, data) = wire_suggestion(&reply.body);
+    assert_eq!(head["report"]["textures"], json["report"]["textures"]);
+    let (ours, theirs) = (&head["textures"][0], &json["textures"][0]);
+    // The region's faces, as u32 words.
+    let region = &head["textures"][0]["region"];
+    let faces_at = region["faces"]["offset"].as_u64().unwrap() as usize;
+    let faces: Vec<u32> = (0..region["faces"]["count"].as_u64().unwrap() as usize)
+        .map(|i| {
+            let at = faces_at + 4 * i;
+            u32::from_le_bytes(data[at..at + 4].try_into().unwrap())
+        })
+        .collect();
+    let expected: Vec<u32> = serde_json::from_value(theirs["region_faces"].clone()).unwrap();
+    assert_eq!(faces, expected);
+    // Every unit, and every outline point as f32 in order.
+    let units = ours["units"].as_array().unwrap();
+    assert_eq!(units.len(), theirs["units"].as_array().unwrap().len());
+    let outline_at = ours["outline"]["offset"].as_u64().unwrap() as usize;
+    let point = |i: usize| -> [f32; 3] {
+        std::array::from_fn(|c| {
+            let at = outline_at + 12 * i + 4 * c;
+            f32::from_le_bytes(data[at..at + 4].try_into().unwrap())
+        })
+    };
+    let mut next = 0;
+    for (u, v) in units.iter().zip(theirs["units"].as_array().unwrap()) {
+        assert_eq!(
+            (&u["center"], &u["demonstrated"]),
+            (&v["center"], &v["demonstrated"])
+        );
+        let pieces = v["outline"].as_array().unwrap();
+        assert_eq!(u["pieces"].as_array().unwrap().len(), pieces.len());
+        for piece in pieces {
+            for p in piece.as_array().unwrap() {
+                let p: [f64; 3] = serde_json::from_value(p.clone()).unwrap();
+                assert_eq!(point(next), p.map(|x| x as f32));
+                next += 1;
+            }
+        }
+    }
+    assert_eq!(ours["outline"]["count"].as_u64(), Some(next as u64));
+    // The page holds that region: the next answer names it and leaves its faces out.
+    let digest = region["digest"].as_str().unwrap();
+    let again = editor.post(&format!("suggest?plan&wire&have={digest}"), &hints);
+    let (head, data_again) = wire_suggestion(&again.body);
+    assert_eq!(head["textures"][0]["region"]["digest"], digest);
+    assert!(head["textures"][0]["region"]["faces"].is_null());
+    assert_eq!(data_again.len(), data.len() - 4 * faces.len());
+    assert!(
+        head["regions_reused"].as_u64().unwrap() >= 1,
+        "{}",
+        head["regions_reused"]
+    );
+}

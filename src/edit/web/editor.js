@@ -13,19 +13,22 @@
 //   uploadSvg(text)    -> Promise   an SVG unit uploaded, as the shape picker's "SVG file…"
 //   screenOf([x, y, z]) -> [x, y]   the client pixel where a model-frame point is drawn
 //                                   (for driving the brush with real pointer events)
+//   select(k)          -> boolean   demonstrated unit k selected, its handles shown
+//   handles(deg, f)    -> object    the handles' pixels, and where to drag them to turn the
+//                                   selected unit by deg and scale it by f
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { Brush, addStroke, clearPaint } from './paint.js';
 import { decodeMesh } from './wire.js';
 import { pickerOf, shapeOf, uploadSvg } from './shape.js';
-import { SuggestionView, decodeSuggestion } from './suggestion.js';
+import { SuggestionView, decodeSuggestion, serverTiming } from './suggestion.js';
 import { Handles } from './handles.js';
+import { addModel, modelOf } from './view.js';
 
 const statusLine = document.getElementById('status');
 const view = document.getElementById('view');
 
-const COLORS = { model: 0xc4c4be, region: 0x78aae6, bed: 0x8a8a80 };
 
 // ---- the scene ----------------------------------------------------------------------------
 // No multisampling, and Lambert shading: in software rendering (SwiftShader) both cut the cost
@@ -66,52 +69,9 @@ window.addEventListener('resize', resize);
 const shown = []; // per object: { group, mesh, geometry, region }
 const view3 = new SuggestionView(overlay, shown);
 function addObjects(objects) {
-  const box = new THREE.Box3();
-  for (const o of objects) {
-    const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.BufferAttribute(o.positions, 3));
-    geometry.setIndex(new THREE.BufferAttribute(o.triangles, 1));
-    geometry.computeVertexNormals();
-    geometry.computeBoundingBox();
-    const surface = (color) => new THREE.MeshLambertMaterial({
-      color, flatShading: o.triangles.length < 600000,
-      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
-    });
-    const material = surface(COLORS.model);
-    const mesh = new THREE.Mesh(geometry, material);
-    const group = new THREE.Group();
-    group.matrixAutoUpdate = false;
-    group.matrix.copy(o.matrix);
-    group.add(mesh);
-    scene.add(group);
-    group.updateMatrixWorld(true);
-    box.union(geometry.boundingBox.clone().applyMatrix4(o.matrix));
-    const region = new THREE.Mesh(new THREE.BufferGeometry(), surface(COLORS.region));
-    region.geometry.setAttribute('position', geometry.getAttribute('position'));
-    region.geometry.setAttribute('normal', geometry.getAttribute('normal'));
-    region.visible = false;
-    group.add(region);
-    shown.push({
-      label: o.label, group, mesh, geometry, region, triangles: o.triangles.length / 3, all: geometry.index,
-    });
-  }
-  markBed(box);
+  const { box, added } = addModel(scene, objects);
+  shown.push(...added);
   return box;
-}
-
-/** The bed: the plane z = lowest point of the plate, under the model, with a grid. */
-function markBed(box) {
-  const size = box.getSize(new THREE.Vector3());
-  const centre = box.getCenter(new THREE.Vector3());
-  const side = 1.4 * Math.max(size.x, size.y, 1);
-  const grid = new THREE.GridHelper(side, 10, COLORS.bed, 0xbdbdb4);
-  grid.rotation.x = Math.PI / 2;
-  grid.position.set(centre.x, centre.y, box.min.z - 1e-3 * side);
-  scene.add(grid);
-  const plate = new THREE.Mesh(new THREE.PlaneGeometry(side, side),
-    new THREE.MeshBasicMaterial({ color: 0xdddcd4, transparent: true, opacity: 0.5, side: THREE.DoubleSide }));
-  plate.position.copy(grid.position).setZ(grid.position.z - 1e-3 * side);
-  scene.add(plate);
 }
 
 let modelBox = new THREE.Box3();
@@ -403,24 +363,38 @@ window.addEventListener('keydown', (e) => {
 // ---- suggestions ----------------------------------------------------------------------------
 // After each edit the page asks for the plan alone (POST suggest?plan: the region and every
 // unit, quick), draws it, then asks for the geometry's verdict (POST suggest: which units
-// `apply` would drop) and draws that. Requests go one at a time; one that a newer edit has
-// made stale is skipped.
+// `apply` would drop) and draws that, once no edit has followed for QUIET_MS (a drag's plans
+// then follow the pointer without waiting behind the geometry of each step). Requests go one
+// at a time, in the binary form (POST suggest?wire, src/edit/wire/suggestion.rs) naming the
+// region the page holds; one that a newer edit has made stale is skipped.
+const QUIET_MS = 250;
 const empty = { units: 0, region_faces: 0, dropped: 0, geometry: false, error: null, latency_ms: null, seconds: null };
 let last = { ...empty };
 let queue = Promise.resolve(); // the requests in order
 let settled = Promise.resolve(); // the last edit's geometry
 let generation = 0; // edits so far
+let wake = null; // ends the wait for a quiet moment early, when a new edit comes
+
+/** Resolves true after QUIET_MS with no newer edit than `mine`, false as soon as one comes. */
+function quiet(mine) {
+  return new Promise((done) => {
+    const timer = setTimeout(() => { wake = null; done(mine === generation); }, QUIET_MS);
+    wake = () => { clearTimeout(timer); wake = null; done(false); };
+  });
+}
 
 /** Asks for a suggestion of the current hints; resolves once its plan is drawn. */
 function suggest() {
   hideResult();
   drawStrokes();
+  wake?.();
   generation += 1;
   const mine = generation;
   const started = performance.now();
   const body = JSON.stringify(hints, null, 2);
   const planned = (queue = queue.then(() => ask('suggest?plan', body, mine, started)));
-  settled = (queue = queue.then((ok) => (ok ? ask('suggest', body, mine, started) : false)));
+  settled = (queue = queue.then((ok) => (ok ? quiet(mine) : false))
+    .then((ok) => (ok ? ask('suggest', body, mine, started) : false)));
   return planned.then(() => undefined);
 }
 
@@ -456,8 +430,7 @@ async function ask(route, body, mine, started) {
     await new Promise((done) => requestAnimationFrame(() => { render(); done(); }));
     const report = answer.report.textures;
     const latency = performance.now() - started;
-    const server = Object.fromEntries((response.headers.get('Server-Timing') ?? '').split(',')
-      .map((m) => m.trim().match(/^(\w+);dur=([\d.]+)$/)).filter(Boolean).map((m) => [m[1], Number(m[2])]));
+    const server = serverTiming(response);
     const stages = {
       queued: sent - started, server: server.suggest ?? null, encode: server.encode ?? null,
       transfer: received - sent - (server.suggest ?? 0) - (server.encode ?? 0), decode: decoded - received,
@@ -523,17 +496,7 @@ async function save() {
 let result = null; // the applied model, shown until the next edit
 function showResult(objects) {
   hideResult();
-  result = new THREE.Group();
-  for (const o of objects) {
-    const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.BufferAttribute(o.positions, 3));
-    geometry.setIndex(new THREE.BufferAttribute(o.triangles, 1));
-    geometry.computeVertexNormals();
-    const mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ color: 0xd8b46a, flatShading: true }));
-    mesh.matrixAutoUpdate = false;
-    mesh.matrix.copy(o.matrix);
-    result.add(mesh);
-  }
+  result = modelOf(objects);
   for (const s of shown) s.group.visible = false;
   overlay.visible = false;
   scene.add(result);

@@ -25,6 +25,12 @@ export function decodeSuggestion(buffer) {
   return head;
 }
 
+/** The `Server-Timing` of `response` as { name: milliseconds }. */
+export function serverTiming(response) {
+  return Object.fromEntries((response.headers.get('Server-Timing') ?? '').split(',')
+    .map((m) => m.trim().match(/^(\w+);dur=([\d.]+)$/)).filter(Boolean).map((m) => [m[1], Number(m[2])]));
+}
+
 /**
  * What the page draws of suggestions: per object the region it holds (by digest, so that an
  * unchanged region is neither sent again nor rebuilt), and the outlines of the last one.
