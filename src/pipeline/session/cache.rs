@@ -1,7 +1,7 @@
 //! What an editing session keeps between suggestions: the charts of recent regions with their
 //! lookups, and recent regions by the inputs that decide them.
 //!
-//! Method: each cache is a short list, most recently used last ([`Kept`]), searched by an
+//! Method: each cache is a short list, most recently used last (`Kept`), searched by an
 //! exact key; a hit moves the entry to the end, a miss makes the value and drops the least
 //! recently used entry beyond its capacity. Keys compare floating-point inputs bit for bit,
 //! so a hit returns exactly what making the value again would.
