@@ -125,7 +125,7 @@ fn execute_in(
     let (input, out) = (&ctx.folders.input, &ctx.folders.output);
     let (hints_path, inputs) = match job_inputs(name, &claim, hints, input) {
         Ok(found) => found,
-        Err(Early::Fail(error)) => return fail(name, claim, hints, error, None, ctx),
+        Err(Early::Fail(error)) => return fail(name, claim, hints, *error, None, ctx),
         Err(Early::Retry(message)) => return retry(name, claim, message, ctx),
     };
     let outputs = Outputs::new(&ctx.folders.output, name);
@@ -219,7 +219,7 @@ fn execute_in(
 /// What ends a job before its child runs.
 enum Early {
     /// The job fails with this error.
-    Fail(ErrorRecord),
+    Fail(Box<ErrorRecord>),
     /// The job is put back, to be retried, for this reason.
     Retry(String),
 }
@@ -233,16 +233,22 @@ fn job_inputs(
 ) -> Result<(PathBuf, Inputs), Early> {
     let hints_path = match hints {
         HintsSource::Sidecar(p) | HintsSource::Folder(p) => p.clone(),
-        HintsSource::Missing => return Err(Early::Fail(no_hints(name, &claim.original, input))),
+        HintsSource::Missing => {
+            return Err(Early::Fail(Box::new(no_hints(
+                name,
+                &claim.original,
+                input,
+            ))));
+        }
     };
     match Inputs::of(&claim.model, &hints_path) {
         Ok(inputs) => Ok((hints_path, inputs)),
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
             let message = format!("{}: the hints file disappeared: {e}", hints_path.display());
-            Err(Early::Fail(
+            Err(Early::Fail(Box::new(
                 ErrorRecord::new(ErrorKind::NoHints, message)
                     .with_file(hints_path.display().to_string()),
-            ))
+            )))
         }
         Err(e) => Err(Early::Retry(format!("reading the inputs: {e}"))),
     }
