@@ -54,10 +54,10 @@ use crate::param::{Chart, ChartIndex};
 use crate::pattern::Layout;
 use crate::shape::PolygonWithHoles;
 use glam::{DMat2, DVec2};
+use growth::Growth;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// The most faces one unit's map may unfold; a unit needing more keeps the chart's polygon.
 pub const MAX_FACES: usize = 200_000;
@@ -157,133 +157,34 @@ impl UnitMap {
     /// measure, which the unfolded plane shares near the centre); `None` where the surroundings
     /// cannot be unfolded (see the [module documentation](self)).
     pub fn new(around: Surroundings, center: DVec2, reach: f64) -> Option<UnitMap> {
-        let Surroundings {
-            mesh,
-            adjacency,
-            chart,
-            index,
-            locator,
-        } = around;
+        let (chart, locator) = (around.chart, around.locator);
         let at = locator.locate(chart, center)?;
-        let first_face = chart.faces[at.entry];
-        let corners = mesh.corners(first_face as usize);
+        let corners = around.mesh.corners(chart.faces[at.entry] as usize);
         let [w0, w1, w2] = at.weights;
         let point = corners[0] * w0 + corners[1] * w1 + corners[2] * w2;
         let uv0 = chart.corner_uv[at.entry].map(|q| q - at.shift);
         let flat0 = align(corners, point, uv0, center)?;
-        let mut flat: FxHashMap<u32, DVec2> = FxHashMap::default();
-        let mut laid_entry: FxHashMap<usize, usize> = FxHashMap::default();
-        let mut faces: Vec<Laid> = Vec::new();
-        let mut heap = BinaryHeap::new();
-        heap.push(Candidate {
+        let mut growth = Growth::new(around, center);
+        growth.heap.push(Candidate {
             distance: 0.0,
             entry: at.entry,
             shift: at.shift,
             sheet: 0,
         });
-        let mut sheets = Sheets::default();
-        sheets.add();
-        // Pairs of laid faces whose chart UVs disagree on a side they share.
-        let mut torn: Vec<(usize, usize)> = Vec::new();
         let mut first = Some(flat0);
-        while let Some(Candidate {
-            distance,
-            entry,
-            shift,
-            sheet,
-        }) = heap.pop()
-        {
-            if distance > reach {
+        while let Some(candidate) = growth.heap.pop() {
+            if candidate.distance > reach {
                 break;
             }
-            if laid_entry.contains_key(&entry) {
+            if growth.laid_entry.contains_key(&candidate.entry) {
                 continue;
             }
-            let face = chart.faces[entry];
-            let tri = mesh.triangles[face as usize];
-            let uv = chart.corner_uv[entry].map(|q| q - shift);
-            let flat_tri = match first.take() {
-                Some(f) => f,
-                None => place(mesh, tri, &flat)?,
-            };
-            if !well_laid(mesh.corners(face as usize), flat_tri) {
+            growth.lay(candidate, first.take())?;
+            if growth.faces.len() > MAX_FACES {
                 return None;
             }
-            for (k, &v) in tri.iter().enumerate() {
-                flat.entry(v).or_insert(flat_tri[k]);
-            }
-            let this = faces.len();
-            laid_entry.insert(entry, this);
-            faces.push(Laid {
-                flat: flat_tri,
-                uv,
-                sheet,
-            });
-            if faces.len() > MAX_FACES {
-                return None;
-            }
-            for side in 0..3 {
-                let Some(next) = adjacency.neighbour(face, side) else {
-                    continue;
-                };
-                let Some(next_entry) = index.entry(next) else {
-                    continue;
-                };
-                let (a, b) = (tri[side], tri[(side + 1) % 3]);
-                let (ua, ub) = (uv[side], uv[(side + 1) % 3]);
-                let next_uv = chart.corner_uv[next_entry];
-                let next_tri = mesh.triangles[next as usize];
-                if let Some(&j) = laid_entry.get(&next_entry) {
-                    // Laid already: where the chart agrees with it on this side, the two
-                    // sheets are one; where it does not, a cut runs between them.
-                    let other = &faces[j];
-                    let at = |v: u32| next_tri.iter().position(|&w| w == v).map(|k| other.uv[k]);
-                    let tolerance = 1e-4 * ua.distance(ub);
-                    let agrees =
-                        |v: u32, u: DVec2| at(v).is_some_and(|q| q.distance(u) <= tolerance);
-                    if agrees(a, ua) && agrees(b, ub) {
-                        sheets.join(sheet, other.sheet);
-                    } else {
-                        torn.push((this, j));
-                    }
-                    continue;
-                }
-                // Across a cut of the chart the face starts a sheet of its own, in its own UV.
-                let (next_shift, next_sheet) =
-                    match continuation(chart, next_tri, next_uv, [(a, ua), (b, ub)]) {
-                        Some(shift) => (shift, sheet),
-                        None => (DVec2::ZERO, sheets.add()),
-                    };
-                let distance = match place(mesh, next_tri, &flat) {
-                    Some(t) => triangle_distance(center, t),
-                    None => distance,
-                };
-                heap.push(Candidate {
-                    distance,
-                    entry: next_entry,
-                    shift: next_shift,
-                    sheet: next_sheet,
-                });
-            }
         }
-        // A cut that ends inside the unit (or a wrap round the surface) tears one sheet: its
-        // polygon cannot be carried whole into either side.
-        if (torn.iter()).any(|&(i, j)| sheets.root(faces[i].sheet) == sheets.root(faces[j].sheet)) {
-            return None;
-        }
-        let mut numbers: FxHashMap<usize, usize> = FxHashMap::default();
-        for laid in &mut faces {
-            let root = sheets.root(laid.sheet);
-            let next = numbers.len();
-            laid.sheet = *numbers.entry(root).or_insert(next);
-        }
-        let triangles: Vec<[DVec2; 3]> = faces.iter().map(|f| f.flat).collect();
-        let grid = TriangleGrid::new(&triangles, 1.0);
-        Some(UnitMap {
-            faces,
-            grid,
-            sheets: numbers.len(),
-        })
+        growth.finish()
     }
 
     /// `poly`, placed in this unit's plane, carried into the chart: one copy for each sheet
@@ -555,5 +456,6 @@ fn clip(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> Option<(f64, f64)> {
     (t0 <= t1).then_some((t0, t1))
 }
 
+mod growth;
 #[cfg(test)]
 mod tests;
