@@ -83,6 +83,7 @@ pub mod domain;
 mod error;
 mod fill;
 mod generator;
+mod grown;
 mod keep;
 pub mod lattice;
 mod placed;
@@ -124,6 +125,17 @@ pub struct PatternOptions {
     /// The most candidate units a pattern may visit (lattice index pairs, scatter samples).
     /// Default: 2 000 000.
     pub max_units: usize,
+    /// The largest relative change of a step (`|a′ − a| / |a|`) that snapping a line or grid
+    /// to a periodic chart may make. A snap beyond it no longer keeps the spacing the user
+    /// demonstrated (a grid of units 1.7 sizes apart round a cow's leg, a period of barely
+    /// more than one step, would be stretched by 65%), so the pattern keeps its steps and
+    /// does not wrap: it breaks at the seam, the units that would overlap there left out, and
+    /// the report says so. Default: 0.25.
+    pub max_snap: f64,
+    /// A grid or scatter is grown on the surface ([`grown`]) rather than laid in the chart
+    /// where the chart is closed or the 95th percentile of its faces' `|ln(uv area / area)|`
+    /// exceeds this (0.1: about 10.5% stretched or shrunk). Default: 0.1.
+    pub grow_area_error: f64,
 }
 
 impl PatternOptions {
@@ -131,6 +143,8 @@ impl PatternOptions {
     pub const DEFAULT: PatternOptions = PatternOptions {
         collinear_degrees: 10.0,
         max_units: 2_000_000,
+        max_snap: 0.25,
+        grow_area_error: 0.1,
     };
 }
 
@@ -226,17 +240,33 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         axis_angle: first_axis.y.atan2(first_axis.x).to_degrees(),
         margin: margin(input),
     };
+    let grow = match kind {
+        Pattern::Grid | Pattern::Scatter => {
+            let options = &input.options;
+            grown::reason(input.chart, input.count.is_some(), options.grow_area_error)
+        }
+        _ => None,
+    };
+    // A pattern grown on the surface goes on across the chart's cuts, so its generated
+    // units may cross them.
+    let across_cuts = grow.is_some();
     let made = match kind {
         // `kind` is never `Auto`: [`choose::choose`] resolved it.
         Pattern::Single | Pattern::Auto => generator::single(&cx),
         Pattern::Line => lattice::line_or_grid(&cx, false)?,
-        Pattern::Grid => lattice::line_or_grid(&cx, true)?,
+        Pattern::Grid => match grow {
+            Some(why) => grown::grid(&cx, why)?,
+            None => lattice::line_or_grid(&cx, true)?,
+        },
         Pattern::Stroke => stroke::along(&cx, stroke.as_deref().unwrap_or_default())?,
-        Pattern::Scatter => scatter::scatter(&cx)?,
+        Pattern::Scatter => match grow {
+            Some(why) => grown::scatter(&cx, why)?,
+            None => scatter::scatter(&cx)?,
+        },
         Pattern::Fill => fill::tiles(&cx)?,
     };
     made.report.apply(&mut report);
-    keep::finish(input, &domain, made.candidates, report)
+    keep::finish(input, &domain, made.candidates, report, across_cuts)
 }
 
 /// The largest footprint radius of a demonstrated unit: the shape's radius times the largest

@@ -13,13 +13,15 @@ pub(super) fn finish(
     domain: &Domain,
     mut candidates: Vec<Candidate>,
     mut report: PatternReport,
+    across_cuts: bool,
 ) -> Result<Layout, PatternError> {
     let marks = mark_demonstrated(input, domain, &mut candidates, &mut report);
     // A fill covers the region: its tiles at the border are clipped, whatever `edge` says.
     let whole = input.edge == Edge::Whole && input.pattern != Pattern::Fill;
     // A demonstrated unit may cross an edge that the chart cut open: it is laid on both sides
     // at its true size. A generated one may not, since the lattice does not go on across a
-    // cut, and the units on its far side would overlap it.
+    // cut, and the units on its far side would overlap it, unless the pattern was grown on
+    // the surface (`across_cuts`).
     let verdicts: Vec<(bool, bool)> = (candidates.par_iter().zip(&marks))
         .map(|(c, mark)| {
             let centre_in = domain.contains(c.centre);
@@ -27,7 +29,8 @@ pub(super) fn finish(
             let keep = if whole {
                 centre_in
                     && (domain.fits(&rings())
-                        || mark.is_some() && domain.fits_across_cuts(c.centre, &rings()))
+                        || (mark.is_some() || across_cuts)
+                            && domain.fits_across_cuts(c.centre, &rings()))
             } else {
                 centre_in || domain.overlaps(&rings())
             };

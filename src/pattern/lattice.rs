@@ -80,6 +80,9 @@ pub struct Generated {
     pub snap: Option<Snap>,
     /// The steps after snapping.
     pub steps: (DVec2, Option<DVec2>),
+    /// On a periodic chart, the relative change of the least snap when it exceeded the limit
+    /// and the lattice was left unsnapped (it does not wrap).
+    pub refused_snap: Option<f64>,
 }
 
 fn arr(v: DVec2) -> [f64; 2] {
@@ -150,7 +153,36 @@ pub fn generate(
     max_units: usize,
     acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
 ) -> Result<Generated, PatternError> {
+    generate_within(spec, domain, margin, max_units, f64::INFINITY, acceptable)
+}
+
+/// As [`generate`], but a snap that changes a step by more than `max_snap` (relative) is not
+/// made: the lattice keeps its demonstrated steps and does not wrap
+/// ([`Generated::refused_snap`]).
+///
+/// # Errors
+/// [`PatternError::TooManyUnits`] when more than `max_units` index pairs would be visited.
+pub fn generate_within(
+    spec: &Spec,
+    domain: &Domain,
+    margin: f64,
+    max_units: usize,
+    max_snap: f64,
+    acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
+) -> Result<Generated, PatternError> {
     let basis = snapped(spec, domain, acceptable);
+    let (basis, refused_snap) = match &basis.snap {
+        Some(s) if s.relative_change > max_snap => (
+            Basis {
+                a: spec.a,
+                b: spec.b,
+                snap: None,
+                helix: false,
+            },
+            Some(s.relative_change),
+        ),
+        _ => (basis, None),
+    };
     let (a, b) = (basis.a, basis.b);
     let o = spec.origin;
     let cover = match domain.period {
@@ -185,6 +217,7 @@ pub fn generate(
         candidates,
         snap: basis.snap,
         steps: (a, b),
+        refused_snap,
     })
 }
 
@@ -449,15 +482,28 @@ pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, Patte
     }
     let shape = cx.input.shape;
     let acceptable = |a2, b2| keeps_apart(shape, &spec, a2, b2);
-    let g = generate(
+    let options = &cx.input.options;
+    let mut g = generate_within(
         &spec,
         cx.domain,
         cx.margin,
-        cx.input.options.max_units,
+        options.max_units,
+        options.max_snap,
         acceptable,
     )?;
     let mut report = progression(&spec).with_steps(g.steps.0, g.steps.1);
-    if let Some(s) = &g.snap {
+    if let (Some(change), Some(t)) = (g.refused_snap, cx.domain.period) {
+        let before = g.candidates.len();
+        g.candidates = apart_across_the_seam(shape, g.candidates, t, cx.margin);
+        report.notes.push(format!(
+            "wrapping the pattern round the chart would change its steps by {:.1}%, more than \
+             the limit of {:.1}%: it does not wrap, and {} units that would overlap their \
+             neighbours across the seam are left out",
+            100.0 * change,
+            100.0 * options.max_snap,
+            before - g.candidates.len()
+        ));
+    } else if let Some(s) = &g.snap {
         report.units_around = (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
         let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
             + s.period_in_steps[1] as f64 * spec.rotation[2];
@@ -482,9 +528,39 @@ pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, Patte
     })
 }
 
+/// `candidates` (one period's strip of a lattice that does not wrap the period `t`, footprints
+/// of radius up to `margin`) without those whose footprint touches an earlier one's copy a
+/// period away: the lattice breaks at the seam instead of overlapping itself there. The
+/// first unit, listed first, is always kept.
+fn apart_across_the_seam(
+    shape: &[PolygonWithHoles],
+    candidates: Vec<Candidate>,
+    t: DVec2,
+    margin: f64,
+) -> Vec<Candidate> {
+    let mut kept: Vec<(Candidate, Vec<Vec<DVec2>>)> = Vec::with_capacity(candidates.len());
+    for c in candidates {
+        let rings = footprint(shape, c.centre, c.rotation, c.scale);
+        let clashes = kept.iter().any(|(k, theirs)| {
+            [-1.0, 1.0].iter().any(|&shift| {
+                let offset = shift * t;
+                (k.centre + offset).distance(c.centre) < 2.0 * margin
+                    && theirs.iter().any(|p| {
+                        let moved: Vec<DVec2> = p.iter().map(|&q| q + offset).collect();
+                        (rings.iter()).any(|r| crate::shape::ring::rings_touch(&moved, r))
+                    })
+            })
+        });
+        if !clashes {
+            kept.push((c, rings));
+        }
+    }
+    kept.into_iter().map(|(c, _)| c).collect()
+}
+
 /// The lattice the demonstration gives: its steps from the first unit and the rotation and
 /// scale progressions along them.
-fn spec(cx: &Context, grid: bool) -> Result<Spec, PatternError> {
+pub(super) fn spec(cx: &Context, grid: bool) -> Result<Spec, PatternError> {
     let steps = &cx.steps;
     let first = steps.units[0];
     let a = steps.step(1)?;

@@ -100,23 +100,7 @@ pub fn prepare(dir: &Path) -> (Vec<(String, PathBuf)>, Vec<&'static str>) {
         missing.push("libcgal-demo");
     }
     for path in CGAL {
-        let name = Path::new(path)
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or(path)
-            .to_owned();
-        let Ok(text) = std::fs::read_to_string(dir.join(path)) else {
-            continue;
-        };
-        let mut mesh = read_off(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let b = mesh.bounds();
-        let scale = OFF_SIZE / (b.max - b.min).max_element();
-        for p in &mut mesh.positions {
-            *p = (*p - b.min) * scale;
-        }
-        let file = dir.join(format!("{name}.stl"));
-        std::fs::write(&file, stl::write_binary(&mesh, &name)).expect("a temp file");
-        out.push((name, file));
+        out.extend(scaled_off(dir, path));
     }
     for name in PRUSA {
         let file = Path::new(PRUSA_SHAPES).join(format!("{name}.stl"));
@@ -127,6 +111,42 @@ pub fn prepare(dir: &Path) -> (Vec<(String, PathBuf)>, Vec<&'static str>) {
         }
     }
     (out, missing)
+}
+
+/// CGAL's mesh `path` (one of [`CGAL`]) unpacked into `dir`, scaled as [`prepare`] scales it
+/// and written as STL; `None` where `libcgal-demo`'s data is not installed.
+#[allow(dead_code)] // the tests use it; examples/random_demos.rs, which shares this file, does not
+pub fn cgal_stl(dir: &Path, path: &str) -> Option<PathBuf> {
+    let unpacked = Command::new("tar")
+        .args(["xzf", CGAL_DATA, "-C"])
+        .arg(dir)
+        .arg(path)
+        .status();
+    if !unpacked.is_ok_and(|s| s.success()) {
+        eprintln!("skipped: CGAL's {path} is not installed (libcgal-demo)");
+        return None;
+    }
+    scaled_off(dir, path).map(|(_, file)| file)
+}
+
+/// The OFF mesh `dir/path` scaled so that its largest side is [`OFF_SIZE`], from the origin,
+/// written as `dir/<stem>.stl`; its name and file, or `None` if it cannot be read.
+fn scaled_off(dir: &Path, path: &str) -> Option<(String, PathBuf)> {
+    let name = Path::new(path)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(path)
+        .to_owned();
+    let text = std::fs::read_to_string(dir.join(path)).ok()?;
+    let mut mesh = read_off(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let b = mesh.bounds();
+    let scale = OFF_SIZE / (b.max - b.min).max_element();
+    for p in &mut mesh.positions {
+        *p = (*p - b.min) * scale;
+    }
+    let file = dir.join(format!("{name}.stl"));
+    std::fs::write(&file, stl::write_binary(&mesh, &name)).expect("a temp file");
+    Some((name, file))
 }
 
 /// SplitMix64: a small seeded generator.

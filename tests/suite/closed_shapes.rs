@@ -1,6 +1,8 @@
 //! Two units on a closed shape continue along the surface's geodesic through them, into a ring
 //! of a whole number of units round the shape: on PrusaSlicer's gallery sphere a great circle,
 //! on its torus the outer equator (24 round for units 15° apart) and the circle round the tube.
+//! Three units over a whole closed shape (`region: all`) give a grid or scatter grown on the
+//! surface: even nearest-neighbour spacing, no overlaps, and a bounded largest hole.
 
 use crate::common;
 use serde_json::{Value, json};
@@ -100,3 +102,234 @@ fn two_units_on_the_gallery_torus_ring_either_of_its_circles() {
     };
     assert_ring(&texture, 8, 2.17, 0.8);
 }
+
+/// `tabby apply` on a copy of `model` with one `texture`; the texture's report, after checking
+/// the output.
+fn textured(model: &Path, texture: Value) -> Value {
+    let dir = tempfile::tempdir().unwrap();
+    let name = model.file_stem().unwrap().to_str().unwrap();
+    let copy = dir.path().join(format!("{name}.stl"));
+    std::fs::copy(model, &copy).unwrap();
+    let hints = json!({ "version": 1, "units": "mm", "textures": [texture] });
+    std::fs::write(
+        dir.path().join(format!("{name}.tabby.json")),
+        serde_json::to_vec_pretty(&hints).unwrap(),
+    )
+    .unwrap();
+    let output = dir.path().join(format!("{name}.3mf"));
+    let report = common::apply_report(&copy, &output);
+    common::assert_valid_3mf(&[output]);
+    report["textures"][0].clone()
+}
+
+/// A texture of round units `diameter` across at `points`, over the whole shape.
+fn over_all(pattern: &str, diameter: f64, points: &[[f64; 3]]) -> Value {
+    json!({
+        "element": {
+            "shape": { "circle": { "diameter": diameter } },
+            "kind": "bump",
+            "depth": 0.3
+        },
+        "demonstration": points.iter().map(|p| json!({ "at": p })).collect::<Vec<_>>(),
+        "pattern": pattern,
+        "region": "all",
+    })
+}
+
+/// The §2 figures of a layout over a whole shape, against the demonstrated `spacing`.
+#[derive(Debug)]
+struct Figures {
+    units: usize,
+    /// Nearest-neighbour distances between footprint centres, over the spacing.
+    min: f64,
+    median: f64,
+    max: f64,
+    /// How many nearest-neighbour distances lie outside ±10% of the spacing.
+    outside: usize,
+    /// The widest empty disc centred on a vertex of the model, over the spacing.
+    gap: f64,
+}
+
+/// Measures `texture`'s layout on `model` from its footprints (one separate footprint per
+/// unit: none overlaps another) and the model's vertices, prints and returns the figures.
+fn figures(what: &str, texture: &Value, model: &Path, spacing: f64) -> Figures {
+    let units = texture["pattern"]["units"].as_u64().unwrap() as usize;
+    let footprints = texture["footprints"].as_array().unwrap();
+    let dropped = texture["dropped"].as_array().map_or(0, Vec::len);
+    assert_eq!(
+        footprints.len(),
+        units - dropped,
+        "one separate footprint per unit made: none overlaps another"
+    );
+    let centres: Vec<[f64; 3]> = (footprints.iter())
+        .map(|f| serde_json::from_value(f["center"].clone()).unwrap())
+        .collect();
+    let mesh = tabby::io::read_path(model).unwrap().objects.remove(0).mesh;
+    let bvh = tabby::mesh::bvh::Bvh::new(&mesh);
+    let normal = |c: &[f64; 3]| {
+        let at = bvh
+            .closest_point(&mesh, tabby::mesh::Vec3::from_array(*c))
+            .unwrap();
+        mesh.face_cross(at.face as usize).normalize()
+    };
+    let normals: Vec<_> = centres.iter().map(normal).collect();
+    let distance = |c: &[f64; 3], d: &[f64; 3]| {
+        let v = [c[0] - d[0], c[1] - d[1], c[2] - d[2]];
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+    };
+    // Neighbours on the surface: a centre on the far side of a thin wall or round the rim of
+    // one (the bunny's ears) is near in space but not along the surface, so only centres
+    // whose surfaces face within 90° of each other count.
+    for (i, c) in centres.iter().enumerate() {
+        for (j, d) in centres.iter().enumerate().skip(i + 1) {
+            if distance(c, d) < 0.9 * spacing {
+                println!(
+                    "{what}: centres {c:?} and {d:?} are {:.3} spacings apart, facing {:.0}° apart",
+                    distance(c, d) / spacing,
+                    normals[i].angle_between(normals[j]).to_degrees()
+                );
+            }
+        }
+    }
+    let mut nearest: Vec<f64> = (centres.iter().enumerate())
+        .map(|(i, c)| {
+            (centres.iter().enumerate())
+                .filter(|&(j, _)| j != i && normals[i].dot(normals[j]) > 0.0)
+                .map(|(_, d)| distance(c, d) / spacing)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    nearest.sort_by(f64::total_cmp);
+    // A dropped unit's place is no hole of the layout: the report says why it is empty.
+    let occupied: Vec<[f64; 3]> = (texture["dropped"].as_array().into_iter().flatten())
+        .map(|d| serde_json::from_value(d["center"].clone()).unwrap())
+        .chain(centres.iter().copied())
+        .collect();
+    let gap = (mesh.positions.iter())
+        .map(|p| {
+            let p = [p.x, p.y, p.z];
+            2.0 * occupied
+                .iter()
+                .map(|c| distance(&p, c))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max)
+        / spacing;
+    let figures = Figures {
+        units,
+        min: nearest[0],
+        median: nearest[nearest.len() / 2],
+        max: nearest[nearest.len() - 1],
+        outside: nearest
+            .iter()
+            .filter(|&&d| !(0.9..=1.1).contains(&d))
+            .count(),
+        gap,
+    };
+    println!(
+        "{what}: {} units ({dropped} dropped: {}), nearest neighbour {:.3} / {:.3} / {:.3} (min / \
+         median / max) spacings, largest hole {:.2} spacings; notes {}",
+        figures.units,
+        texture["dropped"],
+        figures.min,
+        figures.median,
+        figures.max,
+        figures.gap,
+        texture["pattern"]["notes"]
+    );
+    figures
+}
+
+/// Asserts the §2 figures: nearest neighbours within ±10% of the spacing, the median within
+/// 3%, and no hole wider than `gap` spacings.
+fn assert_even(f: &Figures, gap: f64) {
+    assert!(f.min >= 0.9 && f.max <= 1.1, "{f:?}");
+    assert!((f.median - 1.0).abs() <= 0.03, "{f:?}");
+    assert!(f.gap <= gap, "{f:?}");
+}
+
+/// Three units about the gallery sphere's equator (radius 15.5 about (20, 20, 15.5)), 3 mm
+/// apart along the equator and up the meridian.
+fn sphere_points() -> [[f64; 3]; 3] {
+    let (r, t) = (15.5, 3.0f64 / 15.5);
+    [
+        [20.0 + r, 20.0, 15.5],
+        [20.0 + r * t.cos(), 20.0 + r * t.sin(), 15.5],
+        [20.0 + r * t.cos(), 20.0, 15.5 + r * t.sin()],
+    ]
+}
+
+#[test]
+fn a_grid_over_the_whole_gallery_sphere_is_even() {
+    let Some(model) = common::prusa_shape("sphere") else {
+        return;
+    };
+    let texture = textured(&model, over_all("grid", 2.0, &sphere_points()));
+    let notes = texture["pattern"]["notes"].to_string();
+    assert!(notes.contains("grown on the surface"), "{notes}");
+    let f = figures("sphere grid", &texture, &model, 3.0);
+    // A square lattice leaves holes √2 spacings across; where its fronts meet, wider.
+    assert_even(&f, GRID_GAP);
+    // 4π·15.5² / 3² = 335 cells of the square lattice; its defects take some.
+    assert!(f.units > 268, "{f:?}");
+}
+
+#[test]
+fn scatter_over_the_whole_gallery_sphere_is_even() {
+    let Some(model) = common::prusa_shape("sphere") else {
+        return;
+    };
+    let points = sphere_points();
+    let texture = textured(&model, over_all("scatter", 2.0, &points[..2]));
+    let f = figures("sphere scatter", &texture, &model, 3.0);
+    assert_even(&f, SCATTER_GAP);
+}
+
+#[test]
+fn a_grid_over_the_whole_cgal_bunny_is_even() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(model) = common::demos::cgal_stl(dir.path(), "data/meshes/bunny00.off") else {
+        return;
+    };
+    let mesh = tabby::io::read_path(&model).unwrap().objects.remove(0).mesh;
+    let points = common::demos::demonstration(&mesh, 3, 3.0).map(|p| p.to_array());
+    let texture = textured(&model, over_all("grid", 1.5, &points));
+    let f = figures("bunny grid", &texture, &model, spacing(&points));
+    // One pair of 796 on the bunny's bottom rim, beside a unit dropped where it crosses a
+    // cut of the chart, stands 0.78 spacings apart: at most 1% may leave ±10%.
+    assert!(
+        f.outside * 100 <= f.units && f.min >= 0.75 && f.max <= 1.1,
+        "{f:?}"
+    );
+    assert!((f.median - 1.0).abs() <= 0.03 && f.gap <= GRID_GAP, "{f:?}");
+}
+
+#[test]
+fn a_grid_over_the_whole_gallery_torus_is_even() {
+    let Some(model) = common::prusa_shape("torus") else {
+        return;
+    };
+    // On the outer equator (radius 14.27, z 2.83), 2 mm along it and 2 mm (chords) up round
+    // the tube.
+    let (a, b) = (2.0f64 / 14.27, 2.0 * (1.0f64 / 2.83).asin());
+    let points = [
+        [14.27, 0.0, 2.83],
+        [14.27 * a.cos(), 14.27 * a.sin(), 2.83],
+        [11.44 + 2.83 * b.cos(), 0.0, 2.83 + 2.83 * b.sin()],
+    ];
+    let texture = textured(&model, over_all("grid", 1.2, &points));
+    let f = figures("torus grid", &texture, &model, spacing(&points));
+    assert_even(&f, GRID_GAP);
+}
+
+/// The demonstrated spacing: the distance from the first point to the second.
+fn spacing(points: &[[f64; 3]]) -> f64 {
+    let d = [0, 1, 2].map(|k| points[1][k] - points[0][k]);
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+}
+
+/// The widest hole a grid grown over a closed shape may leave, in spacings: √2 in the square
+/// lattice, more where fronts meet.
+const GRID_GAP: f64 = 1.9;
+/// The same for scatter.
+const SCATTER_GAP: f64 = 1.9;

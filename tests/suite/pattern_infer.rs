@@ -699,3 +699,51 @@ proptest::proptest! {
         assert_no_overlap(&layout, &shape, None);
     }
 }
+
+#[test]
+fn a_snap_beyond_the_limit_leaves_the_grid_unwrapped_and_apart_at_the_seam() {
+    let c = cylinder();
+    let t = c.chart.period.expect("periodic");
+    // A step of 2/7 of the way round: wrapping takes 4 steps round, each 12.5% shorter.
+    let around = std::f64::consts::TAU * 2.0 / 7.0;
+    let demo = c.demo(&[
+        (on_cylinder(0.0, 20.0), 0.0, 1.0),
+        (on_cylinder(around, 20.0), 0.0, 1.0),
+        (on_cylinder(0.0, 27.0), 0.0, 1.0),
+    ]);
+    let shape = disc(3.0);
+    let snapped = pattern::infer(&c.input(Pattern::Grid, &demo, &shape)).expect("infers");
+    let change = snapped
+        .report
+        .snap
+        .as_ref()
+        .expect("snapped")
+        .relative_change;
+    assert!((change - 0.125).abs() < 1e-3, "{change}");
+    // Under a limit of 10% it does not wrap.
+    let mut input = c.input(Pattern::Grid, &demo, &shape);
+    input.options = PatternOptions {
+        max_snap: 0.1,
+        ..PatternOptions::DEFAULT
+    };
+    let layout = pattern::infer(&input).expect("infers");
+    let r = &layout.report;
+    assert!(r.snap.is_none(), "{r:#?}");
+    assert!(
+        r.notes.iter().any(|n| n.contains("does not wrap")),
+        "{:?}",
+        r.notes
+    );
+    assert_eq!(r.demonstrated, 3);
+    // The demonstrated steps are kept: 3 units round where 3.5 would fit, and no unit
+    // overlaps another across the seam.
+    let a = shortest(demo[1].uv - demo[0].uv, t);
+    assert!((r.spacing[0] - a.length()).abs() < 1e-9, "{r:#?}");
+    let row = |l: &Layout| {
+        (l.placements.iter())
+            .filter(|p| (p.center.y - demo[0].uv.y).abs() < 1e-6)
+            .count()
+    };
+    assert_eq!(row(&layout) + 1, row(&snapped));
+    assert_no_overlap(&layout, &shape, Some(t));
+}
