@@ -73,9 +73,12 @@ use crate::mesh::adjacency::Adjacency;
 use crate::mesh::geodesic::{self, Stop};
 use crate::mesh::{Mesh, Vec3};
 use crate::param::{Chart, ChartIndex, TopologyKind};
+use fill::{fill, gap_note, too_many};
 use glam::DVec2;
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
+
+mod fill;
 
 /// A grid's new centre is refused when an accepted one lies nearer than this fraction of the
 /// lattice's shortest vector.
@@ -516,59 +519,6 @@ pub(super) fn scatter(cx: &Context, why: String) -> Result<Generation, PatternEr
     Ok(Generation { candidates, report })
 }
 
-/// [`PatternError::TooManyUnits`] when `n` centres reach `limit`.
-fn too_many(n: usize, limit: usize) -> Result<(), PatternError> {
-    if n >= limit {
-        return Err(PatternError::TooManyUnits {
-            estimated: n as u64 + 1,
-            limit,
-        });
-    }
-    Ok(())
-}
-
-/// Step 4, **Fill**: every region vertex and face centroid farther than `near` from every
-/// centre becomes one, in the region's order, with its nearest centre's frame laid onto its
-/// face.
-///
-/// # Errors
-/// [`PatternError::TooManyUnits`] when the centres reach `limit`.
-fn fill(
-    surface: &Surface,
-    accepted: &mut Accepted,
-    centres: &mut Vec<Centre>,
-    near: f64,
-    limit: usize,
-) -> Result<(), PatternError> {
-    let mesh = surface.mesh;
-    for &face in &surface.chart.faces {
-        let corners = mesh.corners(face as usize);
-        let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
-        let normal = surface.normal(face);
-        for point in corners.into_iter().chain([centroid]) {
-            if accepted.nearest(point, normal, near).is_some() {
-                continue;
-            }
-            // The nearest centre within two cells gives the frame (the first one's if none).
-            let from = accepted
-                .nearest(point, normal, accepted.cell)
-                .map_or(0, |n| n.1);
-            let c = centres[from];
-            let onto = |v: Vec3| (v - normal * v.dot(normal)).normalize_or_zero() * v.length();
-            too_many(centres.len(), limit)?;
-            accepted.add(point, normal);
-            centres.push(Centre {
-                face,
-                point,
-                a: onto(c.a),
-                b: onto(c.b),
-                index: c.index,
-            });
-        }
-    }
-    Ok(())
-}
-
 fn surface<'a>(cx: &Context<'a>) -> Surface<'a> {
     let (mesh, chart) = (cx.input.mesh, cx.input.chart);
     Surface {
@@ -610,151 +560,5 @@ fn in_chart(
         .collect()
 }
 
-/// The report's note on the largest hole: the widest empty disc centred on a region vertex,
-/// in `spacing`s across.
-fn gap_note(surface: &Surface, accepted: &Accepted, spacing: f64) -> String {
-    let mut widest: f64 = 0.0;
-    let mut seen = vec![false; surface.mesh.positions.len()];
-    for &f in &surface.chart.faces {
-        for v in surface.mesh.triangles[f as usize] {
-            if std::mem::replace(&mut seen[v as usize], true) {
-                continue;
-            }
-            let p = surface.mesh.positions[v as usize];
-            let r = (accepted.nearest(p, surface.normal(f), spacing)).map_or(spacing, |n| n.0);
-            widest = widest.max(r);
-        }
-    }
-    format!(
-        "the largest hole (an empty disc centred on the surface) is {:.2} spacings across{}",
-        2.0 * widest / spacing,
-        if 2.0 * widest >= 1.5 * spacing {
-            ", where fronts of the lattice grown round the surface meet (a lattice cannot close \
-             seamlessly over a curved closed surface)"
-        } else {
-            ""
-        }
-    )
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn transport_keeps_the_angle_with_the_path() {
-        let (d0, n0) = (Vec3::X, Vec3::Z);
-        let v = Vec3::new(1.0, 1.0, 0.0);
-        // Arriving on a plane tilted about x, running along y.
-        let (d1, n1) = (Vec3::Y, Vec3::new(0.0, 0.0, 1.0));
-        let w = transport(v, d0, n0, d1, n1);
-        assert!((w.length() - v.length()).abs() < 1e-12);
-        assert!((w.normalize().dot(d1) - v.normalize().dot(d0)).abs() < 1e-12);
-        assert!(w.dot(n1).abs() < 1e-12);
-        // Left of the path stays left.
-        assert!(n1.dot(d1.cross(w)) > 0.0);
-    }
-
-    /// A whole icosphere of radius 20, charted as one closed region.
-    fn sphere() -> (Mesh, Chart) {
-        let mesh = crate::mesh::primitives::icosphere(20.0, 4);
-        let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
-        let chart = crate::param::chart(&mesh, &faces, &crate::param::ChartOptions::DEFAULT)
-            .expect("a sphere charts");
-        (mesh, chart)
-    }
-
-    #[test]
-    fn a_closed_chart_grows_and_a_flat_one_does_not() {
-        let (_, chart) = sphere();
-        assert!(reason(&chart, false, 0.1).is_some_and(|r| r.contains("closed")));
-        // With a count, the chart's lattice counts along its axes.
-        assert!(reason(&chart, true, 0.1).is_none());
-        let plate = crate::mesh::primitives::grid_box(4, Vec3::new(8.0, 8.0, 2.0));
-        let top: Vec<u32> = (0..plate.triangles.len() as u32)
-            .filter(|&f| plate.face_cross(f as usize).normalize().z > 0.99)
-            .collect();
-        let flat = crate::param::chart(&plate, &top, &crate::param::ChartOptions::DEFAULT)
-            .expect("a plate charts");
-        assert!(reason(&flat, false, 0.1).is_none());
-    }
-
-    #[test]
-    fn a_grid_grown_over_a_sphere_keeps_its_spacing() {
-        let (mesh, chart) = sphere();
-        let surface = Surface {
-            mesh: &mesh,
-            adjacency: Adjacency::new(&mesh),
-            chart: &chart,
-            index: ChartIndex::new(&chart, mesh.triangles.len()),
-        };
-        // Three demonstrated units 3 mm apart at the chart's first face.
-        let face = chart.faces[0];
-        let [p, q, r] = mesh.corners(face as usize);
-        let point = (p + q + r) / 3.0;
-        let n = surface.normal(face);
-        let a = (q - p).normalize() * 3.0;
-        let b = n.cross(a);
-        let uv = |v: Vec3| surface.uv(face, point, v).expect("on the chart");
-        let demo = [Vec3::ZERO, a, b].map(|v| {
-            let (o, d) = uv(v);
-            crate::pattern::Demonstrated {
-                uv: o + d,
-                rotation: 0.0,
-                scale: 1.0,
-            }
-        });
-        let shape = [crate::shape::PolygonWithHoles::new(vec![
-            DVec2::new(-1.0, -1.0),
-            DVec2::new(1.0, -1.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(-1.0, 1.0),
-        ])];
-        let layout = crate::pattern::infer(&crate::pattern::PatternInput {
-            pattern: crate::vocab::Pattern::Grid,
-            count: None,
-            edge: crate::vocab::Edge::Whole,
-            demonstrated: &demo,
-            stroke: None,
-            first_axis: DVec2::X,
-            shape: &shape,
-            mesh: &mesh,
-            chart: &chart,
-            seed: 1,
-            options: crate::pattern::PatternOptions::DEFAULT,
-        })
-        .expect("a grid");
-        assert_eq!(layout.report.demonstrated, 3);
-        assert!(
-            (layout.report.notes.iter()).any(|n| n.contains("grown on the surface")),
-            "{:?}",
-            layout.report.notes
-        );
-        // Every centre lifted back to the surface: none nearer than REJECT steps to another
-        // (all face outwards on a sphere), each within a step of some other.
-        let centres: Vec<Vec3> = (layout.placements.iter())
-            .map(|p| surface.lift(p.center).expect("on the chart").1)
-            .collect();
-        // 4π·20² / 3² ≈ 559 cells.
-        assert!(centres.len() > 450, "{}", centres.len());
-        for (i, c) in centres.iter().enumerate() {
-            let nearest = (centres.iter().enumerate())
-                .filter(|&(j, _)| j != i)
-                .map(|(_, d)| c.distance(*d))
-                .fold(f64::INFINITY, f64::min);
-            assert!(
-                nearest >= REJECT * 3.0 * (1.0 - 1e-6) && nearest <= 3.0 * 1.1,
-                "centre {i}: {nearest}"
-            );
-        }
-    }
-
-    #[test]
-    fn barycentric_weights_extend_affinely() {
-        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
-        let w = barycentric(t, Vec3::new(0.25, 0.5, 3.0));
-        assert_eq!(w, [0.25, 0.25, 0.5]);
-        let w = barycentric(t, Vec3::new(2.0, 0.0, 0.0));
-        assert_eq!(w, [-1.0, 2.0, 0.0]);
-    }
-}
+mod tests;
