@@ -494,7 +494,7 @@ pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, Patte
     let mut report = progression(&spec).with_steps(g.steps.0, g.steps.1);
     if let (Some(change), Some(t)) = (g.refused_snap, cx.domain.period) {
         let before = g.candidates.len();
-        g.candidates = apart_across_the_seam(shape, g.candidates, t, cx.margin);
+        g.candidates = seam::apart_across_the_seam(shape, g.candidates, t, cx.margin);
         report.notes.push(format!(
             "wrapping the pattern round the chart would change its steps by {:.1}%, more than \
              the limit of {:.1}%: it does not wrap, and {} units that would overlap their \
@@ -526,36 +526,6 @@ pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, Patte
         candidates: g.candidates,
         report,
     })
-}
-
-/// `candidates` (one period's strip of a lattice that does not wrap the period `t`, footprints
-/// of radius up to `margin`) without those whose footprint touches an earlier one's copy a
-/// period away: the lattice breaks at the seam instead of overlapping itself there. The
-/// first unit, listed first, is always kept.
-fn apart_across_the_seam(
-    shape: &[PolygonWithHoles],
-    candidates: Vec<Candidate>,
-    t: DVec2,
-    margin: f64,
-) -> Vec<Candidate> {
-    let mut kept: Vec<(Candidate, Vec<Vec<DVec2>>)> = Vec::with_capacity(candidates.len());
-    for c in candidates {
-        let rings = footprint(shape, c.centre, c.rotation, c.scale);
-        let clashes = kept.iter().any(|(k, theirs)| {
-            [-1.0, 1.0].iter().any(|&shift| {
-                let offset = shift * t;
-                (k.centre + offset).distance(c.centre) < 2.0 * margin
-                    && theirs.iter().any(|p| {
-                        let moved: Vec<DVec2> = p.iter().map(|&q| q + offset).collect();
-                        (rings.iter()).any(|r| crate::shape::ring::rings_touch(&moved, r))
-                    })
-            })
-        });
-        if !clashes {
-            kept.push((c, rings));
-        }
-    }
-    kept.into_iter().map(|(c, _)| c).collect()
 }
 
 /// The lattice the demonstration gives: its steps from the first unit and the rotation and
@@ -617,5 +587,6 @@ fn keeps_apart(shape: &[PolygonWithHoles], spec: &Spec, a2: DVec2, b2: Option<DV
         .all(|&(i, j)| !touch(a2, b2, i, j) || touch(spec.a, spec.b, i, j))
 }
 
+mod seam;
 #[cfg(test)]
 mod tests;

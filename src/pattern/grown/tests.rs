@@ -112,7 +112,7 @@ fn a_grid_grown_over_a_sphere_keeps_its_spacing() {
             .map(|(_, d)| c.distance(*d))
             .fold(f64::INFINITY, f64::min);
         assert!(
-            nearest >= REJECT * 3.0 * (1.0 - 2e-3) && nearest <= 3.0 * 1.1,
+            (REJECT * 3.0 * (1.0 - 2e-3)..=3.0 * 1.1).contains(&nearest),
             "centre {i}: {nearest}"
         );
     }
