@@ -83,7 +83,7 @@ pub mod domain;
 mod error;
 mod fill;
 mod generator;
-mod grown;
+pub mod grown;
 mod keep;
 pub mod lattice;
 mod placed;

@@ -35,7 +35,7 @@
 //! 5. **Chart**: each centre's UV is its face's chart corners weighted by its barycentric
 //!    coordinates; its rotation is the UV direction of its transported first step plus the
 //!    demonstrated rotation and the progression by its lattice index. The units are then kept
-//!    or dropped like any others ([`super::keep`]), and since the lattice goes on across the
+//!    or dropped like any others (`keep`), and since the lattice goes on across the
 //!    chart's cuts, a generated unit may cross a cut (it is laid on both sides at its true
 //!    size).
 //!
