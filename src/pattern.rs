@@ -128,9 +128,11 @@ pub struct PatternOptions {
     /// The largest relative change of a step (`|a′ − a| / |a|`) that snapping a line or grid
     /// to a periodic chart may make. A snap beyond it no longer keeps the spacing the user
     /// demonstrated (a grid of units 1.7 sizes apart round a cow's leg, a period of barely
-    /// more than one step, would be stretched by 65%), so the pattern keeps its steps and
-    /// does not wrap: it breaks at the seam, the units that would overlap there left out, and
-    /// the report says so. Default: 0.25.
+    /// more than one step, is stretched by 65%), so the pattern keeps its steps and does not
+    /// wrap: it breaks at the seam, the units that would overlap there left out, and the
+    /// report says so. Default: no limit (`f64::INFINITY`): with a limit of 0.25 the cow's
+    /// leg, unwrapped, left a unit across the seam without its shifted copy, which the
+    /// imprint refuses; until that is mended every snap is made.
     pub max_snap: f64,
     /// A grid or scatter is grown on the surface ([`grown`]) rather than laid in the chart
     /// where the chart is closed or the 95th percentile of its faces' `|ln(uv area / area)|`
@@ -143,7 +145,7 @@ impl PatternOptions {
     pub const DEFAULT: PatternOptions = PatternOptions {
         collinear_degrees: 10.0,
         max_units: 2_000_000,
-        max_snap: 0.25,
+        max_snap: f64::INFINITY,
         grow_area_error: 0.1,
     };
 }
