@@ -249,9 +249,10 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         }
         _ => None,
     };
-    // A pattern grown on the surface goes on across the chart's cuts, so its generated
-    // units may cross them.
-    let across_cuts = grow.is_some();
+    // A pattern grown on the surface goes on across the chart's cuts, but a generated unit
+    // laid across a cut near where the cut ends is made on one sheet only (a third of its
+    // footprint on the gallery sphere's pole), so generated units still stay off the cuts.
+    let across_cuts = false;
     let made = match kind {
         // `kind` is never `Auto`: [`choose::choose`] resolved it.
         Pattern::Single | Pattern::Auto => generator::single(&cx),

@@ -35,9 +35,10 @@
 //! 5. **Chart**: each centre's UV is its face's chart corners weighted by its barycentric
 //!    coordinates; its rotation is the UV direction of its transported first step plus the
 //!    demonstrated rotation and the progression by its lattice index. The units are then kept
-//!    or dropped like any others (`keep`), and since the lattice goes on across the
-//!    chart's cuts, a generated unit may cross a cut (it is laid on both sides at its true
-//!    size).
+//!    or dropped like any others (`keep`). The lattice goes on across the chart's cuts, but a
+//!    generated unit that would cross one is still left out: laid across a cut near the cut's
+//!    end (the gallery sphere's pole) it was made on one sheet only, a third of its size. So a
+//!    band along each cut stays empty, and the reason says so.
 //!
 //! A lattice cannot close seamlessly over a curved closed surface (a square grid on a sphere
 //! needs defects: its Euler characteristic is 2), so where two fronts meet the rows disagree.
@@ -105,7 +106,9 @@ pub fn reason(chart: &Chart, count: bool, grow_area_error: f64) -> Option<String
     );
     if closed {
         return Some(
-            "grown on the surface: the region is closed, so its chart is cut open and distorts"
+            "grown on the surface: the region is closed, so its chart is cut open and distorts; \
+             generated units that would cross a cut of the chart are still left out, so a band \
+             along each cut may stay empty"
                 .into(),
         );
     }
