@@ -80,6 +80,9 @@ pub struct Generated {
     pub snap: Option<Snap>,
     /// The steps after snapping.
     pub steps: (DVec2, Option<DVec2>),
+    /// On a periodic chart, the relative change of the least snap when it exceeded the limit
+    /// and the lattice was left unsnapped (it does not wrap).
+    pub refused_snap: Option<f64>,
 }
 
 fn arr(v: DVec2) -> [f64; 2] {
@@ -150,7 +153,36 @@ pub fn generate(
     max_units: usize,
     acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
 ) -> Result<Generated, PatternError> {
+    generate_within(spec, domain, margin, max_units, f64::INFINITY, acceptable)
+}
+
+/// As [`generate`], but a snap that changes a step by more than `max_snap` (relative) is not
+/// made: the lattice keeps its demonstrated steps and does not wrap
+/// ([`Generated::refused_snap`]).
+///
+/// # Errors
+/// [`PatternError::TooManyUnits`] when more than `max_units` index pairs would be visited.
+pub fn generate_within(
+    spec: &Spec,
+    domain: &Domain,
+    margin: f64,
+    max_units: usize,
+    max_snap: f64,
+    acceptable: impl Fn(DVec2, Option<DVec2>) -> bool,
+) -> Result<Generated, PatternError> {
     let basis = snapped(spec, domain, acceptable);
+    let (basis, refused_snap) = match &basis.snap {
+        Some(s) if s.relative_change > max_snap => (
+            Basis {
+                a: spec.a,
+                b: spec.b,
+                snap: None,
+                helix: false,
+            },
+            Some(s.relative_change),
+        ),
+        _ => (basis, None),
+    };
     let (a, b) = (basis.a, basis.b);
     let o = spec.origin;
     let cover = match domain.period {
@@ -185,6 +217,7 @@ pub fn generate(
         candidates,
         snap: basis.snap,
         steps: (a, b),
+        refused_snap,
     })
 }
 
@@ -449,15 +482,28 @@ pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, Patte
     }
     let shape = cx.input.shape;
     let acceptable = |a2, b2| keeps_apart(shape, &spec, a2, b2);
-    let g = generate(
+    let options = &cx.input.options;
+    let mut g = generate_within(
         &spec,
         cx.domain,
         cx.margin,
-        cx.input.options.max_units,
+        options.max_units,
+        options.max_snap,
         acceptable,
     )?;
     let mut report = progression(&spec).with_steps(g.steps.0, g.steps.1);
-    if let Some(s) = &g.snap {
+    if let (Some(change), Some(t)) = (g.refused_snap, cx.domain.period) {
+        let before = g.candidates.len();
+        g.candidates = seam::apart_across_the_seam(shape, g.candidates, t, cx.margin);
+        report.notes.push(format!(
+            "wrapping the pattern round the chart would change its steps by {:.1}%, more than \
+             the limit of {:.1}%: it does not wrap, and {} units that would overlap their \
+             neighbours across the seam are left out",
+            100.0 * change,
+            100.0 * options.max_snap,
+            before - g.candidates.len()
+        ));
+    } else if let Some(s) = &g.snap {
         report.units_around = (s.period_in_steps[1] == 0).then_some(s.period_in_steps[0].abs());
         let turn = s.period_in_steps[0] as f64 * spec.rotation[1]
             + s.period_in_steps[1] as f64 * spec.rotation[2];
@@ -484,7 +530,7 @@ pub(super) fn line_or_grid(cx: &Context, grid: bool) -> Result<Generation, Patte
 
 /// The lattice the demonstration gives: its steps from the first unit and the rotation and
 /// scale progressions along them.
-fn spec(cx: &Context, grid: bool) -> Result<Spec, PatternError> {
+pub(super) fn spec(cx: &Context, grid: bool) -> Result<Spec, PatternError> {
     let steps = &cx.steps;
     let first = steps.units[0];
     let a = steps.step(1)?;
@@ -541,32 +587,6 @@ fn keeps_apart(shape: &[PolygonWithHoles], spec: &Spec, a2: DVec2, b2: Option<DV
         .all(|&(i, j)| !touch(a2, b2, i, j) || touch(spec.a, spec.b, i, j))
 }
 
+mod seam;
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_line_around_snaps_to_a_whole_count() {
-        let t = DVec2::new(100.0, 0.0);
-        let (a, b, pq) = snap(DVec2::new(9.7, 0.3), None, t).expect("wraps");
-        assert!(b.is_none());
-        assert_eq!(pq, [10, 0]);
-        assert!((a - DVec2::new(10.0, 0.0)).length() < 1e-12);
-        // Running across the chart, it does not wrap.
-        assert!(snap(DVec2::new(1.0, 5.0), None, t).is_none());
-    }
-
-    #[test]
-    fn a_lattice_snaps_so_the_period_is_a_lattice_vector() {
-        let t = DVec2::new(94.2, 0.0);
-        let (a, b) = (DVec2::new(6.1, 0.2), DVec2::new(3.0, 5.0));
-        let (a2, b2, [p, q]) = snap(a, Some(b), t).expect("snaps");
-        let b2 = b2.expect("grid");
-        assert!((p as f64 * a2 + q as f64 * b2 - t).length() < 1e-9);
-        // The correction is small compared with the steps.
-        assert!(
-            (a2 - a).length() < 0.5 && (b2 - b).length() < 0.5,
-            "{a2} {b2}"
-        );
-    }
-}
+mod tests;
