@@ -63,7 +63,7 @@ use crate::io::{Format, ReadError};
 use crate::mesh::Mesh;
 use crate::mesh::validate::changed::changed_faces;
 use crate::mesh::validate::{ValidateOptions, validate, validate_changed};
-use crate::mesh::weld::{WeldOptions, weld};
+use crate::mesh::weld::{WeldOptions, near_pairs, weld};
 use crate::verify::{self, manifold_rust::SelfIntersections};
 use model::{encode, load, pick_object};
 use overlap::Footprints;
@@ -410,6 +410,14 @@ fn verify_mesh(mesh: &Mesh, before: Option<&Before>, input: Option<&Mesh>) -> Me
     );
     let crossings = check.self_intersections.as_ref().map_or(0, |f| f.count);
     let mut errors = check.errors();
+    // What a welding reader (`tabby check`, a slicer) would merge into zero-area slivers, beyond
+    // the pairs the input had at the same tolerance.
+    if let Some(near) = verify::near_vertices(mesh, ValidateOptions::DEFAULT.max_listed)
+        && let verify::Failure::NearVertices { pairs, tolerance } = &near
+        && pairs.count > input.map_or(0, |i| near_pairs(i, *tolerance).len())
+    {
+        errors.push(format!("tabby: {near}"));
+    }
     if crossings > crossings_allowed {
         errors.push(format!(
             "{crossings} intersecting face pairs, the input had {crossings_allowed}"

@@ -4,7 +4,7 @@
 //!
 //! | checker | what it is | how it judges |
 //! |---|---|---|
-//! | [`Checker::Tabby`] | [`crate::mesh::validate`] | closed, edge-manifold, consistently oriented, positive volume, no self-intersections |
+//! | [`Checker::Tabby`] | [`crate::mesh::validate`] | closed, edge-manifold, consistently oriented, positive volume, no self-intersections, no two vertices within the weld tolerance ([`near_vertices`]) |
 //! | [`Checker::ManifoldRust`] | the crate `manifold-rust`, a pure-Rust port of Manifold 3.5 | import status, vertices split on import, signed volume, Manifold's own self-intersection test |
 //! | [`Checker::ManifoldCpp`] | the C++ Manifold 3.0 through `manifold-rs` (cargo feature `manifold-cpp`) | empty on import, vertices split on import, signed volume, overlap of components by a boolean union |
 //!
@@ -65,6 +65,7 @@ pub mod manifold_rust;
 
 use crate::mesh::Mesh;
 use crate::mesh::validate::{Findings, ValidateOptions, validate};
+use crate::mesh::weld::{WeldOptions, near_pairs};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -166,6 +167,15 @@ pub enum Failure {
         sum: f64,
         /// The volume of their union.
         union: f64,
+    },
+    /// Distinct vertices within the weld tolerance of each other (tabby): a reader that welds
+    /// (as `tabby check` and most slicers do) merges them and drops the triangles between
+    /// them as zero-area slivers.
+    NearVertices {
+        /// The pairs, as `[lo, hi]` vertex indices.
+        pairs: Findings<[u32; 2]>,
+        /// The tolerance: [`WeldOptions::DEFAULT`] of the mesh's bounding box diagonal.
+        tolerance: f64,
     },
     /// Manifold refused the mesh: its import status (manifold-rust), or `Empty` (C++).
     Rejected {
@@ -311,6 +321,16 @@ impl std::fmt::Display for Failure {
                 f,
                 "components overlap: their union has volume {union}, their sum {sum}"
             ),
+            Failure::NearVertices {
+                pairs: p,
+                tolerance,
+            } => write!(
+                f,
+                "{} pairs of distinct vertices within the weld tolerance {tolerance:e} of each \
+                 other (a weld would leave zero-area slivers), first {}",
+                p.count,
+                pairs(&p.first)
+            ),
             Failure::Rejected { status } => write!(f, "Manifold refuses the mesh ({status})"),
             Failure::SplitVertices { input, manifold } => write!(
                 f,
@@ -338,7 +358,20 @@ pub fn genus_of(vertices: usize, edges: usize, triangles: usize) -> i64 {
     1 - chi.div_euclid(2)
 }
 
-/// tabby's own checker: [`validate`], with self-intersections counted as failures.
+/// [`Failure::NearVertices`] when two distinct vertices that triangles use lie within the weld
+/// tolerance ([`WeldOptions::DEFAULT`] of the bounding box diagonal) of each other, listing at
+/// most `max_listed` pairs.
+pub fn near_vertices(mesh: &Mesh, max_listed: usize) -> Option<Failure> {
+    let tolerance = WeldOptions::DEFAULT.relative_tolerance * mesh.bounds().diagonal();
+    let pairs = near_pairs(mesh, tolerance);
+    (!pairs.is_empty()).then(|| Failure::NearVertices {
+        pairs: Findings::collect(pairs, max_listed),
+        tolerance,
+    })
+}
+
+/// tabby's own checker: [`validate`], with self-intersections counted as failures, and
+/// [`near_vertices`].
 pub fn check_tabby(mesh: &Mesh, options: &ValidateOptions) -> CheckerReport {
     let clock = Instant::now();
     let r = validate(mesh, options);
@@ -371,6 +404,7 @@ pub fn check_tabby(mesh: &Mesh, options: &ValidateOptions) -> CheckerReport {
             pairs: pairs.clone(),
         });
     }
+    failures.extend(near_vertices(mesh, options.max_listed));
     let genus = genus_of(used_vertices(mesh), r.edges, r.triangles);
     CheckerReport::new(
         Checker::Tabby,

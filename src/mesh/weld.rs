@@ -18,6 +18,7 @@
 //! Positions are finite (readers reject anything else). Triangles may index any vertex.
 
 use super::{Mesh, Vec3};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 /// How [`weld`] decides that two vertices are one.
@@ -122,6 +123,59 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Welded {
         merged_vertices: mesh.positions.len() - representatives,
         removed_slivers,
     }
+}
+
+/// The pairs of distinct vertices of `mesh` that its triangles use and that lie within
+/// `tolerance` of each other (exact copies included), each `[lo, hi]`, ascending: what
+/// [`weld`] with that tolerance would merge. The used vertices are sorted by cells
+/// [`CELL_IN_TOLERANCES`] tolerances wide and each looks in the cells its tolerance box
+/// touches (nearly always its own), in parallel: O(n log n).
+pub fn near_pairs(mesh: &Mesh, tolerance: f64) -> Vec<[u32; 2]> {
+    let mut used = vec![false; mesh.positions.len()];
+    for t in &mesh.triangles {
+        t.iter().for_each(|&v| used[v as usize] = true);
+    }
+    let cell_size = (tolerance * CELL_IN_TOLERANCES).max(f64::MIN_POSITIVE);
+    let cell_of = |p: Vec3| p.to_array().map(|x| (x / cell_size).floor() as i64);
+    let mut sorted: Vec<([i64; 3], u32)> = (0..mesh.positions.len() as u32)
+        .filter(|&v| used[v as usize])
+        .map(|v| (cell_of(mesh.positions[v as usize]), v))
+        .collect();
+    sorted.par_sort_unstable();
+    let tolerance2 = tolerance * tolerance;
+    let mut pairs: Vec<[u32; 2]> = sorted
+        .par_iter()
+        .flat_map_iter(|&(_, v)| {
+            let p = mesh.positions[v as usize];
+            let (lo, hi) = (
+                cell_of(p - Vec3::splat(tolerance)),
+                cell_of(p + Vec3::splat(tolerance)),
+            );
+            let mut found = Vec::new();
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        let key = [x, y, z];
+                        let start = sorted.partition_point(|e| e.0 < key);
+                        found.extend(
+                            sorted[start..]
+                                .iter()
+                                .take_while(|e| e.0 == key)
+                                .filter(|&&(_, w)| {
+                                    w > v
+                                        && mesh.positions[w as usize].distance_squared(p)
+                                            <= tolerance2
+                                })
+                                .map(|&(_, w)| [v, w]),
+                        );
+                    }
+                }
+            }
+            found
+        })
+        .collect();
+    pairs.sort_unstable();
+    pairs
 }
 
 /// For each vertex, the index of the first vertex at exactly the same position.
@@ -248,5 +302,22 @@ mod tests {
     fn exact_mode_merges_signed_zeros() {
         let r = cluster_exact(&[Vec3::new(0.0, 1.0, 2.0), Vec3::new(-0.0, 1.0, 2.0)]);
         assert_eq!(r, vec![0, 0]);
+    }
+
+    #[test]
+    fn near_pairs_are_what_a_weld_would_merge() {
+        let cube = primitives::cube(10.0);
+        let mut m = cube.clone();
+        // A copy of corner 0 moved by half the tolerance, one of corner 1 by twice it, and an
+        // exact copy of corner 2; an unused vertex beside corner 3 is not a pair.
+        let tolerance = 1e-6;
+        let (a, b, c) = (m.positions[0], m.positions[1], m.positions[2]);
+        m.positions.push(a + Vec3::new(0.5 * tolerance, 0.0, 0.0));
+        m.positions.push(b + Vec3::new(0.0, 2.0 * tolerance, 0.0));
+        m.positions.push(c);
+        m.positions.push(m.positions[3]);
+        m.triangles.push([8, 9, 10]);
+        assert_eq!(near_pairs(&m, tolerance), vec![[0, 8], [2, 10]]);
+        assert!(near_pairs(&cube, tolerance).is_empty());
     }
 }

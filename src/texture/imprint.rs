@@ -13,7 +13,9 @@
 //!    `t` on the *undirected* mesh edge, computed from that edge's two UVs in its canonical
 //!    direction (lower vertex index first), so both faces of the edge compute the same `t`. A
 //!    point within ε of a mesh vertex snaps to it; a unit vertex within ε of a side moves onto
-//!    it. ε is `ImprintOptions::epsilon` times the diagonal of the region's UV box.
+//!    it. ε is `ImprintOptions::epsilon` times the diagonal of the region's UV box, and at least
+//!    `ImprintOptions::weld_margin` times the weld tolerance in UV, so that no two output
+//!    vertices are close enough for a weld to merge them.
 //! 3. Per mesh edge: the first region face (in region order) to see crossings on it creates
 //!    their vertices, at the linear blend of the edge's ends in 3D; every other face of the edge
 //!    reuses them, and must see the same number (across an annulus seam the two faces see the
@@ -88,11 +90,22 @@ pub struct ImprintOptions {
     /// and unit vertices within ε of a mesh vertex become it, unit vertices within ε of a side
     /// move onto it. Default: 1e-9.
     pub epsilon: f64,
+    /// ε is at least this many times the weld tolerance ([`WeldOptions::DEFAULT`] of the
+    /// mesh's bounding box diagonal), measured in UV at the region's mean scale: a unit vertex
+    /// that close to a side or a corner becomes a point of it, so that no two output vertices
+    /// lie within the weld tolerance of each other (welding them would leave zero-area
+    /// slivers). The margin covers the chart's stretch. Default: 4.
+    ///
+    /// [`WeldOptions::DEFAULT`]: crate::mesh::weld::WeldOptions::DEFAULT
+    pub weld_margin: f64,
 }
 
 impl ImprintOptions {
     /// The defaults, as documented on each field.
-    pub const DEFAULT: ImprintOptions = ImprintOptions { epsilon: 1e-9 };
+    pub const DEFAULT: ImprintOptions = ImprintOptions {
+        epsilon: 1e-9,
+        weld_margin: 4.0,
+    };
 }
 
 impl Default for ImprintOptions {

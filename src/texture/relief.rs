@@ -67,27 +67,30 @@
 //!
 //! [`ReliefError`]: the imprint's and the extrusion's errors, a bad option, and the two checks.
 
+mod checks;
 mod chord;
+mod footprint;
 pub mod inset;
 pub(crate) mod nearest;
+mod profile;
+
+pub(crate) use checks::check_intersections;
+pub use profile::profile_height;
 
 use super::extrude::{ExtrudeError, ExtrudeOptions, blended, extrude, region_normals};
 use super::imprint::{
     Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings, naming_units,
 };
 use super::union::{UnionShape, union_shapes};
-use crate::mesh::adjacency::Adjacency;
-use crate::mesh::bvh::Bvh;
-use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
-use crate::mesh::{Aabb, Mesh, Vec3};
+use crate::mesh::weld::WeldOptions;
+use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
 use crate::vocab::Profile;
 use glam::DVec2;
 use inset::InsetCache;
-use inset::Step;
 use nearest::Nearest;
+use profile::schedule;
 use rayon::prelude::*;
-use std::f64::consts::{FRAC_PI_2, TAU};
 use thiserror::Error;
 
 /// How close (radians) a border wall may come to the neighbouring face before
@@ -233,108 +236,6 @@ pub enum ReliefError {
     },
 }
 
-/// The profile height at distance `d` from the boundary, for inradius `r` and signed depth `h`.
-pub fn profile_height(profile: Profile, h: f64, d: f64, r: f64) -> f64 {
-    let x = if r > 0.0 {
-        (d / r).clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
-    match profile {
-        Profile::Flat => h,
-        Profile::Chamfer => h.signum() * d.clamp(0.0, h.abs()),
-        Profile::Cone => h * x,
-        Profile::Dome => h * (x * (2.0 - x)).sqrt(),
-    }
-}
-
-/// The insets of a profile for inradius `r`: their distances, and how far each ring may be
-/// simplified. See the [module documentation](self).
-fn schedule(options: &ReliefOptions, r: f64) -> Vec<Step> {
-    let h = options.depth.abs();
-    let tol = options.tolerance;
-    let n = ((r.max(h) / options.ring_spacing).ceil() as u32).clamp(3, options.max_rings.max(3));
-    let even = |k: u32| r * k as f64 / n as f64;
-    let d: Vec<f64> = match options.profile {
-        Profile::Flat => Vec::new(),
-        Profile::Chamfer if h < r => {
-            let n = ((h / options.ring_spacing).ceil() as u32).clamp(3, options.max_rings.max(3));
-            (1..=n).map(|k| h * k as f64 / n as f64).collect()
-        }
-        Profile::Cone | Profile::Chamfer => {
-            let mut d: Vec<f64> = (1..n).map(even).collect();
-            d.push(r * (1.0 - 0.25 / n as f64));
-            d
-        }
-        Profile::Dome => dome_insets(r, h, tol, options.max_rings),
-    };
-    (0..d.len())
-        .map(|k| {
-            let below = if k == 0 { d[0] } else { d[k] - d[k - 1] };
-            let above = d.get(k + 1).map_or(f64::INFINITY, |&e| e - d[k]);
-            // A corner moved by δ along the surface lies off the profile's surface by δ times
-            // the sine of its slope: the flatter the profile there, the more a ring may lose.
-            let e = 1e-6 * r.max(f64::MIN_POSITIVE);
-            let slope = (profile_height(options.profile, h, d[k] + e, r)
-                - profile_height(options.profile, h, d[k] - e, r))
-            .abs()
-                / (2.0 * e);
-            let sine = (slope / slope.hypot(1.0)).max(0.25);
-            Step {
-                d: d[k],
-                tolerance: (tol / sine).min(below.min(above) / 3.0),
-            }
-        })
-        .collect()
-}
-
-/// The inset distances of a dome of inradius `r` and height `h`: rings at the angles `θ` of its
-/// quarter ellipse `P(θ) = (r cos θ, h sin θ)` spread so that each chord departs from the
-/// ellipse by at most `tol` (a step `Δθ` departs by about `Δθ² · r h / (8 |P′(θ)|)`, so the
-/// steps are equal in `∫ √(r h / (8 tol |P′|)) dθ`), their number clamped to `6..=max_rings`
-/// (a coarser dome would lose more than a few percent of its volume on a thin unit),
-/// and one more ring where the flat top left inside the last one is within `tol` of the apex
-/// (`sin θ = 1 − tol / h`).
-fn dome_insets(r: f64, h: f64, tol: f64, max_rings: u32) -> Vec<f64> {
-    const SAMPLES: usize = 256;
-    let speed = |theta: f64| (r * theta.sin()).hypot(h * theta.cos());
-    let density = |theta: f64| (r * h / (8.0 * tol * speed(theta))).sqrt();
-    let dt = FRAC_PI_2 / SAMPLES as f64;
-    let mut cumulative = vec![0.0];
-    for i in 0..SAMPLES {
-        let last = cumulative[i];
-        cumulative.push(last + density((i as f64 + 0.5) * dt) * dt);
-    }
-    let total = cumulative[SAMPLES];
-    let n = if total.is_finite() {
-        (total.ceil() as u32).clamp(6, max_rings.max(6))
-    } else {
-        max_rings.max(6)
-    };
-    // The angle at which the cumulative density reaches `m`, by linear interpolation.
-    let angle_at = |m: f64| {
-        let i = cumulative.partition_point(|&c| c < m).clamp(1, SAMPLES);
-        let (a, b) = (cumulative[i - 1], cumulative[i]);
-        let f = if b > a { (m - a) / (b - a) } else { 0.0 };
-        (i as f64 - 1.0 + f) * dt
-    };
-    let mut theta: Vec<f64> = (1..n)
-        .map(|k| angle_at(total * k as f64 / n as f64))
-        .collect();
-    let last = theta.last().copied().unwrap_or(0.0);
-    let top = if tol < h {
-        (1.0 - tol / h).asin()
-    } else {
-        FRAC_PI_2 * 0.75
-    };
-    theta.push(if top > last {
-        top
-    } else {
-        0.5 * (last + FRAC_PI_2)
-    });
-    theta.into_iter().map(|t| r * (1.0 - t.cos())).collect()
-}
-
 /// Raises or sinks `placed` on `region` of `mesh` with `options.profile`; see the
 /// [module documentation](self).
 ///
@@ -347,40 +248,11 @@ pub fn relief(
     placed: &[Placed],
     options: &ReliefOptions,
 ) -> Result<Relief, ReliefError> {
+    check_options(options)?;
     let depth = options.depth;
-    if !depth.is_finite() {
-        return Err(ExtrudeError::NonFiniteDepth { depth }.into());
-    }
-    if !(options.ring_spacing.is_finite() && options.ring_spacing > 0.0) {
-        return Err(ReliefError::RingSpacing {
-            spacing: options.ring_spacing,
-        });
-    }
-    if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-        return Err(ReliefError::Tolerance {
-            tolerance: options.tolerance,
-        });
-    }
     let union = union_shapes(placed)?;
-    let mut rings: Vec<(Vec<DVec2>, u32)> = Vec::new();
-    let mut inradius = vec![0.0; union.len()];
-    let mut ring_count = vec![0u32; union.len()];
-    for shape in &union {
-        rings.extend(shape.rings.iter().map(|r| (r.clone(), 1)));
-    }
-    if options.profile != Profile::Flat {
-        let shapes: Vec<&[Vec<DVec2>]> = union.iter().map(|s| s.rings.as_slice()).collect();
-        let all = InsetCache::default()
-            .insets_all(&shapes, options.tolerance / 8.0, |r| schedule(options, r));
-        for (s, (r, insets)) in all.into_iter().enumerate() {
-            inradius[s] = r;
-            ring_count[s] = insets.len() as u32;
-            for (k, (_, inset)) in insets.into_iter().enumerate() {
-                rings.extend(inset.into_iter().map(|ring| (ring, 2 + k as u32)));
-            }
-        }
-    }
-    let mut im = imprint_rings(mesh, region, rings, &options.imprint)
+    let mut rings = RingSet::new(&union, options);
+    let mut im = imprint_footprints(mesh, region, std::mem::take(&mut rings.rings), options)
         .map_err(|e| naming_units(e, mesh, region, placed))?;
     if options.profile != Profile::Flat {
         chord::split_chords(&mut im, mesh);
@@ -404,41 +276,13 @@ pub fn relief(
         .collect();
     let normals = region_normals(&im);
     let (out, face_shape) = if options.profile == Profile::Flat {
-        check_border_walls(&im, &normals, depth, &face_shape_in, &unit_of)?;
-        let out = extrude(&im, &ExtrudeOptions { depth })?;
-        let mut face_shape = face_shape_in.clone();
-        let mut vertex_shape = vec![u32::MAX; im.mesh.positions.len()];
-        for (t, &s) in im.mesh.triangles.iter().zip(&face_shape_in) {
-            if s != u32::MAX {
-                t.iter().for_each(|&v| vertex_shape[v as usize] = s);
-            }
-        }
-        for t in &out.triangles[im.mesh.triangles.len()..] {
-            face_shape.push(vertex_shape[t[0] as usize]);
-        }
-        (out, face_shape)
+        checks::check_border_walls(&im, &normals, depth, &face_shape_in, &unit_of)?;
+        flat(&im, &face_shape_in, depth)?
     } else {
-        let out = displace(&im, &normals, &nearest, &inradius, options)?;
+        let out = displace(&im, &normals, &nearest, &rings.inradius, options)?;
         (out, face_shape_in.clone())
     };
-    let mut shapes: Vec<ReliefShape> = union
-        .iter()
-        .enumerate()
-        .map(|(s, shape)| {
-            let mut units: Vec<u32> = shape.units.iter().map(|&u| placed[u].unit).collect();
-            units.sort_unstable();
-            units.dedup();
-            ReliefShape {
-                units,
-                uv_area: inset::shape_area(&shape.rings),
-                inradius: inradius[s],
-                rings: ring_count[s],
-                footprint_area: 0.0,
-                top_area: 0.0,
-                footprint_center: Vec3::ZERO,
-            }
-        })
-        .collect();
+    let mut shapes = relief_shapes(&union, placed, &rings);
     measure_patches(&mut shapes, &face_shape_in, &im.mesh, &out);
     if options.check_intersections {
         check_intersections(&out, &face_shape, &unit_of)?;
@@ -453,6 +297,129 @@ pub fn relief(
         boundary_loops: im.boundary_loops,
         depth,
     })
+}
+
+/// [`ReliefError`] for a non-finite depth, ring spacing or tolerance.
+fn check_options(options: &ReliefOptions) -> Result<(), ReliefError> {
+    let depth = options.depth;
+    if !depth.is_finite() {
+        return Err(ExtrudeError::NonFiniteDepth { depth }.into());
+    }
+    if !(options.ring_spacing.is_finite() && options.ring_spacing > 0.0) {
+        return Err(ReliefError::RingSpacing {
+            spacing: options.ring_spacing,
+        });
+    }
+    if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
+        return Err(ReliefError::Tolerance {
+            tolerance: options.tolerance,
+        });
+    }
+    Ok(())
+}
+
+/// The rings to imprint: every shape's outline (level 1) and, for a profile, its inset rings
+/// (levels 2, 3, …), with each shape's inradius and number of insets.
+struct RingSet {
+    rings: Vec<(Vec<DVec2>, u32)>,
+    inradius: Vec<f64>,
+    ring_count: Vec<u32>,
+}
+
+impl RingSet {
+    fn new(union: &[UnionShape], options: &ReliefOptions) -> RingSet {
+        let mut set = RingSet {
+            rings: Vec::new(),
+            inradius: vec![0.0; union.len()],
+            ring_count: vec![0; union.len()],
+        };
+        for shape in union {
+            set.rings.extend(shape.rings.iter().map(|r| (r.clone(), 1)));
+        }
+        if options.profile != Profile::Flat {
+            let shapes: Vec<&[Vec<DVec2>]> = union.iter().map(|s| s.rings.as_slice()).collect();
+            let all = InsetCache::default()
+                .insets_all(&shapes, options.tolerance / 8.0, |r| schedule(options, r));
+            for (s, (r, insets)) in all.into_iter().enumerate() {
+                set.inradius[s] = r;
+                set.ring_count[s] = insets.len() as u32;
+                for (k, (_, inset)) in insets.into_iter().enumerate() {
+                    set.rings
+                        .extend(inset.into_iter().map(|ring| (ring, 2 + k as u32)));
+                }
+            }
+        }
+        set
+    }
+}
+
+/// The imprint of the outlines and inset `rings`: the outlines with the mesh, then each
+/// footprint re-triangulated with its insets by itself ([`footprint`]); where that cannot be
+/// done, the insets imprinted with the mesh too.
+fn imprint_footprints(
+    mesh: &Mesh,
+    region: &UvRegion,
+    rings: Vec<(Vec<DVec2>, u32)>,
+    options: &ReliefOptions,
+) -> Result<Imprint, ImprintError> {
+    let insets: Vec<&[DVec2]> = (rings.iter())
+        .filter(|(_, level)| *level > 1)
+        .map(|(ring, _)| ring.as_slice())
+        .collect();
+    if !insets.is_empty() {
+        let outlines: Vec<(Vec<DVec2>, u32)> = rings
+            .iter()
+            .filter(|(_, level)| *level == 1)
+            .cloned()
+            .collect();
+        let outlined = imprint_rings(mesh, region, outlines, &options.imprint)?;
+        let eps = options.imprint.weld_margin
+            * WeldOptions::DEFAULT.relative_tolerance
+            * mesh.bounds().diagonal();
+        if let Some(im) = footprint::retriangulate(&outlined, mesh, &insets, eps) {
+            return Ok(im);
+        }
+    }
+    imprint_rings(mesh, region, rings, &options.imprint)
+}
+
+/// The flat profile: the imprint extruded by `depth`, with the patch of every face (the walls
+/// take the patch of their first vertex).
+fn flat(im: &Imprint, face_shape_in: &[u32], depth: f64) -> Result<(Mesh, Vec<u32>), ReliefError> {
+    let out = extrude(im, &ExtrudeOptions { depth })?;
+    let mut face_shape = face_shape_in.to_vec();
+    let mut vertex_shape = vec![u32::MAX; im.mesh.positions.len()];
+    for (t, &s) in im.mesh.triangles.iter().zip(face_shape_in) {
+        if s != u32::MAX {
+            t.iter().for_each(|&v| vertex_shape[v as usize] = s);
+        }
+    }
+    for t in &out.triangles[im.mesh.triangles.len()..] {
+        face_shape.push(vertex_shape[t[0] as usize]);
+    }
+    Ok((out, face_shape))
+}
+
+/// One [`ReliefShape`] per shape of the union, not yet measured.
+fn relief_shapes(union: &[UnionShape], placed: &[Placed], rings: &RingSet) -> Vec<ReliefShape> {
+    union
+        .iter()
+        .enumerate()
+        .map(|(s, shape)| {
+            let mut units: Vec<u32> = shape.units.iter().map(|&u| placed[u].unit).collect();
+            units.sort_unstable();
+            units.dedup();
+            ReliefShape {
+                units,
+                uv_area: inset::shape_area(&shape.rings),
+                inradius: rings.inradius[s],
+                rings: rings.ring_count[s],
+                footprint_area: 0.0,
+                top_area: 0.0,
+                footprint_center: Vec3::ZERO,
+            }
+        })
+        .collect()
 }
 
 /// Each patch's footprint area and area-weighted centre on `base`, and its moved area on
@@ -518,185 +485,4 @@ fn displace(
         })
         .collect::<Result<_, _>>()?;
     Ok(Mesh::new(positions, im.mesh.triangles.clone()))
-}
-
-/// [`ReliefError::BorderWall`] for the first border edge whose wall meets its neighbour.
-fn check_border_walls(
-    im: &Imprint,
-    normals: &[Vec3],
-    depth: f64,
-    face_shape: &[u32],
-    unit_of: &impl Fn(u32) -> u32,
-) -> Result<(), ReliefError> {
-    if depth == 0.0 {
-        return Ok(());
-    }
-    let mesh = &im.mesh;
-    let adjacency = Adjacency::new(mesh);
-    let p = |v: u32| mesh.positions[v as usize];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        if !im.inside[f] {
-            continue;
-        }
-        for k in 0..3 {
-            let Some(g) = adjacency.neighbour(f as u32, k) else {
-                continue;
-            };
-            if im.in_region[g as usize] {
-                continue;
-            }
-            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-            let Some(&o) = mesh.triangles[g as usize]
-                .iter()
-                .find(|&&v| v != a && v != b)
-            else {
-                continue;
-            };
-            let e = (p(b) - p(a)).normalize_or_zero();
-            let perp = |v: Vec3| (v - e * v.dot(e)).normalize_or_zero();
-            let m_f = perp(p(c) - p(a));
-            let n_f = mesh.face_cross(f).normalize_or_zero();
-            let m_g = perp(p(o) - p(a));
-            let w = perp((blended(im, normals, a) + blended(im, normals, b)) * depth.signum());
-            if m_f == Vec3::ZERO || m_g == Vec3::ZERO || w == Vec3::ZERO {
-                continue;
-            }
-            // Angles about the edge from the patch's face, turning into the material.
-            let angle = |v: Vec3| v.dot(-n_f).atan2(v.dot(m_f)).rem_euclid(TAU);
-            let (ag, aw) = (angle(m_g), angle(w));
-            let meets = if depth < 0.0 {
-                aw >= ag - BORDER_ANGLE_TOLERANCE
-            } else {
-                aw <= ag + BORDER_ANGLE_TOLERANCE
-            };
-            if meets {
-                return Err(ReliefError::BorderWall {
-                    unit: unit_of(face_shape[f]),
-                    edge: [a, b],
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
-/// [`ReliefError::SelfIntersection`] for the first moved face that meets another face.
-pub(crate) fn check_intersections(
-    mesh: &Mesh,
-    face_shape: &[u32],
-    unit_of: &(impl Fn(u32) -> u32 + Sync),
-) -> Result<(), ReliefError> {
-    let degenerate: Vec<bool> = mesh
-        .triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
-            is_degenerate(a, b, c)
-        })
-        .collect();
-    let bvh = Bvh::new(mesh);
-    let moved = |f: u32| face_shape[f as usize] != u32::MAX;
-    // Each moved face against the faces its box meets; a pair of moved faces is tested once.
-    let hit = (0..mesh.triangles.len() as u32)
-        .into_par_iter()
-        .filter(|&f| moved(f) && !degenerate[f as usize])
-        .find_map_first(|f| {
-            let corners = mesh.triangles[f as usize].map(|v| mesh.positions[v as usize]);
-            let mut found = None;
-            bvh.for_each_in_box(&Aabb::of_points(&corners), |g| {
-                if found.is_none()
-                    && g != f
-                    && !degenerate[g as usize]
-                    && (!moved(g) || g > f)
-                    && faces_intersect(mesh, f, g)
-                {
-                    found = Some(g);
-                }
-            });
-            found.map(|g| (f, g))
-        });
-    if let Some((face, other)) = hit {
-        return Err(ReliefError::SelfIntersection {
-            unit: unit_of(face_shape[face as usize]),
-            face,
-            other,
-        });
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The largest distance from the quarter ellipse to the polyline through the rings
-    /// `d` (plus the rim and the apex), sampled densely.
-    fn dome_error(r: f64, h: f64, d: &[f64]) -> f64 {
-        let mut knots: Vec<(f64, f64)> = vec![(0.0, 0.0)];
-        knots.extend(
-            d.iter()
-                .map(|&d| (d, profile_height(Profile::Dome, h, d, r))),
-        );
-        let last = *knots.last().unwrap();
-        // The flat top inside the last ring.
-        knots.push((r, last.1));
-        let mut worst: f64 = 0.0;
-        for k in 0..1000 {
-            let theta = FRAC_PI_2 * (k as f64 + 0.5) / 1000.0;
-            let p = (r * (1.0 - theta.cos()), h * theta.sin());
-            let dist = knots
-                .windows(2)
-                .map(|w| {
-                    let (a, b) = (DVec2::new(w[0].0, w[0].1), DVec2::new(w[1].0, w[1].1));
-                    let q = DVec2::new(p.0, p.1);
-                    let t = ((q - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
-                    q.distance(a + (b - a) * t)
-                })
-                .fold(f64::INFINITY, f64::min);
-            worst = worst.max(dist);
-        }
-        worst
-    }
-
-    #[test]
-    fn dome_rings_keep_the_profile_within_the_tolerance_with_few_rings() {
-        for (r, h, tol) in [
-            (2.0, 0.8, 0.01),
-            (1.5, 0.8, 0.01),
-            (3.0, 3.0, 0.01),
-            (2.0, 0.8, 0.05),
-        ] {
-            let d = dome_insets(r, h, tol, 12);
-            assert!(d.windows(2).all(|w| w[0] < w[1]), "{d:?}");
-            let e = dome_error(r, h, &d);
-            assert!(
-                e <= 1.2 * tol,
-                "r {r} h {h} tol {tol}: error {e} with {} rings",
-                d.len()
-            );
-            // One ring fewer would not do: the rings are as few as the tolerance allows.
-            let fewer = dome_insets(r, h, 2.0 * tol, 12);
-            assert!(fewer.len() <= d.len());
-        }
-        // The grip's 4 mm dome, 0.8 high: 6 rings and the one under the apex.
-        assert_eq!(dome_insets(2.0, 0.8, 0.01, 12).len(), 7);
-    }
-
-    #[test]
-    fn ring_tolerances_grow_towards_a_flat_top_and_stay_below_a_third_of_the_gaps() {
-        let options = ReliefOptions {
-            depth: 0.8,
-            profile: Profile::Dome,
-            ..ReliefOptions::DEFAULT
-        };
-        let steps = schedule(&options, 2.0);
-        let mut previous = 0.0;
-        for (k, s) in steps.iter().enumerate() {
-            let gap = s.d - previous;
-            assert!(s.tolerance <= gap / 3.0 + 1e-12, "{k}: {s:?}");
-            assert!(s.tolerance <= 4.0 * options.tolerance + 1e-12);
-            previous = s.d;
-        }
-        assert!(steps[steps.len() - 2].tolerance > steps[0].tolerance);
-    }
 }

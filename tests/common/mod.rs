@@ -111,20 +111,34 @@ pub fn apply_ok(model: &Path, out: &Path, flags: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&report).expect("the report is JSON")
 }
 
-/// Asserts that `tabby check FILE` passes and that the file is valid for every other checker
+/// Asserts that `tabby check FILE` passes without a warning (no zero-area slivers left by its
+/// weld, nothing else) and that the file is valid for every other checker
 /// ([`assert_valid_3mf`]).
 pub fn assert_checked(file: &Path) {
+    assert_checked_without_warnings(file);
+    assert_valid_3mf(std::slice::from_ref(&file.to_path_buf()));
+}
+
+/// Asserts that `tabby check --strict FILE` passes and warns about nothing, neither for the file
+/// nor for any of its objects; returns its JSON report.
+pub fn assert_checked_without_warnings(file: &Path) -> serde_json::Value {
     let check = tabby()
-        .arg("check")
+        .args(["check", "--strict", "--json"])
         .arg(file)
         .output()
         .expect("run tabby check");
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stdout)
-    );
-    assert_valid_3mf(std::slice::from_ref(&file.to_path_buf()));
+    let report: serde_json::Value =
+        serde_json::from_slice(&check.stdout).expect("the check report is JSON");
+    assert!(check.status.success(), "{}: {report:#}", file.display());
+    for f in report["files"].as_array().expect("the checked files") {
+        assert_eq!(
+            f["warnings"],
+            serde_json::json!([]),
+            "tabby check warns about {}",
+            file.display()
+        );
+    }
+    report
 }
 
 /// Runs `tabby suggest --json MODEL` (with `--hints HINTS` when given), asserts that it

@@ -78,10 +78,15 @@ pub fn unit_id(id: u32, outer: Vec<DVec2>) -> Placed {
 }
 
 /// Asserts that `mesh` is a clean solid by our validator: printable (closed, oriented, of
-/// positive volume) and free of self-intersections; returns the report for further checks.
+/// positive volume), free of self-intersections and of distinct vertices within the weld
+/// tolerance of each other (which a welding reader would turn into zero-area slivers); returns
+/// the report for further checks.
 pub fn assert_solid(mesh: &Mesh) -> ValidationReport {
     let report = validate(mesh, &ValidateOptions::DEFAULT);
     assert!(report.is_printable(), "{:?}", report.errors());
+    if let Some(near) = tabby::verify::near_vertices(mesh, 10) {
+        panic!("{near}");
+    }
     assert_eq!(
         report.self_intersections.as_ref().map(|f| f.count),
         Some(0),

@@ -56,12 +56,8 @@ fn every_example_applies_and_its_output_is_valid() {
         );
         let units = t["pattern"]["units"].as_u64().unwrap();
         assert!(units >= at_least, "{name}: {units} units");
-        let check = common::tabby()
-            .args(["check", "--strict"])
-            .arg(&output)
-            .status()
-            .unwrap();
-        assert!(check.success(), "{name}: tabby check --strict");
+        // `tabby check` passes and warns about nothing: no vertices that its weld merges.
+        common::assert_checked_without_warnings(&output);
         outputs.push(output);
     }
     common::assert_valid_3mf(&outputs);

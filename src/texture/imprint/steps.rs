@@ -9,6 +9,7 @@ use super::{
     VertexOrigin, classify, label,
 };
 use crate::mesh::adjacency::Adjacency;
+use crate::mesh::weld::WeldOptions;
 use crate::mesh::{Mesh, Vec3};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -26,7 +27,9 @@ pub(crate) fn imprint_rings(
     let eps = if region.faces.is_empty() {
         0.0
     } else {
-        options.epsilon.max(0.0) * (indexed.hi - indexed.lo).length()
+        let weld = WeldOptions::DEFAULT.relative_tolerance * mesh.bounds().diagonal();
+        (options.epsilon.max(0.0) * (indexed.hi - indexed.lo).length())
+            .max(options.weld_margin.max(0.0) * weld * indexed.uv_per_unit)
     };
     let adjacency = Adjacency::new(mesh);
     let cuts = classify_faces(mesh, region, &set, &indexed, eps)?;
@@ -55,12 +58,14 @@ pub(crate) fn imprint_rings(
     ))
 }
 
-/// Step 1: per mesh face, its index in the region (`u32::MAX` outside it), and the region's UV
-/// box.
+/// Step 1: per mesh face, its index in the region (`u32::MAX` outside it), the region's UV
+/// box, and its mean scale: UV length per model unit (the root of the ratio of its UV area to
+/// its 3D area; 1 for a region without area).
 struct Indexed {
     index: Vec<u32>,
     lo: DVec2,
     hi: DVec2,
+    uv_per_unit: f64,
 }
 
 impl Indexed {
@@ -76,6 +81,7 @@ impl Indexed {
         }
         let mut index = vec![u32::MAX; nf];
         let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        let (mut uv_area, mut area) = (0.0, 0.0);
         for (i, (&f, uv)) in region.faces.iter().zip(region.corner_uv).enumerate() {
             let slot = index
                 .get_mut(f as usize)
@@ -102,8 +108,21 @@ impl Indexed {
                 lo = lo.min(p);
                 hi = hi.max(p);
             }
+            uv_area += 0.5 * uv_area2(uv).abs();
+            area += 0.5 * mesh.face_cross(f as usize).length();
         }
-        Ok(Indexed { index, lo, hi })
+        let ratio = (uv_area / area).sqrt();
+        let uv_per_unit = if ratio.is_finite() && ratio > 0.0 {
+            ratio
+        } else {
+            1.0
+        };
+        Ok(Indexed {
+            index,
+            lo,
+            hi,
+            uv_per_unit,
+        })
     }
 }
 

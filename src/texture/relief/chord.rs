@@ -31,7 +31,7 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 }
 
 /// Barycentric coordinates of `p` in the triangle `t` (least squares off its plane).
-fn barycentric(p: Vec3, t: [Vec3; 3]) -> DVec3 {
+pub(super) fn barycentric(p: Vec3, t: [Vec3; 3]) -> DVec3 {
     let (e0, e1, d) = (t[1] - t[0], t[2] - t[0], p - t[0]);
     let (d00, d01, d11) = (e0.dot(e0), e0.dot(e1), e1.dot(e1));
     let (d20, d21) = (d.dot(e0), d.dot(e1));

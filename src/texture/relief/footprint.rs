@@ -1,0 +1,439 @@
+//! Footprints triangulated by themselves: each inside patch of an imprint of the units'
+//! outlines re-triangulated in UV from its boundary, its input vertices and its profile's inset
+//! rings, so that the mesh's own edges under a unit no longer cut every ring.
+//!
+//! Imprinting the inset rings together with the mesh cuts each ring at every mesh edge it
+//! crosses: on a fine or sliver-heavy mesh the patch holds the slivers' pieces between every
+//! pair of rings, and on a coarse one a few dozen vertices per unit that the profile does not
+//! need. Here only the outlines are imprinted (their crossings with the mesh's edges stay
+//! shared with the outside faces), and each patch is then triangulated on its own:
+//!
+//! 1. **Patches**: the components of inside faces across edges that are not on a boundary loop;
+//!    the corners of a patch must have one UV each (a patch that straddles a chart's seam has
+//!    two and is not re-triangulated: the caller falls back to imprinting the rings).
+//! 2. **Rings**: every inset ring is located, corner by corner, in the inside faces (a grid of
+//!    their UV boxes); all its corners must fall in one patch. A corner within ε of a corner of
+//!    the face it falls in becomes that vertex (no two vertices within the weld tolerance).
+//! 3. **Triangulation** (per patch, in parallel): a constrained Delaunay triangulation (Chew
+//!    1989, spade) of the patch's vertices and its rings' corners, with its boundary edges and
+//!    its ring edges as constraints. Every boundary edge must come out whole (no vertex on it),
+//!    so the patch meets the outside faces along exactly the edges it had: watertight by
+//!    construction.
+//! 4. **Selection and levels**: the triangles reached from the left of the boundary edges
+//!    without crossing one, each with its level (1 at the boundary, one more across a ring edge
+//!    from its right to its left).
+//! 5. **Lifting**: a ring corner is placed on the surface by its barycentric coordinates in the
+//!    patch face it falls in (a piece of one input face); each new triangle takes the input face
+//!    under its UV centroid as its origin.
+//!
+//! A new triangle may span several input faces; its corners lie on the surface and it departs
+//! from the surface by no more than the mesh's own faceting across that span.
+//!
+//! # Complexity
+//!
+//! Linear in the inside faces for the patches and the grid, O(k log k) per patch of k points for
+//! the triangulation.
+//!
+//! # Errors
+//!
+//! None: `None` when a patch cannot be re-triangulated as above (a seam, a ring outside the
+//! region or across two patches, a constraint that would cross another); the caller then
+//! imprints the rings with the mesh.
+//!
+//! # References
+//!
+//! - L. P. Chew, "Constrained Delaunay triangulations", Algorithmica 4, 1989.
+
+use super::chord::barycentric;
+use crate::cells::Grid;
+use crate::mesh::{Mesh, Vec3};
+use crate::texture::imprint::{Imprint, VertexOrigin};
+use glam::DVec2;
+use rayon::prelude::*;
+use rustc_hash::{FxHashMap, FxHashSet};
+use spade::handles::FixedVertexHandle;
+use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
+
+type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+
+/// Keys at or above this are a patch's new vertices (index = key − `NEW`).
+const NEW: u32 = 1 << 31;
+
+/// One patch of inside faces and the rings that lie in it.
+#[derive(Default)]
+struct Patch {
+    faces: Vec<u32>,
+    rings: Vec<usize>,
+}
+
+/// A patch triangulated: its new vertices (ring corners) and triangles in keys.
+struct PatchOut {
+    vertices: Vec<(Vec3, VertexOrigin)>,
+    tris: Vec<[u32; 3]>,
+    uvs: Vec<[DVec2; 3]>,
+    levels: Vec<u32>,
+    origins: Vec<u32>,
+}
+
+/// The patches of `im` re-triangulated with the inset `rings` (each with its filled side on its
+/// left) as constraints; `None` when one cannot be (see the [module documentation](self)).
+/// `eps` is the imprint's snapping distance in UV.
+pub(super) fn retriangulate(
+    im: &Imprint,
+    input: &Mesh,
+    rings: &[&[DVec2]],
+    eps: f64,
+) -> Option<Imprint> {
+    let mut patches = patches(im)?;
+    let inside: Vec<u32> = (0..im.mesh.triangles.len() as u32)
+        .filter(|&f| im.inside[f as usize])
+        .collect();
+    if inside.is_empty() {
+        return None;
+    }
+    let locator = Locator::new(im, &inside);
+    let mut patch_of = vec![u32::MAX; im.mesh.triangles.len()];
+    for (p, patch) in patches.iter().enumerate() {
+        patch
+            .faces
+            .iter()
+            .for_each(|&f| patch_of[f as usize] = p as u32);
+    }
+    for (r, ring) in rings.iter().enumerate() {
+        let mut owner = None;
+        for &q in ring.iter() {
+            let p = patch_of[locator.face_at(im, q)? as usize];
+            if *owner.get_or_insert(p) != p {
+                return None;
+            }
+        }
+        patches[owner? as usize].rings.push(r);
+    }
+    let outs: Vec<PatchOut> = patches
+        .par_iter()
+        .map(|patch| triangulate(im, input, patch, rings, &locator, eps))
+        .collect::<Option<_>>()?;
+    Some(assemble(im, &patches, outs))
+}
+
+/// The components of inside faces across edges off the boundary loops, each with one UV per
+/// vertex; `None` when a patch gives a vertex two UVs (a seam).
+fn patches(im: &Imprint) -> Option<Vec<Patch>> {
+    let mut by_edge: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+    for (f, t) in im.mesh.triangles.iter().enumerate() {
+        if im.inside[f] {
+            for k in 0..3 {
+                by_edge.insert((t[k], t[(k + 1) % 3]), f as u32);
+            }
+        }
+    }
+    let boundary: FxHashSet<(u32, u32)> = (im.boundary_loops.iter())
+        .flat_map(|lp| (0..lp.len()).map(move |i| (lp[i], lp[(i + 1) % lp.len()])))
+        .collect();
+    let mut seen = vec![false; im.mesh.triangles.len()];
+    let mut uv_of: FxHashMap<u32, DVec2> = FxHashMap::default();
+    let mut patches = Vec::new();
+    for start in 0..im.mesh.triangles.len() {
+        if !im.inside[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        let mut patch = Patch::default();
+        let mut stack = vec![start as u32];
+        while let Some(f) = stack.pop() {
+            patch.faces.push(f);
+            let t = im.mesh.triangles[f as usize];
+            let uv = im.face_uv[f as usize]?;
+            for k in 0..3 {
+                let known = *uv_of.entry(t[k]).or_insert(uv[k]);
+                if known.distance(uv[k]) > 1e-9 * (1.0 + known.length()) {
+                    return None;
+                }
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if boundary.contains(&(a, b)) {
+                    continue;
+                }
+                if let Some(&g) = by_edge.get(&(b, a))
+                    && !seen[g as usize]
+                {
+                    seen[g as usize] = true;
+                    stack.push(g);
+                }
+            }
+        }
+        patch.faces.sort_unstable();
+        patches.push(patch);
+    }
+    Some(patches)
+}
+
+/// Which inside face a UV point falls in: a grid of the inside faces' UV boxes.
+struct Locator {
+    grid: Grid,
+    faces: Vec<u32>,
+}
+
+impl Locator {
+    fn new(im: &Imprint, inside: &[u32]) -> Locator {
+        let boxes: Vec<(DVec2, DVec2)> = (inside.iter())
+            .map(|&f| {
+                let c = im.face_uv[f as usize].unwrap_or([DVec2::ZERO; 3]);
+                (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]))
+            })
+            .collect();
+        let (lo, hi) = boxes.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &(a, b)| (lo.min(a), hi.max(b)),
+        );
+        let size = hi - lo;
+        let cell = (size.x * size.y / inside.len() as f64).sqrt();
+        Locator {
+            grid: Grid::new(lo, hi, cell, 4096, boxes),
+            faces: inside.to_vec(),
+        }
+    }
+
+    /// The inside face whose UV triangle holds `q` (its sides included), if any.
+    fn face_at(&self, im: &Imprint, q: DVec2) -> Option<u32> {
+        let range = self.grid.range(q, q)?;
+        let mut best: Option<(f64, u32)> = None;
+        for i in self.grid.items_in(range) {
+            let f = self.faces[i as usize];
+            let Some(c) = im.face_uv[f as usize] else {
+                continue;
+            };
+            // The smallest barycentric weight: ≥ 0 inside; the face with the largest wins.
+            let w = uv_barycentric(&c, q);
+            let m = w[0].min(w[1]).min(w[2]);
+            if best.is_none_or(|(b, _)| m > b) {
+                best = Some((m, f));
+            }
+        }
+        best.filter(|&(m, _)| m >= -1e-9).map(|(_, f)| f)
+    }
+}
+
+/// The barycentric coordinates of `q` in the UV triangle `c`.
+fn uv_barycentric(c: &[DVec2; 3], q: DVec2) -> [f64; 3] {
+    let d = (c[1] - c[0]).perp_dot(c[2] - c[0]);
+    let w1 = (q - c[0]).perp_dot(c[2] - c[0]) / d;
+    let w2 = (c[1] - c[0]).perp_dot(q - c[0]) / d;
+    [1.0 - w1 - w2, w1, w2]
+}
+
+/// Steps 3 to 5 for one patch.
+fn triangulate(
+    im: &Imprint,
+    input: &Mesh,
+    patch: &Patch,
+    rings: &[&[DVec2]],
+    locator: &Locator,
+    eps: f64,
+) -> Option<PatchOut> {
+    let mut cdt = Cdt::new();
+    let mut key: Vec<u32> = Vec::new();
+    let mut handle: FxHashMap<u32, FixedVertexHandle> = FxHashMap::default();
+    let insert = |cdt: &mut Cdt, key: &mut Vec<u32>, p: DVec2, k: u32| {
+        let h = cdt.insert(Point2::new(p.x, p.y)).ok()?;
+        if h.index() < key.len() {
+            // Two points with one UV: keep them apart or give up.
+            return (key[h.index()] == k).then_some(h);
+        }
+        key.push(k);
+        Some(h)
+    };
+    let mut boundary: Vec<(u32, u32)> = Vec::new();
+    let loop_edges: FxHashSet<(u32, u32)> = (im.boundary_loops.iter())
+        .flat_map(|lp| (0..lp.len()).map(move |i| (lp[i], lp[(i + 1) % lp.len()])))
+        .collect();
+    for &f in &patch.faces {
+        let t = im.mesh.triangles[f as usize];
+        let uv = im.face_uv[f as usize]?;
+        for k in 0..3 {
+            if let std::collections::hash_map::Entry::Vacant(e) = handle.entry(t[k]) {
+                e.insert(insert(&mut cdt, &mut key, uv[k], t[k])?);
+            }
+            if loop_edges.contains(&(t[k], t[(k + 1) % 3])) {
+                boundary.push((t[k], t[(k + 1) % 3]));
+            }
+        }
+    }
+    let mut out = PatchOut {
+        vertices: Vec::new(),
+        tris: Vec::new(),
+        uvs: Vec::new(),
+        levels: Vec::new(),
+        origins: Vec::new(),
+    };
+    // The ring corners, each a vertex of the patch within ε or a new vertex lifted from the face
+    // it falls in.
+    let mut ring_handles: Vec<Vec<FixedVertexHandle>> = Vec::new();
+    for &r in &patch.rings {
+        let mut hs = Vec::with_capacity(rings[r].len());
+        for &q in rings[r] {
+            let f = locator.face_at(im, q)?;
+            let t = im.mesh.triangles[f as usize];
+            let uv = im.face_uv[f as usize]?;
+            let h = match (0..3).find(|&k| uv[k].distance(q) <= eps) {
+                Some(k) => handle[&t[k]],
+                None => {
+                    let k = NEW + out.vertices.len() as u32;
+                    let h = insert(&mut cdt, &mut key, q, k)?;
+                    if key[h.index()] == k && h.index() == key.len() - 1 {
+                        out.vertices.push(lift(im, input, f, q));
+                    }
+                    h
+                }
+            };
+            if hs.last() != Some(&h) {
+                hs.push(h);
+            }
+        }
+        if hs.len() > 1 && hs.first() == hs.last() {
+            hs.pop();
+        }
+        if hs.len() < 3 {
+            return None;
+        }
+        ring_handles.push(hs);
+    }
+    for &(a, b) in &boundary {
+        let edges = cdt.try_add_constraint(handle[&a], handle[&b]);
+        if edges.len() != 1 {
+            return None;
+        }
+    }
+    let mut ring_edges: FxHashSet<(usize, usize)> = FxHashSet::default();
+    for hs in &ring_handles {
+        for i in 0..hs.len() {
+            let edges = cdt.try_add_constraint(hs[i], hs[(i + 1) % hs.len()]);
+            if edges.is_empty() {
+                return None;
+            }
+            for e in edges {
+                let [from, to] = cdt.directed_edge(e).vertices();
+                ring_edges.insert((from.fix().index(), to.fix().index()));
+            }
+        }
+    }
+    let boundary_set: FxHashSet<(usize, usize)> = (boundary.iter())
+        .map(|(a, b)| (handle[a].index(), handle[b].index()))
+        .collect();
+    // Step 4: from the left of every boundary edge, across anything but the boundary.
+    let mut level: Vec<u32> = vec![0; cdt.num_all_faces()];
+    let mut stack = Vec::new();
+    for &(a, b) in &boundary {
+        let e = cdt.get_edge_from_neighbors(handle[&a], handle[&b])?;
+        let f = e.face().as_inner()?.fix();
+        if level[f.index()] == 0 {
+            level[f.index()] = 1;
+            stack.push(f);
+        }
+    }
+    while let Some(f) = stack.pop() {
+        for e in cdt.face(f).adjacent_edges() {
+            let [from, to] = e.vertices().map(|v| v.fix().index());
+            if boundary_set.contains(&(from, to)) {
+                continue;
+            }
+            let g = e.rev().face().as_inner()?.fix();
+            let next = if ring_edges.contains(&(to, from)) {
+                level[f.index()] + 1
+            } else if ring_edges.contains(&(from, to)) {
+                level[f.index()].checked_sub(1).filter(|&l| l > 0)?
+            } else {
+                level[f.index()]
+            };
+            if level[g.index()] == 0 {
+                level[g.index()] = next;
+                stack.push(g);
+            } else if level[g.index()] != next {
+                return None;
+            }
+        }
+    }
+    for face in cdt.inner_faces() {
+        let l = level[face.fix().index()];
+        if l == 0 {
+            continue;
+        }
+        let vs = face.vertices();
+        let uv = vs.map(|h| {
+            let p = h.position();
+            DVec2::new(p.x, p.y)
+        });
+        let centroid = (uv[0] + uv[1] + uv[2]) / 3.0;
+        let under = locator.face_at(im, centroid).unwrap_or(patch.faces[0]);
+        out.tris.push(vs.map(|h| key[h.fix().index()]));
+        out.uvs.push(uv);
+        out.levels.push(l);
+        out.origins.push(im.face_origin[under as usize]);
+    }
+    Some(out)
+}
+
+/// The surface point of UV `q` in face `f` of `im` (a piece of one input face), and its origin.
+fn lift(im: &Imprint, input: &Mesh, f: u32, q: DVec2) -> (Vec3, VertexOrigin) {
+    let t = im.mesh.triangles[f as usize];
+    let w = im.face_uv[f as usize].map_or([1.0 / 3.0; 3], |c| uv_barycentric(&c, q));
+    let [a, b, c] = t.map(|v| im.mesh.positions[v as usize]);
+    let p = a * w[0] + b * w[1] + c * w[2];
+    let origin = im.face_origin[f as usize];
+    let corners = input.triangles[origin as usize];
+    let barycentric = barycentric(p, corners.map(|v| input.positions[v as usize]));
+    (
+        p,
+        VertexOrigin::Face {
+            face: origin,
+            corners,
+            barycentric,
+        },
+    )
+}
+
+/// The imprint with every patch's faces replaced by its new triangles (appended after the faces
+/// kept), and the patches' new vertices appended.
+fn assemble(im: &Imprint, patches: &[Patch], outs: Vec<PatchOut>) -> Imprint {
+    let mut replaced = vec![false; im.mesh.triangles.len()];
+    for p in patches {
+        p.faces.iter().for_each(|&f| replaced[f as usize] = true);
+    }
+    let keep = |f: &usize| !replaced[*f];
+    let kept: Vec<usize> = (0..im.mesh.triangles.len()).filter(keep).collect();
+    let mut result = Imprint {
+        mesh: Mesh::new(
+            im.mesh.positions.clone(),
+            kept.iter().map(|&f| im.mesh.triangles[f]).collect(),
+        ),
+        inside: kept.iter().map(|&f| im.inside[f]).collect(),
+        level: kept.iter().map(|&f| im.level[f]).collect(),
+        in_region: kept.iter().map(|&f| im.in_region[f]).collect(),
+        face_origin: kept.iter().map(|&f| im.face_origin[f]).collect(),
+        face_uv: kept.iter().map(|&f| im.face_uv[f]).collect(),
+        vertex_origin: im.vertex_origin.clone(),
+        boundary_loops: im.boundary_loops.clone(),
+    };
+    for out in outs {
+        let base = result.mesh.positions.len() as u32;
+        for (p, origin) in out.vertices {
+            result.mesh.positions.push(p);
+            result.vertex_origin.push(origin);
+        }
+        let map = |k: u32| if k >= NEW { base + (k - NEW) } else { k };
+        for (((t, uv), level), origin) in out
+            .tris
+            .iter()
+            .zip(out.uvs)
+            .zip(out.levels)
+            .zip(out.origins)
+        {
+            result.mesh.triangles.push(t.map(map));
+            result.inside.push(true);
+            result.level.push(level);
+            result.in_region.push(true);
+            result.face_origin.push(origin);
+            result.face_uv.push(Some(uv));
+        }
+    }
+    result
+}
