@@ -35,6 +35,13 @@
 //! third of the gap to the neighbouring rings, so rings never cross: a 4 mm dome keeps about
 //! 30 corners on its outline and fewer on each ring towards its top. Every vertex gets
 //! `H(d)` from its own distance `d`, so mesh vertices between rings follow the profile too.
+//! The rings are imprinted with the mesh, and each footprint is then triangulated by itself
+//! (`relief::footprint`): its boundary (with its crossings of the mesh's edges, shared with the
+//! outside faces), the input's vertices under it and its rings' corners, constrained by the
+//! boundary and ring edges, so that the mesh's edges under a unit cut no ring (a 4 mm dome on a
+//! coarse cylinder costs about 330 triangles, a unit on long slivers no longer holds their
+//! pieces between every pair of rings). A footprint across a chart's seam keeps the imprint's
+//! faces.
 //! An interior edge whose two ends lie on the boundary (a chord across a neck where two units
 //! barely overlap, or across a unit thinner than its first inset) would stay on the surface
 //! while its faces rise, pinching the bump to zero thickness; each is split at its midpoint
@@ -353,34 +360,27 @@ impl RingSet {
     }
 }
 
-/// The imprint of the outlines and inset `rings`: the outlines with the mesh, then each
-/// footprint re-triangulated with its insets by itself ([`footprint`]); where that cannot be
-/// done, the insets imprinted with the mesh too.
+/// The imprint of the outlines and inset `rings` with the mesh, then each footprint
+/// re-triangulated with its insets by itself ([`footprint`]) where that can be done.
 fn imprint_footprints(
     mesh: &Mesh,
     region: &UvRegion,
     rings: Vec<(Vec<DVec2>, u32)>,
     options: &ReliefOptions,
 ) -> Result<Imprint, ImprintError> {
-    let insets: Vec<&[DVec2]> = (rings.iter())
+    let insets: Vec<Vec<DVec2>> = (rings.iter())
         .filter(|(_, level)| *level > 1)
-        .map(|(ring, _)| ring.as_slice())
+        .map(|(ring, _)| ring.clone())
         .collect();
-    if !insets.is_empty() {
-        let outlines: Vec<(Vec<DVec2>, u32)> = rings
-            .iter()
-            .filter(|(_, level)| *level == 1)
-            .cloned()
-            .collect();
-        let outlined = imprint_rings(mesh, region, outlines, &options.imprint)?;
-        let eps = options.imprint.weld_margin
-            * WeldOptions::DEFAULT.relative_tolerance
-            * mesh.bounds().diagonal();
-        if let Some(im) = footprint::retriangulate(&outlined, mesh, &insets, eps) {
-            return Ok(im);
-        }
+    let full = imprint_rings(mesh, region, rings, &options.imprint)?;
+    let insets: Vec<&[DVec2]> = insets.iter().map(Vec::as_slice).collect();
+    if insets.is_empty() {
+        return Ok(full);
     }
-    imprint_rings(mesh, region, rings, &options.imprint)
+    let eps = options.imprint.weld_margin
+        * WeldOptions::DEFAULT.relative_tolerance
+        * mesh.bounds().diagonal();
+    Ok(footprint::retriangulate(&full, mesh, &insets, eps).0)
 }
 
 /// The flat profile: the imprint extruded by `depth`, with the patch of every face (the walls

@@ -122,6 +122,56 @@ fn a_thin_unit_whose_insets_vanish_still_gets_its_profile() {
 }
 
 #[test]
+fn a_dome_on_a_fine_grid_is_triangulated_by_itself_not_cut_by_every_grid_edge() {
+    // A 20 × 20 × 4 box whose faces are 40 × 40 grids: a 6 mm dome covers about 140 cells, and
+    // each of its rings crosses dozens of grid edges.
+    let mesh = primitives::grid_box(40, Vec3::new(20.0, 20.0, 4.0));
+    let (faces, uvs) = plane_region(&mesh, 4.0);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let dome = unit(circle(DVec2::new(10.1, 9.9), 3.0, 96));
+    let out = relief(&mesh, &region, &[dome], &options(1.0, Profile::Dome)).unwrap();
+    assert_solid(&out.mesh);
+    assert!(out.shapes[0].rings >= 6, "{:?}", out.shapes[0]);
+    // The base's vertices under the dome that are neither the input's nor on its boundary must
+    // be the rings' own corners: none of them lies on a grid line (x or y a multiple of 0.5),
+    // where a ring's crossing of a grid edge would be.
+    let on_boundary: std::collections::HashSet<u32> =
+        out.boundary_loops.iter().flatten().copied().collect();
+    let input_vertices = mesh.positions.len() as u32;
+    let mut under: Vec<u32> = (out.base.triangles.iter().zip(&out.base_inside))
+        .filter(|(_, inside)| **inside)
+        .flat_map(|(t, _)| *t)
+        .filter(|&v| v >= input_vertices && !on_boundary.contains(&v))
+        .collect();
+    under.sort_unstable();
+    under.dedup();
+    let on_grid_line = |x: f64| ((2.0 * x).round() - 2.0 * x).abs() < 1e-9;
+    let crossings = (under.iter())
+        .filter(|&&v| {
+            let p = out.base.positions[v as usize];
+            on_grid_line(p.x) || on_grid_line(p.y)
+        })
+        .count();
+    assert!(under.len() > 50, "{} ring corners", under.len());
+    assert!(
+        crossings <= under.len() / 50,
+        "{crossings} of {} vertices under the dome lie on grid edges",
+        under.len()
+    );
+    // The rings' corners plus the boundary and the grid's vertices inside: about two triangles
+    // per vertex.
+    let inside_faces = out.base_inside.iter().filter(|&&i| i).count();
+    let vertices = under.len() + on_boundary.len() + 130;
+    assert!(
+        inside_faces <= 2 * vertices,
+        "{inside_faces} faces for {vertices} vertices"
+    );
+}
+
+#[test]
 fn overlapping_units_merge_and_the_shape_names_both() {
     let plate = Plate::new(4.0);
     let (mesh, region) = (&plate.mesh, plate.region());

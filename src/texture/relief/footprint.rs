@@ -5,26 +5,28 @@
 //! Imprinting the inset rings together with the mesh cuts each ring at every mesh edge it
 //! crosses: on a fine or sliver-heavy mesh the patch holds the slivers' pieces between every
 //! pair of rings, and on a coarse one a few dozen vertices per unit that the profile does not
-//! need. Here only the outlines are imprinted (their crossings with the mesh's edges stay
-//! shared with the outside faces), and each patch is then triangulated on its own:
+//! need. Here each patch of the imprint is triangulated again on its own:
 //!
 //! 1. **Patches**: the components of inside faces across edges that are not on a boundary loop;
 //!    the corners of a patch must have one UV each (a patch that straddles a chart's seam has
-//!    two and is not re-triangulated: the caller falls back to imprinting the rings).
+//!    two and keeps the imprint's faces).
 //! 2. **Rings**: every inset ring is located, corner by corner, in the inside faces (a grid of
-//!    their UV boxes); all its corners must fall in one patch. A corner within ε of a corner of
-//!    the face it falls in becomes that vertex (no two vertices within the weld tolerance).
+//!    their UV boxes); all its corners must fall in one patch (a ring across a seam, the
+//!    region's border or two patches leaves those patches as they are). The imprint made each
+//!    corner a vertex of the face it falls in: that vertex is kept (a corner found farther than
+//!    ε from the face's corners becomes a new vertex, lifted from the face).
 //! 3. **Triangulation** (per patch, in parallel): a constrained Delaunay triangulation (Chew
-//!    1989, spade) of the patch's vertices and its rings' corners, with its boundary edges and
-//!    its ring edges as constraints. Every boundary edge must come out whole (no vertex on it),
-//!    so the patch meets the outside faces along exactly the edges it had: watertight by
-//!    construction.
+//!    1989, spade) of the patch's boundary vertices, the input's vertices under it and its
+//!    rings' corners, with its boundary edges and its ring edges as constraints. Every boundary
+//!    edge must come out whole (no vertex on it), so the patch meets the outside faces along
+//!    exactly the edges it had: watertight by construction. The rings' crossings with the
+//!    mesh's edges are left out, and the imprint's vertices that no face uses any more are
+//!    dropped (the input's keep their indices).
 //! 4. **Selection and levels**: the triangles reached from the left of the boundary edges
 //!    without crossing one, each with its level (1 at the boundary, one more across a ring edge
-//!    from its right to its left).
-//! 5. **Lifting**: a ring corner is placed on the surface by its barycentric coordinates in the
-//!    patch face it falls in (a piece of one input face); each new triangle takes the input face
-//!    under its UV centroid as its origin.
+//!    from its right to its left); a level that disagrees or a walk that leaves the
+//!    triangulation leaves the patch as it was.
+//! 5. **Origins**: each new triangle takes the input face under its UV centroid.
 //!
 //! A new triangle may span several input faces; its corners lie on the surface and it departs
 //! from the surface by no more than the mesh's own faceting across that span.
@@ -36,9 +38,7 @@
 //!
 //! # Errors
 //!
-//! None: `None` when a patch cannot be re-triangulated as above (a seam, a ring outside the
-//! region or across two patches, a constraint that would cross another); the caller then
-//! imprints the rings with the mesh.
+//! None: a patch that cannot be re-triangulated as above keeps the imprint's faces.
 //!
 //! # References
 //!
@@ -64,6 +64,8 @@ const NEW: u32 = 1 << 31;
 struct Patch {
     faces: Vec<u32>,
     rings: Vec<usize>,
+    /// Whether it may be re-triangulated.
+    usable: bool,
 }
 
 /// A patch triangulated: its new vertices (ring corners) and triangles in keys.
@@ -75,21 +77,22 @@ struct PatchOut {
     origins: Vec<u32>,
 }
 
-/// The patches of `im` re-triangulated with the inset `rings` (each with its filled side on its
-/// left) as constraints; `None` when one cannot be (see the [module documentation](self)).
-/// `eps` is the imprint's snapping distance in UV.
+/// The patches of `im` (an imprint of the outlines and the inset `rings`, each ring with its
+/// filled side on its left) re-triangulated by themselves; a patch that cannot be (see the
+/// [module documentation](self)) keeps the imprint's faces. `eps` is the imprint's snapping
+/// distance in UV. Returns the new imprint and how many patches were re-triangulated.
 pub(super) fn retriangulate(
     im: &Imprint,
     input: &Mesh,
     rings: &[&[DVec2]],
     eps: f64,
-) -> Option<Imprint> {
-    let mut patches = patches(im)?;
+) -> (Imprint, usize) {
+    let mut patches = patches(im);
     let inside: Vec<u32> = (0..im.mesh.triangles.len() as u32)
         .filter(|&f| im.inside[f as usize])
         .collect();
     if inside.is_empty() {
-        return None;
+        return (im.clone(), 0);
     }
     let locator = Locator::new(im, &inside);
     let mut patch_of = vec![u32::MAX; im.mesh.triangles.len()];
@@ -100,25 +103,36 @@ pub(super) fn retriangulate(
             .for_each(|&f| patch_of[f as usize] = p as u32);
     }
     for (r, ring) in rings.iter().enumerate() {
-        let mut owner = None;
-        for &q in ring.iter() {
-            let p = patch_of[locator.face_at(im, q)? as usize];
-            if *owner.get_or_insert(p) != p {
-                return None;
+        let owners: Vec<Option<u32>> = (ring.iter())
+            .map(|&q| locator.face_at(im, q).map(|f| patch_of[f as usize]))
+            .collect();
+        let first = owners.iter().flatten().next().copied();
+        match first {
+            Some(p) if owners.iter().all(|&o| o == Some(p)) => patches[p as usize].rings.push(r),
+            _ => {
+                // Across a seam, the region's border or two patches: those keep their faces.
+                for p in owners.into_iter().flatten() {
+                    patches[p as usize].usable = false;
+                }
             }
         }
-        patches[owner? as usize].rings.push(r);
     }
-    let outs: Vec<PatchOut> = patches
+    let outs: Vec<Option<PatchOut>> = patches
         .par_iter()
-        .map(|patch| triangulate(im, input, patch, rings, &locator, eps))
-        .collect::<Option<_>>()?;
-    Some(assemble(im, &patches, outs))
+        .map(|patch| {
+            patch
+                .usable
+                .then(|| triangulate(im, input, patch, rings, &locator, eps))
+                .flatten()
+        })
+        .collect();
+    let done = outs.iter().flatten().count();
+    (assemble(im, &patches, outs), done)
 }
 
-/// The components of inside faces across edges off the boundary loops, each with one UV per
-/// vertex; `None` when a patch gives a vertex two UVs (a seam).
-fn patches(im: &Imprint) -> Option<Vec<Patch>> {
+/// The components of inside faces across edges off the boundary loops; a patch that gives a
+/// vertex two UVs (a seam) is not usable.
+fn patches(im: &Imprint) -> Vec<Patch> {
     let mut by_edge: FxHashMap<(u32, u32), u32> = FxHashMap::default();
     for (f, t) in im.mesh.triangles.iter().enumerate() {
         if im.inside[f] {
@@ -127,9 +141,7 @@ fn patches(im: &Imprint) -> Option<Vec<Patch>> {
             }
         }
     }
-    let boundary: FxHashSet<(u32, u32)> = (im.boundary_loops.iter())
-        .flat_map(|lp| (0..lp.len()).map(move |i| (lp[i], lp[(i + 1) % lp.len()])))
-        .collect();
+    let boundary = loop_edges(im);
     let mut seen = vec![false; im.mesh.triangles.len()];
     let mut uv_of: FxHashMap<u32, DVec2> = FxHashMap::default();
     let mut patches = Vec::new();
@@ -138,16 +150,22 @@ fn patches(im: &Imprint) -> Option<Vec<Patch>> {
             continue;
         }
         seen[start] = true;
-        let mut patch = Patch::default();
+        let mut patch = Patch {
+            usable: true,
+            ..Patch::default()
+        };
         let mut stack = vec![start as u32];
         while let Some(f) = stack.pop() {
             patch.faces.push(f);
             let t = im.mesh.triangles[f as usize];
-            let uv = im.face_uv[f as usize]?;
+            let Some(uv) = im.face_uv[f as usize] else {
+                patch.usable = false;
+                continue;
+            };
             for k in 0..3 {
                 let known = *uv_of.entry(t[k]).or_insert(uv[k]);
                 if known.distance(uv[k]) > 1e-9 * (1.0 + known.length()) {
-                    return None;
+                    patch.usable = false;
                 }
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 if boundary.contains(&(a, b)) {
@@ -164,7 +182,14 @@ fn patches(im: &Imprint) -> Option<Vec<Patch>> {
         patch.faces.sort_unstable();
         patches.push(patch);
     }
-    Some(patches)
+    patches
+}
+
+/// The directed edges of the boundary loops.
+fn loop_edges(im: &Imprint) -> FxHashSet<(u32, u32)> {
+    (im.boundary_loops.iter())
+        .flat_map(|lp| (0..lp.len()).map(move |i| (lp[i], lp[(i + 1) % lp.len()])))
+        .collect()
 }
 
 /// Which inside face a UV point falls in: a grid of the inside faces' UV boxes.
@@ -243,18 +268,28 @@ fn triangulate(
         Some(h)
     };
     let mut boundary: Vec<(u32, u32)> = Vec::new();
-    let loop_edges: FxHashSet<(u32, u32)> = (im.boundary_loops.iter())
-        .flat_map(|lp| (0..lp.len()).map(move |i| (lp[i], lp[(i + 1) % lp.len()])))
-        .collect();
+    let loop_edges = loop_edges(im);
+    let mut on_loop: FxHashSet<u32> = FxHashSet::default();
+    for &f in &patch.faces {
+        let t = im.mesh.triangles[f as usize];
+        for k in 0..3 {
+            if loop_edges.contains(&(t[k], t[(k + 1) % 3])) {
+                boundary.push((t[k], t[(k + 1) % 3]));
+                on_loop.insert(t[k]);
+                on_loop.insert(t[(k + 1) % 3]);
+            }
+        }
+    }
+    // The boundary's vertices and the input's vertices under the patch; the imprint's other
+    // vertices (the rings' crossings with the mesh's edges) are left out.
     for &f in &patch.faces {
         let t = im.mesh.triangles[f as usize];
         let uv = im.face_uv[f as usize]?;
         for k in 0..3 {
-            if let std::collections::hash_map::Entry::Vacant(e) = handle.entry(t[k]) {
+            let keep = on_loop.contains(&t[k])
+                || matches!(im.vertex_origin[t[k] as usize], VertexOrigin::Vertex(_));
+            if keep && let std::collections::hash_map::Entry::Vacant(e) = handle.entry(t[k]) {
                 e.insert(insert(&mut cdt, &mut key, uv[k], t[k])?);
-            }
-            if loop_edges.contains(&(t[k], t[(k + 1) % 3])) {
-                boundary.push((t[k], t[(k + 1) % 3]));
             }
         }
     }
@@ -274,8 +309,16 @@ fn triangulate(
             let f = locator.face_at(im, q)?;
             let t = im.mesh.triangles[f as usize];
             let uv = im.face_uv[f as usize]?;
+            // The imprint made the corner a vertex of the face it falls in: that vertex, kept.
             let h = match (0..3).find(|&k| uv[k].distance(q) <= eps) {
-                Some(k) => handle[&t[k]],
+                Some(k) => match handle.get(&t[k]) {
+                    Some(&h) => h,
+                    None => {
+                        let h = insert(&mut cdt, &mut key, uv[k], t[k])?;
+                        handle.insert(t[k], h);
+                        h
+                    }
+                },
                 None => {
                     let k = NEW + out.vertices.len() as u32;
                     let h = insert(&mut cdt, &mut key, q, k)?;
@@ -391,15 +434,19 @@ fn lift(im: &Imprint, input: &Mesh, f: u32, q: DVec2) -> (Vec3, VertexOrigin) {
     )
 }
 
-/// The imprint with every patch's faces replaced by its new triangles (appended after the faces
-/// kept), and the patches' new vertices appended.
-fn assemble(im: &Imprint, patches: &[Patch], outs: Vec<PatchOut>) -> Imprint {
+/// The imprint with every re-triangulated patch's faces replaced by its new triangles
+/// (appended after the faces kept) and its new vertices appended; the imprint's vertices that no
+/// face uses any more are dropped (the input's keep their indices).
+fn assemble(im: &Imprint, patches: &[Patch], outs: Vec<Option<PatchOut>>) -> Imprint {
     let mut replaced = vec![false; im.mesh.triangles.len()];
-    for p in patches {
-        p.faces.iter().for_each(|&f| replaced[f as usize] = true);
+    for (p, out) in patches.iter().zip(&outs) {
+        if out.is_some() {
+            p.faces.iter().for_each(|&f| replaced[f as usize] = true);
+        }
     }
-    let keep = |f: &usize| !replaced[*f];
-    let kept: Vec<usize> = (0..im.mesh.triangles.len()).filter(keep).collect();
+    let kept: Vec<usize> = (0..im.mesh.triangles.len())
+        .filter(|&f| !replaced[f])
+        .collect();
     let mut result = Imprint {
         mesh: Mesh::new(
             im.mesh.positions.clone(),
@@ -413,20 +460,20 @@ fn assemble(im: &Imprint, patches: &[Patch], outs: Vec<PatchOut>) -> Imprint {
         vertex_origin: im.vertex_origin.clone(),
         boundary_loops: im.boundary_loops.clone(),
     };
-    for out in outs {
+    for out in outs.into_iter().flatten() {
         let base = result.mesh.positions.len() as u32;
         for (p, origin) in out.vertices {
             result.mesh.positions.push(p);
             result.vertex_origin.push(origin);
         }
         let map = |k: u32| if k >= NEW { base + (k - NEW) } else { k };
-        for (((t, uv), level), origin) in out
+        let faces = out
             .tris
             .iter()
             .zip(out.uvs)
             .zip(out.levels)
-            .zip(out.origins)
-        {
+            .zip(out.origins);
+        for (((t, uv), level), origin) in faces {
             result.mesh.triangles.push(t.map(map));
             result.inside.push(true);
             result.level.push(level);
@@ -435,5 +482,41 @@ fn assemble(im: &Imprint, patches: &[Patch], outs: Vec<PatchOut>) -> Imprint {
             result.face_uv.push(Some(uv));
         }
     }
+    drop_unused(&mut result, input_vertices(im));
     result
+}
+
+/// How many of the imprint's first vertices are the input's (their origin is themselves).
+fn input_vertices(im: &Imprint) -> usize {
+    (im.vertex_origin.iter())
+        .take_while(|o| matches!(o, VertexOrigin::Vertex(_)))
+        .count()
+}
+
+/// Drops the vertices past the first `keep` that no face uses, renumbering the rest in order.
+fn drop_unused(im: &mut Imprint, keep: usize) {
+    let n = im.mesh.positions.len();
+    let mut used = vec![false; n];
+    used[..keep.min(n)].iter_mut().for_each(|u| *u = true);
+    for t in &im.mesh.triangles {
+        t.iter().for_each(|&v| used[v as usize] = true);
+    }
+    let mut index = vec![0u32; n];
+    let mut next = 0u32;
+    for v in 0..n {
+        index[v] = next;
+        if used[v] {
+            im.mesh.positions[next as usize] = im.mesh.positions[v];
+            im.vertex_origin[next as usize] = im.vertex_origin[v];
+            next += 1;
+        }
+    }
+    im.mesh.positions.truncate(next as usize);
+    im.vertex_origin.truncate(next as usize);
+    for t in &mut im.mesh.triangles {
+        *t = t.map(|v| index[v as usize]);
+    }
+    for lp in &mut im.boundary_loops {
+        lp.iter_mut().for_each(|v| *v = index[*v as usize]);
+    }
 }
