@@ -128,7 +128,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Welded {
 /// The pairs of distinct vertices of `mesh` that its triangles use and that lie within
 /// `tolerance` of each other (exact copies included), each `[lo, hi]`, ascending: what
 /// [`weld`] with that tolerance would merge. The used vertices are sorted by cells
-/// [`CELL_IN_TOLERANCES`] tolerances wide and each looks in the cells its tolerance box
+/// `CELL_IN_TOLERANCES` tolerances wide and each looks in the cells its tolerance box
 /// touches (nearly always its own), in parallel: O(n log n).
 pub fn near_pairs(mesh: &Mesh, tolerance: f64) -> Vec<[u32; 2]> {
     let mut used = vec![false; mesh.positions.len()];
