@@ -256,10 +256,27 @@ pub fn relief(
     options: &ReliefOptions,
 ) -> Result<Relief, ReliefError> {
     check_options(options)?;
+    // A profile whose footprints, triangulated by themselves, fail a check is made again
+    // from the imprint's own faces, which follow the surface more closely.
+    relief_with(mesh, region, placed, options, true).or_else(|e| match options.profile {
+        Profile::Flat => Err(e),
+        _ => relief_with(mesh, region, placed, options, false),
+    })
+}
+
+/// [`relief`], with the footprints re-triangulated by themselves when `footprints` is set.
+fn relief_with(
+    mesh: &Mesh,
+    region: &UvRegion,
+    placed: &[Placed],
+    options: &ReliefOptions,
+    footprints: bool,
+) -> Result<Relief, ReliefError> {
     let depth = options.depth;
     let union = union_shapes(placed)?;
     let mut rings = RingSet::new(&union, options);
-    let mut im = imprint_footprints(mesh, region, std::mem::take(&mut rings.rings), options)
+    let outlines_and_insets = std::mem::take(&mut rings.rings);
+    let mut im = imprint_footprints(mesh, region, outlines_and_insets, options, footprints)
         .map_err(|e| naming_units(e, mesh, region, placed))?;
     if options.profile != Profile::Flat {
         chord::split_chords(&mut im, mesh);
@@ -367,6 +384,7 @@ fn imprint_footprints(
     region: &UvRegion,
     rings: Vec<(Vec<DVec2>, u32)>,
     options: &ReliefOptions,
+    footprints: bool,
 ) -> Result<Imprint, ImprintError> {
     let insets: Vec<Vec<DVec2>> = (rings.iter())
         .filter(|(_, level)| *level > 1)
@@ -374,7 +392,7 @@ fn imprint_footprints(
         .collect();
     let full = imprint_rings(mesh, region, rings, &options.imprint)?;
     let insets: Vec<&[DVec2]> = insets.iter().map(Vec::as_slice).collect();
-    if insets.is_empty() {
+    if insets.is_empty() || !footprints {
         return Ok(full);
     }
     let eps = options.imprint.weld_margin
