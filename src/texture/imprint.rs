@@ -65,6 +65,7 @@ pub(crate) use steps::imprint_rings;
 
 use super::union;
 use crate::mesh::Mesh;
+use crate::mesh::weld::WeldOptions;
 use crate::shape::Placed;
 use glam::{DVec2, DVec3};
 use thiserror::Error;
@@ -382,8 +383,22 @@ pub(crate) fn naming_units(
     }
 }
 
+/// The distance between two segments that do not cross: the least of their ends' distances
+/// to the other segment.
+fn segment_distance([a, b]: [DVec2; 2], [c, d]: [DVec2; 2]) -> f64 {
+    let to = |p: DVec2, [s, t]: [DVec2; 2]| {
+        let st = t - s;
+        let k = ((p - s).dot(st) / st.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+        p.distance(s + st * k)
+    };
+    to(a, [c, d])
+        .min(to(b, [c, d]))
+        .min(to(c, [a, b]))
+        .min(to(d, [a, b]))
+}
+
 /// The units whose polygons cross mesh edge `edge` as one of `faces` (region faces) sees it
-/// in UV, in ascending order.
+/// in UV, or come within the imprint's snapping distance of it, in ascending order.
 fn units_across(
     mesh: &Mesh,
     region: &UvRegion,
@@ -403,16 +418,50 @@ fn units_across(
             Some([uv(edge[0])?, uv(edge[1])?])
         })
         .collect();
+    // A unit vertex within the imprint's ε of a side moves onto it, so a unit that only comes
+    // that near the edge can make the mismatch too: it counts as crossing. ε is at most the
+    // weld margin's share of the weld tolerance, scaled from the model into UV along the edge.
+    let length = mesh.positions[edge[0] as usize].distance(mesh.positions[edge[1] as usize]);
+    let near = |c: DVec2, d: DVec2| {
+        let weld = WeldOptions::DEFAULT.relative_tolerance * mesh.bounds().diagonal();
+        2.0 * ImprintOptions::DEFAULT.weld_margin * weld * c.distance(d)
+            / length.max(f64::MIN_POSITIVE)
+    };
     let crosses = |ring: &[DVec2]| {
         (0..ring.len()).any(|i| {
             let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            (sides.iter()).any(|&[c, d]| crate::shape::ring::segments_intersect(a, b, c, d))
+            (sides.iter()).any(|&[c, d]| {
+                crate::shape::ring::segments_intersect(a, b, c, d)
+                    || segment_distance([a, b], [c, d]) <= near(c, d)
+            })
         })
     };
     let mut out: Vec<u32> = (units.iter())
         .filter(|p| crosses(&p.outer) || p.holes.iter().any(|h| crosses(h)))
         .map(|p| p.unit)
         .collect();
+    if out.is_empty() {
+        // No polygon crosses or touches the edge as either face sees it (the face that saw
+        // more crossings may see a unit's copy from across a cut): the unit nearest the edge
+        // made them.
+        let distance = |ring: &[DVec2]| {
+            (0..ring.len())
+                .flat_map(|i| {
+                    let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                    sides
+                        .iter()
+                        .map(move |&side| segment_distance([a, b], side))
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        out.extend(
+            (units.iter())
+                .map(|p| (distance(&p.outer), p.unit))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .filter(|(d, _)| d.is_finite())
+                .map(|(_, unit)| unit),
+        );
+    }
     out.sort_unstable();
     out.dedup();
     out
