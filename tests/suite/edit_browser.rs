@@ -152,21 +152,7 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
     common::assert_checked(&textured);
     // `tabby apply` on the saved sidecar makes the same textured mesh from the same hints.
     let again = dir.path().join("again.3mf");
-    let out = common::tabby()
-        .arg("apply")
-        .arg(&model)
-        .arg("-o")
-        .arg(&again)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: Value =
-        serde_json::from_slice(&std::fs::read(again.with_extension("report.json")).unwrap())
-            .unwrap();
+    let report = common::apply_ok(&model, &again, &[]);
     assert_eq!(report["hints"]["sha256"], page["applied"]["hints_sha256"]);
     assert_eq!(
         report["textures"][0]["pattern"]["units"].as_u64(),
