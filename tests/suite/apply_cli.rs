@@ -496,15 +496,7 @@ fn the_chordal_tolerance_sets_the_triangles_per_dome_and_the_report_counts_them(
         let units = report["textures"][0]["pattern"]["units"].as_u64().unwrap();
         let per_unit = v["triangles_per_unit"].as_f64().unwrap();
         assert!((per_unit - (after - 1152) as f64 / units as f64).abs() < 1e-9);
-        let check = common::tabby()
-            .args(["check", "--strict"])
-            .arg(&output)
-            .status()
-            .unwrap();
-        assert!(
-            check.success(),
-            "tolerance {tolerance}: tabby check --strict"
-        );
+        common::assert_checked_without_warnings(&output);
         per_unit
     };
     // A 4 mm dome 0.8 high on the grip's facets (each ring crosses several facet edges): a

@@ -227,17 +227,7 @@ fn a_ring_of_image_units_on_a_cylinder_is_a_valid_solid_for_every_checker() {
 
 /// Asserts that `out` passes `tabby check --strict`, lib3mf, trimesh and PrusaSlicer.
 pub(crate) fn assert_valid_for_every_checker(out: std::path::PathBuf) {
-    let check = common::tabby()
-        .args(["check", "--strict"])
-        .arg(&out)
-        .output()
-        .expect("tabby check");
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stdout)
-    );
-    common::assert_valid_3mf(&[out]);
+    common::assert_checked(&out);
 }
 
 /// Runs `tabby apply` on `model`, which must fail with exit 2 and a message naming `file`.
