@@ -422,8 +422,8 @@ fn units_across(
     // that near the edge can make the mismatch too: it counts as crossing. ε is at most the
     // weld margin's share of the weld tolerance, scaled from the model into UV along the edge.
     let length = mesh.positions[edge[0] as usize].distance(mesh.positions[edge[1] as usize]);
+    let weld = WeldOptions::DEFAULT.relative_tolerance * mesh.bounds().diagonal();
     let near = |c: DVec2, d: DVec2| {
-        let weld = WeldOptions::DEFAULT.relative_tolerance * mesh.bounds().diagonal();
         2.0 * ImprintOptions::DEFAULT.weld_margin * weld * c.distance(d)
             / length.max(f64::MIN_POSITIVE)
     };
