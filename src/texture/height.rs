@@ -288,6 +288,36 @@ impl HeightField<'_> {
         let half = 0.5 * (self.image.size + self.image.pixel());
         lo.cmple(half).all() && hi.cmpge(-half).all()
     }
+
+    /// Calls `visit(u, shift, corners)` for every unit listed in the grid cells under the face
+    /// at `uv`, at each periodic shift (`corners` is `uv` moved back by the shift). `None` when
+    /// the face's box leaves the grid or `visit` returns `None`.
+    fn for_units_near(
+        &self,
+        uv: [DVec2; 3],
+        mut visit: impl FnMut(u32, DVec2, [DVec2; 3]) -> Option<()>,
+    ) -> Option<()> {
+        let shifts: &[i32] = if self.period.is_some() {
+            &[-2, -1, 0, 1, 2]
+        } else {
+            &[0]
+        };
+        for &k in shifts {
+            let shift = self.period.map_or(DVec2::ZERO, |t| f64::from(k) * t);
+            let corners = uv.map(|q| q - shift);
+            let lo = corners[0].min(corners[1]).min(corners[2]);
+            let hi = corners[0].max(corners[1]).max(corners[2]);
+            let (xs, ys) = self.cells(lo, hi)?;
+            for y in ys[0]..=ys[1] {
+                for x in xs[0]..=xs[1] {
+                    for &u in self.grid.items(x, y) {
+                        visit(u, shift, corners)?;
+                    }
+                }
+            }
+        }
+        Some(())
+    }
 }
 
 /// The most grid cells a range query of [`HeightField`] looks at; a larger face has no range.
@@ -325,32 +355,14 @@ impl Field for HeightField<'_> {
     /// in that unit's pixels.
     fn range(&self, uv: [DVec2; 3]) -> Option<[f64; 2]> {
         let mut best = [0.0f64, 0.0f64];
-        let mut look = |shift: DVec2| -> Option<()> {
-            let corners = uv.map(|q| q - shift);
-            let lo = corners[0].min(corners[1]).min(corners[2]);
-            let hi = corners[0].max(corners[1]).max(corners[2]);
-            let (xs, ys) = self.cells(lo, hi)?;
-            for y in ys[0]..=ys[1] {
-                for x in xs[0]..=xs[1] {
-                    for &u in self.grid.items(x, y) {
-                        let (center, inverse) = self.units[u as usize];
-                        let local = corners.map(|q| inverse.rotate(q - center));
-                        let (a, b) = range::pixel_box(self.image, &local);
-                        let [l, h] = self.pyramid.range(self.image, a, b, false)?;
-                        best = [best[0].max(l), best[1].max(h)];
-                    }
-                }
-            }
+        self.for_units_near(uv, |u, _, corners| {
+            let (center, inverse) = self.units[u as usize];
+            let local = corners.map(|q| inverse.rotate(q - center));
+            let (a, b) = range::pixel_box(self.image, &local);
+            let [l, h] = self.pyramid.range(self.image, a, b, false)?;
+            best = [best[0].max(l), best[1].max(h)];
             Some(())
-        };
-        match self.period {
-            Some(t) => {
-                for k in -2..=2 {
-                    look(f64::from(k) * t)?;
-                }
-            }
-            None => look(DVec2::ZERO)?,
-        }
+        })?;
         Some(scaled_range(self.depth, best))
     }
 
@@ -358,32 +370,17 @@ impl Field for HeightField<'_> {
     /// field is then its image's interpolation in the unit's frame.
     fn pixels(&self, uv: [DVec2; 3]) -> Option<PixelMap<'_>> {
         let mut only: Option<(u32, DVec2)> = None;
-        let shifts: &[i32] = if self.period.is_some() {
-            &[-2, -1, 0, 1, 2]
-        } else {
-            &[0]
-        };
-        for &k in shifts {
-            let shift = self.period.map_or(DVec2::ZERO, |t| f64::from(k) * t);
-            let corners = uv.map(|q| q - shift);
-            let lo = corners[0].min(corners[1]).min(corners[2]);
-            let hi = corners[0].max(corners[1]).max(corners[2]);
-            let (xs, ys) = self.cells(lo, hi)?;
-            for y in ys[0]..=ys[1] {
-                for x in xs[0]..=xs[1] {
-                    for &u in self.grid.items(x, y) {
-                        if !self.may_reach(u, corners) {
-                            continue;
-                        }
-                        match only {
-                            Some(o) if o == (u, shift) => {}
-                            Some(_) => return None,
-                            None => only = Some((u, shift)),
-                        }
-                    }
-                }
+        self.for_units_near(uv, |u, shift, corners| {
+            if !self.may_reach(u, corners) {
+                return Some(());
             }
-        }
+            match only {
+                Some(o) if o == (u, shift) => {}
+                Some(_) => return None,
+                None => only = Some((u, shift)),
+            }
+            Some(())
+        })?;
         let (u, shift) = only?;
         let (center, r) = self.units[u as usize];
         let rotation = DMat2::from_cols(DVec2::new(r.x, r.y), DVec2::new(-r.y, r.x));
