@@ -166,15 +166,15 @@ fn the_page_places_three_units_on_the_grip_saves_and_applies_them() {
         (&ours.positions, &ours.triangles),
         (&theirs.positions, &theirs.triangles)
     );
-    for shot in [
-        "edit-0-loaded.png",
-        "edit-3-placed.png",
-        "edit-4-moved.png",
-        "edit-5-applied.png",
-    ] {
-        let bytes = std::fs::read(shots.join(shot)).unwrap();
-        assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
-    }
+    assert_screenshots(
+        &shots,
+        &[
+            "edit-0-loaded.png",
+            "edit-3-placed.png",
+            "edit-4-moved.png",
+            "edit-5-applied.png",
+        ],
+    );
 }
 
 #[test]
@@ -418,15 +418,15 @@ fn the_brush_paints_out_a_band_of_the_pattern_with_pointer_events() {
         suggested["textures"][0]["pattern"]["units"],
         page["svg_state"]["units"]
     );
-    for shot in [
-        "paint-1-placed.png",
-        "paint-2-excluded.png",
-        "paint-3-applied.png",
-        "paint-4-svg.png",
-    ] {
-        let bytes = std::fs::read(shots.join(shot)).unwrap();
-        assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
-    }
+    assert_screenshots(
+        &shots,
+        &[
+            "paint-1-placed.png",
+            "paint-2-excluded.png",
+            "paint-3-applied.png",
+            "paint-4-svg.png",
+        ],
+    );
 }
 
 #[test]
@@ -487,11 +487,19 @@ fn the_handles_turn_and_scale_a_unit_and_save_writes_it() {
         .find(|u| u["demonstrated"] == 1)
         .unwrap();
     assert_eq!(unit["scale"].as_f64(), Some(scale), "{unit}");
-    for shot in [
-        "handles-1-selected.png",
-        "handles-2-turned.png",
-        "handles-3-scaled.png",
-    ] {
+    assert_screenshots(
+        &shots,
+        &[
+            "handles-1-selected.png",
+            "handles-2-turned.png",
+            "handles-3-scaled.png",
+        ],
+    );
+}
+
+/// Asserts that the page saved each of `names` in `shots` as a PNG.
+fn assert_screenshots(shots: &Path, names: &[&str]) {
+    for shot in names {
         let bytes = std::fs::read(shots.join(shot)).unwrap();
         assert!(bytes.starts_with(b"\x89PNG"), "{shot}");
     }
