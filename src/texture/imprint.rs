@@ -65,7 +65,6 @@ pub(crate) use steps::imprint_rings;
 
 use super::union;
 use crate::mesh::Mesh;
-use crate::mesh::weld::WeldOptions;
 use crate::shape::Placed;
 use glam::{DVec2, DVec3};
 use thiserror::Error;
@@ -266,6 +265,8 @@ pub enum ImprintError {
         other_face: u32,
         /// How many it saw.
         other: usize,
+        /// The imprint's ε in UV: unit vertices that near a side were moved onto it.
+        snap: f64,
         /// The units ([`Placed::unit`]) whose polygons cross the edge in either face's UV.
         units: Vec<u32>,
     },
@@ -363,24 +364,26 @@ pub(crate) fn naming_units(
     region: &UvRegion,
     units: &[Placed],
 ) -> ImprintError {
-    match error {
-        ImprintError::SeamMismatch {
-            edge,
-            first_face,
-            first,
-            other_face,
-            other,
-            ..
-        } => ImprintError::SeamMismatch {
-            units: units_across(mesh, region, units, edge, [first_face, other_face]),
-            edge,
-            first_face,
-            first,
-            other_face,
-            other,
-        },
-        e => e,
+    let mut error = error;
+    if let ImprintError::SeamMismatch {
+        edge,
+        first_face,
+        other_face,
+        snap,
+        units: named,
+        ..
+    } = &mut error
+    {
+        *named = units_across(
+            mesh,
+            region,
+            units,
+            *edge,
+            [*first_face, *other_face],
+            *snap,
+        );
     }
+    error
 }
 
 /// The distance between two segments that do not cross: the least of their ends' distances
@@ -405,6 +408,7 @@ fn units_across(
     units: &[Placed],
     edge: [u32; 2],
     faces: [u32; 2],
+    snap: f64,
 ) -> Vec<u32> {
     let sides: Vec<[DVec2; 2]> = (faces.iter())
         .filter_map(|&f| {
@@ -418,21 +422,14 @@ fn units_across(
             Some([uv(edge[0])?, uv(edge[1])?])
         })
         .collect();
-    // A unit vertex within the imprint's ε of a side moves onto it, so a unit that only comes
-    // that near the edge can make the mismatch too: it counts as crossing. ε is at most the
-    // weld margin's share of the weld tolerance, scaled from the model into UV along the edge.
-    let length = mesh.positions[edge[0] as usize].distance(mesh.positions[edge[1] as usize]);
-    let weld = WeldOptions::DEFAULT.relative_tolerance * mesh.bounds().diagonal();
-    let near = |c: DVec2, d: DVec2| {
-        2.0 * ImprintOptions::DEFAULT.weld_margin * weld * c.distance(d)
-            / length.max(f64::MIN_POSITIVE)
-    };
+    // A unit vertex within the imprint's ε of a side was moved onto it, so a unit that only
+    // comes that near the edge can make the mismatch too: it counts as crossing.
     let crosses = |ring: &[DVec2]| {
         (0..ring.len()).any(|i| {
             let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
             (sides.iter()).any(|&[c, d]| {
                 crate::shape::ring::segments_intersect(a, b, c, d)
-                    || segment_distance([a, b], [c, d]) <= near(c, d)
+                    || segment_distance([a, b], [c, d]) <= snap
             })
         })
     };

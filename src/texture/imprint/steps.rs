@@ -40,7 +40,7 @@ pub(crate) fn imprint_rings(
             .collect(),
     };
     let crossings = edge_crossings(mesh, region, &adjacency, &cuts, &mut vertices);
-    let split_outside = check_seams(&adjacency, &crossings, &cuts, &indexed.index)?;
+    let split_outside = check_seams(&adjacency, &crossings, &cuts, &indexed.index, eps)?;
     let faces = Faces {
         mesh,
         region,
@@ -247,6 +247,7 @@ fn check_seams(
     crossings: &Crossings,
     cuts: &[Option<classify::FaceCut>],
     region_index: &[u32],
+    snap: f64,
 ) -> Result<Vec<u32>, ImprintError> {
     let mut split_outside: Vec<u32> = Vec::new();
     let mut edges: Vec<&u32> = crossings.keys().collect();
@@ -270,6 +271,7 @@ fn check_seams(
                     first: ts.len(),
                     other_face: g,
                     other: seen,
+                    snap,
                     units: Vec::new(),
                 });
             }
