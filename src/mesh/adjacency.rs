@@ -99,6 +99,74 @@ fn prefix_sum(start: &mut [u32]) {
     }
 }
 
+/// The edges of `mesh` (lower vertex first, sorted) with the start of each edge's sides in the
+/// third vector, grouped by edge: the sides are bucketed by their lower vertex (a counting
+/// sort), keyed by the higher one, and each bucket sorted and cut into edges.
+fn edges_of(mesh: &Mesh) -> (Vec<[u32; 2]>, Vec<u32>, Vec<FaceSide>) {
+    let faces = mesh.triangles.len();
+    let vertices = mesh.positions.len();
+    let mut start = vec![0u32; vertices + 1];
+    for tri in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            start[a.min(b) as usize + 1] += 1;
+        }
+    }
+    prefix_sum(&mut start);
+    let mut fill = start.clone();
+    let mut keyed = vec![0u64; 3 * faces];
+    for (f, tri) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            let (lo, hi) = (a.min(b), a.max(b));
+            let side = FaceSide::new(f as u32, k as u8, a <= b);
+            let slot = &mut fill[lo as usize];
+            keyed[*slot as usize] = (hi as u64) << 32 | side.0 as u64;
+            *slot += 1;
+        }
+    }
+    drop(fill);
+    let mut edges = Vec::with_capacity(3 * faces / 2 + 1);
+    let mut edge_start = Vec::with_capacity(3 * faces / 2 + 2);
+    for lo in 0..vertices {
+        let bucket = &mut keyed[start[lo] as usize..start[lo + 1] as usize];
+        bucket.sort_unstable();
+        let mut previous = None;
+        for (i, &key) in bucket.iter().enumerate() {
+            let hi = (key >> 32) as u32;
+            if previous != Some(hi) {
+                previous = Some(hi);
+                edges.push([lo as u32, hi]);
+                edge_start.push(start[lo] + i as u32);
+            }
+        }
+    }
+    edge_start.push(3 * faces as u32);
+    let edge_sides = keyed.iter().map(|&k| FaceSide(k as u32)).collect();
+    (edges, edge_start, edge_sides)
+}
+
+/// The faces around each vertex (CSR: the first vector starts each vertex's run in the second).
+fn faces_by_vertex(mesh: &Mesh) -> (Vec<u32>, Vec<u32>) {
+    let mut vertex_start = vec![0u32; mesh.positions.len() + 1];
+    for tri in &mesh.triangles {
+        for &v in tri {
+            vertex_start[v as usize + 1] += 1;
+        }
+    }
+    prefix_sum(&mut vertex_start);
+    let mut fill = vertex_start.clone();
+    let mut vertex_faces = vec![0u32; 3 * mesh.triangles.len()];
+    for (f, tri) in mesh.triangles.iter().enumerate() {
+        for &v in tri {
+            let slot = &mut fill[v as usize];
+            vertex_faces[*slot as usize] = f as u32;
+            *slot += 1;
+        }
+    }
+    (vertex_start, vertex_faces)
+}
+
 impl Adjacency {
     /// Builds the adjacency of `mesh`.
     ///
@@ -112,52 +180,7 @@ impl Adjacency {
             faces < MAX_TRIANGLES,
             "{faces} triangles is more than an adjacency holds"
         );
-        let vertices = mesh.positions.len();
-
-        // Bucket the sides by their lower vertex (counting sort), keyed by the higher vertex.
-        let mut start = vec![0u32; vertices + 1];
-        for tri in &mesh.triangles {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                start[a.min(b) as usize + 1] += 1;
-            }
-        }
-        prefix_sum(&mut start);
-        let mut fill = start.clone();
-        let mut keyed = vec![0u64; 3 * faces];
-        for (f, tri) in mesh.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                let (lo, hi) = (a.min(b), a.max(b));
-                let side = FaceSide::new(f as u32, k as u8, a <= b);
-                let slot = &mut fill[lo as usize];
-                keyed[*slot as usize] = (hi as u64) << 32 | side.0 as u64;
-                *slot += 1;
-            }
-        }
-        drop(fill);
-
-        // Sort each bucket (a vertex's few sides) and cut it into edges.
-        let mut edges = Vec::with_capacity(3 * faces / 2 + 1);
-        let mut edge_start = Vec::with_capacity(3 * faces / 2 + 2);
-        for lo in 0..vertices {
-            let bucket = &mut keyed[start[lo] as usize..start[lo + 1] as usize];
-            bucket.sort_unstable();
-            let mut previous = None;
-            for (i, &key) in bucket.iter().enumerate() {
-                let hi = (key >> 32) as u32;
-                if previous != Some(hi) {
-                    previous = Some(hi);
-                    edges.push([lo as u32, hi]);
-                    edge_start.push(start[lo] + i as u32);
-                }
-            }
-        }
-        edge_start.push(3 * faces as u32);
-        drop(start);
-        let edge_sides: Vec<FaceSide> = keyed.iter().map(|&k| FaceSide(k as u32)).collect();
-        drop(keyed);
-
+        let (edges, edge_start, edge_sides) = edges_of(mesh);
         let mut face_edges = vec![[0u32; 3]; faces];
         let mut neighbours = vec![[NO_FACE; 3]; faces];
         for e in 0..edges.len() {
@@ -170,23 +193,7 @@ impl Adjacency {
                 neighbours[t.face() as usize][t.side()] = s.face();
             }
         }
-
-        let mut vertex_start = vec![0u32; vertices + 1];
-        for tri in &mesh.triangles {
-            for &v in tri {
-                vertex_start[v as usize + 1] += 1;
-            }
-        }
-        prefix_sum(&mut vertex_start);
-        let mut fill = vertex_start.clone();
-        let mut vertex_faces = vec![0u32; 3 * faces];
-        for (f, tri) in mesh.triangles.iter().enumerate() {
-            for &v in tri {
-                let slot = &mut fill[v as usize];
-                vertex_faces[*slot as usize] = f as u32;
-                *slot += 1;
-            }
-        }
+        let (vertex_start, vertex_faces) = faces_by_vertex(mesh);
 
         Adjacency {
             edges,

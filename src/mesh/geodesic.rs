@@ -146,26 +146,13 @@ pub fn trace(
                 stop: Stop::Border,
             };
         };
-        let e = (b - a).normalize_or_zero();
-        let (nf, ng) = (normal(face), normal(next));
-        if ng == Vec3::ZERO {
+        let Some((turned, side_in_next)) = unfold(mesh, face, side, next, d) else {
             return Trace {
                 stations,
                 stop: Stop::Limit,
             };
-        }
-        let out_of_f = e.cross(nf);
-        let into_g = e.cross(ng);
-        d = (e * d.dot(e) + into_g * d.dot(out_of_f)).normalize_or_zero();
-        let tri = mesh.triangles[next as usize];
-        let (va, vb) = (
-            mesh.triangles[face as usize][side],
-            mesh.triangles[face as usize][(side + 1) % 3],
-        );
-        entered_by = (0..3).find(|&k| {
-            let (p, q) = (tri[k], tri[(k + 1) % 3]);
-            (p == va && q == vb) || (p == vb && q == va)
-        });
+        };
+        (d, entered_by) = (turned, side_in_next);
         length += s;
         point = exit_point;
         face = next;
@@ -174,6 +161,38 @@ pub fn trace(
         stations,
         stop: Stop::Limit,
     }
+}
+
+/// The direction `d` of a path leaving `face` through its `side` turned into the plane of the
+/// neighbour `next` (unfolded about the shared edge), and that edge's side number in `next`;
+/// `None` if `next` is degenerate.
+fn unfold(
+    mesh: &Mesh,
+    face: u32,
+    side: usize,
+    next: u32,
+    d: Vec3,
+) -> Option<(Vec3, Option<usize>)> {
+    let normal = |f: u32| mesh.face_cross(f as usize).normalize_or_zero();
+    let [a, b] = [side, (side + 1) % 3].map(|k| mesh.corners(face as usize)[k]);
+    let e = (b - a).normalize_or_zero();
+    let (nf, ng) = (normal(face), normal(next));
+    if ng == Vec3::ZERO {
+        return None;
+    }
+    let out_of_f = e.cross(nf);
+    let into_g = e.cross(ng);
+    let turned = (e * d.dot(e) + into_g * d.dot(out_of_f)).normalize_or_zero();
+    let tri = mesh.triangles[next as usize];
+    let (va, vb) = (
+        mesh.triangles[face as usize][side],
+        mesh.triangles[face as usize][(side + 1) % 3],
+    );
+    let entered_by = (0..3).find(|&k| {
+        let (p, q) = (tri[k], tri[(k + 1) % 3]);
+        (p == va && q == vb) || (p == vb && q == va)
+    });
+    Some((turned, entered_by))
 }
 
 /// Where the ray from `p` in direction `d` (in the plane of the triangle `corners`) leaves it:

@@ -158,22 +158,15 @@ fn execute_in(
             return Outcome::Aborted;
         }
         ChildEnd::TimedOut(limit) => {
-            let message = format!(
-                "the job ran over its time limit of {} s and was stopped",
-                limit.as_secs_f64()
-            );
-            let error = ErrorRecord::new(ErrorKind::TimeLimit, message)
-                .with_hint("raise --time-limit, or use a smaller model or fewer units");
-            return fail(name, claim, hints, error, None, ctx);
+            return fail(name, claim, hints, time_limit_error(limit), None, ctx);
         }
         ChildEnd::Exited(status) => status,
     };
     let seconds = started.elapsed().as_secs_f64();
     match status.code().map(|c| (c, Exit::from_code(c))) {
         Some((_, Some(Exit::Ok))) if staged.model.is_file() && staged.report.is_file() => {
-            match promote(&staged, &outputs) {
-                Ok(()) => {}
-                Err(e) => return retry(name, claim, format!("writing the outputs: {e}"), ctx),
+            if let Err(e) = promote(&staged, &outputs) {
+                return retry(name, claim, format!("writing the outputs: {e}"), ctx);
             }
             if let Err(e) = ctx.ledger.put(name, &inputs) {
                 tracing::warn!(job = name, "recording the job in the ledger: {e}");
@@ -194,26 +187,48 @@ fn execute_in(
             retry(name, claim, error.message, ctx)
         }
         code => {
-            let error = failure_record(
-                status,
-                &stderr,
-                ctx,
-                &[(claim.dir(), input), (staging, out)],
-            );
-            if error.kind != ErrorKind::Model {
-                return fail(name, claim, hints, error, code.map(|(c, _)| c), ctx);
-            }
-            if may_wait && changed_within(&claim.model, ctx.unfinished_wait) {
-                return wait_for_rest(name, claim, &error.message);
-            }
-            let error = if may_wait {
-                error
-            } else {
-                unfinished(error, ctx)
-            };
-            fail(name, claim, hints, error, code.map(|(c, _)| c), ctx)
+            let folders = [(claim.dir(), input.as_path()), (staging, out.as_path())];
+            let error = failure_record(status, &stderr, ctx, &folders);
+            let code = code.map(|(c, _)| c);
+            failed(name, claim, hints, may_wait, ctx, error, code)
         }
     }
+}
+
+/// The error of a child stopped at the time limit.
+fn time_limit_error(limit: Duration) -> ErrorRecord {
+    let message = format!(
+        "the job ran over its time limit of {} s and was stopped",
+        limit.as_secs_f64()
+    );
+    ErrorRecord::new(ErrorKind::TimeLimit, message)
+        .with_hint("raise --time-limit, or use a smaller model or fewer units")
+}
+
+/// Ends a job whose child failed with `error` (exit `code`): a model that cannot be read and
+/// changed recently waits for the rest of its copy ([`JobContext::unfinished_wait`]); any
+/// other error is the job's.
+fn failed(
+    name: &str,
+    claim: Claim,
+    hints: &HintsSource,
+    may_wait: bool,
+    ctx: &JobContext,
+    error: ErrorRecord,
+    code: Option<i32>,
+) -> Outcome {
+    if error.kind != ErrorKind::Model {
+        return fail(name, claim, hints, error, code, ctx);
+    }
+    if may_wait && changed_within(&claim.model, ctx.unfinished_wait) {
+        return wait_for_rest(name, claim, &error.message);
+    }
+    let error = if may_wait {
+        error
+    } else {
+        unfinished(error, ctx)
+    };
+    fail(name, claim, hints, error, code, ctx)
 }
 
 /// What ends a job before its child runs.

@@ -525,41 +525,28 @@ fn mend(
 /// [module documentation](self).
 pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptions) -> Patches {
     let faces = mesh.triangles.len();
-    let mut owner = vec![FREE; faces];
-    let mut budget = vec![u32::MAX; faces];
-    let mut result = Patches {
-        patch: vec![0; faces],
-        ..Patches::default()
+    let mut growth = Growth {
+        mesh,
+        adj,
+        options,
+        owner: vec![FREE; faces],
+        budget: vec![u32::MAX; faces],
+        free: (0..faces as u32).collect(),
+        mended: Vec::new(),
+        result: Patches {
+            patch: vec![0; faces],
+            ..Patches::default()
+        },
     };
     // Skipped faces, and faces whose budget is spent, are patches of their own, named by
     // themselves: a grown patch is named by its seed, which no other patch holds.
     for f in 0..faces {
         if skip[f] {
-            owner[f] = f as u32;
+            growth.owner[f] = f as u32;
         }
     }
-    let mut mended: Vec<(Grown, u8)> = Vec::new();
-    // The faces that may be free: all at first, then those a failed or mended patch let go.
-    let mut free: Vec<u32> = (0..faces as u32).collect();
     for rounds_left in (0..ROUNDS).rev() {
-        let mut round = std::mem::take(&mut mended);
-        free.sort_unstable();
-        free.dedup();
-        for seed in std::mem::take(&mut free) {
-            if owner[seed as usize] != FREE {
-                continue;
-            }
-            let b = budget[seed as usize] as usize;
-            let axis = Axis::of(mesh.face_cross(seed as usize));
-            if rounds_left == 0
-                || b < options.min_faces
-                || !axis.admits(mesh, seed as usize, options.min_cosine)
-            {
-                owner[seed as usize] = seed;
-                continue;
-            }
-            round.push((grow(mesh, adj, seed, b, seed, &mut owner, options), 0));
-        }
+        let round = growth.plant(rounds_left == 0);
         if round.is_empty() {
             break;
         }
@@ -569,18 +556,77 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
                 if p.faces.len() == 1 {
                     Verdict::Certified
                 } else {
-                    certified(mesh, adj, p, p.faces[0], &owner)
+                    certified(mesh, adj, p, p.faces[0], &growth.owner)
                 }
             })
             .collect();
+        growth.settle(round, verdicts, rounds_left);
+    }
+    growth.result.patch = growth.owner;
+    growth.result
+}
+
+/// The state of [`patches`] between its rounds.
+struct Growth<'a> {
+    mesh: &'a Mesh,
+    adj: &'a Adjacency,
+    options: &'a PatchOptions,
+    /// Each face's patch (its seed), or [`FREE`].
+    owner: Vec<u32>,
+    /// The most faces a patch seeded at each face may grow to.
+    budget: Vec<u32>,
+    /// The faces that may be free: all at first, then those a failed or mended patch let go.
+    free: Vec<u32>,
+    /// Patches mended in the last round, with how often each was mended.
+    mended: Vec<(Grown, u8)>,
+    result: Patches,
+}
+
+impl Growth<'_> {
+    /// This round's patches: the mended ones, and one grown from each free face that may
+    /// still seed one (in the `last` round none may: each becomes a patch of its own).
+    fn plant(&mut self, last: bool) -> Vec<(Grown, u8)> {
+        let mut round = std::mem::take(&mut self.mended);
+        self.free.sort_unstable();
+        self.free.dedup();
+        for seed in std::mem::take(&mut self.free) {
+            if self.owner[seed as usize] != FREE {
+                continue;
+            }
+            let b = self.budget[seed as usize] as usize;
+            let axis = Axis::of(self.mesh.face_cross(seed as usize));
+            if last
+                || b < self.options.min_faces
+                || !axis.admits(self.mesh, seed as usize, self.options.min_cosine)
+            {
+                self.owner[seed as usize] = seed;
+                continue;
+            }
+            let grown = grow(
+                self.mesh,
+                self.adj,
+                seed,
+                b,
+                seed,
+                &mut self.owner,
+                self.options,
+            );
+            round.push((grown, 0));
+        }
+        round
+    }
+
+    /// Counts the certified patches of a round, keeps the mended ones for the next, and frees
+    /// the faces of the failed ones with a quarter of their budget.
+    fn settle(&mut self, round: Vec<(Grown, u8)>, verdicts: Vec<Verdict>, rounds_left: usize) {
         for ((mut p, mends), verdict) in round.into_iter().zip(verdicts) {
             let seed = p.faces[0];
-            let limit = budget[seed as usize] as usize;
+            let limit = self.budget[seed as usize] as usize;
             match verdict {
                 Verdict::Certified => {
                     if p.faces.len() > 1 {
-                        result.count += 1;
-                        result.faces += p.faces.len();
+                        self.result.count += 1;
+                        self.result.faces += p.faces.len();
                     }
                     continue;
                 }
@@ -588,31 +634,29 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
                     if mends < MENDS
                         && rounds_left > 1
                         && mend(
-                            mesh,
-                            adj,
+                            self.mesh,
+                            self.adj,
                             &mut p,
                             &at,
                             (seed, limit),
-                            (&mut owner, &mut free),
-                            options,
+                            (&mut self.owner, &mut self.free),
+                            self.options,
                         ) =>
                 {
-                    mended.push((p, mends + 1));
+                    self.mended.push((p, mends + 1));
                     continue;
                 }
                 _ => {}
             }
-            result.failed += 1;
+            self.result.failed += 1;
             let quarter = (p.faces.len().min(limit) / 4) as u32;
             for &f in &p.faces {
-                owner[f as usize] = FREE;
-                budget[f as usize] = budget[f as usize].min(quarter);
+                self.owner[f as usize] = FREE;
+                self.budget[f as usize] = self.budget[f as usize].min(quarter);
             }
-            free.extend(&p.faces);
+            self.free.extend(&p.faces);
         }
     }
-    result.patch = owner;
-    result
 }
 
 #[cfg(test)]
