@@ -423,28 +423,39 @@ pub fn polygons_in(
         }
         Shape::Points { outer, holes } => vec![points(outer, holes)?],
         Shape::Svg { file, width } => {
-            let w = positive("width", *width)?;
-            let path = side.folder.join(file);
-            let data = side
-                .read(file, "an SVG unit")
-                .map_err(|e| ShapeError::svg_file(&path, e))?;
-            let drawing = svg::drawing(&data, &path, w, tolerance)?;
-            if !drawing.ignored.is_empty() {
-                notes.push(format!(
-                    "{}: {} <image> element{} not loaded (a unit is the drawing's filled shapes): {}",
-                    path.display(),
-                    drawing.ignored.len(),
-                    if drawing.ignored.len() == 1 { "" } else { "s" },
-                    drawing.ignored.join(", ")
-                ));
-            }
-            drawing.polygons
+            svg_polygons(file, positive("width", *width)?, side, tolerance, notes)?
         }
         Shape::Image { file, .. } => match height_image(shape, side)? {
             Some(img) => img.outline(&side.folder.join(file))?,
             None => Vec::new(),
         },
     })
+}
+
+/// An SVG unit's filled shapes, the drawing scaled to `width`; its `<image>` elements, which
+/// are left out, are said in `notes`.
+fn svg_polygons(
+    file: &Path,
+    width: f64,
+    side: &SideFiles,
+    tolerance: f64,
+    notes: &mut Vec<String>,
+) -> Result<Vec<PolygonWithHoles>, ShapeError> {
+    let path = side.folder.join(file);
+    let data = side
+        .read(file, "an SVG unit")
+        .map_err(|e| ShapeError::svg_file(&path, e))?;
+    let drawing = svg::drawing(&data, &path, width, tolerance)?;
+    if !drawing.ignored.is_empty() {
+        notes.push(format!(
+            "{}: {} <image> element{} not loaded (a unit is the drawing's filled shapes): {}",
+            path.display(),
+            drawing.ignored.len(),
+            if drawing.ignored.len() == 1 { "" } else { "s" },
+            drawing.ignored.join(", ")
+        ));
+    }
+    Ok(drawing.polygons)
 }
 
 /// How many segments flatten a full circle of radius `r` as a polygon whose sides stay within

@@ -18,6 +18,7 @@
 //! Positions are finite (readers reject anything else). Triangles may index any vertex.
 
 use super::{Mesh, Vec3};
+use crate::index::OptIndex;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
@@ -89,8 +90,7 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Welded {
 
     // Keep the triangles that still have three distinct corners, and number the vertices they
     // use in order of first use.
-    const UNUSED: u32 = u32::MAX;
-    let mut new_index = vec![UNUSED; mesh.positions.len()];
+    let mut new_index = vec![OptIndex::NONE; mesh.positions.len()];
     let mut positions = Vec::new();
     let mut triangles = Vec::with_capacity(mesh.triangles.len());
     let mut face_origin = Vec::with_capacity(mesh.triangles.len());
@@ -103,11 +103,12 @@ pub fn weld(mesh: &Mesh, options: &WeldOptions) -> Welded {
         }
         let out = [a, b, c].map(|v| {
             let slot = &mut new_index[v as usize];
-            if *slot == UNUSED {
-                *slot = positions.len() as u32;
+            slot.get().unwrap_or_else(|| {
+                let k = positions.len() as u32;
+                *slot = OptIndex::some(k);
                 positions.push(mesh.positions[v as usize]);
-            }
-            *slot
+                k
+            })
         });
         triangles.push(out);
         face_origin.push(t as u32);
@@ -198,36 +199,34 @@ fn cluster(positions: &[Vec3], tolerance: f64) -> Vec<u32> {
     let cell_size = tolerance * CELL_IN_TOLERANCES;
     let cell_of = |x: f64| (x / cell_size).floor() as i64;
     // Each cell holds a linked list of its representatives: `head[cell]`, then `next[rep]`.
-    const END: u32 = u32::MAX;
     let mut head: FxHashMap<[i64; 3], u32> = FxHashMap::default();
-    let mut next = vec![END; positions.len()];
+    let mut next = vec![OptIndex::NONE; positions.len()];
     let mut representative = Vec::with_capacity(positions.len());
     let tolerance2 = tolerance * tolerance;
     for (i, &p) in positions.iter().enumerate() {
         let lo = (p - Vec3::splat(tolerance)).to_array().map(cell_of);
         let hi = (p + Vec3::splat(tolerance)).to_array().map(cell_of);
-        let mut found = END;
+        let mut found = None;
         'search: for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    let mut r = head.get(&[x, y, z]).copied().unwrap_or(END);
-                    while r != END {
-                        if positions[r as usize].distance_squared(p) <= tolerance2 {
-                            found = r;
+                    let mut r = head.get(&[x, y, z]).copied();
+                    while let Some(rep) = r {
+                        if positions[rep as usize].distance_squared(p) <= tolerance2 {
+                            found = Some(rep);
                             break 'search;
                         }
-                        r = next[r as usize];
+                        r = next[rep as usize].get();
                     }
                 }
             }
         }
-        if found == END {
+        let found = found.unwrap_or_else(|| {
             let cell = [cell_of(p.x), cell_of(p.y), cell_of(p.z)];
-            let slot = head.entry(cell).or_insert(END);
-            next[i] = *slot;
-            *slot = i as u32;
-            found = i as u32;
-        }
+            let before = head.insert(cell, i as u32);
+            next[i] = before.into();
+            i as u32
+        });
         representative.push(found);
     }
     representative

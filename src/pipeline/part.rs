@@ -39,76 +39,24 @@ pub fn pick_part(
     located: &HintsText,
     texture: usize,
 ) -> Result<usize, PipelineError> {
-    let error = |pointer, message: String| PipelineError::Object {
-        at: located.at(texture, pointer),
-        message,
-    };
-    let label = &target.label;
     if target.parts.len() <= 1 && wanted.is_none() {
         return Ok(0);
     }
-    let k = match wanted {
-        None => {
-            let models: Vec<usize> = (0..target.parts.len())
-                .filter(|&k| target.parts[k].kind == PartKind::Model)
-                .collect();
-            match models[..] {
-                [k] => k,
-                _ => {
-                    return Err(error(
-                        TexturePointer::Texture,
-                        format!(
-                            "object {label} has {} model parts; say which with \"part\" (its name \
-                             or index): {}",
-                            models.len(),
-                            list(target)
-                        ),
-                    ));
-                }
-            }
-        }
-        Some(PartRef::Index(k)) => {
-            if *k >= target.parts.len().max(1) {
-                return Err(error(
-                    TexturePointer::Part,
-                    format!(
-                        "object {label} has no part {k}; it has {}",
-                        parts_or_one(target)
-                    ),
-                ));
-            }
-            *k
-        }
-        Some(PartRef::Name(name)) => {
-            let named: Vec<usize> = (0..target.parts.len())
-                .filter(|&k| target.parts[k].name.as_deref() == Some(name.as_str()))
-                .collect();
-            match named[..] {
-                [k] => k,
-                [] => {
-                    return Err(error(
-                        TexturePointer::Part,
-                        format!(
-                            "object {label} has no part named {name:?}; it has {}",
-                            parts_or_one(target)
-                        ),
-                    ));
-                }
-                _ => {
-                    return Err(error(
-                        TexturePointer::Part,
-                        format!(
-                            "object {label} has {} parts named {name:?}; name it by its index: {}",
-                            named.len(),
-                            list(target)
-                        ),
-                    ));
-                }
-            }
-        }
+    let label = &target.label;
+    let found = match wanted {
+        None => the_model_part(target),
+        Some(PartRef::Index(k)) if *k >= target.parts.len().max(1) => Err((
+            TexturePointer::Part,
+            format!(
+                "object {label} has no part {k}; it has {}",
+                parts_or_one(target)
+            ),
+        )),
+        Some(PartRef::Index(k)) => Ok(*k),
+        Some(PartRef::Name(name)) => the_part_named(target, name),
     };
-    match target.parts.get(k) {
-        Some(p) if p.kind != PartKind::Model => Err(error(
+    let found = found.and_then(|k| match target.parts.get(k) {
+        Some(p) if p.kind != PartKind::Model => Err((
             TexturePointer::Part,
             format!(
                 "part {k} of object {label} is a {}, which is not printed; only a model part \
@@ -118,6 +66,58 @@ pub fn pick_part(
             ),
         )),
         _ => Ok(k),
+    });
+    found.map_err(|(pointer, message)| PipelineError::Object {
+        at: located.at(texture, pointer),
+        message,
+    })
+}
+
+/// Where a part choice went wrong in the hints, and what to say.
+type PartMiss = (TexturePointer, String);
+
+/// The only model part of `target`, when no part is named.
+fn the_model_part(target: &Target) -> Result<usize, PartMiss> {
+    let models: Vec<usize> = (0..target.parts.len())
+        .filter(|&k| target.parts[k].kind == PartKind::Model)
+        .collect();
+    match models[..] {
+        [k] => Ok(k),
+        _ => Err((
+            TexturePointer::Texture,
+            format!(
+                "object {} has {} model parts; say which with \"part\" (its name or index): {}",
+                target.label,
+                models.len(),
+                list(target)
+            ),
+        )),
+    }
+}
+
+/// The one part of `target` called `name`.
+fn the_part_named(target: &Target, name: &str) -> Result<usize, PartMiss> {
+    let label = &target.label;
+    let named: Vec<usize> = (0..target.parts.len())
+        .filter(|&k| target.parts[k].name.as_deref() == Some(name))
+        .collect();
+    match named[..] {
+        [k] => Ok(k),
+        [] => Err((
+            TexturePointer::Part,
+            format!(
+                "object {label} has no part named {name:?}; it has {}",
+                parts_or_one(target)
+            ),
+        )),
+        _ => Err((
+            TexturePointer::Part,
+            format!(
+                "object {label} has {} parts named {name:?}; name it by its index: {}",
+                named.len(),
+                list(target)
+            ),
+        )),
     }
 }
 

@@ -388,19 +388,7 @@ pub fn arrange(
         options: PatternOptions::DEFAULT,
     })
     .map_err(|source| pattern_error(source, &|p| job.at(p)))?;
-    let narrowest = (unit.hi - unit.lo).min_element()
-        * layout
-            .placements
-            .iter()
-            .map(|p| p.scale)
-            .fold(f64::INFINITY, f64::min);
-    if narrowest < NOZZLE_MM * job.per_mm {
-        warnings.push(format!(
-            "texture {}: units {:.2} mm across are narrower than a {NOZZLE_MM} mm nozzle",
-            job.index,
-            narrowest / job.per_mm
-        ));
-    }
+    warnings.extend(nozzle_warning(job, unit, &layout));
     let outlines = pattern::outlines(&layout, &unit.shape);
     timings.pattern += t.elapsed().as_secs_f64();
     let t = Instant::now();
@@ -432,6 +420,23 @@ pub fn arrange(
     let placed = pattern::seam_copies(outlines, chart);
     timings.true_size += t.elapsed().as_secs_f64();
     Ok(Arranged { layout, placed })
+}
+
+/// A warning when the narrowest of `layout`'s units is narrower than a nozzle.
+fn nozzle_warning(job: &TextureJob, unit: &Unit, layout: &Layout) -> Option<String> {
+    let smallest = layout
+        .placements
+        .iter()
+        .map(|p| p.scale)
+        .fold(f64::INFINITY, f64::min);
+    let narrowest = (unit.hi - unit.lo).min_element() * smallest;
+    (narrowest < NOZZLE_MM * job.per_mm).then(|| {
+        format!(
+            "texture {}: units {:.2} mm across are narrower than a {NOZZLE_MM} mm nozzle",
+            job.index,
+            narrowest / job.per_mm
+        )
+    })
 }
 
 impl Plan {

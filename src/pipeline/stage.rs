@@ -122,7 +122,6 @@ fn raise(
     options: &RunOptions,
 ) -> Result<Textured, PipelineError> {
     let element = &job.texture.element;
-    let at = |p: TexturePointer| job.at(p);
     let sign = if element.kind == Kind::Bump {
         1.0
     } else {
@@ -166,7 +165,18 @@ fn raise(
     let mut report = plan.report.clone();
     report.footprints = merged_footprints(&relief.shapes);
     report.dropped = dropped::report(mesh, &plan.chart, &plan.report.units, dropped);
-    if !options.separate_volume {
+    textured(relief, report, options.separate_volume, job)
+}
+
+/// The textured mesh of `relief` with `report`: in place, with each face's origin in the
+/// input, or (`separate`) split into the base and the texture's part.
+fn textured(
+    relief: texture::Relief,
+    report: TextureReport,
+    separate: bool,
+    job: &TextureJob,
+) -> Result<Textured, PipelineError> {
+    if !separate {
         let base = relief.base.triangles.len();
         let faces = FaceOrigin {
             origin: (0..relief.mesh.triangles.len())
@@ -184,7 +194,7 @@ fn raise(
         });
     }
     let parts = texture::separate(relief).map_err(|e| PipelineError::SeparateVolume {
-        at: Some(at(TexturePointer::Kind)),
+        at: Some(job.at(TexturePointer::Kind)),
         message: e.to_string(),
     })?;
     Ok(Textured {

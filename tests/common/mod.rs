@@ -141,6 +141,40 @@ pub fn assert_checked_without_warnings(file: &Path) -> serde_json::Value {
     report
 }
 
+/// Asserts that `tabby check --strict OUTPUT` passes and warns about nothing that it does not
+/// also warn about for `INPUT` (a slicer's own export may carry a warning of its own, such as a
+/// thumbnail it names but did not write).
+pub fn assert_checked_without_new_warnings(output: &Path, input: &Path) {
+    let warnings = |file: &Path, strict: bool| -> Vec<serde_json::Value> {
+        let mut command = tabby();
+        command.args(["check", "--json"]);
+        if strict {
+            command.arg("--strict");
+        }
+        let check = command.arg(file).output().expect("run tabby check");
+        let report: serde_json::Value =
+            serde_json::from_slice(&check.stdout).expect("the check report is JSON");
+        assert!(
+            !strict || check.status.success(),
+            "{}: {report:#}",
+            file.display()
+        );
+        let files = report["files"].as_array().expect("the checked files");
+        files
+            .iter()
+            .flat_map(|f| f["warnings"].as_array().cloned().unwrap_or_default())
+            .collect()
+    };
+    let had = warnings(input, false);
+    for warning in warnings(output, true) {
+        assert!(
+            had.contains(&warning),
+            "tabby check warns about {}: {warning} (not about its input)",
+            output.display()
+        );
+    }
+}
+
 /// Runs `tabby suggest --json MODEL` (with `--hints HINTS` when given), asserts that it
 /// succeeds, and returns its report.
 pub fn suggest_json(model: &Path, hints: Option<&Path>) -> serde_json::Value {

@@ -175,6 +175,7 @@ fn bumps_become_a_texture_part_beside_the_base() {
         let text = String::from_utf8_lossy(&check.stdout);
         assert!(check.status.success(), "{text}");
         assert!(text.contains(": 1 object, 2 parts, "), "{text}");
+        common::assert_checked_without_warnings(&output);
     }
 }
 
@@ -393,4 +394,5 @@ fn a_prusa_project_gets_two_volumes_of_one_object() {
     assert!(check.status.success(), "{text}");
     assert!(text.contains("/ texture"), "{text}");
     assert!(text.contains(": 1 object, 2 parts, "), "{text}");
+    common::assert_checked_without_new_warnings(&output, &project);
 }

@@ -58,6 +58,7 @@ fn a_scad_file_becomes_a_textured_valid_3mf() {
         .output()
         .unwrap();
     assert!(check.status.success(), "{}", stderr(&check));
+    common::assert_checked_without_warnings(&output);
     if let Some(verdicts) = common::lib3mf_strict(std::slice::from_ref(&output)) {
         assert_eq!(verdicts[0].error, None);
         assert!(verdicts[0].manifold_and_oriented);

@@ -102,6 +102,7 @@ fn check_text(file: &Path) -> String {
         "{}",
         String::from_utf8_lossy(&out.stdout)
     );
+    common::assert_checked_without_warnings(file);
     String::from_utf8(out.stdout).unwrap()
 }
 

@@ -348,6 +348,7 @@ fn a_prusa_tube_with_a_modifier_and_a_negative_volume_is_textured_and_keeps_them
     let text = String::from_utf8_lossy(&check.stdout);
     assert!(check.status.success(), "{text}");
     assert!(text.contains(": 1 object, "), "{text}");
+    common::assert_checked_without_new_warnings(&output, &project);
     assert!(
         (common::check_volume(&text) - tube.volume).abs() < 0.01,
         "the tube's volume, {}: {text}",

@@ -26,37 +26,7 @@ impl Reader<'_> {
                     diameter: self.positive(d, &field("diameter"))?,
                 })
             }
-            "rect" => {
-                let m = self.object(
-                    body,
-                    &bp,
-                    "a rect object",
-                    &["width", "height", "corner_radius"],
-                )?;
-                let w = self.required(m, &bp, "width", "the width, a length > 0")?;
-                let h = self.required(m, &bp, "height", "the height, a length > 0")?;
-                let width = self.positive(w, &field("width"))?;
-                let height = self.positive(h, &field("height"))?;
-                let corner_radius = match present(m, "corner_radius") {
-                    Some(r) => {
-                        let x = self.non_negative(r, &field("corner_radius"))?;
-                        if x > width.min(height) / 2.0 {
-                            return Err(self.out_of_range(
-                                r,
-                                &field("corner_radius"),
-                                "a radius of at most half the shorter side",
-                            ));
-                        }
-                        x
-                    }
-                    None => 0.0,
-                };
-                Ok(Shape::Rect {
-                    width,
-                    height,
-                    corner_radius,
-                })
-            }
+            "rect" => self.rect(body, &bp),
             "polygon" => {
                 let m = self.object(body, &bp, "a polygon object", &["sides", "diameter"])?;
                 let s = self.required(m, &bp, "sides", "the number of sides, 3 or more")?;
@@ -66,27 +36,7 @@ impl Reader<'_> {
                     diameter: self.positive(d, &field("diameter"))?,
                 })
             }
-            "star" => {
-                let m = self.object(body, &bp, "a star object", &["points", "outer", "inner"])?;
-                let n = self.required(m, &bp, "points", "the number of points, 3 or more")?;
-                let o = self.required(m, &bp, "outer", "the outer circumscribed diameter")?;
-                let i = self.required(m, &bp, "inner", "the inner circumscribed diameter")?;
-                let points = self.integer(n, &field("points"), 3, MAX_VERTICES / 2)? as u32;
-                let outer = self.positive(o, &field("outer"))?;
-                let inner = self.positive(i, &field("inner"))?;
-                if inner >= outer {
-                    return Err(self.out_of_range(
-                        i,
-                        &field("inner"),
-                        "an inner diameter smaller than the outer one",
-                    ));
-                }
-                Ok(Shape::Star {
-                    points,
-                    outer,
-                    inner,
-                })
-            }
+            "star" => self.star(body, &bp),
             "points" => self.points(body, &bp),
             "image" => self.image(body, &bp),
             _ => {
@@ -103,6 +53,64 @@ impl Reader<'_> {
                 })
             }
         }
+    }
+
+    /// A `rect`: width, height and a corner radius of at most half the shorter side.
+    fn rect(&self, body: &Value, bp: &str) -> Result<Shape> {
+        let field = |key: &str| child(bp, key);
+        let m = self.object(
+            body,
+            bp,
+            "a rect object",
+            &["width", "height", "corner_radius"],
+        )?;
+        let w = self.required(m, bp, "width", "the width, a length > 0")?;
+        let h = self.required(m, bp, "height", "the height, a length > 0")?;
+        let width = self.positive(w, &field("width"))?;
+        let height = self.positive(h, &field("height"))?;
+        let corner_radius = match present(m, "corner_radius") {
+            Some(r) => {
+                let x = self.non_negative(r, &field("corner_radius"))?;
+                if x > width.min(height) / 2.0 {
+                    return Err(self.out_of_range(
+                        r,
+                        &field("corner_radius"),
+                        "a radius of at most half the shorter side",
+                    ));
+                }
+                x
+            }
+            None => 0.0,
+        };
+        Ok(Shape::Rect {
+            width,
+            height,
+            corner_radius,
+        })
+    }
+
+    /// A `star`: its points and an inner diameter smaller than the outer.
+    fn star(&self, body: &Value, bp: &str) -> Result<Shape> {
+        let field = |key: &str| child(bp, key);
+        let m = self.object(body, bp, "a star object", &["points", "outer", "inner"])?;
+        let n = self.required(m, bp, "points", "the number of points, 3 or more")?;
+        let o = self.required(m, bp, "outer", "the outer circumscribed diameter")?;
+        let i = self.required(m, bp, "inner", "the inner circumscribed diameter")?;
+        let points = self.integer(n, &field("points"), 3, MAX_VERTICES / 2)? as u32;
+        let outer = self.positive(o, &field("outer"))?;
+        let inner = self.positive(i, &field("inner"))?;
+        if inner >= outer {
+            return Err(self.out_of_range(
+                i,
+                &field("inner"),
+                "an inner diameter smaller than the outer one",
+            ));
+        }
+        Ok(Shape::Star {
+            points,
+            outer,
+            inner,
+        })
     }
 
     fn image(&self, body: &Value, bp: &str) -> Result<Shape> {

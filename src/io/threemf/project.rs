@@ -211,32 +211,7 @@ impl Package {
                 .iter()
                 .filter_map(|&(id, mesh)| match &model.object(id)?.content {
                     Content::Mesh(old, span) => {
-                        if part == self.start
-                            && let Some(Separation::PrusaVolumes(edit)) = self.separated.get(&id)
-                        {
-                            return Some(
-                                mesh_text(part, text, span.clone(), old, edit)
-                                    .map(|m| (span.clone(), m)),
-                            );
-                        }
-                        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
-                        let indent: String = text[line_start..span.start]
-                            .chars()
-                            .take_while(|c| c.is_whitespace())
-                            .collect();
-                        // The faces that are the old mesh's own keep their paint.
-                        let paint = match element_ranges(part, text, span.clone()) {
-                            Ok((_, triangle_at)) => {
-                                Paint::of(text, &triangle_at, old, 0..old.triangles.len())
-                            }
-                            Err(e) => return Some(Err(e)),
-                        };
-                        let written = if paint.is_empty() {
-                            writer::mesh_xml(mesh, 1.0, &indent)
-                        } else {
-                            paint::mesh_xml(mesh, &indent, &paint)
-                        };
-                        Some(Ok((span.clone(), written)))
+                        Some(self.mesh_edit(part, text, id, mesh, old, span.clone()))
                     }
                     Content::Components(_) => None,
                 })
@@ -259,6 +234,38 @@ impl Package {
             changed.insert(entry.to_ascii_lowercase(), xml::splice(bytes, &xt, edits));
         }
         Ok(changed)
+    }
+
+    /// The edit that replaces object `id`'s mesh `old`, written at `span` of `part`'s `text`,
+    /// by `mesh`: PrusaSlicer volumes are rewritten with their config; otherwise the faces that
+    /// are the old mesh's own keep their paint.
+    fn mesh_edit(
+        &self,
+        part: &str,
+        text: &str,
+        id: u32,
+        mesh: &Mesh,
+        old: &Mesh,
+        span: std::ops::Range<usize>,
+    ) -> Result<(std::ops::Range<usize>, Vec<u8>), ThreeMfError> {
+        if part == self.start
+            && let Some(Separation::PrusaVolumes(edit)) = self.separated.get(&id)
+        {
+            return mesh_text(part, text, span.clone(), old, edit).map(|m| (span, m));
+        }
+        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let indent: String = text[line_start..span.start]
+            .chars()
+            .take_while(|c| c.is_whitespace())
+            .collect();
+        let (_, triangle_at) = element_ranges(part, text, span.clone())?;
+        let paint = Paint::of(text, &triangle_at, old, 0..old.triangles.len());
+        let written = if paint.is_empty() {
+            writer::mesh_xml(mesh, 1.0, &indent)
+        } else {
+            paint::mesh_xml(mesh, &indent, &paint)
+        };
+        Ok((span, written))
     }
 
     /// The start part with the tool's metadata stamped in, if there is metadata to stamp.
