@@ -540,10 +540,8 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
     };
     // Skipped faces, and faces whose budget is spent, are patches of their own, named by
     // themselves: a grown patch is named by its seed, which no other patch holds.
-    for f in 0..faces {
-        if skip[f] {
-            growth.owner[f] = f as u32;
-        }
+    for (f, _) in skip.iter().enumerate().filter(|&(_, &skipped)| skipped) {
+        growth.owner[f] = f as u32;
     }
     for rounds_left in (0..ROUNDS).rev() {
         let round = growth.plant(rounds_left == 0);
