@@ -1,12 +1,15 @@
 //! Compares tabby's image fill with two displacement tools on one cylinder, one image, one
-//! tile size and one depth, in one run: BumpMesh (CNC Kitchen's texturizer, its own
-//! `bench-pipeline.mjs` under Node) and OpenSCAD with BOSL2's `cyl(..., texture=...)`.
+//! tile size and one depth, in one run: BumpMesh (CNC Kitchen's texturizer: its own export
+//! pipeline under Node, driven by `scripts/bumpmesh-cylinder.mjs`) and OpenSCAD with BOSL2's
+//! `cyl(..., texture=...)`.
 //!
 //! The cylinder is r = 15 mm, h = 40 mm, 384 triangles (48 slices, 3 bands and the caps). The
 //! tile is 20 mm square (what BumpMesh's benchmark sets: half the model's largest side) and
 //! 0.5 mm deep (its amplitude). tabby fills the cylinder's side with the image
-//! (`"pattern": "fill"`, the default tolerance of 0.02 mm); BumpMesh displaces the whole
-//! surface subdivided to its refine length (0.2 mm unless given); BOSL2 runs twice at the same
+//! (`"pattern": "fill"`, the default tolerance of 0.02 mm); BumpMesh displaces the side (its
+//! cylindrical projection, the tile snapped to a whole number round as its "seamless wrap"
+//! does, the caps masked) subdivided to its refine length (0.2 mm unless given), then
+//! decimates it as its export does; BOSL2 runs twice at the same
 //! tile size and depth: its built-in texture of the same name (`dots` unless given, a small
 //! tile mesh of its own, not the image), and like for like, the image itself as a BOSL2 height
 //! field (a 2D array of gray levels, `texture=` takes one), box-filtered down to
@@ -22,6 +25,13 @@
 //! loaded machine). A tool
 //! whose folder is not given, or whose program is missing, is skipped with a line saying why.
 //!
+//! Then `scripts/deviation.py` (under `TABBY_PYTHON`, else `python3`, with numpy and trimesh)
+//! measures tabby's and BumpMesh's outputs, each against the surface its own mapping means
+//! (tabby's wrapped, faded image; BumpMesh's cylindrical projection and `gray · amplitude`
+//! offset), between the rims' fade bands: the mean, 95th percentile and greatest distance of
+//! points sampled on the output's side from that surface, and the ratios of tabby's figures
+//! to BumpMesh's.
+//!
 //! The image is `--image PNG` if given, else BumpMesh's `textures/dots.png` if its folder is
 //! given, else the project's own `dots` map. A colour PNG is turned into gray (the mean of its
 //! channels) for tabby, which reads gray images only.
@@ -33,7 +43,7 @@
 //! ```
 //!
 //! `--bumpmesh` is a checkout of BumpMesh with `three` and `fflate` installed beside it
-//! (`npm install three fflate`); `--bosl2` is a folder holding the `BOSL2` library folder
+//! (`npm install three fflate`; nothing of it is part of this repository); `--bosl2` is a folder holding the `BOSL2` library folder
 //! (what `OPENSCADPATH` names). The environment's `TABBY_BUMPMESH` and `TABBY_BOSL2` stand in
 //! for the flags.
 
@@ -41,8 +51,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+#[path = "support/child.rs"]
+mod child;
+#[path = "support/gray.rs"]
+mod gray;
 #[path = "support/peak.rs"]
 mod peak;
+use child::timed;
+use gray::{box_filter, raw_gray, to_gray};
 use tabby::mesh::primitives;
 use tabby::pipeline::{self, RunOptions};
 use tabby::shape::heightmaps::{self, GrayImage};
@@ -51,6 +67,12 @@ const RADIUS: f64 = 15.0;
 const HEIGHT: f64 = 40.0;
 const TILE: f64 = 20.0;
 const DEPTH: f64 = 0.5;
+/// tabby's default fade width at the rims; the deviation is measured between the bands.
+const FADE: f64 = 1.0;
+/// The cylinder's slices round.
+const SLICES: u32 = 48;
+/// The points the deviation script samples on each output.
+const DEVIATION_SAMPLES: usize = 200_000;
 
 /// One tool's figures.
 struct Row {
@@ -59,6 +81,16 @@ struct Row {
     cpu_seconds: f64,
     peak_mib: f64,
     triangles: usize,
+    /// The output and the surface it means, for the deviation script.
+    measured: Option<(PathBuf, serde_json::Value)>,
+}
+
+/// What `scripts/deviation.py` found for one output.
+struct Deviation {
+    mean: f64,
+    p95: f64,
+    max: f64,
+    vertex_median: f64,
 }
 
 /// What the command line asked for.
@@ -124,7 +156,7 @@ fn main() {
 
 fn run(args: &Args) -> Result<(), String> {
     let dir = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
-    let mesh = primitives::cylinder(RADIUS, HEIGHT, 48, 3);
+    let mesh = primitives::cylinder(RADIUS, HEIGHT, SLICES, 3);
     let model = dir.path().join("cylinder.stl");
     write(&model, &tabby::io::stl::write_binary(&mesh, "cylinder"))?;
     let source = args.image.clone().or_else(|| {
@@ -149,6 +181,8 @@ fn run(args: &Args) -> Result<(), String> {
     };
     let image = dir.path().join("tile.png");
     write(&image, &gray.encode())?;
+    let raw = dir.path().join("tile.gray");
+    write(&raw, &raw_gray(&gray))?;
     println!(
         "cylinder r {RADIUS} mm, h {HEIGHT} mm, {} triangles; image {} ({} × {}); tile {TILE} mm, depth {DEPTH} mm",
         mesh.triangles.len(),
@@ -160,7 +194,7 @@ fn run(args: &Args) -> Result<(), String> {
     // they run while this process is still small; tabby's is this process's own afterwards.
     let mut others = Vec::new();
     match &args.bumpmesh {
-        Some(d) => match bumpmesh(d, &model, &original, args.refine) {
+        Some(d) => match bumpmesh(d, dir.path(), &model, &raw, args.refine) {
             Ok(r) => others.push(r),
             Err(e) => println!("BumpMesh skipped: {e}"),
         },
@@ -181,12 +215,19 @@ fn run(args: &Args) -> Result<(), String> {
     }
     let mut rows = vec![tabby_fill(dir.path(), &model)?];
     rows.extend(others);
+    print_table(&rows);
+    print_deviations(&rows, &raw);
+    Ok(())
+}
+
+/// The time, memory and triangles of every tool, and tabby's ratios.
+fn print_table(rows: &[Row]) {
     println!();
     println!(
         "{:<36} {:>10} {:>10} {:>12} {:>12}",
         "tool", "time (s)", "cpu (s)", "peak (MiB)", "triangles"
     );
-    for r in &rows {
+    for r in rows {
         println!(
             "{:<36} {:>10.2} {:>10.2} {:>12.1} {:>12}",
             r.tool, r.seconds, r.cpu_seconds, r.peak_mib, r.triangles
@@ -203,43 +244,104 @@ fn run(args: &Args) -> Result<(), String> {
             ours.triangles as f64 / r.triangles as f64
         );
     }
-    Ok(())
+}
+
+/// Each measurable output's deviation from the surface its tool means, and tabby's ratios.
+fn print_deviations(rows: &[Row], image: &Path) {
+    let mut found = Vec::new();
+    for r in rows {
+        let Some((mesh, mapping)) = &r.measured else {
+            continue;
+        };
+        match deviation(mesh, mapping, image) {
+            Ok(d) => found.push((r, d)),
+            Err(e) => println!("deviation of {} skipped: {e}", r.tool),
+        }
+    }
+    if found.is_empty() {
+        return;
+    }
+    println!();
+    println!(
+        "deviation from each tool's own ideal surface, {} ≤ z ≤ {} mm (µm)",
+        FADE,
+        HEIGHT - FADE
+    );
+    println!(
+        "{:<36} {:>12} {:>10} {:>10} {:>10} {:>14}",
+        "tool", "triangles", "mean", "p95", "max", "vertex median"
+    );
+    for (r, d) in &found {
+        println!(
+            "{:<36} {:>12} {:>10.2} {:>10.2} {:>10.2} {:>14.3}",
+            r.tool,
+            r.triangles,
+            1e3 * d.mean,
+            1e3 * d.p95,
+            1e3 * d.max,
+            1e3 * d.vertex_median
+        );
+    }
+    if let [(ours, a), (theirs, b), ..] = found.as_slice() {
+        println!(
+            "tabby vs {}: {:.2} of the triangles at {:.2} of the mean deviation, {:.2} of the p95, {:.2} of the max",
+            theirs.tool,
+            ours.triangles as f64 / theirs.triangles as f64,
+            a.mean / b.mean,
+            a.p95 / b.p95,
+            a.max / b.max
+        );
+    }
+}
+
+/// `scripts/deviation.py` on `mesh` with `mapping` (the tool's own surface), the image `image`.
+fn deviation(mesh: &Path, mapping: &serde_json::Value, image: &Path) -> Result<Deviation, String> {
+    let mut spec = mapping.clone();
+    let fields = serde_json::json!({
+        "image": image,
+        "radius": RADIUS,
+        "height": HEIGHT,
+        "slices": SLICES,
+        "band": [FADE, HEIGHT - FADE],
+        "samples": DEVIATION_SAMPLES,
+        "seed": 1,
+    });
+    if let (Some(to), Some(from)) = (spec.as_object_mut(), fields.as_object()) {
+        to.extend(from.clone());
+    }
+    let spec_path = mesh.with_extension("deviation.json");
+    write(&spec_path, spec.to_string().as_bytes())?;
+    let python = std::env::var_os("TABBY_PYTHON").unwrap_or_else(|| "python3".into());
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/deviation.py");
+    let out = Command::new(&python)
+        .arg(&script)
+        .arg(mesh)
+        .arg(&spec_path)
+        .output()
+        .map_err(|e| format!("{} does not run: {e}", python.to_string_lossy()))?;
+    if !out.status.success() {
+        return Err(format!(
+            "deviation.py failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let found: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| format!("deviation.py's output: {e}"))?;
+    let number = |key: &str| {
+        found[key]
+            .as_f64()
+            .ok_or(format!("deviation.py's output has no {key}"))
+    };
+    Ok(Deviation {
+        mean: number("mean")?,
+        p95: number("p95")?,
+        max: number("max")?,
+        vertex_median: number("vertex_median")?,
+    })
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// The PNG `bytes` as an 8-bit gray image (colour channels averaged, alpha dropped).
-fn to_gray(bytes: &[u8]) -> Result<GrayImage, String> {
-    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = decoder.read_info().map_err(|e| e.to_string())?;
-    let size = reader.output_buffer_size().ok_or("image too large")?;
-    let mut buffer = vec![0u8; size];
-    let frame = reader.next_frame(&mut buffer).map_err(|e| e.to_string())?;
-    let channels = match frame.color_type {
-        png::ColorType::Grayscale => 1,
-        png::ColorType::GrayscaleAlpha => 2,
-        png::ColorType::Rgb => 3,
-        png::ColorType::Rgba => 4,
-        png::ColorType::Indexed => return Err("an indexed image after expansion".into()),
-    };
-    let colour = channels.min(3);
-    let gray = buffer[..frame.buffer_size()]
-        .chunks_exact(channels)
-        .map(|px| {
-            let sum: u32 = px[..colour].iter().map(|&c| u32::from(c)).sum();
-            (sum / colour as u32) as u16
-        })
-        .collect();
-    Ok(GrayImage {
-        columns: frame.width,
-        rows: frame.height,
-        bits: 8,
-        gray,
-        alpha: None,
-    })
 }
 
 /// tabby's fill of the cylinder's side, in this process.
@@ -270,47 +372,89 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
         .iter()
         .map(|v| v.triangles)
         .sum();
+    let peak_mib = peak::peak_resident_mib();
     let t = &outcome.report.timings;
     println!(
         "tabby's stages: region {:.2} s, chart {:.2} s, texture {:.2} s, verify {:.2} s, write {:.2} s",
         t.region, t.chart, t.texture, t.verify, t.write
     );
+    let output = dir.join("tabby.3mf");
+    write(&output, &outcome.model)?;
+    // The tile lattice after the snap: the image's +X along the first step (round the
+    // cylinder), its +Y along the second (up), centred on the demonstrated point, which is
+    // the prism's corner at angle 0.
+    let steps = outcome
+        .report
+        .textures
+        .first()
+        .map(|t| t.pattern.spacing.clone())
+        .unwrap_or_default();
+    let [a, b] = match steps.as_slice() {
+        [a, b, ..] => [*a, *b],
+        _ => return Err(format!("tabby's report gives the steps {steps:?}, not two")),
+    };
+    let mapping = serde_json::json!({
+        "tool": "tabby",
+        "depth": DEPTH,
+        "fade": FADE,
+        "tile": [a, b],
+        "origin": [0.0, HEIGHT / 2.0],
+    });
     Ok(Row {
         tool: "tabby (fill, 0.02 mm)".into(),
         seconds,
         cpu_seconds,
-        peak_mib: peak::peak_resident_mib(),
+        peak_mib,
         triangles,
+        measured: Some((output, mapping)),
     })
 }
 
-/// BumpMesh's own benchmark on the cylinder.
-fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, String> {
-    let script = dir.join("bench-pipeline.mjs");
-    if !script.is_file() {
-        return Err(format!("{} is missing", script.display()));
+/// BumpMesh's export pipeline on the cylinder's side, driven by
+/// `scripts/bumpmesh-cylinder.mjs` from its checkout `dir`, its output written in `out`.
+fn bumpmesh(
+    dir: &Path,
+    out: &Path,
+    model: &Path,
+    image: &Path,
+    refine: f64,
+) -> Result<Row, String> {
+    if !dir.join("js").join("exportPipeline.js").is_file() {
+        return Err(format!("{} holds no js/exportPipeline.js", dir.display()));
     }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/bumpmesh-cylinder.mjs");
+    let output = out.join("bumpmesh.stl");
     let mut command = Command::new("node");
     command
         .current_dir(dir)
         .arg(&script)
+        .arg(dir)
         .arg(model)
         .arg(image)
+        .arg(TILE.to_string())
+        .arg(DEPTH.to_string())
         .arg(refine.to_string())
-        .arg("2000000");
+        .arg("2000000")
+        .arg(&output);
     let (seconds, cpu_seconds, peak_mib, stdout) = timed(command, "node")?;
     let triangles = stdout
         .lines()
-        .find_map(|l| l.strip_prefix("FINGERPRINT tris="))
-        .and_then(|l| l.split_whitespace().next())
-        .and_then(|n| n.parse().ok())
-        .ok_or("its output has no FINGERPRINT tris= line")?;
+        .find_map(|l| l.strip_prefix("BUMPMESH tris="))
+        .and_then(|n| n.trim().parse().ok())
+        .ok_or("its output has no BUMPMESH tris= line")?;
+    let mut mapping: serde_json::Value = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("MAPPING "))
+        .and_then(|m| serde_json::from_str(m).ok())
+        .ok_or("its output has no MAPPING line")?;
+    mapping["tool"] = "bumpmesh".into();
     Ok(Row {
-        tool: format!("BumpMesh ({refine} mm)"),
+        tool: format!("BumpMesh (cylindrical, {refine} mm)"),
         seconds,
         cpu_seconds,
         peak_mib,
         triangles,
+        measured: Some((output, mapping)),
     })
 }
 
@@ -320,35 +464,6 @@ enum BoslTexture {
     Builtin(String),
     /// A height field: rows of gray levels in `[0, 1]`, the top row first.
     HeightField(GrayImage),
-}
-
-/// `image` box-filtered to `side × side` pixels (each the mean of the pixels it covers).
-fn box_filter(image: &GrayImage, side: u32) -> GrayImage {
-    let (w, h) = (image.columns.max(1), image.rows.max(1));
-    let span = |k: u32, n: u32| {
-        let (a, b) = (k * n / side, ((k + 1) * n / side).max(k * n / side + 1));
-        a..b.min(n)
-    };
-    let mut gray = Vec::with_capacity((side * side) as usize);
-    for j in 0..side {
-        for i in 0..side {
-            let (mut sum, mut count) = (0u64, 0u64);
-            for y in span(j, h) {
-                for x in span(i, w) {
-                    sum += u64::from(image.gray[(y * w + x) as usize]);
-                    count += 1;
-                }
-            }
-            gray.push((sum / count.max(1)) as u16);
-        }
-    }
-    GrayImage {
-        columns: side,
-        rows: side,
-        bits: image.bits,
-        gray,
-        alpha: None,
-    }
 }
 
 /// OpenSCAD with BOSL2's textured cylinder of the same size.
@@ -403,41 +518,6 @@ fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
         cpu_seconds,
         peak_mib,
         triangles: (size.saturating_sub(84) / 50) as usize,
+        measured: None,
     })
-}
-
-/// Runs `command` to its end: its wall time, its processor time and peak resident memory
-/// (`wait4`) and its standard output; an error if it cannot start or fails.
-fn timed(mut command: Command, name: &str) -> Result<(f64, f64, f64, String), String> {
-    let out = tempfile::NamedTempFile::new().map_err(|e| e.to_string())?;
-    let stdout = out.reopen().map_err(|e| e.to_string())?;
-    let start = Instant::now();
-    let child = command
-        .stdout(stdout)
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .map_err(|e| format!("{name} does not run: {e}"))?;
-    let mut status = 0;
-    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
-    // SAFETY: wait4 writes the status and a whole rusage into the pointers it is given.
-    let waited = unsafe { libc::wait4(child.id() as i32, &mut status, 0, usage.as_mut_ptr()) };
-    let seconds = start.elapsed().as_secs_f64();
-    if waited < 0 {
-        return Err(format!(
-            "waiting for {name}: {}",
-            std::io::Error::last_os_error()
-        ));
-    }
-    if !(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0) {
-        return Err(format!("{name} failed (status {status})"));
-    }
-    // SAFETY: initialised by the successful call above.
-    let usage = unsafe { usage.assume_init() };
-    let text = std::fs::read_to_string(out.path()).map_err(|e| e.to_string())?;
-    Ok((
-        seconds,
-        peak::processor_seconds(&usage),
-        usage.ru_maxrss as f64 / 1024.0,
-        text,
-    ))
 }

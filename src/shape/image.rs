@@ -87,6 +87,12 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ImageError> {
         path: path.to_owned(),
         message: e.to_string(),
     };
+    let too_large = |columns, rows| ImageError::TooLarge {
+        path: path.to_owned(),
+        columns,
+        rows,
+        limit: MAX_IMAGE_SIDE,
+    };
     let mut decoder = png::Decoder::new(std::io::Cursor::new(data));
     decoder.set_transformations(png::Transformations::EXPAND);
     let side = MAX_IMAGE_SIDE as usize;
@@ -100,12 +106,7 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ImageError> {
         (info.width, info.height, info.color_type)
     };
     if columns > MAX_IMAGE_SIDE || rows > MAX_IMAGE_SIDE {
-        return Err(ImageError::TooLarge {
-            path: path.to_owned(),
-            columns,
-            rows,
-            limit: MAX_IMAGE_SIDE,
-        });
+        return Err(too_large(columns, rows));
     }
     if !matches!(
         color,
@@ -120,60 +121,79 @@ pub fn decode(data: &[u8], path: &Path) -> Result<Decoded, ImageError> {
     let has_alpha = reader.output_color_type().0 == png::ColorType::GrayscaleAlpha;
     let size = reader
         .output_buffer_size()
-        .ok_or_else(|| ImageError::TooLarge {
-            path: path.to_owned(),
-            columns,
-            rows,
-            limit: MAX_IMAGE_SIDE,
-        })?;
+        .ok_or_else(|| too_large(columns, rows))?;
     let mut buffer = vec![0u8; size];
     let frame = reader.next_frame(&mut buffer).map_err(broken)?;
-    let bits: u8 = match frame.bit_depth {
-        png::BitDepth::Sixteen => 16,
-        _ => 8,
+    let samples = Samples {
+        bytes: &buffer[..frame.buffer_size()],
+        bits: match frame.bit_depth {
+            png::BitDepth::Sixteen => 16,
+            _ => 8,
+        },
+        channels: if has_alpha { 2 } else { 1 },
+        line_size: frame.line_size,
     };
-    let bytes = &buffer[..frame.buffer_size()];
-    let channels = if has_alpha { 2 } else { 1 };
-    let bytes_per_sample = usize::from(bits / 8);
-    let max = f64::from(if bits == 16 {
-        u16::MAX
-    } else {
-        u16::from(u8::MAX)
-    });
-    let sample = |k: usize| -> u16 {
-        let at = k * bytes_per_sample;
-        if bits == 16 {
-            u16::from_be_bytes([bytes[at], bytes[at + 1]])
-        } else {
-            u16::from(bytes[at])
-        }
-    };
-    let pixels = columns as usize * rows as usize;
-    let row_len = frame.line_size;
-    let mut heights = Vec::with_capacity(pixels);
-    let mut mask = Vec::with_capacity(pixels);
-    for j in 0..rows as usize {
-        for i in 0..columns as usize {
-            let first = (j * row_len) / bytes_per_sample + i * channels;
-            let gray = sample(first);
-            let alpha = if has_alpha { sample(first + 1) } else { 1 };
-            let coverage = if has_alpha {
-                f64::from(alpha) / max
-            } else {
-                1.0
-            };
-            heights.push(f64::from(gray) / max * coverage);
-            mask.push(if has_alpha { alpha > 0 } else { gray > 0 });
-        }
-    }
+    let (heights, mask) = samples.heights(columns, rows);
     Ok(Decoded {
         columns,
         rows,
-        bits,
+        bits: samples.bits,
         heights,
         has_alpha,
         mask,
     })
+}
+
+/// A decoded frame's samples: gray, or gray and alpha, of 8 or 16 bits, rows `line_size`
+/// bytes apart.
+struct Samples<'a> {
+    bytes: &'a [u8],
+    bits: u8,
+    channels: usize,
+    line_size: usize,
+}
+
+impl Samples<'_> {
+    /// The `k`-th sample of the frame.
+    fn sample(&self, k: usize) -> u16 {
+        if self.bits == 16 {
+            let at = 2 * k;
+            u16::from_be_bytes([self.bytes[at], self.bytes[at + 1]])
+        } else {
+            u16::from(self.bytes[k])
+        }
+    }
+
+    /// Per pixel, row by row from the top, its height (gray over the largest level, times
+    /// the alpha's coverage) and whether it lies in the outline (a non-zero alpha, else a
+    /// non-black gray).
+    fn heights(&self, columns: u32, rows: u32) -> (Vec<f64>, Vec<bool>) {
+        let has_alpha = self.channels == 2;
+        let bytes_per_sample = usize::from(self.bits / 8);
+        let max = f64::from(if self.bits == 16 {
+            u16::MAX
+        } else {
+            u16::from(u8::MAX)
+        });
+        let pixels = columns as usize * rows as usize;
+        let mut heights = Vec::with_capacity(pixels);
+        let mut mask = Vec::with_capacity(pixels);
+        for j in 0..rows as usize {
+            for i in 0..columns as usize {
+                let first = (j * self.line_size) / bytes_per_sample + i * self.channels;
+                let gray = self.sample(first);
+                let alpha = if has_alpha { self.sample(first + 1) } else { 1 };
+                let coverage = if has_alpha {
+                    f64::from(alpha) / max
+                } else {
+                    1.0
+                };
+                heights.push(f64::from(gray) / max * coverage);
+                mask.push(if has_alpha { alpha > 0 } else { gray > 0 });
+            }
+        }
+        (heights, mask)
+    }
 }
 
 /// The height map of an image shape, read as `side` says; `None` for every other shape.

@@ -99,6 +99,10 @@ pub(crate) trait Field: Sync {
     }
 }
 
+/// A face of no shape in [`Relief::face_shape`], whose table of raw `u32`s says "none" by
+/// [`crate::index::NONE_RAW`] (a face outside every unit, left on the surface).
+const NO_SHAPE: u32 = crate::index::NONE_RAW;
+
 /// `depth · [lo, hi]` as an ordered range (a negative depth turns it round).
 fn scaled_range(depth: f64, [lo, hi]: [f64; 2]) -> [f64; 2] {
     let (a, b) = (depth * lo, depth * hi);
@@ -423,8 +427,8 @@ pub fn relief(
         .map(|f| match (refined.inside[f], refined.face_uv[f]) {
             (true, Some(uv)) => nearest
                 .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
-                .map_or(u32::MAX, |(_, s)| s),
-            _ => u32::MAX,
+                .map_or(NO_SHAPE, |(_, s)| s),
+            _ => NO_SHAPE,
         })
         .collect();
     let shapes: Vec<ReliefShape> = union

@@ -33,12 +33,13 @@
 
 use super::range::{RangePyramid, pixel_box, to_pixels};
 use super::{
-    Field, HeightOptions, PixelMap, check_options, displace, finish, refined, scaled_range,
+    Field, HeightOptions, NO_SHAPE, PixelMap, check_options, displace, finish, refined,
+    scaled_range,
 };
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::shape::image::HeightImage;
-use crate::texture::imprint::{UvRegion, boundary_loops, imprint_rings};
+use crate::texture::imprint::{Imprint, UvRegion, boundary_loops, imprint_rings};
 use crate::texture::relief::{Relief, ReliefError, ReliefShape};
 use glam::{DAffine2, DMat2, DVec2};
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -274,48 +275,11 @@ pub fn fill(
     fill_options: &FillOptions,
 ) -> Result<Relief, ReliefError> {
     check_options(options)?;
-    let [a, b] = fill.steps;
-    let lattice = DMat2::from_cols(a, b);
-    let det = lattice.determinant();
-    if !(det.is_finite() && det.abs() > 0.0) {
-        return Err(super::HeightError::Option {
-            what: "tile area",
-            value: det,
-        }
-        .into());
-    }
-    if !(fill_options.fade.is_finite() && fill_options.fade > 0.0) {
-        return Err(super::HeightError::Option {
-            what: "fade width",
-            value: fill_options.fade,
-        }
-        .into());
-    }
-    let mut im = imprint_rings(mesh, region, Vec::new(), &options.imprint)?;
-    im.inside = im.in_region.clone();
-    im.level = im.inside.iter().map(|&i| u32::from(i)).collect();
-    im.boundary_loops = boundary_loops(&im.mesh, &Adjacency::new(&im.mesh), &im.inside);
-    let mut border: FxHashSet<(u32, u32)> = FxHashSet::default();
-    for lp in &im.boundary_loops {
-        for k in 0..lp.len() {
-            border.insert((lp[k], lp[(k + 1) % lp.len()]));
-        }
-    }
-    let mut segments = Vec::new();
-    let mut uv_area = 0.0;
-    for (f, t) in im.mesh.triangles.iter().enumerate() {
-        let (true, Some(uv)) = (im.inside[f], im.face_uv[f]) else {
-            continue;
-        };
-        uv_area += 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
-        for k in 0..3 {
-            let (x, y) = (t[k], t[(k + 1) % 3]);
-            if border.contains(&(x, y)) || border.contains(&(y, x)) {
-                segments.push([uv[k], uv[(k + 1) % 3]]);
-            }
-        }
-    }
+    let lattice = checked_lattice(fill, fill_options)?;
+    let im = whole_region_patch(mesh, region, options)?;
+    let (segments, uv_area) = border_segments(&im);
     let image = fill.image.as_ref();
+    let [a, b] = fill.steps;
     let columns = f64::from(image.pixels.columns.max(1));
     let rows = f64::from(image.pixels.rows.max(1));
     let field = FillField {
@@ -340,7 +304,7 @@ pub fn fill(
     let face_shape: Vec<u32> = refined
         .inside
         .iter()
-        .map(|&i| if i { 0 } else { u32::MAX })
+        .map(|&i| if i { 0 } else { NO_SHAPE })
         .collect();
     let first = units.first().copied().unwrap_or(0);
     let shapes = vec![ReliefShape {
@@ -360,4 +324,73 @@ pub fn fill(
         &|_| first,
         options,
     )
+}
+
+/// The tile lattice `[a b]` of `fill`, checked with the fade width.
+///
+/// # Errors
+/// [`super::HeightError::Option`] for a lattice without area or a fade width that is not a
+/// positive finite number.
+fn checked_lattice(fill: &ImageFill, fill_options: &FillOptions) -> Result<DMat2, ReliefError> {
+    let [a, b] = fill.steps;
+    let lattice = DMat2::from_cols(a, b);
+    let det = lattice.determinant();
+    if !(det.is_finite() && det.abs() > 0.0) {
+        return Err(super::HeightError::Option {
+            what: "tile area",
+            value: det,
+        }
+        .into());
+    }
+    if !(fill_options.fade.is_finite() && fill_options.fade > 0.0) {
+        return Err(super::HeightError::Option {
+            what: "fade width",
+            value: fill_options.fade,
+        }
+        .into());
+    }
+    Ok(lattice)
+}
+
+/// Step 1: the region imprinted without outlines, every region face inside, its boundary
+/// loops the region's border.
+///
+/// # Errors
+/// The imprint's.
+fn whole_region_patch(
+    mesh: &Mesh,
+    region: &UvRegion,
+    options: &HeightOptions,
+) -> Result<Imprint, ReliefError> {
+    let mut im = imprint_rings(mesh, region, Vec::new(), &options.imprint)?;
+    im.inside = im.in_region.clone();
+    im.level = im.inside.iter().map(|&i| u32::from(i)).collect();
+    im.boundary_loops = boundary_loops(&im.mesh, &Adjacency::new(&im.mesh), &im.inside);
+    Ok(im)
+}
+
+/// The UV segments of the patch's border (its boundary loops' edges, in their inside faces'
+/// frames) and the patch's UV area.
+fn border_segments(im: &Imprint) -> (Vec<[DVec2; 2]>, f64) {
+    let mut border: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for lp in &im.boundary_loops {
+        for k in 0..lp.len() {
+            border.insert((lp[k], lp[(k + 1) % lp.len()]));
+        }
+    }
+    let mut segments = Vec::new();
+    let mut uv_area = 0.0;
+    for (f, t) in im.mesh.triangles.iter().enumerate() {
+        let (true, Some(uv)) = (im.inside[f], im.face_uv[f]) else {
+            continue;
+        };
+        uv_area += 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
+        for k in 0..3 {
+            let (x, y) = (t[k], t[(k + 1) % 3]);
+            if border.contains(&(x, y)) || border.contains(&(y, x)) {
+                segments.push([uv[k], uv[(k + 1) % 3]]);
+            }
+        }
+    }
+    (segments, uv_area)
 }

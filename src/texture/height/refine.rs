@@ -26,13 +26,11 @@
 
 use super::departure::departure;
 use super::{Field, HeightError, HeightOptions};
+use crate::index::OptIndex;
 use crate::mesh::Vec3;
 use crate::texture::imprint::Imprint;
 use glam::DVec2;
 use rustc_hash::FxHashMap;
-
-/// No face: the second side of an edge with one face.
-const NO_FACE: u32 = u32::MAX;
 
 /// The refined imprint: per vertex its base position, normal blend, height and whether it is
 /// pinned to the surface (on a boundary loop); per face its corners and what it inherits.
@@ -54,8 +52,8 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 
 struct Refiner<'a> {
     out: Refined,
-    /// The faces on each edge.
-    edges: FxHashMap<(u32, u32), [u32; 2]>,
+    /// The faces on each edge ([`OptIndex::NONE`] for a missing side).
+    edges: FxHashMap<(u32, u32), [OptIndex; 2]>,
     field: &'a dyn Field,
     tolerance: f64,
     min_edge: f64,
@@ -74,58 +72,7 @@ pub(super) fn refine(
     field: &dyn Field,
     options: &HeightOptions,
 ) -> Result<Refined, HeightError> {
-    let nv = im.mesh.positions.len();
-    let mut pinned = vec![false; nv];
-    for lp in &im.boundary_loops {
-        for &v in lp {
-            pinned[v as usize] = true;
-        }
-    }
-    let mut uv: Vec<Option<DVec2>> = vec![None; nv];
-    let mut edges: FxHashMap<(u32, u32), [u32; 2]> = FxHashMap::default();
-    for (f, t) in im.mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            let e = edges
-                .entry(key(t[k], t[(k + 1) % 3]))
-                .or_insert([NO_FACE; 2]);
-            let slot = usize::from(e[0] != NO_FACE);
-            e[slot] = f as u32;
-        }
-        if let (true, Some(c)) = (im.inside[f], im.face_uv[f]) {
-            for k in 0..3 {
-                uv[t[k] as usize].get_or_insert(c[k]);
-            }
-        }
-    }
-    let height: Vec<f64> = (0..nv)
-        .map(|v| match uv[v] {
-            Some(p) if !pinned[v] => field.height(p),
-            _ => 0.0,
-        })
-        .collect();
-    let pixel = if field.pixel().is_finite() {
-        field.pixel()
-    } else {
-        1.0
-    };
-    let mut r = Refiner {
-        out: Refined {
-            positions: im.mesh.positions.clone(),
-            normal,
-            height,
-            pinned,
-            triangles: im.mesh.triangles.clone(),
-            face_uv: im.face_uv.clone(),
-            inside: im.inside.clone(),
-            origin: im.face_origin.clone(),
-        },
-        edges,
-        field,
-        tolerance: options.tolerance,
-        min_edge: options.min_edge_pixels * pixel,
-        spacing: 0.5 * pixel,
-        max_faces: options.max_faces,
-    };
+    let mut r = Refiner::new(im, normal, field, options);
     let mut queue: Vec<u32> = (0..im.mesh.triangles.len() as u32)
         .filter(|&f| im.inside[f as usize] && im.face_uv[f as usize].is_some())
         .rev()
@@ -152,6 +99,77 @@ pub(super) fn refine(
         queue.push(f);
     }
     Ok(r.out)
+}
+
+/// The faces on each edge of `triangles` (the second [`OptIndex::NONE`] on a border edge).
+fn edge_faces(triangles: &[[u32; 3]]) -> FxHashMap<(u32, u32), [OptIndex; 2]> {
+    let mut edges: FxHashMap<(u32, u32), [OptIndex; 2]> = FxHashMap::default();
+    for (f, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let e = edges
+                .entry(key(t[k], t[(k + 1) % 3]))
+                .or_insert([OptIndex::NONE; 2]);
+            let slot = usize::from(e[0].is_some());
+            e[slot] = OptIndex::some(f as u32);
+        }
+    }
+    edges
+}
+
+impl<'a> Refiner<'a> {
+    /// The refiner of `im`'s inside faces, every vertex's height sampled (zero on a boundary
+    /// loop and where no inside face gives it a UV).
+    fn new(
+        im: &Imprint,
+        normal: Vec<Vec3>,
+        field: &'a dyn Field,
+        options: &HeightOptions,
+    ) -> Refiner<'a> {
+        let nv = im.mesh.positions.len();
+        let mut pinned = vec![false; nv];
+        for lp in &im.boundary_loops {
+            for &v in lp {
+                pinned[v as usize] = true;
+            }
+        }
+        let mut uv: Vec<Option<DVec2>> = vec![None; nv];
+        for (f, t) in im.mesh.triangles.iter().enumerate() {
+            if let (true, Some(c)) = (im.inside[f], im.face_uv[f]) {
+                for k in 0..3 {
+                    uv[t[k] as usize].get_or_insert(c[k]);
+                }
+            }
+        }
+        let height: Vec<f64> = (0..nv)
+            .map(|v| match uv[v] {
+                Some(p) if !pinned[v] => field.height(p),
+                _ => 0.0,
+            })
+            .collect();
+        let pixel = if field.pixel().is_finite() {
+            field.pixel()
+        } else {
+            1.0
+        };
+        Refiner {
+            out: Refined {
+                positions: im.mesh.positions.clone(),
+                normal,
+                height,
+                pinned,
+                triangles: im.mesh.triangles.clone(),
+                face_uv: im.face_uv.clone(),
+                inside: im.inside.clone(),
+                origin: im.face_origin.clone(),
+            },
+            edges: edge_faces(&im.mesh.triangles),
+            field,
+            tolerance: options.tolerance,
+            min_edge: options.min_edge_pixels * pixel,
+            spacing: 0.5 * pixel,
+            max_faces: options.max_faces,
+        }
+    }
 }
 
 impl Refiner<'_> {
@@ -191,8 +209,12 @@ impl Refiner<'_> {
             .max_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
             .unwrap_or((0.0, key(t[0], t[1])));
         let other = self.edges.get(&edge).and_then(|faces| {
-            let g = if faces[0] == f { faces[1] } else { faces[0] };
-            (g != NO_FACE).then_some(g)
+            let g = if faces[0].get() == Some(f) {
+                faces[1]
+            } else {
+                faces[0]
+            };
+            g.get()
         });
         (edge, other)
     }
@@ -264,12 +286,13 @@ impl Refiner<'_> {
         }
     }
 
-    /// Moves edge `e`'s entry for face `from` to face `to`, or adds it.
-    fn relink(&mut self, e: (u32, u32), from: u32, to: u32) {
-        let faces = self.edges.entry(e).or_insert([NO_FACE; 2]);
-        if let Some(slot) = faces.iter().position(|&g| g == from) {
+    /// Moves edge `e`'s entry for face `from` (none: a free side) to face `to`, or adds it.
+    fn relink(&mut self, e: (u32, u32), from: Option<u32>, to: u32) {
+        let faces = self.edges.entry(e).or_insert([OptIndex::NONE; 2]);
+        let to = OptIndex::some(to);
+        if let Some(slot) = faces.iter().position(|&g| g.get() == from) {
             faces[slot] = to;
-        } else if let Some(slot) = faces.iter().position(|&g| g == NO_FACE) {
+        } else if let Some(slot) = faces.iter().position(|g| g.is_none()) {
             faces[slot] = to;
         }
     }
@@ -308,11 +331,11 @@ impl Refiner<'_> {
             };
             self.set_face(Some(g), g, [x, v, c], first);
             let h = self.set_face(None, g, [v, y, c], second);
-            self.relink(key(y, c), g, h);
-            self.relink(key(x, v), NO_FACE, g);
-            self.relink(key(v, y), NO_FACE, h);
-            self.relink(key(v, c), NO_FACE, g);
-            self.relink(key(v, c), NO_FACE, h);
+            self.relink(key(y, c), Some(g), h);
+            self.relink(key(x, v), None, g);
+            self.relink(key(v, y), None, h);
+            self.relink(key(v, c), None, g);
+            self.relink(key(v, c), None, h);
         }
     }
 }

@@ -45,6 +45,7 @@
 use super::Field;
 use super::departure::departure;
 use super::refine::Refined;
+use crate::index::OptIndex;
 use crate::mesh::Vec3;
 use glam::DVec2;
 
@@ -323,19 +324,31 @@ impl Simplifier<'_> {
         let Simplifier {
             out, dead, removed, ..
         } = self;
-        let mut index = vec![u32::MAX; out.positions.len()];
+        let mut index = vec![OptIndex::NONE; out.positions.len()];
         let mut kept = 0u32;
         for (v, slot) in index.iter_mut().enumerate() {
             if !removed[v] {
-                *slot = kept;
+                *slot = OptIndex::some(kept);
                 kept += 1;
             }
         }
-        let live: Vec<bool> = dead.iter().map(|d| !d).collect();
+        // A live face's corners are never removed (a collapse rewires or kills every face of
+        // the vertex it removes); the check keeps every table aligned all the same.
+        let live: Vec<bool> = (dead.iter().zip(&out.triangles))
+            .map(|(&d, t)| !d && t.iter().all(|&v| !removed[v as usize]))
+            .collect();
+        debug_assert_eq!(
+            live.iter().filter(|&&l| l).count(),
+            dead.iter().filter(|&&d| !d).count(),
+            "a live face lost a corner"
+        );
         let present: Vec<bool> = removed.iter().map(|r| !r).collect();
-        let triangles = retain(out.triangles, &live)
+        let triangles: Vec<[u32; 3]> = retain(out.triangles, &live)
             .into_iter()
-            .map(|t| t.map(|v| index[v as usize]))
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|v| index[v as usize].get());
+                Some([a?, b?, c?])
+            })
             .collect();
         Refined {
             positions: retain(out.positions, &present),
