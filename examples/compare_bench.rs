@@ -6,7 +6,7 @@
 //! The cylinder is r = 15 mm, h = 40 mm, 384 triangles (48 slices, 3 bands and the caps). The
 //! tile is 20 mm square (what BumpMesh's benchmark sets: half the model's largest side) and
 //! 0.5 mm deep (its amplitude). tabby fills the cylinder's side with the image
-//! (`"pattern": "fill"`, the default tolerance of 0.02 mm); BumpMesh displaces the side (its
+//! (`"pattern": "fill"`, the default tolerance of 0.02 mm unless `--tolerance` gives one); BumpMesh displaces the side (its
 //! cylindrical projection, the tile snapped to a whole number round as its "seamless wrap"
 //! does, the caps masked) subdivided to its refine length (0.2 mm unless given), then
 //! decimates it as its export does; BOSL2 runs twice at the same
@@ -38,8 +38,8 @@
 //!
 //! ```sh
 //! cargo run --release --features manifold-cpp --example compare_bench -- \
-//!     [--bumpmesh DIR] [--bosl2 DIR] [--image PNG] [--refine MM] [--bosl2-texture NAME] \
-//!     [--bosl2-pixels N]
+//!     [--bumpmesh DIR] [--bosl2 DIR] [--image PNG] [--refine MM] [--tolerance MM] \
+//!     [--bosl2-texture NAME] [--bosl2-pixels N]
 //! ```
 //!
 //! `--bumpmesh` is a checkout of BumpMesh with `three` and `fflate` installed beside it
@@ -99,6 +99,7 @@ struct Args {
     bosl2: Option<PathBuf>,
     image: Option<PathBuf>,
     refine: f64,
+    tolerance: f64,
     bosl2_texture: String,
     bosl2_pixels: u32,
 }
@@ -109,6 +110,7 @@ fn parse_args() -> Result<Args, String> {
         bosl2: std::env::var_os("TABBY_BOSL2").map(PathBuf::from),
         image: None,
         refine: 0.2,
+        tolerance: RunOptions::DEFAULT.height_tolerance_mm,
         bosl2_texture: "dots".into(),
         bosl2_pixels: 64,
     };
@@ -127,17 +129,21 @@ fn parse_args() -> Result<Args, String> {
                     .filter(|n: &u32| (2..=1024).contains(n))
                     .ok_or("--bosl2-pixels takes a whole number from 2 to 1024")?
             }
-            "--refine" => {
-                args.refine = value()?
-                    .parse()
-                    .ok()
-                    .filter(|r: &f64| *r > 0.0)
-                    .ok_or("--refine takes a positive length in mm")?
-            }
+            "--tolerance" => args.tolerance = positive_length(&flag, &value()?)?,
+            "--refine" => args.refine = positive_length(&flag, &value()?)?,
             other => return Err(format!("unknown argument {other}")),
         }
     }
     Ok(args)
+}
+
+/// `value` as a positive length, or an error naming `flag`.
+fn positive_length(flag: &str, value: &str) -> Result<f64, String> {
+    value
+        .parse()
+        .ok()
+        .filter(|x: &f64| *x > 0.0 && x.is_finite())
+        .ok_or(format!("{flag} takes a positive length in mm"))
 }
 
 fn main() {
@@ -213,7 +219,7 @@ fn run(args: &Args) -> Result<(), String> {
         }
         None => println!("OpenSCAD + BOSL2 skipped: no --bosl2 DIR (or TABBY_BOSL2)"),
     }
-    let mut rows = vec![tabby_fill(dir.path(), &model)?];
+    let mut rows = vec![tabby_fill(dir.path(), &model, args.tolerance)?];
     rows.extend(others);
     print_table(&rows);
     print_deviations(&rows, &raw);
@@ -345,7 +351,7 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
 }
 
 /// tabby's fill of the cylinder's side, in this process.
-fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
+fn tabby_fill(dir: &Path, model: &Path, tolerance: f64) -> Result<Row, String> {
     let hints = serde_json::json!({
         "version": 1,
         "textures": [{
@@ -361,9 +367,12 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
     });
     let hints_path = dir.join("cylinder.tabby.json");
     write(&hints_path, hints.to_string().as_bytes())?;
+    let options = RunOptions {
+        height_tolerance_mm: tolerance,
+        ..RunOptions::DEFAULT
+    };
     let (start, cpu_start) = (Instant::now(), peak::cpu_seconds());
-    let outcome =
-        pipeline::run(model, &hints_path, &RunOptions::DEFAULT).map_err(|e| e.to_string())?;
+    let outcome = pipeline::run(model, &hints_path, &options).map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
     let cpu_seconds = peak::cpu_seconds() - cpu_start;
     let triangles = outcome
@@ -401,7 +410,7 @@ fn tabby_fill(dir: &Path, model: &Path) -> Result<Row, String> {
         "origin": [0.0, HEIGHT / 2.0],
     });
     Ok(Row {
-        tool: "tabby (fill, 0.02 mm)".into(),
+        tool: format!("tabby (fill, {tolerance} mm)"),
         seconds,
         cpu_seconds,
         peak_mib,

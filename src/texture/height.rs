@@ -97,6 +97,12 @@ pub(crate) trait Field: Sync {
     fn pixels(&self, _uv: [DVec2; 3]) -> Option<PixelMap<'_>> {
         None
     }
+    /// The sampled test of [`departure`] (its step 3) over the UV triangle `uv` with corner
+    /// heights `z`. Default: [`Field::height`] at every sample; a field may compute the same
+    /// heights a cheaper way for one face (a fill finds the border segments near it once).
+    fn sampled(&self, uv: [DVec2; 3], z: [f64; 3], spacing: f64, tolerance: f64) -> Option<bool> {
+        departure::sampled(|p| self.height(p), uv, z, spacing, tolerance)
+    }
 }
 
 /// A face of no shape in [`Relief::face_shape`], whose table of raw `u32`s says "none" by

@@ -27,7 +27,9 @@
 //!      found from the quadratic through the piece's ends and its midpoint.
 //! 3. **Sampled, otherwise** (a unit's field where two units overlap, a fill's faded
 //!    border): `H` against `L` on a barycentric lattice whose points are at most `spacing`
-//!    apart (half a pixel, from the caller).
+//!    apart (half a pixel, from the caller), through [`Field::sampled`], which a field may
+//!    give a cheaper way to the same heights (a fill finds the border segments near the face
+//!    once, not per sample).
 //!
 //! A face too large for either test (more than [`MAX_PIXELS_PER_SIDE`] pixels along a side
 //! for the exact one, [`MAX_SAMPLES_PER_SIDE`] samples for the sampled one) is not decided:
@@ -35,7 +37,8 @@
 //!
 //! # Complexity
 //! The exact test costs one lookup per pixel centre in the face (its area in pixels) and
-//! three evaluations per lattice line a side crosses; the sampled test about four samples
+//! three evaluations per lattice line a side crosses (a tiled face is first moved by whole
+//! tiles next to the image, so that a lookup wraps by one subtraction, not a division); the sampled test about four samples
 //! per pixel area. Both stop at the first point that departs.
 
 use super::Field;
@@ -83,13 +86,22 @@ impl PixelMap<'_> {
 
     /// `scale · B(q)` at the pixel coordinates `q`.
     fn at(&self, q: DVec2) -> f64 {
-        let (i, j) = (q.x.floor(), q.y.floor());
-        let (fu, fv) = (q.x - i, q.y - j);
-        let (i, j) = (i as i64, j as i64);
+        let (i, j) = (floor(q.x), floor(q.y));
+        let (fu, fv) = (q.x - i as f64, q.y - j as f64);
         let [h00, h10, h01, h11] = if self.tiled {
-            // One wrap a side: the next column (row) after the last is the first.
+            // One wrap a side: the next column (row) after the last is the first. A face
+            // moved near the first tile (`departs`) needs at most one subtraction.
             let (c, r) = self.sides();
-            let (i0, j0) = (i.rem_euclid(c), j.rem_euclid(r));
+            let wrap = |k: i64, n: i64| {
+                if (0..n).contains(&k) {
+                    k
+                } else if (n..2 * n).contains(&k) {
+                    k - n
+                } else {
+                    k.rem_euclid(n)
+                }
+            };
+            let (i0, j0) = (wrap(i, c), wrap(j, r));
             let i1 = if i0 + 1 == c { 0 } else { i0 + 1 };
             let j1 = if j0 + 1 == r { 0 } else { j0 + 1 };
             let h = &self.image.pixels.heights;
@@ -119,12 +131,27 @@ impl PixelMap<'_> {
         {
             return None;
         }
+        let q = self.near_first_tile(q);
         for k in 0..3 {
             if self.side_departs(q[k], q[(k + 1) % 3], z[k], z[(k + 1) % 3], tolerance) {
                 return Some(true);
             }
         }
         Some(self.inside_departs(q, z, tolerance))
+    }
+
+    /// A tiled face moved by whole tiles (exactly: by integer multiples of the image's sides)
+    /// so that its lowest corner lies in the first tile, where [`PixelMap::at`] wraps by one
+    /// subtraction at most; any other face as it is.
+    fn near_first_tile(&self, q: [DVec2; 3]) -> [DVec2; 3] {
+        if !self.tiled {
+            return q;
+        }
+        let (c, r) = self.sides();
+        let (c, r) = (c as f64, r as f64);
+        let lo = q[0].min(q[1]).min(q[2]);
+        let shift = DVec2::new((lo.x / c).floor() * c, (lo.y / r).floor() * r);
+        q.map(|p| p - shift)
     }
 
     /// Whether `|g|` exceeds `tolerance` on the side from `a` (height `za`) to `b` (`zb`): at
@@ -240,6 +267,13 @@ impl PixelMap<'_> {
     }
 }
 
+/// `⌊x⌋` as an integer, without a call to the C library's `floor` (exact for every `x` an
+/// `i64` holds; pixel coordinates are far smaller).
+fn floor(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
 /// Whether the face with corners at `uv`, heights `z` there, departs from `field` by more than
 /// `tolerance` anywhere on it (see the module docs); `None` when it is too large to test.
 pub(crate) fn departure(
@@ -259,13 +293,13 @@ pub(crate) fn departure(
     if let Some(map) = field.pixels(uv) {
         return map.departs(uv.map(|p| map.to_pixel.transform_point2(p)), z, tolerance);
     }
-    sampled(field, uv, z, spacing, tolerance)
+    field.sampled(uv, z, spacing, tolerance)
 }
 
-/// Step 3 of the module docs: `H` against `L` on a barycentric lattice at most `spacing`
-/// apart; `None` past [`MAX_SAMPLES_PER_SIDE`] samples a side.
-fn sampled(
-    field: &dyn Field,
+/// Step 3 of the module docs: `height` against `L` on a barycentric lattice at most
+/// `spacing` apart; `None` past [`MAX_SAMPLES_PER_SIDE`] samples a side.
+pub(crate) fn sampled(
+    height: impl Fn(DVec2) -> f64,
     uv: [DVec2; 3],
     z: [f64; 3],
     spacing: f64,
@@ -285,7 +319,7 @@ fn sampled(
             let c = 1.0 - a - b;
             let p = uv[0] * a + uv[1] * b + uv[2] * c;
             let linear = z[0] * a + z[1] * b + z[2] * c;
-            if (field.height(p) - linear).abs() > tolerance {
+            if (height(p) - linear).abs() > tolerance {
                 return Some(true);
             }
         }
@@ -372,6 +406,34 @@ mod tests {
                     assert_eq!(map.departs(q, z, m + 0.01), Some(false), "{q:?} {z:?} {m}");
                 }
             }
+        }
+    }
+
+    /// A tiled face moved by whole tiles, far out or below zero, gets the verdict it gets
+    /// next to the image (the test moves it back exactly), and `floor` is the floor.
+    #[test]
+    fn a_tiled_face_far_from_the_image_is_tested_as_near_it() {
+        let image = noise();
+        let map = PixelMap {
+            image: &image,
+            to_pixel: DAffine2::IDENTITY,
+            scale: 0.8,
+            tiled: true,
+        };
+        let q = [
+            DVec2::new(1.2, 1.7),
+            DVec2::new(6.9, 2.3),
+            DVec2::new(3.1, 7.4),
+        ];
+        let z = [0.3, 0.5, 0.1];
+        let m = dense_max(&map, q, z);
+        for tiles in [DVec2::new(700.0, -3.0), DVec2::new(-41.0, 250.0)] {
+            let moved = q.map(|p| p + tiles * DVec2::new(13.0, 9.0));
+            assert_eq!(map.departs(moved, z, m - 1e-9), Some(true));
+            assert_eq!(map.departs(moved, z, m + 0.01), Some(false));
+        }
+        for x in [-2.5, -2.0, -0.0, 0.0, 0.25, 3.0, 1e12, -1e12] {
+            assert_eq!(floor(x) as f64, x.floor(), "{x}");
         }
     }
 

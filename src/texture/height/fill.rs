@@ -25,12 +25,14 @@
 //!
 //! # Complexity
 //! The border's segments are bucketed in a hashed grid of cell `w`; a distance query looks at
-//! one cell. Otherwise as the [height relief](super).
+//! one cell, and a face's sampled test gathers the segments of the cells under it once for all
+//! its samples. Otherwise as the [height relief](super).
 //!
 //! # Errors
 //! [`ReliefError`]: the region's ([`super::super::imprint::ImprintError`]), the options'
 //! ([`super::HeightError`]), the refinement's and the self-intersection test's.
 
+use super::departure::sampled;
 use super::range::{RangePyramid, pixel_box, to_pixels};
 use super::{
     Field, HeightOptions, NO_SHAPE, PixelMap, check_options, displace, finish, refined,
@@ -150,11 +152,39 @@ impl BorderFade {
         ]
     }
 
+    /// The segments listed in the cells the box of the UV triangle `uv` overlaps, each once:
+    /// every segment within the width of a point of the face (a segment is listed in every
+    /// cell its box grown by the width meets); `None` past 64 cells.
+    fn near(&self, uv: [DVec2; 3]) -> Option<Vec<u32>> {
+        let lo = uv[0].min(uv[1]).min(uv[2]);
+        let hi = uv[0].max(uv[1]).max(uv[2]);
+        let (a, b) = (self.key(lo), self.key(hi));
+        let cells = (b.0 - a.0 + 1).saturating_mul(b.1 - a.1 + 1);
+        if !(1..=64).contains(&cells) {
+            return None;
+        }
+        let mut near: Vec<u32> = (a.0..=b.0)
+            .flat_map(|i| (a.1..=b.1).map(move |j| (i, j)))
+            .filter_map(|key| self.cells.get(&key))
+            .flatten()
+            .copied()
+            .collect();
+        near.sort_unstable();
+        near.dedup();
+        Some(near)
+    }
+
     /// `d(p)` where it is under the width, else the width (the border is farther).
     fn distance(&self, p: DVec2) -> f64 {
-        let Some(list) = self.cells.get(&self.key(p)) else {
-            return self.width;
-        };
+        match self.cells.get(&self.key(p)) {
+            Some(list) => self.distance_among(list, p),
+            None => self.width,
+        }
+    }
+
+    /// [`BorderFade::distance`] over the segments `list`, which must hold every segment within
+    /// the width of `p` (as its cell's list or [`BorderFade::near`] does): the same value.
+    fn distance_among(&self, list: &[u32], p: DVec2) -> f64 {
         list.iter()
             .map(|&k| {
                 let [a, b] = self.segments[k as usize];
@@ -258,6 +288,22 @@ impl Field for FillField<'_> {
             Some(f) if f.range(uv) != [1.0, 1.0] => None,
             _ => Some(&self.tiled),
         }
+    }
+
+    /// The samples' heights as [`FillField::height`] gives them, the border segments near the
+    /// face found once for all of them instead of a cell lookup per sample.
+    fn sampled(&self, uv: [DVec2; 3], z: [f64; 3], spacing: f64, tolerance: f64) -> Option<bool> {
+        let Some((fade, near)) = self.fade.as_ref().and_then(|f| Some((f, f.near(uv)?))) else {
+            return sampled(|p| self.height(p), uv, z, spacing, tolerance);
+        };
+        let height = |p: DVec2| {
+            let f = smoothstep(fade.distance_among(&near, p) / fade.width);
+            if f == 0.0 {
+                return 0.0;
+            }
+            f * self.tiled.height(p)
+        };
+        sampled(height, uv, z, spacing, tolerance)
     }
 }
 
@@ -393,4 +439,54 @@ fn border_segments(im: &Imprint) -> (Vec<[DVec2; 2]>, f64) {
         }
     }
     (segments, uv_area)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A zigzag border and its copies one period over, as a fill on a cylinder has.
+    fn zigzag() -> BorderFade {
+        let segments: Vec<[DVec2; 2]> = (0..40)
+            .map(|k| {
+                let x = f64::from(k) * 0.7;
+                let y = |k: i32| 0.3 * f64::from(k % 3);
+                [DVec2::new(x, y(k)), DVec2::new(x + 0.7, y(k + 1))]
+            })
+            .collect();
+        BorderFade::new(&segments, Some(DVec2::new(28.0, 0.0)), 1.3)
+    }
+
+    /// The segments gathered once for a face give every point of it the distance its own
+    /// cell's lookup gives, bit for bit (the fill's sampled test relies on it).
+    #[test]
+    fn the_segments_near_a_face_give_each_point_its_distance() {
+        let fade = zigzag();
+        let mut checked = 0;
+        for k in 0..200 {
+            let c = DVec2::new(-3.0 + 0.17 * f64::from(k), -1.8 + 0.023 * f64::from(k));
+            let uv = [c, c + DVec2::new(0.9, 0.2), c + DVec2::new(0.3, 1.1)];
+            let Some(near) = fade.near(uv) else {
+                continue;
+            };
+            for i in 0..=8 {
+                for j in 0..=8 - i {
+                    let (a, b) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
+                    let p = uv[0] * a + uv[1] * b + uv[2] * (1.0 - a - b);
+                    let d = fade.distance_among(&near, p);
+                    assert_eq!(d.to_bits(), fade.distance(p).to_bits(), "{p:?}");
+                    checked += usize::from(d < fade.width);
+                }
+            }
+        }
+        assert!(checked > 1000, "only {checked} points near the border");
+    }
+
+    /// A face whose box covers more cells than a lookup takes has no list of its own.
+    #[test]
+    fn a_face_over_too_many_cells_has_no_list() {
+        let fade = zigzag();
+        let uv = [DVec2::ZERO, DVec2::new(20.0, 0.0), DVec2::new(0.0, 20.0)];
+        assert_eq!(fade.near(uv), None);
+    }
 }
