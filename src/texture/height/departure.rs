@@ -344,6 +344,16 @@ mod tests {
         HeightImage::new(pixels, 6.5, None, ImageOutline::Rect)
     }
 
+    /// `image` tiled in its own pixel coordinates, `scale` high at gray level 1.
+    fn tiled(image: &HeightImage, scale: f64) -> PixelMap<'_> {
+        PixelMap {
+            image,
+            to_pixel: DAffine2::IDENTITY,
+            scale,
+            tiled: true,
+        }
+    }
+
     /// The greatest `|g|` over the face, sampled on a dense barycentric lattice.
     fn dense_max(map: &PixelMap, q: [DVec2; 3], z: [f64; 3]) -> f64 {
         let n = 400;
@@ -414,12 +424,7 @@ mod tests {
     #[test]
     fn a_tiled_face_far_from_the_image_is_tested_as_near_it() {
         let image = noise();
-        let map = PixelMap {
-            image: &image,
-            to_pixel: DAffine2::IDENTITY,
-            scale: 0.8,
-            tiled: true,
-        };
+        let map = tiled(&image, 0.8);
         let q = [
             DVec2::new(1.2, 1.7),
             DVec2::new(6.9, 2.3),
@@ -441,12 +446,7 @@ mod tests {
     #[test]
     fn a_face_too_large_is_not_decided() {
         let image = noise();
-        let map = PixelMap {
-            image: &image,
-            to_pixel: DAffine2::IDENTITY,
-            scale: 1.0,
-            tiled: true,
-        };
+        let map = tiled(&image, 1.0);
         let side = MAX_PIXELS_PER_SIDE + 1.0;
         let q = [DVec2::ZERO, DVec2::new(side, 0.0), DVec2::new(0.0, 1.0)];
         assert_eq!(map.departs(q, [0.0; 3], 0.1), None);
