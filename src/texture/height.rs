@@ -97,7 +97,17 @@ pub(crate) trait Field: Sync {
     fn pixels(&self, _uv: [DVec2; 3]) -> Option<PixelMap<'_>> {
         None
     }
+    /// The sampled test of [`departure`] (its step 3) over the UV triangle `uv` with corner
+    /// heights `z`. Default: [`Field::height`] at every sample; a field may compute the same
+    /// heights a cheaper way for one face (a fill finds the border segments near it once).
+    fn sampled(&self, uv: [DVec2; 3], z: [f64; 3], spacing: f64, tolerance: f64) -> Option<bool> {
+        departure::sampled(|p| self.height(p), uv, z, spacing, tolerance)
+    }
 }
+
+/// A face of no shape in [`Relief::face_shape`], whose table of raw `u32`s says "none" by
+/// [`crate::index::NONE_RAW`] (a face outside every unit, left on the surface).
+const NO_SHAPE: u32 = crate::index::NONE_RAW;
 
 /// `depth · [lo, hi]` as an ordered range (a negative depth turns it round).
 fn scaled_range(depth: f64, [lo, hi]: [f64; 2]) -> [f64; 2] {
@@ -423,8 +433,8 @@ pub fn relief(
         .map(|f| match (refined.inside[f], refined.face_uv[f]) {
             (true, Some(uv)) => nearest
                 .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
-                .map_or(u32::MAX, |(_, s)| s),
-            _ => u32::MAX,
+                .map_or(NO_SHAPE, |(_, s)| s),
+            _ => NO_SHAPE,
         })
         .collect();
     let shapes: Vec<ReliefShape> = union

@@ -25,20 +25,23 @@
 //!
 //! # Complexity
 //! The border's segments are bucketed in a hashed grid of cell `w`; a distance query looks at
-//! one cell. Otherwise as the [height relief](super).
+//! one cell, and a face's sampled test gathers the segments of the cells under it once for all
+//! its samples. Otherwise as the [height relief](super).
 //!
 //! # Errors
 //! [`ReliefError`]: the region's ([`super::super::imprint::ImprintError`]), the options'
 //! ([`super::HeightError`]), the refinement's and the self-intersection test's.
 
+use super::departure::sampled;
 use super::range::{RangePyramid, pixel_box, to_pixels};
 use super::{
-    Field, HeightOptions, PixelMap, check_options, displace, finish, refined, scaled_range,
+    Field, HeightOptions, NO_SHAPE, PixelMap, check_options, displace, finish, refined,
+    scaled_range,
 };
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::shape::image::HeightImage;
-use crate::texture::imprint::{UvRegion, boundary_loops, imprint_rings};
+use crate::texture::imprint::{Imprint, UvRegion, boundary_loops, imprint_rings};
 use crate::texture::relief::{Relief, ReliefError, ReliefShape};
 use glam::{DAffine2, DMat2, DVec2};
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -149,11 +152,39 @@ impl BorderFade {
         ]
     }
 
+    /// The segments listed in the cells the box of the UV triangle `uv` overlaps, each once:
+    /// every segment within the width of a point of the face (a segment is listed in every
+    /// cell its box grown by the width meets); `None` past 64 cells.
+    fn near(&self, uv: [DVec2; 3]) -> Option<Vec<u32>> {
+        let lo = uv[0].min(uv[1]).min(uv[2]);
+        let hi = uv[0].max(uv[1]).max(uv[2]);
+        let (a, b) = (self.key(lo), self.key(hi));
+        let cells = (b.0 - a.0 + 1).saturating_mul(b.1 - a.1 + 1);
+        if !(1..=64).contains(&cells) {
+            return None;
+        }
+        let mut near: Vec<u32> = (a.0..=b.0)
+            .flat_map(|i| (a.1..=b.1).map(move |j| (i, j)))
+            .filter_map(|key| self.cells.get(&key))
+            .flatten()
+            .copied()
+            .collect();
+        near.sort_unstable();
+        near.dedup();
+        Some(near)
+    }
+
     /// `d(p)` where it is under the width, else the width (the border is farther).
     fn distance(&self, p: DVec2) -> f64 {
-        let Some(list) = self.cells.get(&self.key(p)) else {
-            return self.width;
-        };
+        match self.cells.get(&self.key(p)) {
+            Some(list) => self.distance_among(list, p),
+            None => self.width,
+        }
+    }
+
+    /// [`BorderFade::distance`] over the segments `list`, which must hold every segment within
+    /// the width of `p` (as its cell's list or [`BorderFade::near`] does): the same value.
+    fn distance_among(&self, list: &[u32], p: DVec2) -> f64 {
         list.iter()
             .map(|&k| {
                 let [a, b] = self.segments[k as usize];
@@ -258,6 +289,22 @@ impl Field for FillField<'_> {
             _ => Some(&self.tiled),
         }
     }
+
+    /// The samples' heights as [`FillField::height`] gives them, the border segments near the
+    /// face found once for all of them instead of a cell lookup per sample.
+    fn sampled(&self, uv: [DVec2; 3], z: [f64; 3], spacing: f64, tolerance: f64) -> Option<bool> {
+        let Some((fade, near)) = self.fade.as_ref().and_then(|f| Some((f, f.near(uv)?))) else {
+            return sampled(|p| self.height(p), uv, z, spacing, tolerance);
+        };
+        let height = |p: DVec2| {
+            let f = smoothstep(fade.distance_among(&near, p) / fade.width);
+            if f == 0.0 {
+                return 0.0;
+            }
+            f * self.tiled.height(p)
+        };
+        sampled(height, uv, z, spacing, tolerance)
+    }
 }
 
 /// Raises or sinks `fill` over all of `region` of `mesh`; `units` are the tiles' placement ids
@@ -274,48 +321,11 @@ pub fn fill(
     fill_options: &FillOptions,
 ) -> Result<Relief, ReliefError> {
     check_options(options)?;
-    let [a, b] = fill.steps;
-    let lattice = DMat2::from_cols(a, b);
-    let det = lattice.determinant();
-    if !(det.is_finite() && det.abs() > 0.0) {
-        return Err(super::HeightError::Option {
-            what: "tile area",
-            value: det,
-        }
-        .into());
-    }
-    if !(fill_options.fade.is_finite() && fill_options.fade > 0.0) {
-        return Err(super::HeightError::Option {
-            what: "fade width",
-            value: fill_options.fade,
-        }
-        .into());
-    }
-    let mut im = imprint_rings(mesh, region, Vec::new(), &options.imprint)?;
-    im.inside = im.in_region.clone();
-    im.level = im.inside.iter().map(|&i| u32::from(i)).collect();
-    im.boundary_loops = boundary_loops(&im.mesh, &Adjacency::new(&im.mesh), &im.inside);
-    let mut border: FxHashSet<(u32, u32)> = FxHashSet::default();
-    for lp in &im.boundary_loops {
-        for k in 0..lp.len() {
-            border.insert((lp[k], lp[(k + 1) % lp.len()]));
-        }
-    }
-    let mut segments = Vec::new();
-    let mut uv_area = 0.0;
-    for (f, t) in im.mesh.triangles.iter().enumerate() {
-        let (true, Some(uv)) = (im.inside[f], im.face_uv[f]) else {
-            continue;
-        };
-        uv_area += 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
-        for k in 0..3 {
-            let (x, y) = (t[k], t[(k + 1) % 3]);
-            if border.contains(&(x, y)) || border.contains(&(y, x)) {
-                segments.push([uv[k], uv[(k + 1) % 3]]);
-            }
-        }
-    }
+    let lattice = checked_lattice(fill, fill_options)?;
+    let im = whole_region_patch(mesh, region, options)?;
+    let (segments, uv_area) = border_segments(&im);
     let image = fill.image.as_ref();
+    let [a, b] = fill.steps;
     let columns = f64::from(image.pixels.columns.max(1));
     let rows = f64::from(image.pixels.rows.max(1));
     let field = FillField {
@@ -340,7 +350,7 @@ pub fn fill(
     let face_shape: Vec<u32> = refined
         .inside
         .iter()
-        .map(|&i| if i { 0 } else { u32::MAX })
+        .map(|&i| if i { 0 } else { NO_SHAPE })
         .collect();
     let first = units.first().copied().unwrap_or(0);
     let shapes = vec![ReliefShape {
@@ -360,4 +370,123 @@ pub fn fill(
         &|_| first,
         options,
     )
+}
+
+/// The tile lattice `[a b]` of `fill`, checked with the fade width.
+///
+/// # Errors
+/// [`super::HeightError::Option`] for a lattice without area or a fade width that is not a
+/// positive finite number.
+fn checked_lattice(fill: &ImageFill, fill_options: &FillOptions) -> Result<DMat2, ReliefError> {
+    let [a, b] = fill.steps;
+    let lattice = DMat2::from_cols(a, b);
+    let det = lattice.determinant();
+    if !(det.is_finite() && det.abs() > 0.0) {
+        return Err(super::HeightError::Option {
+            what: "tile area",
+            value: det,
+        }
+        .into());
+    }
+    if !(fill_options.fade.is_finite() && fill_options.fade > 0.0) {
+        return Err(super::HeightError::Option {
+            what: "fade width",
+            value: fill_options.fade,
+        }
+        .into());
+    }
+    Ok(lattice)
+}
+
+/// Step 1: the region imprinted without outlines, every region face inside, its boundary
+/// loops the region's border.
+///
+/// # Errors
+/// The imprint's.
+fn whole_region_patch(
+    mesh: &Mesh,
+    region: &UvRegion,
+    options: &HeightOptions,
+) -> Result<Imprint, ReliefError> {
+    let mut im = imprint_rings(mesh, region, Vec::new(), &options.imprint)?;
+    im.inside = im.in_region.clone();
+    im.level = im.inside.iter().map(|&i| u32::from(i)).collect();
+    im.boundary_loops = boundary_loops(&im.mesh, &Adjacency::new(&im.mesh), &im.inside);
+    Ok(im)
+}
+
+/// The UV segments of the patch's border (its boundary loops' edges, in their inside faces'
+/// frames) and the patch's UV area.
+fn border_segments(im: &Imprint) -> (Vec<[DVec2; 2]>, f64) {
+    let mut border: FxHashSet<(u32, u32)> = FxHashSet::default();
+    for lp in &im.boundary_loops {
+        for k in 0..lp.len() {
+            border.insert((lp[k], lp[(k + 1) % lp.len()]));
+        }
+    }
+    let mut segments = Vec::new();
+    let mut uv_area = 0.0;
+    for (f, t) in im.mesh.triangles.iter().enumerate() {
+        let (true, Some(uv)) = (im.inside[f], im.face_uv[f]) else {
+            continue;
+        };
+        uv_area += 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
+        for k in 0..3 {
+            let (x, y) = (t[k], t[(k + 1) % 3]);
+            if border.contains(&(x, y)) || border.contains(&(y, x)) {
+                segments.push([uv[k], uv[(k + 1) % 3]]);
+            }
+        }
+    }
+    (segments, uv_area)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A zigzag border and its copies one period over, as a fill on a cylinder has.
+    fn zigzag() -> BorderFade {
+        let segments: Vec<[DVec2; 2]> = (0..40)
+            .map(|k| {
+                let x = f64::from(k) * 0.7;
+                let y = |k: i32| 0.3 * f64::from(k % 3);
+                [DVec2::new(x, y(k)), DVec2::new(x + 0.7, y(k + 1))]
+            })
+            .collect();
+        BorderFade::new(&segments, Some(DVec2::new(28.0, 0.0)), 1.3)
+    }
+
+    /// The segments gathered once for a face give every point of it the distance its own
+    /// cell's lookup gives, bit for bit (the fill's sampled test relies on it).
+    #[test]
+    fn the_segments_near_a_face_give_each_point_its_distance() {
+        let fade = zigzag();
+        let mut checked = 0;
+        for k in 0..200 {
+            let c = DVec2::new(-3.0 + 0.17 * f64::from(k), -1.8 + 0.023 * f64::from(k));
+            let uv = [c, c + DVec2::new(0.9, 0.2), c + DVec2::new(0.3, 1.1)];
+            let Some(near) = fade.near(uv) else {
+                continue;
+            };
+            for i in 0..=8 {
+                for j in 0..=8 - i {
+                    let (a, b) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
+                    let p = uv[0] * a + uv[1] * b + uv[2] * (1.0 - a - b);
+                    let d = fade.distance_among(&near, p);
+                    assert_eq!(d.to_bits(), fade.distance(p).to_bits(), "{p:?}");
+                    checked += usize::from(d < fade.width);
+                }
+            }
+        }
+        assert!(checked > 1000, "only {checked} points near the border");
+    }
+
+    /// A face whose box covers more cells than a lookup takes has no list of its own.
+    #[test]
+    fn a_face_over_too_many_cells_has_no_list() {
+        let fade = zigzag();
+        let uv = [DVec2::ZERO, DVec2::new(20.0, 0.0), DVec2::new(0.0, 20.0)];
+        assert_eq!(fade.near(uv), None);
+    }
 }
