@@ -4,7 +4,8 @@
 //! as a user makes them. Prints each edit's time, stage by stage (parsing, projection and
 //! region, chart, pattern, true-size maps, geometry, lifting to the surface, encoding), the
 //! answer's size in the binary form (with the region sent, and without it as when the page
-//! holds it) and as JSON, and whether the region and the chart came from the caches.
+//! holds it) and as JSON, whether the region and the chart came from the caches, and how many
+//! units were laid at their true size afresh and how many were kept from an earlier edit.
 //!
 //! Run with `cargo run --release --example edit_latency` (or without `--release` for the
 //! development build's figures). Pass a segment count to change the size (default 400:
@@ -139,20 +140,22 @@ fn main() {
             let s = (session.suggest(&text, detail, &RunOptions::DEFAULT)).expect("a suggestion");
             let seconds = t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let binary = suggestion::encode(&s, &[]);
+            let binary = suggestion::encode(&s, &[]).expect("a suggestion fits the binary form");
             let encode = t.elapsed().as_secs_f64();
             let held: Vec<String> = (s.textures.iter())
                 .filter_map(|t| t.region_faces.as_deref().map(suggestion::digest))
                 .collect();
             let held: Vec<&str> = held.iter().map(String::as_str).collect();
-            let without_region = suggestion::encode(&s, &held).len();
+            let without_region = (suggestion::encode(&s, &held))
+                .expect("a suggestion fits the binary form")
+                .len();
             let json = serde_json::to_vec(&s).expect("JSON").len();
             let reused = (s.regions_reused > previous.0, s.charts_reused > previous.1);
             previous = (s.regions_reused, s.charts_reused);
             let (st, t) = (&s.stages, &s.report.textures[0]);
             let ms = |x: f64| 1e3 * x;
             println!(
-                "{what:40} {:8} {:7.1} | {:6.1} {:6.1} {:7.1} {:7.1} {:6.1} {:8.1} {:5.1} {:6.1} | {} units, {} dropped; {} kB binary ({} kB without the region), {} kB JSON{}{}",
+                "{what:40} {:8} {:7.1} | {:6.1} {:6.1} {:7.1} {:7.1} {:6.1} {:8.1} {:5.1} {:6.1} | {} units ({} laid, {} kept), {} dropped; {} kB binary ({} kB without the region), {} kB JSON{}{}",
                 format!("{detail:?}"),
                 ms(seconds),
                 ms(st.parse),
@@ -164,6 +167,8 @@ fn main() {
                 ms(st.lift),
                 ms(encode),
                 t.pattern.units,
+                s.units_laid,
+                s.units_kept,
                 t.dropped.len(),
                 binary.len() / 1000,
                 without_region / 1000,

@@ -226,6 +226,26 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
     choose::validate(input)?;
     let domain = Domain::new(input.mesh, input.chart)
         .map_err(|face| PatternError::ChartMismatch { face })?;
+    infer_validated(input, &domain)
+}
+
+/// As [`infer`], in `domain`, the domain of `input.chart` on `input.mesh` built once and kept
+/// with the chart ([`domain::KeptDomain`]), so that inferring again in the same chart does not
+/// build it again.
+///
+/// `domain` must be that chart's (checked in debug builds): a domain of another chart is a bug
+/// of the caller's, not an input error.
+///
+/// # Errors
+/// See [`PatternError`].
+pub fn infer_in(input: &PatternInput, domain: &Domain) -> Result<Layout, PatternError> {
+    choose::validate(input)?;
+    debug_assert!(domain.is_of(input.chart), "the domain of another chart");
+    infer_validated(input, domain)
+}
+
+/// [`infer`] of a validated input in the domain of its chart.
+fn infer_validated(input: &PatternInput, domain: &Domain) -> Result<Layout, PatternError> {
     let stroke = choose::stroke_in_domain(input.stroke, domain.period)?;
     let choice = choose::choose(input, stroke.is_some())?;
     let steps = Steps::new(input.demonstrated, &domain);
@@ -236,7 +256,7 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
     let mut report = choose::report(input, choice, first_axis, domain.period);
     let cx = Context {
         input,
-        domain: &domain,
+        domain,
         steps,
         count,
         axis_angle: first_axis.y.atan2(first_axis.x).to_degrees(),
@@ -269,7 +289,7 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         Pattern::Fill => fill::tiles(&cx)?,
     };
     made.report.apply(&mut report);
-    keep::finish(input, &domain, made.candidates, report, across_cuts)
+    keep::finish(input, domain, made.candidates, report, across_cuts)
 }
 
 /// The largest footprint radius of a demonstrated unit: the shape's radius times the largest

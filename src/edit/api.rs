@@ -138,6 +138,13 @@ impl Failure {
         }
     }
 
+    fn wire(e: &wire::WireError) -> Failure {
+        Failure {
+            status: 500,
+            record: Box::new(ErrorRecord::new(ErrorKind::Encode, e.to_string())),
+        }
+    }
+
     fn refused(r: Refusal) -> Failure {
         Failure {
             status: r.status,
@@ -244,7 +251,7 @@ fn route(request: &Request, rest: &str, query: &str, c: Context) -> Result<Reply
         ("mesh", "GET") => Ok(Reply {
             status: 200,
             content_type: "application/octet-stream",
-            body: wire::encode(c.session.objects()),
+            body: wire::encode(c.session.objects()).map_err(|e| Failure::wire(&e))?,
             timing: None,
         }),
         ("hints", "GET") => read_hints(c.folders),
@@ -299,7 +306,7 @@ fn suggest(request: &Request, query: &str, c: Context) -> Result<Reply, Failure>
         Reply {
             status: 200,
             content_type: "application/octet-stream",
-            body: wire::suggestion::encode(&live, &have),
+            body: wire::suggestion::encode(&live, &have).map_err(|e| Failure::wire(&e))?,
             timing: None,
         }
     } else {
@@ -378,7 +385,7 @@ fn read_result(folders: &Folders) -> Result<Reply, Failure> {
     Ok(Reply {
         status: 200,
         content_type: "application/octet-stream",
-        body: wire::encode(shown),
+        body: wire::encode(shown).map_err(|e| Failure::wire(&e))?,
         timing: None,
     })
 }

@@ -295,14 +295,46 @@ fn read_request(
     options: &HttpOptions,
 ) -> Result<Option<Request>, Malformed> {
     let mut budget = options.max_head;
+    let Some(line) = read_request_line(reader, &mut budget)? else {
+        return Ok(None);
+    };
+    let mut request = Request {
+        method: line.method,
+        target: line.target,
+        headers: read_headers(reader, &mut budget)?,
+        body: Body::Read(Vec::new()),
+        keep_alive: false,
+    };
+    request.body = read_body(reader, &request, options.max_body)?;
+    let connection = request.header("Connection").unwrap_or_default();
+    let says = |token: &str| (connection.split(',')).any(|t| t.trim().eq_ignore_ascii_case(token));
+    request.keep_alive = if line.version == "HTTP/1.0" {
+        says("keep-alive")
+    } else {
+        !says("close")
+    };
+    Ok(Some(request))
+}
+
+/// A request's first line.
+struct RequestLine {
+    method: String,
+    target: String,
+    version: String,
+}
+
+/// Reads the request line, after any empty lines (RFC 9112 §2.2); `None` when the connection
+/// closes (or stays idle) before it.
+fn read_request_line(
+    reader: &mut BufReader<TcpStream>,
+    budget: &mut usize,
+) -> Result<Option<RequestLine>, Malformed> {
     let mut first = String::new();
-    // Empty lines before a request line are allowed (RFC 9112 §2.2).
     while first.trim().is_empty() {
         first.clear();
-        match read_line(reader, &mut budget, &mut first) {
-            Ok(0) => return Ok(None),
+        match read_line(reader, budget, &mut first) {
+            Ok(0) | Err(Malformed::Io) => return Ok(None),
             Ok(_) => {}
-            Err(Malformed::Io) => return Ok(None),
             Err(e) => return Err(e),
         }
     }
@@ -321,28 +353,42 @@ fn read_request(
             message: format!("{version} is not served: HTTP/1.1 only"),
         });
     }
+    Ok(Some(RequestLine {
+        method: method.to_owned(),
+        target: target.to_owned(),
+        version: version.to_owned(),
+    }))
+}
+
+/// Reads the header lines up to the empty line that ends the head.
+fn read_headers(
+    reader: &mut BufReader<TcpStream>,
+    budget: &mut usize,
+) -> Result<Vec<(String, String)>, Malformed> {
     let mut headers = Vec::new();
     loop {
         let mut line = String::new();
-        if read_line(reader, &mut budget, &mut line)? == 0 {
+        if read_line(reader, budget, &mut line)? == 0 {
             return Err(Malformed::Io);
         }
         let line = line.trim_end_matches(['\r', '\n']);
         if line.is_empty() {
-            break;
+            return Ok(headers);
         }
         let Some((name, value)) = line.split_once(':') else {
             return Err(Malformed::bad(format!("not a header line: {line:?}")));
         };
         headers.push((name.trim().to_owned(), value.trim().to_owned()));
     }
-    let mut request = Request {
-        method: method.to_owned(),
-        target: target.to_owned(),
-        headers,
-        body: Body::Read(Vec::new()),
-        keep_alive: false,
-    };
+}
+
+/// Reads the body that `request`'s head declares, or notes that it is larger than
+/// `max_body` (then it is not read).
+fn read_body(
+    reader: &mut BufReader<TcpStream>,
+    request: &Request,
+    max_body: u64,
+) -> Result<Body, Malformed> {
     if request.header("Transfer-Encoding").is_some() {
         return Err(Malformed::Request {
             status: 501,
@@ -354,26 +400,19 @@ fn read_request(
         Some(text) => (text.parse::<u64>())
             .map_err(|_| Malformed::bad(format!("Content-Length {text:?} is not a length")))?,
     };
-    if declared > options.max_body {
-        request.body = Body::TooLarge { declared };
-    } else if declared > 0 {
-        let mut bytes = Vec::with_capacity(declared as usize);
+    if declared > max_body {
+        return Ok(Body::TooLarge { declared });
+    }
+    let mut bytes = Vec::with_capacity(declared as usize);
+    if declared > 0 {
         (reader.take(declared))
             .read_to_end(&mut bytes)
             .map_err(|_| Malformed::Io)?;
         if (bytes.len() as u64) < declared {
             return Err(Malformed::Io);
         }
-        request.body = Body::Read(bytes);
     }
-    let connection = request.header("Connection").unwrap_or_default();
-    let says = |token: &str| (connection.split(',')).any(|t| t.trim().eq_ignore_ascii_case(token));
-    request.keep_alive = if version == "HTTP/1.0" {
-        says("keep-alive")
-    } else {
-        !says("close")
-    };
-    Ok(Some(request))
+    Ok(Body::Read(bytes))
 }
 
 /// Reads one line of the head into `line`, within what is left of the head's `budget`.

@@ -24,6 +24,10 @@
 //!
 //! Every section starts on a multiple of 4 bytes, so the page takes `Float32Array` and
 //! `Uint32Array` views of the buffer as they are.
+//!
+//! # Errors
+//! [`WireError::TooLarge`] for a count or length beyond a `u32` (never a clamped value that
+//! the page would misread).
 
 pub mod suggestion;
 
@@ -34,28 +38,59 @@ pub const MAGIC: &[u8; 8] = b"TABBYMSH";
 /// The format's version.
 pub const VERSION: u32 = 1;
 
+/// What cannot be put in the binary forms.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum WireError {
+    /// A count or a length that a `u32` does not hold.
+    #[error("{what} is {count}, more than the editor's binary form holds (4 294 967 295)")]
+    TooLarge {
+        /// What was counted: "object 2's vertex count", "the suggestion's head in bytes".
+        what: String,
+        /// Its value.
+        count: usize,
+    },
+}
+
+/// `x` as the `u32` the forms write, or the error that names it as `what`.
+pub(crate) fn word(x: usize, what: impl FnOnce() -> String) -> Result<[u8; 4], WireError> {
+    match u32::try_from(x) {
+        Ok(x) => Ok(x.to_le_bytes()),
+        Err(_) => Err(WireError::TooLarge {
+            what: what(),
+            count: x,
+        }),
+    }
+}
+
 /// The objects in the binary form above.
-pub fn encode<'a>(objects: impl Iterator<Item = ShownObject<'a>>) -> Vec<u8> {
+///
+/// # Errors
+/// [`WireError::TooLarge`] for an object of more than `u32::MAX` vertices or triangles, or a
+/// label or object count beyond it.
+pub fn encode<'a>(objects: impl Iterator<Item = ShownObject<'a>>) -> Result<Vec<u8>, WireError> {
     let objects: Vec<ShownObject> = objects.collect();
     let size: usize = (objects.iter())
         .map(|o| 64 + o.label.len() + 12 * (o.mesh.positions.len() + o.mesh.triangles.len()))
         .sum();
     let mut out = Vec::with_capacity(16 + size);
     out.extend_from_slice(MAGIC);
-    let u32_le = |out: &mut Vec<u8>, x: usize| {
-        out.extend_from_slice(&u32::try_from(x).unwrap_or(u32::MAX).to_le_bytes());
-    };
-    u32_le(&mut out, VERSION as usize);
-    u32_le(&mut out, objects.len());
-    for o in &objects {
-        u32_le(&mut out, o.mesh.positions.len());
-        u32_le(&mut out, o.mesh.triangles.len());
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&word(objects.len(), || "the object count".into())?);
+    for (k, o) in objects.iter().enumerate() {
+        out.extend_from_slice(&word(o.mesh.positions.len(), || {
+            format!("object {k}'s vertex count")
+        })?);
+        out.extend_from_slice(&word(o.mesh.triangles.len(), || {
+            format!("object {k}'s triangle count")
+        })?);
         let m = o.placement.matrix3.to_cols_array();
         let t = o.placement.translation.to_array();
         for x in m.iter().chain(&t) {
             out.extend_from_slice(&(*x as f32).to_le_bytes());
         }
-        u32_le(&mut out, o.label.len());
+        out.extend_from_slice(&word(o.label.len(), || {
+            format!("object {k}'s label length in bytes")
+        })?);
         out.extend_from_slice(o.label.as_bytes());
         out.resize(out.len().next_multiple_of(4), 0);
         for p in &o.mesh.positions {
@@ -69,7 +104,7 @@ pub fn encode<'a>(objects: impl Iterator<Item = ShownObject<'a>>) -> Vec<u8> {
             }
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -84,7 +119,8 @@ mod tests {
             label: "box",
             mesh: &mesh,
             placement: glam::DAffine3::from_translation(glam::DVec3::new(1.0, 2.0, 3.0)),
-        }));
+        }))
+        .unwrap();
         let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
         let float = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
         assert_eq!(&bytes[..8], MAGIC);
@@ -100,5 +136,23 @@ mod tests {
         let triangles = positions + 12 * v;
         assert_eq!(word(triangles + 4), mesh.triangles[0][1]);
         assert_eq!(bytes.len(), triangles + 12 * t);
+    }
+
+    #[test]
+    fn a_count_beyond_a_word_is_an_error_that_names_it() {
+        assert_eq!(word(7, || unreachable!()), Ok(7u32.to_le_bytes()));
+        let beyond = u32::MAX as usize + 1;
+        let e = word(beyond, || "object 3's vertex count".into()).unwrap_err();
+        assert_eq!(
+            e,
+            WireError::TooLarge {
+                what: "object 3's vertex count".into(),
+                count: beyond
+            }
+        );
+        assert!(
+            e.to_string()
+                .contains("object 3's vertex count is 4294967296")
+        );
     }
 }

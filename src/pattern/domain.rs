@@ -16,6 +16,9 @@
 //!   vertex lies inside it. Border edges are found through a second uniform grid; on a periodic
 //!   chart the tests run for every shift `k·T` that brings the ring over `D`'s box.
 //!
+//! - **Kept**: [`KeptDomain`] builds a chart's domain at its first use and hands out the same
+//!   one after, for a chart that is used again (the editor's, between suggestions).
+//!
 //! # Complexity
 //!
 //! Building is O(F) for F region faces (plus the border's length); a point query is O(1) on a
@@ -26,6 +29,7 @@ use crate::param::Chart;
 use crate::shape::ring;
 use glam::DVec2;
 use rustc_hash::{FxHashMap, FxHashSet};
+use std::sync::OnceLock;
 
 /// A uniform grid of item boxes: the items whose box meets each cell, in compressed rows.
 #[derive(Debug)]
@@ -330,5 +334,118 @@ impl Domain {
     /// The number of border edges (for the report).
     pub fn border_edges(&self) -> usize {
         self.border.len()
+    }
+
+    /// Whether this is the domain of `chart`: the same UV triangles, bit for bit, and the same
+    /// period. O(F).
+    pub fn is_of(&self, chart: &Chart) -> bool {
+        let period = chart.period.filter(|t| t.length() > 0.0 && t.is_finite());
+        self.triangles == chart.corner_uv && self.period == period
+    }
+}
+
+/// One chart's [`Domain`], built at its first use and kept: [`KeptDomain::get_or_build`]
+/// builds it once (O(F)) and returns the same one after (O(1)).
+///
+/// It must only ever be asked for the domain of one chart of one mesh (the chart it is kept
+/// with); a debug build checks that the chart is the same.
+#[derive(Debug, Default)]
+pub struct KeptDomain {
+    cell: OnceLock<Domain>,
+}
+
+impl KeptDomain {
+    /// Nothing built yet.
+    pub fn new() -> KeptDomain {
+        KeptDomain::default()
+    }
+
+    /// The domain of `chart`, a chart of a region of `mesh`: the one kept, or built now.
+    ///
+    /// # Errors
+    /// As [`Domain::new`]: the first chart face that is not a face of `mesh` (nothing is kept
+    /// then).
+    pub fn get_or_build(&self, mesh: &Mesh, chart: &Chart) -> Result<&Domain, u32> {
+        if let Some(domain) = self.cell.get() {
+            debug_assert!(domain.is_of(chart), "a kept domain asked for another chart");
+            return Ok(domain);
+        }
+        let domain = Domain::new(mesh, chart)?;
+        Ok(self.cell.get_or_init(|| domain))
+    }
+
+    /// Whether the domain has been built.
+    pub fn is_built(&self) -> bool {
+        self.cell.get().is_some()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Vec3;
+    use crate::param::{ChartOptions, chart};
+    use crate::pattern::{Demonstrated, PatternInput, PatternOptions, infer, infer_in};
+    use crate::shape::PolygonWithHoles;
+    use crate::vocab::{Edge, Pattern};
+
+    #[test]
+    fn a_kept_domain_is_built_once_and_infers_what_a_new_one_does() {
+        let mesh = crate::mesh::primitives::grid_box(6, Vec3::new(20.0, 12.0, 2.0));
+        let top: Vec<u32> = (0..mesh.triangles.len() as u32)
+            .filter(|&f| mesh.face_cross(f as usize).normalize().z > 0.99)
+            .collect();
+        let chart = chart(&mesh, &top, &ChartOptions::DEFAULT).unwrap();
+        let kept = KeptDomain::new();
+        assert!(!kept.is_built());
+        let first: *const Domain = kept.get_or_build(&mesh, &chart).unwrap();
+        let again: *const Domain = kept.get_or_build(&mesh, &chart).unwrap();
+        assert!(kept.is_built());
+        assert_eq!(first, again, "built once");
+        let domain = kept.get_or_build(&mesh, &chart).unwrap();
+        assert!(domain.is_of(&chart));
+        let fresh = Domain::new(&mesh, &chart).unwrap();
+        assert_eq!((domain.lo, domain.hi), (fresh.lo, fresh.hi));
+        assert_eq!(domain.border_edges(), fresh.border_edges());
+        // A pattern in the kept domain is the pattern `infer` makes.
+        let center = (domain.lo + domain.hi) / 2.0 - DVec2::new(1.5, 0.0);
+        let demonstrated = [center, center + DVec2::new(3.0, 0.0)].map(|uv| Demonstrated {
+            uv,
+            rotation: 0.0,
+            scale: 1.0,
+        });
+        let shape = vec![PolygonWithHoles::new(crate::shape::circle(1.0, 0.01))];
+        let input = PatternInput {
+            pattern: Pattern::Line,
+            count: None,
+            edge: Edge::Whole,
+            demonstrated: &demonstrated,
+            stroke: None,
+            first_axis: DVec2::X,
+            shape: &shape,
+            mesh: &mesh,
+            chart: &chart,
+            seed: 1,
+            options: PatternOptions::DEFAULT,
+        };
+        let layout = infer(&input).unwrap();
+        assert!(layout.placements.len() > 2);
+        assert_eq!(infer_in(&input, domain).unwrap(), layout);
+        // A chart of other faces is not this domain's.
+        let fewer = chart_of(&mesh, &top[..top.len() - 4]);
+        assert!(!domain.is_of(&fewer));
+        // A chart naming a face beyond the mesh keeps nothing.
+        let mut beyond = chart.clone();
+        beyond.faces[0] = mesh.triangles.len() as u32;
+        let none = KeptDomain::new();
+        assert_eq!(
+            none.get_or_build(&mesh, &beyond).err(),
+            Some(mesh.triangles.len() as u32)
+        );
+        assert!(!none.is_built());
+    }
+
+    fn chart_of(mesh: &Mesh, faces: &[u32]) -> Chart {
+        chart(mesh, faces, &ChartOptions::DEFAULT).unwrap()
     }
 }

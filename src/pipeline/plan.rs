@@ -26,10 +26,10 @@ pub use select::{Selected, select};
 
 use super::report::{TextureReport, Timings, UnitReport};
 use super::ring;
-use super::session::{ChartCache, Reuse};
+use super::session::{self, ChartCache, Reuse};
 use super::stage::TextureJob;
 use super::surface::{self, ChartLookup};
-use super::true_size::{self, Surroundings};
+use super::true_size::Surroundings;
 use super::{NOZZLE_MM, PipelineError, RunOptions};
 use crate::hints::{self, Location, TexturePointer};
 use crate::mesh::adjacency::Adjacency;
@@ -374,19 +374,24 @@ pub fn arrange(
             scale: d.scale,
         })
         .collect();
-    let layout = pattern::infer(&PatternInput {
-        pattern: texture.pattern,
-        count: texture.count,
-        edge: texture.edge,
-        demonstrated: &demonstrated,
-        stroke: charted.stroke.as_deref(),
-        first_axis,
-        shape: &unit.shape,
-        chart,
-        seed: SCATTER_SEED,
-        mesh,
-        options: PatternOptions::DEFAULT,
-    })
+    let domain = (charted.lookup.domain.get_or_build(mesh, chart))
+        .map_err(|face| pattern_error(PatternError::ChartMismatch { face }, &|p| job.at(p)))?;
+    let layout = pattern::infer_in(
+        &PatternInput {
+            pattern: texture.pattern,
+            count: texture.count,
+            edge: texture.edge,
+            demonstrated: &demonstrated,
+            stroke: charted.stroke.as_deref(),
+            first_axis,
+            shape: &unit.shape,
+            chart,
+            seed: SCATTER_SEED,
+            mesh,
+            options: PatternOptions::DEFAULT,
+        },
+        domain,
+    )
     .map_err(|source| pattern_error(source, &|p| job.at(p)))?;
     let narrowest = (unit.hi - unit.lo).min_element()
         * layout
@@ -408,7 +413,7 @@ pub fn arrange(
         // An image unit's heights follow its frame in the chart; its outline must too.
         Some(_) => outlines,
         None => {
-            let (laid, kept) = true_size::lay(
+            let (laid, kept) = session::laid::lay(
                 Surroundings {
                     mesh,
                     adjacency: &charted.selected.projected.adjacency,
@@ -418,6 +423,7 @@ pub fn arrange(
                 },
                 &layout,
                 outlines,
+                charted.lookup.laid.as_ref(),
             );
             if kept > 0 {
                 warnings.push(format!(

@@ -37,6 +37,7 @@
 //! a point off the surface, a region, chart or pattern that cannot be made.
 
 pub mod cache;
+pub mod laid;
 pub mod lift;
 
 pub use cache::{CHARTS_KEPT, ChartCache, FoundRegion, REGIONS_KEPT, RegionCache};
@@ -44,7 +45,7 @@ pub use cache::{CHARTS_KEPT, ChartCache, FoundRegion, REGIONS_KEPT, RegionCache}
 use super::model::{self, Source, Target};
 use super::plan::plan_texture_reusing;
 use super::report::{HintsSource, Timings, Tool};
-use super::stage::{Textured, make};
+use super::stage::{TextureJob, Textured, make};
 use super::suggest::SuggestReport;
 use super::{Before, HintsText, Loaded, ObjectJob, PipelineError, RunOptions, each_texture};
 use crate::hints;
@@ -186,6 +187,10 @@ pub struct LiveSuggestion {
     pub charts_made: usize,
     /// Regions taken from the cache over the session so far.
     pub regions_reused: usize,
+    /// Units of this suggestion whose outline at its true size was kept from an earlier one.
+    pub units_kept: usize,
+    /// Units of this suggestion laid at their true size afresh.
+    pub units_laid: usize,
     /// Where the suggestion's time went.
     pub stages: LiveStages,
     /// The suggestion's own time, in seconds.
@@ -283,11 +288,9 @@ impl Session {
         };
         let mut loaded = self.lend(text, hints_path)?;
         let parse_seconds = started.elapsed().as_secs_f64();
-        let mut lift_seconds = 0.0;
         let mut timings = Timings::default();
         let mut warnings = Vec::new();
-        let mut live = Vec::new();
-        let mut fresh = vec![true; self.objects.len()];
+        let mut live = LiveTextures::new(self.objects.len(), detail, options);
         let objects = &mut self.objects;
         let result = each_texture(
             &mut loaded,
@@ -295,55 +298,11 @@ impl Session {
             options,
             &mut timings,
             &mut warnings,
-            &mut |mesh, job, timings, warnings| {
-                let shown = std::mem::replace(&mut fresh[job.object], false);
-                let reuse = (objects[job.object].solid.as_mut())
-                    .filter(|_| shown)
-                    .map(|s| Reuse {
-                        bvh: &s.bvh,
-                        adjacency: &s.adjacency,
-                        charts: &mut s.charts,
-                        regions: &mut s.regions,
-                    });
-                let plan = plan_texture_reusing(&mesh, reuse, job, options, timings, warnings)?;
-                let made = match detail {
-                    Detail::Geometry => {
-                        let t = Instant::now();
-                        let made = make(&mesh, job, &plan, options)?;
-                        timings.texture += t.elapsed().as_secs_f64();
-                        Some(made)
-                    }
-                    Detail::Plan => None,
-                };
-                let dropped = made.as_ref().map_or(&[][..], |m| &m.report.dropped[..]);
-                let t = Instant::now();
-                let units = ChartLift::new(&mesh, &plan.chart, &plan.lookup).units(&plan, dropped);
-                lift_seconds += t.elapsed().as_secs_f64();
-                live.push(LiveTexture {
-                    object: job.object,
-                    region_faces: shown.then(|| plan.chart.faces.clone()),
-                    units,
-                });
-                Ok(made.unwrap_or(Textured {
-                    mesh,
-                    report: plan.report,
-                    part: None,
-                    faces: None,
-                }))
-            },
+            &mut |mesh, job, timings, warnings| live.texture(objects, mesh, job, timings, warnings),
         );
         let objects_seen = super::suggest::extents(&loaded.objects);
         let hints_file = self.give_back(loaded);
         let textures = result?;
-        let (charts_reused, charts_made) = (self.objects.iter())
-            .filter_map(|o| o.solid.as_ref())
-            .fold((0, 0), |(h, m), s| {
-                (h + s.charts.hits(), m + s.charts.misses())
-            });
-        let regions_reused = (self.objects.iter())
-            .filter_map(|o| o.solid.as_ref())
-            .map(|s| s.regions.hits())
-            .sum();
         let unit = hints_file.model_unit(self.format, self.stored_unit)?;
         let stages = LiveStages {
             parse: parse_seconds,
@@ -352,30 +311,44 @@ impl Session {
             pattern: timings.pattern,
             true_size: timings.true_size,
             geometry: timings.texture,
-            lift: lift_seconds,
+            lift: live.lift_seconds,
         };
-        Ok(LiveSuggestion {
-            report: SuggestReport {
-                tool: Tool::THIS,
-                model: self.model_path.display().to_string(),
-                hints: HintsSource {
-                    path: hints_path.display().to_string(),
-                    sha256: hints_file.hash.clone(),
-                },
-                objects: objects_seen,
-                textures,
-                warnings,
-                timings,
+        let report = SuggestReport {
+            tool: Tool::THIS,
+            model: self.model_path.display().to_string(),
+            hints: HintsSource {
+                path: hints_path.display().to_string(),
+                sha256: hints_file.hash.clone(),
             },
-            textures: live,
+            objects: objects_seen,
+            textures,
+            warnings,
+            timings,
+        };
+        let (charts_reused, charts_made, regions_reused) = self.reuse_counts();
+        Ok(LiveSuggestion {
+            report,
+            textures: live.textures,
             geometry: detail == Detail::Geometry,
             hints_per_model_unit: 1.0 / hints_file.scale_to(unit),
             charts_reused,
             charts_made,
             regions_reused,
+            units_kept: live.units_kept,
+            units_laid: live.units_laid,
             stages,
             seconds: started.elapsed().as_secs_f64(),
         })
+    }
+
+    /// Charts taken from the caches, charts made, and regions taken from the caches, over the
+    /// session so far.
+    fn reuse_counts(&self) -> (usize, usize, usize) {
+        let solids = || self.objects.iter().filter_map(|o| o.solid.as_ref());
+        let charts_reused = solids().map(|s| s.charts.hits()).sum();
+        let charts_made = solids().map(|s| s.charts.misses()).sum();
+        let regions_reused = solids().map(|s| s.regions.hits()).sum();
+        (charts_reused, charts_made, regions_reused)
     }
 
     /// Parses the hints `text`, validates the objects they texture (once per object), and
@@ -436,5 +409,85 @@ impl Session {
         self.source = Some(loaded.source);
         self.targets = loaded.objects.into_iter().map(|o| o.target).collect();
         loaded.hints_file
+    }
+}
+
+/// The textures of one suggestion, as the editor draws them, gathered texture by texture.
+struct LiveTextures<'o> {
+    detail: Detail,
+    options: &'o RunOptions<'o>,
+    textures: Vec<LiveTexture>,
+    /// Per object, whether no texture has worked on it yet in this suggestion (only the first
+    /// texture on an object works on the mesh the caches were made of).
+    fresh: Vec<bool>,
+    lift_seconds: f64,
+    units_kept: usize,
+    units_laid: usize,
+}
+
+impl<'o> LiveTextures<'o> {
+    fn new(objects: usize, detail: Detail, options: &'o RunOptions<'o>) -> LiveTextures<'o> {
+        LiveTextures {
+            detail,
+            options,
+            textures: Vec::new(),
+            fresh: vec![true; objects],
+            lift_seconds: 0.0,
+            units_kept: 0,
+            units_laid: 0,
+        }
+    }
+
+    /// Plans one texture (with the object's caches when it is the first on its object), makes
+    /// its geometry with [`Detail::Geometry`], and lifts its units to the surface: the
+    /// texture's step of `each_texture` for a live suggestion.
+    fn texture(
+        &mut self,
+        objects: &mut [SessionObject],
+        mesh: Mesh,
+        job: &TextureJob,
+        timings: &mut Timings,
+        warnings: &mut Vec<String>,
+    ) -> Result<Textured, PipelineError> {
+        let (detail, options) = (self.detail, self.options);
+        let shown = std::mem::replace(&mut self.fresh[job.object], false);
+        let reuse = (objects[job.object].solid.as_mut())
+            .filter(|_| shown)
+            .map(|s| Reuse {
+                bvh: &s.bvh,
+                adjacency: &s.adjacency,
+                charts: &mut s.charts,
+                regions: &mut s.regions,
+            });
+        let plan = plan_texture_reusing(&mesh, reuse, job, options, timings, warnings)?;
+        if let Some(laid) = &plan.lookup.laid {
+            let (kept, made) = laid.last_call();
+            self.units_kept += kept;
+            self.units_laid += made;
+        }
+        let made = match detail {
+            Detail::Geometry => {
+                let t = Instant::now();
+                let made = make(&mesh, job, &plan, options)?;
+                timings.texture += t.elapsed().as_secs_f64();
+                Some(made)
+            }
+            Detail::Plan => None,
+        };
+        let dropped = made.as_ref().map_or(&[][..], |m| &m.report.dropped[..]);
+        let t = Instant::now();
+        let units = ChartLift::new(&mesh, &plan.chart, &plan.lookup).units(&plan, dropped);
+        self.lift_seconds += t.elapsed().as_secs_f64();
+        self.textures.push(LiveTexture {
+            object: job.object,
+            region_faces: shown.then(|| plan.chart.faces.clone()),
+            units,
+        });
+        Ok(made.unwrap_or(Textured {
+            mesh,
+            report: plan.report,
+            part: None,
+            faces: None,
+        }))
     }
 }

@@ -12,7 +12,7 @@
 use super::overlap::FaceOrigin;
 use super::plan::{Plan, plan_texture};
 use super::report::{DroppedUnit, HintsSource, TextureReport, Timings, Tool};
-use super::stage::{Textured, imprint, make};
+use super::stage::{TextureJob, Textured, imprint, make};
 use super::{ObjectJob, PipelineError, RunOptions, each_texture, load_all, measure};
 use crate::index::OptIndex;
 use crate::mesh::{Mesh, Vec3};
@@ -111,76 +111,16 @@ pub fn suggest(
         ..*options
     };
     let mut loaded = load_all(model_path, hints_path, options)?;
-    // Per object, the colour of each face of its mesh, once it is loaded.
-    let mut colors: Vec<Option<Vec<[u8; 3]>>> = (loaded.objects.iter())
-        .map(|o| {
-            o.mesh
-                .as_ref()
-                .map(|m| vec![MODEL_COLOR; m.triangles.len()])
-        })
-        .collect();
-    let mut look: Option<(usize, Vec3, Vec3)> = None;
+    let mut paint = PreviewPaint::new(&loaded.objects);
     let textures = each_texture(
         &mut loaded,
         hints_path,
         options,
         &mut timings,
         &mut warnings,
-        &mut |mesh, job, timings, warnings| {
-            let plan = plan_texture(&mesh, job, options, timings, warnings)?;
-            let made = make(&mesh, job, &plan, options)?;
-            let dropped = made.report.dropped.clone();
-            let imprinted = imprint(&mesh, &plan, job.index)?;
-            let old = colors[job.object]
-                .take()
-                .expect("every loaded object has colours");
-            // A height map is shown as made, its relief shaded by its heights.
-            let relief = match (&plan.image, made.faces) {
-                (Some(_), Some(faces)) => Some((made.mesh, faces)),
-                _ => None,
-            };
-            colors[job.object] = Some(match &relief {
-                Some((raised, faces)) => {
-                    height_colored(&mesh, raised, faces, &plan, &old, job.texture.element.depth)
-                }
-                None => recolored(&imprinted, &old, &left_out(&plan, &dropped)),
-            });
-            if look.is_none() {
-                let n = mesh
-                    .face_cross(plan.first.face as usize)
-                    .normalize_or_zero();
-                look = Some((job.object, plan.first.point, n));
-            }
-            let mut report = plan.report;
-            report.footprints = measure::footprints(&imprinted);
-            report.dropped = dropped;
-            let (mesh, faces) = relief.unwrap_or((
-                imprinted.mesh,
-                FaceOrigin {
-                    origin: imprinted
-                        .face_origin
-                        .into_iter()
-                        .map(OptIndex::some)
-                        .collect(),
-                    mine: imprinted.inside,
-                },
-            ));
-            Ok(Textured {
-                mesh,
-                report,
-                part: None,
-                faces: Some(faces),
-            })
-        },
+        &mut |mesh, job, timings, warnings| paint.texture(mesh, job, options, timings, warnings),
     )?;
-    let (object, _, normal) = look.expect("hints have at least one texture");
-    let mesh = loaded.objects[object]
-        .mesh
-        .as_ref()
-        .expect("the textured object is loaded");
-    let face_colors = colors[object].as_deref().unwrap_or(&[]);
-    let objects = extents(&loaded.objects);
-    let preview = render::render(mesh, face_colors, &view_along(normal), width, height);
+    let preview = paint.render(&loaded.objects, width, height);
     Ok(Suggestion {
         report: SuggestReport {
             tool: Tool::THIS,
@@ -189,13 +129,91 @@ pub fn suggest(
                 path: hints_path.display().to_string(),
                 sha256: loaded.hints_file.hash.clone(),
             },
-            objects,
+            objects: extents(&loaded.objects),
             textures,
             warnings,
             timings,
         },
         preview,
     })
+}
+
+/// What the preview is painted with, gathered texture by texture: per object, the colour of
+/// each face of its mesh once it is loaded, and where the camera looks from (the first
+/// texture's object, first unit and its normal).
+struct PreviewPaint {
+    colors: Vec<Option<Vec<[u8; 3]>>>,
+    look: Option<(usize, Vec3, Vec3)>,
+}
+
+impl PreviewPaint {
+    /// Every loaded object in the model's colour.
+    fn new(objects: &[ObjectJob]) -> PreviewPaint {
+        let colors = (objects.iter())
+            .map(|o| (o.mesh.as_ref()).map(|m| vec![MODEL_COLOR; m.triangles.len()]))
+            .collect();
+        PreviewPaint { colors, look: None }
+    }
+
+    /// Plans one texture, makes its geometry to learn which units `apply` drops, and paints
+    /// the result: the texture's step of `each_texture` for a suggestion.
+    fn texture(
+        &mut self,
+        mesh: Mesh,
+        job: &TextureJob,
+        options: &RunOptions,
+        timings: &mut Timings,
+        warnings: &mut Vec<String>,
+    ) -> Result<Textured, PipelineError> {
+        let plan = plan_texture(&mesh, job, options, timings, warnings)?;
+        let made = make(&mesh, job, &plan, options)?;
+        let dropped = made.report.dropped.clone();
+        let imprinted = imprint(&mesh, &plan, job.index)?;
+        let old = self.colors[job.object]
+            .take()
+            .expect("every loaded object has colours");
+        // A height map is shown as made, its relief shaded by its heights.
+        let relief = match (&plan.image, made.faces) {
+            (Some(_), Some(faces)) => Some((made.mesh, faces)),
+            _ => None,
+        };
+        let depth = job.texture.element.depth;
+        self.colors[job.object] = Some(match &relief {
+            Some((raised, faces)) => height_colored(&mesh, raised, faces, &plan, &old, depth),
+            None => recolored(&imprinted, &old, &left_out(&plan, &dropped)),
+        });
+        if self.look.is_none() {
+            let face = plan.first.face as usize;
+            let n = mesh.face_cross(face).normalize_or_zero();
+            self.look = Some((job.object, plan.first.point, n));
+        }
+        let mut report = plan.report;
+        report.footprints = measure::footprints(&imprinted);
+        report.dropped = dropped;
+        let (mesh, faces) = relief.unwrap_or_else(|| {
+            let origin = imprinted.face_origin.into_iter().map(OptIndex::some);
+            let faces = FaceOrigin {
+                origin: origin.collect(),
+                mine: imprinted.inside,
+            };
+            (imprinted.mesh, faces)
+        });
+        Ok(Textured {
+            mesh,
+            report,
+            part: None,
+            faces: Some(faces),
+        })
+    }
+
+    /// The preview of the first texture's object, `width × height`, looking at its first
+    /// unit from just above its normal.
+    fn render(&self, objects: &[ObjectJob], width: u32, height: u32) -> Image {
+        let (object, _, normal) = self.look.expect("hints have at least one texture");
+        let mesh = (objects[object].mesh.as_ref()).expect("the textured object is loaded");
+        let face_colors = self.colors[object].as_deref().unwrap_or(&[]);
+        render::render(mesh, face_colors, &view_along(normal), width, height)
+    }
 }
 
 /// The polygons of `plan` that belong to the `dropped` units.

@@ -8,10 +8,12 @@
 //! the weights clamped; a point in no triangle's cell is not located. Building is O(t) for t
 //! chart triangles, about two per cell; a query is O(1) expected.
 
+use super::session::laid::LaidCache;
 use crate::cells::Grid;
 use crate::mesh::bvh::{Bvh, ClosestPoint};
 use crate::mesh::{Mesh, Vec3};
 use crate::param::{Chart, ChartIndex};
+use crate::pattern::domain::KeptDomain;
 use glam::DVec2;
 
 /// The largest grid side of a [`ChartLocator`], in cells.
@@ -133,6 +135,11 @@ pub struct ChartLookup {
     pub index: ChartIndex,
     /// The chart's triangles in a grid.
     pub locator: ChartLocator,
+    /// The pattern's domain of the chart, built when a pattern is first inferred in it.
+    pub domain: KeptDomain,
+    /// The units laid at their true size in the chart, kept for the next pattern in it (an
+    /// editing session's charts only; `None` elsewhere, where a chart serves one pattern).
+    pub laid: Option<LaidCache>,
 }
 
 impl ChartLookup {
@@ -141,6 +148,17 @@ impl ChartLookup {
         ChartLookup {
             index: ChartIndex::new(chart, faces),
             locator: ChartLocator::new(chart),
+            domain: KeptDomain::new(),
+            laid: None,
+        }
+    }
+
+    /// As [`ChartLookup::new`], for a chart that serves pattern after pattern (an editing
+    /// session's): it keeps its units laid at their true size.
+    pub fn keeping_units(chart: &Chart, faces: usize) -> ChartLookup {
+        ChartLookup {
+            laid: Some(LaidCache::default()),
+            ..ChartLookup::new(chart, faces)
         }
     }
 }

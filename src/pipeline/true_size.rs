@@ -87,22 +87,29 @@ pub fn lay(
 ) -> (Vec<Vec<PolygonWithHoles>>, usize) {
     let laid: Vec<(Vec<PolygonWithHoles>, bool)> = (layout.placements.par_iter())
         .zip(outlines.into_par_iter())
-        .map(|(p, polys)| {
-            let reach = (polys.iter())
-                .flat_map(|poly| poly.outer.iter().chain(poly.holes.iter().flatten()))
-                .map(|q| q.distance(p.center))
-                .fold(0.0, f64::max);
-            match UnitMap::new(around, p.center, reach * (1.0 + REACH_MARGIN)) {
-                Some(map) => (
-                    polys.iter().flat_map(|poly| map.carry(poly)).collect(),
-                    true,
-                ),
-                None => (polys, false),
-            }
+        .map(|(p, polys)| match lay_one(around, p.center, &polys) {
+            Some(laid) => (laid, true),
+            None => (polys, false),
         })
         .collect();
     let kept = laid.iter().filter(|(_, ok)| !ok).count();
     (laid.into_iter().map(|(polys, _)| polys).collect(), kept)
+}
+
+/// One placement's polygons, placed around `center` in the chart, laid at their true size as
+/// [`lay`] lays each; `None` when its surroundings cannot be unfolded (then [`lay`] keeps the
+/// chart's polygons). It reads only `around`, `center` and `polys`.
+pub fn lay_one(
+    around: Surroundings,
+    center: DVec2,
+    polys: &[PolygonWithHoles],
+) -> Option<Vec<PolygonWithHoles>> {
+    let reach = (polys.iter())
+        .flat_map(|poly| poly.outer.iter().chain(poly.holes.iter().flatten()))
+        .map(|q| q.distance(center))
+        .fold(0.0, f64::max);
+    let map = UnitMap::new(around, center, reach * (1.0 + REACH_MARGIN))?;
+    Some(polys.iter().flat_map(|poly| map.carry(poly)).collect())
 }
 
 /// One face laid flat: its corners in the unit's plane and in the chart (shifted by whole

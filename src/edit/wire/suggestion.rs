@@ -29,6 +29,7 @@
 //! # Complexity
 //! O(r + p) for a region of r faces (when sent, and to digest it) and p outline points.
 
+use super::{WireError, word};
 use crate::pipeline::session::{LiveStages, LiveSuggestion};
 use crate::pipeline::suggest::SuggestReport;
 use serde::Serialize;
@@ -54,6 +55,8 @@ struct Head<'a> {
     charts_reused: usize,
     charts_made: usize,
     regions_reused: usize,
+    units_kept: usize,
+    units_laid: usize,
     stages: &'a LiveStages,
     seconds: f64,
     textures: Vec<TextureHead>,
@@ -90,7 +93,10 @@ pub fn digest(faces: &[u32]) -> String {
 }
 
 /// `live` in the binary form above; a region whose digest is in `have` is named, not sent.
-pub fn encode(live: &LiveSuggestion, have: &[&str]) -> Vec<u8> {
+///
+/// # Errors
+/// [`WireError::TooLarge`] when the head's JSON is longer than a `u32` counts.
+pub fn encode(live: &LiveSuggestion, have: &[&str]) -> Result<Vec<u8>, WireError> {
     let mut data: Vec<u8> = Vec::new();
     let textures = (live.textures.iter())
         .map(|t| {
@@ -142,18 +148,20 @@ pub fn encode(live: &LiveSuggestion, have: &[&str]) -> Vec<u8> {
         charts_reused: live.charts_reused,
         charts_made: live.charts_made,
         regions_reused: live.regions_reused,
+        units_kept: live.units_kept,
+        units_laid: live.units_laid,
         stages: &live.stages,
         seconds: live.seconds,
         textures,
     };
     let mut json = serde_json::to_vec(&head).expect("suggestions serialize");
-    let length = json.len();
-    json.resize(length.next_multiple_of(4), b' ');
+    let length = word(json.len(), || "the suggestion's head in bytes".into())?;
+    json.resize(json.len().next_multiple_of(4), b' ');
     let mut out = Vec::with_capacity(16 + json.len() + data.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&u32::try_from(length).unwrap_or(u32::MAX).to_le_bytes());
+    out.extend_from_slice(&length);
     out.extend_from_slice(&json);
     out.extend_from_slice(&data);
-    out
+    Ok(out)
 }

@@ -7,8 +7,10 @@
 //! so a hit returns exactly what making the value again would.
 //!
 //! - [`ChartCache`]: a region's chart, keyed by its faces and the first demonstrated point
-//!   (which places the chart's cut), with the chart's [`ChartLookup`] (the face-to-entry index
-//!   and the UV grid that placing units and drawing them locate points in).
+//!   (which places the chart's cut), with the chart's [`ChartLookup`]: the face-to-entry index
+//!   and the UV grid that placing units and drawing them locate points in, the pattern's domain
+//!   (built at the first pattern in the chart, `pattern::domain::KeptDomain`), and the units
+//!   laid at their true size ([`super::laid`]).
 //! - [`RegionCache`]: a region's faces and report, keyed by the hints' region value and the
 //!   inputs of its method (`plan::select::region_key`): moving the third unit of a
 //!   `smooth` region, or changing the unit's depth, finds the region kept.
@@ -108,7 +110,7 @@ impl ChartCache {
         };
         self.kept.get_or_make(key, || {
             let chart = make()?;
-            let lookup = Arc::new(ChartLookup::new(&chart, mesh_faces));
+            let lookup = Arc::new(ChartLookup::keeping_units(&chart, mesh_faces));
             Ok((chart, lookup))
         })
     }

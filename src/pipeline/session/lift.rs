@@ -1,7 +1,7 @@
 //! From a chart back to the surface: the 3D point of a UV point, for drawing a plan's units.
 //!
 //! Method: a UV point is located in the chart ([`ChartLocator`]) and lifted by its barycentric
-//! coordinates in the triangle that holds it.
+//! coordinates in the triangle that holds it. A plan's polygons are lifted in parallel.
 //!
 //! # Complexity
 //! Building: O(t) for t chart triangles. A query: O(1) expected.
@@ -13,6 +13,7 @@ use crate::mesh::{Mesh, Vec3};
 use crate::param::Chart;
 use crate::pipeline::surface::{ChartLocator, ChartLookup};
 use glam::DVec2;
+use rayon::prelude::*;
 
 /// A chart's triangles in a grid, for lifting UV points to the surface.
 pub struct ChartLift<'a> {
@@ -44,13 +45,19 @@ impl<'a> ChartLift<'a> {
     /// Every unit of `plan` on the surface, the `dropped` ones marked; a unit whose centre
     /// cannot be lifted is left out.
     pub fn units(&self, plan: &Plan, dropped: &[DroppedUnit]) -> Vec<LiveUnit> {
+        // Each placed polygon's rings lifted (in parallel: a lattice's outlines are thousands
+        // of points, each located in the chart), then gathered by unit in the plan's order.
+        let lifted: Vec<Vec<Vec<[f64; 3]>>> = (plan.placed.par_iter())
+            .map(|placed| {
+                (std::iter::once(&placed.outer).chain(&placed.holes))
+                    .flat_map(|ring| self.ring(ring))
+                    .collect()
+            })
+            .collect();
         let mut outlines: Vec<Vec<Vec<[f64; 3]>>> = vec![Vec::new(); plan.report.units.len()];
-        for placed in &plan.placed {
-            let Some(outline) = outlines.get_mut(placed.unit as usize) else {
-                continue;
-            };
-            for ring in std::iter::once(&placed.outer).chain(&placed.holes) {
-                outline.extend(self.ring(ring));
+        for (placed, pieces) in plan.placed.iter().zip(lifted) {
+            if let Some(outline) = outlines.get_mut(placed.unit as usize) {
+                outline.extend(pieces);
             }
         }
         (plan.report.units.iter().zip(outlines).enumerate())
