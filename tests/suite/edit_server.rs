@@ -301,6 +301,21 @@ fn suggestions_are_tabby_suggests_and_reuse_the_chart() {
         (Some(1), Some(1))
     );
     assert_eq!(second["report"]["textures"][0]["units"], theirs["units"]);
+    // Every unit stayed where it was, so each outline at its true size was kept from the
+    // first suggestion, and is the one laid then.
+    let n = units.len() as u64;
+    assert_eq!(
+        (first["units_laid"].as_u64(), first["units_kept"].as_u64()),
+        (Some(n), Some(0))
+    );
+    assert_eq!(
+        (second["units_laid"].as_u64(), second["units_kept"].as_u64()),
+        (Some(0), Some(n))
+    );
+    assert_eq!(
+        second["textures"][0]["units"],
+        first["textures"][0]["units"]
+    );
     // The plan alone: the same units, the geometry not made.
     let plan = editor.post("suggest?plan", &hints).json();
     assert_eq!(
