@@ -248,7 +248,7 @@ pub fn infer_in(input: &PatternInput, domain: &Domain) -> Result<Layout, Pattern
 fn infer_validated(input: &PatternInput, domain: &Domain) -> Result<Layout, PatternError> {
     let stroke = choose::stroke_in_domain(input.stroke, domain.period)?;
     let choice = choose::choose(input, stroke.is_some())?;
-    let steps = Steps::new(input.demonstrated, &domain);
+    let steps = Steps::new(input.demonstrated, domain);
     let first_axis = choose::first_axis(input, &steps)?;
     let choice = choose::collinear_fallback(choice, &steps, input.options.collinear_degrees)?;
     let count = choose::count_rule(input, choice.kind)?;

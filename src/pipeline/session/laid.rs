@@ -1,7 +1,7 @@
 //! Each unit's outline laid at its true size, kept with its chart between suggestions, so that
 //! an edit that leaves a unit where it was does not unfold its surroundings again.
 //!
-//! Laying a unit at its true size ([`true_size::lay_one`]) reads the chart and the mesh around
+//! Laying a unit at its true size (`true_size::lay_one`) reads the chart and the mesh around
 //! it (fixed for one chart: a [`LaidCache`] lives in that chart's
 //! [`ChartLookup`](crate::pipeline::surface::ChartLookup)), the unit's centre in the chart,
 //! and its polygons placed around that centre (which are its shape turned and scaled). So the
@@ -11,8 +11,8 @@
 //! # Steps, per call of [`lay`]
 //!
 //! 1. Each unit's key is made, and looked up in the cache (under its lock, once for all).
-//! 2. The units not found are laid in parallel by [`true_size::lay_one`], as
-//!    [`true_size::lay`] lays them.
+//! 2. The units not found are laid in parallel by `true_size::lay_one`, as
+//!    `true_size::lay` lays them.
 //! 3. They are kept, and every unit's entry is marked with this call's number; entries not
 //!    used by the last [`GENERATIONS_KEPT`] calls leave, so the cache holds at most that many
 //!    patterns' units.
@@ -22,12 +22,12 @@
 //! unit), or that turned or changed size or shape.
 //!
 //! # Complexity
-//! O(u·s) to key and find u units of s outline points, plus [`true_size::lay_one`] for each
+//! O(u·s) to key and find u units of s outline points, plus `true_size::lay_one` for each
 //! unit not found. Memory: the laid polygons of at most [`GENERATIONS_KEPT`] patterns.
 //!
 //! # Errors
 //! None: a unit whose surroundings cannot be unfolded keeps the chart's polygons, as in
-//! [`true_size::lay`], and that outcome is kept too.
+//! `true_size::lay`, and that outcome is kept too.
 
 use crate::pattern::Layout;
 use crate::pipeline::true_size::{self, Surroundings};
@@ -123,8 +123,8 @@ impl LaidCache {
     }
 }
 
-/// What [`true_size::lay`] returns for `layout` and `outlines`, taking the units `cache` holds
-/// from it and keeping the others there; without a cache, [`true_size::lay`] itself.
+/// What `true_size::lay` returns for `layout` and `outlines`, taking the units `cache` holds
+/// from it and keeping the others there; without a cache, `true_size::lay` itself.
 pub fn lay(
     around: Surroundings,
     layout: &Layout,
