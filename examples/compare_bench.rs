@@ -43,6 +43,8 @@ use std::time::Instant;
 
 #[path = "support/peak.rs"]
 mod peak;
+#[path = "support/timed.rs"]
+mod timed;
 use tabby::mesh::primitives;
 use tabby::pipeline::{self, RunOptions};
 use tabby::shape::heightmaps::{self, GrayImage};
@@ -298,7 +300,12 @@ fn bumpmesh(dir: &Path, model: &Path, image: &Path, refine: f64) -> Result<Row, 
         .arg(image)
         .arg(refine.to_string())
         .arg("2000000");
-    let (seconds, cpu_seconds, peak_mib, stdout) = timed(command, "node")?;
+    let timed::ChildCost {
+        seconds,
+        cpu_seconds,
+        peak_mib,
+        stdout,
+    } = timed::timed(command, "node")?;
     let triangles = stdout
         .lines()
         .find_map(|l| l.strip_prefix("FINGERPRINT tris="))
@@ -393,7 +400,12 @@ fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
         .args(["--export-format", "binstl", "-o"])
         .arg(&stl)
         .arg(&scad);
-    let (seconds, cpu_seconds, peak_mib, _) = timed(command, "openscad")?;
+    let timed::ChildCost {
+        seconds,
+        cpu_seconds,
+        peak_mib,
+        ..
+    } = timed::timed(command, "openscad")?;
     let size = std::fs::metadata(&stl)
         .map_err(|e| format!("no output: {e}"))?
         .len();
@@ -404,40 +416,4 @@ fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
         peak_mib,
         triangles: (size.saturating_sub(84) / 50) as usize,
     })
-}
-
-/// Runs `command` to its end: its wall time, its processor time and peak resident memory
-/// (`wait4`) and its standard output; an error if it cannot start or fails.
-fn timed(mut command: Command, name: &str) -> Result<(f64, f64, f64, String), String> {
-    let out = tempfile::NamedTempFile::new().map_err(|e| e.to_string())?;
-    let stdout = out.reopen().map_err(|e| e.to_string())?;
-    let start = Instant::now();
-    let child = command
-        .stdout(stdout)
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .map_err(|e| format!("{name} does not run: {e}"))?;
-    let mut status = 0;
-    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
-    // SAFETY: wait4 writes the status and a whole rusage into the pointers it is given.
-    let waited = unsafe { libc::wait4(child.id() as i32, &mut status, 0, usage.as_mut_ptr()) };
-    let seconds = start.elapsed().as_secs_f64();
-    if waited < 0 {
-        return Err(format!(
-            "waiting for {name}: {}",
-            std::io::Error::last_os_error()
-        ));
-    }
-    if !(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0) {
-        return Err(format!("{name} failed (status {status})"));
-    }
-    // SAFETY: initialised by the successful call above.
-    let usage = unsafe { usage.assume_init() };
-    let text = std::fs::read_to_string(out.path()).map_err(|e| e.to_string())?;
-    Ok((
-        seconds,
-        peak::processor_seconds(&usage),
-        usage.ru_maxrss as f64 / 1024.0,
-        text,
-    ))
 }
