@@ -543,6 +543,40 @@ fn verify_objects(
     Ok(())
 }
 
+/// Each verified object's verdict for the report, with where its parts went and its triangles
+/// per unit made (the units of `reports` on it that were not dropped).
+fn verdicts(
+    objects: Vec<ObjectJob>,
+    reports: &[TextureReport],
+    texture_extruder: Option<std::num::NonZeroU32>,
+) -> Vec<Verification> {
+    let mut verification = Vec::new();
+    for object in objects {
+        let Some(mut v) = object.verification else {
+            continue;
+        };
+        if let Some(placement) = &object.placement {
+            parts::place(
+                &mut v,
+                placement,
+                &parts::part_names(&object.target),
+                texture_extruder,
+            );
+        }
+        let units: usize = reports
+            .iter()
+            .filter(|r| r.object == v.object)
+            .map(|r| r.units.len().saturating_sub(r.dropped.len()))
+            .sum();
+        if units > 0 {
+            v.triangles_per_unit =
+                Some(v.triangles.saturating_sub(v.triangles_before) as f64 / units as f64);
+        }
+        verification.push(v);
+    }
+    verification
+}
+
 /// Runs the whole job on the model at `model_path` with the hints at `hints_path`.
 ///
 /// # Errors
@@ -590,30 +624,7 @@ pub fn run(
         metadata,
         options.texture_extruder,
     )?;
-    let mut verification = Vec::new();
-    for object in objects {
-        let Some(mut v) = object.verification else {
-            continue;
-        };
-        if let Some(placement) = &object.placement {
-            parts::place(
-                &mut v,
-                placement,
-                &parts::part_names(&object.target),
-                options.texture_extruder,
-            );
-        }
-        let units: usize = reports
-            .iter()
-            .filter(|r| r.object == v.object)
-            .map(|r| r.units.len().saturating_sub(r.dropped.len()))
-            .sum();
-        if units > 0 {
-            v.triangles_per_unit =
-                Some(v.triangles.saturating_sub(v.triangles_before) as f64 / units as f64);
-        }
-        verification.push(v);
-    }
+    let verification = verdicts(objects, &reports, options.texture_extruder);
     timings.write = t.elapsed().as_secs_f64();
     let bytes = model.len();
     Ok(Outcome {

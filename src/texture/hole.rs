@@ -54,6 +54,7 @@ mod cutter;
 
 use super::extrude::region_normals;
 use super::imprint::{Imprint, ImprintError, ImprintOptions, UvRegion, VertexOrigin, imprint};
+use crate::index::OptIndex;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::{ValidateOptions, validate};
@@ -252,15 +253,14 @@ fn unit_holds(unit: &Placed, p: DVec2) -> bool {
 fn patches(mesh: &Mesh, inside: &[bool]) -> Vec<Vec<u32>> {
     let adj = Adjacency::new(mesh);
     let nf = mesh.triangles.len();
-    let mut label = vec![u32::MAX; nf];
+    let mut labelled = vec![false; nf];
     let mut out: Vec<Vec<u32>> = Vec::new();
     for start in 0..nf as u32 {
-        if !inside[start as usize] || label[start as usize] != u32::MAX {
+        if !inside[start as usize] || labelled[start as usize] {
             continue;
         }
-        let id = out.len() as u32;
         let mut faces = vec![start];
-        label[start as usize] = id;
+        labelled[start as usize] = true;
         let mut i = 0;
         while i < faces.len() {
             let f = faces[i];
@@ -268,8 +268,8 @@ fn patches(mesh: &Mesh, inside: &[bool]) -> Vec<Vec<u32>> {
             for e in adj.face_edges(f) {
                 for s in adj.edge_sides(e) {
                     let g = s.face();
-                    if inside[g as usize] && label[g as usize] == u32::MAX {
-                        label[g as usize] = id;
+                    if inside[g as usize] && !labelled[g as usize] {
+                        labelled[g as usize] = true;
                         faces.push(g);
                     }
                 }
@@ -377,18 +377,18 @@ fn union_of(cutters: Vec<(Manifold, Aabb)>) -> Manifold {
 fn patch_loops(im: &Imprint) -> (Vec<Vec<u32>>, Vec<Vec<&[u32]>>) {
     let m = &im.mesh;
     let patch_faces = patches(m, &im.inside);
-    let mut patch_of_face = vec![u32::MAX; m.triangles.len()];
+    let mut patch_of_face = vec![OptIndex::NONE; m.triangles.len()];
     for (i, faces) in patch_faces.iter().enumerate() {
         for &f in faces {
-            patch_of_face[f as usize] = i as u32;
+            patch_of_face[f as usize] = OptIndex::some(i as u32);
         }
     }
     // Which patch traverses each directed boundary edge, to hand the loops out.
     let mut directed = rustc_hash::FxHashMap::default();
     for (f, t) in m.triangles.iter().enumerate() {
-        if im.inside[f] {
+        if let Some(patch) = patch_of_face[f].get() {
             for k in 0..3 {
-                directed.insert((t[k], t[(k + 1) % 3]), patch_of_face[f]);
+                directed.insert((t[k], t[(k + 1) % 3]), patch);
             }
         }
     }

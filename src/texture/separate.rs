@@ -48,6 +48,7 @@
 //! material from the base, so there is no texture solid to give.
 
 use super::relief::Relief;
+use crate::index::OptIndex;
 use crate::mesh::{Mesh, Vec3};
 use thiserror::Error;
 
@@ -111,19 +112,23 @@ pub fn separate(relief: Relief) -> Result<Separated, SeparateError> {
             );
         }
     }
-    let mut raised_index = vec![u32::MAX; raised.positions.len()];
-    let mut cap_index = vec![u32::MAX; base.positions.len()];
+    let mut raised_index = vec![OptIndex::NONE; raised.positions.len()];
+    let mut cap_index = vec![OptIndex::NONE; base.positions.len()];
     let mut positions: Vec<Vec3> = Vec::new();
     let mut take = |s: Source| -> u32 {
         let (slot, p) = match s {
             Source::Raised(v) => (&mut raised_index[v as usize], raised.positions[v as usize]),
             Source::Cap(v) => (&mut cap_index[v as usize], base.positions[v as usize]),
         };
-        if *slot == u32::MAX {
-            *slot = positions.len() as u32;
-            positions.push(p);
+        match slot.get() {
+            Some(index) => index,
+            None => {
+                let index = positions.len() as u32;
+                *slot = OptIndex::some(index);
+                positions.push(p);
+                index
+            }
         }
-        *slot
     };
     // A footprint face whose corners all lie on the boundary does not move under a profile
     // that is zero there: raised, it would coincide with its own cap. Both are left out; the

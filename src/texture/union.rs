@@ -118,11 +118,28 @@ pub fn union_shapes(units: &[Placed]) -> Result<Vec<UnionShape>, ImprintError> {
         .enumerate()
         .map(|(u, p)| oriented_rings(u, p))
         .collect::<Result<_, _>>()?;
+    let mut out = Vec::new();
+    for cluster in overlap_clusters(&shapes) {
+        if let [only] = cluster[..] {
+            out.push(UnionShape {
+                rings: shapes[only].clone(),
+                units: vec![only],
+            });
+        } else {
+            merge_cluster(&shapes, &cluster, &mut out);
+        }
+    }
+    Ok(out)
+}
+
+/// The units (indices into `shapes`) grouped by transitively overlapping boxes of their outer
+/// rings: a sweep in x, union-find on overlaps. Each group is ascending; the groups are in
+/// order of their first unit.
+fn overlap_clusters(shapes: &[Vec<Vec<DVec2>>]) -> Vec<Vec<usize>> {
     let boxes: Vec<(DVec2, DVec2)> = shapes.iter().map(|s| bounds(&s[0])).collect();
-    // Cluster units whose boxes overlap: sweep in x, union-find on overlaps.
-    let mut order: Vec<usize> = (0..units.len()).collect();
+    let mut order: Vec<usize> = (0..shapes.len()).collect();
     order.sort_by(|&a, &b| boxes[a].0.x.total_cmp(&boxes[b].0.x));
-    let mut parent: Vec<usize> = (0..units.len()).collect();
+    let mut parent: Vec<usize> = (0..shapes.len()).collect();
     let mut active: Vec<usize> = Vec::new();
     for &i in &order {
         let (lo, hi) = boxes[i];
@@ -136,66 +153,62 @@ pub fn union_shapes(units: &[Placed]) -> Result<Vec<UnionShape>, ImprintError> {
         }
         active.push(i);
     }
-    let mut clusters: Vec<Vec<usize>> = vec![Vec::new(); units.len()];
-    for i in 0..units.len() {
+    let mut clusters: Vec<Vec<usize>> = vec![Vec::new(); shapes.len()];
+    for i in 0..shapes.len() {
         let r = find(&mut parent, i);
         clusters[r].push(i);
     }
-    let mut out = Vec::new();
-    for cluster in clusters.into_iter().filter(|c| !c.is_empty()) {
-        if let [only] = cluster[..] {
+    clusters.retain(|c| !c.is_empty());
+    clusters
+}
+
+/// Appends to `out` the non-zero-winding union of the `cluster`'s shapes, one [`UnionShape`]
+/// per connected filled area, and hands each unit to the shape that holds its outer ring's
+/// centre of area (or the cluster's first shape).
+fn merge_cluster(shapes: &[Vec<Vec<DVec2>>], cluster: &[usize], out: &mut Vec<UnionShape>) {
+    let subject: Vec<Vec<Vec<[f64; 2]>>> = cluster
+        .iter()
+        .map(|&u| {
+            shapes[u]
+                .iter()
+                .map(|r| r.iter().map(|p| [p.x, p.y]).collect())
+                .collect()
+        })
+        .collect();
+    let merged = subject.simplify_shape_as::<i64>(FillRule::NonZero);
+    let first = out.len();
+    for shape in merged {
+        let mut rings = Vec::new();
+        for (r, ring) in shape.into_iter().enumerate() {
+            let mut ring: Vec<DVec2> = ring.into_iter().map(DVec2::from).collect();
+            if ring.len() < 3 {
+                continue;
+            }
+            let area = ring_area2(&ring);
+            if area == 0.0 {
+                continue;
+            }
+            if (area > 0.0) != (r == 0) {
+                ring.reverse();
+            }
+            rings.push(ring);
+        }
+        if !rings.is_empty() {
             out.push(UnionShape {
-                rings: shapes[only].clone(),
-                units: vec![only],
+                rings,
+                units: Vec::new(),
             });
-            continue;
-        }
-        let subject: Vec<Vec<Vec<[f64; 2]>>> = cluster
-            .iter()
-            .map(|&u| {
-                shapes[u]
-                    .iter()
-                    .map(|r| r.iter().map(|p| [p.x, p.y]).collect())
-                    .collect()
-            })
-            .collect();
-        let merged = subject.simplify_shape_as::<i64>(FillRule::NonZero);
-        let first = out.len();
-        for shape in merged {
-            let mut rings = Vec::new();
-            for (r, ring) in shape.into_iter().enumerate() {
-                let mut ring: Vec<DVec2> = ring.into_iter().map(DVec2::from).collect();
-                if ring.len() < 3 {
-                    continue;
-                }
-                let area = ring_area2(&ring);
-                if area == 0.0 {
-                    continue;
-                }
-                if (area > 0.0) != (r == 0) {
-                    ring.reverse();
-                }
-                rings.push(ring);
-            }
-            if !rings.is_empty() {
-                out.push(UnionShape {
-                    rings,
-                    units: Vec::new(),
-                });
-            }
-        }
-        // Each unit goes to the shape that holds its outer ring's centre of area, or the first.
-        for &u in &cluster {
-            let c = centroid(&shapes[u][0]);
-            let at = (first..out.len())
-                .find(|&s| super::imprint::winding(&out[s].rings, c) > 0)
-                .unwrap_or(first);
-            if at < out.len() {
-                out[at].units.push(u);
-            }
         }
     }
-    Ok(out)
+    for &u in cluster {
+        let c = centroid(&shapes[u][0]);
+        let at = (first..out.len())
+            .find(|&s| super::imprint::winding(&out[s].rings, c) > 0)
+            .unwrap_or(first);
+        if at < out.len() {
+            out[at].units.push(u);
+        }
+    }
 }
 
 /// The centre of area of a ring (its first point when it has no area).

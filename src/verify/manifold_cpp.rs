@@ -3,7 +3,8 @@
 //! The binding takes `f32` positions and says only whether the result is empty, so [`check`]
 //! reads everything else from the mesh Manifold hands back: its vertex count against the
 //! input's, its signed volume, and its genus. Overlapping components are found by importing
-//! each connected component alone and unioning them (see the [parent module](super)).
+//! each connected component alone and unioning them (see the [parent module](super)); a mesh
+//! of one component is imported once.
 
 use super::{Checker, CheckerReport, Failure, genus_of, used_vertices};
 use crate::mesh::adjacency::Adjacency;
@@ -48,12 +49,12 @@ pub fn to_mesh(manifold: &Manifold) -> Mesh {
     Mesh::new(positions, triangles)
 }
 
-/// Each connected component of `mesh` as its own mesh, with only the vertices it uses.
-fn components(mesh: &Mesh) -> Vec<Mesh> {
-    let adj = Adjacency::new(mesh);
-    let (label, count) = face_components(mesh, &adj);
+/// Each connected component of `mesh` as its own mesh, with only the vertices it uses, from
+/// `label`, the component of each face, and their `count`.
+fn components(mesh: &Mesh, label: &[u32], count: usize) -> Vec<Mesh> {
     let mut parts = vec![Mesh::default(); count];
-    let mut index = vec![(u32::MAX, 0u32); mesh.positions.len()];
+    // Per vertex, the component it was last indexed in and its index there.
+    let mut index: Vec<Option<(u32, u32)>> = vec![None; mesh.positions.len()];
     // Face by face in component order, so each vertex is indexed once per component.
     let mut order: Vec<usize> = (0..mesh.triangles.len()).collect();
     order.sort_by_key(|&f| label[f]);
@@ -62,11 +63,15 @@ fn components(mesh: &Mesh) -> Vec<Mesh> {
         let part = &mut parts[c as usize];
         let tri = t.map(|v| {
             let slot = &mut index[v as usize];
-            if slot.0 != c {
-                *slot = (c, part.positions.len() as u32);
-                part.positions.push(mesh.positions[v as usize]);
+            match *slot {
+                Some((component, i)) if component == c => i,
+                _ => {
+                    let i = part.positions.len() as u32;
+                    *slot = Some((c, i));
+                    part.positions.push(mesh.positions[v as usize]);
+                    i
+                }
             }
-            slot.1
         });
         part.triangles.push(tri);
     }
@@ -85,6 +90,44 @@ fn overlap(parts: &[Manifold], volumes: &[f64]) -> Option<(f64, f64)> {
     let sum: f64 = volumes.iter().sum();
     let u = to_mesh(&union).signed_volume();
     (u < sum * (1.0 - OVERLAP_TOLERANCE)).then_some((sum, u))
+}
+
+/// Whether the connected components of `mesh` overlap: its shells, and apart from them its
+/// cavities (each turned outward), each group unioned among itself by Manifold, must keep the
+/// sum of their volumes. A group of fewer than two components cannot overlap, so a mesh of one
+/// shell (the usual case) costs one labelling of its faces and no import.
+fn overlapping_components(mesh: &Mesh) -> Option<Failure> {
+    let (label, count) = face_components(mesh, &Adjacency::new(mesh));
+    if count < 2 {
+        return None;
+    }
+    let (shells, cavities): (Vec<(Mesh, f64)>, Vec<(Mesh, f64)>) = components(mesh, &label, count)
+        .into_iter()
+        .map(|part| {
+            let volume = part.signed_volume();
+            (part, volume)
+        })
+        .filter(|&(_, volume)| volume != 0.0)
+        .partition(|&(_, volume)| volume > 0.0);
+    for (group, outward) in [(shells, true), (cavities, false)] {
+        if group.len() < 2 {
+            continue;
+        }
+        let (parts, volumes): (Vec<Manifold>, Vec<f64>) = group
+            .iter()
+            .map(|(part, volume)| {
+                if outward {
+                    (to_manifold(part), *volume)
+                } else {
+                    (to_manifold(&part.transformed(|p| p, true)), -volume)
+                }
+            })
+            .unzip();
+        if let Some((sum, union)) = overlap(&parts, &volumes) {
+            return Some(Failure::OverlappingComponents { sum, union });
+        }
+    }
+    None
 }
 
 /// The C++ Manifold checker; see the [module documentation](self).
@@ -117,22 +160,8 @@ pub fn check(mesh: &Mesh) -> CheckerReport {
             let edges = Adjacency::new(&out).edge_count();
             genus = Some(genus_of(vertices, edges, out.triangles.len()));
             volume = Some(v);
-            // Shells and cavities, each turned outward, unioned among themselves.
-            let (mut shells, mut cavities) = (Vec::new(), Vec::new());
-            for part in components(mesh) {
-                let pv = part.signed_volume();
-                if pv > 0.0 {
-                    shells.push((to_manifold(&part), pv));
-                } else if pv < 0.0 {
-                    let flipped = part.transformed(|p| p, true);
-                    cavities.push((to_manifold(&flipped), -pv));
-                }
-            }
-            for group in [shells, cavities] {
-                let (parts, vols): (Vec<Manifold>, Vec<f64>) = group.into_iter().unzip();
-                if let Some((sum, union)) = overlap(&parts, &vols) {
-                    failures.push(Failure::OverlappingComponents { sum, union });
-                }
+            if let Some(overlapping) = overlapping_components(mesh) {
+                failures.push(overlapping);
             }
         }
     }
