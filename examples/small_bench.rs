@@ -44,7 +44,7 @@ const RADIUS: f64 = 15.0;
 const HEIGHT: f64 = 40.0;
 /// The domes' diameter and their lattice's steps, up and around (an arc on the side).
 const DOME: f64 = 3.0;
-const STEP_UP: f64 = 4.4;
+const STEP_UP: f64 = 4.15;
 const STEP_AROUND: f64 = 4.5;
 
 /// One generated model with its hints.

@@ -317,6 +317,10 @@ pub fn cut_holes(
         im: &im,
         normals: &normals,
         placed,
+        unit_boxes: placed
+            .iter()
+            .map(|u| super::union::bounds(&u.outer))
+            .collect(),
         options,
         eps: 1e-7 * mesh.bounds().diagonal(),
     };
@@ -414,6 +418,8 @@ struct Walls<'a> {
     /// Per imprint vertex, its blended normal.
     normals: &'a [Vec3],
     placed: &'a [Placed],
+    /// Per placed unit, the box of its outer ring in UV (lowest and highest corner).
+    unit_boxes: Vec<(DVec2, DVec2)>,
     options: &'a HoleOptions,
     /// How far along a ray a crossing must be to count.
     eps: f64,
@@ -481,19 +487,26 @@ impl Walls<'_> {
         Ok((hole, c))
     }
 
-    /// The units whose polygons hold a face of the patch, sorted.
+    /// The units whose polygons hold a face of the patch (its centre in UV), sorted. Only the
+    /// units whose boxes hold a face's centre are tested against their polygons: a hundred
+    /// patches times a hundred units times every face was most of the time of a hundred holes.
     fn units(&self, faces: &[u32]) -> Vec<u32> {
         let face_uv = &self.im.face_uv;
+        let centres: Vec<DVec2> = faces
+            .iter()
+            .filter_map(|&f| face_uv[f as usize].map(|uv| (uv[0] + uv[1] + uv[2]) / 3.0))
+            .collect();
+        let within = |p: DVec2, (lo, hi): (DVec2, DVec2)| p.cmpge(lo).all() && p.cmple(hi).all();
         let mut units: Vec<u32> = self
             .placed
             .iter()
-            .filter(|u| {
-                faces.iter().any(|&f| {
-                    face_uv[f as usize]
-                        .is_some_and(|uv| unit_holds(u, (uv[0] + uv[1] + uv[2]) / 3.0))
-                })
+            .zip(&self.unit_boxes)
+            .filter(|&(u, &bounds)| {
+                centres
+                    .iter()
+                    .any(|&c| within(c, bounds) && unit_holds(u, c))
             })
-            .map(|u| u.unit)
+            .map(|(u, _)| u.unit)
             .collect();
         units.sort_unstable();
         units.dedup();

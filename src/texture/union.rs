@@ -78,7 +78,8 @@ fn oriented_rings(unit: usize, placed: &Placed) -> Result<Vec<Vec<DVec2>>, Impri
     Ok(rings)
 }
 
-fn bounds(ring: &[DVec2]) -> (DVec2, DVec2) {
+/// The lowest and highest corner of the box around `ring`.
+pub(crate) fn bounds(ring: &[DVec2]) -> (DVec2, DVec2) {
     ring.iter().fold(
         (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
