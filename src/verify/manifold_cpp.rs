@@ -92,6 +92,9 @@ fn overlap(parts: &[Manifold], volumes: &[f64]) -> Option<(f64, f64)> {
     (u < sum * (1.0 - OVERLAP_TOLERANCE)).then_some((sum, u))
 }
 
+/// One connected component of a mesh and its signed volume.
+type Component = (Mesh, f64);
+
 /// Whether the connected components of `mesh` overlap: its shells, and apart from them its
 /// cavities (each turned outward), each group unioned among itself by Manifold, must keep the
 /// sum of their volumes. A group of fewer than two components cannot overlap, so a mesh of one
@@ -101,7 +104,7 @@ fn overlapping_components(mesh: &Mesh) -> Option<Failure> {
     if count < 2 {
         return None;
     }
-    let (shells, cavities): (Vec<(Mesh, f64)>, Vec<(Mesh, f64)>) = components(mesh, &label, count)
+    let (shells, cavities): (Vec<Component>, Vec<Component>) = components(mesh, &label, count)
         .into_iter()
         .map(|part| {
             let volume = part.signed_volume();
