@@ -51,13 +51,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-#[path = "support/child.rs"]
-mod child;
 #[path = "support/gray.rs"]
 mod gray;
 #[path = "support/peak.rs"]
 mod peak;
-use child::timed;
+#[path = "support/timed.rs"]
+mod timed;
 use gray::{box_filter, raw_gray, to_gray};
 use tabby::mesh::primitives;
 use tabby::pipeline::{self, RunOptions};
@@ -445,7 +444,12 @@ fn bumpmesh(
         .arg(refine.to_string())
         .arg("2000000")
         .arg(&output);
-    let (seconds, cpu_seconds, peak_mib, stdout) = timed(command, "node")?;
+    let timed::ChildCost {
+        seconds,
+        cpu_seconds,
+        peak_mib,
+        stdout,
+    } = timed::timed(command, "node")?;
     let triangles = stdout
         .lines()
         .find_map(|l| l.strip_prefix("BUMPMESH tris="))
@@ -517,7 +521,12 @@ fn bosl2(lib: &Path, dir: &Path, texture: &BoslTexture) -> Result<Row, String> {
         .args(["--export-format", "binstl", "-o"])
         .arg(&stl)
         .arg(&scad);
-    let (seconds, cpu_seconds, peak_mib, _) = timed(command, "openscad")?;
+    let timed::ChildCost {
+        seconds,
+        cpu_seconds,
+        peak_mib,
+        ..
+    } = timed::timed(command, "openscad")?;
     let size = std::fs::metadata(&stl)
         .map_err(|e| format!("no output: {e}"))?
         .len();

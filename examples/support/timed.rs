@@ -1,12 +1,24 @@
-//! A child process run to its end and measured, for the benchmarks that compare tabby with
-//! other programs.
+//! A child process run to its end with its wall time, processor time and peak memory, shared
+//! by the benchmarks that compare tabby with other programs.
 
 use std::process::Command;
 use std::time::Instant;
 
-/// Runs `command` to its end: its wall time, its processor time and peak resident memory
-/// (`wait4`) and its standard output; an error if it cannot start or fails.
-pub fn timed(mut command: Command, name: &str) -> Result<(f64, f64, f64, String), String> {
+/// What one finished child process cost.
+pub struct ChildCost {
+    /// Wall time from spawning to reaping, in seconds.
+    pub seconds: f64,
+    /// Its processor time (user and system, from `wait4`), in seconds.
+    pub cpu_seconds: f64,
+    /// Its peak resident memory (`wait4`'s `ru_maxrss`), in MiB.
+    pub peak_mib: f64,
+    /// What it printed on standard output.
+    pub stdout: String,
+}
+
+/// Runs `command` to its end (its standard error discarded); an error if it cannot start or
+/// does not exit with 0. `name` names it in the errors.
+pub fn timed(mut command: Command, name: &str) -> Result<ChildCost, String> {
     let out = tempfile::NamedTempFile::new().map_err(|e| e.to_string())?;
     let stdout = out.reopen().map_err(|e| e.to_string())?;
     let start = Instant::now();
@@ -31,11 +43,10 @@ pub fn timed(mut command: Command, name: &str) -> Result<(f64, f64, f64, String)
     }
     // SAFETY: initialised by the successful call above.
     let usage = unsafe { usage.assume_init() };
-    let text = std::fs::read_to_string(out.path()).map_err(|e| e.to_string())?;
-    Ok((
+    Ok(ChildCost {
         seconds,
-        super::peak::processor_seconds(&usage),
-        usage.ru_maxrss as f64 / 1024.0,
-        text,
-    ))
+        cpu_seconds: super::peak::processor_seconds(&usage),
+        peak_mib: usage.ru_maxrss as f64 / 1024.0,
+        stdout: std::fs::read_to_string(out.path()).map_err(|e| e.to_string())?,
+    })
 }
