@@ -89,6 +89,7 @@ use super::imprint::{
     Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings, naming_units,
 };
 use super::union::{UnionShape, union_shapes};
+use crate::index::NONE_RAW;
 use crate::mesh::weld::WeldOptions;
 use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
@@ -174,7 +175,7 @@ pub struct Relief {
     /// The patches, in the order of the union.
     pub shapes: Vec<ReliefShape>,
     /// Per face of `mesh`: the index in `shapes` of the patch it belongs to (moved faces and
-    /// walls), or `u32::MAX`.
+    /// walls), or [`NONE_RAW`] (a table shared with the image relief, which stores `u32`s).
     pub face_shape: Vec<u32>,
     /// The imprinted surface before anything moved: the input cut along the units'
     /// boundaries, closed and oriented when the input is. Its faces are the first faces of
@@ -255,29 +256,50 @@ pub fn relief(
     placed: &[Placed],
     options: &ReliefOptions,
 ) -> Result<Relief, ReliefError> {
+    relief_counted(mesh, region, placed, options).map(|(relief, _)| relief)
+}
+
+/// [`relief`], with how its footprints were made.
+///
+/// # Errors
+///
+/// See [`ReliefError`].
+pub fn relief_counted(
+    mesh: &Mesh,
+    region: &UvRegion,
+    placed: &[Placed],
+    options: &ReliefOptions,
+) -> Result<(Relief, FootprintCounts), ReliefError> {
     check_options(options)?;
     // A profile whose footprints, triangulated by themselves, fail a check is made again
-    // from the imprint's own faces, which follow the surface more closely.
+    // with every ring imprinted with the mesh, which follows the surface more closely.
     relief_with(mesh, region, placed, options, true).or_else(|e| match options.profile {
         Profile::Flat => Err(e),
-        _ => relief_with(mesh, region, placed, options, false),
+        _ => relief_with(mesh, region, placed, options, false).map(|(relief, counts)| {
+            let retried = FootprintCounts {
+                retried: true,
+                ..counts
+            };
+            (relief, retried)
+        }),
     })
 }
 
-/// [`relief`], with the footprints re-triangulated by themselves when `footprints` is set.
+/// [`relief`], with the footprints triangulated by themselves when `footprints` is set.
 fn relief_with(
     mesh: &Mesh,
     region: &UvRegion,
     placed: &[Placed],
     options: &ReliefOptions,
     footprints: bool,
-) -> Result<Relief, ReliefError> {
+) -> Result<(Relief, FootprintCounts), ReliefError> {
     let depth = options.depth;
     let union = union_shapes(placed)?;
     let mut rings = RingSet::new(&union, options);
     let outlines_and_insets = std::mem::take(&mut rings.rings);
-    let mut im = imprint_footprints(mesh, region, outlines_and_insets, options, footprints)
-        .map_err(|e| naming_units(e, mesh, region, placed))?;
+    let (mut im, counts) =
+        imprint_footprints(mesh, region, outlines_and_insets, options, footprints)
+            .map_err(|e| naming_units(e, mesh, region, placed))?;
     if options.profile != Profile::Flat {
         chord::split_chords(&mut im, mesh);
     }
@@ -294,12 +316,12 @@ fn relief_with(
         .map(|f| match (im.inside[f], im.face_uv[f]) {
             (true, Some(uv)) => nearest
                 .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
-                .map_or(u32::MAX, |(_, s)| s),
-            _ => u32::MAX,
+                .map_or(NONE_RAW, |(_, s)| s),
+            _ => NONE_RAW,
         })
         .collect();
     let normals = region_normals(&im);
-    let (out, face_shape) = if options.profile == Profile::Flat {
+    let (mut out, face_shape) = if options.profile == Profile::Flat {
         checks::check_border_walls(&im, &normals, depth, &face_shape_in, &unit_of)?;
         flat(&im, &face_shape_in, depth)?
     } else {
@@ -311,7 +333,10 @@ fn relief_with(
     if options.check_intersections {
         check_intersections(&out, &face_shape, &unit_of)?;
     }
-    Ok(Relief {
+    if options.profile != Profile::Flat {
+        drop_unused_vertices(&mut im, &mut out);
+    }
+    let relief = Relief {
         mesh: out,
         shapes,
         face_shape,
@@ -320,7 +345,43 @@ fn relief_with(
         base_inside: im.inside,
         boundary_loops: im.boundary_loops,
         depth,
-    })
+    };
+    Ok((relief, counts))
+}
+
+/// Drops the vertices that no face of `out` uses (the input's vertices under a footprint that
+/// its own triangulation left out), from `out` and from the imprint, whose mesh has the same
+/// vertices; the others keep their order.
+fn drop_unused_vertices(im: &mut Imprint, out: &mut Mesh) {
+    let n = out.positions.len();
+    let mut used = vec![false; n];
+    for t in &out.triangles {
+        t.iter().for_each(|&v| used[v as usize] = true);
+    }
+    if used.iter().all(|&u| u) {
+        return;
+    }
+    let mut index: Vec<Option<u32>> = vec![None; n];
+    let mut next = 0u32;
+    for v in 0..n {
+        if used[v] {
+            index[v] = Some(next);
+            out.positions[next as usize] = out.positions[v];
+            im.mesh.positions[next as usize] = im.mesh.positions[v];
+            im.vertex_origin[next as usize] = im.vertex_origin[v];
+            next += 1;
+        }
+    }
+    for positions in [&mut out.positions, &mut im.mesh.positions] {
+        positions.truncate(next as usize);
+    }
+    im.vertex_origin.truncate(next as usize);
+    // Every face's vertices and every loop's are used.
+    let renumber = |v: &mut u32| *v = index[*v as usize].unwrap_or(*v);
+    for t in out.triangles.iter_mut().chain(im.mesh.triangles.iter_mut()) {
+        t.iter_mut().for_each(renumber);
+    }
+    im.boundary_loops.iter_mut().flatten().for_each(renumber);
 }
 
 /// [`ReliefError`] for a non-finite depth, ring spacing or tolerance.
@@ -377,28 +438,74 @@ impl RingSet {
     }
 }
 
-/// The imprint of the outlines and inset `rings` with the mesh, then each footprint
-/// re-triangulated with its insets by itself ([`footprint`]) where that can be done.
+/// How the footprints of a relief were made ([`relief_counted`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FootprintCounts {
+    /// Patches triangulated by themselves from their outline and inset rings.
+    pub by_outline: usize,
+    /// Patches whose inset rings were imprinted with the mesh (the old path), because their
+    /// own triangulation failed, or they straddle a seam or the region's border.
+    pub imprinted: usize,
+    /// Whether the whole relief was made again with every ring imprinted, because the first
+    /// attempt failed a check.
+    pub retried: bool,
+}
+
+/// The imprint of the outlines, each footprint then triangulated by itself with its inset
+/// rings ([`footprint`]); the rings of the footprints that cannot be are imprinted with the
+/// mesh in a second imprint. Without `footprints` (or without rings), every ring is imprinted.
 fn imprint_footprints(
     mesh: &Mesh,
     region: &UvRegion,
     rings: Vec<(Vec<DVec2>, u32)>,
     options: &ReliefOptions,
     footprints: bool,
-) -> Result<Imprint, ImprintError> {
-    let insets: Vec<Vec<DVec2>> = (rings.iter())
-        .filter(|(_, level)| *level > 1)
-        .map(|(ring, _)| ring.clone())
-        .collect();
-    let full = imprint_rings(mesh, region, rings, &options.imprint)?;
-    let insets: Vec<&[DVec2]> = insets.iter().map(Vec::as_slice).collect();
+) -> Result<(Imprint, FootprintCounts), ImprintError> {
+    let (outlines, insets): (Vec<_>, Vec<_>) =
+        rings.into_iter().partition(|(_, level)| *level <= 1);
     if insets.is_empty() || !footprints {
-        return Ok(full);
+        let all = outlines.into_iter().chain(insets).collect();
+        return Ok((
+            imprint_rings(mesh, region, all, &options.imprint)?,
+            FootprintCounts::default(),
+        ));
     }
     let eps = options.imprint.weld_margin
         * WeldOptions::DEFAULT.relative_tolerance
         * mesh.bounds().diagonal();
-    Ok(footprint::retriangulate(&full, mesh, &insets, eps).0)
+    let inset_rings: Vec<&[DVec2]> = insets.iter().map(|(r, _)| r.as_slice()).collect();
+    let first = imprint_rings(mesh, region, outlines.clone(), &options.imprint)?;
+    let made = footprint::retriangulate(&first, mesh, &inset_rings, eps, options.tolerance);
+    drop(first);
+    if made.left.is_empty() {
+        let counts = FootprintCounts {
+            by_outline: made.done,
+            imprinted: made.kept,
+            retried: false,
+        };
+        return Ok((made.imprint, counts));
+    }
+    // The rings that no footprint of its own holds, imprinted with the mesh.
+    let left = made.left;
+    drop(made.imprint);
+    let mut with_left = outlines.clone();
+    with_left.extend(left.iter().map(|&r| insets[r].clone()));
+    let second = imprint_rings(mesh, region, with_left, &options.imprint)?;
+    let made = footprint::retriangulate(&second, mesh, &inset_rings, eps, options.tolerance);
+    if made.left.iter().any(|r| left.binary_search(r).is_err()) {
+        // A footprint made in the first round failed in the second: every ring imprinted.
+        let all = outlines.into_iter().chain(insets).collect();
+        return Ok((
+            imprint_rings(mesh, region, all, &options.imprint)?,
+            FootprintCounts::default(),
+        ));
+    }
+    let counts = FootprintCounts {
+        by_outline: made.done,
+        imprinted: made.kept,
+        retried: false,
+    };
+    Ok((made.imprint, counts))
 }
 
 /// The flat profile: the imprint extruded by `depth`, with the patch of every face (the walls
@@ -406,14 +513,14 @@ fn imprint_footprints(
 fn flat(im: &Imprint, face_shape_in: &[u32], depth: f64) -> Result<(Mesh, Vec<u32>), ReliefError> {
     let out = extrude(im, &ExtrudeOptions { depth })?;
     let mut face_shape = face_shape_in.to_vec();
-    let mut vertex_shape = vec![u32::MAX; im.mesh.positions.len()];
+    let mut vertex_shape: Vec<Option<u32>> = vec![None; im.mesh.positions.len()];
     for (t, &s) in im.mesh.triangles.iter().zip(face_shape_in) {
-        if s != u32::MAX {
-            t.iter().for_each(|&v| vertex_shape[v as usize] = s);
+        if s != NONE_RAW {
+            t.iter().for_each(|&v| vertex_shape[v as usize] = Some(s));
         }
     }
     for t in &out.triangles[im.mesh.triangles.len()..] {
-        face_shape.push(vertex_shape[t[0] as usize]);
+        face_shape.push(vertex_shape[t[0] as usize].unwrap_or(NONE_RAW));
     }
     Ok((out, face_shape))
 }
@@ -441,7 +548,7 @@ fn relief_shapes(union: &[UnionShape], placed: &[Placed], rings: &RingSet) -> Ve
 }
 
 /// Each patch's footprint area and area-weighted centre on `base`, and its moved area on
-/// `out`, from the patch of every face of `base` (`u32::MAX`: none).
+/// `out`, from the patch of every face of `base` ([`NONE_RAW`]: none).
 pub(crate) fn measure_patches(
     shapes: &mut [ReliefShape],
     face_shape: &[u32],
@@ -449,7 +556,7 @@ pub(crate) fn measure_patches(
     out: &Mesh,
 ) {
     for (f, &s) in face_shape.iter().enumerate() {
-        if s != u32::MAX {
+        if s != NONE_RAW {
             let area = 0.5 * base.face_cross(f).length();
             let [a, b, c] = base.corners(f);
             let shape = &mut shapes[s as usize];

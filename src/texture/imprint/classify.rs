@@ -99,19 +99,7 @@ pub(super) fn classify(
     let sides = [0, 1, 2].map(|k| Side::new(c, v, k));
     let mut raw: [Vec<f64>; 3] = Default::default();
     let mut cut = FaceCut::default();
-    // Classify each candidate segment's end points once.
-    let mut classes: Vec<(u32, Class)> = Vec::with_capacity(2 * cand.len());
-    for &s in cand {
-        for p in set.segments[s as usize] {
-            classes.push((p, Class::Outside));
-        }
-    }
-    classes.sort_unstable_by_key(|x| x.0);
-    classes.dedup_by_key(|x| x.0);
-    for (p, class) in classes.iter_mut() {
-        let q = set.points[*p as usize];
-        *class = classify_point(q, c, &sides, eps, &mut raw, &mut cut.interior);
-    }
+    let classes = classify_ends(c, &sides, set, cand, eps, &mut raw, &mut cut.interior);
     let class_of = |p: u32| {
         let i = classes.partition_point(|x| x.0 < p);
         classes[i].1
@@ -132,50 +120,14 @@ pub(super) fn classify(
                 Class::Outside => {}
             }
         }
-        for (k, side) in sides.iter().enumerate() {
-            let (da, db) = (side.distance(a), side.distance(b));
-            if da.abs() <= eps || db.abs() <= eps || (da > 0.0) == (db > 0.0) {
-                continue;
-            }
-            let o_lo = orient2d(coord(a), coord(b), coord(side.lo));
-            let o_hi = orient2d(coord(a), coord(b), coord(side.hi));
-            if (o_lo > 0.0 && o_hi > 0.0) || (o_lo < 0.0 && o_hi < 0.0) {
-                continue;
-            }
-            let t = (o_lo / (o_lo - o_hi)).clamp(0.0, 1.0);
-            let lambda = da / (da - db);
-            let r = if t * side.len <= eps {
-                RawRef::Corner(side.lo_corner(k))
-            } else if (1.0 - t) * side.len <= eps {
-                RawRef::Corner(side.hi_corner(k))
-            } else {
-                raw[k].push(t);
-                RawRef::Side(k, raw[k].len() - 1)
-            };
-            points.push((lambda, r));
-        }
+        side_crossings([a, b], &sides, eps, &mut raw, &mut points);
         points.sort_by(|x, y| x.0.total_cmp(&y.0));
         points.dedup_by(|x, y| x.1 == y.1);
         for w in points.windows(2) {
             raw_pieces.push(([w[0].1, w[1].1], level));
         }
     }
-    // Sort and merge the events of each side; map the raw indices.
-    let mut remap: [Vec<u32>; 3] = Default::default();
-    for k in 0..3 {
-        let merge = eps / sides[k].len;
-        let mut order: Vec<usize> = (0..raw[k].len()).collect();
-        order.sort_by(|&x, &y| raw[k][x].total_cmp(&raw[k][y]));
-        remap[k] = vec![0; raw[k].len()];
-        let events = &mut cut.events[k];
-        for &i in &order {
-            let t = raw[k][i];
-            if events.last().is_none_or(|&last: &f64| t - last > merge) {
-                events.push(t);
-            }
-            remap[k][i] = events.len() as u32 - 1;
-        }
-    }
+    let remap = merge_events(&sides, &raw, eps, &mut cut.events);
     let fix = |r: RawRef| match r {
         RawRef::Corner(j) => Ref::Corner(j as u8),
         RawRef::Side(k, i) => Ref::Side(k as u8, remap[k][i]),
@@ -187,6 +139,91 @@ pub(super) fn classify(
         .filter(|([a, b], _)| a != b)
         .collect();
     cut
+}
+
+/// Each end point of the candidate segments, classified once, sorted by point id.
+fn classify_ends(
+    c: &[DVec2; 3],
+    sides: &[Side; 3],
+    set: &SegmentSet,
+    cand: &[u32],
+    eps: f64,
+    raw: &mut [Vec<f64>; 3],
+    interior: &mut Vec<DVec2>,
+) -> Vec<(u32, Class)> {
+    let mut classes: Vec<(u32, Class)> = Vec::with_capacity(2 * cand.len());
+    for &s in cand {
+        for p in set.segments[s as usize] {
+            classes.push((p, Class::Outside));
+        }
+    }
+    classes.sort_unstable_by_key(|x| x.0);
+    classes.dedup_by_key(|x| x.0);
+    for (p, class) in classes.iter_mut() {
+        let q = set.points[*p as usize];
+        *class = classify_point(q, c, sides, eps, raw, interior);
+    }
+    classes
+}
+
+/// The crossings of segment `[a, b]` with the face's sides, strictly between its ends'
+/// classes: each as its parameter along the segment and a corner (within ε of one) or a raw
+/// event on the side, appended to `points` (the raw `t` to `raw`).
+fn side_crossings(
+    [a, b]: [DVec2; 2],
+    sides: &[Side; 3],
+    eps: f64,
+    raw: &mut [Vec<f64>; 3],
+    points: &mut Vec<(f64, RawRef)>,
+) {
+    for (k, side) in sides.iter().enumerate() {
+        let (da, db) = (side.distance(a), side.distance(b));
+        if da.abs() <= eps || db.abs() <= eps || (da > 0.0) == (db > 0.0) {
+            continue;
+        }
+        let o_lo = orient2d(coord(a), coord(b), coord(side.lo));
+        let o_hi = orient2d(coord(a), coord(b), coord(side.hi));
+        if (o_lo > 0.0 && o_hi > 0.0) || (o_lo < 0.0 && o_hi < 0.0) {
+            continue;
+        }
+        let t = (o_lo / (o_lo - o_hi)).clamp(0.0, 1.0);
+        let lambda = da / (da - db);
+        let r = if t * side.len <= eps {
+            RawRef::Corner(side.lo_corner(k))
+        } else if (1.0 - t) * side.len <= eps {
+            RawRef::Corner(side.hi_corner(k))
+        } else {
+            raw[k].push(t);
+            RawRef::Side(k, raw[k].len() - 1)
+        };
+        points.push((lambda, r));
+    }
+}
+
+/// The raw events of each side sorted and merged within ε into `events`; per side, the merged
+/// index of each raw event.
+fn merge_events(
+    sides: &[Side; 3],
+    raw: &[Vec<f64>; 3],
+    eps: f64,
+    events: &mut [Vec<f64>; 3],
+) -> [Vec<u32>; 3] {
+    let mut remap: [Vec<u32>; 3] = Default::default();
+    for k in 0..3 {
+        let merge = eps / sides[k].len;
+        let mut order: Vec<usize> = (0..raw[k].len()).collect();
+        order.sort_by(|&x, &y| raw[k][x].total_cmp(&raw[k][y]));
+        remap[k] = vec![0; raw[k].len()];
+        let events = &mut events[k];
+        for &i in &order {
+            let t = raw[k][i];
+            if events.last().is_none_or(|&last: &f64| t - last > merge) {
+                events.push(t);
+            }
+            remap[k][i] = events.len() as u32 - 1;
+        }
+    }
+    remap
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

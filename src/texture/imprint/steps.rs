@@ -8,6 +8,7 @@ use super::{
     Grid, Imprint, ImprintError, ImprintOptions, MAX_COORDINATE, SegmentSet, UvRegion,
     VertexOrigin, classify, label,
 };
+use crate::index::OptIndex;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::weld::WeldOptions;
 use crate::mesh::{Mesh, Vec3};
@@ -58,11 +59,11 @@ pub(crate) fn imprint_rings(
     ))
 }
 
-/// Step 1: per mesh face, its index in the region (`u32::MAX` outside it), the region's UV
+/// Step 1: per mesh face, its index in the region (none outside it), the region's UV
 /// box, and its mean scale: UV length per model unit (the root of the ratio of its UV area to
 /// its 3D area; 1 for a region without area).
 struct Indexed {
-    index: Vec<u32>,
+    index: Vec<OptIndex>,
     lo: DVec2,
     hi: DVec2,
     uv_per_unit: f64,
@@ -79,7 +80,7 @@ impl Indexed {
                 uvs: region.corner_uv.len(),
             });
         }
-        let mut index = vec![u32::MAX; nf];
+        let mut index = vec![OptIndex::NONE; nf];
         let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
         let (mut uv_area, mut area) = (0.0, 0.0);
         for (i, (&f, uv)) in region.faces.iter().zip(region.corner_uv).enumerate() {
@@ -90,14 +91,14 @@ impl Indexed {
                     face: f,
                     count: nf,
                 })?;
-            if *slot != u32::MAX {
+            if let Some(first) = slot.index() {
                 return Err(ImprintError::DuplicateFace {
                     face: f,
-                    first: *slot as usize,
+                    first,
                     second: i,
                 });
             }
-            *slot = i as u32;
+            *slot = OptIndex::some(i as u32);
             if !uv.iter().all(|p| p.is_finite()) {
                 return Err(ImprintError::NonFiniteUv { face: f });
             }
@@ -246,7 +247,7 @@ fn check_seams(
     adjacency: &Adjacency,
     crossings: &Crossings,
     cuts: &[Option<classify::FaceCut>],
-    region_index: &[u32],
+    region_index: &[OptIndex],
     snap: f64,
 ) -> Result<Vec<u32>, ImprintError> {
     let mut split_outside: Vec<u32> = Vec::new();
@@ -256,14 +257,11 @@ fn check_seams(
         let (first_face, ts, _) = &crossings[&e];
         for side in adjacency.edge_sides(e) {
             let g = side.face();
-            let r = region_index[g as usize];
-            if r == u32::MAX {
+            let Some(r) = region_index[g as usize].index() else {
                 split_outside.push(g);
                 continue;
-            }
-            let seen = cuts[r as usize]
-                .as_ref()
-                .map_or(0, |c| c.events[side.side()].len());
+            };
+            let seen = cuts[r].as_ref().map_or(0, |c| c.events[side.side()].len());
             if seen != ts.len() {
                 return Err(ImprintError::SeamMismatch {
                     edge: adjacency.edge(e),
@@ -361,7 +359,7 @@ impl Faces<'_> {
 fn assemble(
     mesh: &Mesh,
     region: &UvRegion,
-    region_index: &[u32],
+    region_index: &[OptIndex],
     mut outs: FaceOuts,
     vertices: Vertices,
     rings: &[Vec<DVec2>],
@@ -372,8 +370,7 @@ fn assemble(
     } = vertices;
     let mut result = label::Assembled::default();
     for f in 0..mesh.triangles.len() {
-        let r = region_index[f];
-        let uv = (r != u32::MAX).then(|| region.corner_uv[r as usize]);
+        let uv = region_index[f].index().map(|r| region.corner_uv[r]);
         let Some((out, frame)) = outs[f].take() else {
             result.push(mesh.triangles[f], f as u32, uv, None);
             continue;

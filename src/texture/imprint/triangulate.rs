@@ -81,6 +81,45 @@ impl Builder {
     }
 }
 
+/// The loop of a face's boundary in the triangulation: corner `k`, then side `k`'s points from
+/// corner `k` to corner `k + 1`, for each `k`.
+struct FaceLoop {
+    ring: Vec<FixedVertexHandle>,
+    /// Where side `k` starts in `ring` (at corner `k`).
+    side_start: [usize; 3],
+    /// How many shared points side `k` has.
+    points: [usize; 3],
+    /// Whether side `k` runs from its lower mesh vertex to its higher one.
+    forward: [bool; 3],
+}
+
+impl FaceLoop {
+    /// The position along side `k` (0 at corner `k`, `points + 1` at corner `k + 1`) of its
+    /// shared point `i` (in canonical order).
+    fn local(&self, k: usize, i: u32) -> usize {
+        if self.forward[k] {
+            i as usize + 1
+        } else {
+            self.points[k] - i as usize
+        }
+    }
+
+    /// Where `r` sits along side `k`, if it is on it.
+    fn on_side(&self, r: Ref, k: usize) -> Option<usize> {
+        match r {
+            Ref::Corner(j) if j as usize == k => Some(0),
+            Ref::Corner(j) if j as usize == (k + 1) % 3 => Some(self.points[k] + 1),
+            Ref::Side(s, i) if s as usize == k => Some(self.local(k, i)),
+            _ => None,
+        }
+    }
+
+    /// The vertex at position `l` along side `k`.
+    fn at(&self, k: usize, l: usize) -> FixedVertexHandle {
+        self.ring[(self.side_start[k] + l) % self.ring.len()]
+    }
+}
+
 /// Triangulates face (`c`, `v`) with the shared side points `sides` and its cut.
 pub(super) fn triangulate(
     c: &[DVec2; 3],
@@ -93,88 +132,92 @@ pub(super) fn triangulate(
         key: Vec::new(),
         out: FaceOut::default(),
     };
-    // The loop: corner k, then side k's points from corner k to corner k + 1.
-    let mut ring: Vec<FixedVertexHandle> = Vec::new();
-    let mut side_start = [0usize; 3];
-    for k in 0..3 {
-        side_start[k] = ring.len();
-        ring.push(b.insert(c[k], v[k])?);
-        let k1 = (k + 1) % 3;
-        let forward = v[k] < v[k1];
-        let (lo, hi) = if forward {
-            (c[k], c[k1])
-        } else {
-            (c[k1], c[k])
-        };
-        let n = sides[k].t.len();
-        for step in 0..n {
-            let i = if forward { step } else { n - 1 - step };
-            let t = sides[k].t[i];
-            ring.push(b.insert(lo.lerp(hi, t), sides[k].first + i as u32)?);
-        }
-    }
+    let face_loop = b.face_loop(c, v, &sides)?;
     let mut interior = Vec::with_capacity(cut.interior.len());
     for &p in &cut.interior {
         let key = LOCAL + b.out.local_uv.len() as u32;
         b.out.local_uv.push(p);
         interior.push(b.insert(p, key)?);
     }
-    let len = ring.len();
-    for i in 0..len {
+    let ring = &face_loop.ring;
+    for i in 0..ring.len() {
         b.cdt
-            .add_constraint_and_split(ring[i], ring[(i + 1) % len], |p| p);
+            .add_constraint_and_split(ring[i], ring[(i + 1) % ring.len()], |p| p);
         b.adopt_new_vertices();
     }
-    // Where a reference sits on the loop: (side, local position 0..=n+1 along it).
-    let n_of = |k: usize| sides[k].t.len();
-    let local_of = |k: usize, i: u32| {
-        let forward = v[k] < v[(k + 1) % 3];
-        if forward {
-            i as usize + 1
-        } else {
-            n_of(k) - i as usize
-        }
-    };
-    let on_side = |r: Ref, k: usize| -> Option<usize> {
-        match r {
-            Ref::Corner(j) if j as usize == k => Some(0),
-            Ref::Corner(j) if j as usize == (k + 1) % 3 => Some(n_of(k) + 1),
-            Ref::Side(s, i) if s as usize == k => Some(local_of(k, i)),
-            _ => None,
-        }
-    };
-    let handle_of = |r: Ref| -> FixedVertexHandle {
-        match r {
-            Ref::Corner(j) => ring[side_start[j as usize]],
-            Ref::Side(k, i) => ring[side_start[k as usize] + local_of(k as usize, i)],
-            Ref::Interior(i) => interior[i as usize],
-        }
-    };
-    for &([r1, r2], level) in &cut.pieces {
-        if let Some((k, l1, l2)) = (0..3).find_map(|k| Some((k, on_side(r1, k)?, on_side(r2, k)?)))
-        {
-            // A piece along a side runs over the loop's own edges.
-            let at = |l: usize| b.key[ring[(side_start[k] + l) % len].index()];
-            if l1 < l2 {
-                (l1..l2).for_each(|l| b.out.dirs.push(([at(l), at(l + 1)], level)));
-            } else {
-                (l2..l1).for_each(|l| b.out.dirs.push(([at(l + 1), at(l)], level)));
-            }
-            continue;
-        }
-        let edges = b
-            .cdt
-            .add_constraint_and_split(handle_of(r1), handle_of(r2), |p| p);
-        b.adopt_new_vertices();
-        for e in edges {
-            let [from, to] = b.cdt.directed_edge(e).vertices();
-            b.out
-                .dirs
-                .push(([b.key[from.fix().index()], b.key[to.fix().index()]], level));
-        }
-    }
-    check_sides_intact(&b.cdt, &ring);
+    b.add_pieces(cut, &face_loop, &interior);
+    check_sides_intact(&b.cdt, ring);
     collect(b)
+}
+
+impl Builder {
+    /// Inserts the face's corners and its sides' shared points, in loop order.
+    fn face_loop(
+        &mut self,
+        c: &[DVec2; 3],
+        v: &[u32; 3],
+        sides: &[SidePoints; 3],
+    ) -> Result<FaceLoop, TriangulateError> {
+        let mut face_loop = FaceLoop {
+            ring: Vec::new(),
+            side_start: [0; 3],
+            points: [0, 1, 2].map(|k| sides[k].t.len()),
+            forward: [0, 1, 2].map(|k| v[k] < v[(k + 1) % 3]),
+        };
+        for k in 0..3 {
+            face_loop.side_start[k] = face_loop.ring.len();
+            face_loop.ring.push(self.insert(c[k], v[k])?);
+            let k1 = (k + 1) % 3;
+            let forward = face_loop.forward[k];
+            let (lo, hi) = if forward {
+                (c[k], c[k1])
+            } else {
+                (c[k1], c[k])
+            };
+            let n = sides[k].t.len();
+            for step in 0..n {
+                let i = if forward { step } else { n - 1 - step };
+                let t = sides[k].t[i];
+                let h = self.insert(lo.lerp(hi, t), sides[k].first + i as u32)?;
+                face_loop.ring.push(h);
+            }
+        }
+        Ok(face_loop)
+    }
+
+    /// The boundary pieces of `cut` as constraints, each recorded directed with the level on
+    /// its left; a piece along a side runs over the loop's own edges.
+    fn add_pieces(&mut self, cut: &FaceCut, face_loop: &FaceLoop, interior: &[FixedVertexHandle]) {
+        let handle_of = |r: Ref| -> FixedVertexHandle {
+            match r {
+                Ref::Corner(j) => face_loop.ring[face_loop.side_start[j as usize]],
+                Ref::Side(k, i) => face_loop.at(k as usize, face_loop.local(k as usize, i)),
+                Ref::Interior(i) => interior[i as usize],
+            }
+        };
+        for &([r1, r2], level) in &cut.pieces {
+            let along = (0..3)
+                .find_map(|k| Some((k, face_loop.on_side(r1, k)?, face_loop.on_side(r2, k)?)));
+            if let Some((k, l1, l2)) = along {
+                let at = |l: usize| self.key[face_loop.at(k, l).index()];
+                if l1 < l2 {
+                    (l1..l2).for_each(|l| self.out.dirs.push(([at(l), at(l + 1)], level)));
+                } else {
+                    (l2..l1).for_each(|l| self.out.dirs.push(([at(l + 1), at(l)], level)));
+                }
+                continue;
+            }
+            let edges = self
+                .cdt
+                .add_constraint_and_split(handle_of(r1), handle_of(r2), |p| p);
+            self.adopt_new_vertices();
+            for e in edges {
+                let [from, to] = self.cdt.directed_edge(e).vertices();
+                let dir = [self.key[from.fix().index()], self.key[to.fix().index()]];
+                self.out.dirs.push((dir, level));
+            }
+        }
+    }
 }
 
 /// Panics when a side of the face lost an edge of its loop to a constraint split: that split

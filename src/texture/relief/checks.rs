@@ -12,6 +12,7 @@
 //! [`ReliefError::BorderWall`] and [`ReliefError::SelfIntersection`], naming the unit.
 
 use super::{BORDER_ANGLE_TOLERANCE, ReliefError};
+use crate::index::NONE_RAW;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
@@ -96,7 +97,7 @@ pub(crate) fn check_intersections(
         })
         .collect();
     let bvh = Bvh::new(mesh);
-    let moved = |f: u32| face_shape[f as usize] != u32::MAX;
+    let moved = |f: u32| face_shape[f as usize] != NONE_RAW;
     // Each moved face against the faces its box meets; a pair of moved faces is tested once.
     let hit = (0..mesh.triangles.len() as u32)
         .into_par_iter()

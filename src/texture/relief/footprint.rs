@@ -1,40 +1,47 @@
 //! Footprints triangulated by themselves: each inside patch of an imprint of the units'
-//! outlines re-triangulated in UV from its boundary, its input vertices and its profile's inset
-//! rings, so that the mesh's own edges under a unit no longer cut every ring.
+//! *outlines* is triangulated again in UV from its boundary and its profile's inset rings, so
+//! that the mesh's edges under a unit cut no ring and the input's vertices under it stay only
+//! where the surface needs them.
 //!
 //! Imprinting the inset rings together with the mesh cuts each ring at every mesh edge it
 //! crosses: on a fine or sliver-heavy mesh the patch holds the slivers' pieces between every
 //! pair of rings, and on a coarse one a few dozen vertices per unit that the profile does not
-//! need. Here each patch of the imprint is triangulated again on its own:
+//! need. Here only the outlines are imprinted (their crossings with the mesh's edges are
+//! vertices shared with the outside faces), and each patch of inside faces is replaced:
 //!
 //! 1. **Patches**: the components of inside faces across edges that are not on a boundary loop;
 //!    the corners of a patch must have one UV each (a patch that straddles a chart's seam has
-//!    two and keeps the imprint's faces).
+//!    two), and a patch with faces inside an imprinted inset ring (level above 1) keeps its
+//!    faces.
 //! 2. **Rings**: every inset ring is located, corner by corner, in the inside faces (a grid of
 //!    their UV boxes); all its corners must fall in one patch (a ring across a seam, the
-//!    region's border or two patches leaves those patches as they are). The imprint made each
-//!    corner a vertex of the face it falls in: that vertex is kept (a corner found farther than
-//!    ε from the face's corners becomes a new vertex, lifted from the face).
-//! 3. **Triangulation** (per patch, in parallel): a constrained Delaunay triangulation (Chew
-//!    1989, spade) of the patch's boundary vertices, the input's vertices under it and its
-//!    rings' corners, with its boundary edges and its ring edges as constraints. Every boundary
-//!    edge must come out whole (no vertex on it), so the patch meets the outside faces along
-//!    exactly the edges it had: watertight by construction. The rings' crossings with the
-//!    mesh's edges are left out, and the imprint's vertices that no face uses any more are
-//!    dropped (the input's keep their indices).
+//!    region's border or two patches leaves those patches as they are). A corner within ε of a
+//!    face's corner is that vertex; any other becomes a new vertex, lifted from the face it
+//!    falls in (on the surface: heights then go along the surface normal as for any vertex).
+//! 3. **Triangulation** (per patch, in parallel; [`patch`]): a constrained Delaunay
+//!    triangulation of the patch's boundary vertices and its rings' corners, constrained by
+//!    its boundary edges and its ring edges. Every boundary edge must come out whole (no
+//!    vertex on it), so the patch meets the outside faces along exactly the edges it had:
+//!    watertight by construction. The input's vertices under the patch are put back only
+//!    where the triangulation, lifted to 3D, passes farther than the chordal tolerance from
+//!    them (a crease, a rough scan); the others, and the imprint's vertices that no face uses
+//!    any more, are left unused.
 //! 4. **Selection and levels**: the triangles reached from the left of the boundary edges
 //!    without crossing one, each with its level (1 at the boundary, one more across a ring edge
 //!    from its right to its left); a level that disagrees or a walk that leaves the
-//!    triangulation leaves the patch as it was.
+//!    triangulation fails the patch.
 //! 5. **Origins**: each new triangle takes the input face under its UV centroid.
 //!
+//! A patch that fails keeps the imprint's faces, and its rings are returned
+//! ([`Retriangulated::left`]): the relief then imprints them with the mesh, as the old path did.
 //! A new triangle may span several input faces; its corners lie on the surface and it departs
-//! from the surface by no more than the mesh's own faceting across that span.
+//! from the surface by no more than the mesh's own faceting across that span (and by the
+//! tolerance at the input vertices left out).
 //!
 //! # Complexity
 //!
 //! Linear in the inside faces for the patches and the grid, O(k log k) per patch of k points for
-//! the triangulation.
+//! the triangulation (a few times when input vertices must be put back).
 //!
 //! # Errors
 //!
@@ -44,6 +51,8 @@
 //!
 //! - L. P. Chew, "Constrained Delaunay triangulations", Algorithmica 4, 1989.
 
+mod patch;
+
 use super::chord::barycentric;
 use crate::cells::Grid;
 use crate::mesh::{Mesh, Vec3};
@@ -51,10 +60,6 @@ use crate::texture::imprint::{Imprint, VertexOrigin};
 use glam::DVec2;
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
-use spade::handles::FixedVertexHandle;
-use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
-
-type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 
 /// Keys at or above this are a patch's new vertices (index = key − `NEW`).
 const NEW: u32 = 1 << 31;
@@ -77,57 +82,123 @@ struct PatchOut {
     origins: Vec<u32>,
 }
 
-/// The patches of `im` (an imprint of the outlines and the inset `rings`, each ring with its
-/// filled side on its left) re-triangulated by themselves; a patch that cannot be (see the
-/// [module documentation](self)) keeps the imprint's faces. `eps` is the imprint's snapping
-/// distance in UV. Returns the new imprint and how many patches were re-triangulated.
+/// What [`retriangulate`] made.
+pub(super) struct Retriangulated {
+    /// The imprint with its patches replaced.
+    pub imprint: Imprint,
+    /// How many patches were triangulated by themselves.
+    pub done: usize,
+    /// How many patches kept the imprint's faces.
+    pub kept: usize,
+    /// The rings (indices into the rings given) that no re-triangulated patch holds, ascending:
+    /// those of the patches that kept their faces, and those across seams, borders or two
+    /// patches. Rings already imprinted (in a patch with faces above level 1) are not listed.
+    pub left: Vec<usize>,
+}
+
+/// The patches of `im` (an imprint of the outlines, and possibly of some inset rings) with the
+/// inset `rings` (each with its filled side on its left) re-triangulated by themselves; a patch
+/// that cannot be (see the [module documentation](self)) keeps the imprint's faces. `eps` is
+/// the imprint's snapping distance in UV, `tolerance` how far the surface may depart from an
+/// input vertex that is left out.
 pub(super) fn retriangulate(
     im: &Imprint,
     input: &Mesh,
     rings: &[&[DVec2]],
     eps: f64,
-) -> (Imprint, usize) {
+    tolerance: f64,
+) -> Retriangulated {
     let mut patches = patches(im);
     let inside: Vec<u32> = (0..im.mesh.triangles.len() as u32)
         .filter(|&f| im.inside[f as usize])
         .collect();
     if inside.is_empty() {
-        return (im.clone(), 0);
+        return Retriangulated {
+            imprint: im.clone(),
+            done: 0,
+            kept: 0,
+            left: (0..rings.len()).collect(),
+        };
     }
     let locator = Locator::new(im, &inside);
-    let mut patch_of = vec![u32::MAX; im.mesh.triangles.len()];
-    for (p, patch) in patches.iter().enumerate() {
-        patch
-            .faces
-            .iter()
-            .for_each(|&f| patch_of[f as usize] = p as u32);
+    let mut left = assign_rings(im, &mut patches, rings, &locator);
+    let loop_edges = loop_edges(im);
+    let context = patch::Context {
+        im,
+        input,
+        rings,
+        locator: &locator,
+        loop_edges: &loop_edges,
+        eps,
+        tolerance,
+    };
+    let outs: Vec<Option<PatchOut>> = patches
+        .par_iter()
+        .map(|p| p.usable.then(|| patch::triangulate(&context, p)).flatten())
+        .collect();
+    for (p, out) in patches.iter().zip(&outs) {
+        if out.is_none() {
+            left.extend(&p.rings);
+        }
     }
+    left.sort_unstable();
+    left.dedup();
+    let done = outs.iter().flatten().count();
+    Retriangulated {
+        imprint: assemble(im, &patches, outs),
+        done,
+        kept: patches.len() - done,
+        left,
+    }
+}
+
+/// Gives each ring to the patch that holds all its corners; a patch that shares a ring with
+/// another patch, a seam or the border is not usable. Returns the rings that fall in no patch
+/// or in several.
+fn assign_rings(
+    im: &Imprint,
+    patches: &mut [Patch],
+    rings: &[&[DVec2]],
+    locator: &Locator,
+) -> Vec<usize> {
+    let mut patch_of: Vec<Option<u32>> = vec![None; im.mesh.triangles.len()];
+    for (p, patch) in patches.iter().enumerate() {
+        for &f in &patch.faces {
+            patch_of[f as usize] = Some(p as u32);
+        }
+    }
+    let mut left = Vec::new();
     for (r, ring) in rings.iter().enumerate() {
         let owners: Vec<Option<u32>> = (ring.iter())
-            .map(|&q| locator.face_at(im, q).map(|f| patch_of[f as usize]))
+            .map(|&q| locator.face_at(im, q).and_then(|f| patch_of[f as usize]))
             .collect();
-        let first = owners.iter().flatten().next().copied();
-        match first {
+        match owners.first().copied().flatten() {
             Some(p) if owners.iter().all(|&o| o == Some(p)) => patches[p as usize].rings.push(r),
             _ => {
                 // Across a seam, the region's border or two patches: those keep their faces.
                 for p in owners.into_iter().flatten() {
                     patches[p as usize].usable = false;
                 }
+                left.push(r);
             }
         }
     }
-    let outs: Vec<Option<PatchOut>> = patches
-        .par_iter()
-        .map(|patch| {
-            patch
-                .usable
-                .then(|| triangulate(im, input, patch, rings, &locator, eps))
-                .flatten()
-        })
+    // The rings of a patch whose rings were imprinted are in its faces already.
+    let imprinted: Vec<bool> = (patches.iter())
+        .map(|p| p.faces.iter().any(|&f| im.level[f as usize] > 1))
         .collect();
-    let done = outs.iter().flatten().count();
-    (assemble(im, &patches, outs), done)
+    for (patch, &done) in patches.iter_mut().zip(&imprinted) {
+        if done {
+            patch.usable = false;
+            patch.rings.clear();
+        }
+    }
+    left.retain(|&r| {
+        let at = rings[r].first().and_then(|&q| locator.face_at(im, q));
+        !at.and_then(|f| patch_of[f as usize])
+            .is_some_and(|p| imprinted[p as usize])
+    });
+    left
 }
 
 /// The components of inside faces across edges off the boundary loops; a patch that gives a
@@ -244,175 +315,6 @@ fn uv_barycentric(c: &[DVec2; 3], q: DVec2) -> [f64; 3] {
     let w1 = (q - c[0]).perp_dot(c[2] - c[0]) / d;
     let w2 = (c[1] - c[0]).perp_dot(q - c[0]) / d;
     [1.0 - w1 - w2, w1, w2]
-}
-
-/// Steps 3 to 5 for one patch.
-fn triangulate(
-    im: &Imprint,
-    input: &Mesh,
-    patch: &Patch,
-    rings: &[&[DVec2]],
-    locator: &Locator,
-    eps: f64,
-) -> Option<PatchOut> {
-    let mut cdt = Cdt::new();
-    let mut key: Vec<u32> = Vec::new();
-    let mut handle: FxHashMap<u32, FixedVertexHandle> = FxHashMap::default();
-    let insert = |cdt: &mut Cdt, key: &mut Vec<u32>, p: DVec2, k: u32| {
-        let h = cdt.insert(Point2::new(p.x, p.y)).ok()?;
-        if h.index() < key.len() {
-            // Two points with one UV: keep them apart or give up.
-            return (key[h.index()] == k).then_some(h);
-        }
-        key.push(k);
-        Some(h)
-    };
-    let mut boundary: Vec<(u32, u32)> = Vec::new();
-    let loop_edges = loop_edges(im);
-    let mut on_loop: FxHashSet<u32> = FxHashSet::default();
-    for &f in &patch.faces {
-        let t = im.mesh.triangles[f as usize];
-        for k in 0..3 {
-            if loop_edges.contains(&(t[k], t[(k + 1) % 3])) {
-                boundary.push((t[k], t[(k + 1) % 3]));
-                on_loop.insert(t[k]);
-                on_loop.insert(t[(k + 1) % 3]);
-            }
-        }
-    }
-    // The boundary's vertices and the input's vertices under the patch; the imprint's other
-    // vertices (the rings' crossings with the mesh's edges) are left out.
-    for &f in &patch.faces {
-        let t = im.mesh.triangles[f as usize];
-        let uv = im.face_uv[f as usize]?;
-        for k in 0..3 {
-            let keep = on_loop.contains(&t[k])
-                || matches!(im.vertex_origin[t[k] as usize], VertexOrigin::Vertex(_));
-            if keep && let std::collections::hash_map::Entry::Vacant(e) = handle.entry(t[k]) {
-                e.insert(insert(&mut cdt, &mut key, uv[k], t[k])?);
-            }
-        }
-    }
-    let mut out = PatchOut {
-        vertices: Vec::new(),
-        tris: Vec::new(),
-        uvs: Vec::new(),
-        levels: Vec::new(),
-        origins: Vec::new(),
-    };
-    // The ring corners, each a vertex of the patch within ε or a new vertex lifted from the face
-    // it falls in.
-    let mut ring_handles: Vec<Vec<FixedVertexHandle>> = Vec::new();
-    for &r in &patch.rings {
-        let mut hs = Vec::with_capacity(rings[r].len());
-        for &q in rings[r] {
-            let f = locator.face_at(im, q)?;
-            let t = im.mesh.triangles[f as usize];
-            let uv = im.face_uv[f as usize]?;
-            // The imprint made the corner a vertex of the face it falls in: that vertex, kept.
-            let h = match (0..3).find(|&k| uv[k].distance(q) <= eps) {
-                Some(k) => match handle.get(&t[k]) {
-                    Some(&h) => h,
-                    None => {
-                        let h = insert(&mut cdt, &mut key, uv[k], t[k])?;
-                        handle.insert(t[k], h);
-                        h
-                    }
-                },
-                None => {
-                    let k = NEW + out.vertices.len() as u32;
-                    let h = insert(&mut cdt, &mut key, q, k)?;
-                    if key[h.index()] == k && h.index() == key.len() - 1 {
-                        out.vertices.push(lift(im, input, f, q));
-                    }
-                    h
-                }
-            };
-            if hs.last() != Some(&h) {
-                hs.push(h);
-            }
-        }
-        if hs.len() > 1 && hs.first() == hs.last() {
-            hs.pop();
-        }
-        if hs.len() < 3 {
-            return None;
-        }
-        ring_handles.push(hs);
-    }
-    for &(a, b) in &boundary {
-        let edges = cdt.try_add_constraint(handle[&a], handle[&b]);
-        if edges.len() != 1 {
-            return None;
-        }
-    }
-    let mut ring_edges: FxHashSet<(usize, usize)> = FxHashSet::default();
-    for hs in &ring_handles {
-        for i in 0..hs.len() {
-            let edges = cdt.try_add_constraint(hs[i], hs[(i + 1) % hs.len()]);
-            if edges.is_empty() {
-                return None;
-            }
-            for e in edges {
-                let [from, to] = cdt.directed_edge(e).vertices();
-                ring_edges.insert((from.fix().index(), to.fix().index()));
-            }
-        }
-    }
-    let boundary_set: FxHashSet<(usize, usize)> = (boundary.iter())
-        .map(|(a, b)| (handle[a].index(), handle[b].index()))
-        .collect();
-    // Step 4: from the left of every boundary edge, across anything but the boundary.
-    let mut level: Vec<u32> = vec![0; cdt.num_all_faces()];
-    let mut stack = Vec::new();
-    for &(a, b) in &boundary {
-        let e = cdt.get_edge_from_neighbors(handle[&a], handle[&b])?;
-        let f = e.face().as_inner()?.fix();
-        if level[f.index()] == 0 {
-            level[f.index()] = 1;
-            stack.push(f);
-        }
-    }
-    while let Some(f) = stack.pop() {
-        for e in cdt.face(f).adjacent_edges() {
-            let [from, to] = e.vertices().map(|v| v.fix().index());
-            if boundary_set.contains(&(from, to)) {
-                continue;
-            }
-            let g = e.rev().face().as_inner()?.fix();
-            let next = if ring_edges.contains(&(to, from)) {
-                level[f.index()] + 1
-            } else if ring_edges.contains(&(from, to)) {
-                level[f.index()].checked_sub(1).filter(|&l| l > 0)?
-            } else {
-                level[f.index()]
-            };
-            if level[g.index()] == 0 {
-                level[g.index()] = next;
-                stack.push(g);
-            } else if level[g.index()] != next {
-                return None;
-            }
-        }
-    }
-    for face in cdt.inner_faces() {
-        let l = level[face.fix().index()];
-        if l == 0 {
-            continue;
-        }
-        let vs = face.vertices();
-        let uv = vs.map(|h| {
-            let p = h.position();
-            DVec2::new(p.x, p.y)
-        });
-        let centroid = (uv[0] + uv[1] + uv[2]) / 3.0;
-        let under = locator.face_at(im, centroid).unwrap_or(patch.faces[0]);
-        out.tris.push(vs.map(|h| key[h.fix().index()]));
-        out.uvs.push(uv);
-        out.levels.push(l);
-        out.origins.push(im.face_origin[under as usize]);
-    }
-    Some(out)
 }
 
 /// The surface point of UV `q` in face `f` of `im` (a piece of one input face), and its origin.
