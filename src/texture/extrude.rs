@@ -90,6 +90,19 @@ pub(crate) fn region_normals(imprint: &Imprint) -> Vec<Vec3> {
     vertex_normals(&region)
 }
 
+/// The angle-weighted vertex normals of `mesh` (the input) over `region_faces` only: the same
+/// as [`region_normals`] of any imprint of it, also where a footprint's triangulation left input
+/// vertices out.
+pub(crate) fn input_region_normals(mesh: &Mesh, region_faces: &[u32]) -> Vec<Vec3> {
+    let region = Mesh::new(
+        mesh.positions.clone(),
+        (region_faces.iter())
+            .filter_map(|&f| mesh.triangles.get(f as usize).copied())
+            .collect(),
+    );
+    vertex_normals(&region)
+}
+
 /// The blended, normalized normal at output vertex `v` of the imprint.
 pub(crate) fn blended(imprint: &Imprint, normals: &[Vec3], v: u32) -> Vec3 {
     blend(imprint, normals, v).normalize_or_zero()

@@ -84,7 +84,9 @@ mod profile;
 pub(crate) use checks::check_intersections;
 pub use profile::profile_height;
 
-use super::extrude::{ExtrudeError, ExtrudeOptions, blended, extrude, region_normals};
+use super::extrude::{
+    ExtrudeError, ExtrudeOptions, blended, extrude, input_region_normals, region_normals,
+};
 use super::imprint::{
     Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings, naming_units,
 };
@@ -320,7 +322,11 @@ fn relief_with(
             _ => NONE_RAW,
         })
         .collect();
-    let normals = region_normals(&im);
+    let normals = if options.profile == Profile::Flat {
+        region_normals(&im)
+    } else {
+        input_region_normals(mesh, region.faces)
+    };
     let (mut out, face_shape) = if options.profile == Profile::Flat {
         checks::check_border_walls(&im, &normals, depth, &face_shape_in, &unit_of)?;
         flat(&im, &face_shape_in, depth)?

@@ -4,11 +4,12 @@
 
 use crate::common;
 
-use common::texture::{area2, assert_solid, circle, plane_region, unit, unit_id};
+use common::texture::{area2, assert_solid, circle, cylinder_side, plane_region, unit, unit_id};
 use glam::DVec2;
 use tabby::hints::Profile;
 use tabby::mesh::validate::{ValidateOptions, validate};
 use tabby::mesh::{Mesh, Vec3, primitives};
+use tabby::texture::relief::relief_counted;
 use tabby::texture::{ReliefError, ReliefOptions, SeparateError, UvRegion, relief, separate};
 
 /// A 20 × 20 × `t` plate; its top at z = t.
@@ -135,40 +136,109 @@ fn a_dome_on_a_fine_grid_is_triangulated_by_itself_not_cut_by_every_grid_edge() 
     let out = relief(&mesh, &region, &[dome], &options(1.0, Profile::Dome)).unwrap();
     assert_solid(&out.mesh);
     assert!(out.shapes[0].rings >= 6, "{:?}", out.shapes[0]);
-    // The base's vertices under the dome that are neither the input's nor on its boundary must
-    // be the rings' own corners: none of them lies on a grid line (x or y a multiple of 0.5),
-    // where a ring's crossing of a grid edge would be.
+    // The base's vertices under the dome off its boundary must be the rings' own corners: none
+    // lies on a grid line (x or y a multiple of 0.5), where a ring's crossing of a grid edge
+    // would be, and the plate is flat, so no grid vertex (on two grid lines) is kept.
     let on_boundary: std::collections::HashSet<u32> =
         out.boundary_loops.iter().flatten().copied().collect();
-    let input_vertices = mesh.positions.len() as u32;
     let mut under: Vec<u32> = (out.base.triangles.iter().zip(&out.base_inside))
         .filter(|(_, inside)| **inside)
         .flat_map(|(t, _)| *t)
-        .filter(|&v| v >= input_vertices && !on_boundary.contains(&v))
+        .filter(|&v| !on_boundary.contains(&v))
         .collect();
     under.sort_unstable();
     under.dedup();
     let on_grid_line = |x: f64| ((2.0 * x).round() - 2.0 * x).abs() < 1e-9;
-    let crossings = (under.iter())
-        .filter(|&&v| {
-            let p = out.base.positions[v as usize];
-            on_grid_line(p.x) || on_grid_line(p.y)
-        })
-        .count();
+    let lines = |v: u32| {
+        let p = out.base.positions[v as usize];
+        u32::from(on_grid_line(p.x)) + u32::from(on_grid_line(p.y))
+    };
+    let crossings = under.iter().filter(|&&v| lines(v) == 1).count();
+    let grid_vertices = under.iter().filter(|&&v| lines(v) == 2).count();
     assert!(under.len() > 50, "{} ring corners", under.len());
     assert!(
         crossings <= under.len() / 50,
         "{crossings} of {} vertices under the dome lie on grid edges",
         under.len()
     );
-    // The rings' corners plus the boundary and the grid's vertices inside: about two triangles
-    // per vertex.
+    assert_eq!(
+        grid_vertices, 0,
+        "grid vertices kept under a dome on a flat plate"
+    );
+    // Every vertex is used: the grid's vertices under the dome are gone from the mesh.
+    let mut used = vec![false; out.mesh.positions.len()];
+    out.mesh
+        .triangles
+        .iter()
+        .flatten()
+        .for_each(|&v| used[v as usize] = true);
+    assert!(
+        used.iter().all(|&u| u),
+        "an unused vertex is left in the mesh"
+    );
+    // The rings' corners plus the boundary: about two triangles per vertex.
     let inside_faces = out.base_inside.iter().filter(|&&i| i).count();
-    let vertices = under.len() + on_boundary.len() + 130;
+    let vertices = under.len() + on_boundary.len();
     assert!(
         inside_faces <= 2 * vertices,
         "{inside_faces} faces for {vertices} vertices"
     );
+}
+
+#[test]
+fn a_dome_on_long_slivers_is_triangulated_from_its_outline_and_keeps_its_volume() {
+    // A cylinder's side of 4096 slivers, each 0.03 wide and 1 long: a 0.8 mm dome's outline
+    // crosses about 26 of them, its rings cut none.
+    let (mesh, faces, uvs) = cylinder_side(10.0, 2048, 1);
+    let region = UvRegion {
+        faces: &faces,
+        corner_uv: &uvs,
+    };
+    let ring = circle(DVec2::new(5.0, 0.5), 0.4, 64);
+    let area = area2(&ring) / 2.0;
+    let (out, counts) =
+        relief_counted(&mesh, &region, &[unit(ring)], &options(0.3, Profile::Dome)).unwrap();
+    assert_solid(&out.mesh);
+    assert_eq!(
+        (counts.by_outline, counts.imprinted, counts.retried),
+        (1, 0, false),
+        "{counts:?}"
+    );
+    // The patch holds the outline's crossings and the rings' corners, no pieces of slivers
+    // between rings: about two triangles per vertex of the patch.
+    let inside: Vec<[u32; 3]> = (out.base.triangles.iter().zip(&out.base_inside))
+        .filter(|(_, i)| **i)
+        .map(|(t, _)| *t)
+        .collect();
+    let mut vertices: Vec<u32> = inside.iter().flatten().copied().collect();
+    vertices.sort_unstable();
+    vertices.dedup();
+    assert!(inside.len() <= 2 * vertices.len(), "{} faces", inside.len());
+    // A dome's volume is two thirds of its footprint times its height, within the sampling.
+    let dv = out.mesh.signed_volume() - mesh.signed_volume();
+    let exact = 2.0 * area * 0.3 / 3.0;
+    assert!((dv - exact).abs() < 0.05 * exact, "{dv} vs {exact}");
+}
+
+#[test]
+fn a_footprint_whose_rings_leave_the_region_has_its_rings_imprinted() {
+    // A dome cut by the region's border (the plate's top edge at x = 20): its inset rings cross
+    // the border, so its footprint cannot be triangulated by itself; its rings are imprinted
+    // with the mesh, and the other dome is made from its outline.
+    let plate = Plate::new(4.0);
+    let (mesh, region) = (&plate.mesh, plate.region());
+    let units = [
+        unit_id(0, circle(DVec2::new(19.0, 10.0), 2.0, 48)),
+        unit_id(1, circle(DVec2::new(8.0, 10.0), 2.0, 48)),
+    ];
+    let (out, counts) =
+        relief_counted(mesh, &region, &units, &options(0.5, Profile::Cone)).unwrap();
+    assert_solid(&out.mesh);
+    assert_eq!((counts.by_outline, counts.imprinted), (1, 1), "{counts:?}");
+    // Both patches rise to most of the depth.
+    for s in &out.shapes {
+        assert!(s.top_area > s.footprint_area, "{s:?}");
+    }
 }
 
 #[test]
