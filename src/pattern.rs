@@ -249,10 +249,11 @@ pub fn infer(input: &PatternInput) -> Result<Layout, PatternError> {
         }
         _ => None,
     };
-    // A pattern grown on the surface goes on across the chart's cuts, but a generated unit
-    // laid across a cut near where the cut ends is made on one sheet only (a third of its
-    // footprint on the gallery sphere's pole), so generated units still stay off the cuts.
-    let across_cuts = false;
+    // A pattern grown on the surface goes on across the chart's cuts, and its units may cross
+    // them: each is laid on both sides (and round a cut's end) by its own map
+    // (`pipeline::true_size`), whole. A lattice laid in the chart does not go on across a
+    // cut, so its units on the far side would overlap one that crossed it.
+    let across_cuts = grow.is_some();
     let made = match kind {
         // `kind` is never `Auto`: [`choose::choose`] resolved it.
         Pattern::Single | Pattern::Auto => generator::single(&cx),

@@ -35,10 +35,10 @@
 //! 5. **Chart**: each centre's UV is its face's chart corners weighted by its barycentric
 //!    coordinates; its rotation is the UV direction of its transported first step plus the
 //!    demonstrated rotation and the progression by its lattice index. The units are then kept
-//!    or dropped like any others (`keep`). The lattice goes on across the chart's cuts, but a
-//!    generated unit that would cross one is still left out: laid across a cut near the cut's
-//!    end (the gallery sphere's pole) it was made on one sheet only, a third of its size. So a
-//!    band along each cut stays empty, and the reason says so.
+//!    or dropped like any others (`keep`). The lattice goes on across the chart's cuts, and a
+//!    unit may cross one, or stand over a cut's end (the gallery sphere's pole): its outline
+//!    is laid on both sides of the cut by its own map (`pipeline::true_size`), whole, so no
+//!    band along a cut stays empty.
 //!
 //! A lattice cannot close seamlessly over a curved closed surface (a square grid on a sphere
 //! needs defects: its Euler characteristic is 2), so where two fronts meet the rows disagree.
@@ -106,9 +106,7 @@ pub fn reason(chart: &Chart, count: bool, grow_area_error: f64) -> Option<String
     );
     if closed {
         return Some(
-            "grown on the surface: the region is closed, so its chart is cut open and distorts; \
-             generated units that would cross a cut of the chart are still left out, so a band \
-             along each cut may stay empty"
+            "grown on the surface: the region is closed, so its chart is cut open and distorts"
                 .into(),
         );
     }
@@ -334,8 +332,8 @@ fn frame(surface: &Surface, cx: &Context, grid: bool) -> Result<Centre, PatternE
 /// A grid grown on the surface from the demonstration; `why` is [`reason`]'s.
 ///
 /// # Errors
-/// [`PatternError::CoincidentUnits`], [`PatternError::ChartMismatch { face: u32::MAX }`] (a demonstrated unit
-/// off the chart), [`PatternError::TooManyUnits`].
+/// [`PatternError::CoincidentUnits`], [`PatternError::DemonstratedOutside`] (a demonstrated unit off
+/// the chart), [`PatternError::TooManyUnits`].
 pub(super) fn grid(cx: &Context, why: String) -> Result<Generation, PatternError> {
     let surface = surface(cx);
     let first = frame(&surface, cx, true)?;
@@ -425,8 +423,8 @@ pub(super) fn grid(cx: &Context, why: String) -> Result<Generation, PatternError
 /// Scatter grown on the surface from the demonstration; `why` is [`reason`]'s.
 ///
 /// # Errors
-/// [`PatternError::CoincidentUnits`], [`PatternError::ChartMismatch { face: u32::MAX }`] (a demonstrated unit
-/// off the chart), [`PatternError::TooManyUnits`].
+/// [`PatternError::CoincidentUnits`], [`PatternError::DemonstratedOutside`] (a demonstrated unit off
+/// the chart), [`PatternError::TooManyUnits`].
 pub(super) fn scatter(cx: &Context, why: String) -> Result<Generation, PatternError> {
     let surface = surface(cx);
     let first = frame(&surface, cx, false)?;

@@ -19,9 +19,9 @@ pub(super) fn finish(
     // A fill covers the region: its tiles at the border are clipped, whatever `edge` says.
     let whole = input.edge == Edge::Whole && input.pattern != Pattern::Fill;
     // A demonstrated unit may cross an edge that the chart cut open: it is laid on both sides
-    // at its true size. A generated one may not, since the lattice does not go on across a
-    // cut, and the units on its far side would overlap it, unless the pattern was grown on
-    // the surface (`across_cuts`).
+    // at its true size. A generated one may not, since a lattice laid in the chart does not go
+    // on across a cut, and the units on its far side would overlap it, unless the pattern was
+    // grown on the surface (`across_cuts`).
     let verdicts: Vec<(bool, bool)> = (candidates.par_iter().zip(&marks))
         .map(|(c, mark)| {
             let centre_in = domain.contains(c.centre);

@@ -31,11 +31,14 @@
 //!    through the face that holds it; a point beyond the laid faces (a unit cut by the region's
 //!    border) through the nearest laid face, extended.
 //!
+//! A unit that a cut of the chart runs under (its faces lie on more than one sheet of the
+//! chart, or the cut ends under it, so that two faces of one sheet disagree on their shared
+//! side) is carried face by face instead ([`by_face`]): its pieces on the laid faces, each
+//! mapped exactly, unioned in the chart, so both sides of the cut get their part, whole.
+//!
 //! A unit whose surroundings cannot be unfolded keeps the chart's polygon ([`lay`] counts
 //! them): a laid face turned over or stretched to under half or over twice its area (a unit
-//! wrapped round a bend tighter than itself), two laid faces whose chart UVs disagree on their
-//! shared side (a cut of the chart through the unit), or more than [`MAX_FACES`] faces within
-//! reach.
+//! wrapped round a bend tighter than itself), or more than [`MAX_FACES`] faces within reach.
 //!
 //! # Complexity
 //!
@@ -123,6 +126,9 @@ pub struct UnitMap {
     grid: TriangleGrid,
     /// How many sheets the faces were laid in (sheet 0 holds the centre).
     sheets: usize,
+    /// Whether a cut of the chart runs between two faces of one sheet (it ends under the
+    /// unit: the faces on its two sides were reached from one another round its end).
+    cut_inside: bool,
 }
 
 /// A face waiting to be laid, nearest first.
@@ -184,34 +190,32 @@ impl UnitMap {
                 return None;
             }
         }
-        growth.finish()
+        Some(growth.finish())
     }
 
-    /// `poly`, placed in this unit's plane, carried into the chart: one copy for each sheet
-    /// of the chart that it lies on, the centre's first.
+    /// Whether a cut of the chart runs under the unit, so that [`UnitMap::carry`] carries
+    /// it face by face.
+    pub fn under_a_cut(&self) -> bool {
+        self.sheets > 1 || self.cut_inside
+    }
+
+    /// `poly`, placed in this unit's plane, carried into the chart.
     ///
-    /// A unit that a cut of the chart runs through lies on two sheets, each in a UV of its
-    /// own. Each copy is carried through the faces of its sheet where it lies on them, and
-    /// through the nearest face of its sheet, extended, where it lies beyond (across the
-    /// cut, outside the chart). Both copies cross the faces' sides along the cut at the same
-    /// points, so the imprint sees each crossing from both sides, as it does at a seam.
+    /// On one sheet without a cut, the outline is split at the laid faces' sides and each
+    /// piece carried through the face that holds it (through the nearest face, extended,
+    /// beyond them: a unit cut by the region's border). A unit that a cut of the chart runs
+    /// under is carried face by face ([`by_face`]): one polygon for each side of the cut, or
+    /// one notched along the slit where the cut ends under the unit, so the imprint sees
+    /// each crossing of the cut from both sides, at the same point of the mesh edge.
     pub fn carry(&self, poly: &PolygonWithHoles) -> Vec<PolygonWithHoles> {
-        let outer = self.pieces(&poly.outer);
-        let holes: Vec<Vec<Piece>> = poly.holes.iter().map(|h| self.pieces(h)).collect();
-        let mut lies_on = vec![false; self.sheets];
-        lies_on[0] = true;
-        for piece in outer.iter().chain(holes.iter().flatten()) {
-            if let Some(face) = piece.holder {
-                lies_on[self.faces[face].sheet] = true;
-            }
+        if self.under_a_cut() {
+            return self.carry_by_face(poly);
         }
-        (0..self.sheets)
-            .filter(|&s| lies_on[s])
-            .map(|sheet| PolygonWithHoles {
-                outer: self.carry_ring(&outer, sheet),
-                holes: holes.iter().map(|h| self.carry_ring(h, sheet)).collect(),
-            })
-            .collect()
+        let ring = |r: &[DVec2]| self.carry_ring(&self.pieces(r));
+        vec![PolygonWithHoles {
+            outer: ring(&poly.outer),
+            holes: poly.holes.iter().map(|h| ring(h)).collect(),
+        }]
     }
 
     /// A closed ring's edges split where they cross the laid faces' sides, in order: each
@@ -252,14 +256,12 @@ impl UnitMap {
         out
     }
 
-    /// A closed ring, as its [`UnitMap::pieces`], carried into the chart through the faces of
-    /// `sheet`.
-    fn carry_ring(&self, pieces: &[Piece], sheet: usize) -> Vec<DVec2> {
+    /// A closed ring, as its [`UnitMap::pieces`], carried into the chart through the faces that
+    /// hold its pieces (all on one sheet).
+    fn carry_ring(&self, pieces: &[Piece]) -> Vec<DVec2> {
         (pieces.iter())
             .map(|piece| {
-                let face = (piece.holder)
-                    .filter(|&f| self.faces[f].sheet == sheet)
-                    .unwrap_or_else(|| self.nearest(piece.middle, sheet));
+                let face = (piece.holder).unwrap_or_else(|| self.nearest(piece.middle));
                 self.through(face, piece.start)
             })
             .collect()
@@ -274,10 +276,9 @@ impl UnitMap {
         }
     }
 
-    /// The laid face of `sheet` nearest to `p`.
-    fn nearest(&self, p: DVec2, sheet: usize) -> usize {
+    /// The laid face nearest to `p`.
+    fn nearest(&self, p: DVec2) -> usize {
         (0..self.faces.len())
-            .filter(|&f| self.faces[f].sheet == sheet)
             .min_by(|&i, &j| {
                 let d = |f: usize| triangle_distance(p, self.faces[f].flat);
                 d(i).total_cmp(&d(j))
@@ -456,6 +457,7 @@ fn clip(a: DVec2, b: DVec2, t: &[DVec2; 3]) -> Option<(f64, f64)> {
     (t0 <= t1).then_some((t0, t1))
 }
 
+mod by_face;
 mod growth;
 #[cfg(test)]
 mod tests;

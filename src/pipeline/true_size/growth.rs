@@ -1,6 +1,7 @@
 //! A unit's map grown face by face, nearest first: step 3 (**Unfold**) of the
 //! [parent module](super), with the sheets joined where the chart is continuous and the
-//! tears recorded where a cut runs between two laid faces.
+//! tears recorded where a cut runs between two laid faces of one sheet (it ends under the
+//! unit).
 
 use super::{
     Candidate, Laid, Sheets, Surroundings, UnitMap, continuation, place, triangle_distance,
@@ -139,19 +140,16 @@ impl<'a> Growth<'a> {
         });
     }
 
-    /// The map of the laid faces, their sheets numbered from the centre's; `None` when a cut
-    /// that ends inside the unit (or a wrap round the surface) tears one sheet: its polygon
-    /// cannot be carried whole into either side.
-    pub(super) fn finish(self) -> Option<UnitMap> {
+    /// The map of the laid faces, their sheets numbered from the centre's.
+    pub(super) fn finish(self) -> UnitMap {
         let Growth {
             mut faces,
             sheets,
             torn,
             ..
         } = self;
-        if (torn.iter()).any(|&(i, j)| sheets.root(faces[i].sheet) == sheets.root(faces[j].sheet)) {
-            return None;
-        }
+        let cut_inside =
+            (torn.iter()).any(|&(i, j)| sheets.root(faces[i].sheet) == sheets.root(faces[j].sheet));
         let mut numbers: FxHashMap<usize, usize> = FxHashMap::default();
         for laid in &mut faces {
             let root = sheets.root(laid.sheet);
@@ -160,10 +158,11 @@ impl<'a> Growth<'a> {
         }
         let triangles: Vec<[DVec2; 3]> = faces.iter().map(|f| f.flat).collect();
         let grid = TriangleGrid::new(&triangles, 1.0);
-        Some(UnitMap {
+        UnitMap {
             faces,
             grid,
             sheets: numbers.len(),
-        })
+            cut_inside,
+        }
     }
 }

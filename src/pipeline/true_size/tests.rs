@@ -35,6 +35,21 @@ impl Sphere {
         }
     }
 
+    /// The surface point of a chart point on or within rounding of the chart: the chart
+    /// triangle it lies least outside of, its weights clamped.
+    fn lift_nearest(&self, uv: DVec2) -> Vec3 {
+        let (entry, w) = (self.chart.corner_uv.iter().enumerate())
+            .filter_map(|(e, t)| weights(t, uv).map(|w| (e, w)))
+            .min_by(|x, y| {
+                let out = |w: &[f64; 3]| -w.iter().copied().fold(0.0, f64::min);
+                out(&x.1).total_cmp(&out(&y.1))
+            })
+            .unwrap();
+        let w = w.map(|x| x.max(0.0));
+        let [a, b, c] = self.mesh.corners(self.chart.faces[entry] as usize);
+        (a * w[0] + b * w[1] + c * w[2]) / (w[0] + w[1] + w[2])
+    }
+
     /// The surface point of a chart point.
     fn lift(&self, uv: DVec2) -> Vec3 {
         let at = self.locator.locate(&self.chart, uv).unwrap();
@@ -87,9 +102,11 @@ fn a_square_keeps_its_size_and_corners_where_the_chart_stretches() {
     };
     // Faces whose square unfolds and lies wholly inside the chart (not across its cut).
     let unfolds = |e: &usize| {
-        UnitMap::new(sphere.around(), center_of(*e), side).is_some_and(|map| {
-            let carried = map.carry(&square(center_of(*e), side))[0].outer.clone();
-            (carried.iter()).all(|&q| sphere.locator.locate(&sphere.chart, q).is_some())
+        (UnitMap::new(sphere.around(), center_of(*e), side)).is_some_and(|map| {
+            !map.under_a_cut() && {
+                let carried = map.carry(&square(center_of(*e), side))[0].outer.clone();
+                (carried.iter()).all(|&q| sphere.locator.locate(&sphere.chart, q).is_some())
+            }
         })
     };
     let lo = *entries.iter().find(|e| unfolds(e)).unwrap();
@@ -130,6 +147,62 @@ fn a_square_keeps_its_size_and_corners_where_the_chart_stretches() {
             );
         }
     }
+}
+
+/// The area of polygons in the chart lifted to the surface, projected on the plane normal to
+/// `normal` at `center` (signed, so that a border traced there and back, along both sides of
+/// a cut, cancels).
+fn lifted_area(sphere: &Sphere, polys: &[PolygonWithHoles], center: Vec3, normal: Vec3) -> f64 {
+    let ring_area = |ring: &[DVec2]| -> f64 {
+        let points: Vec<Vec3> = ring.iter().map(|&q| sphere.lift_nearest(q)).collect();
+        (0..points.len())
+            .map(|i| {
+                let (a, b) = (points[i], points[(i + 1) % points.len()]);
+                (a - center).cross(b - center).dot(normal) / 2.0
+            })
+            .sum()
+    };
+    (polys.iter())
+        .map(|p| ring_area(&p.outer) + p.holes.iter().map(|h| ring_area(h)).sum::<f64>())
+        .sum()
+}
+
+#[test]
+fn a_square_across_the_charts_cut_and_over_its_end_is_whole_on_both_sides() {
+    let sphere = Sphere::new();
+    let side = 3.0;
+    let (mut across, mut over_the_end) = (0, 0);
+    for entry in 0..sphere.chart.faces.len() {
+        let [a, b, c] = sphere.chart.corner_uv[entry];
+        let center = (a + b + c) / 3.0;
+        let Some(map) = UnitMap::new(sphere.around(), center, side) else {
+            continue;
+        };
+        if !map.under_a_cut() {
+            continue;
+        }
+        let ends_under = map.cut_inside && map.sheets == 1;
+        if ends_under {
+            over_the_end += 1;
+        } else {
+            across += 1;
+        }
+        let carried = map.carry(&square(center, side));
+        let point = sphere.lift(center);
+        let area = lifted_area(&sphere, &carried, point, point.normalize());
+        // The sphere's curvature over a square of side 3 on radius 20: well under 1%.
+        assert!(
+            (area / (side * side) - 1.0).abs() < 0.02,
+            "entry {entry} ({} pieces, the cut ending under it: {ends_under}): area {area:.4} \
+             of {}",
+            carried.len(),
+            side * side
+        );
+    }
+    assert!(
+        across > 0 && over_the_end > 0,
+        "{across} across, {over_the_end} over the end"
+    );
 }
 
 #[test]
