@@ -240,14 +240,32 @@ fn figures(what: &str, texture: &Value, model: &Path, spacing: f64) -> Figures {
     figures
 }
 
-/// Asserts the §2 figures: nearest neighbours no nearer than 90% of the spacing, the median
-/// within 3%, at most 3% of them farther than 110% (units beside a cut of the chart, whose
-/// neighbour across it is not made), and no hole wider than `gap` spacings.
+/// Asserts the §2 figures (the issue's: nearest neighbours within ±10% of the spacing, the
+/// median within 3%, no hole wider than 1.5 spacings except where the report says why): every
+/// nearest neighbour within ±10% (units cross the chart's cuts, so no band along a cut is
+/// empty), the median within 3%, and no hole wider than `gap` spacings, which is where the
+/// lattice's fronts meet (the report says so).
 fn assert_even(f: &Figures, gap: f64) {
-    assert!(f.min >= 0.9, "{f:?}");
-    assert!(f.outside * 100 <= 3 * f.units, "{f:?}");
+    assert!(f.min >= 0.9 && f.max <= 1.1 && f.outside == 0, "{f:?}");
     assert!((f.median - 1.0).abs() <= 0.03, "{f:?}");
     assert!(f.gap <= gap, "{f:?}");
+}
+
+/// Asserts that no unit of `texture` was dropped and that every footprint has the area of a
+/// round unit `diameter` across within 2%: those across the chart's cuts and over a cut's end
+/// (the sphere's poles) too.
+fn assert_whole(texture: &Value, diameter: f64) {
+    assert!(
+        texture["dropped"].as_array().is_none_or(Vec::is_empty),
+        "{}",
+        texture["dropped"]
+    );
+    let shape = tabby::hints::Shape::Circle { diameter };
+    let unit = tabby::shape::area(&tabby::shape::polygons(&shape, Path::new("."), 0.01).unwrap());
+    for f in texture["footprints"].as_array().unwrap() {
+        let a = f["area"].as_f64().unwrap();
+        assert!((a / unit - 1.0).abs() < 0.02, "footprint {f} of {unit}");
+    }
 }
 
 /// Three units about the gallery sphere's equator (radius 15.5 about (20, 20, 15.5)), 3 mm
@@ -270,6 +288,7 @@ fn a_grid_over_the_whole_gallery_sphere_is_even() {
     let notes = texture["pattern"]["notes"].to_string();
     assert!(notes.contains("grown on the surface"), "{notes}");
     let f = figures("sphere grid", &texture, &model, 3.0);
+    assert_whole(&texture, 2.0);
     // A square lattice leaves holes √2 spacings across; where its fronts meet, wider.
     assert_even(&f, GRID_GAP);
     // 4π·15.5² / 3² = 335 cells of the square lattice; its defects take some.
@@ -284,6 +303,7 @@ fn scatter_over_the_whole_gallery_sphere_is_even() {
     let points = sphere_points();
     let texture = textured(&model, over_all("scatter", 2.0, &points[..2]));
     let f = figures("sphere scatter", &texture, &model, 3.0);
+    assert_whole(&texture, 2.0);
     assert_even(&f, SCATTER_GAP);
 }
 
@@ -297,8 +317,10 @@ fn a_grid_over_the_whole_cgal_bunny_is_even() {
     let points = common::demos::demonstration(&mesh, 3, 3.0).map(|p| p.to_array());
     let texture = textured(&model, over_all("grid", 1.5, &points));
     let f = figures("bunny grid", &texture, &model, spacing(&points));
-    // One pair of 784 on the bunny's bottom rim, beside a cut of the chart, stands 0.78
-    // spacings apart; at most 3% may leave ±10%.
+    // Measured: 796 units, 0.781 / 0.983 / 1.424 (min / median / max), largest hole 1.90. One
+    // pair on the bunny's bottom rim stands 0.78 spacings apart; by the ears, whose
+    // surroundings fold when unfolded, four units across a cut of the chart are dropped (the
+    // report lists them), so their neighbours stand farther apart. At most 3% may leave ±10%.
     assert!(f.outside * 100 <= 3 * f.units && f.min >= 0.75, "{f:?}");
     assert!((f.median - 1.0).abs() <= 0.03 && f.gap <= GRID_GAP, "{f:?}");
 }
@@ -318,6 +340,7 @@ fn a_grid_over_the_whole_gallery_torus_is_even() {
     ];
     let texture = textured(&model, over_all("grid", 1.2, &points));
     let f = figures("torus grid", &texture, &model, spacing(&points));
+    assert_whole(&texture, 1.2);
     assert_even(&f, GRID_GAP);
 }
 
@@ -328,8 +351,9 @@ fn spacing(points: &[[f64; 3]]) -> f64 {
 }
 
 /// The widest hole a grid grown over a closed shape may leave, in spacings: √2 in the square
-/// lattice, up to twice the least distance (1.9) where fronts meet, and along a cut of the
-/// chart, where generated units are not made (the report says so), a unit's width more.
-const GRID_GAP: f64 = 2.75;
-/// The same for scatter.
-const SCATTER_GAP: f64 = 2.75;
+/// lattice, up to twice the least distance (1.9) where fronts meet (the report says so).
+/// Measured: 1.84 on the gallery sphere, 1.85 on its torus, 1.90 on CGAL's bunny (2.02, 2.67
+/// and 2.15 while generated units stayed off the chart's cuts).
+const GRID_GAP: f64 = 1.95;
+/// The same for scatter: twice its least distance (0.97). Measured: 1.74 on the gallery sphere.
+const SCATTER_GAP: f64 = 1.95;
