@@ -183,7 +183,7 @@ fn textured(
                 .map(|f| relief.base_origin.get(f).copied().into())
                 .collect(),
             mine: (0..relief.mesh.triangles.len())
-                .map(|f| f >= base || relief.face_shape[f] != u32::MAX)
+                .map(|f| f >= base || relief.face_shape[f].is_some())
                 .collect(),
         };
         return Ok(Textured {

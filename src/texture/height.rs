@@ -69,6 +69,7 @@ use super::relief::nearest::Nearest;
 use super::relief::{Relief, ReliefError, ReliefShape, check_intersections};
 use super::union::union_shapes;
 use crate::cells::Grid;
+use crate::index::OptIndex;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
@@ -104,10 +105,6 @@ pub(crate) trait Field: Sync {
         departure::sampled(|p| self.height(p), uv, z, spacing, tolerance)
     }
 }
-
-/// A face of no shape in [`Relief::face_shape`], whose table of raw `u32`s says "none" by
-/// [`crate::index::NONE_RAW`] (a face outside every unit, left on the surface).
-const NO_SHAPE: u32 = crate::index::NONE_RAW;
 
 /// `depth · [lo, hi]` as an ordered range (a negative depth turns it round).
 fn scaled_range(depth: f64, [lo, hi]: [f64; 2]) -> [f64; 2] {
@@ -428,13 +425,13 @@ pub fn relief(
     let refined = refined(&im, &field, options)?;
     let (base, out) = displace(&refined)?;
     let nearest = Nearest::new(union.iter().map(|s| s.rings.as_slice()));
-    let face_shape: Vec<u32> = (0..refined.triangles.len())
+    let face_shape: Vec<OptIndex> = (0..refined.triangles.len())
         .into_par_iter()
         .map(|f| match (refined.inside[f], refined.face_uv[f]) {
             (true, Some(uv)) => nearest
                 .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
-                .map_or(NO_SHAPE, |(_, s)| s),
-            _ => NO_SHAPE,
+                .map_or(OptIndex::NONE, |(_, s)| OptIndex::some(s)),
+            _ => OptIndex::NONE,
         })
         .collect();
     let shapes: Vec<ReliefShape> = union
@@ -454,9 +451,9 @@ pub fn relief(
             }
         })
         .collect();
-    let unit_of = |s: u32| -> u32 {
-        union
-            .get(s as usize)
+    let unit_of = |s: OptIndex| -> u32 {
+        s.index()
+            .and_then(|s| union.get(s))
             .and_then(|shape| shape.units.first())
             .map_or(0, |&u| placed[u].unit)
     };
@@ -539,8 +536,8 @@ fn finish(
     refined: Refined,
     (base, out): (Mesh, Mesh),
     mut shapes: Vec<ReliefShape>,
-    face_shape: Vec<u32>,
-    unit_of: &(impl Fn(u32) -> u32 + Sync),
+    face_shape: Vec<OptIndex>,
+    unit_of: &(impl Fn(OptIndex) -> u32 + Sync),
     options: &HeightOptions,
 ) -> Result<Relief, ReliefError> {
     super::relief::measure_patches(&mut shapes, &face_shape, &base, &out);

@@ -91,7 +91,7 @@ use super::imprint::{
     Imprint, ImprintError, ImprintOptions, UvRegion, imprint_rings, naming_units,
 };
 use super::union::{UnionShape, union_shapes};
-use crate::index::NONE_RAW;
+use crate::index::OptIndex;
 use crate::mesh::weld::WeldOptions;
 use crate::mesh::{Mesh, Vec3};
 use crate::shape::Placed;
@@ -177,8 +177,8 @@ pub struct Relief {
     /// The patches, in the order of the union.
     pub shapes: Vec<ReliefShape>,
     /// Per face of `mesh`: the index in `shapes` of the patch it belongs to (moved faces and
-    /// walls), or [`NONE_RAW`] (a table shared with the image relief, which stores `u32`s).
-    pub face_shape: Vec<u32>,
+    /// walls), or none.
+    pub face_shape: Vec<OptIndex>,
     /// The imprinted surface before anything moved: the input cut along the units'
     /// boundaries, closed and oriented when the input is. Its faces are the first faces of
     /// `mesh`, in the same order, and its vertices keep their indices in `mesh`; a vertex on a
@@ -306,20 +306,20 @@ fn relief_with(
         chord::split_chords(&mut im, mesh);
     }
     let nearest = Nearest::new(union.iter().map(|s| s.rings.as_slice()));
-    let unit_of = |s: u32| -> u32 {
-        union
-            .get(s as usize)
+    let unit_of = |s: OptIndex| -> u32 {
+        s.index()
+            .and_then(|s| union.get(s))
             .and_then(|shape: &UnionShape| shape.units.first())
             .map_or(0, |&u| placed[u].unit)
     };
     // The shape of every inside face, from the boundary nearest its UV centroid.
-    let face_shape_in: Vec<u32> = (0..im.mesh.triangles.len())
+    let face_shape_in: Vec<OptIndex> = (0..im.mesh.triangles.len())
         .into_par_iter()
         .map(|f| match (im.inside[f], im.face_uv[f]) {
             (true, Some(uv)) => nearest
                 .nearest((uv[0] + uv[1] + uv[2]) / 3.0)
-                .map_or(NONE_RAW, |(_, s)| s),
-            _ => NONE_RAW,
+                .map_or(OptIndex::NONE, |(_, s)| OptIndex::some(s)),
+            _ => OptIndex::NONE,
         })
         .collect();
     let normals = if options.profile == Profile::Flat {
@@ -516,17 +516,21 @@ fn imprint_footprints(
 
 /// The flat profile: the imprint extruded by `depth`, with the patch of every face (the walls
 /// take the patch of their first vertex).
-fn flat(im: &Imprint, face_shape_in: &[u32], depth: f64) -> Result<(Mesh, Vec<u32>), ReliefError> {
+fn flat(
+    im: &Imprint,
+    face_shape_in: &[OptIndex],
+    depth: f64,
+) -> Result<(Mesh, Vec<OptIndex>), ReliefError> {
     let out = extrude(im, &ExtrudeOptions { depth })?;
     let mut face_shape = face_shape_in.to_vec();
-    let mut vertex_shape: Vec<Option<u32>> = vec![None; im.mesh.positions.len()];
+    let mut vertex_shape = vec![OptIndex::NONE; im.mesh.positions.len()];
     for (t, &s) in im.mesh.triangles.iter().zip(face_shape_in) {
-        if s != NONE_RAW {
-            t.iter().for_each(|&v| vertex_shape[v as usize] = Some(s));
+        if s.is_some() {
+            t.iter().for_each(|&v| vertex_shape[v as usize] = s);
         }
     }
     for t in &out.triangles[im.mesh.triangles.len()..] {
-        face_shape.push(vertex_shape[t[0] as usize].unwrap_or(NONE_RAW));
+        face_shape.push(vertex_shape[t[0] as usize]);
     }
     Ok((out, face_shape))
 }
@@ -554,18 +558,18 @@ fn relief_shapes(union: &[UnionShape], placed: &[Placed], rings: &RingSet) -> Ve
 }
 
 /// Each patch's footprint area and area-weighted centre on `base`, and its moved area on
-/// `out`, from the patch of every face of `base` ([`NONE_RAW`]: none).
+/// `out`, from the patch of every face of `base`.
 pub(crate) fn measure_patches(
     shapes: &mut [ReliefShape],
-    face_shape: &[u32],
+    face_shape: &[OptIndex],
     base: &Mesh,
     out: &Mesh,
 ) {
-    for (f, &s) in face_shape.iter().enumerate() {
-        if s != NONE_RAW {
+    for (f, s) in face_shape.iter().enumerate() {
+        if let Some(s) = s.index() {
             let area = 0.5 * base.face_cross(f).length();
             let [a, b, c] = base.corners(f);
-            let shape = &mut shapes[s as usize];
+            let shape = &mut shapes[s];
             shape.footprint_area += area;
             shape.footprint_center += (a + b + c) * (area / 3.0);
             shape.top_area += 0.5 * out.face_cross(f).length();

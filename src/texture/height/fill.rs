@@ -35,9 +35,9 @@
 use super::departure::sampled;
 use super::range::{RangePyramid, pixel_box, to_pixels};
 use super::{
-    Field, HeightOptions, NO_SHAPE, PixelMap, check_options, displace, finish, refined,
-    scaled_range,
+    Field, HeightOptions, PixelMap, check_options, displace, finish, refined, scaled_range,
 };
+use crate::index::OptIndex;
 use crate::mesh::Mesh;
 use crate::mesh::adjacency::Adjacency;
 use crate::shape::image::HeightImage;
@@ -347,10 +347,10 @@ pub fn fill(
     };
     let refined = refined(&im, &field, options)?;
     let (base, out) = displace(&refined)?;
-    let face_shape: Vec<u32> = refined
+    let face_shape: Vec<OptIndex> = refined
         .inside
         .iter()
-        .map(|&i| if i { 0 } else { NO_SHAPE })
+        .map(|&i| if i { OptIndex::some(0) } else { OptIndex::NONE })
         .collect();
     let first = units.first().copied().unwrap_or(0);
     let shapes = vec![ReliefShape {

@@ -12,7 +12,7 @@
 //! [`ReliefError::BorderWall`] and [`ReliefError::SelfIntersection`], naming the unit.
 
 use super::{BORDER_ANGLE_TOLERANCE, ReliefError};
-use crate::index::NONE_RAW;
+use crate::index::OptIndex;
 use crate::mesh::adjacency::Adjacency;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::validate::intersect::{faces_intersect, is_degenerate};
@@ -27,8 +27,8 @@ pub(super) fn check_border_walls(
     im: &Imprint,
     normals: &[Vec3],
     depth: f64,
-    face_shape: &[u32],
-    unit_of: &impl Fn(u32) -> u32,
+    face_shape: &[OptIndex],
+    unit_of: &impl Fn(OptIndex) -> u32,
 ) -> Result<(), ReliefError> {
     if depth == 0.0 {
         return Ok(());
@@ -85,8 +85,8 @@ pub(super) fn check_border_walls(
 /// [`ReliefError::SelfIntersection`] for the first moved face that meets another face.
 pub(crate) fn check_intersections(
     mesh: &Mesh,
-    face_shape: &[u32],
-    unit_of: &(impl Fn(u32) -> u32 + Sync),
+    face_shape: &[OptIndex],
+    unit_of: &(impl Fn(OptIndex) -> u32 + Sync),
 ) -> Result<(), ReliefError> {
     let degenerate: Vec<bool> = mesh
         .triangles
@@ -97,7 +97,7 @@ pub(crate) fn check_intersections(
         })
         .collect();
     let bvh = Bvh::new(mesh);
-    let moved = |f: u32| face_shape[f as usize] != NONE_RAW;
+    let moved = |f: u32| face_shape[f as usize].is_some();
     // Each moved face against the faces its box meets; a pair of moved faces is tested once.
     let hit = (0..mesh.triangles.len() as u32)
         .into_par_iter()
