@@ -67,22 +67,7 @@ pub(super) fn round_a_closed_shape(
     timings: &mut Timings,
 ) -> Result<Charted, PipelineError> {
     let texture = job.texture;
-    let line_of_two = texture.demonstration.len() == 2
-        && matches!(texture.pattern, Pattern::Auto | Pattern::Line)
-        && texture.stroke.is_none()
-        && texture.count.is_none();
-    if !line_of_two {
-        return Ok(charted);
-    }
-    // A line wraps a periodic chart when it runs more round it than across it (as
-    // `pattern::lattice` decides); one across it (round a torus' tube chart, along the tube)
-    // does not.
-    let wraps = charted.chart.period.is_some_and(|t| {
-        let a = charted.uv[1].1 - charted.uv[0].1;
-        let a = a - t * (a.dot(t) / t.length_squared()).round();
-        a.dot(t.normalize()).abs() >= a.perp_dot(t.normalize()).abs()
-    });
-    if wraps {
+    if !is_an_open_line_of_two(job, &charted) {
         return Ok(charted);
     }
     let t = Instant::now();
@@ -142,6 +127,24 @@ pub(super) fn round_a_closed_shape(
     };
     let lookup = Arc::new(ChartLookup::new(&wrapped, mesh.triangles.len()));
     map_into(mesh, job, unit, selected, wrapped, lookup)
+}
+
+/// Whether `job` demonstrates a line of two units (no stroke, no count) that `charted`'s chart
+/// does not wrap. A line wraps a periodic chart when it runs more round it than across it (as
+/// `pattern::lattice` decides); one across it (round a torus' tube chart, along the tube)
+/// does not.
+fn is_an_open_line_of_two(job: &TextureJob, charted: &Charted) -> bool {
+    let texture = job.texture;
+    let line_of_two = texture.demonstration.len() == 2
+        && matches!(texture.pattern, Pattern::Auto | Pattern::Line)
+        && texture.stroke.is_none()
+        && texture.count.is_none();
+    let wraps = |t: glam::DVec2| {
+        let a = charted.uv[1].1 - charted.uv[0].1;
+        let a = a - t * (a.dot(t) / t.length_squared()).round();
+        a.dot(t.normalize()).abs() >= a.perp_dot(t.normalize()).abs()
+    };
+    line_of_two && !charted.chart.period.is_some_and(wraps)
 }
 
 /// How much a ring band's borders may turn (radians of total geodesic curvature) and still be
@@ -234,19 +237,45 @@ pub fn band(
     {
         return None;
     }
-    let path: Vec<Vec3> = (trace.stations.iter())
-        .take_while(|s| s.length <= along)
-        .map(|s| s.point)
-        .chain([q, first.point])
-        .collect();
-    let seeds: Vec<u32> = (trace.stations.iter())
-        .take_while(|s| s.length <= along)
-        .map(|s| s.face)
-        .collect();
-    Some(Band {
-        faces: along_path(mesh, adjacency, &path, &seeds, half_width, stay),
-        length: along + q.distance(first.point),
-    })
+    let closed = ClosedPath {
+        trace: &trace,
+        along,
+        back_at: q,
+        start: first.point,
+    };
+    Some(closed.band(mesh, adjacency, half_width, stay))
+}
+
+/// A traced path that came back near its start: its stations up to `along`, then the point
+/// `back_at` where it passed the start, closed by the step back to `start`.
+struct ClosedPath<'a> {
+    trace: &'a Trace,
+    along: f64,
+    back_at: Vec3,
+    start: Vec3,
+}
+
+impl ClosedPath<'_> {
+    /// The faces within `half_width` of the closed path (those that `stay` admits) and its
+    /// length.
+    fn band(
+        &self,
+        mesh: &Mesh,
+        adjacency: &Adjacency,
+        half_width: f64,
+        stay: &dyn Fn(u32) -> bool,
+    ) -> Band {
+        let stations = || (self.trace.stations.iter()).take_while(|s| s.length <= self.along);
+        let path: Vec<Vec3> = stations()
+            .map(|s| s.point)
+            .chain([self.back_at, self.start])
+            .collect();
+        let seeds: Vec<u32> = stations().map(|s| s.face).collect();
+        Band {
+            faces: along_path(mesh, adjacency, &path, &seeds, half_width, stay),
+            length: self.along + self.back_at.distance(self.start),
+        }
+    }
 }
 
 /// The angle near `start` where `miss` (a signed distance, from a path of scale `scale`)
