@@ -198,12 +198,7 @@ pub fn auto(
         joined_units: 0,
     };
     let supported = cut.crease_support >= SUPPORTED;
-    // A sliver is no region: at least the area of a disc of half the radius.
-    let area: f64 = region
-        .iter()
-        .map(|&f| mesh.face_cross(f as usize).length() / 2.0)
-        .sum();
-    let sliver = area < std::f64::consts::PI * (radius / 2.0).powi(2) && region.len() < piece.len();
+    let sliver = is_a_sliver(mesh, &region, radius) && region.len() < piece.len();
     if supported && !sliver && region.len() < faces {
         let region = fill_pinches(mesh, adjacency, &region);
         return Ok(AutoRegion {
@@ -220,6 +215,16 @@ pub fn auto(
         faces: fill_pinches(mesh, adjacency, &disc),
         report: report(Some(r)),
     })
+}
+
+/// Whether `region` is too small to be one: a region holds at least the area of a disc of
+/// half the segmentation `radius`.
+fn is_a_sliver(mesh: &Mesh, region: &[u32], radius: f64) -> bool {
+    let area: f64 = region
+        .iter()
+        .map(|&f| mesh.face_cross(f as usize).length() / 2.0)
+        .sum();
+    area < std::f64::consts::PI * (radius / 2.0).powi(2)
 }
 
 /// Terminals: the far face of every crease (the one farther from `seed` when no crease may be
