@@ -34,6 +34,10 @@ use tabby::mesh::{Mesh, Vec3, primitives};
 use tabby::pipeline::{self, RunOptions};
 use tabby::verify::manifold_rust;
 
+#[path = "support/lattice.rs"]
+mod lattice;
+use lattice::{lattice_hints, on_cylinder};
+
 /// The peak resident memory of this process so far, in bytes, from `/proc/self/status`.
 fn peak_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -70,19 +74,6 @@ fn scan_like(radius: f64, triangles: usize, noise: f64) -> Mesh {
     Mesh::new(positions, cube.triangles)
 }
 
-/// A lattice of `element` from three demonstrated units.
-fn lattice_hints(element: Value, points: [Vec3; 3], region: Value) -> Value {
-    json!({
-        "version": 1,
-        "units": "mm",
-        "textures": [{
-            "element": element,
-            "demonstration": points.iter().map(|p| json!({ "at": p.to_array() })).collect::<Vec<_>>(),
-            "region": region
-        }]
-    })
-}
-
 fn dome(diameter: f64) -> Value {
     json!({
         "shape": { "circle": { "diameter": diameter } },
@@ -97,17 +88,6 @@ struct Case {
     name: &'static str,
     mesh: Mesh,
     hints: Value,
-}
-
-/// Three points on a cylinder of radius `r` about z: at height `z`, `up` above it, and
-/// `around` the side (an arc) and half of `up` above it.
-fn on_cylinder(r: f64, z: f64, up: f64, around: f64) -> [Vec3; 3] {
-    let a = around / r;
-    [
-        Vec3::new(r, 0.0, z),
-        Vec3::new(r, 0.0, z + up),
-        Vec3::new(r * a.cos(), r * a.sin(), z + up / 2.0),
-    ]
 }
 
 fn cases(quick: bool) -> Vec<Case> {

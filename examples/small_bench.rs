@@ -30,8 +30,10 @@
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use tabby::mesh::{Mesh, Vec3, primitives};
+use tabby::mesh::{Mesh, primitives};
 
+#[path = "support/lattice.rs"]
+mod lattice;
 #[path = "support/peak.rs"]
 #[allow(dead_code)]
 mod peak;
@@ -89,24 +91,11 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-/// A lattice of `element` from three demonstrated units on a cylinder of radius `r` about z:
-/// at height `z`, `up` above it, and `around` the side (an arc) and half of `up` above it.
+/// A lattice of `element` from three units on a cylinder of radius `r` about z
+/// ([`lattice::on_cylinder`]), in the smooth region around them.
 fn cylinder_lattice(element: Value, r: f64, z: f64, up: f64, around: f64) -> Value {
-    let a = around / r;
-    let points = [
-        Vec3::new(r, 0.0, z),
-        Vec3::new(r, 0.0, z + up),
-        Vec3::new(r * a.cos(), r * a.sin(), z + up / 2.0),
-    ];
-    json!({
-        "version": 1,
-        "units": "mm",
-        "textures": [{
-            "element": element,
-            "demonstration": points.iter().map(|p| json!({ "at": p.to_array() })).collect::<Vec<_>>(),
-            "region": { "smooth": { "max_angle": 30 } }
-        }]
-    })
+    let smooth = json!({ "smooth": { "max_angle": 30 } });
+    lattice::lattice_hints(element, lattice::on_cylinder(r, z, up, around), smooth)
 }
 
 fn cases() -> Vec<Case> {

@@ -533,10 +533,7 @@ pub fn patches(mesh: &Mesh, adj: &Adjacency, skip: &[bool], options: &PatchOptio
         budget: vec![u32::MAX; faces],
         free: (0..faces as u32).collect(),
         mended: Vec::new(),
-        result: Patches {
-            patch: vec![0; faces],
-            ..Patches::default()
-        },
+        result: Patches::default(),
     };
     // Skipped faces, and faces whose budget is spent, are patches of their own, named by
     // themselves: a grown patch is named by its seed, which no other patch holds.
@@ -577,6 +574,7 @@ struct Growth<'a> {
     free: Vec<u32>,
     /// Patches mended in the last round, with how often each was mended.
     mended: Vec<(Grown, u8)>,
+    /// The counts so far; its `patch` is `owner` once the rounds are over.
     result: Patches,
 }
 
